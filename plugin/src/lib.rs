@@ -1,0 +1,1 @@
+//! rapier joint-force plugin (work in progress).

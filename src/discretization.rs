@@ -1,0 +1,116 @@
+//! Exact discretisation of a linear system with a first-order hold on its input.
+//!
+//! For q̇ = A·q + B·u (N states, M inputs) with u linear over a step of length h
+//! (u(t_k + τ) = u_a + (u_b − u_a)·τ/h), the exact solution is
+//! q_{k+1} = Φ·q_k + Γ0·u_a + Γ1·(u_b − u_a), with Φ = e^{Ah}, Γ0 = ∫₀ʰ e^{A(h−τ)} dτ·B and
+//! Γ1 = ∫₀ʰ e^{A(h−τ)}·τ/h dτ·B. All three come out of one matrix exponential of the augmented
+//! matrix [[A h, B h, 0], [0, 0, I], [0, 0, 0]] (nalgebra's Padé scaling-and-squaring `exp`). The result is exact for piecewise-linear inputs at any step,
+//! however stiff A is.
+
+use nalgebra::{DMatrix, SMatrix, SVector};
+use std::collections::HashMap;
+
+/// Φ, Γ0, Γ1 of one step size for one system with `N` states and `M` inputs (default 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactDiscretization<const N: usize, const M: usize = 1> {
+    /// Step size h [s].
+    pub h: f64,
+    /// State transition e^{Ah}.
+    pub phi: SMatrix<f64, N, N>,
+    /// Response to constant inputs over the step.
+    pub gamma0: SMatrix<f64, N, M>,
+    /// Response to input ramps from 0 to 1 over the step.
+    pub gamma1: SMatrix<f64, N, M>,
+}
+
+impl<const N: usize, const M: usize> ExactDiscretization<N, M> {
+    /// Discretises q̇ = A·q + B·u over a step `h` (positive and finite; callers check it).
+    pub fn new(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, M>, h: f64) -> Self {
+        debug_assert!(h > 0.0 && h.is_finite(), "step size must be positive and finite");
+        let size = N + 2 * M;
+        let mut aug = DMatrix::<f64>::zeros(size, size);
+        for i in 0..N {
+            for j in 0..N {
+                aug[(i, j)] = a[(i, j)] * h;
+            }
+            for j in 0..M {
+                aug[(i, N + j)] = b[(i, j)] * h;
+            }
+        }
+        for j in 0..M {
+            aug[(N + j, N + M + j)] = 1.0;
+        }
+        let ex = aug.exp();
+        Self {
+            h,
+            phi: SMatrix::<f64, N, N>::from_fn(|i, j| ex[(i, j)]),
+            gamma0: SMatrix::<f64, N, M>::from_fn(|i, j| ex[(i, N + j)]),
+            gamma1: SMatrix::<f64, N, M>::from_fn(|i, j| ex[(i, N + M + j)]),
+        }
+    }
+
+    /// One exact step: the inputs go linearly from `u_a` to `u_b` over the step.
+    #[inline]
+    pub fn step_inputs(
+        &self,
+        q: &SVector<f64, N>,
+        u_a: &SVector<f64, M>,
+        u_b: &SVector<f64, M>,
+    ) -> SVector<f64, N> {
+        self.phi * q + self.gamma0 * u_a + self.gamma1 * (u_b - u_a)
+    }
+}
+
+impl<const N: usize> ExactDiscretization<N, 1> {
+    /// One exact step of a single-input system: the input goes linearly from `u_a` to `u_b`.
+    #[inline]
+    pub fn step(&self, q: &SVector<f64, N>, u_a: f64, u_b: f64) -> SVector<f64, N> {
+        self.phi * q + self.gamma0.column(0) * u_a + self.gamma1.column(0) * (u_b - u_a)
+    }
+}
+
+/// Discretisations keyed by (step size, damper coefficient), so that a run with a fixed step and
+/// a handful of damper settings computes each matrix exponential once.
+#[derive(Debug, Clone, Default)]
+pub struct DiscretizationCache<const N: usize, const M: usize = 1> {
+    entries: HashMap<(u64, u64), ExactDiscretization<N, M>>,
+}
+
+impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
+    /// Most entries kept; a continuously varying damper would otherwise grow the map without end.
+    pub const CAPACITY: usize = 256;
+
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self {
+            entries: HashMap::new(),
+        }
+    }
+
+    /// The discretisation for step `h` of the system with damper `damper`, computed on first use.
+    pub fn get_or_insert(
+        &mut self,
+        h: f64,
+        damper: f64,
+        a: &SMatrix<f64, N, N>,
+        b: &SMatrix<f64, N, M>,
+    ) -> &ExactDiscretization<N, M> {
+        let key = (h.to_bits(), damper.to_bits());
+        if !self.entries.contains_key(&key) && self.entries.len() >= Self::CAPACITY {
+            self.entries.clear();
+        }
+        self.entries
+            .entry(key)
+            .or_insert_with(|| ExactDiscretization::new(a, b, h))
+    }
+
+    /// Number of cached discretisations.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether the cache is empty.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}

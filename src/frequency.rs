@@ -1,0 +1,86 @@
+//! Analytic frequency response of a model: H(jω) of every output to the road, from the
+//! state-space matrices (no simulation).
+
+use crate::models::QuarterCarModel;
+use crate::outputs::OUTPUT_NAMES;
+use nalgebra::{Complex, DMatrix, DVector, SVector};
+
+/// Complex gain of every output (in [`OUTPUT_NAMES`] order) to a road x = X·e^{jωt}.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrequencyResponse {
+    /// Frequency [Hz].
+    pub frequency: f64,
+    /// Output / road gains.
+    pub gains: [Complex<f64>; 12],
+}
+
+impl FrequencyResponse {
+    /// |H| of output `name`.
+    pub fn magnitude(&self, name: &str) -> f64 {
+        self.gain(name).norm()
+    }
+
+    /// Phase of output `name` relative to the road [rad].
+    pub fn phase(&self, name: &str) -> f64 {
+        self.gain(name).arg()
+    }
+
+    /// H of output `name`.
+    pub fn gain(&self, name: &str) -> Complex<f64> {
+        let i = OUTPUT_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .unwrap_or_else(|| panic!("no output named {name}"));
+        self.gains[i]
+    }
+}
+
+/// H(j2πf) for every output. Outputs are linear in (s, x, ẋ), so their matrices are read off
+/// the model's own output function: the equations stay in one place.
+pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    damper: f64,
+    frequency_hz: f64,
+) -> FrequencyResponse {
+    let lin = model.linear_model(damper);
+    let w = 2.0 * std::f64::consts::PI * frequency_hz;
+    let jw = Complex::new(0.0, w);
+    // (jωI − A) S = b + jω e
+    let m = DMatrix::<Complex<f64>>::from_fn(N, N, |i, j| {
+        let d = if i == j { jw } else { Complex::new(0.0, 0.0) };
+        d - Complex::new(lin.a[(i, j)], 0.0)
+    });
+    let rhs = DVector::<Complex<f64>>::from_fn(N, |i, _| {
+        Complex::new(lin.b[i], 0.0) + jw * lin.e[i]
+    });
+    let s = m.lu().solve(&rhs).expect("jωI − A is singular at this frequency");
+    let zero = SVector::<f64, N>::zeros();
+    let d_x = model.outputs(damper, &zero, 1.0, 0.0).values();
+    let d_xd = model.outputs(damper, &zero, 0.0, 1.0).values();
+    let mut gains = [Complex::new(0.0, 0.0); 12];
+    for (j, sj) in s.iter().enumerate() {
+        let mut unit = zero;
+        unit[j] = 1.0;
+        let col = model.outputs(damper, &unit, 0.0, 0.0).values();
+        for k in 0..12 {
+            gains[k] += *sj * col[k];
+        }
+    }
+    for k in 0..12 {
+        gains[k] += Complex::new(d_x[k], 0.0) + jw * d_xd[k];
+    }
+    FrequencyResponse {
+        frequency: frequency_hz,
+        gains,
+    }
+}
+
+/// Eigenvalues of the model's A matrix [rad/s].
+pub fn eigenvalues<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    damper: f64,
+) -> Vec<Complex<f64>> {
+    let lin = model.linear_model(damper);
+    let a = DMatrix::<f64>::from_fn(N, N, |i, j| lin.a[(i, j)]);
+    a.complex_eigenvalues().iter().copied().collect()
+}

@@ -1,0 +1,33 @@
+//! # suspension
+//!
+//! The changing-stiffness shock absorber: the paper's 3-DOF quarter car (sprung mass m1,
+//! unsprung mass m2, a small mass m3 between spring k2 and variable damper c1, the k2–c1 branch
+//! in parallel with the main spring k1, tyre k3 with damping c2), the passive 2-DOF car it is
+//! compared with, an exact solver, road profiles, ride metrics and the paper's study.
+//!
+//! One source of truth: the FMUs (`fmu/`), the rapier plugin (`plugin/`) and the CLI call these
+//! equations; none of them has a copy.
+
+#![warn(missing_docs)]
+
+pub mod discretization;
+pub mod frequency;
+pub mod metrics;
+pub mod models;
+pub mod orifice;
+pub mod outputs;
+pub mod params;
+pub mod road;
+pub mod shock;
+pub mod simulate;
+pub mod solver;
+pub mod state_space;
+pub mod weighting;
+
+pub use discretization::{DiscretizationCache, ExactDiscretization};
+pub use models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
+pub use orifice::c1_for_openings;
+pub use outputs::{Outputs, OUTPUT_NAMES};
+pub use params::{ChangingStiffnessParams, ParamError, ParameterSet, PassiveParams};
+pub use simulate::{simulate, DamperControl, RunOptions, Trajectory};
+pub use solver::{QuarterCarSolver, SolverError, SolverKind};

@@ -1,0 +1,94 @@
+//! Ride metrics: step-response figures, RMS and peaks, ISO 2631-1 comfort, working space and
+//! tyre load.
+
+use crate::outputs::OUTPUT_NAMES;
+use crate::simulate::Trajectory;
+use crate::weighting::wk_filter;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Root mean square.
+pub fn rms(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// Largest absolute value.
+pub fn peak(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Peak overshoot of a step response over its final value [%] (0 if it never exceeds it).
+pub fn overshoot_percent(v: &[f64], final_value: f64) -> f64 {
+    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    ((max - final_value) / final_value.abs() * 100.0).max(0.0)
+}
+
+/// Time after which `v` stays within `band`·|final| of `final_value`; `None` if it is still
+/// outside at the last sample.
+pub fn settling_time(time: &[f64], v: &[f64], final_value: f64, band: f64) -> Option<f64> {
+    let tol = band * final_value.abs();
+    match v.iter().rposition(|x| (x - final_value).abs() > tol) {
+        None => time.first().copied(),
+        Some(i) if i + 1 < time.len() => Some(time[i + 1]),
+        Some(_) => None,
+    }
+}
+
+/// Vibration dose value (∫a⁴dt)^¼ [m/s^1.75].
+pub fn vdv(a: &[f64], dt: f64) -> f64 {
+    (a.iter().map(|x| x.powi(4)).sum::<f64>() * dt).powf(0.25)
+}
+
+/// The ride figures of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RideMetrics {
+    /// Wk-weighted RMS sprung acceleration [m/s²] (ISO 2631-1).
+    pub wk_rms: f64,
+    /// Wk-weighted vibration dose value [m/s^1.75].
+    pub vdv: f64,
+    /// RMS suspension travel (working space) [m].
+    pub travel_rms: f64,
+    /// Peak suspension travel [m].
+    pub travel_peak: f64,
+    /// RMS dynamic tyre load over the static load.
+    pub tire_load_ratio: f64,
+    /// Whether the tyre would have had to pull (dynamic load beyond the static load).
+    pub lift_off: bool,
+    /// Peak |value| of every output.
+    pub peak: BTreeMap<String, f64>,
+    /// RMS of every output.
+    pub rms: BTreeMap<String, f64>,
+}
+
+/// Ride metrics of `traj` for a tyre that carries `static_load` [N] at rest.
+pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> RideMetrics {
+    let dt = if traj.time.len() > 1 {
+        traj.time[1] - traj.time[0]
+    } else {
+        1.0
+    };
+    let acc = traj.series("z_ddot");
+    let weighted = wk_filter(&acc, dt);
+    let travel = traj.series("travel");
+    let tire = traj.series("tire_force");
+    let mut peaks = BTreeMap::new();
+    let mut rmss = BTreeMap::new();
+    for name in OUTPUT_NAMES {
+        let s = traj.series(name);
+        peaks.insert(name.to_string(), peak(&s));
+        rmss.insert(name.to_string(), rms(&s));
+    }
+    RideMetrics {
+        wk_rms: rms(&weighted),
+        vdv: vdv(&weighted, dt),
+        travel_rms: rms(&travel),
+        travel_peak: peak(&travel),
+        tire_load_ratio: rms(&tire) / static_load,
+        lift_off: tire.iter().any(|f| *f > static_load),
+        peak: peaks,
+        rms: rmss,
+    }
+}

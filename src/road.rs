@@ -1,0 +1,485 @@
+//! Road profiles: the vertical road displacement x(t) under the tyre and its velocity ẋ(t).
+//!
+//! Each profile gives x and ẋ in closed form where it can, and lists its discontinuities so that
+//! the solvers can split a step there instead of smearing a jump or a kink over it.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// A road displacement x(t) [m] under the tyre.
+pub trait Road: Send + Sync {
+    /// x(t), right-continuous at a jump.
+    fn x(&self, t: f64) -> f64;
+    /// x just before `t` (differs from [`Road::x`] only at a jump).
+    fn x_left(&self, t: f64) -> f64 {
+        self.x(t)
+    }
+    /// ẋ(t) where x is smooth (0 at an ideal step; the jump itself is handled by the solver).
+    fn x_dot(&self, t: f64) -> f64;
+    /// Times in the open interval (t0, t1) where x or ẋ is discontinuous.
+    fn breakpoints(&self, _t0: f64, _t1: f64) -> Vec<f64> {
+        Vec::new()
+    }
+    /// A short human description, for plots and reports.
+    fn describe(&self) -> String;
+}
+
+/// A step of `amplitude` at `time` (the paper's step input: 0.01 m at t = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// Height of the step [m].
+    pub amplitude: f64,
+    /// When the tyre meets it [s].
+    pub time: f64,
+}
+
+impl Default for Step {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.01,
+            time: 0.0,
+        }
+    }
+}
+
+impl Road for Step {
+    fn x(&self, t: f64) -> f64 {
+        if t >= self.time {
+            self.amplitude
+        } else {
+            0.0
+        }
+    }
+    fn x_left(&self, t: f64) -> f64 {
+        if t > self.time {
+            self.amplitude
+        } else {
+            0.0
+        }
+    }
+    fn x_dot(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        if self.time > t0 && self.time < t1 {
+            vec![self.time]
+        } else {
+            Vec::new()
+        }
+    }
+    fn describe(&self) -> String {
+        format!("step {} m at t = {} s", self.amplitude, self.time)
+    }
+}
+
+/// x = A·sin(2πft), starting at t = 0 (the paper's sine input: A = 0.01 m, f = 0.5…10 Hz).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sine {
+    /// Amplitude [m].
+    pub amplitude: f64,
+    /// Frequency [Hz].
+    pub frequency: f64,
+}
+
+impl Road for Sine {
+    fn x(&self, t: f64) -> f64 {
+        if t < 0.0 {
+            return 0.0;
+        }
+        self.amplitude * (2.0 * PI * self.frequency * t).sin()
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        if t < 0.0 {
+            return 0.0;
+        }
+        let w = 2.0 * PI * self.frequency;
+        self.amplitude * w * (w * t).cos()
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        // ẋ jumps from 0 to A·ω where the sine starts.
+        if t0 < 0.0 && t1 > 0.0 {
+            vec![0.0]
+        } else {
+            Vec::new()
+        }
+    }
+    fn describe(&self) -> String {
+        format!("sine {} m at {} Hz", self.amplitude, self.frequency)
+    }
+}
+
+/// A linear frequency sweep x = A·sin(2π(f0·t + (f1 − f0)·t²/(2T))) over 0 ≤ t ≤ T, then flat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chirp {
+    /// Amplitude [m].
+    pub amplitude: f64,
+    /// Start frequency [Hz].
+    pub f0: f64,
+    /// End frequency [Hz].
+    pub f1: f64,
+    /// Sweep duration T [s].
+    pub duration: f64,
+}
+
+impl Chirp {
+    fn phase(&self, t: f64) -> f64 {
+        2.0 * PI * (self.f0 * t + (self.f1 - self.f0) * t * t / (2.0 * self.duration))
+    }
+}
+
+impl Road for Chirp {
+    fn x(&self, t: f64) -> f64 {
+        let t = t.clamp(0.0, self.duration);
+        self.amplitude * self.phase(t).sin()
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        if !(0.0..self.duration).contains(&t) {
+            return 0.0;
+        }
+        let f = self.f0 + (self.f1 - self.f0) * t / self.duration;
+        self.amplitude * 2.0 * PI * f * self.phase(t).cos()
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        [0.0, self.duration]
+            .into_iter()
+            .filter(|t| *t > t0 && *t < t1)
+            .collect()
+    }
+    fn describe(&self) -> String {
+        format!(
+            "chirp {} m, {}→{} Hz over {} s",
+            self.amplitude, self.f0, self.f1, self.duration
+        )
+    }
+}
+
+/// A cosine bump x = h·(1 − cos(2πs/L))/2 over 0 ≤ s ≤ L, met at `start` and driven over at
+/// `speed` (s = speed·(t − start)): smooth, with no jump in x or ẋ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bump {
+    /// Height h [m].
+    pub height: f64,
+    /// Length L along the road [m].
+    pub length: f64,
+    /// Vehicle speed [m/s].
+    pub speed: f64,
+    /// Time the tyre reaches the bump [s].
+    pub start: f64,
+}
+
+impl Default for Bump {
+    fn default() -> Self {
+        Self {
+            height: 0.05,
+            length: 0.5,
+            speed: 10.0,
+            start: 0.1,
+        }
+    }
+}
+
+impl Bump {
+    fn duration(&self) -> f64 {
+        self.length / self.speed
+    }
+}
+
+impl Road for Bump {
+    fn x(&self, t: f64) -> f64 {
+        let tau = t - self.start;
+        if tau <= 0.0 || tau >= self.duration() {
+            return 0.0;
+        }
+        0.5 * self.height * (1.0 - (2.0 * PI * tau / self.duration()).cos())
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        let tau = t - self.start;
+        if tau <= 0.0 || tau >= self.duration() {
+            return 0.0;
+        }
+        let w = 2.0 * PI / self.duration();
+        0.5 * self.height * w * (w * tau).sin()
+    }
+    fn describe(&self) -> String {
+        format!(
+            "bump {} m high, {} m long at {} m/s",
+            self.height, self.length, self.speed
+        )
+    }
+}
+
+/// ISO 8608 road roughness classes A–H.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IsoClass {
+    /// Gd(n0) = 16e-6 m³
+    A,
+    /// 64e-6
+    B,
+    /// 256e-6
+    C,
+    /// 1024e-6
+    D,
+    /// 4096e-6
+    E,
+    /// 16384e-6
+    F,
+    /// 65536e-6
+    G,
+    /// 262144e-6
+    H,
+}
+
+impl IsoClass {
+    /// The class named by one letter A–H (either case).
+    pub fn from_letter(s: &str) -> Option<Self> {
+        Some(match s.to_ascii_uppercase().as_str() {
+            "A" => Self::A,
+            "B" => Self::B,
+            "C" => Self::C,
+            "D" => Self::D,
+            "E" => Self::E,
+            "F" => Self::F,
+            "G" => Self::G,
+            "H" => Self::H,
+            _ => return None,
+        })
+    }
+
+    /// Displacement PSD at n0 = 0.1 cycles/m, the class's geometric mean [m³].
+    pub fn gd_n0(self) -> f64 {
+        let k = self as i32; // A = 0 … H = 7
+        16e-6 * 4f64.powi(k)
+    }
+}
+
+/// An ISO 8608 random road, synthesised as a sum of sinusoids (harmonic superposition): x and ẋ
+/// are exact at any time, and the variance equals Σ Gd(nᵢ)Δnᵢ, the standard's integral over the
+/// band sampled by the components.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IsoRoad {
+    /// Roughness class.
+    pub class: IsoClass,
+    /// Vehicle speed [m/s].
+    pub speed: f64,
+    /// Random seed.
+    pub seed: u64,
+    /// Spatial band [cycles/m] the road contains.
+    pub band: (f64, f64),
+    amplitudes: Vec<f64>,
+    omegas: Vec<f64>,
+    phases: Vec<f64>,
+}
+
+/// Reference spatial frequency of ISO 8608 [cycles/m].
+pub const ISO_N0: f64 = 0.1;
+
+impl IsoRoad {
+    /// Default band: ISO 8608's 0.011–2.83 cycles/m.
+    pub const DEFAULT_BAND: (f64, f64) = (0.011, 2.83);
+    /// Number of sinusoids in the synthesis.
+    pub const COMPONENTS: usize = 2000;
+
+    /// A road of `class` driven at `speed` m/s, phases drawn from `seed`.
+    pub fn new(class: IsoClass, speed: f64, seed: u64) -> Self {
+        Self::with_band(class, speed, seed, Self::DEFAULT_BAND)
+    }
+
+    /// As [`IsoRoad::new`] over the spatial band `band` [cycles/m].
+    pub fn with_band(class: IsoClass, speed: f64, seed: u64, band: (f64, f64)) -> Self {
+        let (lo, hi) = band;
+        let n = Self::COMPONENTS;
+        let mut rng = SplitMix64(seed);
+        let mut amplitudes = Vec::with_capacity(n);
+        let mut omegas = Vec::with_capacity(n);
+        let mut phases = Vec::with_capacity(n);
+        // Log-spaced bands: equal resolution per octave across the two decades.
+        let ratio = (hi / lo).ln() / n as f64;
+        for i in 0..n {
+            let n_a = lo * (ratio * i as f64).exp();
+            let n_b = lo * (ratio * (i + 1) as f64).exp();
+            let n_c = (n_a * n_b).sqrt();
+            // Exact integral of Gd over the band, so the total variance is the standard's.
+            let var = class.gd_n0() * ISO_N0 * ISO_N0 * (1.0 / n_a - 1.0 / n_b);
+            amplitudes.push((2.0 * var).sqrt());
+            omegas.push(2.0 * PI * n_c * speed);
+            phases.push(2.0 * PI * rng.next_f64());
+        }
+        Self {
+            class,
+            speed,
+            seed,
+            band,
+            amplitudes,
+            omegas,
+            phases,
+        }
+    }
+
+    /// ∫ Gd(n) dn over the band [m²]: the variance the road must have.
+    pub fn expected_variance(&self) -> f64 {
+        let (lo, hi) = self.band;
+        self.class.gd_n0() * ISO_N0 * ISO_N0 * (1.0 / lo - 1.0 / hi)
+    }
+}
+
+impl Road for IsoRoad {
+    fn x(&self, t: f64) -> f64 {
+        let mut x = 0.0;
+        for i in 0..self.amplitudes.len() {
+            x += self.amplitudes[i] * (self.omegas[i] * t + self.phases[i]).cos();
+        }
+        x
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        let mut v = 0.0;
+        for i in 0..self.amplitudes.len() {
+            v -= self.amplitudes[i] * self.omegas[i] * (self.omegas[i] * t + self.phases[i]).sin();
+        }
+        v
+    }
+    fn describe(&self) -> String {
+        format!("ISO 8608 class {:?} at {} m/s", self.class, self.speed)
+    }
+}
+
+/// A small, well-known PRNG (SplitMix64) so that a seed gives the same road everywhere.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A road read from samples (time, x), linear between them and held at the ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledRoad {
+    times: Vec<f64>,
+    values: Vec<f64>,
+    name: String,
+}
+
+/// A road file or sample list the program cannot use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("road profile {source_name}: {reason}")]
+pub struct RoadError {
+    /// The file (or `<samples>`).
+    pub source_name: String,
+    /// What is wrong, with the line where it is known.
+    pub reason: String,
+}
+
+impl SampledRoad {
+    /// A road from samples; times must be finite and strictly increasing, values finite.
+    pub fn new(times: Vec<f64>, values: Vec<f64>, name: &str) -> Result<Self, RoadError> {
+        let err = |reason: String| RoadError {
+            source_name: name.to_string(),
+            reason,
+        };
+        if times.len() != values.len() {
+            return Err(err("times and values differ in length".into()));
+        }
+        if times.len() < 2 {
+            return Err(err("needs at least two samples".into()));
+        }
+        for (i, (t, x)) in times.iter().zip(&values).enumerate() {
+            if !t.is_finite() || !x.is_finite() {
+                return Err(err(format!("sample {} is not finite", i + 1)));
+            }
+            if i > 0 && *t <= times[i - 1] {
+                return Err(err(format!(
+                    "time must increase strictly: sample {} has t = {t} after {}",
+                    i + 1,
+                    times[i - 1]
+                )));
+            }
+        }
+        Ok(Self {
+            times,
+            values,
+            name: name.to_string(),
+        })
+    }
+
+    /// Reads a CSV with a header row and columns `time` and `x` (other columns are ignored).
+    pub fn from_csv(path: &Path) -> Result<Self, RoadError> {
+        let name = path.display().to_string();
+        let err = |reason: String| RoadError {
+            source_name: name.clone(),
+            reason,
+        };
+        let mut reader = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
+        let headers = reader.headers().map_err(|e| err(e.to_string()))?.clone();
+        let col = |want: &str| {
+            headers
+                .iter()
+                .position(|h| h.trim() == want)
+                .ok_or_else(|| err(format!("no `{want}` column (header: {headers:?})")))
+        };
+        let (ti, xi) = (col("time")?, col("x")?);
+        let mut times = Vec::new();
+        let mut values = Vec::new();
+        for (row, rec) in reader.records().enumerate() {
+            let line = row + 2;
+            let rec = rec.map_err(|e| err(format!("line {line}: {e}")))?;
+            let parse = |i: usize, what: &str| -> Result<f64, RoadError> {
+                let cell = rec.get(i).unwrap_or("").trim();
+                cell.parse::<f64>()
+                    .map_err(|_| err(format!("line {line}: `{what}` = `{cell}` is not a number")))
+            };
+            times.push(parse(ti, "time")?);
+            values.push(parse(xi, "x")?);
+        }
+        Self::new(times, values, &name)
+    }
+
+    fn segment(&self, t: f64) -> usize {
+        // Index i of the segment [tᵢ, tᵢ₊₁) holding t (clamped to the ends).
+        match self.times.partition_point(|s| *s <= t) {
+            0 => 0,
+            k => (k - 1).min(self.times.len() - 2),
+        }
+    }
+}
+
+impl Road for SampledRoad {
+    fn x(&self, t: f64) -> f64 {
+        let n = self.times.len();
+        if t <= self.times[0] {
+            return self.values[0];
+        }
+        if t >= self.times[n - 1] {
+            return self.values[n - 1];
+        }
+        let i = self.segment(t);
+        let (t0, t1) = (self.times[i], self.times[i + 1]);
+        let (x0, x1) = (self.values[i], self.values[i + 1]);
+        x0 + (x1 - x0) * (t - t0) / (t1 - t0)
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        let n = self.times.len();
+        if t < self.times[0] || t >= self.times[n - 1] {
+            return 0.0;
+        }
+        let i = self.segment(t);
+        (self.values[i + 1] - self.values[i]) / (self.times[i + 1] - self.times[i])
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        let start = self.times.partition_point(|s| *s <= t0);
+        self.times[start..]
+            .iter()
+            .take_while(|s| **s < t1)
+            .copied()
+            .collect()
+    }
+    fn describe(&self) -> String {
+        format!("profile {}", self.name)
+    }
+}

@@ -1,0 +1,142 @@
+//! Runs a model over a road on a fixed output grid, with a constant, scheduled or controlled damper.
+
+use crate::models::QuarterCarModel;
+use crate::outputs::{Outputs, OUTPUT_NAMES};
+use crate::road::Road;
+use crate::solver::{QuarterCarSolver, SolverError, SolverKind};
+use std::io::Write;
+
+/// How the damper coefficient is set during a run (semi-active control).
+pub enum DamperControl {
+    /// One value for the whole run [N·s/m].
+    Constant(f64),
+    /// Piecewise-constant schedule of (from time [s], coefficient [N·s/m]), sorted by time;
+    /// before the first entry the first coefficient applies.
+    Schedule(Vec<(f64, f64)>),
+    /// A controller called at the start of every step with the time and the outputs then.
+    Callback(Box<dyn FnMut(f64, &Outputs) -> f64>),
+}
+
+impl DamperControl {
+    fn value(&mut self, t: f64, out: &Outputs) -> f64 {
+        match self {
+            Self::Constant(c) => *c,
+            Self::Schedule(table) => {
+                let mut c = table.first().map_or(0.0, |e| e.1);
+                for (from, value) in table.iter() {
+                    if t + 1e-12 >= *from {
+                        c = *value;
+                    }
+                }
+                c
+            }
+            Self::Callback(f) => f(t, out),
+        }
+    }
+}
+
+/// A run's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// End time [s].
+    pub t_end: f64,
+    /// Output (and integration) step [s].
+    pub dt: f64,
+    /// Stepper.
+    pub solver: SolverKind,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            t_end: 5.0,
+            dt: 1e-3,
+            solver: SolverKind::Exact,
+        }
+    }
+}
+
+/// A run's samples: time, the outputs, the road and damper used, and the mechanical energy.
+#[derive(Debug, Clone, Default)]
+pub struct Trajectory {
+    /// Sample times [s].
+    pub time: Vec<f64>,
+    /// Outputs at each sample.
+    pub outputs: Vec<Outputs>,
+    /// Road displacement at each sample [m].
+    pub road: Vec<f64>,
+    /// Damper coefficient in force after each sample [N·s/m].
+    pub damper: Vec<f64>,
+    /// Total mechanical energy at each sample [J].
+    pub energy: Vec<f64>,
+}
+
+impl Trajectory {
+    /// The time series of output `name` (see [`OUTPUT_NAMES`]).
+    pub fn series(&self, name: &str) -> Vec<f64> {
+        let i = OUTPUT_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .unwrap_or_else(|| panic!("no output named {name}"));
+        self.outputs.iter().map(|o| o.values()[i]).collect()
+    }
+
+    /// Writes `time` then every output, one row per sample.
+    pub fn write_csv<W: Write>(&self, w: W) -> Result<(), csv::Error> {
+        let mut wr = csv::Writer::from_writer(w);
+        let mut header = vec!["time"];
+        header.extend(OUTPUT_NAMES);
+        wr.write_record(&header)?;
+        for (t, o) in self.time.iter().zip(&self.outputs) {
+            let mut row = vec![format!("{t:.9}")];
+            row.extend(o.values().iter().map(|v| format!("{v:e}")));
+            wr.write_record(&row)?;
+        }
+        wr.flush()?;
+        Ok(())
+    }
+}
+
+/// Simulates `model` over `road` from static equilibrium on the road's height at t = 0⁻.
+///
+/// `progress`, if given, is called with the fraction done about a hundred times.
+pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
+    model: &M,
+    road: &dyn Road,
+    opts: &RunOptions,
+    mut damper: DamperControl,
+    mut progress: Option<&mut dyn FnMut(f64)>,
+) -> Result<Trajectory, SolverError> {
+    if !(opts.dt.is_finite() && opts.dt > 0.0) {
+        return Err(SolverError::InvalidStep(opts.dt));
+    }
+    let steps = (opts.t_end / opts.dt).round() as usize;
+    let first = damper.value(0.0, &Outputs::default());
+    let mut solver = QuarterCarSolver::new(model.clone(), first, opts.solver)?;
+    solver.settle_on(road.x_left(0.0))?;
+    // The road at t = 0⁺ (a step at 0 acts here, through the tyre damping).
+    solver.set_road(road.x(0.0), road.x_dot(0.0))?;
+    let mut traj = Trajectory::default();
+    let record = |traj: &mut Trajectory, s: &QuarterCarSolver<M, N>, t: f64| {
+        traj.time.push(t);
+        traj.outputs.push(s.outputs());
+        traj.road.push(s.road());
+        traj.damper.push(s.damper());
+        traj.energy.push(s.energy());
+    };
+    record(&mut traj, &solver, 0.0);
+    let every = (steps / 100).max(1);
+    for k in 0..steps {
+        let t = k as f64 * opts.dt;
+        let out = *traj.outputs.last().expect("recorded");
+        solver.set_damper(damper.value(t, &out))?;
+        solver.advance_on(road, opts.dt)?;
+        record(&mut traj, &solver, (k + 1) as f64 * opts.dt);
+        if let Some(p) = progress.as_deref_mut() {
+            if (k + 1) % every == 0 {
+                p((k + 1) as f64 / steps as f64);
+            }
+        }
+    }
+    Ok(traj)
+}

@@ -1,0 +1,305 @@
+//! Time steppers for the quarter-car models: the exact discretisation (default) and classic RK4.
+//!
+//! Both integrate the shifted state q = s − e·x (see [`crate::state_space`]), so a jump in the
+//! road gives the exact impulse c2·Δx on the wheel in either of them.
+
+use crate::discretization::DiscretizationCache;
+use crate::models::QuarterCarModel;
+use crate::outputs::Outputs;
+use crate::road::Road;
+use crate::state_space::LinearModel;
+use nalgebra::SVector;
+
+/// A value the solver refuses; the state is left untouched.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    /// A damper coefficient that is negative or not finite.
+    #[error("damper coefficient must be finite and non-negative, got {0}")]
+    InvalidDamper(f64),
+    /// A step size that is not positive and finite.
+    #[error("step size must be positive and finite, got {0}")]
+    InvalidStep(f64),
+    /// A road value that is not finite.
+    #[error("road input must be finite, got x = {0}, x_dot = {1}")]
+    InvalidRoad(f64, f64),
+}
+
+/// Everything needed to resume a solver bit-identically (FMU state, checkpoints).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSnapshot<const N: usize> {
+    /// Shifted state q = s − e·x.
+    pub q: SVector<f64, N>,
+    /// Current road displacement [m].
+    pub x: f64,
+    /// Current road velocity [m/s] (used by outputs only).
+    pub x_dot: f64,
+    /// Current damper coefficient [N·s/m].
+    pub damper: f64,
+    /// Simulated time [s].
+    pub time: f64,
+}
+
+/// Which stepper a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SolverKind {
+    /// Matrix-exponential discretisation with first-order hold on the road (exact for a
+    /// piecewise-linear road at any step).
+    #[default]
+    Exact,
+    /// Classic explicit fourth-order Runge–Kutta (cross-check; unstable above ~1.2 ms for the
+    /// CS model at 2 openings).
+    Rk4,
+}
+
+/// A quarter car advanced in time: holds the state, the road value and the damper setting.
+///
+/// With [`SolverKind::Exact`], [`QuarterCarSolver::advance`] is exact for a road that is linear
+/// over the step. Discretisations are cached per (step, damper).
+#[derive(Debug, Clone)]
+pub struct QuarterCarSolver<M, const N: usize> {
+    model: M,
+    kind: SolverKind,
+    linear: LinearModel<N>,
+    b_tilde: SVector<f64, N>,
+    q: SVector<f64, N>,
+    x: f64,
+    x_dot: f64,
+    damper: f64,
+    time: f64,
+    cache: DiscretizationCache<N>,
+}
+
+fn check_damper(damper: f64) -> Result<(), SolverError> {
+    if damper.is_finite() && damper >= 0.0 {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidDamper(damper))
+    }
+}
+
+fn check_step(h: f64) -> Result<(), SolverError> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidStep(h))
+    }
+}
+
+impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
+    /// The model at rest in static equilibrium over a flat road, at time 0.
+    pub fn new(model: M, damper: f64, kind: SolverKind) -> Result<Self, SolverError> {
+        check_damper(damper)?;
+        let linear = model.linear_model(damper);
+        Ok(Self {
+            b_tilde: linear.shifted_input(),
+            linear,
+            model,
+            kind,
+            q: SVector::zeros(),
+            x: 0.0,
+            x_dot: 0.0,
+            damper,
+            time: 0.0,
+            cache: DiscretizationCache::new(),
+        })
+    }
+
+    /// The model being solved.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The stepper in use.
+    pub fn kind(&self) -> SolverKind {
+        self.kind
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Current damper coefficient [N·s/m].
+    pub fn damper(&self) -> f64 {
+        self.damper
+    }
+
+    /// Current road displacement [m].
+    pub fn road(&self) -> f64 {
+        self.x
+    }
+
+    /// Changes the damper coefficient from now on; the physical state is continuous.
+    pub fn set_damper(&mut self, damper: f64) -> Result<(), SolverError> {
+        check_damper(damper)?;
+        if damper.to_bits() == self.damper.to_bits() {
+            return Ok(());
+        }
+        let s = self.state();
+        self.damper = damper;
+        self.linear = self.model.linear_model(damper);
+        self.b_tilde = self.linear.shifted_input();
+        self.q = self.linear.shifted_state(&s, self.x);
+        Ok(())
+    }
+
+    /// Sets the road to `x` now. A change of x is a jump: through the tyre damping it changes
+    /// the wheel velocity at once (impulse c2·Δx), exactly as a step road does.
+    pub fn set_road(&mut self, x: f64, x_dot: f64) -> Result<(), SolverError> {
+        if !(x.is_finite() && x_dot.is_finite()) {
+            return Err(SolverError::InvalidRoad(x, x_dot));
+        }
+        self.x = x;
+        self.x_dot = x_dot;
+        Ok(())
+    }
+
+    /// Advances by `h` with the road going linearly from its current value to `x_end`
+    /// (exact with [`SolverKind::Exact`]); `x_dot_end` is the road velocity reported afterwards.
+    pub fn advance(&mut self, h: f64, x_end: f64, x_dot_end: f64) -> Result<(), SolverError> {
+        check_step(h)?;
+        if !(x_end.is_finite() && x_dot_end.is_finite()) {
+            return Err(SolverError::InvalidRoad(x_end, x_dot_end));
+        }
+        let x_start = self.x;
+        match self.kind {
+            SolverKind::Exact => {
+                let d = self
+                    .cache
+                    .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde);
+                self.q = d.step(&self.q, x_start, x_end);
+            }
+            SolverKind::Rk4 => {
+                let road = |tau: f64| x_start + (x_end - x_start) * tau / h;
+                self.q = self.rk4(h, road);
+            }
+        }
+        self.x = x_end;
+        self.x_dot = x_dot_end;
+        self.time += h;
+        Ok(())
+    }
+
+    /// Advances by `h` along `road` from the current time. The road is sampled exactly by RK4
+    /// and linearly interpolated by the exact stepper; discontinuities inside the step (from
+    /// [`Road::breakpoints`]) split it so that a step or a CSV kink is honoured exactly.
+    pub fn advance_on(&mut self, road: &dyn Road, h: f64) -> Result<(), SolverError> {
+        check_step(h)?;
+        let t0 = self.time;
+        let t1 = t0 + h;
+        let mut a = t0;
+        let mut cuts = road.breakpoints(t0, t1);
+        cuts.retain(|t| *t > t0 && *t < t1);
+        cuts.push(t1);
+        for b in cuts {
+            if b <= a {
+                continue;
+            }
+            self.set_road(road.x(a), road.x_dot(a))?;
+            match self.kind {
+                SolverKind::Exact => self.advance(b - a, road.x_left(b), road.x_dot(b))?,
+                SolverKind::Rk4 => {
+                    let hh = b - a;
+                    let x_end = road.x_left(b);
+                    let sample = |tau: f64| {
+                        if tau >= hh {
+                            x_end
+                        } else {
+                            road.x(a + tau)
+                        }
+                    };
+                    self.q = self.rk4(hh, sample);
+                    self.x = x_end;
+                    self.time += hh;
+                }
+            }
+            a = b;
+        }
+        // Land exactly on t1 (no drift from summing sub-steps) and take the right limit there.
+        self.time = t1;
+        self.set_road(road.x(t1), road.x_dot(t1))
+    }
+
+    fn rk4(&self, h: f64, road: impl Fn(f64) -> f64) -> SVector<f64, N> {
+        let f = |q: &SVector<f64, N>, tau: f64| self.linear.a * q + self.b_tilde * road(tau);
+        let q = self.q;
+        let k1 = f(&q, 0.0);
+        let k2 = f(&(q + k1 * (h / 2.0)), h / 2.0);
+        let k3 = f(&(q + k2 * (h / 2.0)), h / 2.0);
+        let k4 = f(&(q + k3 * h), h);
+        q + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+    }
+
+    /// Physical state s (deviations from static equilibrium).
+    pub fn state(&self) -> SVector<f64, N> {
+        self.linear.physical_state(&self.q, self.x)
+    }
+
+    /// Replaces the physical state, keeping time, road and damper.
+    pub fn set_state(&mut self, s: &SVector<f64, N>) {
+        self.q = self.linear.shifted_state(s, self.x);
+    }
+
+    /// The outputs now.
+    pub fn outputs(&self) -> Outputs {
+        self.model
+            .outputs(self.damper, &self.state(), self.x, self.x_dot)
+    }
+
+    /// Total mechanical energy now [J].
+    pub fn energy(&self) -> f64 {
+        self.model.energy(&self.state(), self.x)
+    }
+
+    /// Everything needed to resume from here.
+    pub fn snapshot(&self) -> SolverSnapshot<N> {
+        SolverSnapshot {
+            q: self.q,
+            x: self.x,
+            x_dot: self.x_dot,
+            damper: self.damper,
+            time: self.time,
+        }
+    }
+
+    /// Resumes from a snapshot taken from a solver of the same model.
+    pub fn restore(&mut self, snap: &SolverSnapshot<N>) -> Result<(), SolverError> {
+        check_damper(snap.damper)?;
+        if !(snap.time.is_finite() && snap.x.is_finite() && snap.q.iter().all(|v| v.is_finite())) {
+            return Err(SolverError::InvalidRoad(snap.x, snap.x_dot));
+        }
+        self.damper = snap.damper;
+        self.linear = self.model.linear_model(snap.damper);
+        self.b_tilde = self.linear.shifted_input();
+        self.q = snap.q;
+        self.x = snap.x;
+        self.x_dot = snap.x_dot;
+        self.time = snap.time;
+        Ok(())
+    }
+
+    /// Back to rest at time 0 over a flat road, damper unchanged.
+    pub fn reset(&mut self) {
+        self.q = SVector::zeros();
+        self.x = 0.0;
+        self.x_dot = 0.0;
+        self.time = 0.0;
+    }
+}
+
+impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
+    /// Puts the model at rest in static equilibrium over a flat road at height `x0`
+    /// (the state solving A·s + b·x0 = 0), keeping time and damper.
+    pub fn settle_on(&mut self, x0: f64) -> Result<(), SolverError> {
+        self.set_road(x0, 0.0)?;
+        let a = nalgebra::DMatrix::from_fn(N, N, |i, j| self.linear.a[(i, j)]);
+        let rhs = nalgebra::DVector::from_fn(N, |i, _| -self.linear.b[i] * x0);
+        let s = a
+            .lu()
+            .solve(&rhs)
+            .map(|v| SVector::<f64, N>::from_fn(|i, _| v[i]))
+            .unwrap_or_else(SVector::zeros);
+        self.set_state(&s);
+        Ok(())
+    }
+}
