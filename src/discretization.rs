@@ -26,7 +26,10 @@ pub struct ExactDiscretization<const N: usize, const M: usize = 1> {
 impl<const N: usize, const M: usize> ExactDiscretization<N, M> {
     /// Discretises q̇ = A·q + B·u over a step `h` (positive and finite; callers check it).
     pub fn new(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, M>, h: f64) -> Self {
-        debug_assert!(h > 0.0 && h.is_finite(), "step size must be positive and finite");
+        debug_assert!(
+            h > 0.0 && h.is_finite(),
+            "step size must be positive and finite"
+        );
         let size = N + 2 * M;
         let mut aug = DMatrix::<f64>::zeros(size, size);
         for i in 0..N {

@@ -50,10 +50,12 @@ pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
         let d = if i == j { jw } else { Complex::new(0.0, 0.0) };
         d - Complex::new(lin.a[(i, j)], 0.0)
     });
-    let rhs = DVector::<Complex<f64>>::from_fn(N, |i, _| {
-        Complex::new(lin.b[i], 0.0) + jw * lin.e[i]
-    });
-    let s = m.lu().solve(&rhs).expect("jωI − A is singular at this frequency");
+    let rhs =
+        DVector::<Complex<f64>>::from_fn(N, |i, _| Complex::new(lin.b[i], 0.0) + jw * lin.e[i]);
+    let s = m
+        .lu()
+        .solve(&rhs)
+        .expect("jωI − A is singular at this frequency");
     let zero = SVector::<f64, N>::zeros();
     let d_x = model.outputs(damper, &zero, 1.0, 0.0).values();
     let d_xd = model.outputs(damper, &zero, 0.0, 1.0).values();

@@ -17,11 +17,13 @@ pub mod models;
 pub mod orifice;
 pub mod outputs;
 pub mod params;
+pub mod plot;
 pub mod road;
 pub mod shock;
 pub mod simulate;
 pub mod solver;
 pub mod state_space;
+pub mod study;
 pub mod weighting;
 
 pub use discretization::{DiscretizationCache, ExactDiscretization};

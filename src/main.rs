@@ -1,1 +1,418 @@
-fn main() {}
+//! `suspension`: the paper's study (no arguments) and single runs to CSV.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use suspension::frequency::frequency_response;
+use suspension::road::{Bump, Chirp, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
+use suspension::study::run_study;
+use suspension::{
+    c1_for_openings, simulate, ChangingStiffnessModel, DamperControl, ParameterSet, PassiveModel,
+    QuarterCarModel, RunOptions, SolverKind, Trajectory, OUTPUT_NAMES,
+};
+
+/// Changing-stiffness shock absorber: quarter-car models, exact solver and the paper's study.
+///
+/// Without a subcommand, runs the paper's study and writes tables, CSVs, SVG figures and a
+/// report under `out/`.
+#[derive(Parser)]
+#[command(version, about, long_about = None, allow_negative_numbers = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Reproduce the paper's study (the default): CS at every Table 2 setting and the passive
+    /// car, step and sine roads, frequency response, ISO road; writes under --out.
+    Study {
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Parameter file (.toml or .json); missing fields take Table 1 values.
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
+    /// Simulate one run and write it to CSV (`time`, then z, z_dot, z_ddot, y, y_dot, z1,
+    /// z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force).
+    Simulate(SimulateArgs),
+    /// Print the analytic frequency response |output/x| of a model at given frequencies.
+    Response {
+        /// Model.
+        #[arg(long, value_enum, default_value_t = ModelKind::Cs)]
+        model: ModelKind,
+        /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1.
+        #[arg(long, conflicts_with = "c1")]
+        openings: Option<u32>,
+        /// Damper coefficient c1 (c4 for passive) [N·s/m].
+        #[arg(long)]
+        c1: Option<f64>,
+        /// Comma-separated frequencies [Hz].
+        #[arg(long, default_value = "0.5,1,2,5,10", value_delimiter = ',')]
+        freq: Vec<f64>,
+        /// Parameter file (.toml or .json).
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModelKind {
+    /// The paper's changing-stiffness 3-DOF quarter car.
+    Cs,
+    /// The passive 2-DOF comparison car.
+    Passive,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SolverArg {
+    /// Matrix-exponential discretisation, first-order hold on the road (default).
+    Exact,
+    /// Classic fourth-order Runge–Kutta (explicit; needs a small step).
+    Rk4,
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct SimulateArgs {
+    /// Model.
+    #[arg(long, value_enum, default_value_t = ModelKind::Cs)]
+    model: ModelKind,
+    /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1 of the CS model.
+    #[arg(long, conflicts_with = "c1")]
+    openings: Option<u32>,
+    /// Damper coefficient [N·s/m]: c1 for cs, c4 for passive (default: the parameter file's).
+    #[arg(long)]
+    c1: Option<f64>,
+    /// Damper schedule, `T:C,T:C,...` (from time T [s] use coefficient C [N·s/m]).
+    #[arg(long, conflicts_with_all = ["c1", "openings"])]
+    c1_schedule: Option<String>,
+    /// Road: `step[:AMP]`, `sine:F[:AMP]`, `chirp[:F0:F1[:T[:AMP]]]`,
+    /// `bump[:HEIGHT:LENGTH[:SPEED]]`, `iso:CLASS@SPEED[:SEED]` (class A–H, m/s), or `csv:FILE`
+    /// (columns `time`, `x`; linear between samples). Amplitudes default to 0.01 m.
+    #[arg(long, default_value = "step")]
+    road: String,
+    /// End time [s].
+    #[arg(long, default_value_t = 5.0)]
+    t_end: f64,
+    /// Time step [s] (also the output interval).
+    #[arg(long, default_value_t = 1e-3)]
+    dt: f64,
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Exact)]
+    solver: SolverArg,
+    /// Parameter file (.toml or .json); missing fields take Table 1 values.
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Output CSV (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
+    match path {
+        Some(p) => ParameterSet::from_file(p).map_err(|e| e.to_string()),
+        None => Ok(ParameterSet::default()),
+    }
+}
+
+fn number(s: &str, what: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("road: {what} `{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("road: {what} must be finite, got `{s}`"))
+    }
+}
+
+/// Parses a `--road` specification.
+fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
+    let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
+    let args: Vec<&str> = if rest.is_empty() {
+        Vec::new()
+    } else {
+        rest.split(':').collect()
+    };
+    let arg = |i: usize, what: &str, default: f64| -> Result<f64, String> {
+        args.get(i).map_or(Ok(default), |s| number(s, what))
+    };
+    Ok(match kind {
+        "step" => Box::new(Step {
+            amplitude: arg(0, "step amplitude", 0.01)?,
+            time: 0.0,
+        }),
+        "sine" => {
+            let frequency = args
+                .first()
+                .ok_or_else(|| "road: sine needs a frequency, e.g. sine:2".to_string())
+                .and_then(|s| number(s, "sine frequency"))?;
+            if frequency <= 0.0 {
+                return Err("road: sine frequency must be positive".into());
+            }
+            Box::new(Sine {
+                amplitude: arg(1, "sine amplitude", 0.01)?,
+                frequency,
+            })
+        }
+        "chirp" => {
+            let duration = arg(2, "chirp duration", 10.0)?;
+            if duration <= 0.0 {
+                return Err("road: chirp duration must be positive".into());
+            }
+            Box::new(Chirp {
+                f0: arg(0, "chirp start frequency", 0.5)?,
+                f1: arg(1, "chirp end frequency", 10.0)?,
+                duration,
+                amplitude: arg(3, "chirp amplitude", 0.01)?,
+            })
+        }
+        "bump" => {
+            let d = Bump::default();
+            let b = Bump {
+                height: arg(0, "bump height", d.height)?,
+                length: arg(1, "bump length", d.length)?,
+                speed: arg(2, "bump speed", d.speed)?,
+                start: d.start,
+            };
+            if b.length <= 0.0 || b.speed <= 0.0 {
+                return Err("road: bump length and speed must be positive".into());
+            }
+            Box::new(b)
+        }
+        "iso" => {
+            let (class, speed) = args
+                .first()
+                .and_then(|s| s.split_once('@'))
+                .ok_or_else(|| "road: iso needs CLASS@SPEED, e.g. iso:C@20".to_string())?;
+            let class = IsoClass::from_letter(class)
+                .ok_or_else(|| format!("road: ISO 8608 class `{class}` is not one of A–H"))?;
+            let speed = number(speed, "iso speed")?;
+            if speed <= 0.0 {
+                return Err("road: iso speed must be positive".into());
+            }
+            let seed = match args.get(1) {
+                Some(s) => s
+                    .parse::<u64>()
+                    .map_err(|_| format!("road: iso seed `{s}` is not a whole number"))?,
+                None => 1,
+            };
+            Box::new(IsoRoad::new(class, speed, seed))
+        }
+        "csv" => {
+            if rest.is_empty() {
+                return Err("road: csv needs a file, e.g. csv:road.csv".into());
+            }
+            Box::new(SampledRoad::from_csv(Path::new(rest)).map_err(|e| e.to_string())?)
+        }
+        other => {
+            return Err(format!(
+                "road: unknown kind `{other}` (use step, sine:F, chirp, bump, iso:CLASS@SPEED or csv:FILE)"
+            ))
+        }
+    })
+}
+
+fn parse_schedule(s: &str) -> Result<Vec<(f64, f64)>, String> {
+    let mut out = Vec::new();
+    for item in s.split(',') {
+        let (t, c) = item
+            .split_once(':')
+            .ok_or_else(|| format!("c1-schedule: `{item}` is not T:C"))?;
+        let t: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| format!("c1-schedule: time `{t}` is not a number"))?;
+        let c: f64 = c
+            .trim()
+            .parse()
+            .map_err(|_| format!("c1-schedule: coefficient `{c}` is not a number"))?;
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(format!(
+                "c1-schedule: coefficient {c} must be finite and non-negative"
+            ));
+        }
+        if let Some((last, _)) = out.last() {
+            if t <= *last {
+                return Err(format!(
+                    "c1-schedule: times must increase, {t} after {last}"
+                ));
+            }
+        }
+        out.push((t, c));
+    }
+    Ok(out)
+}
+
+fn damper_control(args: &SimulateArgs, nominal: f64) -> Result<DamperControl, String> {
+    if let Some(s) = &args.c1_schedule {
+        return Ok(DamperControl::Schedule(parse_schedule(s)?));
+    }
+    let c = match (args.openings, args.c1) {
+        (Some(n), _) => c1_for_openings(n).map_err(|e| e.to_string())?,
+        (None, Some(c)) => c,
+        (None, None) => nominal,
+    };
+    if !(c.is_finite() && c >= 0.0) {
+        return Err(format!("c1 must be finite and non-negative, got {c}"));
+    }
+    Ok(DamperControl::Constant(c))
+}
+
+fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
+    let params = load_params(args.params.as_deref())?;
+    if !(args.dt.is_finite() && args.dt > 0.0) {
+        return Err(format!("--dt must be positive, got {}", args.dt));
+    }
+    if !(args.t_end.is_finite() && args.t_end > 0.0) {
+        return Err(format!("--t-end must be positive, got {}", args.t_end));
+    }
+    let road = parse_road(&args.road)?;
+    let opts = RunOptions {
+        t_end: args.t_end,
+        dt: args.dt,
+        solver: match args.solver {
+            SolverArg::Exact => SolverKind::Exact,
+            SolverArg::Rk4 => SolverKind::Rk4,
+        },
+    };
+    let steps = args.t_end / args.dt;
+    let mut shown = 0;
+    let mut bar = |f: f64| {
+        let pct = (f * 100.0) as i32;
+        if pct >= shown + 10 {
+            shown = pct - pct % 10;
+            eprint!("\rsimulating… {shown:>3} %");
+            if pct >= 100 {
+                eprintln!();
+            }
+        }
+    };
+    // Progress only for runs long enough to notice.
+    let progress: Option<&mut dyn FnMut(f64)> = if steps > 2e6 { Some(&mut bar) } else { None };
+    let traj: Trajectory = match args.model {
+        ModelKind::Cs => {
+            let model = ChangingStiffnessModel::new(params.changing_stiffness);
+            let control = damper_control(args, model.nominal_damper())?;
+            simulate(&model, road.as_ref(), &opts, control, progress)
+        }
+        ModelKind::Passive => {
+            if args.openings.is_some() {
+                return Err("--openings applies to the cs model only (use --c1 for c4)".into());
+            }
+            let model = PassiveModel::new(params.passive);
+            let control = damper_control(args, model.nominal_damper())?;
+            simulate(&model, road.as_ref(), &opts, control, progress)
+        }
+    }
+    .map_err(|e| e.to_string())?;
+    match &args.out {
+        Some(p) => {
+            let f = std::fs::File::create(p)
+                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+            traj.write_csv(std::io::BufWriter::new(f))
+        }
+        None => traj.write_csv(std::io::stdout().lock()),
+    }
+    .map_err(|e| format!("writing CSV: {e}"))
+}
+
+fn run_response(
+    model: ModelKind,
+    openings: Option<u32>,
+    c1: Option<f64>,
+    freq: &[f64],
+    params: Option<&Path>,
+) -> Result<(), String> {
+    let params = load_params(params)?;
+    let mut out = std::io::stdout().lock();
+    let mut header = vec!["frequency".to_string()];
+    header.extend(OUTPUT_NAMES.iter().map(|n| format!("|{n}/x|")));
+    writeln!(out, "{}", header.join(",")).map_err(|e| e.to_string())?;
+    for f in freq {
+        if !(f.is_finite() && *f > 0.0) {
+            return Err(format!("--freq: {f} is not a positive frequency"));
+        }
+        let r = match model {
+            ModelKind::Cs => {
+                let m = ChangingStiffnessModel::new(params.changing_stiffness);
+                let c = match openings {
+                    Some(n) => c1_for_openings(n).map_err(|e| e.to_string())?,
+                    None => c1.unwrap_or(m.nominal_damper()),
+                };
+                frequency_response(&m, c, *f)
+            }
+            ModelKind::Passive => {
+                let m = PassiveModel::new(params.passive);
+                frequency_response(&m, c1.unwrap_or(m.nominal_damper()), *f)
+            }
+        };
+        let row: Vec<String> = std::iter::once(format!("{f}"))
+            .chain(r.gains.iter().map(|g| format!("{:.6e}", g.norm())))
+            .collect();
+        writeln!(out, "{}", row.join(",")).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn run() -> Result<(), String> {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => match e.kind() {
+            clap::error::ErrorKind::DisplayHelp
+            | clap::error::ErrorKind::DisplayVersion
+            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+            // One line: clap's first line, without its usage block.
+            _ => {
+                let text = e.to_string();
+                let first = text.lines().next().unwrap_or("invalid arguments");
+                return Err(format!(
+                    "{} (see --help)",
+                    first.trim_start_matches("error: ")
+                ));
+            }
+        },
+    };
+    match cli.command.unwrap_or(Command::Study {
+        out: PathBuf::from("out"),
+        params: None,
+    }) {
+        Command::Study { out, params } => {
+            let params = load_params(params.as_deref())?;
+            let results = run_study(&params, &out, &mut |line| eprintln!("{line}"))
+                .map_err(|e| e.to_string())?;
+            let report = std::fs::read_to_string(out.join("report.md"))
+                .map_err(|e| format!("reading report: {e}"))?;
+            println!("{report}");
+            eprintln!(
+                "wrote {} step and {} sine runs, figures and report.md under {}/",
+                results.step.len(),
+                results.sine.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Simulate(args) => run_simulate(&args),
+        Command::Response {
+            model,
+            openings,
+            c1,
+            freq,
+            params,
+        } => run_response(model, openings, c1, &freq, params.as_deref()),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

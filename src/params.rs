@@ -40,7 +40,10 @@ fn invalid(field: &str, reason: impl Into<String>) -> ParamError {
 /// Checks that `value` is a finite number strictly greater than zero (masses).
 pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
     if !value.is_finite() {
-        return Err(invalid(field, format!("must be a finite number, got {value}")));
+        return Err(invalid(
+            field,
+            format!("must be a finite number, got {value}"),
+        ));
     }
     if value <= 0.0 {
         return Err(invalid(field, format!("must be positive, got {value}")));
@@ -51,7 +54,10 @@ pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
 /// Checks that `value` is a finite number greater than or equal to zero (stiffness, damping).
 pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
     if !value.is_finite() {
-        return Err(invalid(field, format!("must be a finite number, got {value}")));
+        return Err(invalid(
+            field,
+            format!("must be a finite number, got {value}"),
+        ));
     }
     if value < 0.0 {
         return Err(invalid(field, format!("must not be negative, got {value}")));

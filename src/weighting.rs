@@ -35,14 +35,38 @@ fn wk_sections() -> [Biquad; 4] {
     let (q1, q4, q5, q6) = (FRAC_1_SQRT_2, 0.63, 0.91, 0.91);
     [
         // high-pass band limit
-        Biquad { n2: 1.0, n1: 0.0, n0: 0.0, a1: w1 / q1, a0: w1 * w1 },
+        Biquad {
+            n2: 1.0,
+            n1: 0.0,
+            n0: 0.0,
+            a1: w1 / q1,
+            a0: w1 * w1,
+        },
         // low-pass band limit
-        Biquad { n2: 0.0, n1: 0.0, n0: w2 * w2, a1: w2 / q1, a0: w2 * w2 },
+        Biquad {
+            n2: 0.0,
+            n1: 0.0,
+            n0: w2 * w2,
+            a1: w2 / q1,
+            a0: w2 * w2,
+        },
         // a–v transition: (1 + s/ω3) / (1 + s/(Q4ω4) + s²/ω4²)
-        Biquad { n2: 0.0, n1: w4 * w4 / w3, n0: w4 * w4, a1: w4 / q4, a0: w4 * w4 },
+        Biquad {
+            n2: 0.0,
+            n1: w4 * w4 / w3,
+            n0: w4 * w4,
+            a1: w4 / q4,
+            a0: w4 * w4,
+        },
         // upward step: (1 + s/(Q5ω5) + s²/ω5²)/(1 + s/(Q6ω6) + s²/ω6²)·(ω5/ω6)², which is
         // the ratio of the two monic polynomials (gain (ω5/ω6)² ≈ 0.5 at DC, 1 at high f).
-        Biquad { n2: 1.0, n1: w5 / q5, n0: w5 * w5, a1: w6 / q6, a0: w6 * w6 },
+        Biquad {
+            n2: 1.0,
+            n1: w5 / q5,
+            n0: w5 * w5,
+            a1: w6 / q6,
+            a0: w6 * w6,
+        },
     ]
 }
 

@@ -1,0 +1,207 @@
+//! Every bad input gets a clear error naming the field (or option) and the reason.
+
+use std::io::Write;
+use std::process::Command;
+use suspension::road::SampledRoad;
+use suspension::solver::QuarterCarSolver;
+use suspension::{c1_for_openings, ChangingStiffnessModel, ParamError, ParameterSet, SolverKind};
+
+fn toml_err(text: &str) -> String {
+    ParameterSet::from_toml_str(text).unwrap_err().to_string()
+}
+
+#[test]
+fn non_positive_mass_is_named() {
+    let e = toml_err("[changing_stiffness]\nm1 = 0.0\n");
+    assert_eq!(
+        e,
+        "parameter `changing_stiffness.m1`: must be positive, got 0"
+    );
+    let e = toml_err("[passive]\nm4 = -3.0\n");
+    assert!(
+        e.contains("`passive.m4`") && e.contains("must be positive"),
+        "{e}"
+    );
+}
+
+#[test]
+fn negative_stiffness_is_named() {
+    let e = toml_err("[changing_stiffness]\nk2 = -1.0\n");
+    assert_eq!(
+        e,
+        "parameter `changing_stiffness.k2`: must not be negative, got -1"
+    );
+}
+
+#[test]
+fn nan_is_named() {
+    let e = toml_err("[changing_stiffness]\nc2 = nan\n");
+    assert!(
+        e.contains("`changing_stiffness.c2`") && e.contains("finite"),
+        "{e}"
+    );
+    let e = toml_err("[passive]\nks = inf\n");
+    assert!(e.contains("`passive.ks`") && e.contains("finite"), "{e}");
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let e = toml_err("[changing_stiffness]\nk4 = 1.0\n");
+    assert!(e.contains("unknown field `k4`"), "{e}");
+    let e = toml_err("[tyre]\nk = 1.0\n");
+    assert!(e.contains("unknown field `tyre`"), "{e}");
+    let e = ParameterSet::from_json_str(r#"{"passive": {"mass": 3}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown field `mass`"), "{e}");
+}
+
+#[test]
+fn wrong_type_is_reported() {
+    let e = toml_err("[changing_stiffness]\nm1 = \"heavy\"\n");
+    assert!(e.contains("m1") || e.contains("invalid type"), "{e}");
+}
+
+#[test]
+fn files_load_by_extension_and_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("p.json");
+    std::fs::write(&good, r#"{"changing_stiffness": {"m1": 250.0}}"#).unwrap();
+    let set = ParameterSet::from_file(&good).unwrap();
+    assert_eq!(set.changing_stiffness.m1, 250.0);
+    assert_eq!(set.changing_stiffness.k1, 5190.0);
+    let bad = dir.path().join("p.yaml");
+    std::fs::write(&bad, "x").unwrap();
+    let e = ParameterSet::from_file(&bad).unwrap_err();
+    assert!(matches!(e, ParamError::File { .. }));
+    assert!(e.to_string().contains("p.yaml") && e.to_string().contains(".toml or .json"));
+    let missing = dir.path().join("none.toml");
+    assert!(ParameterSet::from_file(&missing)
+        .unwrap_err()
+        .to_string()
+        .contains("none.toml"));
+}
+
+#[test]
+fn unknown_openings_are_refused() {
+    assert_eq!(c1_for_openings(6).unwrap(), 1000.0);
+    let e = c1_for_openings(3).unwrap_err().to_string();
+    assert!(e.contains("3 orifice openings is not in Table 2"), "{e}");
+}
+
+#[test]
+fn solver_refuses_bad_values_and_keeps_its_state() {
+    let mut s = QuarterCarSolver::new(ChangingStiffnessModel::default(), 1000.0, SolverKind::Exact)
+        .unwrap();
+    s.advance(1e-3, 0.01, 0.0).unwrap();
+    let before = s.snapshot();
+    assert!(s.set_damper(f64::NAN).is_err());
+    assert!(s.set_damper(-1.0).is_err());
+    assert!(s.advance(0.0, 0.0, 0.0).is_err());
+    assert!(s.advance(-1e-3, 0.0, 0.0).is_err());
+    assert!(s.advance(1e-3, f64::INFINITY, 0.0).is_err());
+    assert!(s.set_road(f64::NAN, 0.0).is_err());
+    assert_eq!(s.snapshot(), before);
+    assert!(QuarterCarSolver::new(
+        ChangingStiffnessModel::default(),
+        f64::NAN,
+        SolverKind::Exact
+    )
+    .is_err());
+}
+
+#[test]
+fn bad_road_samples_are_refused_with_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("road.csv");
+    std::fs::write(&p, "time,x\n0,0\n0.1,0.01\n0.1,0.02\n").unwrap();
+    let e = SampledRoad::from_csv(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("increase strictly") && e.contains("sample 3"),
+        "{e}"
+    );
+    std::fs::write(&p, "time,x\n0,0\n0.1,abc\n").unwrap();
+    let e = SampledRoad::from_csv(&p).unwrap_err().to_string();
+    assert!(e.contains("line 3") && e.contains("`abc`"), "{e}");
+    std::fs::write(&p, "t,height\n0,0\n").unwrap();
+    let e = SampledRoad::from_csv(&p).unwrap_err().to_string();
+    assert!(e.contains("no `time` column"), "{e}");
+}
+
+fn cli(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn cli_errors_are_one_clear_line_with_non_zero_exit() {
+    for (args, needle) in [
+        (vec!["simulate", "--road", "wave"], "unknown kind `wave`"),
+        (vec!["simulate", "--road", "sine"], "sine needs a frequency"),
+        (
+            vec!["simulate", "--road", "iso:Z@20"],
+            "class `Z` is not one of A–H",
+        ),
+        (
+            vec!["simulate", "--openings", "3"],
+            "3 orifice openings is not in Table 2",
+        ),
+        (vec!["simulate", "--dt", "0"], "--dt must be positive"),
+        (
+            vec!["simulate", "--c1", "-5"],
+            "c1 must be finite and non-negative",
+        ),
+        (
+            vec!["simulate", "--road", "csv:/nonexistent.csv"],
+            "/nonexistent.csv",
+        ),
+        (
+            vec!["simulate", "--c1-schedule", "0:100,0:50"],
+            "times must increase",
+        ),
+    ] {
+        let (ok, _, err) = cli(&args);
+        assert!(!ok, "{args:?} should fail");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(
+            lines[0].starts_with("error: ") && lines[0].contains(needle),
+            "{args:?}: {err}"
+        );
+    }
+    let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
+    writeln!(f, "[changing_stiffness]\nm3 = -1.0").unwrap();
+    let (ok, _, err) = cli(&["simulate", "--params", f.path().to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        err.contains("`changing_stiffness.m3`: must be positive"),
+        "{err}"
+    );
+}
+
+#[test]
+fn cli_simulate_writes_the_documented_columns() {
+    let (ok, out, err) = cli(&[
+        "simulate",
+        "--road",
+        "sine:2",
+        "--t-end",
+        "0.01",
+        "--openings",
+        "4",
+    ]);
+    assert!(ok, "{err}");
+    let mut lines = out.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time,z,z_dot,z_ddot,y,y_dot,z1,z1_dot,travel,damper_force,spring1_force,spring2_force,tire_force"
+    );
+    assert_eq!(lines.count(), 11);
+}

@@ -1,0 +1,183 @@
+//! The exact solver against references that share none of its code: equations (1)–(3) written
+//! out again here and integrated by RK4 at a step 100× smaller, the library's own RK4, and the
+//! known impulse of a road step.
+
+use suspension::road::{Bump, Road, Sine, Step};
+use suspension::{
+    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
+    SolverKind,
+};
+
+/// Equations (1)–(3) (m2·ÿ on the left of (3)) as a first-order system, written independently
+/// of the library. State: [z, ż, z1, ż1, y, ẏ].
+fn paper_rhs(p: &ChangingStiffnessParams, s: &[f64; 6], x: f64, x_dot: f64) -> [f64; 6] {
+    let [z, zd, z1, z1d, y, yd] = *s;
+    let zdd = (-p.k1 * (z - y) - p.k2 * (z - z1)) / p.m1;
+    let z1dd = (-p.c1 * (z1d - yd) + p.k2 * (z - z1)) / p.m3;
+    let ydd = (p.k1 * (z - y) - p.k3 * (y - x) - p.c2 * (yd - x_dot) + p.c1 * (z1d - yd)) / p.m2;
+    [zd, zdd, z1d, z1dd, yd, ydd]
+}
+
+/// Fine RK4 of the paper's equations; a step at t = 0 enters as its impulse ẏ(0⁺) = c2·Δx/m2.
+fn reference(p: &ChangingStiffnessParams, road: &dyn Road, t_end: f64, h: f64) -> Vec<[f64; 6]> {
+    let dx0 = road.x(0.0) - road.x_left(0.0);
+    let x0 = road.x_left(0.0);
+    let mut s = [x0, 0.0, x0, 0.0, x0, p.c2 * dx0 / p.m2];
+    let n = (t_end / h).round() as usize;
+    let mut out = vec![s];
+    for k in 0..n {
+        let t = k as f64 * h;
+        let f = |s: &[f64; 6], t: f64| paper_rhs(p, s, road.x(t), road.x_dot(t));
+        let add = |a: &[f64; 6], b: &[f64; 6], c: f64| {
+            let mut r = *a;
+            for i in 0..6 {
+                r[i] += b[i] * c;
+            }
+            r
+        };
+        let k1 = f(&s, t);
+        let k2 = f(&add(&s, &k1, h / 2.0), t + h / 2.0);
+        let k3 = f(&add(&s, &k2, h / 2.0), t + h / 2.0);
+        let k4 = f(&add(&s, &k3, h), t + h);
+        for i in 0..6 {
+            s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        out.push(s);
+    }
+    out
+}
+
+fn max_error(road: &dyn Road, dt: f64, t_end: f64, fine: f64) -> (f64, f64) {
+    let model = ChangingStiffnessModel::default();
+    let p = model.params;
+    let opts = RunOptions {
+        t_end,
+        dt,
+        solver: SolverKind::Exact,
+    };
+    let traj = simulate(&model, road, &opts, DamperControl::Constant(p.c1), None).unwrap();
+    let refs = reference(&p, road, t_end, fine);
+    let ratio = (dt / fine).round() as usize;
+    let z = traj.series("z");
+    let mut err: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for k in 0..z.len() {
+        let r = refs[k * ratio];
+        err = err.max((z[k] - r[0]).abs());
+        peak = peak.max(r[0].abs());
+    }
+    (err, peak)
+}
+
+#[test]
+fn step_matches_independent_fine_rk4_to_1e_9_of_peak() {
+    // The exact solver is exact for a step at any dt: only the reference's own error remains.
+    let (err, peak) = max_error(&Step::default(), 1e-3, 3.0, 2e-6);
+    assert!(err < 1e-9 * peak, "error {err:e} vs peak {peak:e}");
+}
+
+#[test]
+fn exact_solver_is_exact_for_a_step_at_a_coarse_step() {
+    // 1/60 s, forty times the step at which RK4 turns unstable for this system.
+    let (err, peak) = max_error(&Step::default(), 1.0 / 60.0, 3.0, 1.0 / 60.0 / 8000.0);
+    assert!(err < 1e-9 * peak, "error {err:e} vs peak {peak:e}");
+}
+
+#[test]
+fn sine_and_bump_converge_to_the_reference_at_second_order() {
+    // First-order hold on a smooth road: error ∝ dt². Halving dt must quarter it.
+    for road in [
+        Box::new(Sine {
+            amplitude: 0.01,
+            frequency: 5.0,
+        }) as Box<dyn Road>,
+        Box::new(Bump::default()),
+    ] {
+        let (e1, peak) = max_error(road.as_ref(), 1e-3, 1.0, 1e-6);
+        let (e2, _) = max_error(road.as_ref(), 5e-4, 1.0, 1e-6);
+        let order = (e1 / e2).log2();
+        assert!(
+            (order - 2.0).abs() < 0.15,
+            "{}: order {order}",
+            road.describe()
+        );
+        assert!(
+            e1 < 2e-4 * peak,
+            "{}: error {e1:e} vs peak {peak:e}",
+            road.describe()
+        );
+    }
+}
+
+#[test]
+fn library_rk4_agrees_with_exact_at_a_small_step() {
+    let model = ChangingStiffnessModel::default();
+    let road = Sine {
+        amplitude: 0.01,
+        frequency: 2.0,
+    };
+    let run = |solver, dt| {
+        simulate(
+            &model,
+            &road,
+            &RunOptions {
+                t_end: 2.0,
+                dt,
+                solver,
+            },
+            DamperControl::Constant(model.params.c1),
+            None,
+        )
+        .unwrap()
+        .series("z")
+    };
+    // Same step: both see the same road samples; exact's FOH and RK4's exact sampling differ by
+    // the FOH's O(dt²) interpolation only.
+    let exact = run(SolverKind::Exact, 1e-4);
+    let rk4 = run(SolverKind::Rk4, 1e-4);
+    let err = exact
+        .iter()
+        .zip(&rk4)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(err < 1e-8, "exact vs RK4 at 0.1 ms: {err:e} m");
+}
+
+#[test]
+fn rk4_is_unstable_where_the_exact_solver_is_not() {
+    let model = ChangingStiffnessModel::default();
+    let opts = RunOptions {
+        t_end: 1.0,
+        dt: 2e-3,
+        solver: SolverKind::Rk4,
+    };
+    let traj = simulate(
+        &model,
+        &Step::default(),
+        &opts,
+        DamperControl::Constant(2239.2128),
+        None,
+    )
+    .unwrap();
+    let last = traj.series("z").last().copied().unwrap();
+    assert!(
+        !last.is_finite() || last.abs() > 1.0,
+        "RK4 at 2 ms should blow up, z = {last}"
+    );
+}
+
+#[test]
+fn road_step_gives_the_tyre_damping_impulse() {
+    let model = ChangingStiffnessModel::default();
+    let p = model.params;
+    let traj = simulate(
+        &model,
+        &Step::default(),
+        &RunOptions::default(),
+        DamperControl::Constant(p.c1),
+        None,
+    )
+    .unwrap();
+    let expected = p.c2 * 0.01 / p.m2; // 0.0833 m/s
+    assert!((traj.outputs[0].y_dot - expected).abs() < 1e-15);
+    assert_eq!(traj.outputs[0].z, 0.0);
+}
