@@ -1,1 +1,106 @@
-fn main() {}
+//! Cost of the exact step against RK4: one step, and a 10 s run at 1 kHz, against RK4 at the
+//! same step and at the step RK4 needs for the same accuracy (found at start-up and printed).
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use std::time::Duration;
+use suspension::road::{Road, Sine, Step};
+use suspension::solver::QuarterCarSolver;
+use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+
+const C1: f64 = 2239.2128;
+
+fn run(kind: SolverKind, dt: f64, t_end: f64, road: &dyn Road) -> Vec<f64> {
+    let model = ChangingStiffnessModel::default();
+    simulate(
+        &model,
+        road,
+        &RunOptions { t_end, dt, solver: kind },
+        DamperControl::Constant(C1),
+        None,
+    )
+    .unwrap()
+    .series("z")
+}
+
+/// Max |z − z_ref| on the common 1 ms grid.
+fn error(z: &[f64], dt: f64, reference: &[f64], ref_dt: f64) -> f64 {
+    let every = (1e-3 / dt).round() as usize;
+    let ref_every = (1e-3 / ref_dt).round() as usize;
+    z.iter()
+        .step_by(every)
+        .zip(reference.iter().step_by(ref_every))
+        .fold(0.0, |m, (a, b)| m.max((a - b).abs()))
+}
+
+/// The largest RK4 step (1 ms halved repeatedly) whose error over `road` is at most `target`
+/// (or the exact solver's own error at 1 ms, whichever is larger); printed with the errors.
+fn matched_rk4_step(road: &dyn Road, target: f64) -> f64 {
+    let t_end = 2.0;
+    let ref_dt = 1e-6;
+    let reference = run(SolverKind::Rk4, ref_dt, t_end, road);
+    let exact = error(&run(SolverKind::Exact, 1e-3, t_end, road), 1e-3, &reference, ref_dt);
+    let goal = target.max(exact);
+    let mut dt = 1e-3;
+    let mut e = error(&run(SolverKind::Rk4, dt, t_end, road), dt, &reference, ref_dt);
+    let rk4_1ms = e;
+    while !(e <= goal) && dt > 2e-6 {
+        dt /= 2.0;
+        e = error(&run(SolverKind::Rk4, dt, t_end, road), dt, &reference, ref_dt);
+    }
+    eprintln!(
+        "{}: max |z error| over 2 s vs RK4 at 1 µs: exact @1 ms {exact:.3e} m, RK4 @1 ms \
+         {rk4_1ms:.3e} m; RK4 reaches {goal:.1e} m at {:.4} ms ({e:.3e} m)",
+        road.describe(),
+        dt * 1e3
+    );
+    dt
+}
+
+fn bench(c: &mut Criterion) {
+    let model = ChangingStiffnessModel::default();
+    let mut group = c.benchmark_group("one_step_1ms");
+    for (name, kind) in [("exact", SolverKind::Exact), ("rk4", SolverKind::Rk4)] {
+        let mut s = QuarterCarSolver::new(model, C1, kind).unwrap();
+        s.advance(1e-3, 0.01, 0.0).unwrap(); // fill the cache outside the timing
+        let mut x = 0.0;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                x = if x == 0.0 { 1e-3 } else { 0.0 };
+                s.advance(black_box(1e-3), black_box(x), 0.0).unwrap();
+            })
+        });
+    }
+    group.finish();
+
+    // The step: the first-order hold is exact, so the exact solver's error is rounding only;
+    // RK4 is asked for 1e-9 of the step height. The sine: the hold's O(dt²) interpolation of
+    // the road is the exact solver's only error, and RK4 is asked to match it.
+    let roads: [(&str, Box<dyn Road>, f64); 2] = [
+        ("run_10s_step", Box::new(Step::default()), 1e-11),
+        ("run_10s_sine_5hz", Box::new(Sine { amplitude: 0.01, frequency: 5.0 }), 0.0),
+    ];
+    for (group_name, road, target) in roads {
+        let matched = matched_rk4_step(road.as_ref(), target);
+        let mut group = c.benchmark_group(group_name);
+        group.sample_size(10);
+        group.bench_function("exact_1ms", |b| {
+            b.iter(|| run(SolverKind::Exact, 1e-3, 10.0, road.as_ref()))
+        });
+        group.bench_function("rk4_1ms", |b| {
+            b.iter(|| run(SolverKind::Rk4, 1e-3, 10.0, road.as_ref()))
+        });
+        group.bench_function(format!("rk4_matched_{:.4}ms", matched * 1e3), |b| {
+            b.iter(|| run(SolverKind::Rk4, matched, 10.0, road.as_ref()))
+        });
+        group.finish();
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    targets = bench
+}
+criterion_main!(benches);
