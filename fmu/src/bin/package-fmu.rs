@@ -1,0 +1,48 @@
+//! Builds `target/fmu/ChangingStiffnessQuarterCar.fmu` and `target/fmu/ChangingStiffnessShock.fmu`
+//! from the shared library next to this executable. It refuses to package when `modelDescription/`
+//! differs from the code's tables, unless given `--update-model-descriptions` (which rewrites it).
+//!
+//! `cargo run --release -p suspension-fmu --bin package-fmu`
+
+use std::path::PathBuf;
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("package-fmu: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<(), String> {
+    let update = std::env::args().any(|a| a == "--update-model-descriptions");
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let profile_dir = exe.parent().ok_or("no executable directory")?.to_path_buf();
+    let so = profile_dir.join("libsuspension_fmu.so");
+    if !so.exists() {
+        return Err(format!(
+            "{} not found: build the library first",
+            so.display()
+        ));
+    }
+    let target = profile_dir.parent().ok_or("no target directory")?;
+    let out = target.join("fmu");
+    let md_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
+    for info in suspension_fmu::models() {
+        let p = suspension_fmu::package::write_fmu(info, &so, &out).map_err(|e| e.to_string())?;
+        println!("wrote {}", p.display());
+        let md = md_dir.join(format!("{}.xml", info.identifier));
+        let text = info.model_description();
+        if std::fs::read_to_string(&md).ok().as_deref() != Some(text.as_str()) {
+            if !update {
+                return Err(format!(
+                    "{} differs from the code's variable table: run with --update-model-descriptions \
+                     after checking the change",
+                    md.display()
+                ));
+            }
+            std::fs::write(&md, text).map_err(|e| e.to_string())?;
+            println!("updated {}", md.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,38 @@
+//! What the FMI plumbing ([`crate::instance`]) needs from a model: the equations stay in the
+//! core crate, a model here only maps variables onto the core's solver.
+
+use crate::variables::ModelInfo;
+
+/// A co-simulation model behind one FMU.
+///
+/// Values are indexed by value reference (see [`ModelInfo::variables`]); the instance has
+/// already checked each value against its variable's [`crate::variables::Range`].
+pub trait Model: Send {
+    /// The static description.
+    fn info(&self) -> &'static ModelInfo;
+    /// (Re)builds the model from parameter and input `values`, at rest over the inputs.
+    fn configure(&mut self, values: &[f64]) -> Result<(), String>;
+    /// Input `vr` changed to `value` with time derivative `derivative` at the current point.
+    /// On error nothing has changed.
+    fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String>;
+    /// The value of output `vr` now (only called once configured).
+    fn output(&self, vr: u32) -> f64;
+    /// Advances by `h` with each input `v` moving as `values[v] + derivatives[v]·τ`; writes the
+    /// inputs' values at the end of the step back into `values`. On error nothing has changed.
+    fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String>;
+    /// The dynamic state as numbers (empty when not configured).
+    fn save(&self) -> Vec<f64>;
+    /// Restores what [`Model::save`] gave (the model is configured from the same values first).
+    fn load(&mut self, data: &[f64]) -> Result<(), String>;
+}
+
+/// The model for a GUID, if it is one of this library's.
+pub fn model_for_guid(guid: &str) -> Option<Box<dyn Model>> {
+    if guid == crate::guids().0 {
+        Some(Box::new(crate::quarter_car::QuarterCarFmu::default()))
+    } else if guid == crate::guids().1 {
+        Some(Box::new(crate::shock::ShockFmu::default()))
+    } else {
+        None
+    }
+}

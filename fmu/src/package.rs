@@ -1,0 +1,100 @@
+//! Writes the `.fmu` archives: `modelDescription.xml`, `binaries/linux64/<id>.so` and
+//! `documentation/index.html`.
+
+use crate::variables::{Causality, ModelInfo};
+use std::io::Write;
+use std::path::Path;
+
+/// `documentation/index.html` for `info`: equations, variables, Table 2, use.
+pub fn documentation(info: &ModelInfo) -> String {
+    let mut rows = String::new();
+    for (vr, v) in info.variables.iter().enumerate() {
+        let start = v.start.map(|s| format!("{s}")).unwrap_or_default();
+        let deps = if v.causality == Causality::Output {
+            if v.depends_on.is_empty() {
+                "none (state only)".to_string()
+            } else {
+                v.depends_on.join(", ")
+            }
+        } else {
+            String::new()
+        };
+        rows.push_str(&format!(
+            "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{start}</td><td>{deps}</td><td>{}</td></tr>\n",
+            v.name, v.causality.as_str(), v.unit, v.description
+        ));
+    }
+    let mut table2 = String::new();
+    for (n, c1) in suspension::orifice::TABLE_2 {
+        table2.push_str(&format!("<tr><td>{n}</td><td>{c1}</td></tr>\n"));
+    }
+    let equations = if info.identifier == crate::quarter_car::INFO.identifier {
+        "m1·z̈  = −k1(z − y) − k2(z − z1)\n\
+         m3·z̈1 = −c1(ż1 − ẏ) + k2(z − z1)\n\
+         m2·ÿ  =  k1(z − y) − k3(y − x) − c2(ẏ − ẋ) + c1(ż1 − ẏ)\n\n\
+         All displacements are deviations from static equilibrium. The FMU starts at rest in\n\
+         static equilibrium over the value x has when initialisation ends. A change of x between\n\
+         communication points is a road jump: through c2 it changes ẏ at once by c2·Δx/m2.\n\
+         With fmi2SetRealInputDerivatives (order 1) the road is x + ẋ·τ over the step, solved\n\
+         exactly (matrix exponential, first-order hold); without it x is held over the step."
+    } else {
+        "m3·z̈1     = −c1(ż1 − v_wheel) + k2(x_chassis − z1)\n\
+         f_chassis = −k1(x_chassis − x_wheel) − k2(x_chassis − z1) + preload\n\
+         f_wheel   =  k1(x_chassis − x_wheel) + c1(ż1 − v_wheel) − preload\n\n\
+         f_chassis + f_wheel = −m3·z̈1. The preload is the main spring's force at the design\n\
+         position (compression positive): the static load it carries under gravity. The FMU\n\
+         starts with m3 where the k2 branch is relaxed (z1 = x_chassis, ż1 = v_chassis). The\n\
+         mount motion is linear over a step with input derivatives (exact), held without."
+    };
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\
+         <h1>{id}</h1>\n<p>{desc}. FMI 2.0 Co-Simulation, linux64.</p>\n\
+         <h2>Equations</h2>\n<pre>{equations}</pre>\n\
+         <h2>Variables</h2>\n<table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th>\
+         <th>unit</th><th>start</th><th>direct dependencies</th><th>description</th></tr>\n{rows}</table>\n\
+         <h2>Table 2: damper coefficient per number of orifice openings</h2>\n\
+         <table border=\"1\"><tr><th>openings</th><th>c1 [N·s/m]</th></tr>\n{table2}</table>\n\
+         <h2>Use</h2>\n<p>Parameters are fixed: set them before fmi2ExitInitializationMode. Inputs\n\
+         may be set at every communication point. c1 must be positive and finite. The damper is\n\
+         constant over a step (with a c1 derivative, its mid-step value is used). Any refused call\n\
+         (wrong state, unknown value reference, NaN/Inf, step ≤ 0, wrong communication point,\n\
+         foreign or truncated state) returns fmi2Error with the reason logged under\n\
+         logStatusError and leaves the instance unchanged.</p>\n\
+         <pre>import fmpy\nfmpy.simulate_fmu('{id}.fmu', stop_time=1.0, output_interval=1e-3)</pre>\n\
+         </body></html>\n",
+        id = info.identifier,
+        desc = info.description,
+    )
+}
+
+/// Writes `<out_dir>/<id>.fmu` with the shared library `so`.
+pub fn write_fmu(
+    info: &ModelInfo,
+    so: &Path,
+    out_dir: &Path,
+) -> std::io::Result<std::path::PathBuf> {
+    let binary = std::fs::read(so)?;
+    std::fs::create_dir_all(out_dir)?;
+    let path = out_dir.join(format!("{}.fmu", info.identifier));
+    let file = std::fs::File::create(&path)?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let entries: [(String, Vec<u8>); 3] = [
+        (
+            "modelDescription.xml".into(),
+            info.model_description().into_bytes(),
+        ),
+        (format!("binaries/linux64/{}.so", info.identifier), binary),
+        (
+            "documentation/index.html".into(),
+            documentation(info).into_bytes(),
+        ),
+    ];
+    for (name, data) in entries {
+        zip.start_file(name, opts).map_err(std::io::Error::other)?;
+        zip.write_all(&data)?;
+    }
+    zip.finish().map_err(std::io::Error::other)?;
+    Ok(path)
+}

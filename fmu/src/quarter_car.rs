@@ -1,0 +1,251 @@
+//! `ChangingStiffnessQuarterCar`: the paper's whole quarter car, road in, body motion out.
+//! The equations and the exact solver are the core's ([`suspension::QuarterCarSolver`]).
+
+use crate::model::Model;
+use crate::variables::{ModelInfo, Range, Variable};
+use suspension::solver::SolverSnapshot;
+use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, QuarterCarSolver, SolverKind};
+
+/// Value reference of the road input `x`.
+pub const VR_X: u32 = 0;
+/// Value reference of the damper input `c1`.
+pub const VR_C1: u32 = 1;
+/// Value reference of the first output (`z`); the 12 outputs follow in the core's order.
+pub const VR_FIRST_OUTPUT: u32 = 2;
+/// Value reference of the first parameter (`m1`).
+pub const VR_FIRST_PARAMETER: u32 = 14;
+
+const P: ChangingStiffnessParams = ChangingStiffnessParams {
+    m1: 200.0,
+    m2: 12.0,
+    m3: 1.0,
+    k1: 5190.0,
+    k2: 49050.0,
+    k3: 365_600.0,
+    c1: 2239.2128,
+    c2: 100.0,
+};
+
+/// The variable table (value reference = index).
+pub const VARIABLES: [Variable; 21] = [
+    Variable::input(
+        "x",
+        0.0,
+        Range::Finite,
+        "m",
+        "Road displacement under the tyre, up positive",
+    ),
+    Variable::input(
+        "c1",
+        P.c1,
+        Range::Positive,
+        "N.s/m",
+        "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)",
+    ),
+    Variable::output(
+        "z",
+        "m",
+        "Sprung-mass displacement from static equilibrium",
+        &[],
+    ),
+    Variable::output("z_dot", "m/s", "Sprung-mass velocity", &[]),
+    Variable::output("z_ddot", "m/s2", "Sprung-mass acceleration", &[]),
+    Variable::output(
+        "y",
+        "m",
+        "Unsprung-mass displacement from static equilibrium",
+        &[],
+    ),
+    Variable::output(
+        "y_dot",
+        "m/s",
+        "Unsprung-mass velocity (a road jump changes it at once by c2*dx/m2)",
+        &["x"],
+    ),
+    Variable::output(
+        "z1",
+        "m",
+        "Displacement of the m3 point between spring 2 and damper 1",
+        &[],
+    ),
+    Variable::output("z1_dot", "m/s", "Velocity of the m3 point", &[]),
+    Variable::output("travel", "m", "Suspension travel z - y", &[]),
+    Variable::output(
+        "damper_force",
+        "N",
+        "Damper force c1*(z1_dot - y_dot)",
+        &["x", "c1"],
+    ),
+    Variable::output("spring1_force", "N", "Main spring force k1*(z - y)", &[]),
+    Variable::output(
+        "spring2_force",
+        "N",
+        "Central spring force k2*(z - z1)",
+        &[],
+    ),
+    Variable::output(
+        "tire_force",
+        "N",
+        "Dynamic tyre force k3*(y - x) + c2*(y_dot - x_dot), tension positive",
+        &["x"],
+    ),
+    Variable::parameter("m1", P.m1, Range::Positive, "kg", "Sprung mass"),
+    Variable::parameter("m2", P.m2, Range::Positive, "kg", "Unsprung mass"),
+    Variable::parameter(
+        "m3",
+        P.m3,
+        Range::Positive,
+        "kg",
+        "Mass between spring 2 and damper 1",
+    ),
+    Variable::parameter(
+        "k1",
+        P.k1,
+        Range::NonNegative,
+        "N/m",
+        "Peripheral (main) spring stiffness",
+    ),
+    Variable::parameter(
+        "k2",
+        P.k2,
+        Range::NonNegative,
+        "N/m",
+        "Central spring stiffness",
+    ),
+    Variable::parameter("k3", P.k3, Range::NonNegative, "N/m", "Tyre rate"),
+    Variable::parameter("c2", P.c2, Range::NonNegative, "N.s/m", "Tyre damping"),
+];
+
+/// The model's description.
+pub static INFO: ModelInfo = ModelInfo {
+    identifier: "ChangingStiffnessQuarterCar",
+    description: "Changing-stiffness 3-DOF quarter car (spring k1 in parallel with spring k2 - mass m3 - variable damper c1; tyre k3, c2), exact first-order-hold solver",
+    variables: &VARIABLES,
+    default_experiment: (0.0, 2.0, 0.001),
+};
+
+type Solver = QuarterCarSolver<ChangingStiffnessModel, 6>;
+
+/// The quarter car behind the FMU: the core solver, once configured.
+#[derive(Debug, Default)]
+pub struct QuarterCarFmu {
+    solver: Option<Solver>,
+}
+
+fn params_from(values: &[f64]) -> ChangingStiffnessParams {
+    let p = |i: u32| values[(VR_FIRST_PARAMETER + i) as usize];
+    ChangingStiffnessParams {
+        m1: p(0),
+        m2: p(1),
+        m3: p(2),
+        k1: p(3),
+        k2: p(4),
+        k3: p(5),
+        c1: values[VR_C1 as usize],
+        c2: p(6),
+    }
+}
+
+impl Model for QuarterCarFmu {
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn configure(&mut self, values: &[f64]) -> Result<(), String> {
+        let params = params_from(values);
+        params.validate().map_err(|e| e.to_string())?;
+        let mut solver = QuarterCarSolver::new(
+            ChangingStiffnessModel::new(params),
+            params.c1,
+            SolverKind::Exact,
+        )
+        .map_err(|e| e.to_string())?;
+        solver
+            .settle_on(values[VR_X as usize])
+            .map_err(|e| e.to_string())?;
+        self.solver = Some(solver);
+        Ok(())
+    }
+
+    fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
+        let solver = self.solver.as_mut().ok_or("model not configured")?;
+        match vr {
+            VR_X => solver.set_road(value, derivative),
+            VR_C1 => solver.set_damper(value),
+            _ => return Err(format!("value reference {vr} is not an input")),
+        }
+        .map_err(|e| e.to_string())
+    }
+
+    fn output(&self, vr: u32) -> f64 {
+        match (self.solver.as_ref(), vr.checked_sub(VR_FIRST_OUTPUT)) {
+            (Some(s), Some(i)) if i < 12 => s.outputs().values()[i as usize],
+            _ => f64::NAN,
+        }
+    }
+
+    fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
+        let solver = self.solver.as_mut().ok_or("model not configured")?;
+        let (x, dx) = (values[VR_X as usize], derivatives[VR_X as usize]);
+        let (c1, dc1) = (values[VR_C1 as usize], derivatives[VR_C1 as usize]);
+        let x_end = x + dx * h;
+        if dc1 == 0.0 {
+            solver.advance(h, x_end, dx).map_err(|e| e.to_string())?;
+        } else {
+            // The damper is constant over a step: take its mid-step value, end on the final one.
+            let (c_mid, c_end) = (c1 + 0.5 * dc1 * h, c1 + dc1 * h);
+            for c in [c_mid, c_end] {
+                Range::Positive
+                    .check(c)
+                    .map_err(|e| format!("c1 extrapolated over the step: {e}"))?;
+            }
+            let before = solver.snapshot();
+            let run = |s: &mut Solver| -> Result<(), suspension::SolverError> {
+                s.set_damper(c_mid)?;
+                s.advance(h, x_end, dx)?;
+                s.set_damper(c_end)
+            };
+            if let Err(e) = run(solver) {
+                solver.restore(&before).map_err(|e| e.to_string())?;
+                return Err(e.to_string());
+            }
+            values[VR_C1 as usize] = c_end;
+        }
+        values[VR_X as usize] = x_end;
+        Ok(())
+    }
+
+    fn save(&self) -> Vec<f64> {
+        match &self.solver {
+            None => Vec::new(),
+            Some(s) => {
+                let snap = s.snapshot();
+                let mut v: Vec<f64> = snap.q.iter().copied().collect();
+                v.extend([snap.x, snap.x_dot, snap.damper, snap.time]);
+                v
+            }
+        }
+    }
+
+    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        if data.is_empty() {
+            self.solver = None;
+            return Ok(());
+        }
+        if data.len() != 10 {
+            return Err(format!(
+                "quarter-car state has 10 numbers, got {}",
+                data.len()
+            ));
+        }
+        let solver = self.solver.as_mut().ok_or("model not configured")?;
+        let snap = SolverSnapshot {
+            q: nalgebra::SVector::<f64, 6>::from_column_slice(&data[0..6]),
+            x: data[6],
+            x_dot: data[7],
+            damper: data[8],
+            time: data[9],
+        };
+        solver.restore(&snap).map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,205 @@
+//! `ChangingStiffnessShock`: the suspension element alone between a chassis mount and a wheel
+//! mount. The equations and the exact solver are the core's ([`suspension::shock`]).
+
+use crate::model::Model;
+use crate::variables::{ModelInfo, Range, Variable};
+use suspension::shock::{ChangingStiffnessShock, MountMotion, ShockParams, ShockSnapshot};
+
+/// Value reference of the damper input `c1`.
+pub const VR_C1: u32 = 0;
+/// Value reference of `x_chassis`; `v_chassis`, `x_wheel`, `v_wheel` follow.
+pub const VR_X_CHASSIS: u32 = 1;
+/// Value reference of the first output (`f_chassis`); six outputs follow in [`OUTPUT_NAMES`] order.
+pub const VR_FIRST_OUTPUT: u32 = 5;
+/// Value reference of the first parameter (`m3`); `k1`, `k2`, `preload` follow.
+pub const VR_FIRST_PARAMETER: u32 = 11;
+
+/// The outputs in value-reference order.
+pub const OUTPUT_NAMES: [&str; 6] = [
+    "f_chassis",
+    "f_wheel",
+    "z1",
+    "z1_dot",
+    "damper_force",
+    "travel",
+];
+
+/// The variable table (value reference = index).
+pub const VARIABLES: [Variable; 15] = [
+    Variable::input("c1", 2239.2128, Range::Positive, "N.s/m", "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)"),
+    Variable::input("x_chassis", 0.0, Range::Finite, "m", "Chassis mount displacement along the strut axis from the design position, up positive"),
+    Variable::input("v_chassis", 0.0, Range::Finite, "m/s", "Chassis mount velocity along the strut axis"),
+    Variable::input("x_wheel", 0.0, Range::Finite, "m", "Wheel mount displacement along the strut axis from the design position, up positive"),
+    Variable::input("v_wheel", 0.0, Range::Finite, "m/s", "Wheel mount velocity along the strut axis"),
+    Variable::output("f_chassis", "N", "Force on the chassis mount along the axis, up positive: -k1*travel - k2*(x_chassis - z1) + preload", &["x_chassis", "x_wheel"]),
+    Variable::output("f_wheel", "N", "Force on the wheel mount along the axis, up positive: k1*travel + c1*(z1_dot - v_wheel) - preload", &["c1", "x_chassis", "x_wheel", "v_wheel"]),
+    Variable::output("z1", "m", "Displacement of m3", &[]),
+    Variable::output("z1_dot", "m/s", "Velocity of m3", &[]),
+    Variable::output("damper_force", "N", "Damper force c1*(z1_dot - v_wheel)", &["c1", "v_wheel"]),
+    Variable::output("travel", "m", "Suspension travel x_chassis - x_wheel", &["x_chassis", "x_wheel"]),
+    Variable::parameter("m3", 1.0, Range::Positive, "kg", "Mass between spring 2 and damper 1"),
+    Variable::parameter("k1", 5190.0, Range::NonNegative, "N/m", "Peripheral (main) spring stiffness"),
+    Variable::parameter("k2", 49050.0, Range::NonNegative, "N/m", "Central spring stiffness"),
+    Variable::parameter("preload", 0.0, Range::Finite, "N", "Main-spring force at the design position, compression positive (the static load it carries under gravity)"),
+];
+
+/// The model's description.
+pub static INFO: ModelInfo = ModelInfo {
+    identifier: "ChangingStiffnessShock",
+    description: "Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver",
+    variables: &VARIABLES,
+    default_experiment: (0.0, 1.0, 0.001),
+};
+
+/// The shock behind the FMU: the core element, once configured.
+#[derive(Debug, Default)]
+pub struct ShockFmu {
+    shock: Option<ChangingStiffnessShock>,
+}
+
+fn mounts_from(values: &[f64], derivatives: Option<(&[f64], f64)>) -> MountMotion {
+    let at = |i: u32| {
+        let k = (VR_X_CHASSIS + i) as usize;
+        match derivatives {
+            None => values[k],
+            Some((d, h)) => values[k] + d[k] * h,
+        }
+    };
+    MountMotion {
+        x_chassis: at(0),
+        v_chassis: at(1),
+        x_wheel: at(2),
+        v_wheel: at(3),
+    }
+}
+
+impl Model for ShockFmu {
+    fn info(&self) -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn configure(&mut self, values: &[f64]) -> Result<(), String> {
+        let p = |i: u32| values[(VR_FIRST_PARAMETER + i) as usize];
+        let params = ShockParams {
+            m3: p(0),
+            k1: p(1),
+            k2: p(2),
+            preload: p(3),
+        };
+        params.validate().map_err(|e| e.to_string())?;
+        let mut shock = ChangingStiffnessShock::new(params, values[VR_C1 as usize])
+            .map_err(|e| e.to_string())?;
+        shock
+            .set_mounts(mounts_from(values, None))
+            .map_err(|e| e.to_string())?;
+        shock.settle();
+        self.shock = Some(shock);
+        Ok(())
+    }
+
+    fn set_input(&mut self, vr: u32, value: f64, _derivative: f64) -> Result<(), String> {
+        let shock = self.shock.as_mut().ok_or("model not configured")?;
+        let mut m = shock.mounts();
+        match vr {
+            VR_C1 => return shock.set_c1(value).map_err(|e| e.to_string()),
+            1 => m.x_chassis = value,
+            2 => m.v_chassis = value,
+            3 => m.x_wheel = value,
+            4 => m.v_wheel = value,
+            _ => return Err(format!("value reference {vr} is not an input")),
+        }
+        shock.set_mounts(m).map_err(|e| e.to_string())
+    }
+
+    fn output(&self, vr: u32) -> f64 {
+        let Some(s) = self.shock.as_ref() else {
+            return f64::NAN;
+        };
+        let o = s.outputs();
+        match vr.checked_sub(VR_FIRST_OUTPUT) {
+            Some(0) => o.f_chassis,
+            Some(1) => o.f_wheel,
+            Some(2) => o.z1,
+            Some(3) => o.z1_dot,
+            Some(4) => o.damper_force,
+            Some(5) => o.travel,
+            _ => f64::NAN,
+        }
+    }
+
+    fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
+        let shock = self.shock.as_mut().ok_or("model not configured")?;
+        let end = mounts_from(values, Some((derivatives, h)));
+        let (c1, dc1) = (values[VR_C1 as usize], derivatives[VR_C1 as usize]);
+        if dc1 == 0.0 {
+            shock.advance(h, end).map_err(|e| e.to_string())?;
+        } else {
+            // The damper is constant over a step: take its mid-step value, end on the final one.
+            let (c_mid, c_end) = (c1 + 0.5 * dc1 * h, c1 + dc1 * h);
+            for c in [c_mid, c_end] {
+                Range::Positive
+                    .check(c)
+                    .map_err(|e| format!("c1 extrapolated over the step: {e}"))?;
+            }
+            let before = shock.snapshot();
+            let run = |s: &mut ChangingStiffnessShock| -> Result<(), suspension::SolverError> {
+                s.set_c1(c_mid)?;
+                s.advance(h, end)?;
+                s.set_c1(c_end)
+            };
+            if let Err(e) = run(shock) {
+                shock.restore(&before).map_err(|e| e.to_string())?;
+                return Err(e.to_string());
+            }
+            values[VR_C1 as usize] = c_end;
+        }
+        values[VR_X_CHASSIS as usize] = end.x_chassis;
+        values[VR_X_CHASSIS as usize + 1] = end.v_chassis;
+        values[VR_X_CHASSIS as usize + 2] = end.x_wheel;
+        values[VR_X_CHASSIS as usize + 3] = end.v_wheel;
+        Ok(())
+    }
+
+    fn save(&self) -> Vec<f64> {
+        match &self.shock {
+            None => Vec::new(),
+            Some(s) => {
+                let snap = s.snapshot();
+                let m = snap.mounts;
+                vec![
+                    snap.state[0],
+                    snap.state[1],
+                    m.x_chassis,
+                    m.v_chassis,
+                    m.x_wheel,
+                    m.v_wheel,
+                    snap.c1,
+                    snap.time,
+                ]
+            }
+        }
+    }
+
+    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+        if data.is_empty() {
+            self.shock = None;
+            return Ok(());
+        }
+        if data.len() != 8 {
+            return Err(format!("shock state has 8 numbers, got {}", data.len()));
+        }
+        let shock = self.shock.as_mut().ok_or("model not configured")?;
+        let snap = ShockSnapshot {
+            state: nalgebra::SVector::<f64, 2>::new(data[0], data[1]),
+            mounts: MountMotion {
+                x_chassis: data[2],
+                v_chassis: data[3],
+                x_wheel: data[4],
+                v_wheel: data[5],
+            },
+            c1: data[6],
+            time: data[7],
+        };
+        shock.restore(&snap).map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,392 @@
+//! Variable tables: the one description of each model's interface, from which the
+//! `modelDescription.xml`, its GUID, the value-reference dispatch and the documentation are made.
+
+/// What a variable is to the importer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// A fixed parameter: settable until initialisation ends.
+    Parameter,
+    /// A continuous input: settable at every communication point.
+    Input,
+    /// A continuous output, computed by the model.
+    Output,
+}
+
+impl Causality {
+    /// The `causality` attribute.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+
+    /// The `variability` attribute that goes with it.
+    pub fn variability(self) -> &'static str {
+        match self {
+            Causality::Parameter => "fixed",
+            Causality::Input | Causality::Output => "continuous",
+        }
+    }
+}
+
+/// Which values a settable variable accepts (anything else is refused with fmi2Error).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// Any finite number.
+    Finite,
+    /// Finite and ≥ 0.
+    NonNegative,
+    /// Finite and > 0.
+    Positive,
+}
+
+impl Range {
+    /// Checks `v`; the error says why it is refused.
+    pub fn check(self, v: f64) -> Result<(), String> {
+        if !v.is_finite() {
+            return Err(format!("{v} is not a finite number"));
+        }
+        match self {
+            Range::Finite => Ok(()),
+            Range::NonNegative if v >= 0.0 => Ok(()),
+            Range::NonNegative => Err(format!("{v} is negative")),
+            Range::Positive if v > 0.0 => Ok(()),
+            Range::Positive => Err(format!("{v} is not positive")),
+        }
+    }
+}
+
+/// A unit with its SI base-unit exponents and one display unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    /// Unit name as used in the `unit` attribute.
+    pub name: &'static str,
+    /// Exponents of kg, m, s.
+    pub base: (i32, i32, i32),
+    /// Display unit name.
+    pub display: &'static str,
+    /// Display value = factor · value.
+    pub display_factor: f64,
+}
+
+/// Every unit the two models use.
+pub const UNITS: [Unit; 8] = [
+    Unit {
+        name: "m",
+        base: (0, 1, 0),
+        display: "mm",
+        display_factor: 1000.0,
+    },
+    Unit {
+        name: "m/s",
+        base: (0, 1, -1),
+        display: "mm/s",
+        display_factor: 1000.0,
+    },
+    Unit {
+        name: "m/s2",
+        base: (0, 1, -2),
+        display: "g_n",
+        display_factor: 1.0 / 9.80665,
+    },
+    Unit {
+        name: "kg",
+        base: (1, 0, 0),
+        display: "g",
+        display_factor: 1000.0,
+    },
+    Unit {
+        name: "N",
+        base: (1, 1, -2),
+        display: "kN",
+        display_factor: 0.001,
+    },
+    Unit {
+        name: "N/m",
+        base: (1, 0, -2),
+        display: "N/mm",
+        display_factor: 0.001,
+    },
+    Unit {
+        name: "N.s/m",
+        base: (1, 0, -1),
+        display: "kN.s/m",
+        display_factor: 0.001,
+    },
+    Unit {
+        name: "s",
+        base: (0, 0, 1),
+        display: "ms",
+        display_factor: 1000.0,
+    },
+];
+
+/// The unit called `name`.
+pub fn unit(name: &str) -> Option<&'static Unit> {
+    UNITS.iter().find(|u| u.name == name)
+}
+
+/// One scalar `Real` variable. Its value reference is its index in [`ModelInfo::variables`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    /// Name (flat naming convention).
+    pub name: &'static str,
+    /// Parameter, input or output.
+    pub causality: Causality,
+    /// Start value (parameters and inputs).
+    pub start: Option<f64>,
+    /// Accepted values (parameters and inputs).
+    pub range: Range,
+    /// Unit name (one of [`UNITS`]).
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// For outputs: the names of the inputs it depends on directly at a communication point.
+    pub depends_on: &'static [&'static str],
+}
+
+impl Variable {
+    /// A fixed parameter.
+    pub const fn parameter(
+        name: &'static str,
+        start: f64,
+        range: Range,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            causality: Causality::Parameter,
+            start: Some(start),
+            range,
+            unit,
+            description,
+            depends_on: &[],
+        }
+    }
+
+    /// A continuous input.
+    pub const fn input(
+        name: &'static str,
+        start: f64,
+        range: Range,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            causality: Causality::Input,
+            start: Some(start),
+            range,
+            unit,
+            description,
+            depends_on: &[],
+        }
+    }
+
+    /// A continuous output with its direct input dependencies.
+    pub const fn output(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        depends_on: &'static [&'static str],
+    ) -> Self {
+        Self {
+            name,
+            causality: Causality::Output,
+            start: None,
+            range: Range::Finite,
+            unit,
+            description,
+            depends_on,
+        }
+    }
+}
+
+/// A model's static description.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelInfo {
+    /// `modelName` and `modelIdentifier` (the shared library's file name).
+    pub identifier: &'static str,
+    /// One-line description.
+    pub description: &'static str,
+    /// The variables; value reference = index.
+    pub variables: &'static [Variable],
+    /// DefaultExperiment (start, stop, step) [s].
+    pub default_experiment: (f64, f64, f64),
+}
+
+impl ModelInfo {
+    /// The value reference of the variable called `name`.
+    pub fn vr(&self, name: &str) -> Option<u32> {
+        self.variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32)
+    }
+
+    /// The variable with value reference `vr`.
+    pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
+        self.variables.get(vr as usize)
+    }
+
+    /// Value references of every variable of causality `c`, in table order.
+    pub fn with_causality(&self, c: Causality) -> Vec<u32> {
+        (0..self.variables.len() as u32)
+            .filter(|&vr| self.variables[vr as usize].causality == c)
+            .collect()
+    }
+
+    /// The model description with `guid` in it.
+    fn xml_with_guid(&self, guid: &str) -> String {
+        let mut s = String::new();
+        s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        s.push_str(&format!(
+            "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{id}\" guid=\"{guid}\" \
+             description=\"{desc}\" author=\"suspension project\" version=\"{ver}\" \
+             generationTool=\"suspension-fmu {ver}\" variableNamingConvention=\"flat\" \
+             numberOfEventIndicators=\"0\">\n",
+            id = self.identifier,
+            desc = escape(self.description),
+            ver = env!("CARGO_PKG_VERSION"),
+        ));
+        s.push_str(&format!(
+            "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
+             canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"true\" \
+             maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
+             canBeInstantiatedOnlyOncePerProcess=\"false\" \
+             canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
+             canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>\n",
+            self.identifier
+        ));
+        let used: Vec<&Unit> = UNITS
+            .iter()
+            .filter(|u| self.variables.iter().any(|v| v.unit == u.name))
+            .collect();
+        s.push_str("  <UnitDefinitions>\n");
+        for u in used {
+            let mut base = String::new();
+            for (n, e) in [("kg", u.base.0), ("m", u.base.1), ("s", u.base.2)] {
+                if e != 0 {
+                    base.push_str(&format!(" {n}=\"{e}\""));
+                }
+            }
+            s.push_str(&format!(
+                "    <Unit name=\"{}\">\n      <BaseUnit{}/>\n      \
+                 <DisplayUnit name=\"{}\" factor=\"{:?}\"/>\n    </Unit>\n",
+                u.name, base, u.display, u.display_factor
+            ));
+        }
+        s.push_str("  </UnitDefinitions>\n");
+        s.push_str("  <LogCategories>\n");
+        for (name, desc) in crate::instance::LOG_CATEGORIES {
+            s.push_str(&format!(
+                "    <Category name=\"{name}\" description=\"{}\"/>\n",
+                escape(desc)
+            ));
+        }
+        s.push_str("  </LogCategories>\n");
+        let (t0, t1, dt) = self.default_experiment;
+        s.push_str(&format!(
+            "  <DefaultExperiment startTime=\"{t0:?}\" stopTime=\"{t1:?}\" stepSize=\"{dt:?}\"/>\n"
+        ));
+        s.push_str("  <ModelVariables>\n");
+        for (vr, v) in self.variables.iter().enumerate() {
+            let u = unit(v.unit).expect("every variable's unit is in UNITS");
+            let initial = match v.causality {
+                Causality::Parameter => " initial=\"exact\"",
+                Causality::Input => "",
+                Causality::Output => " initial=\"calculated\"",
+            };
+            s.push_str(&format!(
+                "    <!-- index {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" \
+                 description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>\n",
+                vr + 1,
+                v.name,
+                escape(v.description),
+                v.causality.as_str(),
+                v.causality.variability()
+            ));
+            let min = match (v.causality, v.range) {
+                (Causality::Output, _) | (_, Range::Finite) => String::new(),
+                (_, Range::NonNegative | Range::Positive) => " min=\"0.0\"".to_string(),
+            };
+            let start = v
+                .start
+                .map(|x| format!(" start=\"{x:?}\""))
+                .unwrap_or_default();
+            s.push_str(&format!(
+                "      <Real unit=\"{}\" displayUnit=\"{}\"{min}{start}/>\n    </ScalarVariable>\n",
+                u.name, u.display
+            ));
+        }
+        s.push_str("  </ModelVariables>\n");
+        s.push_str("  <ModelStructure>\n    <Outputs>\n");
+        let outputs = self.with_causality(Causality::Output);
+        for &vr in &outputs {
+            let deps: Vec<String> = self.variables[vr as usize]
+                .depends_on
+                .iter()
+                .map(|n| {
+                    let i = self
+                        .vr(n)
+                        .expect("dependency names a variable of the model");
+                    (i + 1).to_string()
+                })
+                .collect();
+            s.push_str(&format!(
+                "      <Unknown index=\"{}\" dependencies=\"{}\"/>\n",
+                vr + 1,
+                deps.join(" ")
+            ));
+        }
+        s.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+        for &vr in &outputs {
+            s.push_str(&format!("      <Unknown index=\"{}\"/>\n", vr + 1));
+        }
+        s.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+        s
+    }
+
+    /// The GUID: a 128-bit FNV-1a hash of the description without it, so any change in the
+    /// description changes it.
+    pub fn guid(&self) -> String {
+        let text = self.xml_with_guid("");
+        let h = fnv1a_128(text.as_bytes());
+        let hex = format!("{h:032x}");
+        format!(
+            "{{{}-{}-{}-{}-{}}}",
+            &hex[0..8],
+            &hex[8..12],
+            &hex[12..16],
+            &hex[16..20],
+            &hex[20..32]
+        )
+    }
+
+    /// The complete `modelDescription.xml`.
+    pub fn model_description(&self) -> String {
+        self.xml_with_guid(&self.guid())
+    }
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// 128-bit FNV-1a.
+pub fn fnv1a_128(bytes: &[u8]) -> u128 {
+    const OFFSET: u128 = 0x6c62272e07bb014262b821756295c58d;
+    const PRIME: u128 = 0x0000000001000000000000000000013B;
+    let mut h = OFFSET;
+    for &b in bytes {
+        h ^= b as u128;
+        h = h.wrapping_mul(PRIME);
+    }
+    h
+}

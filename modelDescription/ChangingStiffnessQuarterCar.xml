@@ -1,0 +1,159 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessQuarterCar" guid="{a85af6cc-9e61-33bf-3c09-bc6e2764b370}" description="Changing-stiffness 3-DOF quarter car (spring k1 in parallel with spring k2 - mass m3 - variable damper c1; tyre k3, c2), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChangingStiffnessQuarterCar" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+      <DisplayUnit name="mm/s" factor="1000.0"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+      <DisplayUnit name="g_n" factor="0.10197162129779283"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+      <DisplayUnit name="g" factor="1000.0"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+      <DisplayUnit name="kN" factor="0.001"/>
+    </Unit>
+    <Unit name="N/m">
+      <BaseUnit kg="1" s="-2"/>
+      <DisplayUnit name="N/mm" factor="0.001"/>
+    </Unit>
+    <Unit name="N.s/m">
+      <BaseUnit kg="1" s="-1"/>
+      <DisplayUnit name="kN.s/m" factor="0.001"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Mode changes: instantiation, initialisation, termination, reset, FMU state"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal"/>
+    <Category name="logAll" description="Everything, including every fmi2DoStep"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="2.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="x" valueReference="0" description="Road displacement under the tyre, up positive" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="mm" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="c1" valueReference="1" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)" causality="input" variability="continuous">
+      <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" start="2239.2128"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="z" valueReference="2" description="Sprung-mass displacement from static equilibrium" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="z_dot" valueReference="3" description="Sprung-mass velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" displayUnit="mm/s"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="z_ddot" valueReference="4" description="Sprung-mass acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2" displayUnit="g_n"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="y" valueReference="5" description="Unsprung-mass displacement from static equilibrium" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="y_dot" valueReference="6" description="Unsprung-mass velocity (a road jump changes it at once by c2*dx/m2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" displayUnit="mm/s"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="z1" valueReference="7" description="Displacement of the m3 point between spring 2 and damper 1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="z1_dot" valueReference="8" description="Velocity of the m3 point" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s" displayUnit="mm/s"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="travel" valueReference="9" description="Suspension travel z - y" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m" displayUnit="mm"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="damper_force" valueReference="10" description="Damper force c1*(z1_dot - y_dot)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="spring1_force" valueReference="11" description="Main spring force k1*(z - y)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="spring2_force" valueReference="12" description="Central spring force k2*(z - z1)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="tire_force" valueReference="13" description="Dynamic tyre force k3*(y - x) + c2*(y_dot - x_dot), tension positive" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N" displayUnit="kN"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="m1" valueReference="14" description="Sprung mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.0" start="200.0"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="m2" valueReference="15" description="Unsprung mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.0" start="12.0"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="m3" valueReference="16" description="Mass between spring 2 and damper 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="k1" valueReference="17" description="Peripheral (main) spring stiffness" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="5190.0"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="k2" valueReference="18" description="Central spring stiffness" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="49050.0"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="k3" valueReference="19" description="Tyre rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="365600.0"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="c2" valueReference="20" description="Tyre damping" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" start="100.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies="1"/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies="1 2"/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies="1"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
