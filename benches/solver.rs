@@ -14,7 +14,11 @@ fn run(kind: SolverKind, dt: f64, t_end: f64, road: &dyn Road) -> Vec<f64> {
     simulate(
         &model,
         road,
-        &RunOptions { t_end, dt, solver: kind },
+        &RunOptions {
+            t_end,
+            dt,
+            solver: kind,
+        },
         DamperControl::Constant(C1),
         None,
     )
@@ -38,18 +42,40 @@ fn matched_rk4_step(road: &dyn Road, target: f64) -> f64 {
     let t_end = 2.0;
     let ref_dt = 1e-6;
     let reference = run(SolverKind::Rk4, ref_dt, t_end, road);
-    let exact = error(&run(SolverKind::Exact, 1e-3, t_end, road), 1e-3, &reference, ref_dt);
+    let exact = error(
+        &run(SolverKind::Exact, 1e-3, t_end, road),
+        1e-3,
+        &reference,
+        ref_dt,
+    );
+    let cubic = error(
+        &run(SolverKind::ExactCubic, 1e-3, t_end, road),
+        1e-3,
+        &reference,
+        ref_dt,
+    );
     let goal = target.max(exact);
     let mut dt = 1e-3;
-    let mut e = error(&run(SolverKind::Rk4, dt, t_end, road), dt, &reference, ref_dt);
+    let mut e = error(
+        &run(SolverKind::Rk4, dt, t_end, road),
+        dt,
+        &reference,
+        ref_dt,
+    );
     let rk4_1ms = e;
-    while !(e <= goal) && dt > 2e-6 {
+    while (e > goal || e.is_nan()) && dt > 2e-6 {
         dt /= 2.0;
-        e = error(&run(SolverKind::Rk4, dt, t_end, road), dt, &reference, ref_dt);
+        e = error(
+            &run(SolverKind::Rk4, dt, t_end, road),
+            dt,
+            &reference,
+            ref_dt,
+        );
     }
     eprintln!(
-        "{}: max |z error| over 2 s vs RK4 at 1 µs: exact @1 ms {exact:.3e} m, RK4 @1 ms \
-         {rk4_1ms:.3e} m; RK4 reaches {goal:.1e} m at {:.4} ms ({e:.3e} m)",
+        "{}: max |z error| over 2 s vs RK4 at 1 µs: exact @1 ms {exact:.3e} m, exact-cubic \
+         @1 ms {cubic:.3e} m, RK4 @1 ms {rk4_1ms:.3e} m; RK4 reaches {goal:.1e} m at {:.4} ms \
+         ({e:.3e} m)",
         road.describe(),
         dt * 1e3
     );
@@ -59,7 +85,11 @@ fn matched_rk4_step(road: &dyn Road, target: f64) -> f64 {
 fn bench(c: &mut Criterion) {
     let model = ChangingStiffnessModel::default();
     let mut group = c.benchmark_group("one_step_1ms");
-    for (name, kind) in [("exact", SolverKind::Exact), ("rk4", SolverKind::Rk4)] {
+    for (name, kind) in [
+        ("exact", SolverKind::Exact),
+        ("exact_cubic", SolverKind::ExactCubic),
+        ("rk4", SolverKind::Rk4),
+    ] {
         let mut s = QuarterCarSolver::new(model, C1, kind).unwrap();
         s.advance(1e-3, 0.01, 0.0).unwrap(); // fill the cache outside the timing
         let mut x = 0.0;
@@ -77,7 +107,14 @@ fn bench(c: &mut Criterion) {
     // the road is the exact solver's only error, and RK4 is asked to match it.
     let roads: [(&str, Box<dyn Road>, f64); 2] = [
         ("run_10s_step", Box::new(Step::default()), 1e-11),
-        ("run_10s_sine_5hz", Box::new(Sine { amplitude: 0.01, frequency: 5.0 }), 0.0),
+        (
+            "run_10s_sine_5hz",
+            Box::new(Sine {
+                amplitude: 0.01,
+                frequency: 5.0,
+            }),
+            0.0,
+        ),
     ];
     for (group_name, road, target) in roads {
         let matched = matched_rk4_step(road.as_ref(), target);
@@ -85,6 +122,9 @@ fn bench(c: &mut Criterion) {
         group.sample_size(10);
         group.bench_function("exact_1ms", |b| {
             b.iter(|| run(SolverKind::Exact, 1e-3, 10.0, road.as_ref()))
+        });
+        group.bench_function("exact_cubic_1ms", |b| {
+            b.iter(|| run(SolverKind::ExactCubic, 1e-3, 10.0, road.as_ref()))
         });
         group.bench_function("rk4_1ms", |b| {
             b.iter(|| run(SolverKind::Rk4, 1e-3, 10.0, road.as_ref()))

@@ -117,3 +117,67 @@ impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
         self.entries.is_empty()
     }
 }
+
+/// Exact discretisation with a cubic (Hermite) hold on a single input: the input over the step
+/// is u(s) = c0 + c1·s + c2·s² + c3·s³ with s = τ/h, so q_{k+1} = Φ·q_k + Σ Γk·ck.
+///
+/// With the Hermite coefficients of (u_a, u̇_a, u_b, u̇_b) it is exact for cubic inputs and
+/// O(h⁴) for smooth ones (where the first-order hold is O(h²)); for a linear input it equals the
+/// first-order hold. The Γk come from one exponential of [[hA, hb, 0, 0, 0], [0, 0, 1, 0, 0],
+/// [0, 0, 0, 2, 0], [0, 0, 0, 0, 3], [0, 0, 0, 0, 0]]: the chain μ0' = μ1, μ1' = 2μ2, μ2' = 3μ3
+/// generates μ0(s) = u(s) from μ(0) = (c0, c1, c2, c3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CubicDiscretization<const N: usize> {
+    /// Step size h [s].
+    pub h: f64,
+    /// State transition e^{Ah}.
+    pub phi: SMatrix<f64, N, N>,
+    /// Responses to the monomials 1, s, s², s³ of the input over the step.
+    pub gamma: [SVector<f64, N>; 4],
+}
+
+impl<const N: usize> CubicDiscretization<N> {
+    /// Discretises q̇ = A·q + b·u over a step `h` (positive and finite; callers check it).
+    pub fn new(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>, h: f64) -> Self {
+        let size = N + 4;
+        let mut aug = DMatrix::<f64>::zeros(size, size);
+        for i in 0..N {
+            for j in 0..N {
+                aug[(i, j)] = a[(i, j)] * h;
+            }
+            aug[(i, N)] = b[i] * h;
+        }
+        for k in 1..4 {
+            aug[(N + k - 1, N + k)] = k as f64;
+        }
+        let ex = aug.exp();
+        Self {
+            h,
+            phi: SMatrix::<f64, N, N>::from_fn(|i, j| ex[(i, j)]),
+            gamma: std::array::from_fn(|k| SVector::<f64, N>::from_fn(|i, _| ex[(i, N + k)])),
+        }
+    }
+
+    /// One step with the cubic Hermite input through (u_a, u̇_a) at the start and (u_b, u̇_b)
+    /// at the end.
+    #[inline]
+    pub fn step_hermite(
+        &self,
+        q: &SVector<f64, N>,
+        (u_a, du_a): (f64, f64),
+        (u_b, du_b): (f64, f64),
+    ) -> SVector<f64, N> {
+        let (ma, mb) = (self.h * du_a, self.h * du_b);
+        let c = [
+            u_a,
+            ma,
+            3.0 * (u_b - u_a) - 2.0 * ma - mb,
+            2.0 * (u_a - u_b) + ma + mb,
+        ];
+        self.phi * q
+            + self.gamma[0] * c[0]
+            + self.gamma[1] * c[1]
+            + self.gamma[2] * c[2]
+            + self.gamma[3] * c[3]
+    }
+}

@@ -70,6 +70,8 @@ enum ModelKind {
 enum SolverArg {
     /// Matrix-exponential discretisation, first-order hold on the road (default).
     Exact,
+    /// Matrix exponential with a cubic Hermite hold through x and ẋ (O(dt⁴) on smooth roads).
+    ExactCubic,
     /// Classic fourth-order Runge–Kutta (explicit; needs a small step).
     Rk4,
 }
@@ -277,6 +279,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
         dt: args.dt,
         solver: match args.solver {
             SolverArg::Exact => SolverKind::Exact,
+            SolverArg::ExactCubic => SolverKind::ExactCubic,
             SolverArg::Rk4 => SolverKind::Rk4,
         },
     };

@@ -37,7 +37,7 @@ fn bounds(series: &[Series], log_x: bool) -> ((f64, f64), (f64, f64)) {
             y = (y.0.min(*b), y.1.max(*b));
         }
     }
-    if !(y.1 > y.0) {
+    if y.1.partial_cmp(&y.0) != Some(std::cmp::Ordering::Greater) {
         y = (y.0 - 1.0, y.0 + 1.0);
     }
     let pad = 0.05 * (y.1 - y.0);

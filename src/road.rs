@@ -14,8 +14,13 @@ pub trait Road: Send + Sync {
     fn x_left(&self, t: f64) -> f64 {
         self.x(t)
     }
-    /// ẋ(t) where x is smooth (0 at an ideal step; the jump itself is handled by the solver).
+    /// ẋ(t) where x is smooth (0 at an ideal step; the jump itself is handled by the solver);
+    /// the right limit at a kink.
     fn x_dot(&self, t: f64) -> f64;
+    /// ẋ just before `t` (differs from [`Road::x_dot`] only at a kink).
+    fn x_dot_left(&self, t: f64) -> f64 {
+        self.x_dot(t)
+    }
     /// Times in the open interval (t0, t1) where x or ẋ is discontinuous.
     fn breakpoints(&self, _t0: f64, _t1: f64) -> Vec<f64> {
         Vec::new()
@@ -95,6 +100,13 @@ impl Road for Sine {
         let w = 2.0 * PI * self.frequency;
         self.amplitude * w * (w * t).cos()
     }
+    fn x_dot_left(&self, t: f64) -> f64 {
+        if t <= 0.0 {
+            0.0
+        } else {
+            self.x_dot(t)
+        }
+    }
     fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
         // ẋ jumps from 0 to A·ω where the sine starts.
         if t0 < 0.0 && t1 > 0.0 {
@@ -138,6 +150,16 @@ impl Road for Chirp {
         }
         let f = self.f0 + (self.f1 - self.f0) * t / self.duration;
         self.amplitude * 2.0 * PI * f * self.phase(t).cos()
+    }
+    fn x_dot_left(&self, t: f64) -> f64 {
+        if t <= 0.0 || t > self.duration {
+            0.0
+        } else if t == self.duration {
+            // End of the sweep, approached from inside: frequency f1.
+            self.amplitude * 2.0 * PI * self.f1 * self.phase(t).cos()
+        } else {
+            self.x_dot(t)
+        }
     }
     fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
         [0.0, self.duration]
@@ -469,6 +491,19 @@ impl Road for SampledRoad {
             return 0.0;
         }
         let i = self.segment(t);
+        (self.values[i + 1] - self.values[i]) / (self.times[i + 1] - self.times[i])
+    }
+    fn x_dot_left(&self, t: f64) -> f64 {
+        let n = self.times.len();
+        if t <= self.times[0] || t > self.times[n - 1] {
+            return 0.0;
+        }
+        // The segment that ends at or contains t.
+        let i = self
+            .times
+            .partition_point(|s| *s < t)
+            .saturating_sub(1)
+            .min(n - 2);
         (self.values[i + 1] - self.values[i]) / (self.times[i + 1] - self.times[i])
     }
     fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {

@@ -6,6 +6,9 @@ use crate::road::Road;
 use crate::solver::{QuarterCarSolver, SolverError, SolverKind};
 use std::io::Write;
 
+/// A semi-active controller: (time [s], outputs now) → damper coefficient [N·s/m].
+pub type DamperController = Box<dyn FnMut(f64, &Outputs) -> f64>;
+
 /// How the damper coefficient is set during a run (semi-active control).
 pub enum DamperControl {
     /// One value for the whole run [N·s/m].
@@ -14,7 +17,7 @@ pub enum DamperControl {
     /// before the first entry the first coefficient applies.
     Schedule(Vec<(f64, f64)>),
     /// A controller called at the start of every step with the time and the outputs then.
-    Callback(Box<dyn FnMut(f64, &Outputs) -> f64>),
+    Callback(DamperController),
 }
 
 impl DamperControl {

@@ -3,12 +3,13 @@
 //! Both integrate the shifted state q = s − e·x (see [`crate::state_space`]), so a jump in the
 //! road gives the exact impulse c2·Δx on the wheel in either of them.
 
-use crate::discretization::DiscretizationCache;
+use crate::discretization::{CubicDiscretization, DiscretizationCache};
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
 use crate::road::Road;
 use crate::state_space::LinearModel;
 use nalgebra::SVector;
+use std::collections::HashMap;
 
 /// A value the solver refuses; the state is left untouched.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -46,6 +47,9 @@ pub enum SolverKind {
     /// piecewise-linear road at any step).
     #[default]
     Exact,
+    /// Matrix-exponential discretisation with a cubic Hermite hold through the road's x and ẋ
+    /// at both ends of the step: exact for piecewise-cubic roads, O(dt⁴) on smooth ones.
+    ExactCubic,
     /// Classic explicit fourth-order Runge–Kutta (cross-check; unstable above ~1.2 ms for the
     /// CS model at 2 openings).
     Rk4,
@@ -67,6 +71,7 @@ pub struct QuarterCarSolver<M, const N: usize> {
     damper: f64,
     time: f64,
     cache: DiscretizationCache<N>,
+    cubic: HashMap<(u64, u64), CubicDiscretization<N>>,
 }
 
 fn check_damper(damper: f64) -> Result<(), SolverError> {
@@ -101,6 +106,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             damper,
             time: 0.0,
             cache: DiscretizationCache::new(),
+            cubic: HashMap::new(),
         })
     }
 
@@ -154,8 +160,10 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         Ok(())
     }
 
-    /// Advances by `h` with the road going linearly from its current value to `x_end`
-    /// (exact with [`SolverKind::Exact`]); `x_dot_end` is the road velocity reported afterwards.
+    /// Advances by `h` with the road going from its current value to `x_end`: linearly with
+    /// [`SolverKind::Exact`] and RK4, along the cubic through the current (x, ẋ) and
+    /// (`x_end`, `x_dot_end`) with [`SolverKind::ExactCubic`]; `x_dot_end` is the road velocity
+    /// reported afterwards.
     pub fn advance(&mut self, h: f64, x_end: f64, x_dot_end: f64) -> Result<(), SolverError> {
         check_step(h)?;
         if !(x_end.is_finite() && x_dot_end.is_finite()) {
@@ -163,6 +171,20 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         }
         let x_start = self.x;
         match self.kind {
+            SolverKind::ExactCubic => {
+                let key = (h.to_bits(), self.damper.to_bits());
+                if !self.cubic.contains_key(&key)
+                    && self.cubic.len() >= DiscretizationCache::<N>::CAPACITY
+                {
+                    self.cubic.clear();
+                }
+                let (a, b) = (&self.linear.a, &self.b_tilde);
+                let d = self
+                    .cubic
+                    .entry(key)
+                    .or_insert_with(|| CubicDiscretization::new(a, b, h));
+                self.q = d.step_hermite(&self.q, (x_start, self.x_dot), (x_end, x_dot_end));
+            }
             SolverKind::Exact => {
                 let d = self
                     .cache
@@ -198,6 +220,9 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             self.set_road(road.x(a), road.x_dot(a))?;
             match self.kind {
                 SolverKind::Exact => self.advance(b - a, road.x_left(b), road.x_dot(b))?,
+                SolverKind::ExactCubic => {
+                    self.advance(b - a, road.x_left(b), road.x_dot_left(b))?
+                }
                 SolverKind::Rk4 => {
                     let hh = b - a;
                     let x_end = road.x_left(b);

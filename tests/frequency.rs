@@ -143,3 +143,27 @@ fn passive_body_mode_is_gillespies_ride_frequency() {
         1.0 / period
     );
 }
+
+#[test]
+fn cubic_hold_matches_analytic_response_at_1_ms() {
+    let model = ChangingStiffnessModel::default();
+    let c1 = model.params.c1;
+    for f in [1.0, 5.0, 10.0] {
+        let road = Sine {
+            amplitude: 0.01,
+            frequency: f,
+        };
+        let opts = RunOptions {
+            t_end: 12.0,
+            dt: 1e-3,
+            solver: SolverKind::ExactCubic,
+        };
+        let traj = simulate(&model, &road, &opts, DamperControl::Constant(c1), None).unwrap();
+        let g = frequency_response(&model, c1, f).gain("z");
+        let from = traj.time.iter().position(|t| *t >= 8.0).unwrap();
+        let (a, b) = fit(&traj.time[from..], &traj.series("z")[from..], 2.0 * PI * f);
+        let err = ((a - 0.01 * g.re).powi(2) + (b - 0.01 * g.im).powi(2)).sqrt();
+        // O(dt⁴): (ωdt)⁴/720 ≈ 2e-8 relative at 10 Hz.
+        assert!(err < 1e-7 * 0.01 * g.norm(), "{f} Hz: error {err:e}");
+    }
+}

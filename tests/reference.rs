@@ -48,13 +48,20 @@ fn reference(p: &ChangingStiffnessParams, road: &dyn Road, t_end: f64, h: f64) -
 }
 
 fn max_error(road: &dyn Road, dt: f64, t_end: f64, fine: f64) -> (f64, f64) {
+    max_error_with(SolverKind::Exact, road, dt, t_end, fine)
+}
+
+/// Largest |z − z_ref| of `solver` at step `dt`, and the reference's peak |z|.
+fn max_error_with(
+    solver: SolverKind,
+    road: &dyn Road,
+    dt: f64,
+    t_end: f64,
+    fine: f64,
+) -> (f64, f64) {
     let model = ChangingStiffnessModel::default();
     let p = model.params;
-    let opts = RunOptions {
-        t_end,
-        dt,
-        solver: SolverKind::Exact,
-    };
+    let opts = RunOptions { t_end, dt, solver };
     let traj = simulate(&model, road, &opts, DamperControl::Constant(p.c1), None).unwrap();
     let refs = reference(&p, road, t_end, fine);
     let ratio = (dt / fine).round() as usize;
@@ -180,4 +187,74 @@ fn road_step_gives_the_tyre_damping_impulse() {
     let expected = p.c2 * 0.01 / p.m2; // 0.0833 m/s
     assert!((traj.outputs[0].y_dot - expected).abs() < 1e-15);
     assert_eq!(traj.outputs[0].z, 0.0);
+}
+
+#[test]
+fn cubic_hold_converges_at_fourth_order_on_smooth_roads() {
+    for road in [
+        Box::new(Sine {
+            amplitude: 0.01,
+            frequency: 5.0,
+        }) as Box<dyn Road>,
+        Box::new(Bump {
+            height: 0.05,
+            length: 2.0,
+            speed: 10.0,
+            start: 0.1,
+        }),
+    ] {
+        let (e1, peak) = max_error_with(SolverKind::ExactCubic, road.as_ref(), 4e-3, 1.0, 1e-6);
+        let (e2, _) = max_error_with(SolverKind::ExactCubic, road.as_ref(), 2e-3, 1.0, 1e-6);
+        let order = (e1 / e2).log2();
+        assert!(
+            order > 3.7,
+            "{}: order {order} ({e1:e} → {e2:e})",
+            road.describe()
+        );
+        let (e_ms, _) = max_error_with(SolverKind::ExactCubic, road.as_ref(), 1e-3, 1.0, 1e-6);
+        assert!(
+            e_ms < 1e-7 * peak,
+            "{}: {e_ms:e} vs peak {peak:e}",
+            road.describe()
+        );
+    }
+}
+
+#[test]
+fn cubic_hold_is_exact_for_a_step_and_a_piecewise_linear_road() {
+    let (err, peak) = max_error_with(SolverKind::ExactCubic, &Step::default(), 1e-3, 2.0, 2e-6);
+    assert!(err < 1e-9 * peak, "step: {err:e}");
+    // A CSV-like road with kinks off the solver's grid: both holds split at the kinks and
+    // agree to rounding.
+    let road = suspension::road::SampledRoad::new(
+        vec![0.0, 0.0137, 0.05, 0.2, 0.5],
+        vec![0.0, 0.004, -0.002, 0.01, 0.0],
+        "kinks",
+    )
+    .unwrap();
+    let model = ChangingStiffnessModel::default();
+    let run = |solver| {
+        simulate(
+            &model,
+            &road,
+            &RunOptions {
+                t_end: 1.0,
+                dt: 1e-3,
+                solver,
+            },
+            DamperControl::Constant(model.params.c1),
+            None,
+        )
+        .unwrap()
+        .series("z")
+    };
+    let (a, b) = (run(SolverKind::Exact), run(SolverKind::ExactCubic));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        diff < 1e-15,
+        "FOH vs cubic on a piecewise-linear road: {diff:e}"
+    );
 }
