@@ -1,1 +1,41 @@
-//! rapier joint-force plugin (work in progress).
+//! # suspension-rapier
+//!
+//! The changing-stiffness shock absorber as a force element for `rapier3d-f64` 0.36, with an
+//! implicit tyre.
+//!
+//! - [`SuspensionSet`]: the elements of a scene; call [`SuspensionSet::step`] before every
+//!   `PhysicsPipeline::step`.
+//! - [`Strut`]: one shock along a prismatic joint between a chassis body and a wheel body. Its
+//!   computation is a [`ShockBackend`]: [`NativeShock`] (the core's exact element) or
+//!   [`FmuShock`] (any FMI 2.0 Co-Simulation FMU with the Shock interface).
+//! - [`Tyre`]: a stiff vertical tyre between a wheel and a [`Terrain`], implicit through a joint
+//!   motor, slack when the wheel lifts off.
+//! - [`QuarterCarRig`]: the paper's quarter car built from these parts, for validation.
+//!
+//! The shock's equations are the core's (`suspension::shock`); this crate only couples them to
+//! rapier.
+
+#![warn(missing_docs)]
+
+pub mod backend;
+pub mod error;
+pub mod fmu;
+pub mod kinematics;
+pub mod linearize;
+pub mod rig;
+pub mod set;
+pub mod strut;
+pub mod terrain;
+pub mod tyre;
+
+pub use backend::{NativeShock, ShockBackend};
+pub use error::{FmuError, PluginError};
+pub use fmu::{FmuShock, FmuShockOptions};
+pub use rig::{QuarterCarRig, RigOptions, RigSample};
+pub use set::{StrutHandle, SuspensionSet, TyreHandle};
+pub use strut::Strut;
+pub use terrain::{Flat, HeightField, RoadProfile, Terrain};
+pub use tyre::{Tyre, TyreOutputs, TyreParams};
+
+pub use rapier3d_f64;
+pub use suspension::shock::{MountMotion, ShockOutputs, ShockParams};

@@ -1,0 +1,4 @@
+//! FMU backend (in progress).
+#![allow(missing_docs)]
+pub struct FmuShock;
+pub struct FmuShockOptions;

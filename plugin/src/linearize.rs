@@ -1,0 +1,76 @@
+//! The end-of-step forces of a shock as an affine function of the end-of-step mount velocities.
+//!
+//! Over one step of length h the mounts move as rapier moves bodies (symplectic Euler: the end
+//! position is the start position plus h times the end velocity), so the end mount motion is a
+//! function of the two end velocities (v_c, v_w) along the axis alone. The shock is linear in its
+//! mount motion, so its end forces are exactly affine in (v_c, v_w):
+//! `f = f(p) + J·((v_c, v_w) − p)`. Three probe steps through the backend (saved and restored
+//! around them) give `f(p)` and `J`, whatever the backend: the same code serves the core's
+//! element and any FMU with the Shock interface.
+
+use crate::backend::ShockBackend;
+use crate::PluginError;
+use suspension::shock::MountMotion;
+
+/// The end-of-step mount motion for end velocities `v_c`, `v_w` along the axis, from `start`.
+pub fn end_mounts(start: &MountMotion, h: f64, v_c: f64, v_w: f64) -> MountMotion {
+    MountMotion {
+        x_chassis: start.x_chassis + h * v_c,
+        v_chassis: v_c,
+        x_wheel: start.x_wheel + h * v_w,
+        v_wheel: v_w,
+    }
+}
+
+/// End-of-step forces (chassis, wheel) around a predicted pair of end velocities.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepResponse {
+    /// Predicted end velocities (chassis mount, wheel mount) along the axis [m/s].
+    pub predicted: [f64; 2],
+    /// End forces (on chassis, on wheel) at the predicted velocities [N].
+    pub force: [f64; 2],
+    /// ∂(force on body i)/∂(end velocity of mount j) [N·s/m]; j = 0 chassis, 1 wheel.
+    pub jacobian: [[f64; 2]; 2],
+}
+
+impl StepResponse {
+    /// The end forces (chassis, wheel) for end velocities `v`.
+    pub fn forces_at(&self, v: [f64; 2]) -> [f64; 2] {
+        let d = [v[0] - self.predicted[0], v[1] - self.predicted[1]];
+        [
+            self.force[0] + self.jacobian[0][0] * d[0] + self.jacobian[0][1] * d[1],
+            self.force[1] + self.jacobian[1][0] * d[0] + self.jacobian[1][1] * d[1],
+        ]
+    }
+}
+
+/// Probes `backend` over a step `h` around predicted end velocities `predicted` and leaves it
+/// as it was.
+pub fn probe_step(
+    backend: &mut dyn ShockBackend,
+    h: f64,
+    predicted: [f64; 2],
+) -> Result<StepResponse, PluginError> {
+    let start = backend.mounts();
+    backend.save()?;
+    let mut run = |v_c: f64, v_w: f64| -> Result<[f64; 2], PluginError> {
+        let r = backend.advance(h, end_mounts(&start, h, v_c, v_w));
+        let out = backend.outputs();
+        backend.restore()?;
+        r?;
+        Ok([out.f_chassis, out.f_wheel])
+    };
+    // Unit probes: the response is affine, so the size only matters for rounding.
+    let dv = 1.0;
+    let f0 = run(predicted[0], predicted[1])?;
+    let fc = run(predicted[0] + dv, predicted[1])?;
+    let fw = run(predicted[0], predicted[1] + dv)?;
+    Ok(StepResponse {
+        predicted,
+        force: f0,
+        jacobian: [
+            [(fc[0] - f0[0]) / dv, (fw[0] - f0[0]) / dv],
+            [(fc[1] - f0[1]) / dv, (fw[1] - f0[1]) / dv],
+        ],
+    })
+}

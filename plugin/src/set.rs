@@ -1,0 +1,189 @@
+//! Many shocks and tyres stepped together, with forces reset once per body per step.
+
+use crate::backend::ShockBackend;
+use crate::strut::Strut;
+use crate::terrain::Terrain;
+use crate::tyre::{Tyre, TyreParams};
+use crate::PluginError;
+use rapier3d_f64::prelude::*;
+use std::sync::Arc;
+
+/// Index of a shock in a [`SuspensionSet`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct StrutHandle(pub usize);
+
+/// Index of a tyre in a [`SuspensionSet`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct TyreHandle(pub usize);
+
+/// The set of suspension elements of a scene.
+///
+/// Call [`SuspensionSet::step`] once before every `PhysicsPipeline::step`, with the same
+/// integration parameters. It first completes the previous step (advances every shock over the
+/// motion the bodies made), then resets the user forces and torques of every body it drives
+/// (once per body, however many elements share it) and sets the forces and motors of the next
+/// step. Add your own forces to those bodies after calling it. Call [`SuspensionSet::sync`]
+/// after the pipeline step to read outputs of that step before the next `step`.
+#[derive(Default)]
+pub struct SuspensionSet {
+    struts: Vec<Strut>,
+    tyres: Vec<Tyre>,
+    time: f64,
+    pending: Option<f64>,
+}
+
+impl SuspensionSet {
+    /// An empty set at time 0.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a shock on the prismatic strut `joint` (body1 chassis, body2 wheel) with its
+    /// computation in `backend`. The joint's current coordinate is the design position.
+    pub fn insert_strut(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        joint: ImpulseJointHandle,
+        backend: Box<dyn ShockBackend>,
+    ) -> Result<StrutHandle, PluginError> {
+        self.struts
+            .push(Strut::new(bodies, joints, joint, backend)?);
+        Ok(StrutHandle(self.struts.len() - 1))
+    }
+
+    /// Adds a tyre under `wheel` along `up`, against the fixed body `ground`, on `terrain`
+    /// (see [`Tyre::attach`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn insert_tyre(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        ground: RigidBodyHandle,
+        wheel: RigidBodyHandle,
+        up: Vector,
+        params: TyreParams,
+        terrain: Arc<dyn Terrain>,
+    ) -> Result<TyreHandle, PluginError> {
+        self.tyres.push(Tyre::attach(
+            bodies, joints, ground, wheel, up, params, terrain, self.time,
+        )?);
+        Ok(TyreHandle(self.tyres.len() - 1))
+    }
+
+    /// A shock.
+    pub fn strut(&self, h: StrutHandle) -> Option<&Strut> {
+        self.struts.get(h.0)
+    }
+
+    /// A shock, mutably (e.g. to change its damper).
+    pub fn strut_mut(&mut self, h: StrutHandle) -> Option<&mut Strut> {
+        self.struts.get_mut(h.0)
+    }
+
+    /// A tyre.
+    pub fn tyre(&self, h: TyreHandle) -> Option<&Tyre> {
+        self.tyres.get(h.0)
+    }
+
+    /// A tyre, mutably.
+    pub fn tyre_mut(&mut self, h: TyreHandle) -> Option<&mut Tyre> {
+        self.tyres.get_mut(h.0)
+    }
+
+    /// Every shock.
+    pub fn struts(&self) -> impl Iterator<Item = (StrutHandle, &Strut)> {
+        self.struts
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (StrutHandle(i), s))
+    }
+
+    /// Every tyre.
+    pub fn tyres(&self) -> impl Iterator<Item = (TyreHandle, &Tyre)> {
+        self.tyres
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (TyreHandle(i), t))
+    }
+
+    /// Sets the damper coefficient of every shock from the next step on.
+    pub fn set_c1_all(&mut self, c1: f64) -> Result<(), PluginError> {
+        self.struts.iter_mut().try_for_each(|s| s.set_c1(c1))
+    }
+
+    /// Simulated time of the last completed step [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Completes the previous step (if any) and prepares the next one of `params.dt`.
+    /// `params.num_solver_iterations` must be 1: user forces are held over all substeps,
+    /// which would make the explicit parts gain energy.
+    pub fn step(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        params: &IntegrationParameters,
+    ) -> Result<(), PluginError> {
+        let h = params.dt;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(PluginError::UnsupportedIntegration(format!(
+                "dt must be positive and finite, got {h}"
+            )));
+        }
+        if params.num_solver_iterations != 1 {
+            return Err(PluginError::UnsupportedIntegration(format!(
+                "num_solver_iterations (substeps) must be 1, got {}",
+                params.num_solver_iterations
+            )));
+        }
+        self.sync(bodies, joints)?;
+        let mut driven: Vec<RigidBodyHandle> = Vec::new();
+        for handle in self
+            .struts
+            .iter()
+            .flat_map(|s| [s.chassis(), s.wheel()])
+            .chain(self.tyres.iter().map(|t| t.wheel()))
+        {
+            if !driven.contains(&handle) {
+                driven.push(handle);
+            }
+        }
+        for handle in driven {
+            if let Some(b) = bodies.get_mut(handle) {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
+        }
+        for s in &mut self.struts {
+            s.prepare(bodies, joints, h)?;
+        }
+        for t in &mut self.tyres {
+            t.prepare(bodies, joints, self.time, h)?;
+        }
+        self.pending = Some(h);
+        Ok(())
+    }
+
+    /// Completes the step prepared by the last [`SuspensionSet::step`], once the pipeline has
+    /// taken it: advances every shock over the motion the bodies made. Does nothing if no step
+    /// is pending.
+    pub fn sync(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &ImpulseJointSet,
+    ) -> Result<(), PluginError> {
+        let Some(h) = self.pending.take() else {
+            return Ok(());
+        };
+        for s in &mut self.struts {
+            s.finish(bodies, h)?;
+        }
+        for t in &mut self.tyres {
+            t.finish(bodies, joints, h)?;
+        }
+        self.time += h;
+        Ok(())
+    }
+}

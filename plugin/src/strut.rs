@@ -1,0 +1,246 @@
+//! One shock between a chassis body and a wheel body, along a prismatic joint's axis.
+//!
+//! Each step (see [`crate::SuspensionSet::step`]):
+//! 1. the end-of-step forces of the shock are probed as an affine function of the mounts' end
+//!    velocities ([`crate::linearize`]), around the current velocities;
+//! 2. the strut joint's `ForceBased` motor carries the wheel force with its dependence on the
+//!    relative velocity ṡ' = v_w' − v_c' (the stiff part: c1 and k1·h acting on the 12 kg wheel),
+//!    so rapier applies it implicitly; the motor puts the same force, reversed, on the chassis;
+//! 3. what the chassis should get beyond that, f_chassis + f_wheel = −m3·z̈1 (m3's inertia), is
+//!    added as an explicit force at the chassis anchor;
+//! 4. after the rigid-body step the backend advances its m3 state exactly over the mount motion
+//!    that actually happened, so no error accumulates in the shock itself.
+
+use crate::backend::ShockBackend;
+use crate::kinematics::point_state;
+use crate::linearize::{probe_step, StepResponse};
+use crate::PluginError;
+use rapier3d_f64::prelude::*;
+use suspension::shock::{MountMotion, ShockOutputs};
+
+/// Relative damping below which the motor is not used (the whole force is then explicit).
+const MIN_MOTOR_DAMPING: f64 = 1e-9;
+
+/// Mount motion measured from the bodies.
+#[derive(Debug, Clone, Copy)]
+struct Measured {
+    /// Joint coordinate s = (wheel anchor − chassis anchor)·axis [m].
+    s: f64,
+    /// Chassis anchor velocity along the axis [m/s].
+    v_c: f64,
+    /// Wheel anchor velocity along the axis [m/s].
+    v_w: f64,
+    /// World axis.
+    axis: Vector,
+    /// World chassis anchor.
+    anchor_c: Vector,
+    /// World wheel anchor.
+    anchor_w: Vector,
+}
+
+/// Where the strut's anchors and axis are in its bodies.
+#[derive(Debug, Clone, Copy)]
+struct Geometry {
+    chassis: RigidBodyHandle,
+    wheel: RigidBodyHandle,
+    anchor_c: Vector,
+    anchor_w: Vector,
+    axis_c: Vector,
+}
+
+impl Geometry {
+    fn measure(&self, bodies: &RigidBodySet) -> Result<Measured, PluginError> {
+        let (c, w) = match (bodies.get(self.chassis), bodies.get(self.wheel)) {
+            (Some(c), Some(w)) => (c, w),
+            _ => return Err(PluginError::InvalidHandle("strut body removed".into())),
+        };
+        let axis = c.position().rotation * self.axis_c;
+        let pc = point_state(c, self.anchor_c);
+        let pw = point_state(w, self.anchor_w);
+        Ok(Measured {
+            s: (pw.position - pc.position).dot(axis),
+            v_c: pc.velocity.dot(axis),
+            v_w: pw.velocity.dot(axis),
+            axis,
+            anchor_c: pc.position,
+            anchor_w: pw.position,
+        })
+    }
+}
+
+/// A changing-stiffness shock acting along a prismatic strut joint.
+pub struct Strut {
+    joint: ImpulseJointHandle,
+    geometry: Geometry,
+    design_s: f64,
+    backend: Box<dyn ShockBackend>,
+    response: StepResponse,
+    explicit_force: f64,
+}
+
+impl Strut {
+    /// A shock on the strut `joint` (body1 the chassis, body2 the wheel; the motion along the
+    /// joint's axis is the shock's travel), with its computation in `backend`. The joint's
+    /// current coordinate is the design position, where the shock carries its preload.
+    pub fn new(
+        bodies: &RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        joint: ImpulseJointHandle,
+        mut backend: Box<dyn ShockBackend>,
+    ) -> Result<Self, PluginError> {
+        let j = joints
+            .get_mut(joint, true)
+            .ok_or_else(|| PluginError::InvalidHandle("strut joint not in the set".into()))?;
+        let (chassis, wheel) = (j.body1(), j.body2());
+        let anchor_c = j.data.local_frame1.translation;
+        let anchor_w = j.data.local_frame2.translation;
+        let axis_c = j.data.local_axis1();
+        j.data
+            .set_motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
+            .set_motor_max_force(JointAxis::LinX, 0.0);
+        for (h, what) in [(chassis, "chassis"), (wheel, "wheel")] {
+            if !bodies.get(h).is_some_and(|b| b.is_dynamic()) {
+                return Err(PluginError::InvalidHandle(format!(
+                    "the strut's {what} body must be a dynamic body in the set"
+                )));
+            }
+        }
+        let geometry = Geometry {
+            chassis,
+            wheel,
+            anchor_c,
+            anchor_w,
+            axis_c,
+        };
+        let m = geometry.measure(bodies)?;
+        backend.set_mounts(MountMotion {
+            x_chassis: 0.0,
+            v_chassis: m.v_c,
+            x_wheel: 0.0,
+            v_wheel: m.v_w,
+        })?;
+        Ok(Self {
+            joint,
+            geometry,
+            design_s: m.s,
+            backend,
+            response: StepResponse::default(),
+            explicit_force: 0.0,
+        })
+    }
+
+    /// The chassis body (the joint's body1).
+    pub fn chassis(&self) -> RigidBodyHandle {
+        self.geometry.chassis
+    }
+
+    /// The wheel body (the joint's body2).
+    pub fn wheel(&self) -> RigidBodyHandle {
+        self.geometry.wheel
+    }
+
+    /// The strut joint.
+    pub fn joint(&self) -> ImpulseJointHandle {
+        self.joint
+    }
+
+    /// The shock's computation.
+    pub fn backend(&self) -> &dyn ShockBackend {
+        self.backend.as_ref()
+    }
+
+    /// The shock's forces and state after the last completed step.
+    pub fn outputs(&self) -> ShockOutputs {
+        self.backend.outputs()
+    }
+
+    /// The mount motion after the last completed step.
+    pub fn mounts(&self) -> MountMotion {
+        self.backend.mounts()
+    }
+
+    /// The damper coefficient in force [N·s/m].
+    pub fn c1(&self) -> f64 {
+        self.backend.c1()
+    }
+
+    /// Changes the damper coefficient from the next step on (semi-active control).
+    pub fn set_c1(&mut self, c1: f64) -> Result<(), PluginError> {
+        self.backend.set_c1(c1)
+    }
+
+    /// Energy stored in the shock (springs and m3's kinetic energy) [J], preload excluded.
+    pub fn stored_energy(&self) -> f64 {
+        let p = self.backend.params();
+        let o = self.backend.outputs();
+        let m = self.backend.mounts();
+        0.5 * p.k1 * o.travel.powi(2)
+            + 0.5 * p.k2 * (m.x_chassis - o.z1).powi(2)
+            + 0.5 * p.m3 * o.z1_dot.powi(2)
+    }
+
+    /// Probes the coming step and sets the motor and the explicit force (added to the chassis
+    /// by the caller, which resets forces once per body).
+    pub(crate) fn prepare(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        h: f64,
+    ) -> Result<(), PluginError> {
+        let m = self.geometry.measure(bodies)?;
+        let predicted = [m.v_c, m.v_w];
+        self.response = probe_step(self.backend.as_mut(), h, predicted)?;
+        let r = &self.response;
+        let damping = -r.jacobian[1][1];
+        let joint = joints
+            .get_mut(self.joint, true)
+            .ok_or_else(|| PluginError::InvalidHandle("strut joint removed".into()))?;
+        let explicit_wheel;
+        if damping > MIN_MOTOR_DAMPING {
+            // Wheel force = f_w(p) + J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity:
+            // a motor of damping −J_ww and target velocity ṡ_p + f_w(p)/(−J_ww).
+            let s_dot_p = predicted[1] - predicted[0];
+            let target = s_dot_p + r.force[1] / damping;
+            joint
+                .data
+                .set_motor(JointAxis::LinX, 0.0, target, 0.0, damping)
+                .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
+            explicit_wheel = 0.0;
+            self.explicit_force = r.force[0] + r.force[1];
+        } else {
+            joint
+                .data
+                .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
+                .set_motor_max_force(JointAxis::LinX, 0.0);
+            explicit_wheel = r.force[1];
+            self.explicit_force = r.force[0];
+        }
+        if let Some(c) = bodies.get_mut(self.geometry.chassis) {
+            c.add_force_at_point(m.axis * self.explicit_force, m.anchor_c, true);
+        }
+        if explicit_wheel != 0.0 {
+            if let Some(w) = bodies.get_mut(self.geometry.wheel) {
+                w.add_force_at_point(m.axis * explicit_wheel, m.anchor_w, true);
+            }
+        }
+        Ok(())
+    }
+
+    /// Advances the shock over the step of length `h` the bodies just took.
+    pub(crate) fn finish(&mut self, bodies: &RigidBodySet, h: f64) -> Result<(), PluginError> {
+        let m = self.geometry.measure(bodies)?;
+        let start = self.backend.mounts();
+        let x_chassis = start.x_chassis + h * m.v_c;
+        let travel = self.design_s - m.s;
+        self.backend.advance(
+            h,
+            MountMotion {
+                x_chassis,
+                v_chassis: m.v_c,
+                x_wheel: x_chassis - travel,
+                v_wheel: m.v_w,
+            },
+        )
+    }
+}

@@ -1,0 +1,275 @@
+//! The tyre: a stiff vertical spring-damper between a wheel and the road, implicit through a
+//! rapier joint motor, that goes slack instead of pulling when the wheel lifts off.
+//!
+//! The tyre is a joint between a fixed ground body and the wheel with no locked axis and one
+//! `MotorModel::ForceBased` motor along the up axis. Rapier solves a motor implicitly: the force
+//! it applies over a step is an affine function of the end-of-step velocity, so with the end
+//! deflection `δ' = x' + y_d − (s + h·ṡ')` (road height x' at the end of the step, wheel height s,
+//! design height above the road y_d) the wheel gets exactly
+//!
+//! ```text
+//! F_up = L + k3·δ' + c2·(ẋ − ṡ'),   ẋ = (x' − x)/h  (the road linear over the step)
+//! ```
+//!
+//! with L the static load, at any step: the 28 Hz wheel hop is stable at 1/60 s.
+//!
+//! Contact is decided before each step. For a wheel of mass m under the other forces F_o (held
+//! over the step), the implicit tyre force is `F_up = (A + B·v_free)/(1 − B·h/m)` with
+//! `F_up = A + B·ṡ'` the tyre law above and `v_free = ṡ + h·F_o/m` the velocity the wheel would
+//! reach in free flight. Its sign is that of the tyre law at `v_free`: the motor is on for the
+//! step when the tyre would push at the free-flight velocity, and off (force 0: the wheel flies)
+//! when it would pull. F_o is estimated from the last step (m·Δṡ/h minus the tyre's own force).
+
+use crate::kinematics::point_state;
+use crate::terrain::Terrain;
+use crate::PluginError;
+use rapier3d_f64::prelude::*;
+use std::sync::Arc;
+
+/// A tyre's constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TyreParams {
+    /// Vertical stiffness k3 [N/m].
+    pub stiffness: f64,
+    /// Damping c2 [N·s/m].
+    pub damping: f64,
+    /// Load the tyre carries at the design position, so that the car at rest under gravity sits
+    /// at its design height [N] (e.g. the corner's sprung and unsprung weight).
+    pub static_load: f64,
+}
+
+impl TyreParams {
+    /// Checks that stiffness is positive and the rest non-negative and finite.
+    pub fn validate(&self) -> Result<(), PluginError> {
+        if !(self.stiffness.is_finite() && self.stiffness > 0.0) {
+            return Err(PluginError::InvalidParameter {
+                field: "tyre stiffness",
+                reason: format!("must be positive and finite, got {}", self.stiffness),
+            });
+        }
+        for (field, v) in [
+            ("tyre damping", self.damping),
+            ("tyre static load", self.static_load),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(PluginError::InvalidParameter {
+                    field,
+                    reason: format!("must be non-negative and finite, got {v}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the tyre reports after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TyreOutputs {
+    /// Force the road applied to the wheel over the last step, up positive [N] (0 in flight).
+    pub force: f64,
+    /// Compression beyond the design compression at the end of the step [m].
+    pub deflection: f64,
+    /// Road height under the wheel at the end of the step [m].
+    pub road: f64,
+    /// Whether the tyre was in contact over the last step.
+    pub in_contact: bool,
+}
+
+/// A tyre between a fixed ground body and a wheel body.
+pub struct Tyre {
+    params: TyreParams,
+    wheel: RigidBodyHandle,
+    joint: ImpulseJointHandle,
+    up: Vector,
+    ground_origin: Vector,
+    design_height: f64,
+    terrain: Arc<dyn Terrain>,
+    road_start: f64,
+    road_end: f64,
+    last_velocity: Option<f64>,
+    outputs: TyreOutputs,
+}
+
+impl Tyre {
+    /// Attaches a tyre under `wheel` (acting at the wheel body's origin, along `up`), creating its
+    /// joint to the fixed body `ground`. The wheel's current height over the terrain at time
+    /// `t0` is its design height, where the tyre carries `params.static_load`.
+    pub fn attach(
+        bodies: &RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        ground: RigidBodyHandle,
+        wheel: RigidBodyHandle,
+        up: Vector,
+        params: TyreParams,
+        terrain: Arc<dyn Terrain>,
+        t0: f64,
+    ) -> Result<Self, PluginError> {
+        params.validate()?;
+        let g = bodies
+            .get(ground)
+            .ok_or_else(|| PluginError::InvalidHandle("ground body not in the set".into()))?;
+        if !g.is_fixed() {
+            return Err(PluginError::InvalidHandle(
+                "the tyre's ground body must be fixed".into(),
+            ));
+        }
+        let w = bodies
+            .get(wheel)
+            .ok_or_else(|| PluginError::InvalidHandle("wheel body not in the set".into()))?;
+        let len = up.length();
+        if !(len.is_finite() && len > 0.0) {
+            return Err(PluginError::InvalidParameter {
+                field: "up",
+                reason: "must be a non-zero finite vector".into(),
+            });
+        }
+        let up = up / len;
+        let ground_origin = g.position().translation;
+        let local_axis = g.position().rotation.inverse() * up;
+        let data = GenericJointBuilder::new(JointAxesMask::empty())
+            .local_anchor1(Vector::ZERO)
+            .local_axis1(local_axis)
+            .local_anchor2(Vector::ZERO)
+            .local_axis2(w.position().rotation.inverse() * up)
+            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .motor_max_force(JointAxis::LinX, 0.0)
+            .contacts_enabled(false)
+            .build();
+        let joint = joints.insert(ground, wheel, data, true);
+        let p = w.position().translation;
+        let road = terrain.height_before(p, t0);
+        let s = (p - ground_origin).dot(up);
+        Ok(Self {
+            params,
+            wheel,
+            joint,
+            up,
+            ground_origin,
+            design_height: s - road,
+            terrain,
+            road_start: road,
+            road_end: road,
+            last_velocity: None,
+            outputs: TyreOutputs {
+                force: params.static_load,
+                deflection: 0.0,
+                road,
+                in_contact: true,
+            },
+        })
+    }
+
+    /// Its constants.
+    pub fn params(&self) -> &TyreParams {
+        &self.params
+    }
+
+    /// Changes its constants from the next step on.
+    pub fn set_params(&mut self, params: TyreParams) -> Result<(), PluginError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
+    }
+
+    /// The wheel body.
+    pub fn wheel(&self) -> RigidBodyHandle {
+        self.wheel
+    }
+
+    /// The joint carrying the tyre force.
+    pub fn joint(&self) -> ImpulseJointHandle {
+        self.joint
+    }
+
+    /// The outputs of the last step.
+    pub fn outputs(&self) -> TyreOutputs {
+        self.outputs
+    }
+
+    /// Wheel height along up from the ground origin, and its rate.
+    fn wheel_height(
+        &self,
+        bodies: &RigidBodySet,
+    ) -> Result<(f64, f64, Vector, Vector), PluginError> {
+        let w = bodies
+            .get(self.wheel)
+            .ok_or_else(|| PluginError::InvalidHandle("wheel body removed".into()))?;
+        let st = point_state(w, Vector::ZERO);
+        Ok((
+            (st.position - self.ground_origin).dot(self.up),
+            st.velocity.dot(self.up),
+            st.position,
+            st.velocity,
+        ))
+    }
+
+    /// Sets the motor for the step from `t` to `t + h`.
+    pub(crate) fn prepare(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        t: f64,
+        h: f64,
+    ) -> Result<(), PluginError> {
+        let (s, s_dot, p, v) = self.wheel_height(bodies)?;
+        let mass = bodies.get(self.wheel).map_or(0.0, |b| b.mass());
+        // Free-flight velocity at the end of the step, from the other forces of the last step.
+        let v_free = match self.last_velocity {
+            Some(v_last) if mass > 0.0 => s_dot + (s_dot - v_last) - h * self.outputs.force / mass,
+            _ => s_dot,
+        };
+        self.last_velocity = Some(s_dot);
+        let p_end = p + v * h;
+        self.road_end = self.terrain.height(p_end, t + h);
+        let x_dot = (self.road_end - self.road_start) / h;
+        let TyreParams {
+            stiffness: k,
+            damping: c,
+            static_load: load,
+        } = self.params;
+        let predicted = load
+            + k * (self.road_end + self.design_height - (s + h * v_free))
+            + c * (x_dot - v_free);
+        let contact = predicted > 0.0;
+        let joint = joints
+            .get_mut(self.joint, true)
+            .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
+        if contact {
+            let target = self.road_end + self.design_height + (load + c * x_dot) / k;
+            joint
+                .data
+                .set_motor(JointAxis::LinX, target, 0.0, k, c)
+                .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
+        } else {
+            joint
+                .data
+                .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
+                .set_motor_max_force(JointAxis::LinX, 0.0);
+        }
+        self.outputs.in_contact = contact;
+        Ok(())
+    }
+
+    /// Records the step just taken (of length `h`).
+    pub(crate) fn finish(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &ImpulseJointSet,
+        h: f64,
+    ) -> Result<(), PluginError> {
+        let (s, _, _, _) = self.wheel_height(bodies)?;
+        let joint = joints
+            .get(self.joint)
+            .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
+        let impulse = joint.data.motors[JointAxis::LinX as usize].impulse;
+        self.outputs.force = if self.outputs.in_contact {
+            -impulse / h
+        } else {
+            0.0
+        };
+        self.outputs.deflection = self.road_end + self.design_height - s;
+        self.outputs.road = self.road_end;
+        self.road_start = self.road_end;
+        Ok(())
+    }
+}

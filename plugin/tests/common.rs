@@ -1,0 +1,55 @@
+//! Shared helpers of the validation tests.
+#![allow(dead_code)]
+
+use std::sync::Arc;
+use suspension::road::Road;
+use suspension::{
+    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
+    SolverKind,
+};
+use suspension_rapier::{NativeShock, QuarterCarRig, RigOptions, RigSample, RoadProfile};
+
+/// The rig with the native backend on `road` at step `dt`.
+pub fn native_rig<R: Road + 'static>(road: R, dt: f64) -> QuarterCarRig {
+    let p = ChangingStiffnessParams::default();
+    let opts = RigOptions {
+        dt,
+        ..RigOptions::default()
+    };
+    let backend = NativeShock::new(QuarterCarRig::shock_params(&p, opts.gravity), p.c1).unwrap();
+    QuarterCarRig::new(&p, Box::new(backend), Arc::new(RoadProfile(road)), opts).unwrap()
+}
+
+/// The core's standalone quarter car's z on the same grid.
+pub fn core_z(road: &dyn Road, dt: f64, t_end: f64) -> Vec<f64> {
+    let p = ChangingStiffnessParams::default();
+    let model = ChangingStiffnessModel::new(p);
+    let traj = simulate(
+        &model,
+        road,
+        &RunOptions {
+            t_end,
+            dt,
+            solver: SolverKind::Exact,
+        },
+        DamperControl::Constant(p.c1),
+        None,
+    )
+    .unwrap();
+    traj.series("z")
+}
+
+/// RMS of the difference of the rig's z and `reference`, and the reference's peak |z|.
+pub fn rms_error(rig: &[RigSample], reference: &[f64]) -> (f64, f64) {
+    assert_eq!(rig.len(), reference.len(), "grids differ");
+    let n = rig.len() as f64;
+    let rms = (rig
+        .iter()
+        .zip(reference)
+        .map(|(s, r)| (s.z - r).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    let peak = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    (rms, peak)
+}
