@@ -1,1 +1,160 @@
-fn main() {}
+//! `rapier-demo`: a full rigid-body car on four changing-stiffness shocks, against the quarter
+//! car and rapier's ray-cast vehicle. See `--help`.
+
+use clap::Parser;
+use rapier_demo::car::{CarParams, Corner};
+use rapier_demo::experiment::Experiment;
+use rapier_demo::scenario::{DamperSetting, ScenarioKind, ScenarioSpec};
+use rapier_demo::shock_car::Backend;
+use std::path::PathBuf;
+use suspension::road::IsoClass;
+
+/// Backend choice on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BackendArg {
+    /// The core's shock element, in process.
+    Native,
+    /// The ChangingStiffnessShock FMU (FMI 2.0 Co-Simulation).
+    Fmu,
+}
+
+/// Drive the rapier car on four changing-stiffness shocks over a scenario's road; write
+/// per-corner CSVs, metrics.json, one SVG per corner against the standalone quarter car, and
+/// trajectory.json for the 3D replay.
+#[derive(Parser, Debug)]
+#[command(name = "rapier-demo", version)]
+struct Args {
+    /// The road.
+    #[arg(long, value_enum)]
+    scenario: ScenarioKind,
+    /// Where the shock's equations are computed.
+    #[arg(long, value_enum, default_value = "native")]
+    backend: BackendArg,
+    /// FMU for --backend fmu [default: target/fmu/ChangingStiffnessShock.fmu].
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// Vehicle speed [m/s] (default: 20 for iso, 10 otherwise).
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Rigid-body step [s] (rapier's default is 1/60).
+    #[arg(long, default_value_t = 1e-3)]
+    dt: f64,
+    /// Simulated time [s] (default per scenario: 3 to 10 s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Table 2 setting: number of orifice openings (2, 4, 6, 8, 10).
+    #[arg(long, conflicts_with_all = ["c1", "c1_schedule"])]
+    openings: Option<u32>,
+    /// Damper coefficient c1 [N·s/m] (default: 2 openings, 2239.2128).
+    #[arg(long, conflicts_with = "c1_schedule")]
+    c1: Option<f64>,
+    /// Semi-active schedule `time:c1,time:c1,…` [s:N·s/m], e.g. `0:2239.2128,1.0:330`.
+    #[arg(long)]
+    c1_schedule: Option<String>,
+    /// Sine frequency [Hz] (sine scenario).
+    #[arg(long, default_value_t = 1.0)]
+    frequency: f64,
+    /// Bump height [m] (bump scenarios).
+    #[arg(long, default_value_t = 0.05)]
+    bump_height: f64,
+    /// ISO 8608 class A–H (iso scenario).
+    #[arg(long, default_value = "C")]
+    iso_class: String,
+    /// Random seed of the ISO road's left track (right: seed + 1).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// CSV road (columns `time`, `x`) for the left track (csv scenario).
+    #[arg(long)]
+    road_csv: Option<PathBuf>,
+    /// CSV road for the right track (csv scenario; default: the left one).
+    #[arg(long)]
+    road_csv_right: Option<PathBuf>,
+    /// Skip the ray-cast baseline.
+    #[arg(long)]
+    no_raycast: bool,
+    /// Output folder [default: target/rapier-demo/SCENARIO].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn damper(args: &Args) -> Result<DamperSetting, Box<dyn std::error::Error>> {
+    Ok(if let Some(n) = args.openings {
+        DamperSetting::Constant(suspension::c1_for_openings(n)?)
+    } else if let Some(c) = args.c1 {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(format!("--c1 must be ≥ 0, got {c}").into());
+        }
+        DamperSetting::Constant(c)
+    } else if let Some(s) = &args.c1_schedule {
+        DamperSetting::parse_schedule(s)?
+    } else {
+        DamperSetting::Constant(suspension::c1_for_openings(2)?)
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args = Args::parse();
+    let mut spec = ScenarioSpec::new(args.scenario);
+    if let Some(v) = args.speed {
+        spec.speed = v;
+    }
+    if let Some(d) = args.duration {
+        spec.duration = d;
+    }
+    spec.frequency = args.frequency;
+    spec.bump_height = args.bump_height;
+    spec.iso_class = IsoClass::from_letter(&args.iso_class)
+        .ok_or_else(|| format!("--iso-class must be one of A–H, got {}", args.iso_class))?;
+    spec.seed = args.seed;
+    spec.road_csv = args.road_csv.clone();
+    spec.road_csv_right = args.road_csv_right.clone();
+    let backend = match args.backend {
+        BackendArg::Native => Backend::Native,
+        BackendArg::Fmu => Backend::Fmu(args.fmu.clone().unwrap_or_else(Backend::default_fmu)),
+    };
+    let exp = Experiment {
+        scenario: spec,
+        car: CarParams::decoupled(),
+        damper: damper(&args)?,
+        backend,
+        dt: args.dt,
+        raycast: !args.no_raycast,
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("target/rapier-demo").join(args.scenario.name())
+    });
+    let outcome = exp.run()?;
+    outcome.write(&out, &exp.car)?;
+    let m = &outcome.metrics;
+    println!("{} — {}; {}; dt = {} s", m.scenario, m.road, m.damper, m.dt);
+    println!(
+        "{:<6} {:>10} {:>10} {:>10} {:>10} {:>9}",
+        "corner", "Wk [m/s²]", "travel pk", "tyre/stat", "off road", "z err %"
+    );
+    for c in Corner::ALL {
+        let k = &m.shock_car.corners[c.name()];
+        println!(
+            "{:<6} {:>10.4} {:>10.4} {:>10.3} {:>9.3}s {:>9.3}",
+            c.name(),
+            k.ride.wk_rms,
+            k.ride.travel_peak,
+            k.ride.tire_load_ratio,
+            k.time_off_road,
+            k.z_error_vs_quarter_car_percent.unwrap_or(f64::NAN)
+        );
+    }
+    let ch = &m.shock_car.chassis;
+    println!(
+        "chassis: Wk at CG {:.4} m/s², pitch pk {:.3}°, roll pk {:.3}°; {:.1} µs/step, {:.1}× real time",
+        ch.wk_rms_cg, ch.pitch_peak_deg, ch.roll_peak_deg, m.shock_car.step_cost_us,
+        m.shock_car.real_time_factor
+    );
+    if let Some(r) = &m.raycast_car {
+        println!(
+            "ray-cast car: Wk at CG {:.4} m/s², pitch pk {:.3}°, roll pk {:.3}°; {:.1} µs/step",
+            r.chassis.wk_rms_cg, r.chassis.pitch_peak_deg, r.chassis.roll_peak_deg, r.step_cost_us
+        );
+    }
+    println!("wrote {}", out.display());
+    Ok(())
+}

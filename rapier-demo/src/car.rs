@@ -1,0 +1,249 @@
+//! The car's description: chassis mass and inertia, wheelbase, track, corner masses, and the
+//! per-corner suspension (the paper's Table 1).
+//!
+//! The default car is the **decoupled** configuration: equal corner masses (200 kg sprung each,
+//! the paper's m1) and a dynamic index of 1 in pitch and in roll, so that each corner of the car
+//! behaves as the paper's quarter car. Numbers (stated once, here):
+//!
+//! | quantity | value |
+//! | --- | --- |
+//! | sprung (chassis) mass M | 800 kg (4 × 200 kg) |
+//! | wheelbase L / track T | 2.70 m / 1.55 m |
+//! | CG to front / rear axle a, b | 1.35 m / 1.35 m |
+//! | pitch inertia I_yy = DI·M·a·b | 1458.0 kg·m² (DI = 1) |
+//! | roll inertia I_xx = DI·M·(T/2)² | 480.5 kg·m² (DI = 1) |
+//! | yaw inertia I_zz = I_xx + I_yy | 1938.5 kg·m² |
+//! | unsprung mass per corner m2, shock mass m3 | 12 kg, 1 kg |
+//! | wheel radius (drawing and ray length) | 0.30 m |
+
+use suspension::ChangingStiffnessParams;
+
+/// One of the four corners.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Corner {
+    /// Front left.
+    FrontLeft,
+    /// Front right.
+    FrontRight,
+    /// Rear left.
+    RearLeft,
+    /// Rear right.
+    RearRight,
+}
+
+impl Corner {
+    /// All four, in output order.
+    pub const ALL: [Corner; 4] = [
+        Corner::FrontLeft,
+        Corner::FrontRight,
+        Corner::RearLeft,
+        Corner::RearRight,
+    ];
+
+    /// Short name used in file names and JSON keys.
+    pub fn name(self) -> &'static str {
+        match self {
+            Corner::FrontLeft => "fl",
+            Corner::FrontRight => "fr",
+            Corner::RearLeft => "rl",
+            Corner::RearRight => "rr",
+        }
+    }
+
+    /// Index in [`Corner::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Whether the corner is on the front axle.
+    pub fn is_front(self) -> bool {
+        matches!(self, Corner::FrontLeft | Corner::FrontRight)
+    }
+
+    /// Whether the corner is on the left track.
+    pub fn is_left(self) -> bool {
+        matches!(self, Corner::FrontLeft | Corner::RearLeft)
+    }
+
+    /// The corner on the other side of the same axle.
+    pub fn mirrored(self) -> Corner {
+        match self {
+            Corner::FrontLeft => Corner::FrontRight,
+            Corner::FrontRight => Corner::FrontLeft,
+            Corner::RearLeft => Corner::RearRight,
+            Corner::RearRight => Corner::RearLeft,
+        }
+    }
+}
+
+/// The car: chassis, geometry and the suspension of each corner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarParams {
+    /// Per-corner suspension and tyre (Table 1). `m1` is ignored: the corner sprung masses
+    /// follow from [`CarParams::sprung_mass`] and [`CarParams::front_fraction`].
+    pub corner: ChangingStiffnessParams,
+    /// Chassis (sprung) mass M [kg].
+    pub sprung_mass: f64,
+    /// Wheelbase L [m].
+    pub wheelbase: f64,
+    /// Track T [m] (the same front and rear).
+    pub track: f64,
+    /// Share of the sprung mass on the front axle (0.5: equal corner masses).
+    pub front_fraction: f64,
+    /// Dynamic index in pitch, I_yy / (M·a·b).
+    pub pitch_index: f64,
+    /// Dynamic index in roll, I_xx / (M·(T/2)²).
+    pub roll_index: f64,
+    /// Height of the chassis centre of mass (and of the strut top mounts) above the wheel
+    /// centres at the design position [m]. 0 keeps wheel inertia out of pitch and roll.
+    pub cg_above_wheel_centre: f64,
+    /// Wheel radius [m]: the wheel centre's height above the road at rest.
+    pub wheel_radius: f64,
+}
+
+impl Default for CarParams {
+    fn default() -> Self {
+        Self::decoupled()
+    }
+}
+
+impl CarParams {
+    /// The decoupled car of the module docs: every corner is the paper's quarter car.
+    pub fn decoupled() -> Self {
+        Self {
+            corner: ChangingStiffnessParams::default(),
+            sprung_mass: 800.0,
+            wheelbase: 2.70,
+            track: 1.55,
+            front_fraction: 0.5,
+            pitch_index: 1.0,
+            roll_index: 1.0,
+            cg_above_wheel_centre: 0.0,
+            wheel_radius: 0.30,
+        }
+    }
+
+    /// Checks that the numbers describe a car.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("sprung_mass", self.sprung_mass),
+            ("wheelbase", self.wheelbase),
+            ("track", self.track),
+            ("pitch_index", self.pitch_index),
+            ("roll_index", self.roll_index),
+            ("wheel_radius", self.wheel_radius),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("car parameter `{name}` must be positive, got {v}"));
+            }
+        }
+        if !(self.front_fraction > 0.0 && self.front_fraction < 1.0) {
+            return Err(format!(
+                "car parameter `front_fraction` must lie in (0, 1), got {}",
+                self.front_fraction
+            ));
+        }
+        if !self.cg_above_wheel_centre.is_finite() {
+            return Err("car parameter `cg_above_wheel_centre` must be finite".into());
+        }
+        self.corner.validate().map_err(|e| e.to_string())
+    }
+
+    /// Distance from the centre of mass forward to the front axle, a [m].
+    pub fn cg_to_front(&self) -> f64 {
+        self.wheelbase * (1.0 - self.front_fraction)
+    }
+
+    /// Distance from the centre of mass back to the rear axle, b [m].
+    pub fn cg_to_rear(&self) -> f64 {
+        self.wheelbase * self.front_fraction
+    }
+
+    /// Sprung mass carried by one corner [kg].
+    pub fn corner_sprung_mass(&self, corner: Corner) -> f64 {
+        let axle = if corner.is_front() {
+            self.front_fraction
+        } else {
+            1.0 - self.front_fraction
+        };
+        0.5 * self.sprung_mass * axle
+    }
+
+    /// Principal inertia of the chassis about its centre of mass, (I_xx roll, I_yy yaw,
+    /// I_zz pitch) in rapier's frame (X forward, Y up, Z right) [kg·m²].
+    pub fn principal_inertia(&self) -> [f64; 3] {
+        let roll = self.roll_index * self.sprung_mass * (0.5 * self.track).powi(2);
+        let pitch = self.pitch_index * self.sprung_mass * self.cg_to_front() * self.cg_to_rear();
+        [roll, roll + pitch, pitch]
+    }
+
+    /// Strut top mount of `corner` in the chassis frame (origin at the centre of mass) [m].
+    pub fn mount_local(&self, corner: Corner) -> [f64; 3] {
+        let x = if corner.is_front() {
+            self.cg_to_front()
+        } else {
+            -self.cg_to_rear()
+        };
+        let z = if corner.is_left() {
+            -0.5 * self.track
+        } else {
+            0.5 * self.track
+        };
+        [x, 0.0, z]
+    }
+
+    /// Wheel centre of `corner` at the design position, in the chassis frame [m].
+    pub fn wheel_local(&self, corner: Corner) -> [f64; 3] {
+        let [x, _, z] = self.mount_local(corner);
+        [x, -self.cg_above_wheel_centre, z]
+    }
+
+    /// Height of the centre of mass above a flat road at the design position [m].
+    pub fn design_cg_height(&self) -> f64 {
+        self.wheel_radius + self.cg_above_wheel_centre
+    }
+
+    /// The standalone quarter car that `corner` should behave like (m1 = its sprung mass).
+    pub fn quarter_car(&self, corner: Corner) -> ChangingStiffnessParams {
+        ChangingStiffnessParams {
+            m1: self.corner_sprung_mass(corner),
+            ..self.corner
+        }
+    }
+
+    /// Static load on the tyre of `corner`: sprung share, unsprung mass and shock mass [N].
+    pub fn static_tire_load(&self, corner: Corner) -> f64 {
+        self.quarter_car(corner).static_tire_load()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decoupled_car_has_dynamic_index_one_and_equal_corners() {
+        let car = CarParams::decoupled();
+        let [roll, yaw, pitch] = car.principal_inertia();
+        assert!((pitch - 1458.0).abs() < 1e-9);
+        assert!((roll - 480.5).abs() < 1e-9);
+        assert!((yaw - 1938.5).abs() < 1e-9);
+        for c in Corner::ALL {
+            assert_eq!(car.corner_sprung_mass(c), 200.0);
+            assert_eq!(car.quarter_car(c), ChangingStiffnessParams::default());
+        }
+        // Dynamic index 1: the chassis is dynamically two point masses on each axle.
+        let (a, b) = (car.cg_to_front(), car.cg_to_rear());
+        assert!((pitch / (car.sprung_mass * a * b) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validation_names_the_bad_field() {
+        let car = CarParams {
+            track: -1.0,
+            ..CarParams::decoupled()
+        };
+        assert!(car.validate().unwrap_err().contains("track"));
+    }
+}

@@ -1,0 +1,244 @@
+//! The two-track road: a left and a right profile, met by the front wheels at the profiles'
+//! own times and by the rear wheels one wheelbase later.
+//!
+//! Each track is a core [`Road`] in time for the front axle, x(t). At speed V the road height at
+//! a distance s travelled past the front axle's start is x(s/V), and the rear wheel under the same
+//! track sees x(t − L/V). [`Delayed`] and [`FadeIn`] are small adapters on the core's trait.
+
+use crate::car::{CarParams, Corner};
+use std::sync::Arc;
+use suspension::road::Road;
+
+/// A flat road, x = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Flat;
+
+impl Road for Flat {
+    fn x(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn x_dot(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn describe(&self) -> String {
+        "flat".into()
+    }
+}
+
+/// A road met `delay` seconds later: x(t − delay).
+#[derive(Clone)]
+pub struct Delayed {
+    /// The road as the front axle meets it.
+    pub inner: Arc<dyn Road>,
+    /// Delay [s] (L/V for a rear wheel, 0 for a front one).
+    pub delay: f64,
+}
+
+impl Road for Delayed {
+    fn x(&self, t: f64) -> f64 {
+        self.inner.x(t - self.delay)
+    }
+    fn x_left(&self, t: f64) -> f64 {
+        self.inner.x_left(t - self.delay)
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        self.inner.x_dot(t - self.delay)
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        self.inner
+            .breakpoints(t0 - self.delay, t1 - self.delay)
+            .into_iter()
+            .map(|t| t + self.delay)
+            .collect()
+    }
+    fn describe(&self) -> String {
+        if self.delay == 0.0 {
+            self.inner.describe()
+        } else {
+            format!("{} ({:.3} s later)", self.inner.describe(), self.delay)
+        }
+    }
+}
+
+/// A road faded in smoothly: x(t)·w(t) with w = 0 before `start`, a half-cosine up to 1 over
+/// `duration`, then 1. Lets a random road start from a car at rest on flat ground.
+#[derive(Clone)]
+pub struct FadeIn {
+    /// The road faded in.
+    pub inner: Arc<dyn Road>,
+    /// When the fade starts [s].
+    pub start: f64,
+    /// How long it takes [s].
+    pub duration: f64,
+}
+
+impl FadeIn {
+    fn weight(&self, t: f64) -> (f64, f64) {
+        let u = (t - self.start) / self.duration;
+        if u <= 0.0 {
+            (0.0, 0.0)
+        } else if u >= 1.0 {
+            (1.0, 0.0)
+        } else {
+            let w = 0.5 * (1.0 - (std::f64::consts::PI * u).cos());
+            let dw = 0.5 * std::f64::consts::PI * (std::f64::consts::PI * u).sin() / self.duration;
+            (w, dw)
+        }
+    }
+}
+
+impl Road for FadeIn {
+    fn x(&self, t: f64) -> f64 {
+        self.weight(t).0 * self.inner.x(t)
+    }
+    fn x_left(&self, t: f64) -> f64 {
+        self.weight(t).0 * self.inner.x_left(t)
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        let (w, dw) = self.weight(t);
+        w * self.inner.x_dot(t) + dw * self.inner.x(t)
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        let mut b = self.inner.breakpoints(t0, t1);
+        b.retain(|t| *t > self.start);
+        b.sort_by(f64::total_cmp);
+        b
+    }
+    fn describe(&self) -> String {
+        format!("{} (faded in over {} s)", self.inner.describe(), self.duration)
+    }
+}
+
+/// A road with a left and a right track, driven at a constant speed.
+#[derive(Clone)]
+pub struct TwoTrackRoad {
+    /// Left track as the front-left wheel meets it, in time.
+    pub left: Arc<dyn Road>,
+    /// Right track as the front-right wheel meets it, in time.
+    pub right: Arc<dyn Road>,
+    /// Vehicle speed V [m/s].
+    pub speed: f64,
+}
+
+impl TwoTrackRoad {
+    /// The same profile under both tracks.
+    pub fn both(profile: Arc<dyn Road>, speed: f64) -> Self {
+        Self {
+            left: profile.clone(),
+            right: profile,
+            speed,
+        }
+    }
+
+    /// The road with the left and right tracks swapped.
+    pub fn mirrored(&self) -> Self {
+        Self {
+            left: self.right.clone(),
+            right: self.left.clone(),
+            speed: self.speed,
+        }
+    }
+
+    /// The track under a wheel on the left (`true`) or right side, in time for the front axle.
+    pub fn track(&self, left: bool) -> &Arc<dyn Road> {
+        if left {
+            &self.left
+        } else {
+            &self.right
+        }
+    }
+
+    /// The road under `corner`'s wheel, in time: the rear wheels meet it L/V later.
+    pub fn under(&self, car: &CarParams, corner: Corner) -> Delayed {
+        let delay = if corner.is_front() {
+            0.0
+        } else {
+            car.wheelbase / self.speed
+        };
+        Delayed {
+            inner: self.track(corner.is_left()).clone(),
+            delay,
+        }
+    }
+
+    /// Road height and its slope d/ds on a track at `distance` [m] past the front axle's
+    /// start position (negative behind it).
+    pub fn height_at(&self, left: bool, distance: f64) -> (f64, f64) {
+        let t = distance / self.speed;
+        let road = self.track(left);
+        (road.x(t), road.x_dot(t) / self.speed)
+    }
+
+    /// A short description of both tracks.
+    pub fn describe(&self) -> String {
+        format!(
+            "left: {}; right: {}; at {} m/s",
+            self.left.describe(),
+            self.right.describe(),
+            self.speed
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use suspension::road::{Bump, Step};
+
+    #[test]
+    fn rear_wheel_meets_the_front_road_one_wheelbase_later() {
+        let car = CarParams::decoupled();
+        let bump = Bump {
+            height: 0.05,
+            length: 0.5,
+            speed: 10.0,
+            start: 0.2,
+        };
+        let road = TwoTrackRoad::both(Arc::new(bump), 10.0);
+        let front = road.under(&car, Corner::FrontLeft);
+        let rear = road.under(&car, Corner::RearLeft);
+        let lag = car.wheelbase / 10.0;
+        for k in 0..200 {
+            let t = k as f64 * 0.005;
+            assert_eq!(rear.x(t + lag), front.x(t));
+            assert_eq!(rear.x_dot(t + lag), front.x_dot(t));
+        }
+        assert!(front.x(0.225) > 0.04);
+        assert_eq!(rear.x(0.225), 0.0);
+    }
+
+    #[test]
+    fn height_in_space_matches_the_road_in_time() {
+        let road = TwoTrackRoad {
+            left: Arc::new(Step {
+                amplitude: 0.01,
+                time: 0.1,
+            }),
+            right: Arc::new(Flat),
+            speed: 20.0,
+        };
+        assert_eq!(road.height_at(true, 1.99).0, 0.0);
+        assert_eq!(road.height_at(true, 2.01).0, 0.01);
+        assert_eq!(road.height_at(false, 2.01).0, 0.0);
+        assert_eq!(road.mirrored().height_at(false, 2.01).0, 0.01);
+    }
+
+    #[test]
+    fn fade_in_is_zero_before_and_whole_after() {
+        let sine = suspension::road::Sine {
+            amplitude: 0.01,
+            frequency: 2.0,
+        };
+        let f = FadeIn {
+            inner: Arc::new(sine),
+            start: 0.0,
+            duration: 1.0,
+        };
+        assert_eq!(f.x(-0.5), 0.0);
+        assert_eq!(f.x(1.3), sine.x(1.3));
+        // x_dot is the derivative of x.
+        let (t, h) = (0.37, 1e-6);
+        let fd = (f.x(t + h) - f.x(t - h)) / (2.0 * h);
+        assert!((fd - f.x_dot(t)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,290 @@
+//! The named runs: which road under which track, for how long, with which damper setting.
+
+use crate::road::{FadeIn, Flat, TwoTrackRoad};
+use crate::DemoError;
+use std::path::PathBuf;
+use std::sync::Arc;
+use suspension::road::{Bump, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
+use suspension::DamperControl;
+
+/// The scenarios `--scenario` accepts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScenarioKind {
+    /// A cosine bump (5 cm high, 0.5 m long) under both tracks: heave, then pitch.
+    BumpBoth,
+    /// The same bump under the left track only: roll.
+    BumpOne,
+    /// A sine road (0.01 m, `--frequency` Hz, the paper's input) under both tracks.
+    Sine,
+    /// An ISO 8608 random road (`--iso-class`, `--speed`), independent left and right tracks.
+    Iso,
+    /// A road read from CSV (`--road-csv`, columns `time` and `x`; `--road-csv-right` optional).
+    Csv,
+    /// The paper's 0.01 m step under both tracks.
+    Step,
+}
+
+impl ScenarioKind {
+    /// Every scenario, for tests and `--help`.
+    pub const ALL: [ScenarioKind; 6] = [
+        ScenarioKind::BumpBoth,
+        ScenarioKind::BumpOne,
+        ScenarioKind::Sine,
+        ScenarioKind::Iso,
+        ScenarioKind::Csv,
+        ScenarioKind::Step,
+    ];
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioKind::BumpBoth => "bump-both",
+            ScenarioKind::BumpOne => "bump-one",
+            ScenarioKind::Sine => "sine",
+            ScenarioKind::Iso => "iso",
+            ScenarioKind::Csv => "csv",
+            ScenarioKind::Step => "step",
+        }
+    }
+
+    /// Speed used when `--speed` is not given [m/s].
+    pub fn default_speed(self) -> f64 {
+        match self {
+            ScenarioKind::Iso => 20.0,
+            _ => 10.0,
+        }
+    }
+
+    /// Duration used when `--duration` is not given [s].
+    pub fn default_duration(self) -> f64 {
+        match self {
+            ScenarioKind::BumpBoth | ScenarioKind::BumpOne => 3.0,
+            ScenarioKind::Sine => 5.0,
+            ScenarioKind::Iso => 10.0,
+            ScenarioKind::Csv => 5.0,
+            ScenarioKind::Step => 3.0,
+        }
+    }
+}
+
+/// The damper setting of a run, the same at all four corners.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DamperSetting {
+    /// One c1 for the whole run [N·s/m].
+    Constant(f64),
+    /// Piecewise-constant (from time [s], c1 [N·s/m]), sorted by time.
+    Schedule(Vec<(f64, f64)>),
+}
+
+impl DamperSetting {
+    /// c1 in force at time `t` (the core's rule: the last entry whose time has come).
+    pub fn value(&self, t: f64) -> f64 {
+        match self {
+            DamperSetting::Constant(c) => *c,
+            DamperSetting::Schedule(table) => {
+                let mut c = table.first().map_or(0.0, |e| e.1);
+                for (from, value) in table {
+                    if t + 1e-12 >= *from {
+                        c = *value;
+                    }
+                }
+                c
+            }
+        }
+    }
+
+    /// The same setting for the core's [`suspension::simulate`].
+    pub fn to_core(&self) -> DamperControl {
+        match self {
+            DamperSetting::Constant(c) => DamperControl::Constant(*c),
+            DamperSetting::Schedule(t) => DamperControl::Schedule(t.clone()),
+        }
+    }
+
+    /// Parses `t:c1,t:c1,…` (times increasing, c1 ≥ 0).
+    pub fn parse_schedule(text: &str) -> Result<Self, DemoError> {
+        let mut table = Vec::new();
+        for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (t, c) = item.split_once(':').ok_or_else(|| {
+                DemoError::Config(format!("c1 schedule entry `{item}` is not `time:c1`"))
+            })?;
+            let parse = |s: &str| {
+                s.trim().parse::<f64>().map_err(|_| {
+                    DemoError::Config(format!("c1 schedule entry `{item}`: `{s}` is not a number"))
+                })
+            };
+            let (t, c) = (parse(t)?, parse(c)?);
+            if !(t.is_finite() && c.is_finite() && c >= 0.0) {
+                return Err(DemoError::Config(format!(
+                    "c1 schedule entry `{item}`: need a finite time and c1 ≥ 0"
+                )));
+            }
+            if let Some((prev, _)) = table.last() {
+                if t <= *prev {
+                    return Err(DemoError::Config(format!(
+                        "c1 schedule times must increase: {t} after {prev}"
+                    )));
+                }
+            }
+            table.push((t, c));
+        }
+        if table.is_empty() {
+            return Err(DemoError::Config("empty c1 schedule".into()));
+        }
+        Ok(DamperSetting::Schedule(table))
+    }
+
+    /// A short description for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            DamperSetting::Constant(c) => format!("c1 = {c} N·s/m"),
+            DamperSetting::Schedule(t) => {
+                let items: Vec<String> = t.iter().map(|(t, c)| format!("{c} from {t} s")).collect();
+                format!("c1 schedule: {}", items.join(", "))
+            }
+        }
+    }
+}
+
+/// Everything that defines the road of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioSpec {
+    /// Which scenario.
+    pub kind: ScenarioKind,
+    /// Vehicle speed [m/s].
+    pub speed: f64,
+    /// Duration [s].
+    pub duration: f64,
+    /// Sine frequency [Hz] (sine scenario).
+    pub frequency: f64,
+    /// Bump height [m] (bump scenarios).
+    pub bump_height: f64,
+    /// ISO 8608 class (iso scenario).
+    pub iso_class: IsoClass,
+    /// Random seed of the left ISO track (the right one uses seed + 1).
+    pub seed: u64,
+    /// CSV profile of the left track (csv scenario).
+    pub road_csv: Option<PathBuf>,
+    /// CSV profile of the right track (csv scenario; defaults to the left one).
+    pub road_csv_right: Option<PathBuf>,
+}
+
+impl ScenarioSpec {
+    /// The scenario with its default speed, duration and road parameters.
+    pub fn new(kind: ScenarioKind) -> Self {
+        Self {
+            kind,
+            speed: kind.default_speed(),
+            duration: kind.default_duration(),
+            frequency: 1.0,
+            bump_height: 0.05,
+            iso_class: IsoClass::C,
+            seed: 1,
+            road_csv: None,
+            road_csv_right: None,
+        }
+    }
+
+    /// Time the front wheels reach the bump or the step [s].
+    pub const EVENT_TIME: f64 = 0.2;
+
+    /// Builds the two-track road.
+    pub fn road(&self) -> Result<TwoTrackRoad, DemoError> {
+        if !(self.speed.is_finite() && self.speed > 0.0) {
+            return Err(DemoError::Config(format!(
+                "speed must be positive, got {}",
+                self.speed
+            )));
+        }
+        let v = self.speed;
+        let bump = || Bump {
+            height: self.bump_height,
+            length: 0.5,
+            speed: v,
+            start: Self::EVENT_TIME,
+        };
+        Ok(match self.kind {
+            ScenarioKind::BumpBoth => TwoTrackRoad::both(Arc::new(bump()), v),
+            ScenarioKind::BumpOne => TwoTrackRoad {
+                left: Arc::new(bump()),
+                right: Arc::new(Flat),
+                speed: v,
+            },
+            ScenarioKind::Sine => TwoTrackRoad::both(
+                Arc::new(Sine {
+                    amplitude: 0.01,
+                    frequency: self.frequency,
+                }),
+                v,
+            ),
+            ScenarioKind::Step => TwoTrackRoad::both(
+                Arc::new(Step {
+                    amplitude: 0.01,
+                    time: Self::EVENT_TIME,
+                }),
+                v,
+            ),
+            ScenarioKind::Iso => {
+                let track = |seed: u64| -> Arc<dyn Road> {
+                    Arc::new(FadeIn {
+                        inner: Arc::new(IsoRoad::new(self.iso_class, v, seed)),
+                        start: 0.0,
+                        duration: 1.0,
+                    })
+                };
+                TwoTrackRoad {
+                    left: track(self.seed),
+                    right: track(self.seed.wrapping_add(1)),
+                    speed: v,
+                }
+            }
+            ScenarioKind::Csv => {
+                let left = self.road_csv.as_ref().ok_or_else(|| {
+                    DemoError::Config("scenario csv needs --road-csv PATH".into())
+                })?;
+                let left: Arc<dyn Road> = Arc::new(SampledRoad::from_csv(left)?);
+                let right: Arc<dyn Road> = match &self.road_csv_right {
+                    Some(p) => Arc::new(SampledRoad::from_csv(p)?),
+                    None => left.clone(),
+                };
+                TwoTrackRoad {
+                    left,
+                    right,
+                    speed: v,
+                }
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedule_parses_and_applies_like_the_core() {
+        let s = DamperSetting::parse_schedule("0:2239.2128, 1.5:330").unwrap();
+        assert_eq!(s.value(0.0), 2239.2128);
+        assert_eq!(s.value(1.49), 2239.2128);
+        assert_eq!(s.value(1.5), 330.0);
+        assert!(DamperSetting::parse_schedule("1:3,0.5:2").is_err());
+        assert!(DamperSetting::parse_schedule("1;3").is_err());
+        assert!(DamperSetting::parse_schedule("1:-3").is_err());
+    }
+
+    #[test]
+    fn every_scenario_but_csv_builds_without_input() {
+        for kind in ScenarioKind::ALL {
+            let r = ScenarioSpec::new(kind).road();
+            assert_eq!(r.is_ok(), kind != ScenarioKind::Csv, "{}", kind.name());
+        }
+    }
+
+    #[test]
+    fn bump_one_has_a_flat_right_track() {
+        let road = ScenarioSpec::new(ScenarioKind::BumpOne).road().unwrap();
+        let t = ScenarioSpec::EVENT_TIME + 0.025;
+        assert!(road.left.x(t) > 0.04);
+        assert_eq!(road.right.x(t), 0.0);
+    }
+}

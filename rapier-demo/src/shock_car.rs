@@ -1,0 +1,331 @@
+//! The car in rapier on the plugin's parts: a free chassis body, four wheel bodies on
+//! prismatic struts, four changing-stiffness shocks and four implicit tyres
+//! ([`suspension_rapier::SuspensionSet`]), the shock computed natively or by the FMU.
+//!
+//! The car drives at the road's speed along +X (nothing pushes or brakes it: with vertical tyre
+//! forces only it keeps its speed); each tyre reads the road height under its wheel from the
+//! [`TwoTrackRoad`] as a height field, so the rear wheels meet the front's road one wheelbase
+//! later by construction.
+
+use crate::car::{CarParams, Corner};
+use crate::record::{pitch_roll, CarSample, CarSim, CornerSample, MountTracker};
+use crate::road::TwoTrackRoad;
+use crate::scenario::DamperSetting;
+use crate::DemoError;
+use rapier3d_f64::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+use suspension::params::GRAVITY;
+use suspension::shock::ShockParams;
+use suspension::Outputs;
+use suspension_rapier::{
+    HeightField, NativeShock, ShockBackend, StrutHandle, SuspensionSet, TyreHandle, TyreParams,
+};
+
+/// Where the shock's equations are computed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Backend {
+    /// The core's element, in process.
+    Native,
+    /// An FMI 2.0 Co-Simulation FMU with the Shock interface.
+    Fmu(PathBuf),
+}
+
+impl Backend {
+    /// The FMU the workspace builds (`cargo run --release -p suspension-fmu --bin package-fmu`).
+    pub fn default_fmu() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../target/fmu/ChangingStiffnessShock.fmu")
+    }
+
+    /// Short name for reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Native => "native",
+            Backend::Fmu(_) => "fmu",
+        }
+    }
+
+    fn make(&self, params: ShockParams, c1: f64) -> Result<Box<dyn ShockBackend>, DemoError> {
+        let plugin = |e: suspension_rapier::PluginError| DemoError::Plugin(e.to_string());
+        match self {
+            Backend::Native => Ok(Box::new(NativeShock::new(params, c1).map_err(plugin)?)),
+            Backend::Fmu(path) => crate::shock_car::fmu_backend(path, params, c1),
+        }
+    }
+}
+
+/// Loads the FMU backend for one corner.
+fn fmu_backend(
+    path: &std::path::Path,
+    params: ShockParams,
+    c1: f64,
+) -> Result<Box<dyn ShockBackend>, DemoError> {
+    let _ = (path, params, c1);
+    Err(DemoError::Plugin(
+        "the plugin's FMU backend is not available yet".into(),
+    ))
+}
+
+/// Rapier settings of the car.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShockCarOptions {
+    /// Rigid-body step [s].
+    pub dt: f64,
+    /// Gauss–Seidel sweeps per step (the strut and tyre motors share each wheel).
+    pub pgs_iterations: usize,
+}
+
+impl Default for ShockCarOptions {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            pgs_iterations: 8,
+        }
+    }
+}
+
+/// The car on four changing-stiffness shocks.
+pub struct ShockCar {
+    world: PhysicsWorld,
+    set: SuspensionSet,
+    chassis: RigidBodyHandle,
+    wheels: [RigidBodyHandle; 4],
+    struts: [StrutHandle; 4],
+    tyres: [TyreHandle; 4],
+    car: CarParams,
+    damper: DamperSetting,
+    c1: f64,
+    mounts: [MountTracker; 4],
+    design_wheel_height: [f64; 4],
+    static_load: [f64; 4],
+    time: f64,
+}
+
+impl ShockCar {
+    /// Wheel's own rotational inertia about each axis [kg·m²]: the wheels do not spin here
+    /// (the strut locks their rotation to the chassis), so this only adds to the chassis'.
+    pub const WHEEL_INERTIA: f64 = 0.05;
+
+    /// Static load on the tyre of `corner`: the corner's sprung and unsprung weight (the m3
+    /// point's weight is neglected, as in the core's shock element) [N].
+    pub fn static_load(car: &CarParams, corner: Corner) -> f64 {
+        (car.corner_sprung_mass(corner) + car.corner.m2) * GRAVITY
+    }
+
+    /// The car at rest at its design height, moving at the road's speed, shocks computed by
+    /// `backend`, damper set by `damper`.
+    pub fn new(
+        car: CarParams,
+        road: TwoTrackRoad,
+        damper: DamperSetting,
+        backend: &Backend,
+        options: ShockCarOptions,
+    ) -> Result<Self, DemoError> {
+        car.validate().map_err(DemoError::Config)?;
+        let plugin = |e: suspension_rapier::PluginError| DemoError::Plugin(e.to_string());
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, -GRAVITY, 0.0);
+        world.integration_parameters = IntegrationParameters {
+            dt: options.dt,
+            num_solver_iterations: 1,
+            num_internal_pgs_iterations: options.pgs_iterations,
+            ..IntegrationParameters::default()
+        };
+        let speed = Vector::new(road.speed, 0.0, 0.0);
+        let ground = world.insert_body(RigidBodyBuilder::fixed());
+        let [ixx, iyy, izz] = car.principal_inertia();
+        let cg = Vector::new(-car.cg_to_front(), car.design_cg_height(), 0.0);
+        let chassis = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(cg)
+                .linvel(speed)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    car.sprung_mass,
+                    Vector::new(ixx, iyy, izz),
+                ))
+                .can_sleep(false),
+        );
+        let terrain_road = road.clone();
+        let terrain = Arc::new(HeightField(move |x: f64, z: f64| {
+            terrain_road.height_at(z < 0.0, x).0
+        }));
+        let mut set = SuspensionSet::new();
+        let c1 = damper.value(0.0);
+        let mut wheels = Vec::new();
+        let mut struts = Vec::new();
+        let mut tyres = Vec::new();
+        let mut mounts = Vec::new();
+        let mut design_wheel_height = [0.0; 4];
+        let mut static_load = [0.0; 4];
+        for corner in Corner::ALL {
+            let [x, y, z] = car.wheel_local(corner);
+            let local = Vector::new(x, y, z);
+            let wheel = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .translation(cg + local)
+                    .linvel(speed)
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        car.corner.m2,
+                        Vector::splat(Self::WHEEL_INERTIA),
+                    ))
+                    .can_sleep(false),
+            );
+            let joint = PrismaticJointBuilder::new(Vector::Y)
+                .local_anchor1(local)
+                .local_anchor2(Vector::ZERO)
+                .contacts_enabled(false);
+            let joint = world.impulse_joints.insert(chassis, wheel, joint, true);
+            let sprung = car.corner_sprung_mass(corner);
+            let params = ShockParams {
+                m3: car.corner.m3,
+                k1: car.corner.k1,
+                k2: car.corner.k2,
+                preload: sprung * GRAVITY,
+            };
+            let strut = set
+                .insert_strut(
+                    &world.bodies,
+                    &mut world.impulse_joints,
+                    joint,
+                    backend.make(params, c1)?,
+                )
+                .map_err(plugin)?;
+            let load = Self::static_load(&car, corner);
+            let tyre = set
+                .insert_tyre(
+                    &world.bodies,
+                    &mut world.impulse_joints,
+                    ground,
+                    wheel,
+                    Vector::Y,
+                    TyreParams {
+                        stiffness: car.corner.k3,
+                        damping: car.corner.c2,
+                        static_load: load,
+                    },
+                    terrain.clone(),
+                )
+                .map_err(plugin)?;
+            let [mx, my, mz] = car.mount_local(corner);
+            mounts.push(MountTracker::new(
+                &world.bodies[chassis],
+                Vector::new(mx, my, mz),
+            ));
+            design_wheel_height[corner.index()] = cg.y + y;
+            static_load[corner.index()] = load;
+            wheels.push(wheel);
+            struts.push(strut);
+            tyres.push(tyre);
+        }
+        let four = |what: &str| DemoError::Config(format!("expected four {what}"));
+        Ok(Self {
+            world,
+            set,
+            chassis,
+            wheels: wheels.try_into().map_err(|_| four("wheels"))?,
+            struts: struts.try_into().map_err(|_| four("struts"))?,
+            tyres: tyres.try_into().map_err(|_| four("tyres"))?,
+            car,
+            damper,
+            c1,
+            mounts: mounts.try_into().map_err(|_| four("mounts"))?,
+            design_wheel_height,
+            static_load,
+            time: 0.0,
+        })
+    }
+
+    /// The car's description.
+    pub fn car(&self) -> &CarParams {
+        &self.car
+    }
+
+    /// Static tyre loads fl, fr, rl, rr [N].
+    pub fn static_loads(&self) -> [f64; 4] {
+        self.static_load
+    }
+}
+
+impl CarSim for ShockCar {
+    fn step(&mut self) -> Result<(), DemoError> {
+        let plugin = |e: suspension_rapier::PluginError| DemoError::Plugin(e.to_string());
+        let c1 = self.damper.value(self.time);
+        if c1 != self.c1 {
+            self.set.set_c1_all(c1).map_err(plugin)?;
+            self.c1 = c1;
+        }
+        let w = &mut self.world;
+        self.set
+            .step(&mut w.bodies, &mut w.impulse_joints, &w.integration_parameters)
+            .map_err(plugin)?;
+        w.step();
+        self.set
+            .sync(&w.bodies, &w.impulse_joints)
+            .map_err(plugin)?;
+        let dt = w.integration_parameters.dt;
+        let body = &w.bodies[self.chassis];
+        for m in &mut self.mounts {
+            m.after_step(body, dt);
+        }
+        self.time += dt;
+        Ok(())
+    }
+
+    fn sample(&self) -> CarSample {
+        let body = &self.world.bodies[self.chassis];
+        let pose = body.position();
+        let (pitch, roll) = pitch_roll(pose.rotation);
+        let q = pose.rotation;
+        let mut corners = [CornerSample::default(); 4];
+        for corner in Corner::ALL {
+            let k = corner.index();
+            let wheel = &self.world.bodies[self.wheels[k]];
+            let strut = self.set.strut(self.struts[k]).expect("the car's strut");
+            let tyre = self.set.tyre(self.tyres[k]).expect("the car's tyre").outputs();
+            let shock = strut.outputs();
+            let mounts = strut.mounts();
+            let (z, z_dot) = self.mounts[k].motion(body);
+            let centre = wheel.translation();
+            let p = &self.car.corner;
+            corners[k] = CornerSample {
+                outputs: Outputs {
+                    z,
+                    z_dot,
+                    z_ddot: self.mounts[k].acceleration(),
+                    y: centre.y - self.design_wheel_height[k],
+                    y_dot: wheel.linvel().y,
+                    z1: shock.z1,
+                    z1_dot: shock.z1_dot,
+                    travel: shock.travel,
+                    damper_force: shock.damper_force,
+                    spring1_force: p.k1 * shock.travel,
+                    spring2_force: p.k2 * (mounts.x_chassis - shock.z1),
+                    tire_force: self.static_load[k] - tyre.force,
+                },
+                road: tyre.road,
+                tyre_normal: tyre.force,
+                wheel_centre: [centre.x, centre.y, centre.z],
+            };
+        }
+        CarSample {
+            time: self.time,
+            chassis_translation: [pose.translation.x, pose.translation.y, pose.translation.z],
+            chassis_rotation: [q.x, q.y, q.z, q.w],
+            pitch,
+            roll,
+            c1: self.c1,
+            corners,
+        }
+    }
+
+    fn dt(&self) -> f64 {
+        self.world.integration_parameters.dt
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+}
