@@ -1,0 +1,661 @@
+//! Drives the built shared library through its C ABI (the path an importer or the rapier plugin
+//! takes): state machine, every refused call, independence of instances, FMU state, reset.
+
+mod common;
+
+use common::{Fmi2, Fmu, ERR, OK};
+use std::ffi::{c_char, c_void, CString};
+use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, QuarterCarSolver, SolverKind};
+use suspension_fmu::fmi2::Fmi2Status;
+use suspension_fmu::quarter_car::{VR_C1, VR_FIRST_OUTPUT, VR_FIRST_PARAMETER, VR_X};
+
+const H: f64 = 1e-3;
+
+fn outputs(f: &Fmu) -> Vec<f64> {
+    let vrs: Vec<u32> = (VR_FIRST_OUTPUT..VR_FIRST_OUTPUT + 12).collect();
+    let (s, v) = f.get(&vrs);
+    assert_eq!(s, OK);
+    v
+}
+
+/// A road with a jump, a ramp through input derivatives, and a damper change: the outputs at
+/// every point.
+fn scripted_run(f: &Fmu, steps: usize, t0: f64) -> Vec<Vec<f64>> {
+    let mut out = Vec::new();
+    let mut t = t0;
+    for k in 0..steps {
+        if k == 3 {
+            assert_eq!(f.set(&[VR_X], &[0.01]), OK);
+        }
+        if k == 10 {
+            assert_eq!(f.der(&[VR_X], &[-0.2]), OK);
+        }
+        if k == 20 {
+            assert_eq!(f.set(&[VR_C1], &[550.0]), OK);
+        }
+        assert_eq!(f.step(t, H), OK);
+        t += H;
+        out.push(outputs(f));
+    }
+    out
+}
+
+#[test]
+fn platform_and_version() {
+    let api = Fmi2::load();
+    unsafe {
+        assert_eq!(
+            std::ffi::CStr::from_ptr((api.fmi2GetTypesPlatform)())
+                .to_str()
+                .unwrap(),
+            "default"
+        );
+        assert_eq!(
+            std::ffi::CStr::from_ptr((api.fmi2GetVersion)())
+                .to_str()
+                .unwrap(),
+            "2.0"
+        );
+    }
+}
+
+#[test]
+fn instantiate_refuses_wrong_guid_empty_name_and_null_pointers() {
+    let api = Fmi2::load();
+    let logs = common::Logs::default();
+    let cb = common::callbacks(&logs);
+    let guid = CString::new(suspension_fmu::guids().0.clone()).unwrap();
+    let name = CString::new("car").unwrap();
+    let empty = CString::new("").unwrap();
+    let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
+    let null = std::ptr::null();
+    unsafe {
+        let inst = |n: *const c_char, ty: i32, g: *const c_char, cb: *const _| {
+            (api.fmi2Instantiate)(n, ty, g, null, cb, 0, 0)
+        };
+        assert!(inst(name.as_ptr(), 1, wrong.as_ptr(), &cb).is_null());
+        assert!(logs.any("GUID {00000000-0000-0000-0000-000000000000} is not"));
+        assert!(inst(empty.as_ptr(), 1, guid.as_ptr(), &cb).is_null());
+        assert!(inst(null, 1, guid.as_ptr(), &cb).is_null());
+        assert!(logs.any("instance name is NULL or empty"));
+        assert!(inst(name.as_ptr(), 0, guid.as_ptr(), &cb).is_null());
+        assert!(logs.any("Co-Simulation only"));
+        assert!(inst(name.as_ptr(), 1, null, &cb).is_null());
+        assert!(logs.any("fmuGUID is NULL"));
+        assert!(inst(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null()).is_null());
+        // A NULL logger is allowed: the FMU then stays silent.
+        let mut quiet = cb;
+        quiet.logger = None;
+        let c = inst(name.as_ptr(), 1, guid.as_ptr(), &quiet);
+        assert!(!c.is_null());
+        assert_eq!((api.fmi2DoStep)(c, 0.0, H, 0), ERR);
+        (api.fmi2FreeInstance)(c);
+        // NULL component everywhere: an error, not a crash.
+        let nc = std::ptr::null_mut();
+        assert_eq!((api.fmi2EnterInitializationMode)(nc), ERR);
+        assert_eq!((api.fmi2DoStep)(nc, 0.0, H, 0), ERR);
+        assert_eq!((api.fmi2Reset)(nc), ERR);
+        (api.fmi2FreeInstance)(nc);
+    }
+}
+
+#[test]
+fn instance_name_is_copied() {
+    let api = Fmi2::load();
+    let logs = common::Logs::default();
+    let cb = common::callbacks(&logs);
+    let guid = CString::new(suspension_fmu::guids().0.clone()).unwrap();
+    let name = CString::new("front-left").unwrap();
+    let c = unsafe {
+        (api.fmi2Instantiate)(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 1)
+    };
+    drop(name);
+    let _overwrite = CString::new("xxxxxxxxxx").unwrap();
+    unsafe {
+        assert_eq!((api.fmi2DoStep)(c, 0.0, H, 0), ERR);
+        (api.fmi2FreeInstance)(c);
+    }
+    let l = logs.take();
+    assert!(l.iter().all(|l| l.instance == "front-left"), "{l:?}");
+}
+
+#[test]
+fn state_machine_refuses_illegal_sequences_and_stays_usable() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let c = f.c;
+    unsafe {
+        assert_eq!(f.step(0.0, H), ERR);
+        f.assert_error("fmi2DoStep: Illegal call sequence");
+        assert_eq!(f.exit(), ERR);
+        f.assert_error("fmi2ExitInitializationMode: Illegal call sequence");
+        assert_eq!((api.fmi2Terminate)(c), ERR);
+        f.assert_error("Illegal call sequence");
+        assert_eq!(f.get(&[VR_X]).0, ERR);
+        f.assert_error("fmi2GetReal: Illegal call sequence");
+        assert_eq!((api.fmi2CancelStep)(c), ERR);
+        f.assert_error("fmi2CancelStep: Illegal call sequence");
+        assert_eq!(f.setup(0.0, Some(1.0)), OK);
+        assert_eq!(f.enter(), OK);
+        assert_eq!(f.enter(), ERR);
+        f.assert_error("fmi2EnterInitializationMode: Illegal call sequence");
+        assert_eq!(f.setup(0.0, None), ERR);
+        assert_eq!(f.step(0.0, H), ERR);
+        assert_eq!(f.exit(), OK);
+        assert_eq!(f.exit(), ERR);
+        assert_eq!(f.setup(0.0, None), ERR);
+        // Still fine after all those refusals.
+        assert_eq!(f.step(0.0, H), OK);
+        let mut s = Fmi2Status::Ok;
+        assert_eq!((api.fmi2GetStatus)(c, 0, &mut s), Fmi2Status::Discard);
+        let mut t = 0.0;
+        assert_eq!((api.fmi2GetRealStatus)(c, 2, &mut t), OK);
+        assert_eq!(t, H);
+        let mut b = 7;
+        assert_eq!((api.fmi2GetBooleanStatus)(c, 3, &mut b), OK);
+        assert_eq!(b, 0);
+        assert_eq!((api.fmi2GetRealStatus)(c, 2, std::ptr::null_mut()), ERR);
+        assert_eq!((api.fmi2Terminate)(c), OK);
+        assert_eq!(f.step(H, H), ERR);
+        f.assert_error("Illegal call sequence");
+        assert_eq!(f.set(&[VR_X], &[0.0]), ERR);
+        assert_eq!(f.get(&[VR_X]).0, OK);
+        assert_eq!((api.fmi2Reset)(c), OK);
+        f.init();
+        assert_eq!(f.step(0.0, H), OK);
+    }
+}
+
+#[test]
+fn unknown_references_outputs_parameters_and_null_arrays_are_errors() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let before = f.serialize();
+    assert_eq!(f.get(&[99]).0, ERR);
+    f.assert_error("unknown value reference 99");
+    assert_eq!(f.set(&[VR_X, 99], &[0.01, 1.0]), ERR);
+    f.assert_error("unknown value reference 99");
+    assert_eq!(f.set(&[VR_FIRST_OUTPUT], &[1.0]), ERR);
+    f.assert_error("`z` is an output");
+    assert_eq!(f.set(&[VR_FIRST_PARAMETER], &[300.0]), ERR);
+    f.assert_error("`m1` is a fixed parameter");
+    unsafe {
+        assert_eq!(
+            (api.fmi2GetReal)(f.c, std::ptr::null(), 1, [0.0].as_mut_ptr()),
+            ERR
+        );
+        assert_eq!(
+            (api.fmi2SetReal)(f.c, [0u32].as_ptr(), 1, std::ptr::null()),
+            ERR
+        );
+        f.assert_error("NULL array pointer");
+        assert_eq!(
+            (api.fmi2GetReal)(f.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            OK
+        );
+        let mut i = 0;
+        assert_eq!((api.fmi2GetInteger)(f.c, [0u32].as_ptr(), 1, &mut i), ERR);
+        assert_eq!((api.fmi2SetBoolean)(f.c, [0u32].as_ptr(), 1, &1), ERR);
+        let mut s: *const c_char = std::ptr::null();
+        assert_eq!((api.fmi2GetString)(f.c, [0u32].as_ptr(), 1, &mut s), ERR);
+        f.assert_error("no variable of this type");
+        assert_eq!(
+            (api.fmi2GetDirectionalDerivative)(
+                f.c,
+                [2u32].as_ptr(),
+                1,
+                [0u32].as_ptr(),
+                1,
+                [1.0].as_ptr(),
+                [0.0].as_mut_ptr()
+            ),
+            ERR
+        );
+        assert_eq!(
+            (api.fmi2GetRealOutputDerivatives)(
+                f.c,
+                [2u32].as_ptr(),
+                1,
+                [1].as_ptr(),
+                [0.0].as_mut_ptr()
+            ),
+            ERR
+        );
+        f.assert_error("maxOutputDerivativeOrder = 0");
+    }
+    assert_eq!(f.serialize(), before, "refused calls changed the instance");
+}
+
+#[test]
+fn non_finite_inputs_are_refused_and_leave_the_state_untouched() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    scripted_run(&f, 5, 0.0);
+    let before = f.serialize();
+    for (vr, v) in [
+        (VR_X, f64::NAN),
+        (VR_X, f64::INFINITY),
+        (VR_C1, f64::NAN),
+        (VR_C1, 0.0),
+        (VR_C1, -5.0),
+    ] {
+        assert_eq!(f.set(&[VR_X, vr], &[0.02, v]), ERR, "{vr} = {v}");
+        f.assert_error("nothing was set");
+        assert_eq!(f.serialize(), before);
+    }
+    assert_eq!(f.der(&[VR_X], &[f64::NAN]), ERR);
+    assert_eq!(f.der(&[VR_FIRST_OUTPUT], &[1.0]), ERR);
+    let order = [2];
+    unsafe {
+        assert_eq!(
+            (api.fmi2SetRealInputDerivatives)(
+                f.c,
+                [VR_X].as_ptr(),
+                1,
+                order.as_ptr(),
+                [1.0].as_ptr()
+            ),
+            ERR
+        );
+    }
+    f.assert_error("only order 1");
+    assert_eq!(f.serialize(), before);
+    // Parameters in initialization mode are checked the same way.
+    let g = Fmu::quarter_car(&api);
+    assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[-1.0]), ERR);
+    g.assert_error("`m1` = -1 is not positive");
+    assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[f64::NAN]), ERR);
+}
+
+#[test]
+fn bad_steps_and_communication_points_are_refused_jitter_is_accepted() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    assert_eq!(f.setup(0.0, Some(0.01)), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.exit(), OK);
+    let before = f.serialize();
+    for h in [0.0, -H, f64::NAN, f64::INFINITY] {
+        assert_eq!(f.step(0.0, h), ERR);
+        f.assert_error("communicationStepSize");
+    }
+    assert_eq!(f.step(0.5, H), ERR);
+    f.assert_error("does not match the FMU's time");
+    assert_eq!(f.step(f64::NAN, H), ERR);
+    assert_eq!(f.step(0.0, 0.02), ERR);
+    f.assert_error("would pass stopTime");
+    assert_eq!(f.serialize(), before);
+    let mut t = 0.0;
+    for k in 0..10 {
+        let jitter = if k % 2 == 0 { 1e-15 } else { -1e-15 };
+        assert_eq!(f.step(t + jitter, H), OK, "step {k}");
+        t += H;
+    }
+    assert_eq!(f.step(t, H), ERR, "past stopTime");
+}
+
+#[test]
+fn input_derivatives_make_the_road_exact_and_match_the_core() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let mut core = QuarterCarSolver::new(
+        ChangingStiffnessModel::new(ChangingStiffnessParams::default()),
+        2239.2128,
+        SolverKind::Exact,
+    )
+    .unwrap();
+    core.settle_on(0.0).unwrap();
+    let mut t = 0.0;
+    let mut x = 0.0;
+    for k in 0..200 {
+        let slope = 0.01 * ((k / 50) as f64 - 1.5);
+        assert_eq!(f.set(&[VR_X], &[x]), OK);
+        assert_eq!(f.der(&[VR_X], &[slope]), OK);
+        core.set_road(x, slope).unwrap();
+        assert_eq!(f.step(t, H), OK);
+        core.advance(H, x + slope * H, slope).unwrap();
+        x += slope * H;
+        t += H;
+        let a = outputs(&f);
+        let b = core.outputs().values();
+        assert_eq!(
+            a,
+            b.to_vec(),
+            "step {k}: the FMU must be the core, bit for bit"
+        );
+    }
+    // Without derivatives the road is held: the FMU's x stays where it was set.
+    assert_eq!(f.set(&[VR_X], &[0.003]), OK);
+    assert_eq!(f.step(t, H), OK);
+    assert_eq!(f.get(&[VR_X]).1[0], 0.003);
+}
+
+#[test]
+fn inputs_set_before_setup_and_during_initialization_are_honoured() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    assert_eq!(f.set(&[VR_X, VR_FIRST_PARAMETER], &[0.02, 250.0]), OK);
+    assert_eq!(f.setup(0.0, None), OK);
+    assert_eq!(f.enter(), OK);
+    let (_, v) = f.get(&[VR_FIRST_OUTPUT]);
+    assert!(
+        (v[0] - 0.02).abs() < 1e-12,
+        "z over x = 0.02 at rest: {v:?}"
+    );
+    assert_eq!(f.set(&[VR_X], &[0.03]), OK);
+    assert_eq!(f.exit(), OK);
+    let all = f.all();
+    assert!((all[VR_FIRST_OUTPUT as usize] - 0.03).abs() < 1e-12);
+    assert_eq!(all[VR_FIRST_PARAMETER as usize], 250.0);
+    // At rest: it stays there.
+    assert_eq!(f.step(0.0, 0.1), OK);
+    let z = f.get(&[VR_FIRST_OUTPUT, VR_FIRST_OUTPUT + 1]).1;
+    assert!((z[0] - 0.03).abs() < 1e-12 && z[1].abs() < 1e-12, "{z:?}");
+}
+
+#[test]
+fn declared_direct_dependencies_are_the_real_ones() {
+    let api = Fmi2::load();
+    for (info, inputs, drive) in [
+        (&suspension_fmu::quarter_car::INFO, vec![0u32, 1], 0u32),
+        (&suspension_fmu::shock::INFO, vec![0u32, 1, 2, 3, 4], 1u32),
+    ] {
+        for &input in &inputs {
+            let f = Fmu::new(&api, &info.guid(), "deps");
+            f.init();
+            // Put it in motion first.
+            assert_eq!(f.set(&[drive], &[0.01]), OK);
+            for k in 0..7 {
+                assert_eq!(f.step(k as f64 * H, H), OK);
+            }
+            let outs = info.with_causality(suspension_fmu::variables::Causality::Output);
+            let before = f.get(&outs).1;
+            let v = f.get(&[input]).1[0];
+            assert_eq!(f.set(&[input], &[v * 1.5 + 0.013]), OK);
+            let after = f.get(&outs).1;
+            for (i, &o) in outs.iter().enumerate() {
+                let var = info.variable(o).unwrap();
+                let declared = var.depends_on.contains(&info.variable(input).unwrap().name);
+                let changed = before[i].to_bits() != after[i].to_bits();
+                assert_eq!(
+                    declared,
+                    changed,
+                    "{}: output {} on input {}",
+                    info.identifier,
+                    var.name,
+                    info.variable(input).unwrap().name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn fmu_state_round_trips_resume_bit_identically() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    scripted_run(&f, 12, 0.0);
+    let t = 12.0 * H;
+    // Opaque state.
+    let mut st: *mut c_void = std::ptr::null_mut();
+    unsafe { assert_eq!((api.fmi2GetFMUstate)(f.c, &mut st), OK) };
+    let first = scripted_run(&f, 30, t);
+    unsafe { assert_eq!((api.fmi2SetFMUstate)(f.c, st), OK) };
+    let again = scripted_run(&f, 30, t);
+    assert_eq!(first, again);
+    // Overwriting an existing state, then freeing it.
+    unsafe {
+        assert_eq!((api.fmi2GetFMUstate)(f.c, &mut st), OK);
+        assert_eq!((api.fmi2FreeFMUstate)(f.c, &mut st), OK);
+        assert!(st.is_null());
+        assert_eq!((api.fmi2SetFMUstate)(f.c, std::ptr::null_mut()), ERR);
+        let mut fake = [0u64; 8];
+        assert_eq!(
+            (api.fmi2SetFMUstate)(f.c, fake.as_mut_ptr() as *mut c_void),
+            ERR
+        );
+        f.assert_error("not made by this FMU");
+    }
+    // Serialized, into another instance.
+    assert_eq!(f.restore(&f.serialize()), OK);
+    let bytes = {
+        let g = Fmu::quarter_car(&api);
+        g.init();
+        scripted_run(&g, 12, 0.0);
+        g.serialize()
+    };
+    let h = Fmu::quarter_car(&api);
+    assert_eq!(h.restore(&bytes), OK);
+    assert_eq!(scripted_run(&h, 30, t), first);
+    // Shock, too.
+    let s = Fmu::shock(&api);
+    s.init();
+    let run = |s: &Fmu, t0: f64| -> Vec<Vec<f64>> {
+        (0..20)
+            .map(|k| {
+                assert_eq!(s.set(&[1, 3], &[0.01 * k as f64, -0.002]), OK);
+                assert_eq!(s.der(&[2, 4], &[0.3, -0.1]), OK);
+                assert_eq!(s.step(t0 + k as f64 * H, H), OK);
+                s.all()
+            })
+            .collect()
+    };
+    run(&s, 0.0);
+    let b = s.serialize();
+    let one = run(&s, 20.0 * H);
+    assert_eq!(s.restore(&b), OK);
+    assert_eq!(run(&s, 20.0 * H), one);
+}
+
+#[test]
+fn truncated_corrupted_and_foreign_states_are_refused() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    scripted_run(&f, 5, 0.0);
+    let good = f.serialize();
+    let before = f.all();
+    assert_eq!(f.restore(&good[..good.len() - 1]), ERR);
+    f.assert_error("bytes");
+    assert_eq!(f.restore(&good[..10]), ERR);
+    f.assert_error("truncated");
+    let mut flipped = good.clone();
+    flipped[60] ^= 0x40;
+    assert_eq!(f.restore(&flipped), ERR);
+    f.assert_error("checksum");
+    let mut magic = good.clone();
+    magic[0] = b'X';
+    assert_eq!(f.restore(&magic), ERR);
+    f.assert_error("wrong magic");
+    let s = Fmu::shock(&api);
+    s.init();
+    assert_eq!(f.restore(&s.serialize()), ERR);
+    f.assert_error("another model");
+    unsafe {
+        let mut st: *mut c_void = std::ptr::null_mut();
+        assert_eq!(
+            (api.fmi2DeSerializeFMUstate)(f.c, std::ptr::null(), 10, &mut st),
+            ERR
+        );
+        assert_eq!(
+            (api.fmi2DeSerializeFMUstate)(
+                f.c,
+                good.as_ptr() as *const c_char,
+                good.len(),
+                std::ptr::null_mut()
+            ),
+            ERR
+        );
+        assert_eq!((api.fmi2GetFMUstate)(f.c, std::ptr::null_mut()), ERR);
+    }
+    assert_eq!(f.all(), before, "a refused state changed the instance");
+    assert_eq!(f.step(5.0 * H, H), OK);
+}
+
+#[test]
+fn reset_gives_a_fresh_run() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let first = scripted_run(&f, 40, 0.0);
+    assert_eq!(f.set(&[VR_C1], &[330.0]), OK);
+    unsafe { assert_eq!((api.fmi2Reset)(f.c), OK) };
+    assert_eq!(f.get(&[VR_X]).0, ERR, "reset goes back to instantiated");
+    f.init();
+    assert_eq!(f.get(&[VR_C1]).1[0], 2239.2128, "start values are back");
+    assert_eq!(scripted_run(&f, 40, 0.0), first);
+}
+
+#[test]
+fn two_instances_side_by_side_and_on_two_threads_are_independent() {
+    let api = Fmi2::load();
+    let reference = {
+        let f = Fmu::quarter_car(&api);
+        f.init();
+        scripted_run(&f, 60, 0.0)
+    };
+    // Interleaved: the second instance is driven differently between the first one's steps.
+    let a = Fmu::quarter_car(&api);
+    let b = Fmu::quarter_car(&api);
+    a.init();
+    b.init();
+    assert_eq!(b.set(&[VR_X], &[-0.05]), OK);
+    let mut got = Vec::new();
+    let mut t = 0.0;
+    for k in 0..60 {
+        if k == 3 {
+            assert_eq!(a.set(&[VR_X], &[0.01]), OK);
+        }
+        if k == 10 {
+            assert_eq!(a.der(&[VR_X], &[-0.2]), OK);
+        }
+        if k == 20 {
+            assert_eq!(a.set(&[VR_C1], &[550.0]), OK);
+        }
+        assert_eq!(b.step(t, H), OK);
+        assert_eq!(a.step(t, H), OK);
+        assert_eq!(b.set(&[VR_C1], &[1000.0 + k as f64]), OK);
+        t += H;
+        got.push(outputs(&a));
+    }
+    assert_eq!(got, reference);
+    // Two threads, each its own instance.
+    let results: Vec<Vec<Vec<f64>>> = std::thread::scope(|s| {
+        let hs: Vec<_> = (0..2)
+            .map(|_| {
+                s.spawn(|| {
+                    let f = Fmu::quarter_car(&api);
+                    f.init();
+                    scripted_run(&f, 60, 0.0)
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(results[0], reference);
+    assert_eq!(results[1], reference);
+}
+
+#[test]
+fn debug_logging_is_honoured() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let cat = CString::new("logStatusError").unwrap();
+    let bogus = CString::new("logNothing").unwrap();
+    unsafe {
+        assert_eq!(
+            (api.fmi2SetDebugLogging)(f.c, 0, 1, [cat.as_ptr()].as_ptr()),
+            OK
+        );
+        assert_eq!(f.step(0.0, H), ERR);
+        assert!(f.errors().is_empty(), "logStatusError was switched off");
+        assert_eq!(
+            (api.fmi2SetDebugLogging)(f.c, 1, 1, [bogus.as_ptr()].as_ptr()),
+            ERR
+        );
+        assert_eq!((api.fmi2SetDebugLogging)(f.c, 1, 0, std::ptr::null()), OK);
+        f.init();
+        assert_eq!(f.step(0.0, H), OK);
+        let l = f.logs.take();
+        assert!(
+            l.iter()
+                .any(|l| l.category == "logEvents" && l.message.contains("initialized")),
+            "{l:?}"
+        );
+        assert!(l
+            .iter()
+            .any(|l| l.category == "logAll" && l.message.contains("fmi2DoStep")));
+        assert_eq!((api.fmi2SetDebugLogging)(f.c, 0, 0, std::ptr::null()), OK);
+        assert_eq!(f.step(H, H), OK);
+        assert!(f.logs.take().is_empty());
+    }
+}
+
+#[test]
+fn shock_fmu_is_the_core_element() {
+    use suspension::shock::{ChangingStiffnessShock, MountMotion, ShockParams};
+    let api = Fmi2::load();
+    let f = Fmu::shock(&api);
+    assert_eq!(f.set(&[14], &[120.0]), OK); // preload
+    f.init();
+    let mut core = ChangingStiffnessShock::new(
+        ShockParams {
+            preload: 120.0,
+            ..Default::default()
+        },
+        2239.2128,
+    )
+    .unwrap();
+    core.settle();
+    let mut t = 0.0;
+    for k in 0..100 {
+        let w = 2.0 * std::f64::consts::PI * 3.0;
+        let tk = k as f64 * H;
+        let m = MountMotion {
+            x_chassis: 0.01 * (w * tk).sin(),
+            v_chassis: 0.01 * w * (w * tk).cos(),
+            x_wheel: 0.02 * (2.0 * w * tk).sin(),
+            v_wheel: 0.04 * w * (2.0 * w * tk).cos(),
+        };
+        let d = [
+            m.v_chassis,
+            -0.01 * w * w * (w * tk).sin(),
+            m.v_wheel,
+            -0.08 * w * w * (2.0 * w * tk).sin(),
+        ];
+        assert_eq!(
+            f.set(
+                &[1, 2, 3, 4],
+                &[m.x_chassis, m.v_chassis, m.x_wheel, m.v_wheel]
+            ),
+            OK
+        );
+        assert_eq!(f.der(&[1, 2, 3, 4], &d), OK);
+        core.set_mounts(m).unwrap();
+        assert_eq!(f.step(t, H), OK);
+        let end = MountMotion {
+            x_chassis: m.x_chassis + d[0] * H,
+            v_chassis: m.v_chassis + d[1] * H,
+            x_wheel: m.x_wheel + d[2] * H,
+            v_wheel: m.v_wheel + d[3] * H,
+        };
+        core.advance(H, end).unwrap();
+        t += H;
+        let o = core.outputs();
+        assert_eq!(
+            f.get(&[5, 6, 7, 8, 9, 10]).1,
+            vec![
+                o.f_chassis,
+                o.f_wheel,
+                o.z1,
+                o.z1_dot,
+                o.damper_force,
+                o.travel
+            ]
+        );
+    }
+}

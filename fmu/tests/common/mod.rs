@@ -1,0 +1,310 @@
+//! Loads the built `libsuspension_fmu.so` with libloading and wraps its C ABI for the tests.
+
+#![allow(dead_code, non_snake_case, clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::PathBuf;
+use std::sync::Mutex;
+use suspension_fmu::fmi2::{Fmi2CallbackFunctions, Fmi2Status};
+
+pub type C = *mut c_void;
+type Vr = u32;
+
+/// One logged message.
+#[derive(Debug, Clone)]
+pub struct Log {
+    pub instance: String,
+    pub status: Fmi2Status,
+    pub category: String,
+    pub message: String,
+}
+
+/// A message sink per instance (its address is the component environment).
+#[derive(Default)]
+pub struct Logs(pub Mutex<Vec<Log>>);
+
+impl Logs {
+    pub fn take(&self) -> Vec<Log> {
+        std::mem::take(&mut *self.0.lock().unwrap())
+    }
+    pub fn any(&self, needle: &str) -> bool {
+        self.0
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|l| l.message.contains(needle))
+    }
+}
+
+// Called through the variadic logger type with exactly one variadic argument ("%s", msg): on
+// x86-64 System V the fixed and variadic pointer arguments travel the same way.
+unsafe extern "C" fn logger(
+    env: *mut c_void,
+    name: *const c_char,
+    status: Fmi2Status,
+    category: *const c_char,
+    format: *const c_char,
+    arg: *const c_char,
+) {
+    let s = |p: *const c_char| {
+        if p.is_null() {
+            String::new()
+        } else {
+            CStr::from_ptr(p).to_string_lossy().into_owned()
+        }
+    };
+    assert_eq!(s(format), "%s", "the FMU must log through a %s format");
+    if env.is_null() {
+        return;
+    }
+    let logs = &*(env as *const Logs);
+    logs.0.lock().unwrap().push(Log {
+        instance: s(name),
+        status,
+        category: s(category),
+        message: s(arg),
+    });
+}
+
+/// The callbacks with `logs` as environment.
+pub fn callbacks(logs: &Logs) -> Fmi2CallbackFunctions {
+    Fmi2CallbackFunctions {
+        // SAFETY: see `logger`.
+        logger: unsafe {
+            std::mem::transmute::<*const (), suspension_fmu::fmi2::Fmi2CallbackLogger>(
+                logger as *const (),
+            )
+        },
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: logs as *const Logs as *mut c_void,
+    }
+}
+
+/// Path of the shared library built next to the test executable.
+pub fn library_path() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let profile = exe.parent().unwrap().parent().unwrap();
+    let p = profile.join("libsuspension_fmu.so");
+    assert!(p.exists(), "{} not built", p.display());
+    p
+}
+
+macro_rules! api {
+    ($($name:ident : $ty:ty),* $(,)?) => {
+        /// The FMI 2.0 functions of the library.
+        pub struct Fmi2 {
+            _lib: libloading::Library,
+            $(pub $name: $ty,)*
+        }
+        impl Fmi2 {
+            pub fn load() -> Self {
+                unsafe {
+                    let lib = libloading::Library::new(library_path()).expect("dlopen");
+                    $(let $name: $ty = *lib.get::<$ty>(concat!(stringify!($name), "\0").as_bytes()).expect(stringify!($name));)*
+                    Self { _lib: lib, $($name,)* }
+                }
+            }
+        }
+    };
+}
+
+api! {
+    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
+    fmi2SetDebugLogging: unsafe extern "C" fn(C, c_int, usize, *const *const c_char) -> Fmi2Status,
+    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Fmi2CallbackFunctions, c_int, c_int) -> C,
+    fmi2FreeInstance: unsafe extern "C" fn(C),
+    fmi2SetupExperiment: unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> Fmi2Status,
+    fmi2EnterInitializationMode: unsafe extern "C" fn(C) -> Fmi2Status,
+    fmi2ExitInitializationMode: unsafe extern "C" fn(C) -> Fmi2Status,
+    fmi2Terminate: unsafe extern "C" fn(C) -> Fmi2Status,
+    fmi2Reset: unsafe extern "C" fn(C) -> Fmi2Status,
+    fmi2GetReal: unsafe extern "C" fn(C, *const Vr, usize, *mut f64) -> Fmi2Status,
+    fmi2SetReal: unsafe extern "C" fn(C, *const Vr, usize, *const f64) -> Fmi2Status,
+    fmi2GetInteger: unsafe extern "C" fn(C, *const Vr, usize, *mut c_int) -> Fmi2Status,
+    fmi2SetBoolean: unsafe extern "C" fn(C, *const Vr, usize, *const c_int) -> Fmi2Status,
+    fmi2GetString: unsafe extern "C" fn(C, *const Vr, usize, *mut *const c_char) -> Fmi2Status,
+    fmi2GetFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> Fmi2Status,
+    fmi2SetFMUstate: unsafe extern "C" fn(C, *mut c_void) -> Fmi2Status,
+    fmi2FreeFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> Fmi2Status,
+    fmi2SerializedFMUstateSize: unsafe extern "C" fn(C, *mut c_void, *mut usize) -> Fmi2Status,
+    fmi2SerializeFMUstate: unsafe extern "C" fn(C, *mut c_void, *mut c_char, usize) -> Fmi2Status,
+    fmi2DeSerializeFMUstate: unsafe extern "C" fn(C, *const c_char, usize, *mut *mut c_void) -> Fmi2Status,
+    fmi2GetDirectionalDerivative: unsafe extern "C" fn(C, *const Vr, usize, *const Vr, usize, *const f64, *mut f64) -> Fmi2Status,
+    fmi2SetRealInputDerivatives: unsafe extern "C" fn(C, *const Vr, usize, *const c_int, *const f64) -> Fmi2Status,
+    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(C, *const Vr, usize, *const c_int, *mut f64) -> Fmi2Status,
+    fmi2DoStep: unsafe extern "C" fn(C, f64, f64, c_int) -> Fmi2Status,
+    fmi2CancelStep: unsafe extern "C" fn(C) -> Fmi2Status,
+    fmi2GetStatus: unsafe extern "C" fn(C, c_int, *mut Fmi2Status) -> Fmi2Status,
+    fmi2GetRealStatus: unsafe extern "C" fn(C, c_int, *mut f64) -> Fmi2Status,
+    fmi2GetBooleanStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> Fmi2Status,
+}
+
+pub const OK: Fmi2Status = Fmi2Status::Ok;
+pub const ERR: Fmi2Status = Fmi2Status::Error;
+
+/// An instance of one of the models, with its own log.
+pub struct Fmu<'a> {
+    pub api: &'a Fmi2,
+    pub c: C,
+    pub logs: Box<Logs>,
+    pub n_vars: usize,
+}
+
+// SAFETY: an instance is used by one thread at a time.
+unsafe impl Send for Fmu<'_> {}
+
+impl<'a> Fmu<'a> {
+    /// Instantiates the model with `guid`; panics if the FMU refuses.
+    pub fn new(api: &'a Fmi2, guid: &str, name: &str) -> Self {
+        let logs = Box::new(Logs::default());
+        let cb = callbacks(&logs);
+        let n = CString::new(name).unwrap();
+        let g = CString::new(guid).unwrap();
+        let c = unsafe {
+            (api.fmi2Instantiate)(n.as_ptr(), 1, g.as_ptr(), std::ptr::null(), &cb, 0, 0)
+        };
+        assert!(!c.is_null(), "instantiate failed: {:?}", logs.take());
+        let n_vars = suspension_fmu::models()
+            .iter()
+            .find(|m| m.guid() == guid)
+            .unwrap()
+            .variables
+            .len();
+        Self {
+            api,
+            c,
+            logs,
+            n_vars,
+        }
+    }
+
+    pub fn quarter_car(api: &'a Fmi2) -> Self {
+        Self::new(api, &suspension_fmu::guids().0, "qc")
+    }
+
+    pub fn shock(api: &'a Fmi2) -> Self {
+        Self::new(api, &suspension_fmu::guids().1, "shock")
+    }
+
+    pub fn setup(&self, start: f64, stop: Option<f64>) -> Fmi2Status {
+        unsafe {
+            (self.api.fmi2SetupExperiment)(
+                self.c,
+                0,
+                0.0,
+                start,
+                stop.is_some() as c_int,
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+    pub fn enter(&self) -> Fmi2Status {
+        unsafe { (self.api.fmi2EnterInitializationMode)(self.c) }
+    }
+    pub fn exit(&self) -> Fmi2Status {
+        unsafe { (self.api.fmi2ExitInitializationMode)(self.c) }
+    }
+    /// setup(0, none), enter, exit: all must succeed.
+    pub fn init(&self) {
+        assert_eq!(self.setup(0.0, None), OK);
+        assert_eq!(self.enter(), OK);
+        assert_eq!(self.exit(), OK);
+    }
+    pub fn set(&self, vrs: &[u32], vals: &[f64]) -> Fmi2Status {
+        assert_eq!(vrs.len(), vals.len());
+        unsafe { (self.api.fmi2SetReal)(self.c, vrs.as_ptr(), vrs.len(), vals.as_ptr()) }
+    }
+    pub fn get(&self, vrs: &[u32]) -> (Fmi2Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        let s =
+            unsafe { (self.api.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+    /// Every variable's value.
+    pub fn all(&self) -> Vec<f64> {
+        let vrs: Vec<u32> = (0..self.n_vars as u32).collect();
+        let (s, v) = self.get(&vrs);
+        assert_eq!(s, OK);
+        v
+    }
+    pub fn der(&self, vrs: &[u32], vals: &[f64]) -> Fmi2Status {
+        let order = vec![1; vrs.len()];
+        unsafe {
+            (self.api.fmi2SetRealInputDerivatives)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                order.as_ptr(),
+                vals.as_ptr(),
+            )
+        }
+    }
+    pub fn step(&self, t: f64, h: f64) -> Fmi2Status {
+        unsafe { (self.api.fmi2DoStep)(self.c, t, h, 0) }
+    }
+    /// The serialized state.
+    pub fn serialize(&self) -> Vec<u8> {
+        unsafe {
+            let mut st: *mut c_void = std::ptr::null_mut();
+            assert_eq!((self.api.fmi2GetFMUstate)(self.c, &mut st), OK);
+            let mut n = 0usize;
+            assert_eq!(
+                (self.api.fmi2SerializedFMUstateSize)(self.c, st, &mut n),
+                OK
+            );
+            let mut buf = vec![0u8; n];
+            assert_eq!(
+                (self.api.fmi2SerializeFMUstate)(self.c, st, buf.as_mut_ptr() as *mut c_char, n),
+                OK
+            );
+            assert_eq!((self.api.fmi2FreeFMUstate)(self.c, &mut st), OK);
+            assert!(st.is_null());
+            buf
+        }
+    }
+    /// Restores serialized bytes; the status of deserialisation or of setting.
+    pub fn restore(&self, bytes: &[u8]) -> Fmi2Status {
+        unsafe {
+            let mut st: *mut c_void = std::ptr::null_mut();
+            let s = (self.api.fmi2DeSerializeFMUstate)(
+                self.c,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut st,
+            );
+            if s != OK {
+                assert!(st.is_null());
+                return s;
+            }
+            let s = (self.api.fmi2SetFMUstate)(self.c, st);
+            assert_eq!((self.api.fmi2FreeFMUstate)(self.c, &mut st), OK);
+            s
+        }
+    }
+    /// The messages logged with fmi2Error since the last call.
+    pub fn errors(&self) -> Vec<String> {
+        self.logs
+            .take()
+            .into_iter()
+            .filter(|l| l.status == Fmi2Status::Error)
+            .map(|l| l.message)
+            .collect()
+    }
+    /// Asserts that the last calls logged an error containing `needle`.
+    pub fn assert_error(&self, needle: &str) {
+        let e = self.errors();
+        assert!(
+            e.iter().any(|m| m.contains(needle)),
+            "expected an error containing `{needle}`, got {e:?}"
+        );
+    }
+}
+
+impl Drop for Fmu<'_> {
+    fn drop(&mut self) {
+        unsafe { (self.api.fmi2FreeInstance)(self.c) }
+    }
+}
