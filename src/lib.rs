@@ -12,6 +12,7 @@
 
 pub mod discretization;
 pub mod frequency;
+pub mod lift_off;
 pub mod metrics;
 pub mod models;
 pub mod orifice;

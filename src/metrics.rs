@@ -55,8 +55,11 @@ pub struct RideMetrics {
     pub travel_peak: f64,
     /// RMS dynamic tyre load over the static load.
     pub tire_load_ratio: f64,
-    /// Whether the tyre would have had to pull (dynamic load beyond the static load).
+    /// Whether the wheel left the road: the tyre would have had to pull (dynamic load beyond
+    /// the static load), or, with a slack tyre, it did lift.
     pub lift_off: bool,
+    /// Fraction of the samples with the wheel in the air (slack tyre; 0 for a bonded tyre).
+    pub airborne_fraction: f64,
     /// Peak |value| of every output.
     pub peak: BTreeMap<String, f64>,
     /// RMS of every output.
@@ -87,7 +90,12 @@ pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> RideMetrics {
         travel_rms: rms(&travel),
         travel_peak: peak(&travel),
         tire_load_ratio: rms(&tire) / static_load,
-        lift_off: tire.iter().any(|f| *f > static_load),
+        lift_off: tire.iter().any(|f| *f > static_load) || traj.airborne.iter().any(|a| *a),
+        airborne_fraction: if traj.airborne.is_empty() {
+            0.0
+        } else {
+            traj.airborne.iter().filter(|a| **a).count() as f64 / traj.airborne.len() as f64
+        },
         peak: peaks,
         rms: rmss,
     }

@@ -20,6 +20,30 @@ pub trait QuarterCarModel<const N: usize> {
     fn nominal_damper(&self) -> f64;
     /// Total mechanical energy (kinetic + spring) of physical state `s` over road `x` [J].
     fn energy(&self, s: &SVector<f64, N>, x: f64) -> f64;
+    /// The dynamics with the wheel off the road: no tyre terms, and input u is a force on the
+    /// wheel [N] (the solver applies u = −static load: the tyre no longer carries it).
+    fn airborne_model(&self, damper: f64) -> LinearModel<N>;
+    /// The tyre spring's dynamic force k·(y − x) [N]; the wheel touches the road again when it
+    /// falls to the static load.
+    fn tire_spring_force(&self, s: &SVector<f64, N>, x: f64) -> f64;
+}
+
+/// The linear model with the tyre (stiffness `k_tire`, damping `c_tire` on the wheel at
+/// position index `y` and velocity index `y + 1`, wheel mass `m_wheel`) removed, and a unit
+/// force input on the wheel.
+fn without_tire<const N: usize>(
+    mut lin: LinearModel<N>,
+    y: usize,
+    m_wheel: f64,
+    k_tire: f64,
+    c_tire: f64,
+) -> LinearModel<N> {
+    lin.a[(y + 1, y)] += k_tire / m_wheel;
+    lin.a[(y + 1, y + 1)] += c_tire / m_wheel;
+    lin.b = SVector::zeros();
+    lin.b[y + 1] = 1.0 / m_wheel;
+    lin.e = SVector::zeros();
+    lin
 }
 
 /// The changing-stiffness quarter car, equations (1)–(3) with the typo in (3) fixed
@@ -128,6 +152,15 @@ impl QuarterCarModel<6> for ChangingStiffnessModel {
             + 0.5 * p.k2 * (s[Z] - s[Z1]).powi(2)
             + 0.5 * p.k3 * (s[Y] - x).powi(2)
     }
+
+    fn airborne_model(&self, c1: f64) -> LinearModel<6> {
+        let p = &self.params;
+        without_tire(self.linear_model(c1), cs_state::Y, p.m2, p.k3, p.c2)
+    }
+
+    fn tire_spring_force(&self, s: &SVector<f64, 6>, x: f64) -> f64 {
+        self.params.k3 * (s[cs_state::Y] - x)
+    }
 }
 
 /// The passive 2-DOF quarter car of the paper's Fig. 3:
@@ -212,5 +245,14 @@ impl QuarterCarModel<4> for PassiveModel {
         0.5 * (p.m1 * s[1].powi(2) + p.m4 * s[3].powi(2))
             + 0.5 * p.ks * (s[0] - s[2]).powi(2)
             + 0.5 * p.k5 * (s[2] - x).powi(2)
+    }
+
+    fn airborne_model(&self, c4: f64) -> LinearModel<4> {
+        let p = &self.params;
+        without_tire(self.linear_model(c4), 2, p.m4, p.k5, p.c_tire)
+    }
+
+    fn tire_spring_force(&self, s: &SVector<f64, 4>, x: f64) -> f64 {
+        self.params.k5 * (s[2] - x)
     }
 }

@@ -21,6 +21,11 @@ pub enum DamperControl {
 }
 
 impl DamperControl {
+    /// The coefficient to use from time `t`, given the outputs then.
+    pub fn value_at(&mut self, t: f64, out: &Outputs) -> f64 {
+        self.value(t, out)
+    }
+
     fn value(&mut self, t: f64, out: &Outputs) -> f64 {
         match self {
             Self::Constant(c) => *c,
@@ -72,6 +77,9 @@ pub struct Trajectory {
     pub damper: Vec<f64>,
     /// Total mechanical energy at each sample [J].
     pub energy: Vec<f64>,
+    /// Whether the wheel was off the road at each sample (only a slack tyre lets it lift; see
+    /// [`crate::lift_off`]).
+    pub airborne: Vec<bool>,
 }
 
 impl Trajectory {
@@ -126,6 +134,7 @@ pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.road.push(s.road());
         traj.damper.push(s.damper());
         traj.energy.push(s.energy());
+        traj.airborne.push(false);
     };
     record(&mut traj, &solver, 0.0);
     let every = (steps / 100).max(1);

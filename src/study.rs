@@ -4,13 +4,14 @@
 //! report with our verdict on each of the paper's claims.
 
 use crate::frequency::frequency_response;
+use crate::lift_off::{simulate_with_contact, TireContact};
 use crate::metrics::{overshoot_percent, peak, ride_metrics, rms, settling_time, RideMetrics};
 use crate::models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 use crate::orifice::TABLE_2;
 use crate::params::ParameterSet;
 use crate::plot::{line_plot, Series};
 use crate::road::{IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
-use crate::simulate::{simulate, DamperControl, RunOptions, Trajectory};
+use crate::simulate::{DamperControl, RunOptions, Trajectory};
 use crate::solver::SolverError;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -70,18 +71,28 @@ impl Configuration {
         matches!(self, Self::ChangingStiffness { .. })
     }
 
-    /// Simulates this configuration over `road`.
+    /// Simulates this configuration over `road` with the paper's linear tyre.
     pub fn run(&self, road: &dyn Road, opts: &RunOptions) -> Result<Trajectory, SolverError> {
+        self.run_with(road, opts, TireContact::Bonded)
+    }
+
+    /// Simulates this configuration over `road` with tyre contact `contact`.
+    pub fn run_with(
+        &self,
+        road: &dyn Road,
+        opts: &RunOptions,
+        contact: TireContact,
+    ) -> Result<Trajectory, SolverError> {
         match self {
             Self::ChangingStiffness { model, c1, .. } => {
-                simulate(model, road, opts, DamperControl::Constant(*c1), None)
+                simulate_with_contact(model, road, opts, DamperControl::Constant(*c1), contact)
             }
-            Self::Passive { model, .. } => simulate(
+            Self::Passive { model, .. } => simulate_with_contact(
                 model,
                 road,
                 opts,
                 DamperControl::Constant(model.params.c4),
-                None,
+                contact,
             ),
         }
     }
@@ -175,8 +186,10 @@ pub struct SineRow {
 pub struct IsoRow {
     /// Configuration label.
     pub label: String,
-    /// The ride metrics.
+    /// The ride metrics of the paper's linear (bonded) tyre.
     pub metrics: RideMetrics,
+    /// The ride metrics with a tyre that goes slack instead of pulling.
+    pub slack: RideMetrics,
 }
 
 /// Everything the study computed.
@@ -310,9 +323,15 @@ pub fn run_study(
             &traj,
             &csv_dir.join(format!("iso_C_20mps_{}.csv", c.label())),
         )?;
+        let slack = c.run_with(&iso_road, &iso_opts, TireContact::Slack)?;
+        write_csv(
+            &slack,
+            &csv_dir.join(format!("iso_C_20mps_{}_slack.csv", c.label())),
+        )?;
         iso_rows.push(IsoRow {
             label: c.label(),
             metrics: ride_metrics(&traj, c.static_tire_load()),
+            slack: ride_metrics(&slack, c.static_tire_load()),
         });
         progress(&format!("iso C 20 m/s {}", c.label()), log);
     }
@@ -488,21 +507,28 @@ pub fn report(r: &StudyResults, configs: &[Configuration]) -> String {
     let _ = writeln!(s, "\n## ISO 8608 class C road at 20 m/s (20 s)\n");
     let _ = writeln!(
         s,
-        "| configuration | Wk RMS [m/s²] | VDV [m/s^1.75] | travel RMS [mm] | travel peak [mm] | RMS tyre load / static | lift-off |"
+        "Linear (bonded) tyre as in the paper, and a tyre that goes slack instead of pulling \
+         (the wheel flies; `airborne` is the share of time off the road).\n"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---|");
+    let _ = writeln!(
+        s,
+        "| configuration | Wk RMS [m/s²] | VDV [m/s^1.75] | travel RMS [mm] | travel peak [mm] | RMS tyre load / static | tyre would pull | slack tyre: Wk RMS [m/s²] | slack: airborne [%] |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---|---:|---:|");
     for row in &r.iso {
         let m = &row.metrics;
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.3} | {:.1} | {:.1} | {:.3} | {} |",
+            "| {} | {:.3} | {:.3} | {:.1} | {:.1} | {:.3} | {} | {:.3} | {:.1} |",
             row.label,
             m.wk_rms,
             m.vdv,
             m.travel_rms * 1e3,
             m.travel_peak * 1e3,
             m.tire_load_ratio,
-            if m.lift_off { "yes" } else { "no" }
+            if m.lift_off { "yes" } else { "no" },
+            row.slack.wk_rms,
+            row.slack.airborne_fraction * 100.0
         );
     }
     s.push_str("\n## The paper's claims against these numbers\n\n");
@@ -608,13 +634,15 @@ pub fn verdicts(r: &StudyResults) -> String {
              has an RMS dynamic tyre load of {:.2} × the static load{}. The CS wheel's hop mode \
              (28.6 Hz) is damped almost only by the tyre's c2, because the c1–k2 branch locks at \
              that frequency; a linear model that lets the tyre pull is not valid when lift-off \
-             occurs.",
+             occurs. With a tyre that goes slack instead, the wheel is off the road {:.1} % of \
+             the time.",
             cs2.metrics.tire_load_ratio,
             if cs2.metrics.lift_off {
                 ", and the tyre would have to pull (lift-off)"
             } else {
                 ", without lift-off"
-            }
+            },
+            cs2.slack.airborne_fraction * 100.0
         );
     }
     s

@@ -1,0 +1,200 @@
+//! A tyre that cannot pull: the wheel leaves the road when the tyre's compression would turn
+//! negative and lands when the tyre spring is compressed again.
+//!
+//! The linear models let the tyre pull, which is wrong once the dynamic tyre load exceeds the
+//! static load (as it does for the CS car on an ISO class C road at 20 m/s). Here the run
+//! switches between the model's bonded dynamics and its airborne dynamics (no tyre terms, the
+//! static load no longer supported), each advanced exactly, with the switching instants located
+//! by bisection to within 1e-12 of the step.
+
+use crate::discretization::ExactDiscretization;
+use crate::models::QuarterCarModel;
+use crate::outputs::Outputs;
+use crate::road::Road;
+use crate::simulate::{simulate, DamperControl, RunOptions, Trajectory};
+use crate::solver::SolverError;
+use crate::state_space::LinearModel;
+use nalgebra::SVector;
+use std::collections::HashMap;
+
+/// How the tyre meets the road.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TireContact {
+    /// Linear tyre, always in contact (it pulls when the wheel would lift): the paper's model.
+    #[default]
+    Bonded,
+    /// The tyre goes slack instead of pulling; the wheel flies until it lands again.
+    Slack,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+enum Mode {
+    Contact,
+    Air,
+}
+
+struct Stepper<'a, M, const N: usize> {
+    model: &'a M,
+    static_load: f64,
+    cache: HashMap<(u64, u64, Mode), ExactDiscretization<N>>,
+}
+
+impl<'a, M: QuarterCarModel<N>, const N: usize> Stepper<'a, M, N> {
+    fn linear(&self, mode: Mode, c: f64) -> LinearModel<N> {
+        match mode {
+            Mode::Contact => self.model.linear_model(c),
+            Mode::Air => self.model.airborne_model(c),
+        }
+    }
+
+    /// Physical state after `h` from `s` in `mode`, the road going linearly from `xa` to `xb`.
+    fn advance(
+        &mut self,
+        mode: Mode,
+        c: f64,
+        s: &SVector<f64, N>,
+        h: f64,
+        (xa, xb): (f64, f64),
+        cache: bool,
+    ) -> SVector<f64, N> {
+        let lin = self.linear(mode, c);
+        let make = || match mode {
+            Mode::Contact => ExactDiscretization::new(&lin.a, &lin.shifted_input(), h),
+            Mode::Air => ExactDiscretization::new(&lin.a, &lin.b, h),
+        };
+        let d = if cache {
+            *self
+                .cache
+                .entry((h.to_bits(), c.to_bits(), mode))
+                .or_insert_with(make)
+        } else {
+            make()
+        };
+        match mode {
+            Mode::Contact => {
+                let q = lin.shifted_state(s, xa);
+                lin.physical_state(&d.step(&q, xa, xb), xb)
+            }
+            Mode::Air => d.step(s, -self.static_load, -self.static_load),
+        }
+    }
+
+    /// > 0 while the mode holds: tyre compression in contact, clearance (as a force) in the air.
+    fn margin(&self, mode: Mode, c: f64, s: &SVector<f64, N>, x: f64, x_dot: f64) -> f64 {
+        match mode {
+            Mode::Contact => self.static_load - self.model.outputs(c, s, x, x_dot).tire_force,
+            Mode::Air => self.model.tire_spring_force(s, x) - self.static_load,
+        }
+    }
+}
+
+/// Simulates like [`simulate`] with the tyre contact `contact`. With [`TireContact::Slack`] the
+/// outputs report `tire_force` = static load while the wheel is in the air (no compression),
+/// and [`Trajectory::airborne`] marks those samples.
+pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
+    model: &M,
+    road: &dyn Road,
+    opts: &RunOptions,
+    mut damper: DamperControl,
+    contact: TireContact,
+) -> Result<Trajectory, SolverError> {
+    if contact == TireContact::Bonded {
+        return simulate(model, road, opts, damper, None);
+    }
+    if !(opts.dt.is_finite() && opts.dt > 0.0) {
+        return Err(SolverError::InvalidStep(opts.dt));
+    }
+    let w = model.static_tire_load();
+    let mut st = Stepper {
+        model,
+        static_load: w,
+        cache: HashMap::new(),
+    };
+    // Static equilibrium over x(0⁻) is every body at that height; the step at 0 then acts
+    // through the tyre damping as an impulse, exactly as in the bonded model.
+    let x0 = road.x_left(0.0);
+    let mut c = damper.value_at(0.0, &Outputs::default());
+    let eq = -model
+        .linear_model(c)
+        .a
+        .try_inverse()
+        .map_or(SVector::zeros(), |ai| ai * model.linear_model(c).b * x0);
+    let mut s = eq;
+    let mut mode = Mode::Contact;
+    let mut traj = Trajectory::default();
+    let record = |traj: &mut Trajectory, s: &SVector<f64, N>, mode: Mode, c: f64, t: f64| {
+        let x = road.x(t);
+        let mut o = model.outputs(c, s, x, road.x_dot(t));
+        if mode == Mode::Air {
+            o.tire_force = w;
+        }
+        traj.time.push(t);
+        traj.outputs.push(o);
+        traj.road.push(x);
+        traj.damper.push(c);
+        traj.energy.push(model.energy(s, x));
+        traj.airborne.push(mode == Mode::Air);
+    };
+    record(&mut traj, &s, mode, c, 0.0);
+    let steps = (opts.t_end / opts.dt).round() as usize;
+    for k in 0..steps {
+        let t0 = k as f64 * opts.dt;
+        let t1 = (k + 1) as f64 * opts.dt;
+        let out = *traj.outputs.last().expect("recorded");
+        let next = damper.value_at(t0, &out);
+        if !(next.is_finite() && next >= 0.0) {
+            return Err(SolverError::InvalidDamper(next));
+        }
+        c = next;
+        let mut cuts = road.breakpoints(t0, t1);
+        cuts.retain(|t| *t > t0 && *t < t1);
+        cuts.push(t1);
+        let mut a = t0;
+        for b in cuts {
+            if mode == Mode::Contact {
+                // A road jump at `a` acts through the tyre damping (shifted state).
+                let lin = model.linear_model(c);
+                s = lin.physical_state(&lin.shifted_state(&s, road.x_left(a)), road.x(a));
+            }
+            let mut guard = 0;
+            while a < b {
+                guard += 1;
+                let (xa, xb) = (road.x(a), road.x_left(b));
+                let h = b - a;
+                let full = b == t1 && a == t0;
+                let s_b = st.advance(mode, c, &s, h, (xa, xb), full);
+                // After a few switches inside one step (grazing contact) finish it in the
+                // current mode rather than chatter.
+                if guard >= 8 || st.margin(mode, c, &s_b, xb, road.x_dot_left(b)) >= 0.0 {
+                    s = s_b;
+                    a = b;
+                    continue;
+                }
+                // Locate the switch: the margin is positive at a and negative at b.
+                let (mut lo, mut hi) = (0.0, h);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi || hi - lo < 1e-12 * h {
+                        break;
+                    }
+                    let xm = xa + (xb - xa) * mid / h;
+                    let sm = st.advance(mode, c, &s, mid, (xa, xm), false);
+                    if st.margin(mode, c, &sm, xm, road.x_dot(a + mid)) >= 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let xs = xa + (xb - xa) * hi / h;
+                s = st.advance(mode, c, &s, hi, (xa, xs), false);
+                a += hi;
+                mode = match mode {
+                    Mode::Contact => Mode::Air,
+                    Mode::Air => Mode::Contact,
+                };
+            }
+        }
+        record(&mut traj, &s, mode, c, t1);
+    }
+    Ok(traj)
+}

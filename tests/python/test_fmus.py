@@ -1,0 +1,375 @@
+"""Cross-checks of the two FMUs against real importers (fmpy, libcosim) and the core.
+
+Needs `cargo build --release --workspace` and
+`cargo run --release -p suspension-fmu --bin package-fmu` first. SUSPENSION_BIN and FMU_DIR
+default to target/release/suspension and target/fmu under the repository root.
+"""
+
+import csv
+import ctypes
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("SUSPENSION_BIN", ROOT / "target" / "release" / "suspension"))
+FMU_DIR = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
+SHOCK_REF = BIN.parent / "shock-reference"
+QC = FMU_DIR / "ChangingStiffnessQuarterCar.fmu"
+SHOCK = FMU_DIR / "ChangingStiffnessShock.fmu"
+OUTPUTS = ["z", "z_dot", "z_ddot", "y", "y_dot", "z1", "z1_dot", "travel",
+           "damper_force", "spring1_force", "spring2_force", "tire_force"]
+C2 = 100.0   # tyre damping (Table 1): tire_force carries c2·ẋ
+DT = 1e-3
+EXACT = 1e-9  # with input derivatives: relative to each output's peak
+
+
+def _need(path):
+    if not path.exists():
+        pytest.fail(f"{path} missing: build and package first (see module docstring)")
+
+
+@pytest.fixture(scope="module")
+def tmp():
+    d = Path(tempfile.mkdtemp(prefix="fmu-xcheck-"))
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+def core_run(tmp, road, t_end, dt=DT):
+    """`suspension simulate` on `road`: a structured array with time and the 12 outputs."""
+    _need(BIN)
+    out = tmp / f"core-{abs(hash((road, t_end, dt)))}.csv"
+    subprocess.run([str(BIN), "simulate", "--model", "cs", "--road", road, "--t-end", repr(t_end),
+                    "--dt", repr(dt), "--out", str(out)], check=True, capture_output=True)
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    assert list(data.dtype.names) == ["time"] + OUTPUTS
+    return data
+
+
+def kinked_signal(times, columns):
+    """An fmpy input table for motion linear between samples: every sample is repeated so that
+    fmpy treats it as a kink (it then stops there and, with set_input_derivatives, passes the
+    slope of the segment that starts there). One sample before t0 holds the first value."""
+    names = list(columns)
+    rows = [(times[0] - DT,) + tuple(columns[n][0] for n in names)]
+    for i, t in enumerate(times):
+        row = (t,) + tuple(columns[n][i] for n in names)
+        rows += [row, row]
+    return np.array(rows, dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+
+
+def _fix_fmpy_input_derivatives():
+    """fmpy 0.3.32's Input allocates the derivative buffer with 9 entries whatever the number of
+    continuous inputs, so `derivatives[:] = d` raises unless there are exactly 9. Re-size the
+    buffer to the number of inputs (the only change; the values passed are fmpy's own)."""
+    import fmpy.simulation as sim
+    if getattr(sim.Input, "_suspension_fixed", False):
+        return
+    original = sim.Input.__init__
+
+    def init(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        if getattr(self, "t", None) is None:
+            return
+        self.continuous = [
+            info._replace(derivatives=(type(info.derivatives)._type_ * len(info.vrs))())
+            for info in self.continuous
+        ]
+
+    sim.Input.__init__ = init
+    sim.Input._suspension_fixed = True
+
+
+def simulate_qc(signal, t_end, derivatives, **kw):
+    import fmpy
+    _fix_fmpy_input_derivatives()
+    _need(QC)
+    return fmpy.simulate_fmu(str(QC), stop_time=t_end, output_interval=DT, input=signal,
+                             output=OUTPUTS, set_input_derivatives=derivatives, **kw)
+
+
+def on_grid(result, n):
+    """Rows of `result` at t = k·DT, k = 0..n-1 (fmpy adds rows at input kinks off the grid)."""
+    k = np.rint(result["time"] / DT)
+    keep = np.isclose(result["time"], k * DT, rtol=0, atol=1e-12)
+    rows = result[keep]
+    _, first = np.unique(np.rint(rows["time"] / DT), return_index=True)
+    rows = rows[first]
+    assert len(rows) >= n
+    return rows[:n]
+
+
+def max_rel(a, b, names):
+    """Largest |a − b| over the run, relative to the reference's peak, per output."""
+    return {n: float(np.max(np.abs(a[n] - b[n])) / max(np.max(np.abs(b[n])), 1e-300)) for n in names}
+
+
+def test_validate_fmu_reports_no_problems():
+    from fmpy.validation import validate_fmu
+    for path in (QC, SHOCK):
+        _need(path)
+        assert validate_fmu(str(path)) == [], path
+
+
+@pytest.mark.parametrize("derivatives", [True, False])
+def test_step_road_matches_core(tmp, derivatives):
+    # fmpy applies a step at t = 0 only from its first communication point on (its first
+    # sample is held at t = 0): the FMU sees the step at t = DT, the core at t = 0. The system is
+    # time-invariant, so FMU(t) = core(t − DT). A held road is exact for a step, so both runs
+    # (with and without derivatives) must agree to EXACT.
+    t_end = 1.0
+    core = core_run(tmp, "step", t_end)
+    sig = np.array([(0.0, 0.0), (0.0, 0.01), (2.0, 0.01)], dtype=[("time", float), ("x", float)])
+    fmu = on_grid(simulate_qc(sig, t_end, derivatives), len(core))
+    # Row k of the FMU is recorded after the step to t_k, before the input at t_k is applied:
+    # at the jump (t = DT) it is the value just before it, the core's row 0 the one just after.
+    # Compare from the first step after the jump on.
+    errs = max_rel(fmu[2:], core[1:-1], OUTPUTS)
+    print("step", derivatives, errs)
+    assert max(errs.values()) < EXACT, errs
+
+
+def _tire_corrected(rows, xdot):
+    return rows["tire_force"] + C2 * xdot
+
+
+def _check_exact(fmu, core, xdot_fmu, xdot_core, label):
+    names = [n for n in OUTPUTS if n != "tire_force"]
+    errs = max_rel(fmu, core, names)
+    # tire_force = k3(y − x) + c2(ẏ − ẋ): at a communication point the FMU's ẋ is the slope of
+    # the step just taken (what the importer gave), the core's the road's own derivative there.
+    # Remove c2·ẋ from both and compare the rest exactly.
+    a, b = _tire_corrected(fmu, xdot_fmu), _tire_corrected(core, xdot_core)
+    errs["tire_force (c2·ẋ removed)"] = float(np.max(np.abs(a - b)) / np.max(np.abs(core["tire_force"])))
+    print(label, errs)
+    assert max(errs.values()) < EXACT, errs
+
+
+def _zoh_tolerance(core, names):
+    """A held input is the linear one delayed by DT/2 plus a zero-mean sawtooth of the same
+    order, so each output is off by about (DT/2)·max|d out/dt|. Allowed: twice that (the
+    sawtooth's share), relative to the peak."""
+    tol = {}
+    for n in names:
+        rate = np.max(np.abs(np.diff(core[n]))) / DT
+        tol[n] = 2 * (DT / 2) * rate / np.max(np.abs(core[n]))
+    return tol
+
+
+def _check_held(fmu, core, label):
+    names = ["z", "z_dot", "y", "z1", "travel", "spring1_force", "spring2_force"]
+    errs = max_rel(fmu, core, names)
+    tol = _zoh_tolerance(core, names)
+    print(label, {n: (errs[n], tol[n]) for n in names})
+    for n in names:
+        assert errs[n] < tol[n], (n, errs[n], tol[n])
+    # And the held run is measurably not exact (the tolerance is not vacuous).
+    assert max(errs.values()) > 100 * EXACT
+
+
+def test_sine_road_matches_core(tmp):
+    f, amp, t_end = 2.0, 0.01, 1.0
+    core = core_run(tmp, f"sine:{f}", t_end)
+    n = len(core)
+    t = np.arange(n + 1) * DT
+    x = amp * np.sin(2 * np.pi * f * t)
+    sig = kinked_signal(t, {"x": x})
+    fmu = on_grid(simulate_qc(sig, t_end, True), n)
+    slope = np.diff(x) / DT
+    xdot_fmu = np.concatenate([[0.0], slope[: n - 1]])
+    xdot_core = amp * 2 * np.pi * f * np.cos(2 * np.pi * f * core["time"])
+    _check_exact(fmu, core, xdot_fmu, xdot_core, "sine, derivatives")
+    held = on_grid(simulate_qc(sig, t_end, False), n)
+    _check_held(held, core, "sine, held")
+
+
+def test_csv_road_matches_core(tmp):
+    # A random piecewise-linear road with 20 ms segments and one kink off the 1 ms grid
+    # (fmpy then takes a shorter step: variable communication steps).
+    rng = np.random.default_rng(7)
+    t_end = 1.0
+    times = list(np.round(np.arange(0.0, t_end + 0.1, 0.02), 12))
+    times.insert(13, 0.2555)
+    times = np.array(sorted(times))
+    xs = np.concatenate([[0.0], np.cumsum(rng.normal(0, 0.002, len(times) - 1))])
+    road = tmp / "road.csv"
+    with open(road, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time", "x"])
+        for a, b in zip(times, xs):
+            w.writerow([repr(float(a)), repr(float(b))])
+    core = core_run(tmp, f"csv:{road}", t_end)
+    n = len(core)
+    sig = kinked_signal(times, {"x": xs})
+    fmu = on_grid(simulate_qc(sig, t_end, True), n)
+    seg = np.clip(np.searchsorted(times, core["time"], side="right") - 1, 0, len(times) - 2)
+    right = (xs[seg + 1] - xs[seg]) / (times[seg + 1] - times[seg])
+    segl = np.clip(np.searchsorted(times, core["time"] - 1e-12, side="right") - 1, 0, len(times) - 2)
+    left = (xs[segl + 1] - xs[segl]) / (times[segl + 1] - times[segl])
+    left[0] = 0.0
+    _check_exact(fmu, core, left, right, "csv, derivatives")
+    held = on_grid(simulate_qc(sig, t_end, False), n)
+    _check_held(held, core, "csv, held")
+
+
+@pytest.mark.parametrize("derivatives", [True, False])
+def test_shock_fmu_matches_core_element(tmp, derivatives):
+    import fmpy
+    _need(SHOCK)
+    _need(SHOCK_REF)
+    t_end = 0.5
+    t = np.arange(int(round(t_end / DT)) + 1) * DT
+    w = 2 * np.pi * 3.0
+    cols = {
+        "x_chassis": 0.01 * np.sin(w * t),
+        "v_chassis": 0.01 * w * np.cos(w * t),
+        "x_wheel": 0.02 * np.sin(2.3 * w * t) + 0.005,
+        "v_wheel": 0.02 * 2.3 * w * np.cos(2.3 * w * t),
+    }
+    motion = tmp / "mounts.csv"
+    with open(motion, "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["time"] + list(cols))
+        for i, ti in enumerate(t):
+            wr.writerow([repr(float(ti))] + [repr(float(cols[c][i])) for c in cols])
+    ref_path = tmp / f"shock-ref-{derivatives}.csv"
+    args = [str(SHOCK_REF), str(motion), str(ref_path), "--preload", "500"]
+    if not derivatives:
+        args.append("--hold")
+    subprocess.run(args, check=True, capture_output=True)
+    ref = np.genfromtxt(ref_path, delimiter=",", names=True)
+    _fix_fmpy_input_derivatives()
+    names = ["f_chassis", "f_wheel", "z1", "z1_dot", "damper_force", "travel"]
+    res = fmpy.simulate_fmu(str(SHOCK), stop_time=t_end, output_interval=DT,
+                            input=kinked_signal(t, cols), output=names,
+                            start_values={"preload": 500.0}, set_input_derivatives=derivatives)
+    fmu = on_grid(res, len(ref))
+    errs = max_rel(fmu, ref, names)
+    print("shock", derivatives, errs)
+    # Held mounts: the FMU's inputs at a communication point are the samples themselves, the
+    # reference's too (velocities are inputs, not derived), so both runs are exact.
+    assert max(errs.values()) < EXACT, errs
+
+
+def test_libcosim_override_manipulator_runs_the_quarter_car(tmp):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+    _need(QC)
+    t_end = 0.5
+    n = int(round(t_end / DT))
+    core = core_run(tmp, "step", t_end)
+    ex = CosimExecution.from_step_size(step_size=int(round(DT * 1e9)))
+    idx = ex.add_local_slave(CosimLocalSlave(fmu_path=str(QC), instance_name="car"))
+    manip = CosimManipulator.create_override()
+    obs = CosimObserver.create_last_value()
+    assert ex.add_manipulator(manipulator=manip)
+    assert ex.add_observer(observer=obs)
+    vr = {v.name.decode(): v.reference for v in ex.slave_variables(idx)}
+    out_refs = [vr[n_] for n_ in OUTPUTS]
+    rows = []
+    # First step on the flat road (initialisation happens here), then the road steps to 1 cm
+    # through the override: the FMU sees the step at t = DT, the core at t = 0.
+    assert ex.step()
+    rows.append(obs.last_real_values(idx, out_refs))
+    assert manip.slave_real_values(idx, [vr["x"]], [0.01])
+    for _ in range(n):
+        assert ex.step()
+        rows.append(obs.last_real_values(idx, out_refs))
+    fmu = np.array([tuple(r) for r in rows], dtype=[(n_, float) for n_ in OUTPUTS])
+    # rows[k] is at t = (k+1)·DT, the core's row k−? : FMU(t) = core(t − DT), after the jump.
+    errs = max_rel(fmu[1:], core[1 : len(fmu)], OUTPUTS)
+    print("libcosim", errs)
+    assert max(errs.values()) < EXACT, errs
+
+
+# --- call sequences of other importers, straight through fmpy's low-level FMU2Slave ---------
+
+def _slave(path, name="seq"):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(path))
+    d = extract(str(path))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=name)
+    return md, s, d
+
+
+def test_compliance_checker_sequence_inputs_before_setup_no_stop_time_jitter():
+    _need(QC)
+    md, s, d = _slave(QC)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    try:
+        s.instantiate()
+        s.setReal([vr["x"], vr["c1"]], [0.0, 1000.0])      # inputs before fmi2SetupExperiment
+        s.setupExperiment(startTime=0.0)                    # stopTimeDefined = false
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        assert s.getReal([vr["c1"]]) == [1000.0]
+        t = 0.0
+        s.setReal([vr["x"]], [0.01])
+        for k in range(300):
+            jitter = 1e-15 if k % 3 == 0 else (-1e-15 if k % 3 == 1 else 0.0)
+            s.doStep(currentCommunicationPoint=t + jitter, communicationStepSize=DT)
+            t += DT
+        z = s.getReal([vr["z"]])[0]
+        assert 0.0 < z < 0.02
+        s.terminate()
+    finally:
+        s.freeInstance()
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def test_null_resource_location_and_component_environment():
+    """libcosim's way: resourceLocation NULL, componentEnvironment NULL, a logger."""
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+        fmi2CallbackFreeMemoryTYPE, fmi2StepFinishedTYPE
+    from fmpy import extract, read_model_description
+    _need(QC)
+    md = read_model_description(str(QC))
+    d = extract(str(QC))
+    try:
+        lib = ctypes.CDLL(str(Path(d) / "binaries" / "linux64" / "ChangingStiffnessQuarterCar.so"))
+        lib.fmi2Instantiate.restype = ctypes.c_void_p
+        lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                        ctypes.POINTER(fmi2CallbackFunctions), ctypes.c_int, ctypes.c_int]
+        for fn in ("fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
+                   "fmi2DoStep", "fmi2GetReal", "fmi2FreeInstance", "fmi2SetReal"):
+            getattr(lib, fn).argtypes = None
+        messages = []
+
+        @fmi2CallbackLoggerTYPE
+        def logger(env, name, status, category, message):
+            # ctypes cannot read the variadic argument: the FMU always logs through "%s".
+            messages.append((env, status, category, message))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = logger
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(0)
+        cb.stepFinished = fmi2StepFinishedTYPE(0)
+        cb.componentEnvironment = None
+        c = lib.fmi2Instantiate(b"car", 1, md.guid.encode(), None, ctypes.byref(cb), 0, 0)
+        assert c
+        c = ctypes.c_void_p(c)
+        assert lib.fmi2SetupExperiment(c, 0, ctypes.c_double(0.0), ctypes.c_double(0.0), 0, ctypes.c_double(0.0)) == 0
+        assert lib.fmi2EnterInitializationMode(c) == 0
+        assert lib.fmi2ExitInitializationMode(c) == 0
+        assert lib.fmi2DoStep(c, ctypes.c_double(0.0), ctypes.c_double(DT), 1) == 0
+        # A refused call reaches the logger with the NULL environment.
+        assert lib.fmi2DoStep(c, ctypes.c_double(0.5), ctypes.c_double(DT), 1) == 3
+        assert messages and messages[-1][0] is None
+        assert messages[-1][1:] == (3, b"logStatusError", b"%s")
+        wrong = lib.fmi2Instantiate(b"car", 1, b"{nope}", None, ctypes.byref(cb), 0, 0)
+        assert not wrong
+        lib.fmi2FreeInstance(c)
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
