@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use suspension::frequency::frequency_response;
+use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::{Bump, Chirp, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
 use suspension::study::run_study;
 use suspension::{
@@ -76,6 +77,14 @@ enum SolverArg {
     Rk4,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum TireArg {
+    /// Linear tyre, always in contact.
+    Bonded,
+    /// No pull: the wheel leaves the road.
+    Slack,
+}
+
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct SimulateArgs {
@@ -105,6 +114,10 @@ struct SimulateArgs {
     /// Solver.
     #[arg(long, value_enum, default_value_t = SolverArg::Exact)]
     solver: SolverArg,
+    /// Tyre contact: `bonded` (the paper's linear tyre, which pulls when the wheel would lift)
+    /// or `slack` (goes slack instead; the wheel flies). Slack runs use the exact solver.
+    #[arg(long, value_enum, default_value_t = TireArg::Bonded)]
+    tire: TireArg,
     /// Parameter file (.toml or .json); missing fields take Table 1 values.
     #[arg(long)]
     params: Option<PathBuf>,
@@ -297,11 +310,19 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     };
     // Progress only for runs long enough to notice.
     let progress: Option<&mut dyn FnMut(f64)> = if steps > 2e6 { Some(&mut bar) } else { None };
+    if args.tire == TireArg::Slack && opts.solver != SolverKind::Exact {
+        return Err("--tire slack runs with the exact solver only".into());
+    }
+    let slack = args.tire == TireArg::Slack;
     let traj: Trajectory = match args.model {
         ModelKind::Cs => {
             let model = ChangingStiffnessModel::new(params.changing_stiffness);
             let control = damper_control(args, model.nominal_damper())?;
-            simulate(&model, road.as_ref(), &opts, control, progress)
+            if slack {
+                simulate_with_contact(&model, road.as_ref(), &opts, control, TireContact::Slack)
+            } else {
+                simulate(&model, road.as_ref(), &opts, control, progress)
+            }
         }
         ModelKind::Passive => {
             if args.openings.is_some() {
@@ -309,7 +330,11 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
             }
             let model = PassiveModel::new(params.passive);
             let control = damper_control(args, model.nominal_damper())?;
-            simulate(&model, road.as_ref(), &opts, control, progress)
+            if slack {
+                simulate_with_contact(&model, road.as_ref(), &opts, control, TireContact::Slack)
+            } else {
+                simulate(&model, road.as_ref(), &opts, control, progress)
+            }
         }
     }
     .map_err(|e| e.to_string())?;
