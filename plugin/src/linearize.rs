@@ -74,3 +74,23 @@ pub fn probe_step(
         ],
     })
 }
+
+/// The weight θ of the end-of-step force in the force applied over a step:
+/// `f = (1 − θ)·f(start) + θ·f(end)`, from the element's stiffness number
+/// `n = h·(−∂f_end/∂v_rel)/m` (m the mass it drives).
+///
+/// With rapier's symplectic Euler (x' = x + h·v') a spring of stiffness number b under this
+/// weighting has |det| = 1/(1 + θ·b) per step and is stable iff b·(1 − 2θ) < 4; a damper iff
+/// d·(1 − 2θ) < 2. θ = 0 (explicit, no numerical dissipation) where that holds with a factor 2
+/// margin for two elements sharing a body, otherwise the smallest θ that keeps the margin
+/// (1/2 − 1/(2n), tending to 1/2): the wheel hop keeps its light damping at 1 ms, and the stiff
+/// tyre and damper stay stable at 1/60 s.
+pub fn implicitness(n: f64) -> f64 {
+    if n.is_finite() && n > 0.0 {
+        (0.5 - 0.5 / n).clamp(0.0, 0.5)
+    } else if n.is_finite() {
+        0.0
+    } else {
+        0.5
+    }
+}

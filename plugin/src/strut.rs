@@ -3,17 +3,20 @@
 //! Each step (see [`crate::SuspensionSet::step`]):
 //! 1. the end-of-step forces of the shock are probed as an affine function of the mounts' end
 //!    velocities ([`crate::linearize`]), around the current velocities;
-//! 2. the strut joint's `ForceBased` motor carries the wheel force with its dependence on the
+//! 2. the force applied over the step is `(1 − θ)·f(start) + θ·f(end)`, θ from the element's
+//!    stiffness number ([`crate::linearize::implicitness`]): 0 (explicit, no numerical
+//!    dissipation) at small steps, towards 1/2 at large ones;
+//! 3. the strut joint's `ForceBased` motor carries the wheel force with its dependence on the
 //!    relative velocity ṡ' = v_w' − v_c' (the stiff part: c1 and k1·h acting on the 12 kg wheel),
 //!    so rapier applies it implicitly; the motor puts the same force, reversed, on the chassis;
-//! 3. what the chassis should get beyond that, f_chassis + f_wheel = −m3·z̈1 (m3's inertia), is
+//!    what the chassis should get beyond that (f_chassis + f_wheel = −m3·z̈1, m3's inertia) is
 //!    added as an explicit force at the chassis anchor;
 //! 4. after the rigid-body step the backend advances its m3 state exactly over the mount motion
 //!    that actually happened, so no error accumulates in the shock itself.
 
 use crate::backend::ShockBackend;
 use crate::kinematics::point_state;
-use crate::linearize::{probe_step, StepResponse};
+use crate::linearize::{implicitness, probe_step, StepResponse};
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use suspension::shock::{MountMotion, ShockOutputs};
@@ -76,6 +79,7 @@ pub struct Strut {
     backend: Box<dyn ShockBackend>,
     response: StepResponse,
     explicit_force: f64,
+    theta: f64,
 }
 
 impl Strut {
@@ -94,7 +98,9 @@ impl Strut {
         let (chassis, wheel) = (j.body1(), j.body2());
         let anchor_c = j.data.local_frame1.translation;
         let anchor_w = j.data.local_frame2.translation;
-        let axis_c = j.data.local_axis1();
+        // Not `local_axis1()`: in rapier 0.36 it is `local_frame1 * X`, which adds the anchor's
+        // translation to the axis when the anchor is not at the origin.
+        let axis_c = j.data.local_frame1.rotation * Vector::X;
         j.data
             .set_motor_model(JointAxis::LinX, MotorModel::ForceBased)
             .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
@@ -127,6 +133,7 @@ impl Strut {
             backend,
             response: StepResponse::default(),
             explicit_force: 0.0,
+            theta: 0.0,
         })
     }
 
@@ -170,6 +177,17 @@ impl Strut {
         self.backend.set_c1(c1)
     }
 
+    /// The end-of-step force response probed for the last step.
+    pub fn step_response(&self) -> &StepResponse {
+        &self.response
+    }
+
+    /// The weight of the end-of-step force used in the last step (see
+    /// [`crate::linearize::implicitness`]).
+    pub fn implicitness(&self) -> f64 {
+        self.theta
+    }
+
     /// Energy stored in the shock (springs and m3's kinetic energy) [J], preload excluded.
     pub fn stored_energy(&self) -> f64 {
         let p = self.backend.params();
@@ -189,32 +207,42 @@ impl Strut {
         h: f64,
     ) -> Result<(), PluginError> {
         let m = self.geometry.measure(bodies)?;
+        let start = self.backend.outputs();
         let predicted = [m.v_c, m.v_w];
         self.response = probe_step(self.backend.as_mut(), h, predicted)?;
         let r = &self.response;
-        let damping = -r.jacobian[1][1];
+        let mass = reduced_mass(bodies, self.geometry.chassis, self.geometry.wheel);
+        let theta = match mass {
+            Some(m) => implicitness(h * (-r.jacobian[1][1]) / m),
+            None => 0.5,
+        };
+        self.theta = theta;
+        // Force over the step: (1 − θ)·f(start) + θ·f(end), the end affine in the velocities.
+        let a_c = (1.0 - theta) * start.f_chassis + theta * r.force[0];
+        let a_w = (1.0 - theta) * start.f_wheel + theta * r.force[1];
+        let damping = -theta * r.jacobian[1][1];
         let joint = joints
             .get_mut(self.joint, true)
             .ok_or_else(|| PluginError::InvalidHandle("strut joint removed".into()))?;
         let explicit_wheel;
         if damping > MIN_MOTOR_DAMPING {
-            // Wheel force = f_w(p) + J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity:
-            // a motor of damping −J_ww and target velocity ṡ_p + f_w(p)/(−J_ww).
+            // Wheel force = a_w + θ·J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity:
+            // a motor of damping −θ·J_ww and target velocity ṡ_p + a_w/(−θ·J_ww).
             let s_dot_p = predicted[1] - predicted[0];
-            let target = s_dot_p + r.force[1] / damping;
+            let target = s_dot_p + a_w / damping;
             joint
                 .data
                 .set_motor(JointAxis::LinX, 0.0, target, 0.0, damping)
                 .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
             explicit_wheel = 0.0;
-            self.explicit_force = r.force[0] + r.force[1];
+            self.explicit_force = a_c + a_w;
         } else {
             joint
                 .data
                 .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
                 .set_motor_max_force(JointAxis::LinX, 0.0);
-            explicit_wheel = r.force[1];
-            self.explicit_force = r.force[0];
+            explicit_wheel = a_w;
+            self.explicit_force = a_c;
         }
         if let Some(c) = bodies.get_mut(self.geometry.chassis) {
             c.add_force_at_point(m.axis * self.explicit_force, m.anchor_c, true);
@@ -243,4 +271,15 @@ impl Strut {
             },
         )
     }
+}
+
+/// The reduced mass of two bodies (None while rapier still reports a zero mass).
+pub(crate) fn reduced_mass(
+    bodies: &RigidBodySet,
+    a: RigidBodyHandle,
+    b: RigidBodyHandle,
+) -> Option<f64> {
+    let ma = bodies.get(a)?.mass();
+    let mb = bodies.get(b)?.mass();
+    (ma > 0.0 && mb > 0.0).then(|| ma * mb / (ma + mb))
 }

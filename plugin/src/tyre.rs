@@ -11,7 +11,9 @@
 //! F_up = L + k3·δ' + c2·(ẋ − ṡ'),   ẋ = (x' − x)/h  (the road linear over the step)
 //! ```
 //!
-//! with L the static load, at any step: the 28 Hz wheel hop is stable at 1/60 s.
+//! with L the static load. The force applied over a step is `(1 − θ)·F_up(start) + θ·F_up(end)`
+//! ([`crate::linearize::implicitness`]): explicit where the step resolves the wheel hop (1 ms),
+//! implicit through the motor where it does not: the 28 Hz wheel hop is stable at 1/60 s.
 //!
 //! Contact is decided before each step. For a wheel of mass m under the other forces F_o (held
 //! over the step), the implicit tyre force is `F_up = (A + B·v_free)/(1 − B·h/m)` with
@@ -21,6 +23,7 @@
 //! when it would pull. F_o is estimated from the last step (m·Δṡ/h minus the tyre's own force).
 
 use crate::kinematics::point_state;
+use crate::linearize::implicitness;
 use crate::terrain::Terrain;
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
@@ -87,6 +90,7 @@ pub struct Tyre {
     road_start: f64,
     road_end: f64,
     last_velocity: Option<f64>,
+    explicit: f64,
     outputs: TyreOutputs,
 }
 
@@ -150,6 +154,7 @@ impl Tyre {
             road_start: road,
             road_end: road,
             last_velocity: None,
+            explicit: 0.0,
             outputs: TyreOutputs {
                 force: params.static_load,
                 deflection: 0.0,
@@ -206,7 +211,7 @@ impl Tyre {
     /// Sets the motor for the step from `t` to `t + h`.
     pub(crate) fn prepare(
         &mut self,
-        bodies: &RigidBodySet,
+        bodies: &mut RigidBodySet,
         joints: &mut ImpulseJointSet,
         t: f64,
         h: f64,
@@ -227,24 +232,40 @@ impl Tyre {
             damping: c,
             static_load: load,
         } = self.params;
-        let predicted = load
-            + k * (self.road_end + self.design_height - (s + h * v_free))
-            + c * (x_dot - v_free);
-        let contact = predicted > 0.0;
+        let theta = if mass > 0.0 {
+            implicitness(h * (k * h + c) / mass)
+        } else {
+            0.5
+        };
+        // Over the step: F_up = (1 − θ)·F_start + θ·F_end(ṡ') = a − θ·(k·h + c)·ṡ'.
+        let f_start = load + k * (self.road_start + self.design_height - s) + c * (x_dot - s_dot);
+        let a = (1.0 - theta) * f_start
+            + theta * (load + k * (self.road_end + self.design_height - s) + c * x_dot);
+        let slope = theta * (k * h + c);
+        let contact = a - slope * v_free > 0.0;
         let joint = joints
             .get_mut(self.joint, true)
             .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
-        if contact {
-            let target = self.road_end + self.design_height + (load + c * x_dot) / k;
+        let mut explicit = 0.0;
+        if contact && slope > 0.0 {
             joint
                 .data
-                .set_motor(JointAxis::LinX, target, 0.0, k, c)
+                .set_motor(JointAxis::LinX, 0.0, a / slope, 0.0, slope)
                 .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
         } else {
             joint
                 .data
                 .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
                 .set_motor_max_force(JointAxis::LinX, 0.0);
+            if contact {
+                explicit = a;
+            }
+        }
+        self.explicit = explicit;
+        if explicit != 0.0 {
+            if let Some(w) = bodies.get_mut(self.wheel) {
+                w.add_force(self.up * explicit, true);
+            }
         }
         self.outputs.in_contact = contact;
         Ok(())
@@ -263,7 +284,7 @@ impl Tyre {
             .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
         let impulse = joint.data.motors[JointAxis::LinX as usize].impulse;
         self.outputs.force = if self.outputs.in_contact {
-            -impulse / h
+            self.explicit - impulse / h
         } else {
             0.0
         };

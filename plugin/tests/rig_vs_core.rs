@@ -22,6 +22,15 @@ fn compare<R: Road + Clone + 'static>(name: &str, road: R, dt: f64, t_end: f64) 
     rel
 }
 
+fn validation_bump() -> Bump {
+    Bump {
+        height: 0.02,
+        length: 2.0,
+        speed: 10.0,
+        start: 0.1,
+    }
+}
+
 fn roads() -> Vec<(&'static str, Box<dyn Fn(f64) -> f64>)> {
     vec![
         (
@@ -58,7 +67,7 @@ fn roads() -> Vec<(&'static str, Box<dyn Fn(f64) -> f64>)> {
         ),
         (
             "bump",
-            Box::new(|dt| compare("bump", Bump::default(), dt, 3.0)),
+            Box::new(|dt| compare("bump", validation_bump(), dt, 3.0)),
         ),
     ]
 }
@@ -84,6 +93,31 @@ fn sixtieth_of_a_second_is_stable() {
             rel < 1.0,
             "{name}: RMS error {:.1} % of peak at 1/60 s",
             rel * 100.0
+        );
+    }
+}
+
+#[test]
+fn lift_off_goes_slack() {
+    // The default bump (5 cm over 0.5 m at 10 m/s) throws the wheel off the road.
+    for dt in [1e-3, 1.0 / 60.0] {
+        let mut rig = native_rig(Bump::default(), dt);
+        let samples = rig.run(2.0).unwrap();
+        let tyre = rig.set.tyre(rig.tyre()).unwrap();
+        assert!(
+            samples.iter().all(|s| s.z.is_finite() && s.z.abs() < 0.2),
+            "dt {dt}: unbounded"
+        );
+        let min = samples
+            .iter()
+            .map(|s| s.tyre_force)
+            .fold(f64::INFINITY, f64::min);
+        let flights = samples.iter().filter(|s| s.tyre_force == 0.0).count();
+        println!("dt {dt}: min tyre force {min:.3} N, {flights} samples in flight");
+        assert!(flights > 0, "dt {dt}: the wheel never left the road");
+        assert!(
+            min > -1e-6 * tyre.params().static_load,
+            "dt {dt}: the tyre pulled ({min} N)"
         );
     }
 }
