@@ -119,7 +119,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         .a
         .try_inverse()
         .map_or(SVector::zeros(), |ai| ai * model.linear_model(c).b * x0);
-    let mut s = eq;
+    let mut s = eq.map(|v| v + 0.0); // −0 → +0 in the CSV of a run from rest
     let mut mode = Mode::Contact;
     let mut traj = Trajectory::default();
     let record = |traj: &mut Trajectory, s: &SVector<f64, N>, mode: Mode, c: f64, t: f64| {

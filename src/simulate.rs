@@ -100,7 +100,8 @@ impl Trajectory {
         wr.write_record(&header)?;
         for (t, o) in self.time.iter().zip(&self.outputs) {
             let mut row = vec![format!("{t:.9}")];
-            row.extend(o.values().iter().map(|v| format!("{v:e}")));
+            // `+ 0.0` prints −0 as 0; shortest round-trip form keeps every bit of the value.
+            row.extend(o.values().iter().map(|v| format!("{:e}", v + 0.0)));
             wr.write_record(&row)?;
         }
         wr.flush()?;

@@ -322,7 +322,8 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         let s = a
             .lu()
             .solve(&rhs)
-            .map(|v| SVector::<f64, N>::from_fn(|i, _| v[i]))
+            // `+ 0.0` turns the −0 of a run from rest into +0 (clean CSVs).
+            .map(|v| SVector::<f64, N>::from_fn(|i, _| v[i] + 0.0))
             .unwrap_or_else(SVector::zeros);
         self.set_state(&s);
         Ok(())
