@@ -37,7 +37,7 @@ fn error(z: &[f64], dt: f64, reference: &[f64], ref_dt: f64) -> f64 {
 }
 
 /// The largest RK4 step (1 ms halved repeatedly) whose error over `road` is at most `target`
-/// (or the exact solver's own error at 1 ms, whichever is larger); printed with the errors.
+/// (or the better exact solver's own error at 1 ms, whichever is larger); printed with the errors.
 fn matched_rk4_step(road: &dyn Road, target: f64) -> f64 {
     let t_end = 2.0;
     let ref_dt = 1e-6;
@@ -54,7 +54,7 @@ fn matched_rk4_step(road: &dyn Road, target: f64) -> f64 {
         &reference,
         ref_dt,
     );
-    let goal = target.max(exact);
+    let goal = target.max(exact.min(cubic));
     let mut dt = 1e-3;
     let mut e = error(
         &run(SolverKind::Rk4, dt, t_end, road),
@@ -103,8 +103,9 @@ fn bench(c: &mut Criterion) {
     group.finish();
 
     // The step: the first-order hold is exact, so the exact solver's error is rounding only;
-    // RK4 is asked for 1e-9 of the step height. The sine: the hold's O(dt²) interpolation of
-    // the road is the exact solver's only error, and RK4 is asked to match it.
+    // RK4 is asked for 1e-9 of the step height. The sine: the hold's interpolation of the road
+    // is the exact solvers' only error (O(dt²) linear, O(dt⁴) cubic); RK4 is asked to match
+    // the cubic one.
     let roads: [(&str, Box<dyn Road>, f64); 2] = [
         ("run_10s_step", Box::new(Step::default()), 1e-11),
         (
