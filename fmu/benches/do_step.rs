@@ -1,1 +1,119 @@
-fn main() {}
+//! One `fmi2DoStep` through the C ABI (the library loaded with libloading, as an importer does)
+//! against one core step (`QuarterCarSolver::advance`), in the same run, same step and road.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use std::ffi::{c_char, c_int, c_void, CString};
+use std::time::Duration;
+use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, QuarterCarSolver, SolverKind};
+use suspension_fmu::fmi2::{Fmi2CallbackFunctions, Fmi2Status};
+
+type C = *mut c_void;
+const H: f64 = 1e-3;
+
+fn library() -> std::path::PathBuf {
+    // target/<profile>/deps/do_step-… → target/<profile>/libsuspension_fmu.so, else release.
+    let exe = std::env::current_exe().unwrap();
+    let near = exe
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("libsuspension_fmu.so");
+    if near.exists() {
+        return near;
+    }
+    exe.parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("release/libsuspension_fmu.so")
+}
+
+fn bench(c: &mut Criterion) {
+    let lib = unsafe { libloading::Library::new(library()).expect("build the library first") };
+    unsafe {
+        let instantiate = *lib
+            .get::<unsafe extern "C" fn(
+                *const c_char,
+                c_int,
+                *const c_char,
+                *const c_char,
+                *const Fmi2CallbackFunctions,
+                c_int,
+                c_int,
+            ) -> C>(b"fmi2Instantiate\0")
+            .unwrap();
+        let setup = *lib
+            .get::<unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> Fmi2Status>(
+                b"fmi2SetupExperiment\0",
+            )
+            .unwrap();
+        let enter = *lib
+            .get::<unsafe extern "C" fn(C) -> Fmi2Status>(b"fmi2EnterInitializationMode\0")
+            .unwrap();
+        let exit = *lib
+            .get::<unsafe extern "C" fn(C) -> Fmi2Status>(b"fmi2ExitInitializationMode\0")
+            .unwrap();
+        let set_real = *lib
+            .get::<unsafe extern "C" fn(C, *const u32, usize, *const f64) -> Fmi2Status>(
+                b"fmi2SetReal\0",
+            )
+            .unwrap();
+        let do_step = *lib
+            .get::<unsafe extern "C" fn(C, f64, f64, c_int) -> Fmi2Status>(b"fmi2DoStep\0")
+            .unwrap();
+        let free = *lib
+            .get::<unsafe extern "C" fn(C)>(b"fmi2FreeInstance\0")
+            .unwrap();
+        let cb = Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        let name = CString::new("bench").unwrap();
+        let guid = CString::new(suspension_fmu::guids().0.clone()).unwrap();
+        let inst = instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!inst.is_null());
+        assert_eq!(setup(inst, 0, 0.0, 0.0, 0, 0.0), Fmi2Status::Ok);
+        assert_eq!(enter(inst), Fmi2Status::Ok);
+        assert_eq!(exit(inst), Fmi2Status::Ok);
+        assert_eq!(
+            set_real(inst, [0u32].as_ptr(), 1, [0.01].as_ptr()),
+            Fmi2Status::Ok
+        );
+
+        let mut core = QuarterCarSolver::new(
+            ChangingStiffnessModel::new(ChangingStiffnessParams::default()),
+            2239.2128,
+            SolverKind::Exact,
+        )
+        .unwrap();
+        core.settle_on(0.0).unwrap();
+        core.set_road(0.01, 0.0).unwrap();
+
+        let mut g = c.benchmark_group("one step, h = 1 ms");
+        g.warm_up_time(Duration::from_millis(500))
+            .measurement_time(Duration::from_secs(2))
+            .sample_size(30);
+        g.bench_function("core QuarterCarSolver::advance", |b| {
+            b.iter(|| core.advance(black_box(H), black_box(0.01), 0.0).unwrap())
+        });
+        let mut t = 0.0;
+        g.bench_function("fmi2DoStep through the C ABI", |b| {
+            b.iter(|| {
+                let s = do_step(inst, black_box(t), black_box(H), 1);
+                t += H;
+                s
+            })
+        });
+        g.finish();
+        free(inst);
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

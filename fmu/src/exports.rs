@@ -36,25 +36,21 @@ unsafe fn c_str(p: *const c_char) -> Option<String> {
     (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned())
 }
 
-/// Runs `f` on the instance behind `c` with a panic guard.
+/// Runs `f` on the instance behind `c` with a panic guard: a panic becomes a logged fmi2Error.
 unsafe fn with(c: Fmi2Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
-    guard(Fmi2Status::Error, || match instance(c) {
-        Some(inst) => {
-            let name = inst.name().to_string();
-            let logger_inst = inst as *mut Instance;
-            match catch_unwind(AssertUnwindSafe(|| f(&mut *logger_inst))) {
-                Ok(s) => s,
-                Err(_) => {
-                    let inst = &*logger_inst;
-                    inst.error(
-                        &name,
-                        "internal error (caught panic); the call had no effect",
-                    )
-                }
-            }
-        }
-        None => Fmi2Status::Error,
-    })
+    let Some(inst) = instance(c) else {
+        return Fmi2Status::Error;
+    };
+    let ptr = inst as *mut Instance;
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *ptr))) {
+        Ok(s) => s,
+        Err(_) => guard(Fmi2Status::Error, || {
+            (*ptr).error(
+                "fmi2",
+                "internal error (caught panic); the call had no effect",
+            )
+        }),
+    }
 }
 
 /// Builds a slice from a C array, checking NULL (an empty array may be NULL).
