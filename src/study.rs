@@ -606,6 +606,31 @@ pub fn verdicts(r: &StudyResults) -> String {
             p.peak_damper_force
         );
     }
+    if let Some(p) = passive {
+        let slower = cs.iter().filter(|c| c.peak_z_dot < p.peak_z_dot).count();
+        let mut sine_lower = 0;
+        let mut sine_total = 0;
+        for row in r.sine.iter().filter(|x| x.label.starts_with("cs-")) {
+            if let Some(q) = r
+                .sine
+                .iter()
+                .find(|x| x.label == "passive-k1" && x.frequency == row.frequency)
+            {
+                sine_total += 1;
+                if row.peak_z_dot < q.peak_z_dot {
+                    sine_lower += 1;
+                }
+            }
+        }
+        let _ = writeln!(
+            s,
+            "4. *\"Sprung mass velocity reduced\"*: on the step, {slower} of {} CS settings have a \
+             lower peak ż than passive ({:.4} m/s); on the sines, {sine_lower} of {sine_total} \
+             (setting, frequency) pairs have the lower steady-state peak ż.",
+            cs.len(),
+            p.peak_z_dot
+        );
+    }
     // Sine: displacement reduced "considerably"?
     let mut lower = 0;
     let mut total = 0;
@@ -623,14 +648,14 @@ pub fn verdicts(r: &StudyResults) -> String {
     }
     let _ = writeln!(
         s,
-        "4. *\"Sprung mass displacement reduced considerably\"* (sine, steady state): the CS car \
+        "5. *\"Sprung mass displacement reduced considerably\"* (sine, steady state): the CS car \
          has the smaller |z| in {lower} of {total} (setting, frequency) pairs against passive \
          (ks = k1). See the sine table for where it is larger."
     );
     if let Some(cs2) = r.iso.iter().find(|x| x.label == "cs-2") {
         let _ = writeln!(
             s,
-            "5. Not in the paper: on an ISO 8608 class C road at 20 m/s the CS car at 2 openings \
+            "6. Not in the paper: on an ISO 8608 class C road at 20 m/s the CS car at 2 openings \
              has an RMS dynamic tyre load of {:.2} × the static load{}. The CS wheel's hop mode \
              (28.6 Hz) is damped almost only by the tyre's c2, because the c1–k2 branch locks at \
              that frequency; a linear model that lets the tyre pull is not valid when lift-off \
