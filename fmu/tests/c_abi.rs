@@ -659,3 +659,37 @@ fn shock_fmu_is_the_core_element() {
         );
     }
 }
+
+#[test]
+fn a_damper_derivative_uses_the_mid_step_value() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let mut core = QuarterCarSolver::new(
+        ChangingStiffnessModel::new(ChangingStiffnessParams::default()),
+        2239.2128,
+        SolverKind::Exact,
+    )
+    .unwrap();
+    core.settle_on(0.0).unwrap();
+    assert_eq!(f.set(&[VR_X], &[0.01]), OK);
+    core.set_road(0.01, 0.0).unwrap();
+    assert_eq!(f.der(&[VR_C1], &[-50_000.0]), OK);
+    let mut c1 = 2239.2128;
+    for k in 0..20 {
+        assert_eq!(f.step(k as f64 * H, H), OK);
+        core.set_damper(c1 - 0.5 * 50_000.0 * H).unwrap();
+        core.advance(H, 0.01, 0.0).unwrap();
+        c1 -= 50_000.0 * H;
+        core.set_damper(c1).unwrap();
+        assert_eq!(f.get(&[VR_C1]).1[0], c1);
+        assert_eq!(outputs(&f), core.outputs().values().to_vec(), "step {k}");
+    }
+    // A derivative that would drive c1 through zero is refused, and nothing changes.
+    let before = f.serialize();
+    assert_eq!(f.der(&[VR_C1], &[-1e7]), OK);
+    assert_eq!(f.step(20.0 * H, H), ERR);
+    f.assert_error("c1 extrapolated over the step");
+    assert_eq!(f.der(&[VR_C1], &[-50_000.0]), OK);
+    assert_eq!(f.serialize(), before);
+}
