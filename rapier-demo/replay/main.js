@@ -100,9 +100,12 @@ async function main() {
     renderer.render(scene, camera);
     const n = f.n.map((v) => v.toFixed(0)).join(' / ');
     hud.textContent = `${data.title}\nt = ${f.t.toFixed(2)} s   tyre loads fl/fr/rl/rr: ${n} N`;
-    if (frozen === null) requestAnimationFrame(draw);
-    else document.title = 'replay ready';
+    // Keep drawing (a frozen replay too: a headless compositor may need a few frames).
+    frames_drawn += 1;
+    if (frames_drawn === 3) document.title = 'replay ready';
+    requestAnimationFrame(draw);
   }
+  let frames_drawn = 0;
   draw();
   addEventListener('resize', () => {
     renderer.setSize(innerWidth, innerHeight);

@@ -87,7 +87,10 @@ impl Experiment {
     /// Runs the three models.
     pub fn run(&self) -> Result<Outcome, DemoError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(DemoError::Config(format!("dt must be positive, got {}", self.dt)));
+            return Err(DemoError::Config(format!(
+                "dt must be positive, got {}",
+                self.dt
+            )));
         }
         let road = self.scenario.road()?;
         let duration = self.scenario.duration;
@@ -161,8 +164,8 @@ impl Outcome {
     /// corner and the replay trajectory into `dir`.
     pub fn write(&self, dir: &Path, car: &CarParams) -> Result<(), DemoError> {
         std::fs::create_dir_all(dir)?;
-        let json = serde_json::to_string_pretty(&self.metrics)
-            .map_err(|e| DemoError::Io(e.into()))?;
+        let json =
+            serde_json::to_string_pretty(&self.metrics).map_err(|e| DemoError::Io(e.into()))?;
         std::fs::write(dir.join("metrics.json"), json)?;
         write_corner_csvs(&self.ours, dir, "car")?;
         if let Some(r) = &self.raycast {

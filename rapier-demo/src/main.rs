@@ -57,6 +57,9 @@ struct Args {
     /// Bump height [m] (bump scenarios).
     #[arg(long, default_value_t = 0.05)]
     bump_height: f64,
+    /// Step height [m] (step scenario; the paper's 0.01 m).
+    #[arg(long, default_value_t = 0.01)]
+    step_height: f64,
     /// ISO 8608 class A–H (iso scenario).
     #[arg(long, default_value = "C")]
     iso_class: String,
@@ -103,6 +106,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     spec.frequency = args.frequency;
     spec.bump_height = args.bump_height;
+    spec.step_height = args.step_height;
     spec.iso_class = IsoClass::from_letter(&args.iso_class)
         .ok_or_else(|| format!("--iso-class must be one of A–H, got {}", args.iso_class))?;
     spec.seed = args.seed;
@@ -120,9 +124,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         dt: args.dt,
         raycast: !args.no_raycast,
     };
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from("target/rapier-demo").join(args.scenario.name())
-    });
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("target/rapier-demo").join(args.scenario.name()));
     let outcome = exp.run()?;
     outcome.write(&out, &exp.car)?;
     let m = &outcome.metrics;

@@ -97,6 +97,7 @@ impl RaycastCar {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, -GRAVITY, 0.0);
         world.integration_parameters.dt = dt;
+        world.integration_parameters.num_solver_iterations = 1;
 
         // Road from behind the rear axle to past the end of the run.
         let x0 = -car.wheelbase - 2.0;
@@ -163,6 +164,8 @@ impl RaycastCar {
             design_wheel_height,
             time: 0.0,
         };
+        // Build the scene queries (the road's BVH) before the first ray cast.
+        sim.world.detect_collisions(&(), &());
         sim.update_vehicle();
         Ok(sim)
     }
@@ -223,10 +226,7 @@ impl CarSim for RaycastCar {
             } else {
                 0.0
             };
-            let road = self
-                .road
-                .height_at(corner.is_left(), centre.x)
-                .0;
+            let road = self.road.height_at(corner.is_left(), centre.x).0;
             corners[k] = CornerSample {
                 outputs: Outputs {
                     z,

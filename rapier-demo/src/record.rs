@@ -55,7 +55,10 @@ pub trait CarSim {
 pub fn pitch_roll(rotation: Rotation) -> (f64, f64) {
     let forward = rotation * Vector::X;
     let right = rotation * Vector::Z;
-    (forward.y.clamp(-1.0, 1.0).asin(), (-right.y).clamp(-1.0, 1.0).asin())
+    (
+        forward.y.clamp(-1.0, 1.0).asin(),
+        (-right.y).clamp(-1.0, 1.0).asin(),
+    )
 }
 
 /// Vertical motion of a chassis point (a strut top mount), tracked for the corner outputs:
@@ -184,10 +187,7 @@ pub fn run(sim: &mut dyn CarSim, duration: f64) -> Result<CarRecord, DemoError> 
 /// Refuses a sample with a non-finite value or a chassis that has left the road (more than a
 /// metre from its design height, or rolled/pitched past 45°): the signature of an instability.
 pub fn check_sane(s: &CarSample) -> Result<(), DemoError> {
-    let unstable = |what: String| DemoError::Unstable {
-        time: s.time,
-        what,
-    };
+    let unstable = |what: String| DemoError::Unstable { time: s.time, what };
     for c in Corner::ALL {
         let o = &s.corners[c.index()].outputs;
         for (name, v) in suspension::OUTPUT_NAMES.iter().zip(o.values()) {
@@ -206,7 +206,10 @@ pub fn check_sane(s: &CarSample) -> Result<(), DemoError> {
     }
     let limit = std::f64::consts::FRAC_PI_4;
     if !(s.pitch.abs() < limit && s.roll.abs() < limit) {
-        return Err(unstable(format!("pitch {} rad, roll {} rad", s.pitch, s.roll)));
+        return Err(unstable(format!(
+            "pitch {} rad, roll {} rad",
+            s.pitch, s.roll
+        )));
     }
     Ok(())
 }

@@ -157,10 +157,7 @@ impl ReplayServer {
         let rel = path.trim_start_matches('/');
         let rel = if rel.is_empty() { "index.html" } else { rel };
         let rel = Path::new(rel);
-        if rel
-            .components()
-            .any(|c| !matches!(c, Component::Normal(_)))
-        {
+        if rel.components().any(|c| !matches!(c, Component::Normal(_))) {
             return None;
         }
         Some(self.root.join(rel))
@@ -233,7 +230,10 @@ mod tests {
             root: PathBuf::from("/srv/replay"),
             trajectory: Some(PathBuf::from("/tmp/run.json")),
         };
-        assert_eq!(s.resolve("/"), Some(PathBuf::from("/srv/replay/index.html")));
+        assert_eq!(
+            s.resolve("/"),
+            Some(PathBuf::from("/srv/replay/index.html"))
+        );
         assert_eq!(
             s.resolve("/main.js?x=1"),
             Some(PathBuf::from("/srv/replay/main.js"))

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
-use suspension::metrics::{peak, rms, ride_metrics, RideMetrics};
+use suspension::metrics::{peak, ride_metrics, rms, RideMetrics};
 use suspension::weighting::wk_filter;
 use suspension::Trajectory;
 
@@ -208,10 +208,10 @@ fn panel(
             }
         }
     }
-    if !(t.1 > t.0) {
+    if t.1.partial_cmp(&t.0) != Some(std::cmp::Ordering::Greater) {
         t = (0.0, 1.0);
     }
-    if !(y.1 > y.0) {
+    if y.1.partial_cmp(&y.0) != Some(std::cmp::Ordering::Greater) {
         y = (y.0.min(0.0) - 1.0, y.1.max(0.0) + 1.0);
     }
     let pad = 0.06 * (y.1 - y.0);
@@ -228,13 +228,12 @@ fn panel(
         .label_style(("sans-serif", 13))
         .draw()?;
     for c in curves {
-        let pts: Vec<(f64, f64)> = c
-            .t
-            .iter()
-            .zip(&c.v)
-            .filter(|(a, b)| a.is_finite() && b.is_finite())
-            .map(|(a, b)| (*a, *b))
-            .collect();
+        let pts: Vec<(f64, f64)> =
+            c.t.iter()
+                .zip(&c.v)
+                .filter(|(a, b)| a.is_finite() && b.is_finite())
+                .map(|(a, b)| (*a, *b))
+                .collect();
         let color = c.color;
         chart
             .draw_series(LineSeries::new(pts, color.stroke_width(2)))?

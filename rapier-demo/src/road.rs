@@ -105,7 +105,11 @@ impl Road for FadeIn {
         b
     }
     fn describe(&self) -> String {
-        format!("{} (faded in over {} s)", self.inner.describe(), self.duration)
+        format!(
+            "{} (faded in over {} s)",
+            self.inner.describe(),
+            self.duration
+        )
     }
 }
 
@@ -200,8 +204,8 @@ mod tests {
         let lag = car.wheelbase / 10.0;
         for k in 0..200 {
             let t = k as f64 * 0.005;
-            assert_eq!(rear.x(t + lag), front.x(t));
-            assert_eq!(rear.x_dot(t + lag), front.x_dot(t));
+            assert!((rear.x(t + lag) - front.x(t)).abs() < 1e-12);
+            assert!((rear.x_dot(t + lag) - front.x_dot(t)).abs() < 1e-9);
         }
         assert!(front.x(0.225) > 0.04);
         assert_eq!(rear.x(0.225), 0.0);

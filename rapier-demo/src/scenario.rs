@@ -159,6 +159,8 @@ pub struct ScenarioSpec {
     pub frequency: f64,
     /// Bump height [m] (bump scenarios).
     pub bump_height: f64,
+    /// Step height [m] (step scenario; the paper's 0.01 m).
+    pub step_height: f64,
     /// ISO 8608 class (iso scenario).
     pub iso_class: IsoClass,
     /// Random seed of the left ISO track (the right one uses seed + 1).
@@ -178,6 +180,7 @@ impl ScenarioSpec {
             duration: kind.default_duration(),
             frequency: 1.0,
             bump_height: 0.05,
+            step_height: 0.01,
             iso_class: IsoClass::C,
             seed: 1,
             road_csv: None,
@@ -219,7 +222,7 @@ impl ScenarioSpec {
             ),
             ScenarioKind::Step => TwoTrackRoad::both(
                 Arc::new(Step {
-                    amplitude: 0.01,
+                    amplitude: self.step_height,
                     time: Self::EVENT_TIME,
                 }),
                 v,

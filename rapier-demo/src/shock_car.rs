@@ -34,8 +34,7 @@ pub enum Backend {
 impl Backend {
     /// The FMU the workspace builds (`cargo run --release -p suspension-fmu --bin package-fmu`).
     pub fn default_fmu() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../target/fmu/ChangingStiffnessShock.fmu")
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/ChangingStiffnessShock.fmu")
     }
 
     /// Short name for reports.
@@ -259,7 +258,11 @@ impl CarSim for ShockCar {
         }
         let w = &mut self.world;
         self.set
-            .step(&mut w.bodies, &mut w.impulse_joints, &w.integration_parameters)
+            .step(
+                &mut w.bodies,
+                &mut w.impulse_joints,
+                &w.integration_parameters,
+            )
             .map_err(plugin)?;
         w.step();
         self.set
@@ -284,7 +287,11 @@ impl CarSim for ShockCar {
             let k = corner.index();
             let wheel = &self.world.bodies[self.wheels[k]];
             let strut = self.set.strut(self.struts[k]).expect("the car's strut");
-            let tyre = self.set.tyre(self.tyres[k]).expect("the car's tyre").outputs();
+            let tyre = self
+                .set
+                .tyre(self.tyres[k])
+                .expect("the car's tyre")
+                .outputs();
             let shock = strut.outputs();
             let mounts = strut.mounts();
             let (z, z_dot) = self.mounts[k].motion(body);

@@ -1,0 +1,200 @@
+//! Validation of the full car against the core's standalone quarter car, symmetry and decay of
+//! roll on a one-sided bump, and stability at rapier's default step on every scenario.
+
+use rapier_demo::car::Corner;
+use rapier_demo::experiment::{Experiment, Outcome};
+use rapier_demo::record::{run, CarRecord};
+use rapier_demo::scenario::{DamperSetting, ScenarioKind, ScenarioSpec};
+use rapier_demo::shock_car::{Backend, ShockCar, ShockCarOptions};
+use suspension::metrics::peak;
+
+fn outcome(spec: ScenarioSpec, dt: f64) -> Outcome {
+    let mut exp = Experiment::new(spec);
+    exp.dt = dt;
+    exp.raycast = false;
+    exp.run()
+        .unwrap_or_else(|e| panic!("{}: {e}", exp.scenario.kind.name()))
+}
+
+/// Decoupled car (equal corner masses, dynamic index 1 in pitch and roll), the same profile
+/// under both tracks (the rear meeting it one wheelbase later): each corner is its quarter car.
+#[test]
+fn decoupled_car_matches_the_quarter_car_at_every_corner() {
+    // Inputs small enough that no tyre lifts off (the standalone quarter car's tyre is
+    // linear): a 5 mm bump and a 5 mm step at 10 m/s, the paper's 0.01 m sine at 1 Hz.
+    let mut bump = ScenarioSpec::new(ScenarioKind::BumpBoth);
+    bump.bump_height = 0.005;
+    let mut sine = ScenarioSpec::new(ScenarioKind::Sine);
+    sine.duration = 3.0;
+    let mut step = ScenarioSpec::new(ScenarioKind::Step);
+    step.step_height = 0.005;
+    for spec in [bump, sine, step] {
+        let name = spec.kind.name();
+        let out = outcome(spec, 1e-3);
+        for c in Corner::ALL {
+            let m = &out.metrics.shock_car.corners[c.name()];
+            assert!(
+                !m.wheel_left_road,
+                "{name} {}: wheel left the road",
+                c.name()
+            );
+            let quarter_pulls = out.quarter[c.index()]
+                .series("tire_force")
+                .iter()
+                .any(|f| *f > m.static_load);
+            assert!(
+                !quarter_pulls,
+                "{name} {}: the linear quarter car pulls",
+                c.name()
+            );
+            let err = m
+                .z_error_vs_quarter_car_percent
+                .expect("the quarter car moves");
+            println!("{name} {}: z RMS error {err:.3} % of peak", c.name());
+            assert!(err < 1.0, "{name} {}: {err:.3} % of peak", c.name());
+        }
+    }
+}
+
+fn roll_run(spec: &ScenarioSpec) -> CarRecord {
+    let exp = Experiment::new(spec.clone());
+    let road = spec.road().unwrap();
+    let mut car = ShockCar::new(
+        exp.car,
+        road,
+        exp.damper.clone(),
+        &Backend::Native,
+        ShockCarOptions::default(),
+    )
+    .unwrap();
+    run(&mut car, spec.duration).unwrap()
+}
+
+/// A bump under the left track only: the chassis rolls, the roll stays bounded and dies out;
+/// the same bump under the right track gives the mirror image.
+#[test]
+fn one_sided_bump_rolls_boundedly_decays_and_mirrors() {
+    let mut spec = ScenarioSpec::new(ScenarioKind::BumpOne);
+    spec.duration = 4.0;
+    let left = roll_run(&spec);
+    let roll_peak = peak(&left.roll);
+    assert!(roll_peak > 1e-4, "a one-sided bump must roll the car");
+    assert!(roll_peak < 5f64.to_radians(), "roll {roll_peak} rad");
+    // Peak |roll| over successive 0.5 s windows after the bump decreases to a small fraction.
+    let window = |t0: f64, t1: f64| {
+        let v: Vec<f64> = left
+            .time
+            .iter()
+            .zip(&left.roll)
+            .filter(|(t, _)| **t >= t0 && **t < t1)
+            .map(|(_, r)| *r)
+            .collect();
+        peak(&v)
+    };
+    let w: Vec<f64> = (0..6)
+        .map(|k| window(1.0 + 0.5 * k as f64, 1.5 + 0.5 * k as f64))
+        .collect();
+    println!(
+        "roll peak {:.4}°, window peaks {:?}",
+        roll_peak.to_degrees(),
+        w
+    );
+    assert!(w[5] < 0.01 * roll_peak, "roll did not die out: {w:?}");
+    assert!(w.windows(2).all(|p| p[1] < p[0]), "roll grew: {w:?}");
+
+    // Mirror: the bump under the right track.
+    let spec_r = ScenarioSpec { ..spec.clone() };
+    let right = {
+        let exp = Experiment::new(spec_r.clone());
+        let road = spec_r.road().unwrap().mirrored();
+        let mut car = ShockCar::new(
+            exp.car,
+            road,
+            exp.damper.clone(),
+            &Backend::Native,
+            ShockCarOptions::default(),
+        )
+        .unwrap();
+        run(&mut car, spec_r.duration).unwrap()
+    };
+    let mut worst_roll = 0f64;
+    for (a, b) in left.roll.iter().zip(&right.roll) {
+        worst_roll = worst_roll.max((a + b).abs());
+    }
+    let mut worst_z = 0f64;
+    let z_peak = peak(&left.corner(Corner::FrontLeft).series("z"));
+    for c in Corner::ALL {
+        let a = left.corner(c).series("z");
+        let b = right.corner(c.mirrored()).series("z");
+        for (x, y) in a.iter().zip(&b) {
+            worst_z = worst_z.max((x - y).abs());
+        }
+    }
+    println!(
+        "mirror: roll mismatch {:.2e} of peak, corner z mismatch {:.2e} of peak",
+        worst_roll / roll_peak,
+        worst_z / z_peak
+    );
+    assert!(
+        worst_roll < 1e-6 * roll_peak,
+        "roll not mirrored: {worst_roll}"
+    );
+    assert!(worst_z < 1e-6 * z_peak, "corners not mirrored: {worst_z}");
+}
+
+/// At rapier's default step of 1/60 s the car stays stable on every scenario (the run refuses
+/// a non-finite or runaway state) and comes back to rest after a transient event.
+#[test]
+fn stable_at_sixty_hertz_on_every_scenario() {
+    let dir = std::env::temp_dir().join(format!("rapier-demo-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("road.csv");
+    let mut text = String::from("time,x\n");
+    for k in 0..=500 {
+        let t = k as f64 * 0.01;
+        let x = if t < 0.5 {
+            0.0
+        } else {
+            0.02 * (3.0 * (t - 0.5)).sin() * (-(t - 0.5) / 2.0).exp()
+        };
+        text.push_str(&format!("{t},{x}\n"));
+    }
+    std::fs::write(&csv, text).unwrap();
+    for kind in ScenarioKind::ALL {
+        let mut spec = ScenarioSpec::new(kind);
+        spec.road_csv = Some(csv.clone());
+        let mut exp = Experiment::new(spec);
+        exp.dt = 1.0 / 60.0;
+        exp.damper = DamperSetting::Constant(suspension::c1_for_openings(10).unwrap());
+        let out = exp
+            .run()
+            .unwrap_or_else(|e| panic!("{} at 1/60 s: {e}", kind.name()));
+        let z = out.ours.corner(Corner::FrontLeft).series("z");
+        let rc = out.raycast.as_ref().expect("ray-cast run");
+        println!(
+            "{}: ours z peak {:.4} m, ray-cast z peak {:.4} m",
+            kind.name(),
+            peak(&z),
+            peak(&rc.corner(Corner::FrontLeft).series("z"))
+        );
+        if matches!(
+            kind,
+            ScenarioKind::BumpBoth | ScenarioKind::BumpOne | ScenarioKind::Step
+        ) {
+            // Transient events, with the least damping of Table 2: dying out (the motion over
+            // the last 0.5 s spans under half of what it spanned over 1.0–1.5 s).
+            let spread = |from: usize| {
+                let w = &z[from..from + 30];
+                w.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    - w.iter().copied().fold(f64::INFINITY, f64::min)
+            };
+            let (early, late) = (spread(60), spread(z.len() - 30));
+            assert!(
+                late < 0.5 * early,
+                "{}: not dying out ({early} → {late} m)",
+                kind.name()
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
