@@ -39,7 +39,8 @@ enum Command {
     /// Simulate one run and write it to CSV (`time`, then z, z_dot, z_ddot, y, y_dot, z1,
     /// z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force).
     Simulate(SimulateArgs),
-    /// Print the analytic frequency response |output/x| of a model at given frequencies.
+    /// Print the analytic frequency response of every output (gain |output/x| and phase in
+    /// degrees) at given frequencies, as CSV.
     Response {
         /// Model.
         #[arg(long, value_enum, default_value_t = ModelKind::Cs)]
@@ -359,7 +360,10 @@ fn run_response(
     let params = load_params(params)?;
     let mut out = std::io::stdout().lock();
     let mut header = vec!["frequency".to_string()];
-    header.extend(OUTPUT_NAMES.iter().map(|n| format!("|{n}/x|")));
+    for n in OUTPUT_NAMES {
+        header.push(format!("|{n}/x|"));
+        header.push(format!("phase_{n}_deg"));
+    }
     writeln!(out, "{}", header.join(",")).map_err(|e| e.to_string())?;
     for f in freq {
         if !(f.is_finite() && *f > 0.0) {
@@ -380,7 +384,12 @@ fn run_response(
             }
         };
         let row: Vec<String> = std::iter::once(format!("{f}"))
-            .chain(r.gains.iter().map(|g| format!("{:.6e}", g.norm())))
+            .chain(r.gains.iter().flat_map(|g| {
+                [
+                    format!("{:.6e}", g.norm()),
+                    format!("{:.3}", g.arg().to_degrees()),
+                ]
+            }))
             .collect();
         writeln!(out, "{}", row.join(",")).map_err(|e| e.to_string())?;
     }
