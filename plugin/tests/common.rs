@@ -53,3 +53,32 @@ pub fn rms_error(rig: &[RigSample], reference: &[f64]) -> (f64, f64) {
     let peak = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     (rms, peak)
 }
+
+/// The project's Shock FMU, or a panic telling how to build it.
+pub fn shock_fmu_path() -> std::path::PathBuf {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let p = suspension_rapier::FmuShock::default_path(&root);
+    assert!(
+        p.is_file(),
+        "{} is missing: build it first with `cargo run --release -p suspension-fmu --bin package-fmu`",
+        p.display()
+    );
+    p
+}
+
+/// The rig with the FMU backend on `road` at step `dt`.
+pub fn fmu_rig<R: Road + 'static>(road: R, dt: f64) -> QuarterCarRig {
+    let p = ChangingStiffnessParams::default();
+    let opts = RigOptions {
+        dt,
+        ..RigOptions::default()
+    };
+    let backend = suspension_rapier::FmuShock::load(
+        &shock_fmu_path(),
+        QuarterCarRig::shock_params(&p, opts.gravity),
+        p.c1,
+        &suspension_rapier::FmuShockOptions::default(),
+    )
+    .unwrap();
+    QuarterCarRig::new(&p, Box::new(backend), Arc::new(RoadProfile(road)), opts).unwrap()
+}

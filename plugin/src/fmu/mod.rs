@@ -1,4 +1,438 @@
-//! FMU backend (in progress).
-#![allow(missing_docs)]
-pub struct FmuShock;
-pub struct FmuShockOptions;
+//! The FMU backend: any FMI 2.0 Co-Simulation FMU with the Shock interface
+//! (parameters m3, k1, k2, preload; inputs c1, x_chassis, v_chassis, x_wheel, v_wheel; outputs
+//! f_chassis, f_wheel, z1, z1_dot, damper_force, travel), by default the project's
+//! `ChangingStiffnessShock.fmu`.
+//!
+//! Import: the archive is unpacked into a private temporary folder ([`archive::unpack`], which
+//! refuses absolute or climbing paths, symlinks and archives past a size limit),
+//! `modelDescription.xml` is read with serde ([`description`]), the variables are mapped by name
+//! with their causality checked, `binaries/linux64/<modelIdentifier>.so` is loaded with
+//! libloading and every fmi2 function resolved ([`ffi`]), and the instance is created with the
+//! description's GUID (or refused if it differs from the one the caller expects). Every fmi2
+//! call is checked: fmi2Error or worse becomes [`FmuError::CallFailed`] with what the FMU logged.
+//! The instance, its saved state and the folder are freed on drop.
+
+pub mod archive;
+pub mod description;
+pub mod ffi;
+
+use crate::backend::ShockBackend;
+use crate::{FmuError, PluginError};
+use description::ModelDescription;
+use ffi::{CallbackFunctions, Component, FmuState, Functions, LogSink, Status, ValueReference};
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use suspension::shock::{MountMotion, ShockOutputs, ShockParams};
+use tempfile::TempDir;
+
+/// How an FMU is imported.
+#[derive(Debug, Clone)]
+pub struct FmuShockOptions {
+    /// Folder under which the archive is unpacked (the system's temporary folder if `None`).
+    pub temp_root: Option<PathBuf>,
+    /// Most bytes the archive may expand to.
+    pub max_unpacked_bytes: u64,
+    /// GUID the FMU must have (any if `None`; the FMU itself checks the description's).
+    pub expected_guid: Option<String>,
+    /// Instance name.
+    pub instance_name: String,
+}
+
+impl Default for FmuShockOptions {
+    fn default() -> Self {
+        Self {
+            temp_root: None,
+            max_unpacked_bytes: 64 * 1024 * 1024,
+            expected_guid: None,
+            instance_name: "shock".into(),
+        }
+    }
+}
+
+/// Value references of the Shock interface.
+#[derive(Debug, Clone, Copy)]
+struct Refs {
+    params: [ValueReference; 4],
+    c1: ValueReference,
+    mounts: [ValueReference; 4],
+    outputs: [ValueReference; 6],
+}
+
+impl Refs {
+    fn map(md: &ModelDescription) -> Result<Self, FmuError> {
+        let p = |n| md.real(n, "parameter");
+        let i = |n| md.real(n, "input");
+        let o = |n| md.real(n, "output");
+        Ok(Self {
+            params: [p("m3")?, p("k1")?, p("k2")?, p("preload")?],
+            c1: i("c1")?,
+            mounts: [
+                i("x_chassis")?,
+                i("v_chassis")?,
+                i("x_wheel")?,
+                i("v_wheel")?,
+            ],
+            outputs: [
+                o("f_chassis")?,
+                o("f_wheel")?,
+                o("z1")?,
+                o("z1_dot")?,
+                o("damper_force")?,
+                o("travel")?,
+            ],
+        })
+    }
+}
+
+/// The wrapper's own copy of what an FMU state restores.
+#[derive(Debug, Clone, Copy)]
+struct Mirror {
+    mounts: MountMotion,
+    outputs: ShockOutputs,
+    time: f64,
+    c1: f64,
+}
+
+/// A shock computed by an FMU.
+pub struct FmuShock {
+    // Field order is drop order: the instance goes before the library, the folder last.
+    instance: Instance,
+    description: ModelDescription,
+    refs: Refs,
+    params: ShockParams,
+    now: Mirror,
+    saved: Option<Mirror>,
+    _dir: TempDir,
+}
+
+/// An instantiated component and what it needs to live.
+struct Instance {
+    fns: Functions,
+    component: Component,
+    state: FmuState,
+    sink: Box<LogSink>,
+    _callbacks: Box<CallbackFunctions>,
+    _name: CString,
+}
+
+// SAFETY: the component is only touched through `&mut self` (one thread at a time); FMI 2.0
+// allows an instance to move between threads when calls are not concurrent.
+unsafe impl Send for Instance {}
+
+impl Instance {
+    fn check(&self, function: &'static str, status: Status) -> Result<(), FmuError> {
+        if status == ffi::OK || status == ffi::WARNING {
+            return Ok(());
+        }
+        Err(FmuError::CallFailed {
+            function,
+            status: ffi::status_name(status),
+            message: self.sink.take(),
+        })
+    }
+
+    fn set_real(&mut self, vr: &[ValueReference], v: &[f64]) -> Result<(), FmuError> {
+        // SAFETY: valid component, arrays of the given length.
+        let s = unsafe { (self.fns.set_real)(self.component, vr.as_ptr(), vr.len(), v.as_ptr()) };
+        self.check("fmi2SetReal", s)
+    }
+
+    fn get_real(&mut self, vr: &[ValueReference], out: &mut [f64]) -> Result<(), FmuError> {
+        // SAFETY: as above.
+        let s =
+            unsafe { (self.fns.get_real)(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetReal", s)
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        // SAFETY: the component is valid until fmi2FreeInstance; statuses are ignored on drop.
+        unsafe {
+            if !self.state.is_null() {
+                (self.fns.free_fmu_state)(self.component, &mut self.state);
+            }
+            (self.fns.terminate)(self.component);
+            (self.fns.free_instance)(self.component);
+        }
+    }
+}
+
+fn file_uri(p: &Path) -> String {
+    let mut s = String::from("file://");
+    for b in p.to_string_lossy().bytes() {
+        match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => {
+                s.push(b as char)
+            }
+            _ => s.push_str(&format!("%{b:02X}")),
+        }
+    }
+    s
+}
+
+impl FmuShock {
+    /// The default FMU's path in a workspace's target folder:
+    /// `target/fmu/ChangingStiffnessShock.fmu` (built by `package-fmu`).
+    pub fn default_path(workspace_root: &Path) -> PathBuf {
+        workspace_root.join("target/fmu/ChangingStiffnessShock.fmu")
+    }
+
+    /// Imports the FMU at `path`, instantiates and initialises it with `params` and damper
+    /// `c1`, at the design position at rest.
+    pub fn load(
+        path: &Path,
+        params: ShockParams,
+        c1: f64,
+        options: &FmuShockOptions,
+    ) -> Result<Self, PluginError> {
+        let dir = archive::unpack(
+            path,
+            options.temp_root.as_deref(),
+            options.max_unpacked_bytes,
+        )?;
+        let md_path = dir.path().join("modelDescription.xml");
+        if !md_path.is_file() {
+            return Err(FmuError::MissingModelDescription.into());
+        }
+        let xml = std::fs::read_to_string(&md_path).map_err(|e| FmuError::Io {
+            path: md_path.clone(),
+            source: e,
+        })?;
+        let description = ModelDescription::parse(&xml)?;
+        let cs = description
+            .co_simulation
+            .clone()
+            .ok_or(FmuError::NotCoSimulation)?;
+        if let Some(expected) = &options.expected_guid {
+            if *expected != description.guid {
+                return Err(FmuError::GuidMismatch {
+                    expected: expected.clone(),
+                    found: description.guid.clone(),
+                }
+                .into());
+            }
+        }
+        let refs = Refs::map(&description)?;
+        if !cs.can_get_and_set_fmu_state {
+            return Err(FmuError::MissingCapability("canGetAndSetFMUstate").into());
+        }
+        if !cs.can_interpolate_inputs {
+            return Err(FmuError::MissingCapability("canInterpolateInputs").into());
+        }
+        if !cs.can_handle_variable_step {
+            return Err(
+                FmuError::MissingCapability("canHandleVariableCommunicationStepSize").into(),
+            );
+        }
+        let so = dir
+            .path()
+            .join("binaries/linux64")
+            .join(format!("{}.so", cs.model_identifier));
+        if !so.is_file() {
+            return Err(FmuError::MissingBinary(format!(
+                "binaries/linux64/{}.so",
+                cs.model_identifier
+            ))
+            .into());
+        }
+        let fns = Functions::load(&so)?;
+        let sink = Box::new(LogSink::default());
+        let callbacks = Box::new(CallbackFunctions {
+            logger: ffi::logger,
+            allocate_memory: ffi::allocate_memory,
+            free_memory: ffi::free_memory,
+            step_finished: None,
+            component_environment: &*sink as *const LogSink as *mut _,
+        });
+        let name = CString::new(options.instance_name.as_str()).map_err(|_| {
+            PluginError::InvalidParameter {
+                field: "instance_name",
+                reason: "contains a NUL byte".into(),
+            }
+        })?;
+        let guid = CString::new(description.guid.as_str())
+            .map_err(|_| FmuError::InvalidModelDescription("GUID contains a NUL byte".into()))?;
+        let resources = CString::new(file_uri(&dir.path().join("resources")))
+            .map_err(|_| FmuError::InvalidModelDescription("path contains a NUL byte".into()))?;
+        // SAFETY: all pointers are valid NUL-terminated strings / a callbacks struct that
+        // outlive the instance (they are owned by it).
+        let component = unsafe {
+            (fns.instantiate)(
+                name.as_ptr(),
+                1, // fmi2CoSimulation
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &*callbacks,
+                0,
+                1,
+            )
+        };
+        if component.is_null() {
+            return Err(FmuError::InstantiateFailed(sink.take()).into());
+        }
+        let mut instance = Instance {
+            fns,
+            component,
+            state: std::ptr::null_mut(),
+            sink,
+            _callbacks: callbacks,
+            _name: name,
+        };
+        // SAFETY: valid component.
+        let s = unsafe { (instance.fns.setup_experiment)(component, 0, 0.0, 0.0, 0, 0.0) };
+        instance.check("fmi2SetupExperiment", s)?;
+        instance.set_real(
+            &refs.params,
+            &[params.m3, params.k1, params.k2, params.preload],
+        )?;
+        instance.set_real(&[refs.c1], &[c1])?;
+        instance.set_real(&refs.mounts, &[0.0; 4])?;
+        // SAFETY: valid component.
+        let s = unsafe { (instance.fns.enter_initialization_mode)(component) };
+        instance.check("fmi2EnterInitializationMode", s)?;
+        // SAFETY: valid component.
+        let s = unsafe { (instance.fns.exit_initialization_mode)(component) };
+        instance.check("fmi2ExitInitializationMode", s)?;
+        let mut shock = Self {
+            instance,
+            description,
+            refs,
+            params,
+            now: Mirror {
+                mounts: MountMotion::default(),
+                outputs: ShockOutputs::default(),
+                time: 0.0,
+                c1,
+            },
+            saved: None,
+            _dir: dir,
+        };
+        shock.read_outputs()?;
+        Ok(shock)
+    }
+
+    /// The model description read from the archive.
+    pub fn description(&self) -> &ModelDescription {
+        &self.description
+    }
+
+    /// The version string the binary reports (`fmi2GetVersion`).
+    pub fn fmi_version(&self) -> String {
+        // SAFETY: fmi2GetVersion returns a static NUL-terminated string (or NULL).
+        let p = unsafe { (self.instance.fns.get_version)() };
+        if p.is_null() {
+            return String::new();
+        }
+        // SAFETY: as above.
+        unsafe { std::ffi::CStr::from_ptr(p) }
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    fn read_outputs(&mut self) -> Result<(), FmuError> {
+        let mut v = [0.0; 6];
+        let refs = self.refs.outputs;
+        self.instance.get_real(&refs, &mut v)?;
+        self.now.outputs = ShockOutputs {
+            f_chassis: v[0],
+            f_wheel: v[1],
+            z1: v[2],
+            z1_dot: v[3],
+            damper_force: v[4],
+            travel: v[5],
+        };
+        Ok(())
+    }
+}
+
+fn mount_values(m: &MountMotion) -> [f64; 4] {
+    [m.x_chassis, m.v_chassis, m.x_wheel, m.v_wheel]
+}
+
+impl ShockBackend for FmuShock {
+    fn params(&self) -> ShockParams {
+        self.params
+    }
+    fn c1(&self) -> f64 {
+        self.now.c1
+    }
+    fn set_c1(&mut self, c1: f64) -> Result<(), PluginError> {
+        let r = self.refs.c1;
+        self.instance.set_real(&[r], &[c1])?;
+        self.now.c1 = c1;
+        // The damper force is direct feedthrough of c1: the outputs change at once.
+        self.read_outputs()?;
+        Ok(())
+    }
+    fn mounts(&self) -> MountMotion {
+        self.now.mounts
+    }
+    fn set_mounts(&mut self, mounts: MountMotion) -> Result<(), PluginError> {
+        let r = self.refs.mounts;
+        self.instance.set_real(&r, &mount_values(&mounts))?;
+        self.now.mounts = mounts;
+        self.read_outputs()?;
+        Ok(())
+    }
+    fn advance(&mut self, h: f64, end: MountMotion) -> Result<(), PluginError> {
+        let start = mount_values(&self.now.mounts);
+        let finish = mount_values(&end);
+        let slopes: [f64; 4] = std::array::from_fn(|i| (finish[i] - start[i]) / h);
+        let r = self.refs.mounts;
+        let orders = [1; 4];
+        // SAFETY: valid component and arrays of length 4.
+        let s = unsafe {
+            (self.instance.fns.set_real_input_derivatives)(
+                self.instance.component,
+                r.as_ptr(),
+                4,
+                orders.as_ptr(),
+                slopes.as_ptr(),
+            )
+        };
+        self.instance.check("fmi2SetRealInputDerivatives", s)?;
+        // SAFETY: valid component.
+        let s =
+            unsafe { (self.instance.fns.do_step)(self.instance.component, self.now.time, h, 0) };
+        self.instance.check("fmi2DoStep", s)?;
+        self.instance.set_real(&r, &finish)?;
+        self.now.mounts = end;
+        self.now.time += h;
+        self.read_outputs()?;
+        Ok(())
+    }
+    fn outputs(&self) -> ShockOutputs {
+        self.now.outputs
+    }
+    fn time(&self) -> f64 {
+        self.now.time
+    }
+    fn save(&mut self) -> Result<(), PluginError> {
+        // SAFETY: valid component; `state` is NULL or a state this instance returned.
+        let s = unsafe {
+            (self.instance.fns.get_fmu_state)(self.instance.component, &mut self.instance.state)
+        };
+        self.instance.check("fmi2GetFMUstate", s)?;
+        self.saved = Some(self.now);
+        Ok(())
+    }
+    fn restore(&mut self) -> Result<(), PluginError> {
+        let saved = self.saved.ok_or(PluginError::InvalidParameter {
+            field: "restore",
+            reason: "no state saved".into(),
+        })?;
+        // SAFETY: valid component and a state it returned.
+        let s = unsafe {
+            (self.instance.fns.set_fmu_state)(self.instance.component, self.instance.state)
+        };
+        self.instance.check("fmi2SetFMUstate", s)?;
+        // Inputs are part of what the importer sets, not necessarily of the FMU state.
+        let r = self.refs.mounts;
+        self.instance.set_real(&r, &mount_values(&saved.mounts))?;
+        let c = self.refs.c1;
+        self.instance.set_real(&[c], &[saved.c1])?;
+        self.now = saved;
+        Ok(())
+    }
+}

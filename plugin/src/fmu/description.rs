@@ -1,0 +1,116 @@
+//! The parts of an FMI 2.0 `modelDescription.xml` the importer uses.
+
+use crate::FmuError;
+use serde::Deserialize;
+
+/// `fmiModelDescription`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ModelDescription {
+    /// FMI version ("2.0").
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    /// Model name.
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    /// GUID, passed to fmi2Instantiate.
+    #[serde(rename = "@guid")]
+    pub guid: String,
+    /// Co-Simulation capabilities, if the FMU supports it.
+    #[serde(rename = "CoSimulation")]
+    pub co_simulation: Option<CoSimulation>,
+    /// The variables.
+    #[serde(rename = "ModelVariables")]
+    pub model_variables: ModelVariables,
+}
+
+/// `CoSimulation`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct CoSimulation {
+    /// Base name of the shared library.
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    /// Whether first-order input derivatives are honoured.
+    #[serde(rename = "@canInterpolateInputs", default)]
+    pub can_interpolate_inputs: bool,
+    /// Whether fmi2Get/SetFMUstate work.
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    /// Whether the step size may vary.
+    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+    pub can_handle_variable_step: bool,
+}
+
+/// `ModelVariables`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ModelVariables {
+    /// The scalar variables, in order.
+    #[serde(rename = "ScalarVariable", default)]
+    pub variables: Vec<ScalarVariable>,
+}
+
+/// `ScalarVariable`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ScalarVariable {
+    /// Name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// Value reference.
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    /// Causality (default "local").
+    #[serde(rename = "@causality")]
+    pub causality: Option<String>,
+    /// Present if the variable is a Real.
+    #[serde(rename = "Real")]
+    pub real: Option<RealAttributes>,
+}
+
+/// `Real` of a scalar variable.
+#[derive(Debug, Clone, Deserialize)]
+pub struct RealAttributes {
+    /// Start value.
+    #[serde(rename = "@start")]
+    pub start: Option<f64>,
+}
+
+impl ModelDescription {
+    /// Parses a description.
+    pub fn parse(xml: &str) -> Result<Self, FmuError> {
+        let md: Self = quick_xml::de::from_str(xml)
+            .map_err(|e| FmuError::InvalidModelDescription(e.to_string()))?;
+        if !md.fmi_version.starts_with("2.") {
+            return Err(FmuError::InvalidModelDescription(format!(
+                "fmiVersion {} is not 2.0",
+                md.fmi_version
+            )));
+        }
+        Ok(md)
+    }
+
+    /// The value reference of the Real variable `name` with causality `causality`.
+    pub fn real(&self, name: &str, causality: &str) -> Result<u32, FmuError> {
+        let v = self
+            .model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .ok_or_else(|| FmuError::Variable {
+                name: name.into(),
+                reason: "missing from modelDescription.xml".into(),
+            })?;
+        if v.real.is_none() {
+            return Err(FmuError::Variable {
+                name: name.into(),
+                reason: "is not a Real".into(),
+            });
+        }
+        let found = v.causality.as_deref().unwrap_or("local");
+        if found != causality {
+            return Err(FmuError::Variable {
+                name: name.into(),
+                reason: format!("has causality {found}, expected {causality}"),
+            });
+        }
+        Ok(v.value_reference)
+    }
+}

@@ -1,0 +1,116 @@
+//! The native and FMU backends give the same rig trajectories.
+
+mod common;
+
+use common::{fmu_rig, native_rig};
+use suspension::road::{Bump, Sine, Step};
+use suspension_rapier::RigSample;
+
+fn max_diff(a: &[RigSample], b: &[RigSample]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| {
+            [
+                (x.z - y.z).abs(),
+                (x.y - y.y).abs(),
+                (x.z1 - y.z1).abs(),
+                (x.travel - y.travel).abs(),
+            ]
+            .into_iter()
+            .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn same_trajectories_to_1e_9() {
+    for dt in [1e-3, 1.0 / 60.0] {
+        let cases: Vec<(&str, Box<dyn Fn(f64) -> (Vec<RigSample>, Vec<RigSample>)>)> = vec![
+            (
+                "step",
+                Box::new(|dt| {
+                    (
+                        native_rig(Step::default(), dt).run(2.0).unwrap(),
+                        fmu_rig(Step::default(), dt).run(2.0).unwrap(),
+                    )
+                }),
+            ),
+            (
+                "sine 8 Hz",
+                Box::new(|dt| {
+                    let s = Sine {
+                        amplitude: 0.01,
+                        frequency: 8.0,
+                    };
+                    (
+                        native_rig(s, dt).run(2.0).unwrap(),
+                        fmu_rig(s, dt).run(2.0).unwrap(),
+                    )
+                }),
+            ),
+            (
+                "bump (lift-off)",
+                Box::new(|dt| {
+                    (
+                        native_rig(Bump::default(), dt).run(2.0).unwrap(),
+                        fmu_rig(Bump::default(), dt).run(2.0).unwrap(),
+                    )
+                }),
+            ),
+        ];
+        for (name, run) in cases {
+            let (a, b) = run(dt);
+            assert_eq!(a.len(), b.len());
+            let d = max_diff(&a, &b);
+            println!("{name} dt={dt:.6}: max |native − FMU| = {d:.3e} m");
+            assert!(
+                d <= 1e-9,
+                "{name} dt={dt}: native and FMU differ by {d:e} m"
+            );
+        }
+    }
+}
+
+#[test]
+fn damper_changes_at_run_time_in_both_backends() {
+    let mut a = native_rig(Step::default(), 1e-3);
+    let mut b = fmu_rig(Step::default(), 1e-3);
+    let mut c = native_rig(Step::default(), 1e-3);
+    let c1 = suspension::c1_for_openings(4).unwrap();
+    let (mut backends, mut effect) = (0.0f64, 0.0f64);
+    for k in 0..1000 {
+        if k == 200 {
+            a.set_c1(c1).unwrap();
+            b.set_c1(c1).unwrap();
+        }
+        a.step().unwrap();
+        b.step().unwrap();
+        c.step().unwrap();
+        let (sa, sb, sc) = (a.sample(), b.sample(), c.sample());
+        backends = backends.max((sa.z - sb.z).abs());
+        effect = effect.max((sa.z - sc.z).abs());
+    }
+    println!("c1 → {c1}: native vs FMU {backends:.3e} m, effect on z {effect:.3e} m");
+    assert!(
+        backends < 1e-9,
+        "backends differ after a c1 change by {backends:e} m"
+    );
+    assert!(effect > 1e-5, "changing c1 had no effect");
+}
+
+#[test]
+fn fmi2_error_is_propagated_with_the_logged_message() {
+    let mut rig = fmu_rig(Step::default(), 1e-3);
+    let err = rig.set_c1(-1.0).unwrap_err().to_string();
+    println!("{err}");
+    assert!(
+        err.contains("fmi2SetReal") && err.contains("fmi2Error"),
+        "{err}"
+    );
+    assert!(
+        err.len() > "fmi2SetReal returned fmi2Error: ".len(),
+        "no logged message: {err}"
+    );
+    // The instance is still usable.
+    rig.step().unwrap();
+}
