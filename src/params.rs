@@ -89,18 +89,21 @@ pub struct ChangingStiffnessParams {
     pub c2: f64,
 }
 
+/// The paper's Table 1 for the CS model (c1 at 2 openings), usable in `const` tables.
+pub const TABLE_1_CS: ChangingStiffnessParams = ChangingStiffnessParams {
+    m1: 200.0,
+    m2: 12.0,
+    m3: 1.0,
+    k1: 5190.0,
+    k2: 49050.0,
+    k3: 365_600.0,
+    c1: 2239.2128,
+    c2: 100.0,
+};
+
 impl Default for ChangingStiffnessParams {
     fn default() -> Self {
-        Self {
-            m1: 200.0,
-            m2: 12.0,
-            m3: 1.0,
-            k1: 5190.0,
-            k2: 49050.0,
-            k3: 365_600.0,
-            c1: 2239.2128,
-            c2: 100.0,
-        }
+        TABLE_1_CS
     }
 }
 
@@ -153,16 +156,19 @@ pub struct PassiveParams {
     pub c_tire: f64,
 }
 
+/// The paper's Table 1 for the passive model, with the assumed ks = k1 and no tyre damping.
+pub const TABLE_1_PASSIVE: PassiveParams = PassiveParams {
+    m1: 200.0,
+    m4: 37.5,
+    ks: 5190.0,
+    c4: 1697.0,
+    k5: 270_800.0,
+    c_tire: 0.0,
+};
+
 impl Default for PassiveParams {
     fn default() -> Self {
-        Self {
-            m1: 200.0,
-            m4: 37.5,
-            ks: 5190.0,
-            c4: 1697.0,
-            k5: 270_800.0,
-            c_tire: 0.0,
-        }
+        TABLE_1_PASSIVE
     }
 }
 

@@ -37,14 +37,17 @@ pub struct ShockParams {
     pub preload: f64,
 }
 
+/// Table 1's shock (m3, k1, k2) without preload, usable in `const` tables.
+pub const TABLE_1_SHOCK: ShockParams = ShockParams {
+    m3: crate::params::TABLE_1_CS.m3,
+    k1: crate::params::TABLE_1_CS.k1,
+    k2: crate::params::TABLE_1_CS.k2,
+    preload: 0.0,
+};
+
 impl Default for ShockParams {
     fn default() -> Self {
-        Self {
-            m3: 1.0,
-            k1: 5190.0,
-            k2: 49050.0,
-            preload: 0.0,
-        }
+        TABLE_1_SHOCK
     }
 }
 

@@ -536,6 +536,25 @@ pub fn report(r: &StudyResults, configs: &[Configuration]) -> String {
     s
 }
 
+/// (pairs where a CS setting's `value` is below passive-k1's at the same frequency, pairs).
+fn cs_lower_on_sines(r: &StudyResults, value: impl Fn(&SineRow) -> f64) -> (usize, usize) {
+    let mut lower = 0;
+    let mut total = 0;
+    for row in r.sine.iter().filter(|x| x.label.starts_with("cs-")) {
+        if let Some(p) = r
+            .sine
+            .iter()
+            .find(|x| x.label == "passive-k1" && x.frequency == row.frequency)
+        {
+            total += 1;
+            if value(row) < value(p) {
+                lower += 1;
+            }
+        }
+    }
+    (lower, total)
+}
+
 /// Plain statements of where the numbers support or contradict the paper's conclusions.
 pub fn verdicts(r: &StudyResults) -> String {
     let mut s = String::new();
@@ -608,20 +627,7 @@ pub fn verdicts(r: &StudyResults) -> String {
     }
     if let Some(p) = passive {
         let slower = cs.iter().filter(|c| c.peak_z_dot < p.peak_z_dot).count();
-        let mut sine_lower = 0;
-        let mut sine_total = 0;
-        for row in r.sine.iter().filter(|x| x.label.starts_with("cs-")) {
-            if let Some(q) = r
-                .sine
-                .iter()
-                .find(|x| x.label == "passive-k1" && x.frequency == row.frequency)
-            {
-                sine_total += 1;
-                if row.peak_z_dot < q.peak_z_dot {
-                    sine_lower += 1;
-                }
-            }
-        }
+        let (sine_lower, sine_total) = cs_lower_on_sines(r, |row| row.peak_z_dot);
         let _ = writeln!(
             s,
             "4. *\"Sprung mass velocity reduced\"*: on the step, {slower} of {} CS settings have a \
@@ -631,21 +637,7 @@ pub fn verdicts(r: &StudyResults) -> String {
             p.peak_z_dot
         );
     }
-    // Sine: displacement reduced "considerably"?
-    let mut lower = 0;
-    let mut total = 0;
-    for row in r.sine.iter().filter(|x| x.label.starts_with("cs-")) {
-        if let Some(p) = r
-            .sine
-            .iter()
-            .find(|x| x.label == "passive-k1" && x.frequency == row.frequency)
-        {
-            total += 1;
-            if row.simulated_transmissibility < p.simulated_transmissibility {
-                lower += 1;
-            }
-        }
-    }
+    let (lower, total) = cs_lower_on_sines(r, |row| row.simulated_transmissibility);
     let _ = writeln!(
         s,
         "5. *\"Sprung mass displacement reduced considerably\"* (sine, steady state): the CS car \
