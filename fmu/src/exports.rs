@@ -537,7 +537,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             }
             let bytes = slice(serialized as *const u8, size)?.to_vec();
             // Check it by loading it into a scratch instance of the same model.
-            let guid = inst.info().guid();
+            let guid = crate::guid_of(inst.info());
             let model = crate::model::model_for_guid(&guid).ok_or("no model")?;
             let mut scratch = Instance::new("scratch", model, None, std::ptr::null_mut(), false);
             scratch.deserialize(&bytes)?;

@@ -513,7 +513,7 @@ impl Instance {
     }
 
     fn guid_hash(&self) -> [u8; 16] {
-        fnv1a_128(self.info.guid().as_bytes()).to_le_bytes()
+        fnv1a_128(crate::guid_of(self.info).as_bytes()).to_le_bytes()
     }
 
     /// The whole state as bytes: header (magic, model hash, version, count), the numbers, and a

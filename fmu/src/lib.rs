@@ -36,3 +36,15 @@ pub fn guids() -> &'static (String, String) {
     static GUIDS: OnceLock<(String, String)> = OnceLock::new();
     GUIDS.get_or_init(|| (quarter_car::INFO.guid(), shock::INFO.guid()))
 }
+
+/// The GUID of `info` (cached for this library's two models).
+pub fn guid_of(info: &ModelInfo) -> std::borrow::Cow<'static, str> {
+    let (qc, shock) = guids();
+    if *info == quarter_car::INFO {
+        qc.as_str().into()
+    } else if *info == shock::INFO {
+        shock.as_str().into()
+    } else {
+        info.guid().into()
+    }
+}
