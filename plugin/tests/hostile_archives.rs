@@ -1,0 +1,294 @@
+//! The FMU importer refuses hostile or broken archives with a named error, writing nothing
+//! outside its own temporary folder. Each archive is built here.
+
+mod common;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use suspension_rapier::{FmuError, FmuShock, FmuShockOptions, PluginError, ShockParams};
+use zip::write::SimpleFileOptions;
+
+/// modelDescription.xml and the binary of the real Shock FMU.
+fn real_parts() -> (String, Vec<u8>) {
+    let file = std::fs::File::open(common::shock_fmu_path()).unwrap();
+    let mut zip = zip::ZipArchive::new(file).unwrap();
+    let mut md = String::new();
+    std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut md)
+        .unwrap();
+    let mut so = Vec::new();
+    std::io::Read::read_to_end(
+        &mut zip
+            .by_name("binaries/linux64/ChangingStiffnessShock.so")
+            .unwrap(),
+        &mut so,
+    )
+    .unwrap();
+    (md, so)
+}
+
+enum Entry<'a> {
+    File(&'a str, &'a [u8]),
+    Symlink(&'a str, &'a str),
+}
+
+fn build(dir: &Path, name: &str, entries: &[Entry]) -> PathBuf {
+    let path = dir.join(name);
+    let mut w = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    for e in entries {
+        match e {
+            Entry::File(n, data) => {
+                w.start_file(*n, opts).unwrap();
+                w.write_all(data).unwrap();
+            }
+            Entry::Symlink(n, target) => w.add_symlink(*n, *target, opts).unwrap(),
+        }
+    }
+    w.finish().unwrap();
+    path
+}
+
+/// Imports `archive` with its temporary folder under a fresh `root` and checks that nothing is
+/// left in `root` or written next to it; returns the error.
+fn refuse(archive: &Path, options: FmuShockOptions) -> FmuError {
+    let outside = tempfile::tempdir().unwrap();
+    let root = outside.path().join("importer-root");
+    std::fs::create_dir(&root).unwrap();
+    let opts = FmuShockOptions {
+        temp_root: Some(root.clone()),
+        ..options
+    };
+    let err = match FmuShock::load(archive, ShockParams::default(), 2239.2128, &opts) {
+        Ok(_) => panic!("{} was accepted", archive.display()),
+        Err(PluginError::Fmu(e)) => e,
+        Err(e) => panic!("unexpected error kind: {e}"),
+    };
+    let left: Vec<_> = std::fs::read_dir(&root).unwrap().collect();
+    assert!(
+        left.is_empty(),
+        "{}: files left in the importer's folder",
+        archive.display()
+    );
+    let around: Vec<_> = std::fs::read_dir(outside.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        around.len(),
+        1,
+        "written outside the importer's folder: {around:?}"
+    );
+    println!("{}: {err}", archive.file_name().unwrap().to_string_lossy());
+    err
+}
+
+#[test]
+fn zip_slip_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let a = build(
+        d.path(),
+        "slip.fmu",
+        &[
+            Entry::File("../evil.txt", b"x"),
+            Entry::File("modelDescription.xml", b"<x/>"),
+        ],
+    );
+    assert!(
+        matches!(refuse(&a, FmuShockOptions::default()), FmuError::UnsafePath(p) if p == "../evil.txt")
+    );
+    let a = build(
+        d.path(),
+        "slip2.fmu",
+        &[Entry::File("binaries/../../evil.txt", b"x")],
+    );
+    assert!(matches!(
+        refuse(&a, FmuShockOptions::default()),
+        FmuError::UnsafePath(_)
+    ));
+}
+
+#[test]
+fn absolute_paths_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let target = d.path().join("abs-evil.txt");
+    let name = target.to_string_lossy().into_owned();
+    let a = build(d.path(), "abs.fmu", &[Entry::File(&name, b"x")]);
+    assert!(matches!(
+        refuse(&a, FmuShockOptions::default()),
+        FmuError::UnsafePath(_)
+    ));
+    assert!(!target.exists(), "the absolute entry was written");
+    let a = build(d.path(), "drive.fmu", &[Entry::File("C:\\evil.txt", b"x")]);
+    assert!(matches!(
+        refuse(&a, FmuShockOptions::default()),
+        FmuError::UnsafePath(_)
+    ));
+}
+
+#[test]
+fn symlinks_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let a = build(
+        d.path(),
+        "link.fmu",
+        &[Entry::Symlink("binaries/linux64/x.so", "/etc/passwd")],
+    );
+    assert!(matches!(
+        refuse(&a, FmuShockOptions::default()),
+        FmuError::Symlink(_)
+    ));
+}
+
+#[test]
+fn size_bombs_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let zeros = vec![0u8; 8 * 1024 * 1024];
+    let a = build(
+        d.path(),
+        "bomb.fmu",
+        &[
+            Entry::File("modelDescription.xml", b"<x/>"),
+            Entry::File("documentation/zeros.bin", &zeros),
+        ],
+    );
+    assert!(
+        std::fs::metadata(&a).unwrap().len() < 100_000,
+        "the bomb should compress well"
+    );
+    let opts = FmuShockOptions {
+        max_unpacked_bytes: 1024 * 1024,
+        ..FmuShockOptions::default()
+    };
+    assert!(matches!(
+        refuse(&a, opts),
+        FmuError::TooLarge { limit: 1048576, .. }
+    ));
+}
+
+#[test]
+fn not_a_zip_and_missing_description_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("text.fmu");
+    std::fs::write(&p, b"not a zip").unwrap();
+    assert!(matches!(
+        refuse(&p, FmuShockOptions::default()),
+        FmuError::NotAZip(_)
+    ));
+    let a = build(
+        d.path(),
+        "nomd.fmu",
+        &[Entry::File("documentation/index.html", b"<html/>")],
+    );
+    assert!(matches!(
+        refuse(&a, FmuShockOptions::default()),
+        FmuError::MissingModelDescription
+    ));
+}
+
+#[test]
+fn missing_binary_is_refused() {
+    let (md, _) = real_parts();
+    let d = tempfile::tempdir().unwrap();
+    let a = build(
+        d.path(),
+        "nobin.fmu",
+        &[Entry::File("modelDescription.xml", md.as_bytes())],
+    );
+    assert!(
+        matches!(refuse(&a, FmuShockOptions::default()), FmuError::MissingBinary(b) if b.contains("linux64"))
+    );
+}
+
+#[test]
+fn missing_fmi2_symbols_are_refused() {
+    let (md, _) = real_parts();
+    let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6")
+        .expect("libm to stand in for a binary without fmi2 symbols");
+    let d = tempfile::tempdir().unwrap();
+    let a = build(
+        d.path(),
+        "nosym.fmu",
+        &[
+            Entry::File("modelDescription.xml", md.as_bytes()),
+            Entry::File("binaries/linux64/ChangingStiffnessShock.so", &libm),
+        ],
+    );
+    assert!(
+        matches!(refuse(&a, FmuShockOptions::default()), FmuError::MissingSymbol(s) if s.starts_with("fmi2"))
+    );
+}
+
+#[test]
+fn wrong_guid_is_refused() {
+    let (md, so) = real_parts();
+    let start = md.find("guid=\"").unwrap() + 6;
+    let end = start + md[start..].find('"').unwrap();
+    let real_guid = md[start..end].to_string();
+    let forged = md.replacen(&real_guid, "{00000000-0000-0000-0000-000000000000}", 1);
+    let d = tempfile::tempdir().unwrap();
+    // The FMU refuses to instantiate with a GUID that is not its own, and says why.
+    let a = build(
+        d.path(),
+        "guid.fmu",
+        &[
+            Entry::File("modelDescription.xml", forged.as_bytes()),
+            Entry::File("binaries/linux64/ChangingStiffnessShock.so", &so),
+        ],
+    );
+    match refuse(&a, FmuShockOptions::default()) {
+        FmuError::InstantiateFailed(msg) => assert!(!msg.is_empty(), "no logged reason"),
+        e => panic!("unexpected {e}"),
+    }
+    // The importer refuses an FMU whose GUID is not the one the caller expects.
+    let opts = FmuShockOptions {
+        expected_guid: Some("{11111111-1111-1111-1111-111111111111}".into()),
+        ..FmuShockOptions::default()
+    };
+    assert!(matches!(
+        refuse(&common::shock_fmu_path(), opts),
+        FmuError::GuidMismatch { .. }
+    ));
+}
+
+#[test]
+fn missing_variable_is_refused() {
+    let (md, so) = real_parts();
+    let broken = md.replacen("name=\"preload\"", "name=\"preload_renamed\"", 1);
+    assert_ne!(broken, md, "the description has a preload variable");
+    let d = tempfile::tempdir().unwrap();
+    let a = build(
+        d.path(),
+        "novar.fmu",
+        &[
+            Entry::File("modelDescription.xml", broken.as_bytes()),
+            Entry::File("binaries/linux64/ChangingStiffnessShock.so", &so),
+        ],
+    );
+    assert!(
+        matches!(refuse(&a, FmuShockOptions::default()), FmuError::Variable { name, .. } if name == "preload")
+    );
+}
+
+#[test]
+fn the_real_fmu_loads_and_frees() {
+    let root = tempfile::tempdir().unwrap();
+    let opts = FmuShockOptions {
+        temp_root: Some(root.path().to_path_buf()),
+        ..FmuShockOptions::default()
+    };
+    let shock = FmuShock::load(
+        &common::shock_fmu_path(),
+        ShockParams::default(),
+        2239.2128,
+        &opts,
+    )
+    .unwrap();
+    assert!(shock.fmi_version().starts_with("2."));
+    assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+    drop(shock);
+    assert_eq!(
+        std::fs::read_dir(root.path()).unwrap().count(),
+        0,
+        "temporary folder not removed on drop"
+    );
+}
