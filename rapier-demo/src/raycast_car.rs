@@ -50,8 +50,8 @@ pub fn road_mesh(road: &TwoTrackRoad, car: &CarParams, x0: f64, x1: f64) -> Coll
     let mut vertices = Vec::with_capacity(rows * zs.len());
     for i in 0..rows {
         let x = x0 + i as f64 * MESH_SPACING;
-        let left = road.height_at(true, x).0;
-        let right = road.height_at(false, x).0;
+        let left = road.height(true, x);
+        let right = road.height(false, x);
         for (j, z) in zs.iter().enumerate() {
             let h = if j < 2 { left } else { right };
             vertices.push(Vector::new(x, h, *z));
@@ -219,7 +219,9 @@ impl CarSim for RaycastCar {
             let k = corner.index();
             let wheel = &self.vehicle.wheels()[k];
             let (z, z_dot) = self.mounts[k].motion(body);
-            let centre = wheel.center();
+            // The wheel centre of the last ray cast (`Wheel::center` lags one update).
+            let info = wheel.raycast_info();
+            let centre = info.hard_point_ws + wheel.suspension() * info.suspension_length;
             let y = centre.y - self.design_wheel_height[k];
             let normal = if wheel.raycast_info().is_in_contact {
                 wheel.wheel_suspension_force

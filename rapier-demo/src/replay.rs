@@ -96,8 +96,8 @@ impl Replay {
         let x0 = -car.wheelbase - 10.0;
         let n = ((x_end - x0) / ROAD_SPACING).ceil() as usize + 1;
         let xs = (0..n).map(|i| x0 + i as f64 * ROAD_SPACING);
-        let left = xs.clone().map(|x| road.height_at(true, x).0).collect();
-        let right = xs.map(|x| road.height_at(false, x).0).collect();
+        let left = xs.clone().map(|x| road.height(true, x)).collect();
+        let right = xs.map(|x| road.height(false, x)).collect();
         Self {
             title: title.to_string(),
             car: ReplayCar {

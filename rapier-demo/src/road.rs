@@ -113,6 +113,58 @@ impl Road for FadeIn {
     }
 }
 
+/// Any road tabulated once on a uniform time grid and interpolated linearly: a 2000-sinusoid
+/// ISO road costs one table look-up per call instead of 2000 cosines. Outside the table the
+/// end values hold. The grid must resolve the road (the ISO band tops out at 2.83 cycles/m,
+/// 57 Hz at 20 m/s: a 0.25 ms grid misses under 0.1 % of an amplitude there).
+#[derive(Clone)]
+pub struct Tabulated {
+    t0: f64,
+    dt: f64,
+    values: Vec<f64>,
+    name: String,
+}
+
+impl Tabulated {
+    /// Tabulates `road` over `[t0, t1]` every `dt` seconds.
+    pub fn new(road: &dyn Road, t0: f64, t1: f64, dt: f64) -> Self {
+        let n = ((t1 - t0) / dt).ceil() as usize + 1;
+        Self {
+            t0,
+            dt,
+            values: (0..n).map(|i| road.x(t0 + i as f64 * dt)).collect(),
+            name: format!("{} (tabulated every {} ms)", road.describe(), 1e3 * dt),
+        }
+    }
+
+    fn locate(&self, t: f64) -> Option<(usize, f64)> {
+        let u = (t - self.t0) / self.dt;
+        if !(u >= 0.0 && u < (self.values.len() - 1) as f64) {
+            return None;
+        }
+        let i = u.floor() as usize;
+        Some((i, u - i as f64))
+    }
+}
+
+impl Road for Tabulated {
+    fn x(&self, t: f64) -> f64 {
+        match self.locate(t) {
+            Some((i, f)) => self.values[i] + f * (self.values[i + 1] - self.values[i]),
+            None if t < self.t0 => self.values[0],
+            None => *self.values.last().expect("at least two samples"),
+        }
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        self.locate(t).map_or(0.0, |(i, _)| {
+            (self.values[i + 1] - self.values[i]) / self.dt
+        })
+    }
+    fn describe(&self) -> String {
+        self.name.clone()
+    }
+}
+
 /// A road with a left and a right track, driven at a constant speed.
 #[derive(Clone)]
 pub struct TwoTrackRoad {
@@ -163,6 +215,11 @@ impl TwoTrackRoad {
             inner: self.track(corner.is_left()).clone(),
             delay,
         }
+    }
+
+    /// Road height on a track at `distance` [m] past the front axle's start position.
+    pub fn height(&self, left: bool, distance: f64) -> f64 {
+        self.track(left).x(distance / self.speed)
     }
 
     /// Road height and its slope d/ds on a track at `distance` [m] past the front axle's
@@ -225,6 +282,24 @@ mod tests {
         assert_eq!(road.height_at(true, 2.01).0, 0.01);
         assert_eq!(road.height_at(false, 2.01).0, 0.0);
         assert_eq!(road.mirrored().height_at(false, 2.01).0, 0.01);
+    }
+
+    #[test]
+    fn tabulated_road_interpolates_the_original() {
+        let sine = suspension::road::Sine {
+            amplitude: 0.01,
+            frequency: 5.0,
+        };
+        let tab = Tabulated::new(&sine, -1.0, 2.0, 2.5e-4);
+        let mut worst = 0f64;
+        for k in 0..2000 {
+            let t = -0.5 + k as f64 * 1.2345e-3;
+            worst = worst.max((tab.x(t) - sine.x(t)).abs());
+        }
+        // Linear interpolation error ≤ A·(ω·dt)²/8.
+        let bound = 0.01 * (2.0 * std::f64::consts::PI * 5.0 * 2.5e-4).powi(2) / 8.0;
+        assert!(worst <= bound * 1.01, "{worst} > {bound}");
+        assert_eq!(tab.x(5.0), tab.x(2.0));
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The named runs: which road under which track, for how long, with which damper setting.
 
-use crate::road::{FadeIn, Flat, TwoTrackRoad};
+use crate::road::{FadeIn, Flat, Tabulated, TwoTrackRoad};
 use crate::DemoError;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -188,6 +188,9 @@ impl ScenarioSpec {
         }
     }
 
+    /// Grid of the tabulated ISO road [s].
+    pub const ISO_TABLE_STEP: f64 = 2.5e-4;
+
     /// Time the front wheels reach the bump or the step [s].
     pub const EVENT_TIME: f64 = 0.2;
 
@@ -228,12 +231,15 @@ impl ScenarioSpec {
                 v,
             ),
             ScenarioKind::Iso => {
+                // Tabulated over the run (the rear wheels reach back one wheelbase).
+                let (t0, t1) = (-10.0 / v, self.duration + 1.0);
                 let track = |seed: u64| -> Arc<dyn Road> {
-                    Arc::new(FadeIn {
+                    let faded = FadeIn {
                         inner: Arc::new(IsoRoad::new(self.iso_class, v, seed)),
                         start: 0.0,
                         duration: 1.0,
-                    })
+                    };
+                    Arc::new(Tabulated::new(&faded, t0, t1, Self::ISO_TABLE_STEP))
                 };
                 TwoTrackRoad {
                     left: track(self.seed),

@@ -148,7 +148,7 @@ impl ShockCar {
         );
         let terrain_road = road.clone();
         let terrain = Arc::new(HeightField(move |x: f64, z: f64| {
-            terrain_road.height_at(z < 0.0, x).0
+            terrain_road.height(z < 0.0, x)
         }));
         let mut set = SuspensionSet::new();
         let c1 = damper.value(0.0);
