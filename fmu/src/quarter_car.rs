@@ -15,16 +15,8 @@ pub const VR_FIRST_OUTPUT: u32 = 2;
 /// Value reference of the first parameter (`m1`).
 pub const VR_FIRST_PARAMETER: u32 = 14;
 
-const P: ChangingStiffnessParams = ChangingStiffnessParams {
-    m1: 200.0,
-    m2: 12.0,
-    m3: 1.0,
-    k1: 5190.0,
-    k2: 49050.0,
-    k3: 365_600.0,
-    c1: 2239.2128,
-    c2: 100.0,
-};
+/// Table 1, from the core (the start values of the parameters and of `c1`).
+const P: ChangingStiffnessParams = suspension::params::TABLE_1_CS;
 
 /// The variable table (value reference = index).
 pub const VARIABLES: [Variable; 21] = [

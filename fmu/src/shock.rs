@@ -3,7 +3,10 @@
 
 use crate::model::Model;
 use crate::variables::{ModelInfo, Range, Variable};
-use suspension::shock::{ChangingStiffnessShock, MountMotion, ShockParams, ShockSnapshot};
+use suspension::params::TABLE_1_CS;
+use suspension::shock::{
+    ChangingStiffnessShock, MountMotion, ShockParams, ShockSnapshot, TABLE_1_SHOCK,
+};
 
 /// Value reference of the damper input `c1`.
 pub const VR_C1: u32 = 0;
@@ -26,7 +29,7 @@ pub const OUTPUT_NAMES: [&str; 6] = [
 
 /// The variable table (value reference = index).
 pub const VARIABLES: [Variable; 15] = [
-    Variable::input("c1", 2239.2128, Range::Positive, "N.s/m", "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)"),
+    Variable::input("c1", TABLE_1_CS.c1, Range::Positive, "N.s/m", "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)"),
     Variable::input("x_chassis", 0.0, Range::Finite, "m", "Chassis mount displacement along the strut axis from the design position, up positive"),
     Variable::input("v_chassis", 0.0, Range::Finite, "m/s", "Chassis mount velocity along the strut axis"),
     Variable::input("x_wheel", 0.0, Range::Finite, "m", "Wheel mount displacement along the strut axis from the design position, up positive"),
@@ -37,10 +40,10 @@ pub const VARIABLES: [Variable; 15] = [
     Variable::output("z1_dot", "m/s", "Velocity of m3", &[]),
     Variable::output("damper_force", "N", "Damper force c1*(z1_dot - v_wheel)", &["c1", "v_wheel"]),
     Variable::output("travel", "m", "Suspension travel x_chassis - x_wheel", &["x_chassis", "x_wheel"]),
-    Variable::parameter("m3", 1.0, Range::Positive, "kg", "Mass between spring 2 and damper 1"),
-    Variable::parameter("k1", 5190.0, Range::NonNegative, "N/m", "Peripheral (main) spring stiffness"),
-    Variable::parameter("k2", 49050.0, Range::NonNegative, "N/m", "Central spring stiffness"),
-    Variable::parameter("preload", 0.0, Range::Finite, "N", "Main-spring force at the design position, compression positive (the static load it carries under gravity)"),
+    Variable::parameter("m3", TABLE_1_SHOCK.m3, Range::Positive, "kg", "Mass between spring 2 and damper 1"),
+    Variable::parameter("k1", TABLE_1_SHOCK.k1, Range::NonNegative, "N/m", "Peripheral (main) spring stiffness"),
+    Variable::parameter("k2", TABLE_1_SHOCK.k2, Range::NonNegative, "N/m", "Central spring stiffness"),
+    Variable::parameter("preload", TABLE_1_SHOCK.preload, Range::Finite, "N", "Main-spring force at the design position, compression positive (the static load it carries under gravity)"),
 ];
 
 /// The model's description.
