@@ -44,8 +44,47 @@ impl StepResponse {
     }
 }
 
+/// The Jacobian of the last full probe, reused while the step and the damper are unchanged:
+/// the Shock interface is linear, so J depends on (h, c1) only and one probe per step (the
+/// force at the predicted velocities) is enough.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct JacobianCache {
+    key: Option<(u64, u64)>,
+    jacobian: [[f64; 2]; 2],
+}
+
 /// Probes `backend` over a step `h` around predicted end velocities `predicted` and leaves it
-/// as it was.
+/// as it was: one probe step when `cache` holds the Jacobian for this (h, c1), three otherwise.
+pub fn probe_step_cached(
+    backend: &mut dyn ShockBackend,
+    h: f64,
+    predicted: [f64; 2],
+    cache: &mut JacobianCache,
+) -> Result<StepResponse, PluginError> {
+    let key = (h.to_bits(), backend.c1().to_bits());
+    if cache.key == Some(key) {
+        let start = backend.mounts();
+        backend.save()?;
+        let r = backend.advance(h, end_mounts(&start, h, predicted[0], predicted[1]));
+        let out = backend.outputs();
+        backend.restore()?;
+        r?;
+        return Ok(StepResponse {
+            predicted,
+            force: [out.f_chassis, out.f_wheel],
+            jacobian: cache.jacobian,
+        });
+    }
+    let r = probe_step(backend, h, predicted)?;
+    *cache = JacobianCache {
+        key: Some(key),
+        jacobian: r.jacobian,
+    };
+    Ok(r)
+}
+
+/// Probes `backend` over a step `h` around predicted end velocities `predicted` (three probe
+/// steps) and leaves it as it was.
 pub fn probe_step(
     backend: &mut dyn ShockBackend,
     h: f64,

@@ -16,7 +16,7 @@
 
 use crate::backend::ShockBackend;
 use crate::kinematics::point_state;
-use crate::linearize::{implicitness, probe_step, StepResponse};
+use crate::linearize::{implicitness, probe_step_cached, JacobianCache, StepResponse};
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use suspension::shock::{MountMotion, ShockOutputs};
@@ -80,6 +80,7 @@ pub struct Strut {
     response: StepResponse,
     explicit_force: f64,
     theta: f64,
+    jacobian_cache: JacobianCache,
 }
 
 impl Strut {
@@ -134,6 +135,7 @@ impl Strut {
             response: StepResponse::default(),
             explicit_force: 0.0,
             theta: 0.0,
+            jacobian_cache: JacobianCache::default(),
         })
     }
 
@@ -209,7 +211,12 @@ impl Strut {
         let m = self.geometry.measure(bodies)?;
         let start = self.backend.outputs();
         let predicted = [m.v_c, m.v_w];
-        self.response = probe_step(self.backend.as_mut(), h, predicted)?;
+        self.response = probe_step_cached(
+            self.backend.as_mut(),
+            h,
+            predicted,
+            &mut self.jacobian_cache,
+        )?;
         let r = &self.response;
         let mass = reduced_mass(bodies, self.geometry.chassis, self.geometry.wheel);
         let theta = match mass {

@@ -98,6 +98,7 @@ impl Tyre {
     /// Attaches a tyre under `wheel` (acting at the wheel body's origin, along `up`), creating its
     /// joint to the fixed body `ground`. The wheel's current height over the terrain at time
     /// `t0` is its design height, where the tyre carries `params.static_load`.
+    #[allow(clippy::too_many_arguments)]
     pub fn attach(
         bodies: &RigidBodySet,
         joints: &mut ImpulseJointSet,

@@ -6,6 +6,9 @@ use common::{fmu_rig, native_rig};
 use suspension::road::{Bump, Sine, Step};
 use suspension_rapier::RigSample;
 
+/// Runs one road with both backends at a step.
+type Pair = dyn Fn(f64) -> (Vec<RigSample>, Vec<RigSample>);
+
 fn max_diff(a: &[RigSample], b: &[RigSample]) -> f64 {
     a.iter()
         .zip(b)
@@ -25,7 +28,7 @@ fn max_diff(a: &[RigSample], b: &[RigSample]) -> f64 {
 #[test]
 fn same_trajectories_to_1e_9() {
     for dt in [1e-3, 1.0 / 60.0] {
-        let cases: Vec<(&str, Box<dyn Fn(f64) -> (Vec<RigSample>, Vec<RigSample>)>)> = vec![
+        let cases: Vec<(&str, Box<Pair>)> = vec![
             (
                 "step",
                 Box::new(|dt| {

@@ -31,7 +31,10 @@ fn validation_bump() -> Bump {
     }
 }
 
-fn roads() -> Vec<(&'static str, Box<dyn Fn(f64) -> f64>)> {
+/// Runs one road at a step and returns the relative RMS error.
+type Case = Box<dyn Fn(f64) -> f64>;
+
+fn roads() -> Vec<(&'static str, Case)> {
     vec![
         (
             "step",

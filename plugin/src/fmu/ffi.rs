@@ -180,13 +180,13 @@ extern "C" {
 }
 
 /// calloc for the FMU.
-pub extern "C" fn allocate_memory(n: usize, size: usize) -> *mut c_void {
+pub(crate) extern "C" fn allocate_memory(n: usize, size: usize) -> *mut c_void {
     // SAFETY: plain C allocation.
     unsafe { calloc(n, size) }
 }
 
 /// free for the FMU.
-pub extern "C" fn free_memory(p: *mut c_void) {
+pub(crate) extern "C" fn free_memory(p: *mut c_void) {
     // SAFETY: `p` came from `allocate_memory` (or is NULL).
     unsafe { free(p) }
 }
