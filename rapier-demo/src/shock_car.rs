@@ -19,7 +19,8 @@ use suspension::params::GRAVITY;
 use suspension::shock::ShockParams;
 use suspension::Outputs;
 use suspension_rapier::{
-    HeightField, NativeShock, ShockBackend, StrutHandle, SuspensionSet, TyreHandle, TyreParams,
+    FmuShock, FmuShockOptions, HeightField, NativeShock, ShockBackend, StrutHandle, SuspensionSet,
+    TyreHandle, TyreParams,
 };
 
 /// Where the shock's equations are computed.
@@ -54,16 +55,16 @@ impl Backend {
     }
 }
 
-/// Loads the FMU backend for one corner.
+/// Loads the FMU backend for one corner (its own instance, named after nothing in particular:
+/// every instance unpacks into its own temporary folder).
 fn fmu_backend(
     path: &std::path::Path,
     params: ShockParams,
     c1: f64,
 ) -> Result<Box<dyn ShockBackend>, DemoError> {
-    let _ = (path, params, c1);
-    Err(DemoError::Plugin(
-        "the plugin's FMU backend is not available yet".into(),
-    ))
+    let shock = FmuShock::load(path, params, c1, &FmuShockOptions::default())
+        .map_err(|e| DemoError::Plugin(format!("{}: {e}", path.display())))?;
+    Ok(Box::new(shock))
 }
 
 /// Rapier settings of the car.
