@@ -143,6 +143,7 @@ impl CarRecord {
             tr.road.push(cs.road);
             tr.damper.push(s.c1);
             tr.energy.push(f64::NAN);
+            tr.airborne.push(cs.tyre_normal <= 0.0);
             self.tyre_normal[k].push(cs.tyre_normal);
             self.wheels[k].push(cs.wheel_centre);
         }

@@ -4,10 +4,12 @@ use crate::car::{CarParams, Corner};
 use crate::road::TwoTrackRoad;
 use crate::scenario::DamperSetting;
 use crate::DemoError;
-use suspension::{simulate, ChangingStiffnessModel, RunOptions, SolverKind, Trajectory};
+use suspension::lift_off::{simulate_with_contact, TireContact};
+use suspension::{ChangingStiffnessModel, RunOptions, SolverKind, Trajectory};
 
 /// Simulates the quarter car of `corner` (its sprung mass, Table 1 otherwise) on the road under
-/// that wheel, exactly, on the grid `dt` up to `duration`.
+/// that wheel, exactly, on the grid `dt` up to `duration`, with the core's slack tyre (the wheel
+/// flies instead of the tyre pulling, like the plugin's tyre).
 pub fn quarter_car(
     car: &CarParams,
     road: &TwoTrackRoad,
@@ -23,7 +25,13 @@ pub fn quarter_car(
         dt,
         solver: SolverKind::Exact,
     };
-    Ok(simulate(&model, &under, &opts, damper.to_core(), None)?)
+    Ok(simulate_with_contact(
+        &model,
+        &under,
+        &opts,
+        damper.to_core(),
+        TireContact::Slack,
+    )?)
 }
 
 /// RMS of the difference between `a` and `b` over their common samples.

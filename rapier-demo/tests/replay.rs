@@ -2,7 +2,8 @@
 //! chassis' unlit material colour), and must not when the trajectory is missing.
 //!
 //! Setup is the page's own script (`replay/setup.sh`: three.js from the npm registry, chromium
-//! from Debian when missing). The screenshot is kept as `replay/screenshot.png` for the README.
+//! from Debian when missing). The screenshot is kept as `replay/screenshot.png` for the README
+//! (written when missing, or refreshed with `RAPIER_DEMO_SAVE_SCREENSHOT=1`).
 
 use rapier_demo::experiment::Experiment;
 use rapier_demo::replay::ReplayServer;
@@ -112,6 +113,10 @@ fn replay_page_draws_the_car_in_headless_chromium() {
     let none = colour_share(&empty, CHASSIS);
     assert!(none < 1e-4, "car colour found without a trajectory: {none}");
 
-    std::fs::copy(&shot, replay_dir().join("screenshot.png")).expect("keep the screenshot");
+    // Keep the screenshot for the README when there is none yet, or when asked to refresh it.
+    let keep = replay_dir().join("screenshot.png");
+    if !keep.is_file() || std::env::var_os("RAPIER_DEMO_SAVE_SCREENSHOT").is_some() {
+        std::fs::copy(&shot, &keep).expect("keep the screenshot");
+    }
     let _ = std::fs::remove_dir_all(&tmp);
 }

@@ -56,6 +56,25 @@ fn decoupled_car_matches_the_quarter_car_at_every_corner() {
     }
 }
 
+/// The paper's 0.01 m step flings the wheels off the road for a moment: the plugin's slack tyre
+/// against the core's slack-tyre quarter car (exact airborne dynamics), still per corner.
+#[test]
+fn decoupled_car_matches_the_slack_tyre_quarter_car_through_lift_off() {
+    let out = outcome(ScenarioSpec::new(ScenarioKind::Step), 1e-3);
+    for c in Corner::ALL {
+        let m = &out.metrics.shock_car.corners[c.name()];
+        assert!(m.wheel_left_road, "step {}: the wheel should fly", c.name());
+        assert!(out.quarter[c.index()].airborne.iter().any(|a| *a));
+        let err = m.z_error_vs_quarter_car_percent.unwrap();
+        println!(
+            "step 0.01 m {}: z RMS error {err:.3} % of peak, {:.3} s off the road",
+            c.name(),
+            m.time_off_road
+        );
+        assert!(err < 1.0, "step {}: {err:.3} % of peak", c.name());
+    }
+}
+
 fn roll_run(spec: &ScenarioSpec) -> CarRecord {
     let exp = Experiment::new(spec.clone());
     let road = spec.road().unwrap();
