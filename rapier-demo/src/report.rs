@@ -16,9 +16,8 @@ use suspension::Trajectory;
 /// Ride figures of one corner.
 #[derive(Debug, Clone, Serialize)]
 pub struct CornerMetrics {
-    /// The core's ride metrics of the corner (Wk RMS, VDV, travel, tyre load…). The core's
-    /// `lift_off` flag (a linear tyre that would have had to pull) is always false for a tyre
-    /// that goes slack; see `wheel_left_road`.
+    /// The core's ride metrics of the corner (Wk RMS, VDV, travel, tyre load, lift-off from
+    /// the samples where the tyre was slack).
     pub ride: RideMetrics,
     /// Static tyre load used for the ratios [N].
     pub static_load: f64,
