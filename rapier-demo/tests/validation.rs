@@ -30,7 +30,20 @@ fn decoupled_car_matches_the_quarter_car_at_every_corner() {
     step.step_height = 0.005;
     for spec in [bump, sine, step] {
         let name = spec.kind.name();
+        let speed = spec.speed;
         let out = outcome(spec, 1e-3);
+        // The rear tyres read the road the front ones read, one wheelbase later.
+        let lag = out_lag_steps(&out, speed) as usize;
+        let front = &out.ours.corner(Corner::FrontLeft).road;
+        let rear = &out.ours.corner(Corner::RearLeft).road;
+        let worst = (lag..front.len())
+            .map(|k| (rear[k] - front[k - lag]).abs())
+            .fold(0.0, f64::max);
+        println!("{name}: rear road − front road L/V earlier: at most {worst:.2e} m");
+        assert!(
+            worst < 1e-3 * peak(front),
+            "{name}: rear road off by {worst} m"
+        );
         for c in Corner::ALL {
             let m = &out.metrics.shock_car.corners[c.name()];
             assert!(
@@ -73,6 +86,11 @@ fn decoupled_car_matches_the_slack_tyre_quarter_car_through_lift_off() {
         );
         assert!(err < 1.0, "step {}: {err:.3} % of peak", c.name());
     }
+}
+
+/// Steps of 1 ms the rear axle lags the front one: L/V.
+fn out_lag_steps(out: &Outcome, speed: f64) -> f64 {
+    (out.metrics.car.wheelbase / speed / 1e-3).round()
 }
 
 fn roll_run(spec: &ScenarioSpec) -> CarRecord {
