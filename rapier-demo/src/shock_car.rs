@@ -33,9 +33,15 @@ pub enum Backend {
 }
 
 impl Backend {
-    /// The FMU the workspace builds (`cargo run --release -p suspension-fmu --bin package-fmu`).
+    /// The FMU the workspace builds (`cargo run --release -p suspension-fmu --bin package-fmu`):
+    /// `fmu/ChangingStiffnessShock.fmu` in the target folder (`$CARGO_TARGET_DIR` when set,
+    /// else `target/` under the workspace root).
     pub fn default_fmu() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/ChangingStiffnessShock.fmu")
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+        match std::env::var_os("CARGO_TARGET_DIR") {
+            Some(dir) => PathBuf::from(dir).join("fmu/ChangingStiffnessShock.fmu"),
+            None => FmuShock::default_path(&root),
+        }
     }
 
     /// Short name for reports.
