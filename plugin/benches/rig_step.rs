@@ -1,4 +1,4 @@
-//! Cost of one quarter-car rig step at 1 ms: the plugin with the native backend, with the FMU
+//! Cost of one quarter-car rig step at 1 ms and at 1/60 s: the plugin with the native backend, with the FMU
 //! backend, and the same rig with rapier's own joint motors as springs only (no plugin), in one
 //! run.
 
@@ -11,8 +11,6 @@ use suspension_rapier::rapier3d_f64::prelude::*;
 use suspension_rapier::{
     FmuShock, FmuShockOptions, NativeShock, QuarterCarRig, RigOptions, RoadProfile,
 };
-
-const DT: f64 = 1e-3;
 
 fn road() -> Arc<RoadProfile<Sine>> {
     Arc::new(RoadProfile(Sine {
@@ -38,7 +36,7 @@ struct MotorRig {
 }
 
 impl MotorRig {
-    fn new(p: &ChangingStiffnessParams) -> Self {
+    fn new(p: &ChangingStiffnessParams, dt: f64) -> Self {
         let mut bodies = RigidBodySet::new();
         let mut joints = ImpulseJointSet::new();
         let vertical = |b: RigidBodyBuilder| {
@@ -79,7 +77,7 @@ impl MotorRig {
             ccd: CCDSolver::new(),
             pipeline: PhysicsPipeline::new(),
             params: IntegrationParameters {
-                dt: DT,
+                dt,
                 num_solver_iterations: 1,
                 num_internal_pgs_iterations: RigOptions::default().pgs_iterations,
                 ..IntegrationParameters::default()
@@ -108,37 +106,43 @@ impl MotorRig {
 
 fn bench(c: &mut Criterion) {
     let p = ChangingStiffnessParams::default();
-    let opts = RigOptions {
-        dt: DT,
-        ..RigOptions::default()
-    };
-    let shock = QuarterCarRig::shock_params(&p, opts.gravity);
-    let mut group = c.benchmark_group("rig step (1 ms)");
+    for (label, dt) in [("1 ms", 1e-3), ("1/60 s", 1.0 / 60.0)] {
+        let opts = RigOptions {
+            dt,
+            ..RigOptions::default()
+        };
+        let shock = QuarterCarRig::shock_params(&p, opts.gravity);
+        let mut group = c.benchmark_group(format!("rig step ({label})"));
 
-    let mut native = QuarterCarRig::new(
-        &p,
-        Box::new(NativeShock::new(shock, p.c1).unwrap()),
-        road(),
-        opts,
-    )
-    .unwrap();
-    group.bench_function("plugin, native backend", |b| {
-        b.iter(|| native.step().unwrap())
-    });
+        let mut native = QuarterCarRig::new(
+            &p,
+            Box::new(NativeShock::new(shock, p.c1).unwrap()),
+            road(),
+            opts,
+        )
+        .unwrap();
+        group.bench_function("plugin, native backend", |b| {
+            b.iter(|| native.step().unwrap())
+        });
 
-    let fmu_path =
-        FmuShock::default_path(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(".."));
-    match FmuShock::load(&fmu_path, shock, p.c1, &FmuShockOptions::default()) {
-        Ok(backend) => {
-            let mut fmu = QuarterCarRig::new(&p, Box::new(backend), road(), opts).unwrap();
-            group.bench_function("plugin, FMU backend", |b| b.iter(|| fmu.step().unwrap()));
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        match FmuShock::load(
+            &FmuShock::default_path(&root),
+            shock,
+            p.c1,
+            &FmuShockOptions::default(),
+        ) {
+            Ok(backend) => {
+                let mut fmu = QuarterCarRig::new(&p, Box::new(backend), road(), opts).unwrap();
+                group.bench_function("plugin, FMU backend", |b| b.iter(|| fmu.step().unwrap()));
+            }
+            Err(e) => eprintln!("FMU backend skipped ({e}): run package-fmu first"),
         }
-        Err(e) => eprintln!("FMU backend skipped ({e}): run package-fmu first"),
-    }
 
-    let mut motors = MotorRig::new(&p);
-    group.bench_function("rapier joint motors only", |b| b.iter(|| motors.step()));
-    group.finish();
+        let mut motors = MotorRig::new(&p, dt);
+        group.bench_function("rapier joint motors only", |b| b.iter(|| motors.step()));
+        group.finish();
+    }
 }
 
 criterion_group! {

@@ -45,42 +45,41 @@ impl StepResponse {
 }
 
 /// The Jacobian of the last full probe, reused while the step and the damper are unchanged:
-/// the Shock interface is linear, so J depends on (h, c1) only and one probe per step (the
-/// force at the predicted velocities) is enough.
+/// the Shock interface is linear, so J depends on (h, c1) only; later steps probe only the force
+/// at the predicted velocities, and only when the step needs the end-of-step force (θ > 0).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct JacobianCache {
     key: Option<(u64, u64)>,
     jacobian: [[f64; 2]; 2],
 }
 
-/// Probes `backend` over a step `h` around predicted end velocities `predicted` and leaves it
-/// as it was: one probe step when `cache` holds the Jacobian for this (h, c1), three otherwise.
-pub fn probe_step_cached(
+impl JacobianCache {
+    /// The cached Jacobian for step `h` and damper `c1`, if any.
+    pub fn get(&self, h: f64, c1: f64) -> Option<[[f64; 2]; 2]> {
+        (self.key == Some((h.to_bits(), c1.to_bits()))).then_some(self.jacobian)
+    }
+
+    /// Stores the Jacobian of step `h` with damper `c1`.
+    pub fn insert(&mut self, h: f64, c1: f64, jacobian: [[f64; 2]; 2]) {
+        self.key = Some((h.to_bits(), c1.to_bits()));
+        self.jacobian = jacobian;
+    }
+}
+
+/// The end-of-step forces of `backend` over a step `h` at end velocities `v` (one probe step),
+/// leaving it as it was.
+pub fn probe_force(
     backend: &mut dyn ShockBackend,
     h: f64,
-    predicted: [f64; 2],
-    cache: &mut JacobianCache,
-) -> Result<StepResponse, PluginError> {
-    let key = (h.to_bits(), backend.c1().to_bits());
-    if cache.key == Some(key) {
-        let start = backend.mounts();
-        backend.save()?;
-        let r = backend.advance(h, end_mounts(&start, h, predicted[0], predicted[1]));
-        let out = backend.outputs();
-        backend.restore()?;
-        r?;
-        return Ok(StepResponse {
-            predicted,
-            force: [out.f_chassis, out.f_wheel],
-            jacobian: cache.jacobian,
-        });
-    }
-    let r = probe_step(backend, h, predicted)?;
-    *cache = JacobianCache {
-        key: Some(key),
-        jacobian: r.jacobian,
-    };
-    Ok(r)
+    v: [f64; 2],
+) -> Result<[f64; 2], PluginError> {
+    let start = backend.mounts();
+    backend.save()?;
+    let r = backend.advance(h, end_mounts(&start, h, v[0], v[1]));
+    let out = backend.outputs();
+    backend.restore()?;
+    r?;
+    Ok([out.f_chassis, out.f_wheel])
 }
 
 /// Probes `backend` over a step `h` around predicted end velocities `predicted` (three probe

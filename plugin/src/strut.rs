@@ -16,7 +16,7 @@
 
 use crate::backend::ShockBackend;
 use crate::kinematics::point_state;
-use crate::linearize::{implicitness, probe_step_cached, JacobianCache, StepResponse};
+use crate::linearize::{implicitness, probe_force, probe_step, JacobianCache, StepResponse};
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use suspension::shock::{MountMotion, ShockOutputs};
@@ -81,6 +81,7 @@ pub struct Strut {
     explicit_force: f64,
     theta: f64,
     jacobian_cache: JacobianCache,
+    last_anchor_c: Vector,
 }
 
 impl Strut {
@@ -136,6 +137,7 @@ impl Strut {
             explicit_force: 0.0,
             theta: 0.0,
             jacobian_cache: JacobianCache::default(),
+            last_anchor_c: m.anchor_c,
         })
     }
 
@@ -211,18 +213,36 @@ impl Strut {
         let m = self.geometry.measure(bodies)?;
         let start = self.backend.outputs();
         let predicted = [m.v_c, m.v_w];
-        self.response = probe_step_cached(
-            self.backend.as_mut(),
-            h,
-            predicted,
-            &mut self.jacobian_cache,
-        )?;
-        let r = &self.response;
+        let c1 = self.backend.c1();
+        let mut fresh = false;
+        let jacobian = match self.jacobian_cache.get(h, c1) {
+            Some(j) => j,
+            None => {
+                self.response = probe_step(self.backend.as_mut(), h, predicted)?;
+                self.jacobian_cache.insert(h, c1, self.response.jacobian);
+                fresh = true;
+                self.response.jacobian
+            }
+        };
         let mass = reduced_mass(bodies, self.geometry.chassis, self.geometry.wheel);
         let theta = match mass {
-            Some(m) => implicitness(h * (-r.jacobian[1][1]) / m),
+            Some(m) => implicitness(h * (-jacobian[1][1]) / m),
             None => 0.5,
         };
+        if !fresh {
+            // The end-of-step force is only needed where it carries weight (θ > 0).
+            let force = if theta > 0.0 {
+                probe_force(self.backend.as_mut(), h, predicted)?
+            } else {
+                [start.f_chassis, start.f_wheel]
+            };
+            self.response = StepResponse {
+                predicted,
+                force,
+                jacobian,
+            };
+        }
+        let r = &self.response;
         self.theta = theta;
         // Force over the step: (1 − θ)·f(start) + θ·f(end), the end affine in the velocities.
         let a_c = (1.0 - theta) * start.f_chassis + theta * r.force[0];
@@ -233,24 +253,23 @@ impl Strut {
             .ok_or_else(|| PluginError::InvalidHandle("strut joint removed".into()))?;
         let explicit_wheel;
         if damping > MIN_MOTOR_DAMPING {
-            // Wheel force = a_w + θ·J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity:
-            // a motor of damping −θ·J_ww and target velocity ṡ_p + a_w/(−θ·J_ww).
+            // Wheel force = a_w + θ·J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity. The
+            // constant part is applied as a force and the motor (damping −θ·J_ww, target
+            // velocity ṡ_p) carries only the deviation from the prediction, so that an
+            // unconverged Gauss–Seidel solve errs on that deviation, not on the whole force.
             let s_dot_p = predicted[1] - predicted[0];
-            let target = s_dot_p + a_w / damping;
             joint
                 .data
-                .set_motor(JointAxis::LinX, 0.0, target, 0.0, damping)
+                .set_motor(JointAxis::LinX, 0.0, s_dot_p, 0.0, damping)
                 .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
-            explicit_wheel = 0.0;
-            self.explicit_force = a_c + a_w;
         } else {
             joint
                 .data
                 .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
                 .set_motor_max_force(JointAxis::LinX, 0.0);
-            explicit_wheel = a_w;
-            self.explicit_force = a_c;
         }
+        explicit_wheel = a_w;
+        self.explicit_force = a_c;
         if let Some(c) = bodies.get_mut(self.geometry.chassis) {
             c.add_force_at_point(m.axis * self.explicit_force, m.anchor_c, true);
         }
@@ -266,7 +285,10 @@ impl Strut {
     pub(crate) fn finish(&mut self, bodies: &RigidBodySet, h: f64) -> Result<(), PluginError> {
         let m = self.geometry.measure(bodies)?;
         let start = self.backend.mounts();
-        let x_chassis = start.x_chassis + h * m.v_c;
+        // The chassis mount's displacement along the axis, from positions (rapier's position
+        // update is not exactly x + h·v' when constraints stabilise positions).
+        let x_chassis = start.x_chassis + (m.anchor_c - self.last_anchor_c).dot(m.axis);
+        self.last_anchor_c = m.anchor_c;
         let travel = self.design_s - m.s;
         self.backend.advance(
             h,

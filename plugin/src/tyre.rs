@@ -12,8 +12,11 @@
 //! ```
 //!
 //! with L the static load. The force applied over a step is `(1 − θ)·F_up(start) + θ·F_up(end)`
-//! ([`crate::linearize::implicitness`]): explicit where the step resolves the wheel hop (1 ms),
-//! implicit through the motor where it does not: the 28 Hz wheel hop is stable at 1/60 s.
+//! ([`crate::linearize::implicitness`], at least [`MIN_IMPLICITNESS`]): nearly explicit where the
+//! step resolves the wheel hop (1 ms), implicit where it does not: the 28 Hz wheel hop is stable
+//! at 1/60 s. The part that depends on the end velocity is carried by the motor (damping
+//! θ·(k3·h + c2), target velocity the current one), the rest is applied as a force, so that an
+//! unconverged Gauss–Seidel solve errs only on the velocity change over the step.
 //!
 //! Contact is decided before each step. For a wheel of mass m under the other forces F_o (held
 //! over the step), the implicit tyre force is `F_up = (A + B·v_free)/(1 − B·h/m)` with
@@ -28,6 +31,12 @@ use crate::terrain::Terrain;
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use std::sync::Arc;
+
+/// The least weight of the end-of-step force in the tyre. Fully explicit (θ = 0) the undamped
+/// wheel hop, coupled through the shock to the chassis and m3, gained energy slowly at 1 ms
+/// (+10 % over 60 s with c1 = c2 = 0); θ = 0.005 removes that growth at a numerical damping of
+/// about 2 % of Table 1's tyre damping.
+pub const MIN_IMPLICITNESS: f64 = 0.005;
 
 /// A tyre's constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -234,7 +243,7 @@ impl Tyre {
             static_load: load,
         } = self.params;
         let theta = if mass > 0.0 {
-            implicitness(h * (k * h + c) / mass)
+            implicitness(h * (k * h + c) / mass).max(MIN_IMPLICITNESS)
         } else {
             0.5
         };
@@ -249,9 +258,12 @@ impl Tyre {
             .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
         let mut explicit = 0.0;
         if contact && slope > 0.0 {
+            // F_up = (a − slope·v_free) − slope·(ṡ' − v_free): the first part as a force, the
+            // motor (damping slope, target velocity v_free) only for the deviation.
+            explicit = a - slope * s_dot;
             joint
                 .data
-                .set_motor(JointAxis::LinX, 0.0, a / slope, 0.0, slope)
+                .set_motor(JointAxis::LinX, 0.0, s_dot, 0.0, slope)
                 .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
         } else {
             joint

@@ -49,12 +49,11 @@ fn energy_does_not_grow_without_damping() {
                 "dt {dt}: energy grew from {e0} to {e_max} J"
             );
         } else {
-            // 1 ms: explicit (symplectic Euler) coupling: the measured energy oscillates with
-            // the wheel hop and m3 (free on k2 at c1 = 0); the mean drifts by well under 2 %
-            // (0.6 % measured over 60 s), reported in the README.
+            // 1 ms: nearly explicit coupling: the measured energy oscillates with the wheel hop
+            // within a step, so the test compares 10 s means; it must not grow.
             assert!(
-                last <= first * 1.02,
-                "dt {dt}: energy drifted up from {first} to {last} J"
+                last <= first,
+                "dt {dt}: energy grew from {first} to {last} J (10 s means)"
             );
         }
     }

@@ -117,3 +117,33 @@ fn fmi2_error_is_propagated_with_the_logged_message() {
     // The instance is still usable.
     rig.step().unwrap();
 }
+
+/// A 2 kg wheel makes the strut stiff for it at 1/60 s (with Table 1 the strut's stiffness
+/// number stays below 1 and it runs explicit): its implicit motor path (θ > 0, probing the
+/// end-of-step force every step) is used, stable, and the same in both backends.
+#[test]
+fn light_wheel_uses_the_implicit_strut_in_both_backends() {
+    let p = suspension::ChangingStiffnessParams {
+        m2: 2.0,
+        ..suspension::ChangingStiffnessParams::default()
+    };
+    for dt in [1e-3, 1.0 / 60.0] {
+        let mut a = common::native_rig_with(p, Step::default(), dt);
+        let mut b = common::fmu_rig_with(p, Step::default(), dt);
+        let (sa, sb) = (a.run(2.0).unwrap(), b.run(2.0).unwrap());
+        let theta = a.set.strut(a.strut()).unwrap().implicitness();
+        let d = max_diff(&sa, &sb);
+        let reference = common::core_series_with(p, &Step::default(), dt, 2.0, "z");
+        let (rms, peak) = common::rms_error(&sa, &reference);
+        println!(
+            "m2 = 2 kg, dt {dt:.6}: strut θ = {theta:.3}, native vs FMU {d:.3e} m, \
+             RMS error vs core {:.3} % of peak",
+            100.0 * rms / peak
+        );
+        assert!(d <= 1e-9, "dt {dt}: backends differ by {d:e} m");
+        assert!(rms / peak < 0.2, "dt {dt}: unstable or far off ({rms} m)");
+        if dt > 0.01 {
+            assert!(theta > 0.0, "the strut stayed explicit at 1/60 s");
+        }
+    }
+}

@@ -11,7 +11,15 @@ use suspension_rapier::{NativeShock, QuarterCarRig, RigOptions, RigSample, RoadP
 
 /// The rig with the native backend on `road` at step `dt`.
 pub fn native_rig<R: Road + 'static>(road: R, dt: f64) -> QuarterCarRig {
-    let p = ChangingStiffnessParams::default();
+    native_rig_with(ChangingStiffnessParams::default(), road, dt)
+}
+
+/// The rig with parameters `p` and the native backend on `road` at step `dt`.
+pub fn native_rig_with<R: Road + 'static>(
+    p: ChangingStiffnessParams,
+    road: R,
+    dt: f64,
+) -> QuarterCarRig {
     let opts = RigOptions {
         dt,
         ..RigOptions::default()
@@ -23,6 +31,18 @@ pub fn native_rig<R: Road + 'static>(road: R, dt: f64) -> QuarterCarRig {
 /// The core's standalone quarter car's z on the same grid.
 pub fn core_z(road: &dyn Road, dt: f64, t_end: f64) -> Vec<f64> {
     let p = ChangingStiffnessParams::default();
+    let model = ChangingStiffnessModel::new(p);
+    core_series_with(p, road, dt, t_end, "z")
+}
+
+/// The core's standalone quarter car with parameters `p`: the series `name` on the grid.
+pub fn core_series_with(
+    p: ChangingStiffnessParams,
+    road: &dyn Road,
+    dt: f64,
+    t_end: f64,
+    name: &str,
+) -> Vec<f64> {
     let model = ChangingStiffnessModel::new(p);
     let traj = simulate(
         &model,
@@ -36,7 +56,7 @@ pub fn core_z(road: &dyn Road, dt: f64, t_end: f64) -> Vec<f64> {
         None,
     )
     .unwrap();
-    traj.series("z")
+    traj.series(name)
 }
 
 /// RMS of the difference of the rig's z and `reference`, and the reference's peak |z|.
@@ -68,7 +88,15 @@ pub fn shock_fmu_path() -> std::path::PathBuf {
 
 /// The rig with the FMU backend on `road` at step `dt`.
 pub fn fmu_rig<R: Road + 'static>(road: R, dt: f64) -> QuarterCarRig {
-    let p = ChangingStiffnessParams::default();
+    fmu_rig_with(ChangingStiffnessParams::default(), road, dt)
+}
+
+/// The rig with parameters `p` and the FMU backend on `road` at step `dt`.
+pub fn fmu_rig_with<R: Road + 'static>(
+    p: ChangingStiffnessParams,
+    road: R,
+    dt: f64,
+) -> QuarterCarRig {
     let opts = RigOptions {
         dt,
         ..RigOptions::default()
