@@ -129,7 +129,7 @@ impl Experiment {
                 self.dt,
                 duration,
             )?;
-            let load = rc.static_load();
+            let load = Corner::ALL.map(|c| rc.static_load(c));
             let rec = run(&mut rc, duration)?;
             Some((rec, load))
         } else {
@@ -147,7 +147,7 @@ impl Experiment {
             shock_car: car_metrics(&ours, |c| loads[c.index()], Some(&quarter)),
             raycast_car: raycast
                 .as_ref()
-                .map(|(r, load)| car_metrics(r, |_| *load, Some(&quarter))),
+                .map(|(r, load)| car_metrics(r, |c| load[c.index()], Some(&quarter))),
         };
         Ok(Outcome {
             road,

@@ -72,6 +72,15 @@ struct Args {
     /// CSV road for the right track (csv scenario; default: the left one).
     #[arg(long)]
     road_csv_right: Option<PathBuf>,
+    /// Share of the sprung mass on the front axle (0.5: the decoupled car).
+    #[arg(long, default_value_t = 0.5)]
+    front_fraction: f64,
+    /// Dynamic index in pitch, I_pitch / (M·a·b) (1: the decoupled car).
+    #[arg(long, default_value_t = 1.0)]
+    pitch_index: f64,
+    /// Dynamic index in roll, I_roll / (M·(T/2)²) (1: the decoupled car).
+    #[arg(long, default_value_t = 1.0)]
+    roll_index: f64,
     /// Skip the ray-cast baseline.
     #[arg(long)]
     no_raycast: bool,
@@ -125,9 +134,16 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         BackendArg::Native => Backend::Native,
         BackendArg::Fmu => Backend::Fmu(args.fmu.clone().unwrap_or_else(Backend::default_fmu)),
     };
+    let car = CarParams {
+        front_fraction: args.front_fraction,
+        pitch_index: args.pitch_index,
+        roll_index: args.roll_index,
+        ..CarParams::decoupled()
+    };
+    car.validate()?;
     let exp = Experiment {
         scenario: spec,
-        car: CarParams::decoupled(),
+        car,
         damper: damper(&args)?,
         backend,
         dt: args.dt,

@@ -97,6 +97,8 @@ impl RaycastCar {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, -GRAVITY, 0.0);
         world.integration_parameters.dt = dt;
+        // One substep, like our car: with rapier's default of four, the controller's
+        // once-per-step impulse against per-substep gravity left this car 1.6 mm high at rest.
         world.integration_parameters.num_solver_iterations = 1;
 
         // Road from behind the rear axle to past the end of the run.
@@ -120,22 +122,24 @@ impl RaycastCar {
         world.bodies[chassis].recompute_mass_properties_from_colliders(&world.colliders);
 
         let k = Self::stiffness_per_mass(&car);
-        let static_compression = GRAVITY / (4.0 * k);
-        let rest = static_compression + Self::STATIC_LENGTH;
         let c = damper.value(0.0) / car.sprung_mass;
-        let tuning = WheelTuning {
-            suspension_stiffness: k,
-            suspension_compression: c,
-            suspension_damping: c,
-            max_suspension_travel: rest,
-            side_friction_stiffness: 1.0,
-            friction_slip: 10.5,
-            max_suspension_force: 1e9,
-        };
         let mut vehicle = DynamicRayCastVehicleController::new(chassis);
         let mut mounts = Vec::new();
         let mut design_wheel_height = [0.0; 4];
         for corner in Corner::ALL {
+            // Each ray spring carries its corner's sprung weight at STATIC_LENGTH.
+            let static_compression =
+                car.corner_sprung_mass(corner) * GRAVITY / (k * car.sprung_mass);
+            let rest = static_compression + Self::STATIC_LENGTH;
+            let tuning = WheelTuning {
+                suspension_stiffness: k,
+                suspension_compression: c,
+                suspension_damping: c,
+                max_suspension_travel: rest,
+                side_friction_stiffness: 1.0,
+                friction_slip: 10.5,
+                max_suspension_force: 1e9,
+            };
             let [x, y, z] = car.wheel_local(corner);
             let hard_point = Vector::new(x, y + Self::STATIC_LENGTH, z);
             vehicle.add_wheel(
@@ -187,9 +191,9 @@ impl RaycastCar {
         self.vehicle.update_vehicle(dt, queries);
     }
 
-    /// Static load on one ray wheel: a quarter of the chassis weight [N].
-    pub fn static_load(&self) -> f64 {
-        self.car.sprung_mass * GRAVITY / 4.0
+    /// Static load on the ray wheel of `corner`: its share of the chassis weight [N].
+    pub fn static_load(&self, corner: Corner) -> f64 {
+        self.car.corner_sprung_mass(corner) * GRAVITY
     }
 }
 
@@ -242,7 +246,7 @@ impl CarSim for RaycastCar {
                     damper_force: f64::NAN,
                     spring1_force: f64::NAN,
                     spring2_force: f64::NAN,
-                    tire_force: self.static_load() - normal,
+                    tire_force: self.static_load(corner) - normal,
                 },
                 road,
                 tyre_normal: normal,

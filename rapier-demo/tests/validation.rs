@@ -69,6 +69,40 @@ fn decoupled_car_matches_the_quarter_car_at_every_corner() {
     }
 }
 
+/// On a flat road the car stays at its design height (gravity, the shocks' preload and the
+/// tyres' static loads balance), at 1 ms and at 1/60 s.
+#[test]
+fn car_at_rest_on_a_flat_road_keeps_its_design_height() {
+    let mut spec = ScenarioSpec::new(ScenarioKind::BumpBoth);
+    spec.bump_height = 0.0;
+    spec.duration = 2.0;
+    for dt in [1e-3, 1.0 / 60.0] {
+        let out = outcome(spec.clone(), dt);
+        for c in Corner::ALL {
+            let tr = out.ours.corner(c);
+            let worst = peak(&tr.series("z")).max(peak(&tr.series("y")));
+            // 1 µm: a static-load mismatch of 1 N would sag the 5190 N/m spring by 0.2 mm.
+            assert!(worst < 1e-6, "dt = {dt}, {}: moved {worst} m", c.name());
+        }
+        assert!(peak(&out.ours.pitch).max(peak(&out.ours.roll)) < 1e-6);
+    }
+    // A coupled car (60 % on the front axle, pitch index 0.8) too, and its ray-cast twin.
+    let mut exp = Experiment::new(spec);
+    exp.car.front_fraction = 0.6;
+    exp.car.pitch_index = 0.8;
+    let out = exp.run().unwrap();
+    for rec in [&out.ours, out.raycast.as_ref().unwrap()] {
+        for c in Corner::ALL {
+            assert!(
+                peak(&rec.corner(c).series("z")) < 1e-6,
+                "coupled car {}",
+                c.name()
+            );
+        }
+        assert!(peak(&rec.pitch) < 1e-6, "coupled car pitches at rest");
+    }
+}
+
 /// The paper's 0.01 m step flings the wheels off the road for a moment: the plugin's slack tyre
 /// against the core's slack-tyre quarter car (exact airborne dynamics), still per corner.
 #[test]
