@@ -1,18 +1,19 @@
 //! One shock between a chassis body and a wheel body, along a prismatic joint's axis.
 //!
 //! Each step (see [`crate::SuspensionSet::step`]):
-//! 1. the end-of-step forces of the shock are probed as an affine function of the mounts' end
-//!    velocities ([`crate::linearize`]), around the current velocities;
+//! 1. the shock's end-of-step forces are an affine function of the mounts' end velocities: the
+//!    Jacobian is probed once per (step, c1) ([`crate::linearize`]), the force at the predicted
+//!    (current) velocities every step where it is needed;
 //! 2. the force applied over the step is `(1 − θ)·f(start) + θ·f(end)`, θ from the element's
 //!    stiffness number ([`crate::linearize::implicitness`]): 0 (explicit, no numerical
-//!    dissipation) at small steps, towards 1/2 at large ones;
-//! 3. the strut joint's `ForceBased` motor carries the wheel force with its dependence on the
-//!    relative velocity ṡ' = v_w' − v_c' (the stiff part: c1 and k1·h acting on the 12 kg wheel),
-//!    so rapier applies it implicitly; the motor puts the same force, reversed, on the chassis;
-//!    what the chassis should get beyond that (f_chassis + f_wheel = −m3·z̈1, m3's inertia) is
-//!    added as an explicit force at the chassis anchor;
+//!    dissipation) where the step resolves it, towards 1/2 where it does not;
+//! 3. its value at the predicted velocities is applied as forces on the chassis and wheel
+//!    anchors (they differ by m3's inertia: f_chassis + f_wheel = −m3·z̈1), and for θ > 0 the
+//!    strut joint's `ForceBased` motor carries the dependence on the relative velocity
+//!    ṡ' = v_w' − v_c' (the stiff part: c1 and k1·h acting on the wheel), damping
+//!    −θ·∂f_wheel/∂v_w around the predicted ṡ, so rapier applies it implicitly;
 //! 4. after the rigid-body step the backend advances its m3 state exactly over the mount motion
-//!    that actually happened, so no error accumulates in the shock itself.
+//!    that actually happened (measured from positions), so no error accumulates in the shock.
 
 use crate::backend::ShockBackend;
 use crate::kinematics::point_state;
@@ -78,7 +79,6 @@ pub struct Strut {
     design_s: f64,
     backend: Box<dyn ShockBackend>,
     response: StepResponse,
-    explicit_force: f64,
     theta: f64,
     jacobian_cache: JacobianCache,
     last_anchor_c: Vector,
@@ -134,7 +134,6 @@ impl Strut {
             design_s: m.s,
             backend,
             response: StepResponse::default(),
-            explicit_force: 0.0,
             theta: 0.0,
             jacobian_cache: JacobianCache::default(),
             last_anchor_c: m.anchor_c,
@@ -202,8 +201,7 @@ impl Strut {
             + 0.5 * p.m3 * o.z1_dot.powi(2)
     }
 
-    /// Probes the coming step and sets the motor and the explicit force (added to the chassis
-    /// by the caller, which resets forces once per body).
+    /// Sets the coming step's forces and motor (the caller has reset the bodies' forces once).
     pub(crate) fn prepare(
         &mut self,
         bodies: &mut RigidBodySet,
@@ -251,7 +249,6 @@ impl Strut {
         let joint = joints
             .get_mut(self.joint, true)
             .ok_or_else(|| PluginError::InvalidHandle("strut joint removed".into()))?;
-        let explicit_wheel;
         if damping > MIN_MOTOR_DAMPING {
             // Wheel force = a_w + θ·J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity. The
             // constant part is applied as a force and the motor (damping −θ·J_ww, target
@@ -268,15 +265,11 @@ impl Strut {
                 .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
                 .set_motor_max_force(JointAxis::LinX, 0.0);
         }
-        explicit_wheel = a_w;
-        self.explicit_force = a_c;
         if let Some(c) = bodies.get_mut(self.geometry.chassis) {
-            c.add_force_at_point(m.axis * self.explicit_force, m.anchor_c, true);
+            c.add_force_at_point(m.axis * a_c, m.anchor_c, true);
         }
-        if explicit_wheel != 0.0 {
-            if let Some(w) = bodies.get_mut(self.geometry.wheel) {
-                w.add_force_at_point(m.axis * explicit_wheel, m.anchor_w, true);
-            }
+        if let Some(w) = bodies.get_mut(self.geometry.wheel) {
+            w.add_force_at_point(m.axis * a_w, m.anchor_w, true);
         }
         Ok(())
     }
