@@ -31,7 +31,6 @@ pub fn native_rig_with<R: Road + 'static>(
 /// The core's standalone quarter car's z on the same grid.
 pub fn core_z(road: &dyn Road, dt: f64, t_end: f64) -> Vec<f64> {
     let p = ChangingStiffnessParams::default();
-    let model = ChangingStiffnessModel::new(p);
     core_series_with(p, road, dt, t_end, "z")
 }
 
