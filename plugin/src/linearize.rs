@@ -132,3 +132,44 @@ pub fn implicitness(n: f64) -> f64 {
         0.5
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::NativeShock;
+    use suspension::shock::ShockParams;
+
+    #[test]
+    fn implicitness_is_explicit_when_resolved_and_tends_to_one_half() {
+        assert_eq!(implicitness(0.5), 0.0);
+        assert_eq!(implicitness(1.0), 0.0);
+        assert!((implicitness(4.0) - 0.375).abs() < 1e-15);
+        assert!(implicitness(1e9) < 0.5 && implicitness(1e9) > 0.4999);
+        assert_eq!(implicitness(f64::INFINITY), 0.5);
+        // The margin: 2n·(1 − 2θ) ≤ 2 wherever θ > 0.
+        for n in [1.5, 3.0, 8.6, 100.0] {
+            assert!(2.0 * n * (1.0 - 2.0 * implicitness(n)) <= 2.0 + 1e-12);
+        }
+    }
+
+    #[test]
+    fn probed_response_is_exact_for_the_linear_shock() {
+        let params = ShockParams {
+            preload: 1962.0,
+            ..ShockParams::default()
+        };
+        let mut shock = NativeShock::new(params, 2239.2128).unwrap();
+        let h = 1.0 / 60.0;
+        let r = probe_step(&mut shock, h, [0.1, -0.2]).unwrap();
+        assert_eq!(shock.time(), 0.0, "probing moved the backend");
+        // Any other end velocities: the affine model equals a real step.
+        let v = [-0.3, 0.7];
+        let predicted = r.forces_at(v);
+        shock
+            .advance(h, end_mounts(&shock.mounts(), h, v[0], v[1]))
+            .unwrap();
+        let out = shock.outputs();
+        assert!((predicted[0] - out.f_chassis).abs() < 1e-9 * out.f_chassis.abs().max(1.0));
+        assert!((predicted[1] - out.f_wheel).abs() < 1e-9 * out.f_wheel.abs().max(1.0));
+    }
+}

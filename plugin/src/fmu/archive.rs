@@ -103,3 +103,28 @@ pub fn unpack(archive: &Path, root: Option<&Path>, limit: u64) -> Result<TempDir
     }
     Ok(dir)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::safe_relative_path;
+
+    #[test]
+    fn entry_names() {
+        assert_eq!(
+            safe_relative_path("binaries/linux64/a.so").unwrap(),
+            std::path::PathBuf::from("binaries/linux64/a.so")
+        );
+        assert!(safe_relative_path("./modelDescription.xml").is_ok());
+        for bad in [
+            "../x",
+            "a/../../x",
+            "/etc/passwd",
+            "\\\\server\\x",
+            "C:\\x",
+            "a/..",
+            "a\0b",
+        ] {
+            assert!(safe_relative_path(bad).is_err(), "{bad:?} accepted");
+        }
+    }
+}

@@ -240,3 +240,18 @@ fmi2_functions! {
     set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(Component, *const ValueReference, usize, *const c_int, *const f64) -> Status;
     do_step: "fmi2DoStep" => fn(Component, f64, f64, c_int) -> Status;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::format_message;
+    use std::ffi::CString;
+
+    #[test]
+    fn printf_subset() {
+        let s = CString::new("c1").unwrap();
+        let args = [s.as_ptr() as usize, (-3i64) as usize, 7];
+        // SAFETY: the %s argument is a valid C string.
+        let out = unsafe { format_message("%s = %d, %lu%% of %g", &args) };
+        assert_eq!(out, "c1 = -3, 7% of ?");
+    }
+}
