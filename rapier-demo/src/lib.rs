@@ -13,12 +13,14 @@
 //! - [`shock_car`]: the car in rapier on the plugin's shocks and tyres (native or FMU).
 //! - [`raycast_car`]: the same chassis on rapier's ray-cast vehicle controller.
 //! - [`record`]: what a run records, per corner, as the core's [`suspension::Trajectory`].
-//! - [`reference`]: the core's quarter car under each corner.
+//! - [`reference`](mod@reference): the core's quarter car under each corner.
 //! - [`report`]: metrics JSON, per-corner CSVs, SVG plots.
 //! - [`experiment`]: one scenario on all three models, with its outputs.
 //! - [`replay`]: the trajectory file for the three.js replay and a tiny static file server.
 
 #![warn(missing_docs)]
+// Units are written in brackets, `[m]`, `[N·s/m]`: they are not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod car;
 pub mod experiment;

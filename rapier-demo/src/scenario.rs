@@ -93,7 +93,7 @@ impl DamperSetting {
         }
     }
 
-    /// The same setting for the core's [`suspension::simulate`].
+    /// The same setting for the core's [`suspension::simulate()`].
     pub fn to_core(&self) -> DamperControl {
         match self {
             DamperSetting::Constant(c) => DamperControl::Constant(*c),
