@@ -143,6 +143,39 @@ fn bench(c: &mut Criterion) {
         group.bench_function("rapier joint motors only", |b| b.iter(|| motors.step()));
         group.finish();
     }
+
+    // A 2 kg wheel at 1/60 s: the strut is implicit (θ > 0), so every step probes the
+    // end-of-step force once (one save, advance, restore of the backend).
+    let light = ChangingStiffnessParams { m2: 2.0, ..p };
+    let opts = RigOptions {
+        dt: 1.0 / 60.0,
+        ..RigOptions::default()
+    };
+    let shock = QuarterCarRig::shock_params(&light, opts.gravity);
+    let mut group = c.benchmark_group("rig step (1/60 s, 2 kg wheel, implicit strut)");
+    let mut native = QuarterCarRig::new(
+        &light,
+        Box::new(NativeShock::new(shock, light.c1).unwrap()),
+        road(),
+        opts,
+    )
+    .unwrap();
+    group.bench_function("plugin, native backend", |b| {
+        b.iter(|| native.step().unwrap())
+    });
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    if let Ok(backend) = FmuShock::load(
+        &FmuShock::default_path(&root),
+        shock,
+        light.c1,
+        &FmuShockOptions::default(),
+    ) {
+        let mut fmu = QuarterCarRig::new(&light, Box::new(backend), road(), opts).unwrap();
+        group.bench_function("plugin, FMU backend", |b| b.iter(|| fmu.step().unwrap()));
+    }
+    let mut motors = MotorRig::new(&light, 1.0 / 60.0);
+    group.bench_function("rapier joint motors only", |b| b.iter(|| motors.step()));
+    group.finish();
 }
 
 criterion_group! {
