@@ -146,12 +146,26 @@ impl Model for QuarterCarFmu {
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
         let params = params_from(values);
         params.validate().map_err(|e| e.to_string())?;
-        let mut solver = QuarterCarSolver::new(
-            ChangingStiffnessModel::new(params),
-            params.c1,
-            SolverKind::Exact,
-        )
-        .map_err(|e| e.to_string())?;
+        // Same parameters: keep the solver and its cached discretisations (fmi2SetFMUstate
+        // reconfigures on every call; a fresh solver would redo the matrix exponential).
+        let mut solver = match self.solver.take() {
+            Some(mut s)
+                if ChangingStiffnessParams {
+                    c1: s.model().params.c1,
+                    ..params
+                } == s.model().params =>
+            {
+                s.reset();
+                s.set_damper(params.c1).map_err(|e| e.to_string())?;
+                s
+            }
+            _ => QuarterCarSolver::new(
+                ChangingStiffnessModel::new(params),
+                params.c1,
+                SolverKind::Exact,
+            )
+            .map_err(|e| e.to_string())?,
+        };
         solver
             .settle_on(values[VR_X as usize])
             .map_err(|e| e.to_string())?;

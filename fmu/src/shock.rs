@@ -90,8 +90,17 @@ impl Model for ShockFmu {
             preload: p(3),
         };
         params.validate().map_err(|e| e.to_string())?;
-        let mut shock = ChangingStiffnessShock::new(params, values[VR_C1 as usize])
-            .map_err(|e| e.to_string())?;
+        let c1 = values[VR_C1 as usize];
+        // Same parameters: keep the element and its cached discretisations (fmi2SetFMUstate
+        // reconfigures on every call; a fresh element would redo the matrix exponential).
+        let mut shock = match self.shock.take() {
+            Some(mut s) if *s.params() == params => {
+                s.reset();
+                s.set_c1(c1).map_err(|e| e.to_string())?;
+                s
+            }
+            _ => ChangingStiffnessShock::new(params, c1).map_err(|e| e.to_string())?,
+        };
         shock
             .set_mounts(mounts_from(values, None))
             .map_err(|e| e.to_string())?;
