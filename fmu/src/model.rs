@@ -36,3 +36,15 @@ pub fn model_for_guid(guid: &str) -> Option<Box<dyn Model>> {
         None
     }
 }
+
+/// The damper over a step with derivative `dc1`: it is held constant at its mid-step value and
+/// the step ends on its final value. Returns (mid, end) after checking both are positive.
+pub fn damper_ramp(c1: f64, dc1: f64, h: f64) -> Result<(f64, f64), String> {
+    let (c_mid, c_end) = (c1 + 0.5 * dc1 * h, c1 + dc1 * h);
+    for c in [c_mid, c_end] {
+        crate::variables::Range::Positive
+            .check(c)
+            .map_err(|e| format!("c1 extrapolated over the step: {e}"))?;
+    }
+    Ok((c_mid, c_end))
+}

@@ -198,13 +198,7 @@ impl Model for QuarterCarFmu {
         if dc1 == 0.0 {
             solver.advance(h, x_end, dx).map_err(|e| e.to_string())?;
         } else {
-            // The damper is constant over a step: take its mid-step value, end on the final one.
-            let (c_mid, c_end) = (c1 + 0.5 * dc1 * h, c1 + dc1 * h);
-            for c in [c_mid, c_end] {
-                Range::Positive
-                    .check(c)
-                    .map_err(|e| format!("c1 extrapolated over the step: {e}"))?;
-            }
+            let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
             let before = solver.snapshot();
             let run = |s: &mut Solver| -> Result<(), suspension::SolverError> {
                 s.set_damper(c_mid)?;
