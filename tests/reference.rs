@@ -258,3 +258,44 @@ fn cubic_hold_is_exact_for_a_step_and_a_piecewise_linear_road() {
         "FOH vs cubic on a piecewise-linear road: {diff:e}"
     );
 }
+
+#[test]
+fn a_step_inside_a_solver_step_is_split_there_exactly() {
+    // Step at t = 13.7 ms. At dt = 0.1 ms it lands on a sample; at dt = 1 ms it falls inside a
+    // step, which the solver splits. Both must equal the t = 0 step shifted by 13.7 ms.
+    let model = ChangingStiffnessModel::default();
+    let c1 = model.params.c1;
+    let run = |road: &Step, dt: f64| {
+        simulate(
+            &model,
+            road,
+            &RunOptions {
+                t_end: 1.0,
+                dt,
+                solver: SolverKind::Exact,
+            },
+            DamperControl::Constant(c1),
+            None,
+        )
+        .unwrap()
+        .series("z")
+    };
+    let at_zero = run(&Step::default(), 1e-4);
+    let late = Step {
+        amplitude: 0.01,
+        time: 0.0137,
+    };
+    let fine = run(&late, 1e-4);
+    let coarse = run(&late, 1e-3);
+    let mut worst: f64 = 0.0;
+    for k in 0..1000 {
+        let t_index = k * 10; // fine index of coarse sample k
+        if t_index >= 137 {
+            worst = worst.max((fine[t_index] - at_zero[t_index - 137]).abs());
+            worst = worst.max((coarse[k] - at_zero[t_index - 137]).abs());
+        } else {
+            assert_eq!(coarse[k], 0.0);
+        }
+    }
+    assert!(worst < 1e-13, "{worst:e}");
+}
