@@ -14,6 +14,8 @@ use std::path::{Component, Path, PathBuf};
 pub const REPLAY_RATE: f64 = 60.0;
 /// Road sample spacing in the replay file [m].
 pub const ROAD_SPACING: f64 = 0.05;
+/// Read and write timeout of one connection of [`ReplayServer`].
+pub const CONNECTION_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// The car's dimensions for drawing.
 #[derive(Debug, Clone, Serialize)]
@@ -211,11 +213,21 @@ impl ReplayServer {
         Ok(local)
     }
 
-    /// Serves requests on `listener` forever, one at a time.
+    /// Serves requests on `listener` forever, each connection on its own thread with read and
+    /// write timeouts ([`CONNECTION_TIMEOUT`]): an idle connection (a browser's preconnect that
+    /// never sends a request) neither blocks other requests nor holds a thread for long.
     pub fn serve_on(&self, listener: TcpListener) {
         for stream in listener.incoming().flatten() {
-            // A broken connection only affects that request.
-            let _ = self.handle(stream);
+            let server = self.clone();
+            std::thread::spawn(move || {
+                // A broken or idle connection only affects that request.
+                let timeouts = stream
+                    .set_read_timeout(Some(CONNECTION_TIMEOUT))
+                    .and_then(|()| stream.set_write_timeout(Some(CONNECTION_TIMEOUT)));
+                if timeouts.is_ok() {
+                    let _ = server.handle(stream);
+                }
+            });
         }
     }
 }
@@ -244,5 +256,42 @@ mod tests {
         );
         assert_eq!(s.resolve("/../etc/passwd"), None);
         assert_eq!(s.resolve("/a/../../b"), None);
+    }
+
+    /// GET `path` from `addr` on a fresh connection; the whole response.
+    fn get(addr: SocketAddr, path: &str) -> String {
+        use std::io::Read;
+        let mut c = TcpStream::connect(addr).unwrap();
+        c.set_read_timeout(Some(std::time::Duration::from_secs(3)))
+            .unwrap();
+        write!(c, "GET {path} HTTP/1.1\r\nHost: x\r\n\r\n").unwrap();
+        let mut out = String::new();
+        c.read_to_string(&mut out).expect("a response within 3 s");
+        out
+    }
+
+    #[test]
+    fn an_idle_connection_does_not_block_the_next_request() {
+        let dir = std::env::temp_dir().join(format!("rapier-demo-server-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("index.html"), "hello").unwrap();
+        let addr = ReplayServer {
+            root: dir.clone(),
+            trajectory: None,
+        }
+        .spawn("127.0.0.1:0")
+        .unwrap();
+        // A preconnect: open, send nothing, keep it open. Another with half a request line.
+        let idle = TcpStream::connect(addr).unwrap();
+        let mut half = TcpStream::connect(addr).unwrap();
+        write!(half, "GET /ind").unwrap();
+        let t0 = std::time::Instant::now();
+        let body = get(addr, "/");
+        assert!(body.starts_with("HTTP/1.1 200 OK"), "{body}");
+        assert!(body.ends_with("hello"), "{body}");
+        assert!(get(addr, "/missing").starts_with("HTTP/1.1 404"));
+        assert!(t0.elapsed() < std::time::Duration::from_secs(2));
+        drop((idle, half));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
