@@ -8,7 +8,8 @@ const file = params.get('file') || 'trajectory.json';
 const frozen = params.has('t') ? parseFloat(params.get('t')) : null;
 const hud = document.getElementById('hud');
 
-// Colours the screenshot test looks for: the chassis body is CHASSIS_RGB, unlit.
+// Colours the screenshot test looks for (tests/replay.rs): the chassis body and the wheels are
+// unlit, so these are their exact colours on screen.
 const CHASSIS = 0xd01c1c;
 const WHEEL = 0x202020;
 
@@ -80,7 +81,7 @@ async function main() {
   const wheels = [];
   for (let i = 0; i < 4; i++) {
     const w = new THREE.Mesh(new THREE.CylinderGeometry(car.wheel_radius, car.wheel_radius, 0.22, 24),
-      new THREE.MeshLambertMaterial({ color: WHEEL }));
+      new THREE.MeshBasicMaterial({ color: WHEEL }));
     w.rotation.x = Math.PI / 2;
     scene.add(w);
     wheels.push(w);
