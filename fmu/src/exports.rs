@@ -47,15 +47,23 @@ unsafe fn with(c: Fmi2Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) ->
         Err(_) => guard(Fmi2Status::Error, || {
             (*ptr).error(
                 "fmi2",
-                "internal error (caught panic); the call had no effect",
+                "internal error (caught panic); the instance may be inconsistent: restore a \
+                 saved state, fmi2Reset or free it",
             )
         }),
     }
 }
 
-/// Builds a slice from a C array, checking NULL (an empty array may be NULL).
+/// Longest array an importer may pass: far above any real call, far below the
+/// `isize::MAX` bytes `from_raw_parts` requires (a nonsense `nvr` such as `(size_t)-1` is
+/// refused instead of being undefined behaviour).
+const MAX_ARRAY: usize = 1 << 24;
+
+/// Builds a slice from a C array, checking NULL (an empty array may be NULL) and the length.
 unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], String> {
-    if n == 0 {
+    if n > MAX_ARRAY {
+        Err(format!("array length {n} is not plausible"))
+    } else if n == 0 {
         Ok(&[])
     } else if p.is_null() {
         Err("NULL array pointer".into())
@@ -65,7 +73,9 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], String> {
 }
 
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], String> {
-    if n == 0 {
+    if n > MAX_ARRAY {
+        Err(format!("array length {n} is not plausible"))
+    } else if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
         Err("NULL array pointer".into())
@@ -86,8 +96,8 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// `fmi2Instantiate`: NULL (with the reason logged) for a wrong GUID, an empty name, a
-/// Model-Exchange request or NULL callbacks.
+/// `fmi2Instantiate`: NULL (with the reason logged) for a wrong GUID, an empty name or a
+/// Model-Exchange request; NULL, unlogged, for NULL callbacks (there is no logger to log to).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: Fmi2String,

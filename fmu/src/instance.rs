@@ -603,6 +603,12 @@ impl Instance {
         if m != model.len() as f64 || !time.is_finite() || !start.is_finite() {
             return Err(bad());
         }
+        // A configured model exactly when past instantiation; a stop time after the time.
+        if model.is_empty() != (mode == Mode::Instantiated)
+            || stop.is_some_and(|s| !s.is_finite() || s < start || s + time_tolerance(s) < time)
+        {
+            return Err(bad());
+        }
         for (var, &v) in self.info.variables.iter().zip(&values) {
             if var.causality != Causality::Output {
                 var.range

@@ -170,7 +170,7 @@ impl Model for QuarterCarFmu {
             .settle_on(values[VR_X as usize])
             .map_err(|e| e.to_string())?;
         self.solver = Some(solver);
-        Ok(())
+        self.check_finite()
     }
 
     fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
@@ -191,28 +191,23 @@ impl Model for QuarterCarFmu {
     }
 
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
-        let solver = self.solver.as_mut().ok_or("model not configured")?;
-        let (x, dx) = (values[VR_X as usize], derivatives[VR_X as usize]);
-        let (c1, dc1) = (values[VR_C1 as usize], derivatives[VR_C1 as usize]);
-        let x_end = x + dx * h;
-        if dc1 == 0.0 {
-            solver.advance(h, x_end, dx).map_err(|e| e.to_string())?;
-        } else {
-            let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
-            let before = solver.snapshot();
-            let run = |s: &mut Solver| -> Result<(), suspension::SolverError> {
-                s.set_damper(c_mid)?;
-                s.advance(h, x_end, dx)?;
-                s.set_damper(c_end)
-            };
-            if let Err(e) = run(solver) {
-                solver.restore(&before).map_err(|e| e.to_string())?;
-                return Err(e.to_string());
+        let before = self
+            .solver
+            .as_ref()
+            .ok_or("model not configured")?
+            .snapshot();
+        let inputs = (values[VR_X as usize], values[VR_C1 as usize]);
+        let result = self
+            .step_inner(h, values, derivatives)
+            .and_then(|()| self.check_finite());
+        if result.is_err() {
+            if let Some(s) = self.solver.as_mut() {
+                s.restore(&before).map_err(|e| e.to_string())?;
             }
-            values[VR_C1 as usize] = c_end;
+            values[VR_X as usize] = inputs.0;
+            values[VR_C1 as usize] = inputs.1;
         }
-        values[VR_X as usize] = x_end;
-        Ok(())
+        result
     }
 
     fn save(&self) -> Vec<f64> {
@@ -247,5 +242,55 @@ impl Model for QuarterCarFmu {
             time: data[9],
         };
         solver.restore(&snap).map_err(|e| e.to_string())
+    }
+}
+
+impl QuarterCarFmu {
+    /// The step itself; [`Model::do_step`] wraps it with the finiteness check and rollback.
+    fn step_inner(
+        &mut self,
+        h: f64,
+        values: &mut [f64],
+        derivatives: &[f64],
+    ) -> Result<(), String> {
+        let solver = self.solver.as_mut().ok_or("model not configured")?;
+        let (x, dx) = (values[VR_X as usize], derivatives[VR_X as usize]);
+        let (c1, dc1) = (values[VR_C1 as usize], derivatives[VR_C1 as usize]);
+        let x_end = x + dx * h;
+        if dc1 == 0.0 {
+            solver.advance(h, x_end, dx).map_err(|e| e.to_string())?;
+        } else {
+            let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
+            let before = solver.snapshot();
+            let run = |s: &mut Solver| -> Result<(), suspension::SolverError> {
+                s.set_damper(c_mid)?;
+                s.advance(h, x_end, dx)?;
+                s.set_damper(c_end)
+            };
+            if let Err(e) = run(solver) {
+                solver.restore(&before).map_err(|e| e.to_string())?;
+                return Err(e.to_string());
+            }
+            values[VR_C1 as usize] = c_end;
+        }
+        values[VR_X as usize] = x_end;
+        Ok(())
+    }
+
+    /// Refuses a state or outputs that are not finite (parameters or a step size beyond the
+    /// model's numerical range, e.g. m1 = 1e-300): the caller rolls back.
+    fn check_finite(&self) -> Result<(), String> {
+        let solver = self.solver.as_ref().ok_or("model not configured")?;
+        let finite = solver.state().iter().all(|v| v.is_finite())
+            && solver.outputs().values().iter().all(|v| v.is_finite());
+        if finite {
+            Ok(())
+        } else {
+            Err(
+                "the model's state or outputs would not be finite (parameters or step size \
+                 beyond its numerical range); nothing was changed"
+                    .into(),
+            )
+        }
     }
 }

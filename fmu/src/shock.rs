@@ -106,7 +106,7 @@ impl Model for ShockFmu {
             .map_err(|e| e.to_string())?;
         shock.settle();
         self.shock = Some(shock);
-        Ok(())
+        self.check_finite()
     }
 
     fn set_input(&mut self, vr: u32, value: f64, _derivative: f64) -> Result<(), String> {
@@ -140,30 +140,24 @@ impl Model for ShockFmu {
     }
 
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
-        let shock = self.shock.as_mut().ok_or("model not configured")?;
-        let end = mounts_from(values, Some((derivatives, h)));
-        let (c1, dc1) = (values[VR_C1 as usize], derivatives[VR_C1 as usize]);
-        if dc1 == 0.0 {
-            shock.advance(h, end).map_err(|e| e.to_string())?;
-        } else {
-            let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
-            let before = shock.snapshot();
-            let run = |s: &mut ChangingStiffnessShock| -> Result<(), suspension::SolverError> {
-                s.set_c1(c_mid)?;
-                s.advance(h, end)?;
-                s.set_c1(c_end)
-            };
-            if let Err(e) = run(shock) {
-                shock.restore(&before).map_err(|e| e.to_string())?;
-                return Err(e.to_string());
+        let before = self
+            .shock
+            .as_ref()
+            .ok_or("model not configured")?
+            .snapshot();
+        let first = VR_C1 as usize;
+        let mut inputs = [0.0; 5];
+        inputs.copy_from_slice(&values[first..first + 5]);
+        let result = self
+            .step_inner(h, values, derivatives)
+            .and_then(|()| self.check_finite());
+        if result.is_err() {
+            if let Some(s) = self.shock.as_mut() {
+                s.restore(&before).map_err(|e| e.to_string())?;
             }
-            values[VR_C1 as usize] = c_end;
+            values[first..first + 5].copy_from_slice(&inputs);
         }
-        values[VR_X_CHASSIS as usize] = end.x_chassis;
-        values[VR_X_CHASSIS as usize + 1] = end.v_chassis;
-        values[VR_X_CHASSIS as usize + 2] = end.x_wheel;
-        values[VR_X_CHASSIS as usize + 3] = end.v_wheel;
-        Ok(())
+        result
     }
 
     fn save(&self) -> Vec<f64> {
@@ -207,5 +201,67 @@ impl Model for ShockFmu {
             time: data[7],
         };
         shock.restore(&snap).map_err(|e| e.to_string())
+    }
+}
+
+impl ShockFmu {
+    /// The step itself; [`Model::do_step`] wraps it with the finiteness check and rollback.
+    fn step_inner(
+        &mut self,
+        h: f64,
+        values: &mut [f64],
+        derivatives: &[f64],
+    ) -> Result<(), String> {
+        let shock = self.shock.as_mut().ok_or("model not configured")?;
+        let end = mounts_from(values, Some((derivatives, h)));
+        let (c1, dc1) = (values[VR_C1 as usize], derivatives[VR_C1 as usize]);
+        if dc1 == 0.0 {
+            shock.advance(h, end).map_err(|e| e.to_string())?;
+        } else {
+            let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
+            let before = shock.snapshot();
+            let run = |s: &mut ChangingStiffnessShock| -> Result<(), suspension::SolverError> {
+                s.set_c1(c_mid)?;
+                s.advance(h, end)?;
+                s.set_c1(c_end)
+            };
+            if let Err(e) = run(shock) {
+                shock.restore(&before).map_err(|e| e.to_string())?;
+                return Err(e.to_string());
+            }
+            values[VR_C1 as usize] = c_end;
+        }
+        values[VR_X_CHASSIS as usize] = end.x_chassis;
+        values[VR_X_CHASSIS as usize + 1] = end.v_chassis;
+        values[VR_X_CHASSIS as usize + 2] = end.x_wheel;
+        values[VR_X_CHASSIS as usize + 3] = end.v_wheel;
+        Ok(())
+    }
+
+    /// Refuses a state or outputs that are not finite (parameters or a step size beyond the
+    /// element's numerical range): the caller rolls back.
+    fn check_finite(&self) -> Result<(), String> {
+        let shock = self.shock.as_ref().ok_or("model not configured")?;
+        let o = shock.outputs();
+        let finite = shock.state().iter().all(|v| v.is_finite())
+            && [
+                o.f_chassis,
+                o.f_wheel,
+                o.z1,
+                o.z1_dot,
+                o.damper_force,
+                o.travel,
+            ]
+            .iter()
+            .all(|v| v.is_finite());
+        if finite {
+            Ok(())
+        } else {
+            Err(
+                "the element's state or outputs would not be finite (parameters or step size \
+                 beyond its numerical range); nothing was changed"
+                    .into(),
+            )
+        }
     }
 }

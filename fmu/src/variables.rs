@@ -305,13 +305,19 @@ impl ModelInfo {
                  description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>\n",
                 vr + 1,
                 v.name,
-                escape(v.description),
+                escape(&match (v.causality, v.range) {
+                    (Causality::Output, _) => v.description.to_string(),
+                    (_, Range::Positive) => format!("{} (must be > 0)", v.description),
+                    _ => v.description.to_string(),
+                }),
                 v.causality.as_str(),
                 v.causality.variability()
             ));
+            // FMI's min is inclusive: a strictly positive variable gets no min (0 is refused) and
+            // says so in its description instead.
             let min = match (v.causality, v.range) {
-                (Causality::Output, _) | (_, Range::Finite) => String::new(),
-                (_, Range::NonNegative | Range::Positive) => " min=\"0.0\"".to_string(),
+                (Causality::Output, _) | (_, Range::Finite | Range::Positive) => String::new(),
+                (_, Range::NonNegative) => " min=\"0.0\"".to_string(),
             };
             let start = v
                 .start

@@ -262,11 +262,167 @@ fn non_finite_inputs_are_refused_and_leave_the_state_untouched() {
     }
     f.assert_error("only order 1");
     assert_eq!(f.serialize(), before);
-    // Parameters in initialization mode are checked the same way.
+    // Parameters are checked the same way, before initialization …
     let g = Fmu::quarter_car(&api);
     assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[-1.0]), ERR);
     g.assert_error("`m1` = -1 is not positive");
     assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[f64::NAN]), ERR);
+    // … and in initialization mode, where a good one reconfigures the model and a bad one
+    // leaves it as it was.
+    assert_eq!(g.setup(0.0, None), OK);
+    assert_eq!(g.enter(), OK);
+    let before = g.serialize();
+    assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[-1.0]), ERR);
+    g.assert_error("`m1` = -1 is not positive");
+    assert_eq!(g.serialize(), before);
+    assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[250.0]), OK);
+    assert_eq!(g.get(&[VR_FIRST_PARAMETER]).1, vec![250.0]);
+    assert_eq!(g.exit(), OK);
+}
+
+#[test]
+fn values_that_would_make_the_state_non_finite_are_refused_and_rolled_back() {
+    let api = Fmi2::load();
+    // Tiny masses pass the range check (positive) but overflow the dynamics: whatever happens,
+    // the FMU never answers fmi2OK with a non-finite output, and it refuses at the latest at
+    // the first step.
+    for m1 in [1e-300, 1e-310] {
+        let f = Fmu::quarter_car(&api);
+        assert_eq!(f.set(&[VR_FIRST_PARAMETER], &[m1]), OK);
+        assert_eq!(f.setup(0.0, None), OK);
+        assert_eq!(f.set(&[VR_X], &[0.01]), OK);
+        let mut refused = f.enter() != OK || f.exit() != OK;
+        let mut t = 0.0;
+        while !refused && t < 0.1 {
+            refused = f.step(t, H) != OK;
+            if !refused {
+                assert!(
+                    outputs(&f).iter().all(|v| v.is_finite()),
+                    "m1 = {m1}: NaN with fmi2OK"
+                );
+            }
+            t += H;
+        }
+        if refused {
+            f.assert_error("would not be finite");
+        }
+    }
+    // Huge dampers and steps: a step either succeeds with finite outputs or is refused with
+    // the instance unchanged, never fmi2OK with NaN.
+    let mut refusals = 0;
+    for (c1, h) in [(1e300, H), (2239.2128, 1e300), (1e300, 1e300), (1e12, 1e8)] {
+        let g = Fmu::quarter_car(&api);
+        g.init();
+        assert_eq!(g.set(&[VR_X], &[0.01]), OK);
+        assert_eq!(g.step(0.0, H), OK);
+        assert_eq!(g.set(&[VR_C1], &[c1]), OK);
+        let before = g.serialize();
+        if g.step(H, h) == OK {
+            assert!(
+                outputs(&g).iter().all(|v| v.is_finite()),
+                "c1 {c1}, h {h}: NaN with OK"
+            );
+        } else {
+            refusals += 1;
+            g.assert_error("would not be finite");
+            assert_eq!(g.serialize(), before);
+            assert!(outputs(&g).iter().all(|v| v.is_finite()));
+        }
+    }
+    // The Shock FMU guards its element the same way.
+    for (x, c1) in [(1e300, 2239.2128), (0.01, 1e300)] {
+        let s = Fmu::shock(&api);
+        s.init();
+        assert_eq!(s.set(&[0, 1], &[c1, x]), OK);
+        let before = s.serialize();
+        if s.step(0.0, H) == OK {
+            assert!(
+                s.all().iter().all(|v| v.is_finite()),
+                "shock x {x}: NaN with OK"
+            );
+        } else {
+            refusals += 1;
+            s.assert_error("would not be finite");
+            assert_eq!(s.serialize(), before);
+        }
+    }
+    assert!(refusals > 0, "no extreme step reached the guard");
+}
+
+#[test]
+fn null_pointers_and_implausible_lengths_are_errors() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let null_i: *const std::ffi::c_int = std::ptr::null();
+    let null_f: *const f64 = std::ptr::null();
+    unsafe {
+        let vr = [VR_X];
+        assert_eq!(
+            (api.fmi2SetRealInputDerivatives)(f.c, vr.as_ptr(), 1, null_i, [1.0].as_ptr()),
+            ERR
+        );
+        assert_eq!(
+            (api.fmi2SetRealInputDerivatives)(f.c, vr.as_ptr(), 1, [1].as_ptr(), null_f),
+            ERR
+        );
+        // A nonsense length is refused, not turned into a slice.
+        let mut out = [0.0f64; 1];
+        assert_eq!(
+            (api.fmi2GetReal)(f.c, vr.as_ptr(), usize::MAX, out.as_mut_ptr()),
+            ERR
+        );
+        f.assert_error("not plausible");
+        let mut st: *mut c_void = std::ptr::null_mut();
+        assert_eq!((api.fmi2GetFMUstate)(f.c, &mut st), OK);
+        assert_eq!(
+            (api.fmi2SerializedFMUstateSize)(f.c, st, std::ptr::null_mut()),
+            ERR
+        );
+        let mut n = 0usize;
+        assert_eq!((api.fmi2SerializedFMUstateSize)(f.c, st, &mut n), OK);
+        assert_eq!(
+            (api.fmi2SerializeFMUstate)(f.c, st, std::ptr::null_mut(), n),
+            ERR
+        );
+        let mut small = vec![0u8; n - 1];
+        assert_eq!(
+            (api.fmi2SerializeFMUstate)(f.c, st, small.as_mut_ptr() as *mut c_char, n - 1),
+            ERR
+        );
+        assert_eq!((api.fmi2FreeFMUstate)(f.c, &mut st), OK);
+        assert_eq!((api.fmi2SetDebugLogging)(f.c, 1, 2, std::ptr::null()), ERR);
+    }
+    // Still usable after all of that.
+    assert_eq!(f.step(0.0, H), OK);
+}
+
+#[test]
+fn forged_states_with_inconsistent_modes_are_refused() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let fresh = f.serialize(); // Instantiated: no model data
+    f.init();
+    assert_eq!(f.step(0.0, H), OK);
+    let stepping = f.serialize();
+    // Take the stepping state's header (mode) onto the fresh state's body: a StepComplete
+    // state without a model. Recompute the checksum as a forger would.
+    let forge = |mut b: Vec<u8>, mode_from: &[u8]| {
+        let header = 32;
+        b[header..header + 8].copy_from_slice(&mode_from[header..header + 8]);
+        let body = b.len() - 16;
+        let sum = suspension_fmu::variables::fnv1a_128(&b[..body]).to_le_bytes();
+        b[body..].copy_from_slice(&sum);
+        b
+    };
+    let forged = forge(fresh.clone(), &stepping);
+    let before = f.serialize();
+    assert_eq!(f.restore(&forged), ERR);
+    f.assert_error("inconsistent");
+    assert_eq!(f.serialize(), before);
+    // The genuine states restore.
+    assert_eq!(f.restore(&fresh), OK);
+    assert_eq!(f.restore(&stepping), OK);
 }
 
 #[test]

@@ -25,7 +25,18 @@ QC = FMU_DIR / "ChangingStiffnessQuarterCar.fmu"
 SHOCK = FMU_DIR / "ChangingStiffnessShock.fmu"
 OUTPUTS = ["z", "z_dot", "z_ddot", "y", "y_dot", "z1", "z1_dot", "travel",
            "damper_force", "spring1_force", "spring2_force", "tire_force"]
-C2 = 100.0   # tyre damping (Table 1): tire_force carries c2·ẋ
+
+
+def _start_value(fmu, name):
+    """The start value the FMU's model description declares for `name`."""
+    from fmpy import read_model_description
+    for v in read_model_description(str(fmu)).modelVariables:
+        if v.name == name:
+            return float(v.start)
+    raise KeyError(name)
+
+
+C2 = _start_value(QC, "c2") if QC.exists() else math.nan  # tire_force carries c2·ẋ
 DT = 1e-3
 EXACT = 1e-9  # with input derivatives: relative to each output's peak
 
@@ -163,12 +174,20 @@ def _zoh_tolerance(core, names):
     return tol
 
 
-def _check_held(fmu, core, label):
-    names = ["z", "z_dot", "y", "z1", "travel", "spring1_force", "spring2_force"]
+def _check_held(fmu, core, xdot_core, label):
+    """Every output of a held-road run within the hold's own error. tire_force carries c2·ẋ,
+    and a held road has ẋ = 0 over each step while the core's road moves: that term is removed
+    from both (as in `_check_exact`) and the rest is held to the same bound."""
+    names = [n for n in OUTPUTS if n != "tire_force"]
     errs = max_rel(fmu, core, names)
     tol = _zoh_tolerance(core, names)
-    print(label, {n: (errs[n], tol[n]) for n in names})
-    for n in names:
+    corrected = {"tire_force": _tire_corrected(core, xdot_core)}
+    tire_tol = _zoh_tolerance(corrected, ["tire_force"])["tire_force"]
+    a, b = fmu["tire_force"], corrected["tire_force"]
+    errs["tire_force (c2·ẋ removed)"] = float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+    tol["tire_force (c2·ẋ removed)"] = tire_tol
+    print(label, {n: (errs[n], tol[n]) for n in errs})
+    for n in errs:
         assert errs[n] < tol[n], (n, errs[n], tol[n])
     # And the held run is measurably not exact (the tolerance is not vacuous).
     assert max(errs.values()) > 100 * EXACT
@@ -187,7 +206,7 @@ def test_sine_road_matches_core(tmp):
     xdot_core = amp * 2 * np.pi * f * np.cos(2 * np.pi * f * core["time"])
     _check_exact(fmu, core, xdot_fmu, xdot_core, "sine, derivatives")
     held = on_grid(simulate_qc(sig, t_end, False), n)
-    _check_held(held, core, "sine, held")
+    _check_held(held, core, xdot_core, "sine, held")
 
 
 def test_csv_road_matches_core(tmp):
@@ -216,7 +235,7 @@ def test_csv_road_matches_core(tmp):
     left[0] = 0.0
     _check_exact(fmu, core, left, right, "csv, derivatives")
     held = on_grid(simulate_qc(sig, t_end, False), n)
-    _check_held(held, core, "csv, held")
+    _check_held(held, core, right, "csv, held")
 
 
 @pytest.mark.parametrize("derivatives", [True, False])

@@ -27,9 +27,9 @@ fn run() -> Result<(), String> {
     let target = profile_dir.parent().ok_or("no target directory")?;
     let out = target.join("fmu");
     let md_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
+    // Check (or refresh) the checked-in descriptions before writing any archive: a stale copy
+    // must not leave freshly written FMUs behind.
     for info in suspension_fmu::models() {
-        let p = suspension_fmu::package::write_fmu(info, &so, &out).map_err(|e| e.to_string())?;
-        println!("wrote {}", p.display());
         let md = md_dir.join(format!("{}.xml", info.identifier));
         let text = info.model_description();
         if std::fs::read_to_string(&md).ok().as_deref() != Some(text.as_str()) {
@@ -43,6 +43,10 @@ fn run() -> Result<(), String> {
             std::fs::write(&md, text).map_err(|e| e.to_string())?;
             println!("updated {}", md.display());
         }
+    }
+    for info in suspension_fmu::models() {
+        let p = suspension_fmu::package::write_fmu(info, &so, &out).map_err(|e| e.to_string())?;
+        println!("wrote {}", p.display());
     }
     Ok(())
 }
