@@ -16,6 +16,7 @@
 //! | unsprung mass per corner m2, shock mass m3 | 12 kg, 1 kg |
 //! | wheel radius (drawing and ray length) | 0.30 m |
 
+use suspension::params::GRAVITY;
 use suspension::ChangingStiffnessParams;
 
 /// One of the four corners.
@@ -212,9 +213,18 @@ impl CarParams {
         }
     }
 
-    /// Static load on the tyre of `corner`: sprung share, unsprung mass and shock mass [N].
+    /// Static load on the tyre of `corner`: sprung share, unsprung mass and shock mass,
+    /// (m1 + m2 + m3)·g, the core's quarter-car figure [N]. The one definition the car's tyres,
+    /// its shocks' preload ([`Self::shock_preload`]), its metrics and its plots use.
     pub fn static_tire_load(&self, corner: Corner) -> f64 {
         self.quarter_car(corner).static_tire_load()
+    }
+
+    /// Preload of the main spring of `corner`: everything the tyre carries above the wheel,
+    /// sprung share and shock mass, (m1 + m3)·g = [`Self::static_tire_load`] − m2·g [N]. At rest
+    /// the damper carries nothing, so the k2 branch hands m3's weight to the chassis mount.
+    pub fn shock_preload(&self, corner: Corner) -> f64 {
+        self.static_tire_load(corner) - self.corner.m2 * GRAVITY
     }
 }
 

@@ -16,7 +16,7 @@ use rapier3d_f64::prelude::*;
 use std::path::PathBuf;
 use std::sync::Arc;
 use suspension::params::GRAVITY;
-use suspension::shock::ShockParams;
+use suspension::shock::{ShockOutputs, ShockParams};
 use suspension::Outputs;
 use suspension_rapier::{
     FmuShock, FmuShockOptions, HeightField, NativeShock, ShockBackend, StrutHandle, SuspensionSet,
@@ -73,6 +73,17 @@ fn fmu_backend(
     Ok(Box::new(shock))
 }
 
+/// The shock's main- and central-spring forces, k1·(z − y) and k2·(z − z1) (the core's
+/// `spring1_force` and `spring2_force`), recovered from the mount forces the element reports.
+/// The law is the core's (`suspension::shock`): this only inverts
+/// f_chassis = −k1(z − y) − k2(z − z1) + preload and f_wheel = k1(z − y) + c1(ż1 − ẏ) − preload,
+/// so that no copy of k1 or k2 lives here.
+pub fn spring_forces(shock: &ShockOutputs, preload: f64) -> (f64, f64) {
+    let spring1 = shock.f_wheel - shock.damper_force + preload;
+    let spring2 = shock.damper_force - shock.f_chassis - shock.f_wheel;
+    (spring1, spring2)
+}
+
 /// Rapier settings of the car.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShockCarOptions {
@@ -105,6 +116,7 @@ pub struct ShockCar {
     mounts: [MountTracker; 4],
     design_wheel_height: [f64; 4],
     static_load: [f64; 4],
+    preload: [f64; 4],
     time: f64,
 }
 
@@ -112,12 +124,6 @@ impl ShockCar {
     /// Wheel's own rotational inertia about each axis [kg·m²]: the wheels do not spin here
     /// (the strut locks their rotation to the chassis), so this only adds to the chassis'.
     pub const WHEEL_INERTIA: f64 = 0.05;
-
-    /// Static load on the tyre of `corner`: the corner's sprung and unsprung weight (the m3
-    /// point's weight is neglected, as in the core's shock element) [N].
-    pub fn static_load(car: &CarParams, corner: Corner) -> f64 {
-        (car.corner_sprung_mass(corner) + car.corner.m2) * GRAVITY
-    }
 
     /// The car at rest at its design height, moving at the road's speed, shocks computed by
     /// `backend`, damper set by `damper`.
@@ -165,6 +171,7 @@ impl ShockCar {
         let mut mounts = Vec::new();
         let mut design_wheel_height = [0.0; 4];
         let mut static_load = [0.0; 4];
+        let mut preload = [0.0; 4];
         for corner in Corner::ALL {
             let [x, y, z] = car.wheel_local(corner);
             let local = Vector::new(x, y, z);
@@ -184,12 +191,11 @@ impl ShockCar {
                 .local_anchor2(Vector::ZERO)
                 .contacts_enabled(false);
             let joint = world.impulse_joints.insert(chassis, wheel, joint, true);
-            let sprung = car.corner_sprung_mass(corner);
             let params = ShockParams {
                 m3: car.corner.m3,
                 k1: car.corner.k1,
                 k2: car.corner.k2,
-                preload: sprung * GRAVITY,
+                preload: car.shock_preload(corner),
             };
             let strut = set
                 .insert_strut(
@@ -199,7 +205,7 @@ impl ShockCar {
                     backend.make(params, c1)?,
                 )
                 .map_err(plugin)?;
-            let load = Self::static_load(&car, corner);
+            let load = car.static_tire_load(corner);
             let tyre = set
                 .insert_tyre(
                     &world.bodies,
@@ -221,6 +227,7 @@ impl ShockCar {
                 Vector::new(mx, my, mz),
             ));
             design_wheel_height[corner.index()] = cg.y + y;
+            preload[corner.index()] = params.preload;
             static_load[corner.index()] = load;
             wheels.push(wheel);
             struts.push(strut);
@@ -240,6 +247,7 @@ impl ShockCar {
             mounts: mounts.try_into().map_err(|_| four("mounts"))?,
             design_wheel_height,
             static_load,
+            preload,
             time: 0.0,
         })
     }
@@ -271,6 +279,22 @@ impl CarSim for ShockCar {
                 &w.integration_parameters,
             )
             .map_err(plugin)?;
+        // The weight of each shock's m3, which the core's element leaves out (it has no gravity
+        // on m3): at the chassis mount, where the k2 branch carries it at rest (the shocks'
+        // preload and the tyres' static load include it). Added after the set's step, which
+        // clears the user forces of the bodies it drives.
+        // Levers from the body's current pose (its origin is its centre of mass), not from
+        // `add_force_at_point`'s cached world centre of mass.
+        let body = &mut w.bodies[self.chassis];
+        let weight = Vector::new(0.0, -self.car.corner.m3 * GRAVITY, 0.0);
+        let rotation = body.position().rotation;
+        let torque = self
+            .mounts
+            .iter()
+            .map(|m| (rotation * m.local).cross(weight))
+            .fold(Vector::ZERO, |a, b| a + b);
+        body.add_force(4.0 * weight, false);
+        body.add_torque(torque, false);
         w.step();
         self.set
             .sync(&w.bodies, &w.impulse_joints)
@@ -300,10 +324,9 @@ impl CarSim for ShockCar {
                 .expect("the car's tyre")
                 .outputs();
             let shock = strut.outputs();
-            let mounts = strut.mounts();
+            let (spring1_force, spring2_force) = spring_forces(&shock, self.preload[k]);
             let (z, z_dot) = self.mounts[k].motion(body);
             let centre = wheel.translation();
-            let p = &self.car.corner;
             corners[k] = CornerSample {
                 outputs: Outputs {
                     z,
@@ -315,8 +338,8 @@ impl CarSim for ShockCar {
                     z1_dot: shock.z1_dot,
                     travel: shock.travel,
                     damper_force: shock.damper_force,
-                    spring1_force: p.k1 * shock.travel,
-                    spring2_force: p.k2 * (mounts.x_chassis - shock.z1),
+                    spring1_force,
+                    spring2_force,
                     tire_force: self.static_load[k] - tyre.force,
                 },
                 road: tyre.road,
@@ -341,5 +364,34 @@ impl CarSim for ShockCar {
 
     fn time(&self) -> f64 {
         self.time
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use suspension::shock::{ChangingStiffnessShock, MountMotion};
+
+    #[test]
+    fn spring_forces_are_the_cores() {
+        let params = ShockParams {
+            preload: 1971.81,
+            ..ShockParams::default()
+        };
+        let mut shock = ChangingStiffnessShock::new(params, 2239.2128).unwrap();
+        let end = MountMotion {
+            x_chassis: 0.012,
+            v_chassis: 0.3,
+            x_wheel: -0.004,
+            v_wheel: -0.7,
+        };
+        shock.advance(0.01, end).unwrap();
+        let out = shock.outputs();
+        let (s1, s2) = spring_forces(&out, params.preload);
+        // The core's own spring1/spring2 values, from its documented law.
+        let (e1, e2) = (params.k1 * out.travel, params.k2 * (end.x_chassis - out.z1));
+        assert!((s1 - e1).abs() < 1e-9, "{s1} vs {e1}");
+        assert!((s2 - e2).abs() < 1e-9, "{s2} vs {e2}");
+        assert!(e2.abs() > 1.0, "the k2 branch must be loaded in this check");
     }
 }
