@@ -385,6 +385,15 @@ impl Instance {
                 Causality::Output => self.model.output(vr),
                 _ => self.values[vr as usize],
             };
+            // A finite state can still overflow an output (e.g. k3 = 1e300): never answer
+            // fmi2OK with a value that is not a number.
+            if !o.is_finite() {
+                return Err(format!(
+                    "`{}` is not finite ({o}): the parameters are beyond the model's numerical \
+                     range",
+                    self.info.variables[vr as usize].name
+                ));
+            }
         }
         Ok(())
     }

@@ -277,18 +277,18 @@ impl QuarterCarFmu {
         Ok(())
     }
 
-    /// Refuses a state or outputs that are not finite (parameters or a step size beyond the
+    /// Refuses a state that is not finite (parameters or a step size beyond the
     /// model's numerical range, e.g. m1 = 1e-300): the caller rolls back.
     fn check_finite(&self) -> Result<(), String> {
         let solver = self.solver.as_ref().ok_or("model not configured")?;
-        let finite = solver.state().iter().all(|v| v.is_finite())
-            && solver.outputs().values().iter().all(|v| v.is_finite());
-        if finite {
+        // One sum: NaN or ±inf anywhere makes it non-finite (cheap enough for every step;
+        // outputs that overflow from a finite state are refused by fmi2GetReal).
+        if solver.state().iter().sum::<f64>().is_finite() {
             Ok(())
         } else {
             Err(
-                "the model's state or outputs would not be finite (parameters or step size \
-                 beyond its numerical range); nothing was changed"
+                "the model's state would not be finite (parameters or step size beyond its \
+                 numerical range); nothing was changed"
                     .into(),
             )
         }

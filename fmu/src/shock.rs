@@ -238,28 +238,18 @@ impl ShockFmu {
         Ok(())
     }
 
-    /// Refuses a state or outputs that are not finite (parameters or a step size beyond the
+    /// Refuses a state that is not finite (parameters or a step size beyond the
     /// element's numerical range): the caller rolls back.
     fn check_finite(&self) -> Result<(), String> {
         let shock = self.shock.as_ref().ok_or("model not configured")?;
-        let o = shock.outputs();
-        let finite = shock.state().iter().all(|v| v.is_finite())
-            && [
-                o.f_chassis,
-                o.f_wheel,
-                o.z1,
-                o.z1_dot,
-                o.damper_force,
-                o.travel,
-            ]
-            .iter()
-            .all(|v| v.is_finite());
-        if finite {
+        // One sum: NaN or ±inf anywhere makes it non-finite (outputs that overflow from a
+        // finite state are refused by fmi2GetReal).
+        if shock.state().iter().sum::<f64>().is_finite() {
             Ok(())
         } else {
             Err(
-                "the element's state or outputs would not be finite (parameters or step size \
-                 beyond its numerical range); nothing was changed"
+                "the element's state would not be finite (parameters or step size beyond its \
+                 numerical range); nothing was changed"
                     .into(),
             )
         }

@@ -280,6 +280,20 @@ fn non_finite_inputs_are_refused_and_leave_the_state_untouched() {
     assert_eq!(g.exit(), OK);
 }
 
+/// fmi2GetReal of every variable either answers finite values or refuses with a reason.
+fn assert_finite_or_refused(f: &Fmu, what: &str) {
+    let vrs: Vec<u32> = (0..f.n_vars as u32).collect();
+    let (status, values) = f.get(&vrs);
+    if status == OK {
+        assert!(
+            values.iter().all(|v| v.is_finite()),
+            "{what}: fmi2OK with {values:?}"
+        );
+    } else {
+        f.assert_error("is not finite");
+    }
+}
+
 #[test]
 fn values_that_would_make_the_state_non_finite_are_refused_and_rolled_back() {
     let api = Fmi2::load();
