@@ -310,10 +310,7 @@ fn values_that_would_make_the_state_non_finite_are_refused_and_rolled_back() {
         while !refused && t < 0.1 {
             refused = f.step(t, H) != OK;
             if !refused {
-                assert!(
-                    outputs(&f).iter().all(|v| v.is_finite()),
-                    "m1 = {m1}: NaN with fmi2OK"
-                );
+                assert_finite_or_refused(&f, "tiny m1");
             }
             t += H;
         }
@@ -332,15 +329,12 @@ fn values_that_would_make_the_state_non_finite_are_refused_and_rolled_back() {
         assert_eq!(g.set(&[VR_C1], &[c1]), OK);
         let before = g.serialize();
         if g.step(H, h) == OK {
-            assert!(
-                outputs(&g).iter().all(|v| v.is_finite()),
-                "c1 {c1}, h {h}: NaN with OK"
-            );
+            assert_finite_or_refused(&g, "quarter car");
         } else {
             refusals += 1;
             g.assert_error("would not be finite");
             assert_eq!(g.serialize(), before);
-            assert!(outputs(&g).iter().all(|v| v.is_finite()));
+            assert_finite_or_refused(&g, "quarter car after a refusal");
         }
     }
     // The Shock FMU guards its element the same way.
@@ -350,10 +344,7 @@ fn values_that_would_make_the_state_non_finite_are_refused_and_rolled_back() {
         assert_eq!(s.set(&[0, 1], &[c1, x]), OK);
         let before = s.serialize();
         if s.step(0.0, H) == OK {
-            assert!(
-                s.all().iter().all(|v| v.is_finite()),
-                "shock x {x}: NaN with OK"
-            );
+            assert_finite_or_refused(&s, "shock");
         } else {
             refusals += 1;
             s.assert_error("would not be finite");
