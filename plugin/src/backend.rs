@@ -10,7 +10,14 @@ use suspension::shock::{
 /// mount motion going linearly from the current one to the given end, the outputs at the end,
 /// a damper that can change at run time, and one saved state to probe a step and come back.
 ///
-/// Every call either succeeds or returns an error and leaves the backend as it was.
+/// Every call either succeeds or returns an error. After an error:
+/// - [`NativeShock`] is unchanged (the core checks every value before it changes anything);
+/// - [`crate::FmuShock`] still reports the mounts, outputs, c1 and time it had before the failed
+///   call, but its FMU may have changed part of its own state (an fmi2Error in the middle of a
+///   step) and FMI 2.0 then forbids further calls: the backend is marked failed and every call
+///   returns [`crate::FmuError::Terminated`] until [`ShockBackend::restore`] brings back the
+///   saved state (`fmi2SetFMUstate`) or [`crate::FmuShock::reset`] starts it again
+///   (`fmi2Reset`). After fmi2Fatal only dropping it is allowed.
 pub trait ShockBackend: Send {
     /// The shock's parameters.
     fn params(&self) -> ShockParams;

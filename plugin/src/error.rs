@@ -74,6 +74,13 @@ pub enum FmuError {
     /// The shared library for this platform is not in the archive.
     #[error("binary missing from the archive: {0}")]
     MissingBinary(String),
+    /// The CoSimulation element's `modelIdentifier` is not a plain C identifier (it names the
+    /// binary `binaries/linux64/<modelIdentifier>.so`, so a path in it could leave the archive).
+    #[error("modelIdentifier {0:?} is not a C identifier")]
+    InvalidModelIdentifier(String),
+    /// The binary's canonical path is not inside the archive's temporary folder.
+    #[error("the binary {0} is outside the archive's folder")]
+    BinaryOutsideArchive(PathBuf),
     /// The shared library cannot be loaded.
     #[error("cannot load {path}: {reason}")]
     LoadFailed {
@@ -114,7 +121,8 @@ pub enum FmuError {
         /// What the FMU logged (empty if nothing).
         message: String,
     },
-    /// The instance is unusable after an earlier fatal error.
-    #[error("the FMU instance is unusable after an earlier error")]
+    /// An earlier call returned fmi2Error or fmi2Fatal: FMI 2.0 then allows only restoring a
+    /// state (after fmi2Error), fmi2Reset (after fmi2Error) or freeing the instance.
+    #[error("the FMU instance is unusable after an earlier fmi2Error or fmi2Fatal (restore a saved state or reset it)")]
     Terminated,
 }

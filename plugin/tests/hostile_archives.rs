@@ -28,6 +28,7 @@ fn real_parts() -> (String, Vec<u8>) {
 
 enum Entry<'a> {
     File(&'a str, &'a [u8]),
+    Dir(&'a str),
     Symlink(&'a str, &'a str),
 }
 
@@ -41,6 +42,7 @@ fn build(dir: &Path, name: &str, entries: &[Entry]) -> PathBuf {
                 w.start_file(*n, opts).unwrap();
                 w.write_all(data).unwrap();
             }
+            Entry::Dir(n) => w.add_directory(*n, opts).unwrap(),
             Entry::Symlink(n, target) => w.add_symlink(*n, *target, opts).unwrap(),
         }
     }
@@ -163,6 +165,142 @@ fn size_bombs_are_refused() {
         refuse(&a, opts),
         FmuError::TooLarge { limit: 1048576, .. }
     ));
+}
+
+/// Overwrites the uncompressed size of entry `name` in its local and central headers.
+fn lie_about_size(archive: &Path, name: &str, size: u32) {
+    let mut b = std::fs::read(archive).unwrap();
+    let mut patched = 0;
+    // (signature, offset of the uncompressed size, of the name length, of the name)
+    for (sig, at_size, at_len, at_name) in
+        [(b"PK\x03\x04", 22, 26, 30), (b"PK\x01\x02", 24, 28, 46)]
+    {
+        let mut i = 0;
+        while let Some(k) = b[i..].windows(4).position(|w| w == sig) {
+            let h = i + k;
+            let n = u16::from_le_bytes([b[h + at_len], b[h + at_len + 1]]) as usize;
+            if b.get(h + at_name..h + at_name + n) == Some(name.as_bytes()) {
+                b[h + at_size..h + at_size + 4].copy_from_slice(&size.to_le_bytes());
+                patched += 1;
+            }
+            i = h + 4;
+        }
+    }
+    assert_eq!(patched, 2, "local and central header of {name}");
+    std::fs::write(archive, b).unwrap();
+}
+
+/// The headers claim 100 bytes, the entry inflates to 8 MiB: the bytes actually written are
+/// counted and the import stops at the limit.
+#[test]
+fn size_bombs_with_lying_headers_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let zeros = vec![0u8; 8 * 1024 * 1024];
+    let a = build(
+        d.path(),
+        "liar.fmu",
+        &[
+            Entry::File("modelDescription.xml", b"<x/>"),
+            Entry::File("documentation/zeros.bin", &zeros),
+        ],
+    );
+    lie_about_size(&a, "documentation/zeros.bin", 100);
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&a).unwrap()).unwrap();
+    let declared: u64 = (0..zip.len())
+        .map(|i| zip.by_index_raw(i).unwrap().size())
+        .sum();
+    assert!(declared < 1024, "the headers should lie ({declared} B)");
+    let opts = FmuShockOptions {
+        max_unpacked_bytes: 1024 * 1024,
+        ..FmuShockOptions::default()
+    };
+    assert!(matches!(
+        refuse(&a, opts),
+        FmuError::TooLarge { limit: 1048576, entry } if entry == "documentation/zeros.bin"
+    ));
+}
+
+/// The real description and binary with the CoSimulation `modelIdentifier` replaced.
+fn with_model_identifier(id: &str) -> String {
+    let (md, _) = real_parts();
+    let forged = md.replacen(
+        "modelIdentifier=\"ChangingStiffnessShock\"",
+        &format!("modelIdentifier=\"{id}\""),
+        1,
+    );
+    assert_ne!(forged, md, "the description names its modelIdentifier");
+    forged
+}
+
+/// A working FMU binary outside the archive, which a path in `modelIdentifier` would reach.
+fn library_outside(d: &Path) -> PathBuf {
+    let (_, so) = real_parts();
+    let lib = d.join("outside-lib.so");
+    std::fs::write(&lib, so).unwrap();
+    lib
+}
+
+#[test]
+fn absolute_model_identifier_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let lib = library_outside(d.path());
+    let id = lib.with_extension("").to_string_lossy().into_owned();
+    assert!(id.starts_with('/'));
+    let md = with_model_identifier(&id);
+    let a = build(
+        d.path(),
+        "abs-id.fmu",
+        &[
+            Entry::File("modelDescription.xml", md.as_bytes()),
+            Entry::Dir("binaries/linux64/"),
+        ],
+    );
+    assert!(
+        matches!(refuse(&a, FmuShockOptions::default()), FmuError::InvalidModelIdentifier(i) if i == id)
+    );
+}
+
+#[test]
+fn climbing_model_identifier_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let lib = library_outside(d.path());
+    // Up past the root (extra `..` stay there), then down to the library.
+    let id = format!(
+        "{}{}",
+        "../".repeat(64),
+        lib.with_extension("")
+            .to_string_lossy()
+            .trim_start_matches('/')
+    );
+    let md = with_model_identifier(&id);
+    let a = build(
+        d.path(),
+        "climb-id.fmu",
+        &[
+            Entry::File("modelDescription.xml", md.as_bytes()),
+            // The folder exists, so `binaries/linux64/../..` resolves.
+            Entry::Dir("binaries/linux64/"),
+        ],
+    );
+    assert!(matches!(
+        refuse(&a, FmuShockOptions::default()),
+        FmuError::InvalidModelIdentifier(_)
+    ));
+    for bad in ["", "a/b", "a\\b", "..", "a.b", "1abc", "x\u{e9}", "C:x"] {
+        let md = with_model_identifier(bad);
+        let a = build(
+            d.path(),
+            "bad-id.fmu",
+            &[Entry::File("modelDescription.xml", md.as_bytes())],
+        );
+        assert!(
+            matches!(
+                refuse(&a, FmuShockOptions::default()),
+                FmuError::InvalidModelIdentifier(_)
+            ),
+            "{bad:?}"
+        );
+    }
 }
 
 #[test]

@@ -4,7 +4,10 @@ mod common;
 
 use common::{fmu_rig, native_rig};
 use suspension::road::{Bump, Sine, Step};
-use suspension_rapier::RigSample;
+use suspension_rapier::{
+    FmuError, FmuShock, FmuShockOptions, MountMotion, NativeShock, PluginError, RigSample,
+    ShockBackend, ShockParams,
+};
 
 /// Runs one road with both backends at a step.
 type Pair = dyn Fn(f64) -> (Vec<RigSample>, Vec<RigSample>);
@@ -106,16 +109,105 @@ fn fmi2_error_is_propagated_with_the_logged_message() {
     let mut rig = fmu_rig(Step::default(), 1e-3);
     let err = rig.set_c1(-1.0).unwrap_err().to_string();
     println!("{err}");
+    assert!(err.contains("fmi2SetReal returned fmi2Error: "), "{err}");
+    // The FMU's own logged message, category and reason.
     assert!(
-        err.contains("fmi2SetReal") && err.contains("fmi2Error"),
-        "{err}"
-    );
-    assert!(
-        err.len() > "fmi2SetReal returned fmi2Error: ".len(),
+        err.contains("logStatusError") && err.contains("`c1` = -1") && err.contains("not positive"),
         "no logged message: {err}"
     );
-    // The instance is still usable.
-    rig.step().unwrap();
+    // FMI 2.0: after fmi2Error only fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance; the rig
+    // (which restores no state of its own here) is refused from now on, and dropped cleanly.
+    let err = rig.step().unwrap_err();
+    assert!(
+        matches!(err, PluginError::Fmu(FmuError::Terminated)),
+        "after fmi2Error: {err}"
+    );
+}
+
+fn load_shock() -> FmuShock {
+    FmuShock::load(
+        &common::shock_fmu_path(),
+        ShockParams::default(),
+        2239.2128,
+        &FmuShockOptions::default(),
+    )
+    .unwrap()
+}
+
+fn moved(m: MountMotion, dx: f64) -> MountMotion {
+    MountMotion {
+        x_wheel: m.x_wheel + dx,
+        v_wheel: dx / 1e-3,
+        ..m
+    }
+}
+
+#[test]
+fn fmi2_do_step_error_is_propagated_and_the_instance_recovers_by_restore_or_reset() {
+    let mut shock = load_shock();
+    let mut native = NativeShock::new(ShockParams::default(), 2239.2128).unwrap();
+    for b in [&mut shock as &mut dyn ShockBackend, &mut native] {
+        let m = moved(b.mounts(), 1e-4);
+        b.advance(1e-3, m).unwrap();
+        b.save().unwrap();
+    }
+    // A step backwards in time: the inputs are accepted, fmi2DoStep refuses.
+    let before = (shock.outputs(), shock.time());
+    let err = shock
+        .advance(-1e-3, shock.mounts())
+        .unwrap_err()
+        .to_string();
+    println!("{err}");
+    assert!(err.contains("fmi2DoStep returned fmi2Error: "), "{err}");
+    assert!(
+        err.contains("logStatusError") && err.contains("communicationStepSize -0.001"),
+        "no logged message: {err}"
+    );
+    assert!(shock.failed());
+    // What the backend reports is what it was before the failed call.
+    assert_eq!((shock.outputs(), shock.time()), before);
+    let next = moved(shock.mounts(), 1e-4);
+    for r in [
+        shock.advance(1e-3, next),
+        shock.set_c1(1000.0),
+        shock.save(),
+    ] {
+        assert!(
+            matches!(r, Err(PluginError::Fmu(FmuError::Terminated))),
+            "{r:?}"
+        );
+    }
+    // fmi2SetFMUstate recovers: the FMU continues exactly like the native backend.
+    shock.restore().unwrap();
+    native.restore().unwrap();
+    assert!(!shock.failed());
+    for b in [&mut shock as &mut dyn ShockBackend, &mut native] {
+        b.advance(1e-3, next).unwrap();
+    }
+    let (a, b) = (shock.outputs(), native.outputs());
+    assert!(
+        (a.f_wheel - b.f_wheel).abs() < 1e-9 && (a.z1 - b.z1).abs() < 1e-15,
+        "{a:?} vs {b:?}"
+    );
+
+    // A NaN mount is refused with the FMU's reason, and fmi2Reset recovers.
+    let mut bad = shock.mounts();
+    bad.v_wheel = f64::NAN;
+    let err = shock.advance(1e-3, bad).unwrap_err().to_string();
+    println!("{err}");
+    assert!(
+        err.contains("returned fmi2Error: ")
+            && err.contains("logStatusError")
+            && err.contains("NaN"),
+        "{err}"
+    );
+    assert!(shock.failed());
+    shock.reset(2239.2128).unwrap();
+    assert!(!shock.failed());
+    assert_eq!(shock.time(), 0.0);
+    let fresh = load_shock();
+    assert_eq!(shock.outputs(), fresh.outputs());
+    shock.advance(1e-3, moved(shock.mounts(), 1e-4)).unwrap();
 }
 
 /// A 2 kg wheel makes the strut stiff for it at 1/60 s (with Table 1 the strut's stiffness

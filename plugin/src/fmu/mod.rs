@@ -8,9 +8,14 @@
 //! `modelDescription.xml` is read with serde ([`description`]), the variables are mapped by name
 //! with their causality checked, `binaries/linux64/<modelIdentifier>.so` is loaded with
 //! libloading and every fmi2 function resolved ([`ffi`]), and the instance is created with the
-//! description's GUID (or refused if it differs from the one the caller expects). Every fmi2
-//! call is checked: fmi2Error or worse becomes [`FmuError::CallFailed`] with what the FMU logged.
-//! The instance, its saved state and the folder are freed on drop.
+//! description's GUID (or refused if it differs from the one the caller expects). The
+//! `modelIdentifier` must be a C identifier and the binary's canonical path inside the folder.
+//! Every fmi2 call is checked: fmi2Error or worse becomes [`FmuError::CallFailed`] with what
+//! the FMU logged, and marks the instance failed: from then on calls return
+//! [`FmuError::Terminated`] until a restore (`fmi2SetFMUstate`, after fmi2Error) or
+//! [`FmuShock::reset`] (`fmi2Reset`). On drop: the saved state is freed (unless fatal),
+//! `fmi2Terminate` is called only on an initialised healthy instance, `fmi2FreeInstance`
+//! always, then the callbacks and log sink the FMU pointed at, then the library and the folder.
 
 pub mod archive;
 pub mod description;
@@ -105,13 +110,53 @@ pub struct FmuShock {
     _dir: TempDir,
 }
 
+/// A heap object whose address is handed to the FMU: allocated with [`Box::into_raw`] and only
+/// reached through that raw pointer afterwards (never through a `Box` that moves), freed by
+/// [`Drop`] (which, as a field of [`Instance`], runs after `fmi2FreeInstance`).
+struct Pinned<T>(std::ptr::NonNull<T>);
+
+impl<T> Pinned<T> {
+    fn new(value: T) -> Self {
+        Self(std::ptr::NonNull::from(Box::leak(Box::new(value))))
+    }
+    fn as_ptr(&self) -> *mut T {
+        self.0.as_ptr()
+    }
+    fn get(&self) -> &T {
+        // SAFETY: valid until drop; only shared references are ever made from the pointer.
+        unsafe { self.0.as_ref() }
+    }
+}
+
+impl<T> Drop for Pinned<T> {
+    fn drop(&mut self) {
+        // SAFETY: allocated by `Box` in `new`, freed once here.
+        drop(unsafe { Box::from_raw(self.0.as_ptr()) });
+    }
+}
+
+/// Where an instance is in the FMI 2.0 state machine, as far as the importer cares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Health {
+    /// Instantiated, not yet initialised.
+    Instantiated,
+    /// Initialised: every call allowed.
+    Running,
+    /// A call returned fmi2Error: only fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance.
+    Failed,
+    /// A call returned fmi2Fatal: only fmi2FreeInstance.
+    Fatal,
+}
+
 /// An instantiated component and what it needs to live.
 struct Instance {
     fns: Functions,
     component: Component,
     state: FmuState,
-    sink: Box<LogSink>,
-    _callbacks: Box<CallbackFunctions>,
+    health: Health,
+    // Freed in field order after `Drop::drop` has called fmi2FreeInstance.
+    sink: Pinned<LogSink>,
+    _callbacks: Pinned<CallbackFunctions>,
     _name: CString,
 }
 
@@ -120,24 +165,41 @@ struct Instance {
 unsafe impl Send for Instance {}
 
 impl Instance {
-    fn check(&self, function: &'static str, status: Status) -> Result<(), FmuError> {
+    /// Refuses a call after fmi2Error (until a restore or reset) or fmi2Fatal.
+    fn usable(&self) -> Result<(), FmuError> {
+        match self.health {
+            Health::Failed | Health::Fatal => Err(FmuError::Terminated),
+            Health::Instantiated | Health::Running => Ok(()),
+        }
+    }
+
+    /// Turns a status into a result; fmi2Error or fmi2Fatal (or anything unknown) marks the
+    /// instance failed.
+    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmuError> {
         if status == ffi::OK || status == ffi::WARNING {
             return Ok(());
+        }
+        if status == ffi::FATAL || !(0..=5).contains(&status) {
+            self.health = Health::Fatal;
+        } else if status == ffi::ERROR {
+            self.health = Health::Failed;
         }
         Err(FmuError::CallFailed {
             function,
             status: ffi::status_name(status),
-            message: self.sink.take(),
+            message: self.sink.get().take(),
         })
     }
 
     fn set_real(&mut self, vr: &[ValueReference], v: &[f64]) -> Result<(), FmuError> {
+        self.usable()?;
         // SAFETY: valid component, arrays of the given length.
         let s = unsafe { (self.fns.set_real)(self.component, vr.as_ptr(), vr.len(), v.as_ptr()) };
         self.check("fmi2SetReal", s)
     }
 
     fn get_real(&mut self, vr: &[ValueReference], out: &mut [f64]) -> Result<(), FmuError> {
+        self.usable()?;
         // SAFETY: as above.
         let s =
             unsafe { (self.fns.get_real)(self.component, vr.as_ptr(), vr.len(), out.as_mut_ptr()) };
@@ -148,14 +210,27 @@ impl Instance {
 impl Drop for Instance {
     fn drop(&mut self) {
         // SAFETY: the component is valid until fmi2FreeInstance; statuses are ignored on drop.
+        // After fmi2Fatal only fmi2FreeInstance may be called; fmi2Terminate only from an
+        // initialised, healthy instance. The log sink and callbacks are freed after this body.
         unsafe {
-            if !self.state.is_null() {
+            if !self.state.is_null() && self.health != Health::Fatal {
                 (self.fns.free_fmu_state)(self.component, &mut self.state);
             }
-            (self.fns.terminate)(self.component);
+            if self.health == Health::Running {
+                (self.fns.terminate)(self.component);
+            }
             (self.fns.free_instance)(self.component);
         }
     }
+}
+
+/// Whether `id` may name `binaries/linux64/<id>.so`: a C identifier (FMI 2.0 requires one), so
+/// no separator, `..`, NUL, drive or absolute path can take the path out of the folder.
+pub fn valid_model_identifier(id: &str) -> bool {
+    let mut chars = id.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && id.len() <= 200
 }
 
 fn file_uri(p: &Path) -> String {
@@ -169,6 +244,33 @@ fn file_uri(p: &Path) -> String {
         }
     }
     s
+}
+
+/// fmi2SetupExperiment, the parameters, c1 and the mounts at rest, and initialisation.
+fn initialise(
+    instance: &mut Instance,
+    refs: &Refs,
+    params: &ShockParams,
+    c1: f64,
+) -> Result<(), FmuError> {
+    // SAFETY: valid component.
+    let s = unsafe { (instance.fns.setup_experiment)(instance.component, 0, 0.0, 0.0, 0, 0.0) };
+    instance.check("fmi2SetupExperiment", s)?;
+    instance.set_real(
+        &refs.params,
+        &[params.m3, params.k1, params.k2, params.preload],
+    )?;
+    instance.set_real(&[refs.c1], &[c1])?;
+    instance.set_real(&refs.mounts, &[0.0; 4])?;
+    instance.usable()?;
+    // SAFETY: valid component.
+    let s = unsafe { (instance.fns.enter_initialization_mode)(instance.component) };
+    instance.check("fmi2EnterInitializationMode", s)?;
+    // SAFETY: valid component.
+    let s = unsafe { (instance.fns.exit_initialization_mode)(instance.component) };
+    instance.check("fmi2ExitInitializationMode", s)?;
+    instance.health = Health::Running;
+    Ok(())
 }
 
 impl FmuShock {
@@ -225,25 +327,33 @@ impl FmuShock {
                 FmuError::MissingCapability("canHandleVariableCommunicationStepSize").into(),
             );
         }
-        let so = dir
-            .path()
-            .join("binaries/linux64")
-            .join(format!("{}.so", cs.model_identifier));
+        let id = &cs.model_identifier;
+        if !valid_model_identifier(id) {
+            return Err(FmuError::InvalidModelIdentifier(id.clone()).into());
+        }
+        let so = dir.path().join("binaries/linux64").join(format!("{id}.so"));
         if !so.is_file() {
-            return Err(FmuError::MissingBinary(format!(
-                "binaries/linux64/{}.so",
-                cs.model_identifier
-            ))
-            .into());
+            return Err(FmuError::MissingBinary(format!("binaries/linux64/{id}.so")).into());
+        }
+        // Belt and braces: the binary that is loaded must really be inside the folder.
+        let canon = |p: &Path| {
+            p.canonicalize().map_err(|e| FmuError::Io {
+                path: p.to_path_buf(),
+                source: e,
+            })
+        };
+        let (so, root) = (canon(&so)?, canon(dir.path())?);
+        if !so.starts_with(&root) {
+            return Err(FmuError::BinaryOutsideArchive(so).into());
         }
         let fns = Functions::load(&so)?;
-        let sink = Box::new(LogSink::default());
-        let callbacks = Box::new(CallbackFunctions {
+        let sink = Pinned::new(LogSink::default());
+        let callbacks = Pinned::new(CallbackFunctions {
             logger: ffi::logger,
             allocate_memory: ffi::allocate_memory,
             free_memory: ffi::free_memory,
             step_finished: None,
-            component_environment: &*sink as *const LogSink as *mut _,
+            component_environment: sink.as_ptr().cast(),
         });
         let name = CString::new(options.instance_name.as_str()).map_err(|_| {
             PluginError::InvalidParameter {
@@ -256,44 +366,31 @@ impl FmuShock {
         let resources = CString::new(file_uri(&dir.path().join("resources")))
             .map_err(|_| FmuError::InvalidModelDescription("path contains a NUL byte".into()))?;
         // SAFETY: all pointers are valid NUL-terminated strings / a callbacks struct that
-        // outlive the instance (they are owned by it).
+        // outlive the instance (they are owned by it, at addresses that never change).
         let component = unsafe {
             (fns.instantiate)(
                 name.as_ptr(),
                 1, // fmi2CoSimulation
                 guid.as_ptr(),
                 resources.as_ptr(),
-                &*callbacks,
+                callbacks.as_ptr(),
                 0,
                 1,
             )
         };
         if component.is_null() {
-            return Err(FmuError::InstantiateFailed(sink.take()).into());
+            return Err(FmuError::InstantiateFailed(sink.get().take()).into());
         }
         let mut instance = Instance {
             fns,
             component,
             state: std::ptr::null_mut(),
+            health: Health::Instantiated,
             sink,
             _callbacks: callbacks,
             _name: name,
         };
-        // SAFETY: valid component.
-        let s = unsafe { (instance.fns.setup_experiment)(component, 0, 0.0, 0.0, 0, 0.0) };
-        instance.check("fmi2SetupExperiment", s)?;
-        instance.set_real(
-            &refs.params,
-            &[params.m3, params.k1, params.k2, params.preload],
-        )?;
-        instance.set_real(&[refs.c1], &[c1])?;
-        instance.set_real(&refs.mounts, &[0.0; 4])?;
-        // SAFETY: valid component.
-        let s = unsafe { (instance.fns.enter_initialization_mode)(component) };
-        instance.check("fmi2EnterInitializationMode", s)?;
-        // SAFETY: valid component.
-        let s = unsafe { (instance.fns.exit_initialization_mode)(component) };
-        instance.check("fmi2ExitInitializationMode", s)?;
+        initialise(&mut instance, &refs, &params, c1)?;
         let mut shock = Self {
             instance,
             description,
@@ -310,6 +407,35 @@ impl FmuShock {
         };
         shock.read_outputs()?;
         Ok(shock)
+    }
+
+    /// Whether an FMI call returned fmi2Error or fmi2Fatal: every call but
+    /// [`ShockBackend::restore`] (after fmi2Error) and [`FmuShock::reset`] then returns
+    /// [`FmuError::Terminated`].
+    pub fn failed(&self) -> bool {
+        matches!(self.instance.health, Health::Failed | Health::Fatal)
+    }
+
+    /// `fmi2Reset` and a new initialisation with the same parameters and damper `c1`, at the
+    /// design position at rest at time 0 (the saved state is kept). Recovers from fmi2Error,
+    /// not from fmi2Fatal.
+    pub fn reset(&mut self, c1: f64) -> Result<(), PluginError> {
+        if self.instance.health == Health::Fatal {
+            return Err(FmuError::Terminated.into());
+        }
+        // SAFETY: valid component; fmi2Reset is allowed in every state but fatal.
+        let s = unsafe { (self.instance.fns.reset)(self.instance.component) };
+        self.instance.health = Health::Instantiated;
+        self.instance.check("fmi2Reset", s)?;
+        initialise(&mut self.instance, &self.refs, &self.params, c1)?;
+        self.now = Mirror {
+            mounts: MountMotion::default(),
+            outputs: ShockOutputs::default(),
+            time: 0.0,
+            c1,
+        };
+        self.read_outputs()?;
+        Ok(())
     }
 
     /// The model description read from the archive.
@@ -381,6 +507,7 @@ impl ShockBackend for FmuShock {
         let slopes: [f64; 4] = std::array::from_fn(|i| (finish[i] - start[i]) / h);
         let r = self.refs.mounts;
         let orders = [1; 4];
+        self.instance.usable()?;
         // SAFETY: valid component and arrays of length 4.
         let s = unsafe {
             (self.instance.fns.set_real_input_derivatives)(
@@ -392,6 +519,7 @@ impl ShockBackend for FmuShock {
             )
         };
         self.instance.check("fmi2SetRealInputDerivatives", s)?;
+        self.instance.usable()?;
         // SAFETY: valid component.
         let s =
             unsafe { (self.instance.fns.do_step)(self.instance.component, self.now.time, h, 0) };
@@ -409,6 +537,7 @@ impl ShockBackend for FmuShock {
         self.now.time
     }
     fn save(&mut self) -> Result<(), PluginError> {
+        self.instance.usable()?;
         // SAFETY: valid component; `state` is NULL or a state this instance returned.
         let s = unsafe {
             (self.instance.fns.get_fmu_state)(self.instance.component, &mut self.instance.state)
@@ -422,11 +551,17 @@ impl ShockBackend for FmuShock {
             field: "restore",
             reason: "no state saved".into(),
         })?;
+        // fmi2SetFMUstate is allowed after fmi2Error (it is how an importer recovers), not
+        // after fmi2Fatal.
+        if self.instance.health == Health::Fatal {
+            return Err(FmuError::Terminated.into());
+        }
         // SAFETY: valid component and a state it returned.
         let s = unsafe {
             (self.instance.fns.set_fmu_state)(self.instance.component, self.instance.state)
         };
         self.instance.check("fmi2SetFMUstate", s)?;
+        self.instance.health = Health::Running;
         // Inputs are part of what the importer sets, not necessarily of the FMU state.
         let r = self.refs.mounts;
         self.instance.set_real(&r, &mount_values(&saved.mounts))?;
