@@ -105,12 +105,22 @@ fn instance_name_is_copied() {
     let logs = common::Logs::default();
     let cb = common::callbacks(&logs);
     let guid = CString::new(suspension_fmu::guids().0.clone()).unwrap();
-    let name = CString::new("front-left").unwrap();
+    // The importer's buffer is overwritten in place after fmi2Instantiate: a borrowed name
+    // would then read "xxxxxxxxxx".
+    let mut name = *b"front-left\0";
     let c = unsafe {
-        (api.fmi2Instantiate)(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 1)
+        (api.fmi2Instantiate)(
+            name.as_ptr() as *const c_char,
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            1,
+        )
     };
-    drop(name);
-    let _overwrite = CString::new("xxxxxxxxxx").unwrap();
+    name[..10].copy_from_slice(b"xxxxxxxxxx");
+    std::hint::black_box(&name);
     unsafe {
         assert_eq!((api.fmi2DoStep)(c, 0.0, H, 0), ERR);
         (api.fmi2FreeInstance)(c);
