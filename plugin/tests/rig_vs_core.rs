@@ -5,7 +5,17 @@ mod common;
 use common::{core_z, native_rig, rms_error};
 use suspension::road::{Bump, Road, Sine, Step};
 
-fn compare<R: Road + Clone + 'static>(name: &str, road: R, dt: f64, t_end: f64) -> f64 {
+/// How the rig compares with the core on one road.
+struct Comparison {
+    /// RMS error as a share of the reference's peak.
+    rel: f64,
+    /// RMS error over the last second as a share of the whole run's RMS error.
+    tail_vs_all: f64,
+    /// Largest |z| over the last second as a share of the reference's there (plus 1 % of peak).
+    tail_amplitude: f64,
+}
+
+fn compare<R: Road + Clone + 'static>(name: &str, road: R, dt: f64, t_end: f64) -> Comparison {
     let mut rig = native_rig(road.clone(), dt);
     let samples = rig.run(t_end).unwrap();
     assert!(
@@ -14,12 +24,23 @@ fn compare<R: Road + Clone + 'static>(name: &str, road: R, dt: f64, t_end: f64) 
     );
     let reference = core_z(&road, dt, t_end);
     let (rms, peak) = rms_error(&samples, &reference);
-    let rel = rms / peak;
+    let tail = samples.len() - (1.0 / dt).round() as usize;
+    let (tail_rms, _) = rms_error(&samples[tail..], &reference[tail..]);
+    let max_abs = |v: &mut dyn Iterator<Item = f64>| v.fold(0.0f64, |m, x| m.max(x.abs()));
+    let tail_z = max_abs(&mut samples[tail..].iter().map(|s| s.z));
+    let tail_ref = max_abs(&mut reference[tail..].iter().copied());
+    let c = Comparison {
+        rel: rms / peak,
+        tail_vs_all: tail_rms / rms,
+        tail_amplitude: tail_z / (tail_ref + 0.01 * peak),
+    };
     println!(
-        "{name} dt={dt:.6}: RMS error {rms:.3e} m, peak {peak:.3e} m, {:.3} % of peak",
-        rel * 100.0
+        "{name} dt={dt:.6}: RMS error {rms:.3e} m, peak {peak:.3e} m, {:.3} % of peak; \
+         last second: RMS error {:.2}× the run's, max |z| {tail_z:.3e} m vs {tail_ref:.3e} m",
+        c.rel * 100.0,
+        c.tail_vs_all,
     );
-    rel
+    c
 }
 
 fn validation_bump() -> Bump {
@@ -31,8 +52,8 @@ fn validation_bump() -> Bump {
     }
 }
 
-/// Runs one road at a step and returns the relative RMS error.
-type Case = Box<dyn Fn(f64) -> f64>;
+/// Runs one road at a step.
+type Case = Box<dyn Fn(f64) -> Comparison>;
 
 fn roads() -> Vec<(&'static str, Case)> {
     vec![
@@ -78,7 +99,7 @@ fn roads() -> Vec<(&'static str, Case)> {
 #[test]
 fn one_millisecond_within_one_percent_of_peak() {
     for (name, run) in roads() {
-        let rel = run(1e-3);
+        let rel = run(1e-3).rel;
         assert!(
             rel < 0.01,
             "{name}: RMS error {:.3} % of peak at 1 ms",
@@ -88,14 +109,25 @@ fn one_millisecond_within_one_percent_of_peak() {
 }
 
 #[test]
-fn sixtieth_of_a_second_is_stable() {
+fn sixtieth_of_a_second_is_stable_within_fifteen_percent() {
     for (name, run) in roads() {
-        let rel = run(1.0 / 60.0);
-        // Stable and bounded: the error is reported, and must stay below the response itself.
+        let c = run(1.0 / 60.0);
         assert!(
-            rel < 1.0,
+            c.rel <= 0.15,
             "{name}: RMS error {:.1} % of peak at 1/60 s",
-            rel * 100.0
+            c.rel * 100.0
+        );
+        // Stable: over the last second the error does not grow past the run's RMS error and the
+        // response stays within the reference's.
+        assert!(
+            c.tail_vs_all <= 1.5,
+            "{name}: the error grows ({:.2}× the run's over the last second)",
+            c.tail_vs_all
+        );
+        assert!(
+            c.tail_amplitude <= 1.25,
+            "{name}: the response over the last second is {:.2}× the reference's",
+            c.tail_amplitude
         );
     }
 }
@@ -123,4 +155,48 @@ fn lift_off_goes_slack() {
             "dt {dt}: the tyre pulled ({min} N)"
         );
     }
+}
+
+/// On the 0.01 m step the rig's tyre goes slack and the wheel flies for about 20 ms; the
+/// reference (the core's `TireContact::Slack` run) does the same, and the rig follows it far
+/// closer than it follows the core's linear tyre, which pulls the wheel down instead.
+#[test]
+fn the_step_reference_lifts_off_like_the_rig() {
+    use suspension::lift_off::{simulate_with_contact, TireContact};
+    use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, DamperControl};
+    let dt = 1e-3;
+    let p = ChangingStiffnessParams::default();
+    let opts = suspension::RunOptions {
+        t_end: 3.0,
+        dt,
+        solver: suspension::SolverKind::Exact,
+    };
+    let model = ChangingStiffnessModel::new(p);
+    let run = |contact| {
+        simulate_with_contact(
+            &model,
+            &Step::default(),
+            &opts,
+            DamperControl::Constant(p.c1),
+            contact,
+        )
+        .unwrap()
+    };
+    let (slack, bonded) = (run(TireContact::Slack), run(TireContact::Bonded));
+    let reference_flight = slack.airborne.iter().filter(|a| **a).count() as f64 * dt;
+    let samples = native_rig(Step::default(), dt).run(3.0).unwrap();
+    let rig_flight = samples.iter().filter(|s| s.tyre_force == 0.0).count() as f64 * dt;
+    let (slack_rms, peak) = rms_error(&samples, &slack.series("z"));
+    let (bonded_rms, _) = rms_error(&samples, &bonded.series("z"));
+    println!(
+        "step: flight {:.0} ms (rig {:.0} ms); RMS error vs slack {:.3} %, vs linear tyre {:.3} %",
+        reference_flight * 1e3,
+        rig_flight * 1e3,
+        100.0 * slack_rms / peak,
+        100.0 * bonded_rms / peak
+    );
+    assert!(reference_flight > 0.01 && rig_flight > 0.01);
+    assert!((reference_flight - rig_flight).abs() <= 5.0 * dt);
+    assert!(slack_rms / peak < 0.0015, "{}", slack_rms / peak);
+    assert!(slack_rms < 0.5 * bonded_rms);
 }

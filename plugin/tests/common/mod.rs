@@ -2,10 +2,10 @@
 #![allow(dead_code)]
 
 use std::sync::Arc;
+use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::Road;
 use suspension::{
-    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
-    SolverKind,
+    ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions, SolverKind,
 };
 use suspension_rapier::{NativeShock, QuarterCarRig, RigOptions, RigSample, RoadProfile};
 
@@ -34,7 +34,9 @@ pub fn core_z(road: &dyn Road, dt: f64, t_end: f64) -> Vec<f64> {
     core_series_with(p, road, dt, t_end, "z")
 }
 
-/// The core's standalone quarter car with parameters `p`: the series `name` on the grid.
+/// The core's standalone quarter car with parameters `p`: the series `name` on the grid. Its
+/// tyre goes slack instead of pulling (`TireContact::Slack`), like the rig's: on the 0.01 m
+/// step the wheel flies for about 20 ms.
 pub fn core_series_with(
     p: ChangingStiffnessParams,
     road: &dyn Road,
@@ -43,7 +45,7 @@ pub fn core_series_with(
     name: &str,
 ) -> Vec<f64> {
     let model = ChangingStiffnessModel::new(p);
-    let traj = simulate(
+    let traj = simulate_with_contact(
         &model,
         road,
         &RunOptions {
@@ -52,7 +54,7 @@ pub fn core_series_with(
             solver: SolverKind::Exact,
         },
         DamperControl::Constant(p.c1),
-        None,
+        TireContact::Slack,
     )
     .unwrap();
     traj.series(name)
