@@ -27,8 +27,8 @@ fn a_car_at_rest_stays_at_its_design_height() {
             .map(|s| s.z.abs().max(s.y.abs()))
             .fold(0.0, f64::max);
         println!("dt {dt:.6}: largest displacement at rest {worst:.3e} m");
-        // 1 ms: exactly 0; 1/60 s: 3e-8 m (the motors' Gauss–Seidel solve is not exact).
-        assert!(worst < 1e-6, "dt {dt}: the car moved {worst} m at rest");
+        // Measured: 1 ms exactly 0; 1/60 s 1.1e-16 m (rounding only).
+        assert!(worst < 1e-12, "dt {dt}: the car moved {worst} m at rest");
     }
 }
 
