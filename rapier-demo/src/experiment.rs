@@ -184,7 +184,7 @@ impl Outcome {
                 &self.ours,
                 tr,
                 self.raycast.as_ref(),
-                car.quarter_car(c).static_tire_load(),
+                car.static_tire_load(c),
             )?;
         }
         Replay::new(&title, car, &self.road, &self.ours).write(&dir.join("trajectory.json"))

@@ -79,6 +79,9 @@ fn car_at_rest_on_a_flat_road_keeps_its_design_height() {
     for dt in [1e-3, 1.0 / 60.0] {
         let out = outcome(spec.clone(), dt);
         for c in Corner::ALL {
+            // One static tyre load everywhere: the core's (m1 + m2 + m3)·g, in the metrics too.
+            let core = suspension::ChangingStiffnessParams::default().static_tire_load();
+            assert_eq!(out.metrics.shock_car.corners[c.name()].static_load, core);
             let tr = out.ours.corner(c);
             let worst = peak(&tr.series("z")).max(peak(&tr.series("y")));
             // 1 µm: a static-load mismatch of 1 N would sag the 5190 N/m spring by 0.2 mm.
@@ -213,8 +216,45 @@ fn one_sided_bump_rolls_boundedly_decays_and_mirrors() {
     assert!(worst_z < 1e-6 * z_peak, "corners not mirrored: {worst_z}");
 }
 
-/// At rapier's default step of 1/60 s the car stays stable on every scenario (the run refuses
-/// a non-finite or runaway state) and comes back to rest after a transient event.
+/// The chassis motion of a run: heave of the centre of mass [m], pitch and roll [rad].
+fn chassis_motion(rec: &CarRecord) -> [(&'static str, Vec<f64>); 3] {
+    let y0 = rec.chassis_translation[0][1];
+    [
+        (
+            "heave",
+            rec.chassis_translation.iter().map(|p| p[1] - y0).collect(),
+        ),
+        ("pitch", rec.pitch.clone()),
+        ("roll", rec.roll.clone()),
+    ]
+}
+
+/// Samples of `rec` with time in [t0, t1).
+fn window(rec: &CarRecord, v: &[f64], t0: f64, t1: f64) -> Vec<f64> {
+    rec.time
+        .iter()
+        .zip(v)
+        .filter(|(t, _)| **t >= t0 - 1e-9 && **t < t1 - 1e-9)
+        .map(|(_, x)| *x)
+        .collect()
+}
+
+/// max − min.
+fn spread(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - v.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// Below this a channel does not move (roll on a symmetric road): [m] or [rad].
+const STILL: f64 = 1e-6;
+
+/// At rapier's default step of 1/60 s, with the least damping of Table 2, both cars (ours and
+/// the ray-cast one) stay stable on every scenario (the run refuses a non-finite or runaway
+/// state); each car's chassis heave, pitch and roll stay within 3× its peaks in the same run at
+/// 1 ms, overall and over the last second; after a transient event (bumps, step, the CSV road's
+/// dying oscillation; 5 s runs) the last second's motion of both cars spans under a quarter of
+/// what it spanned over 1.0–2.0 s. The persistent roads (sine, ISO) cannot die out: there the last-second bound
+/// against the 1 ms run is the no-growth check.
 #[test]
 fn stable_at_sixty_hertz_on_every_scenario() {
     let dir = std::env::temp_dir().join(format!("rapier-demo-csv-{}", std::process::id()));
@@ -231,41 +271,67 @@ fn stable_at_sixty_hertz_on_every_scenario() {
         text.push_str(&format!("{t},{x}\n"));
     }
     std::fs::write(&csv, text).unwrap();
+    let mut failures = Vec::new();
     for kind in ScenarioKind::ALL {
+        let transient = !matches!(kind, ScenarioKind::Sine | ScenarioKind::Iso);
         let mut spec = ScenarioSpec::new(kind);
         spec.road_csv = Some(csv.clone());
+        if transient {
+            // Long enough for the least-damped transient to die out (the CSV road's 5 s too).
+            spec.duration = 5.0;
+        }
         let mut exp = Experiment::new(spec);
-        exp.dt = 1.0 / 60.0;
         exp.damper = DamperSetting::Constant(suspension::c1_for_openings(10).unwrap());
-        let out = exp
-            .run()
-            .unwrap_or_else(|e| panic!("{} at 1/60 s: {e}", kind.name()));
-        let z = out.ours.corner(Corner::FrontLeft).series("z");
-        let rc = out.raycast.as_ref().expect("ray-cast run");
-        println!(
-            "{}: ours z peak {:.4} m, ray-cast z peak {:.4} m",
-            kind.name(),
-            peak(&z),
-            peak(&rc.corner(Corner::FrontLeft).series("z"))
-        );
-        if matches!(
-            kind,
-            ScenarioKind::BumpBoth | ScenarioKind::BumpOne | ScenarioKind::Step
-        ) {
-            // Transient events, with the least damping of Table 2: dying out (the motion over
-            // the last 0.5 s spans under half of what it spanned over 1.0–1.5 s).
-            let spread = |from: usize| {
-                let w = &z[from..from + 30];
-                w.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-                    - w.iter().copied().fold(f64::INFINITY, f64::min)
-            };
-            let (early, late) = (spread(60), spread(z.len() - 30));
-            assert!(
-                late < 0.5 * early,
-                "{}: not dying out ({early} → {late} m)",
-                kind.name()
-            );
+        let run_at = |dt: f64| {
+            let mut e = exp.clone();
+            e.dt = dt;
+            e.run()
+                .unwrap_or_else(|e| panic!("{} at dt = {dt}: {e}", kind.name()))
+        };
+        let (fine, coarse) = (run_at(1e-3), run_at(1.0 / 60.0));
+        let end = exp.scenario.duration;
+        let cars = [
+            ("ours", &fine.ours, &coarse.ours),
+            (
+                "ray-cast",
+                fine.raycast.as_ref().unwrap(),
+                coarse.raycast.as_ref().unwrap(),
+            ),
+        ];
+        for (car, fine, coarse) in cars {
+            for ((what, f), (_, c)) in chassis_motion(fine).into_iter().zip(chassis_motion(coarse))
+            {
+                let (pf, pc) = (peak(&f), peak(&c));
+                let (lf, lc) = (
+                    peak(&window(fine, &f, end - 1.0, end + 1.0)),
+                    peak(&window(coarse, &c, end - 1.0, end + 1.0)),
+                );
+                let (early, late) = (
+                    spread(&window(coarse, &c, 1.0, 2.0)),
+                    spread(&window(coarse, &c, end - 1.0, end + 1.0)),
+                );
+                println!(
+                    "{:8} {car:8} {what:5}: peak 1 ms {pf:.3e}, 1/60 s {pc:.3e} (×{:.2}); last \
+                     second 1 ms {lf:.3e}, 1/60 s {lc:.3e}; 1/60 s spread 1–2 s {early:.3e}, \
+                     last second {late:.3e} (×{:.3})",
+                    kind.name(),
+                    pc / pf.max(STILL),
+                    late / early.max(STILL)
+                );
+                let mut fail =
+                    |why: String| failures.push(format!("{} {car} {what}: {why}", kind.name()));
+                if pc > (3.0 * pf).max(STILL) {
+                    fail(format!("peak {pc:.3e} > 3 × {pf:.3e} at 1 ms"));
+                }
+                if lc > (3.0 * lf).max(STILL) {
+                    fail(format!("last second {lc:.3e} > 3 × {lf:.3e} at 1 ms"));
+                }
+                if transient && early > STILL && late >= 0.25 * early {
+                    fail(format!("not dying out ({early:.3e} → {late:.3e})"));
+                }
+            }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{failures:#?}");
 }
