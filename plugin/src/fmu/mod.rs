@@ -117,7 +117,9 @@ struct Pinned<T>(std::ptr::NonNull<T>);
 
 impl<T> Pinned<T> {
     fn new(value: T) -> Self {
-        Self(std::ptr::NonNull::from(Box::leak(Box::new(value))))
+        let raw = Box::into_raw(Box::new(value));
+        // SAFETY: `Box::into_raw` never returns NULL.
+        Self(unsafe { std::ptr::NonNull::new_unchecked(raw) })
     }
     fn as_ptr(&self) -> *mut T {
         self.0.as_ptr()
