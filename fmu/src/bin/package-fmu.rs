@@ -2,7 +2,8 @@
 //! from the shared library next to this executable. It refuses to package when `modelDescription/`
 //! differs from the code's tables, unless given `--update-model-descriptions` (which rewrites it).
 //!
-//! `cargo run --release -p suspension-fmu --bin package-fmu`
+//! `cargo run --release -p suspension-fmu --bin package-fmu` (it builds the shared library
+//! itself first when run through cargo).
 
 use std::path::PathBuf;
 
@@ -17,6 +18,21 @@ fn run() -> Result<(), String> {
     let update = std::env::args().any(|a| a == "--update-model-descriptions");
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let profile_dir = exe.parent().ok_or("no executable directory")?.to_path_buf();
+    // `cargo run --bin package-fmu` builds this binary and the rlib it links, not the cdylib:
+    // build the shared library now so that a stale one is never packaged.
+    if let Some(cargo) = std::env::var_os("CARGO") {
+        let mut cmd = std::process::Command::new(cargo);
+        cmd.args(["build", "-p", "suspension-fmu", "--lib"]);
+        if profile_dir.file_name().is_some_and(|n| n == "release") {
+            cmd.arg("--release");
+        }
+        let status = cmd
+            .status()
+            .map_err(|e| format!("cannot run cargo to build the library: {e}"))?;
+        if !status.success() {
+            return Err("building the shared library failed".into());
+        }
+    }
     let so = profile_dir.join("libsuspension_fmu.so");
     if !so.exists() {
         return Err(format!(
