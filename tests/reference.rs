@@ -288,13 +288,13 @@ fn a_step_inside_a_solver_step_is_split_there_exactly() {
     let fine = run(&late, 1e-4);
     let coarse = run(&late, 1e-3);
     let mut worst: f64 = 0.0;
-    for k in 0..1000 {
+    for (k, z_coarse) in coarse.iter().enumerate().take(1000) {
         let t_index = k * 10; // fine index of coarse sample k
         if t_index >= 137 {
             worst = worst.max((fine[t_index] - at_zero[t_index - 137]).abs());
-            worst = worst.max((coarse[k] - at_zero[t_index - 137]).abs());
+            worst = worst.max((z_coarse - at_zero[t_index - 137]).abs());
         } else {
-            assert_eq!(coarse[k], 0.0);
+            assert_eq!(*z_coarse, 0.0);
         }
     }
     assert!(worst < 1e-13, "{worst:e}");
