@@ -472,38 +472,17 @@ pub fn report(r: &StudyResults, configs: &[Configuration]) -> String {
         rule.push_str("---:|");
     }
     let _ = writeln!(s, "{header}\n{rule}");
-    for c in configs {
-        let mut line = format!("| {} |", c.label());
-        for f in SINE_FREQUENCIES {
-            if let Some(row) = r
-                .sine
-                .iter()
-                .find(|x| x.label == c.label() && x.frequency == f)
-            {
-                let _ = write!(
-                    line,
-                    " {:.4} / {:.4} |",
-                    row.simulated_transmissibility, row.analytic_transmissibility
-                );
-            }
-        }
-        let _ = writeln!(s, "{line}");
-    }
+    sine_table(&mut s, r, configs, |row| {
+        format!(
+            "{:.4} / {:.4}",
+            row.simulated_transmissibility, row.analytic_transmissibility
+        )
+    });
     let _ = writeln!(s, "\n## Sine: steady-state peak damper force [N]\n");
     let _ = writeln!(s, "{header}\n{rule}");
-    for c in configs {
-        let mut line = format!("| {} |", c.label());
-        for f in SINE_FREQUENCIES {
-            if let Some(row) = r
-                .sine
-                .iter()
-                .find(|x| x.label == c.label() && x.frequency == f)
-            {
-                let _ = write!(line, " {:.1} |", row.peak_damper_force);
-            }
-        }
-        let _ = writeln!(s, "{line}");
-    }
+    sine_table(&mut s, r, configs, |row| {
+        format!("{:.1}", row.peak_damper_force)
+    });
     let _ = writeln!(s, "\n## ISO 8608 class C road at 20 m/s (20 s)\n");
     let _ = writeln!(
         s,
@@ -534,6 +513,28 @@ pub fn report(r: &StudyResults, configs: &[Configuration]) -> String {
     s.push_str("\n## The paper's claims against these numbers\n\n");
     s.push_str(&verdicts(r));
     s
+}
+
+/// One row per configuration, one cell per sine frequency, filled by `cell`.
+fn sine_table(
+    s: &mut String,
+    r: &StudyResults,
+    configs: &[Configuration],
+    cell: impl Fn(&SineRow) -> String,
+) {
+    for c in configs {
+        let mut line = format!("| {} |", c.label());
+        for f in SINE_FREQUENCIES {
+            if let Some(row) = r
+                .sine
+                .iter()
+                .find(|x| x.label == c.label() && x.frequency == f)
+            {
+                let _ = write!(line, " {} |", cell(row));
+            }
+        }
+        let _ = writeln!(s, "{line}");
+    }
 }
 
 /// (pairs where a CS setting's `value` is below passive-k1's at the same frequency, pairs).
