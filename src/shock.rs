@@ -242,11 +242,7 @@ impl ChangingStiffnessShock {
 
     /// Energy stored in the element (springs and m3's kinetic energy) [J], preload excluded.
     pub fn energy(&self) -> f64 {
-        let p = &self.params;
-        let m = &self.mounts;
-        0.5 * p.k1 * (m.x_chassis - m.x_wheel).powi(2)
-            + 0.5 * p.k2 * (m.x_chassis - self.state[0]).powi(2)
-            + 0.5 * p.m3 * self.state[1].powi(2)
+        stored_energy(&self.params, &self.mounts, self.state[0], self.state[1])
     }
 
     /// Everything needed to resume from here.
@@ -278,6 +274,15 @@ impl ChangingStiffnessShock {
         self.mounts = MountMotion::default();
         self.time = 0.0;
     }
+}
+
+/// Energy stored in a shock with parameters `p`, mounts at `mounts` and m3 at (`z1`, `z1_dot`):
+/// ½k1(z − y)² + ½k2(z − z1)² + ½m3·ż1² [J], preload excluded. For callers that only see the
+/// element's outputs (an FMU-backed shock).
+pub fn stored_energy(p: &ShockParams, mounts: &MountMotion, z1: f64, z1_dot: f64) -> f64 {
+    0.5 * p.k1 * (mounts.x_chassis - mounts.x_wheel).powi(2)
+        + 0.5 * p.k2 * (mounts.x_chassis - z1).powi(2)
+        + 0.5 * p.m3 * z1_dot.powi(2)
 }
 
 fn check_c1(c1: f64) -> Result<(), SolverError> {

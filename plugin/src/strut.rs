@@ -193,12 +193,13 @@ impl Strut {
 
     /// Energy stored in the shock (springs and m3's kinetic energy) [J], preload excluded.
     pub fn stored_energy(&self) -> f64 {
-        let p = self.backend.params();
         let o = self.backend.outputs();
-        let m = self.backend.mounts();
-        0.5 * p.k1 * o.travel.powi(2)
-            + 0.5 * p.k2 * (m.x_chassis - o.z1).powi(2)
-            + 0.5 * p.m3 * o.z1_dot.powi(2)
+        suspension::shock::stored_energy(
+            &self.backend.params(),
+            &self.backend.mounts(),
+            o.z1,
+            o.z1_dot,
+        )
     }
 
     /// Sets the coming step's forces and motor (the caller has reset the bodies' forces once).
