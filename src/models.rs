@@ -3,7 +3,14 @@
 
 use crate::outputs::Outputs;
 use crate::params::{ChangingStiffnessParams, PassiveParams};
+use crate::shock::corner::{Y, Y_DOT, Z, Z1, Z1_DOT, Z_DOT};
+use crate::shock::{
+    PassiveStrut, ShockParams, StrutForms, Tyre, DAMPER, SPRING1, SPRING2, STRUT_DAMPER,
+};
 use crate::state_space::LinearModel;
+
+/// The passive car's states [z, ż, y, ẏ] as corner coordinates.
+const PASSIVE_COORDS: [usize; 4] = [Z, Z_DOT, Y, Y_DOT];
 use nalgebra::{SMatrix, SVector};
 
 /// A linear quarter car with `N` states and one variable damper.
@@ -62,20 +69,9 @@ pub struct ChangingStiffnessModel {
     pub params: ChangingStiffnessParams,
 }
 
-/// Indices into the CS state vector.
+/// Indices into the CS state vector: the shock's [`corner`](crate::shock::corner) coordinates.
 pub mod cs_state {
-    /// z
-    pub const Z: usize = 0;
-    /// ż
-    pub const Z_DOT: usize = 1;
-    /// z1
-    pub const Z1: usize = 2;
-    /// ż1
-    pub const Z1_DOT: usize = 3;
-    /// y
-    pub const Y: usize = 4;
-    /// ẏ
-    pub const Y_DOT: usize = 5;
+    pub use crate::shock::corner::*;
 }
 
 impl ChangingStiffnessModel {
@@ -84,10 +80,24 @@ impl ChangingStiffnessModel {
         Self { params }
     }
 
-    /// z̈ from equation (1).
-    fn sprung_acceleration(&self, z: f64, z1: f64, y: f64) -> f64 {
+    /// The shock element of this quarter car (Table 1's m3, k1, k2; no preload: states are
+    /// deviations from static equilibrium).
+    pub fn shock(&self) -> ShockParams {
         let p = &self.params;
-        (-p.k1 * (z - y) - p.k2 * (z - z1)) / p.m1
+        ShockParams {
+            m3: p.m3,
+            k1: p.k1,
+            k2: p.k2,
+            preload: 0.0,
+        }
+    }
+
+    /// The tyre (k3, c2).
+    pub fn tyre(&self) -> Tyre {
+        Tyre {
+            k: self.params.k3,
+            c: self.params.c2,
+        }
     }
 }
 
@@ -97,42 +107,45 @@ impl QuarterCarModel<6> for ChangingStiffnessModel {
     }
 
     fn linear_model(&self, c1: f64) -> LinearModel<6> {
+        // Assembled from the shock element's forms and the tyre: z and y are the mounts.
         let p = &self.params;
-        let (m1, m2, m3) = (p.m1, p.m2, p.m3);
-        let (k1, k2, k3, c2) = (p.k1, p.k2, p.k3, p.c2);
-        #[rustfmt::skip]
-        let a = SMatrix::<f64, 6, 6>::from_row_slice(&[
-            // z            ż     z1        ż1        y                     ẏ
-            0.0,            1.0,  0.0,      0.0,      0.0,                  0.0,
-            -(k1 + k2) / m1, 0.0, k2 / m1,  0.0,      k1 / m1,              0.0,
-            0.0,            0.0,  0.0,      1.0,      0.0,                  0.0,
-            k2 / m3,        0.0,  -k2 / m3, -c1 / m3, 0.0,                  c1 / m3,
-            0.0,            0.0,  0.0,      0.0,      0.0,                  1.0,
-            k1 / m2,        0.0,  0.0,      c1 / m2,  -(k1 + k3) / m2,      -(c1 + c2) / m2,
-        ]);
-        let b = SVector::<f64, 6>::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, k3 / m2]);
-        let e = SVector::<f64, 6>::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, c2 / m2]);
+        let forms = self.shock().forms(c1);
+        let tyre = self.tyre();
+        let mut a = SMatrix::<f64, 6, 6>::zeros();
+        a[(Z, Z_DOT)] = 1.0;
+        a[(Z1, Z1_DOT)] = 1.0;
+        a[(Y, Y_DOT)] = 1.0;
+        let on_wheel = tyre.form_on_wheel();
+        let (chassis, m3, wheel) = (forms.chassis_form(), forms.m3_form(), forms.wheel_form());
+        for j in 0..6 {
+            a[(Z_DOT, j)] = chassis[j] / p.m1;
+            a[(Z1_DOT, j)] = m3[j] / p.m3;
+            // Forces summed before dividing: the same bits as the paper's row of (3).
+            a[(Y_DOT, j)] = (wheel[j] + on_wheel[j]) / p.m2;
+        }
+        let mut b = SVector::<f64, 6>::zeros();
+        b[Y_DOT] = tyre.k / p.m2;
+        let mut e = SVector::<f64, 6>::zeros();
+        e[Y_DOT] = tyre.c / p.m2;
         LinearModel { a, b, e }
     }
 
     fn outputs(&self, c1: f64, s: &SVector<f64, 6>, x: f64, x_dot: f64) -> Outputs {
-        use cs_state::*;
-        let p = &self.params;
-        let (z, z1, y) = (s[Z], s[Z1], s[Y]);
-        let (z_dot, z1_dot, y_dot) = (s[Z_DOT], s[Z1_DOT], s[Y_DOT]);
+        let local: [f64; 6] = std::array::from_fn(|i| s[i]);
+        let forms = self.shock().forms(c1);
         Outputs {
-            z,
-            z_dot,
-            z_ddot: self.sprung_acceleration(z, z1, y),
-            y,
-            y_dot,
-            z1,
-            z1_dot,
-            travel: z - y,
-            damper_force: c1 * (z1_dot - y_dot),
-            spring1_force: p.k1 * (z - y),
-            spring2_force: p.k2 * (z - z1),
-            tire_force: p.k3 * (y - x) + p.c2 * (y_dot - x_dot),
+            z: s[Z],
+            z_dot: s[Z_DOT],
+            z_ddot: forms.chassis_force(&local) / self.params.m1,
+            y: s[Y],
+            y_dot: s[Y_DOT],
+            z1: s[Z1],
+            z1_dot: s[Z1_DOT],
+            travel: s[Z] - s[Y],
+            damper_force: forms.links[DAMPER].force(&local),
+            spring1_force: forms.links[SPRING1].force(&local),
+            spring2_force: forms.links[SPRING2].force(&local),
+            tire_force: self.tyre().reported_force(s[Y], s[Y_DOT], x, x_dot),
         }
     }
 
@@ -184,6 +197,23 @@ impl PassiveModel {
         Self { params }
     }
 
+    /// The passive strut (spring ks, damper `c4`).
+    pub fn strut(&self, c4: f64) -> StrutForms {
+        PassiveStrut {
+            k: self.params.ks,
+            c: c4,
+        }
+        .forms()
+    }
+
+    /// The tyre (k5, c_tire).
+    pub fn tyre(&self) -> Tyre {
+        Tyre {
+            k: self.params.k5,
+            c: self.params.c_tire,
+        }
+    }
+
     /// Ride-rate natural frequency of the body [Hz] (Gillespie): the suspension and tyre springs
     /// in series carrying the sprung mass, √(K_ride/m1)/2π with K_ride = ks·k5/(ks + k5).
     pub fn ride_frequency_hz(&self) -> f64 {
@@ -199,36 +229,41 @@ impl QuarterCarModel<4> for PassiveModel {
     }
 
     fn linear_model(&self, c4: f64) -> LinearModel<4> {
+        // Assembled from the strut's forms and the tyre, over [z, ż, y, ẏ].
         let p = &self.params;
-        let (m1, m4, ks, k5, ct) = (p.m1, p.m4, p.ks, p.k5, p.c_tire);
-        #[rustfmt::skip]
-        let a = SMatrix::<f64, 4, 4>::from_row_slice(&[
-            0.0,      1.0,      0.0,              0.0,
-            -ks / m1, -c4 / m1, ks / m1,          c4 / m1,
-            0.0,      0.0,      0.0,              1.0,
-            ks / m4,  c4 / m4,  -(ks + k5) / m4,  -(c4 + ct) / m4,
-        ]);
-        let b = SVector::<f64, 4>::from_column_slice(&[0.0, 0.0, 0.0, k5 / m4]);
-        let e = SVector::<f64, 4>::from_column_slice(&[0.0, 0.0, 0.0, ct / m4]);
+        let strut = self.strut(c4);
+        let tyre = self.tyre();
+        let mut a = SMatrix::<f64, 4, 4>::zeros();
+        a[(0, 1)] = 1.0;
+        a[(2, 3)] = 1.0;
+        let on_wheel = tyre.form_on_wheel();
+        let (chassis, wheel) = (strut.chassis_form(), strut.wheel_form());
+        for (j, &c) in PASSIVE_COORDS.iter().enumerate() {
+            a[(1, j)] = chassis[c] / p.m1;
+            a[(3, j)] = (wheel[c] + on_wheel[c]) / p.m4;
+        }
+        let b = SVector::<f64, 4>::new(0.0, 0.0, 0.0, tyre.k / p.m4);
+        let e = SVector::<f64, 4>::new(0.0, 0.0, 0.0, tyre.c / p.m4);
         LinearModel { a, b, e }
     }
 
     fn outputs(&self, c4: f64, s: &SVector<f64, 4>, x: f64, x_dot: f64) -> Outputs {
-        let p = &self.params;
         let (z, z_dot, y, y_dot) = (s[0], s[1], s[2], s[3]);
+        let local = [z, z_dot, 0.0, 0.0, y, y_dot];
+        let strut = self.strut(c4);
         Outputs {
             z,
             z_dot,
-            z_ddot: (-p.ks * (z - y) - c4 * (z_dot - y_dot)) / p.m1,
+            z_ddot: strut.chassis_force(&local) / self.params.m1,
             y,
             y_dot,
             z1: f64::NAN,
             z1_dot: f64::NAN,
             travel: z - y,
-            damper_force: c4 * (z_dot - y_dot),
-            spring1_force: p.ks * (z - y),
+            damper_force: strut.links[STRUT_DAMPER].force(&local),
+            spring1_force: strut.links[SPRING1].force(&local),
             spring2_force: f64::NAN,
-            tire_force: p.k5 * (y - x) + p.c_tire * (y_dot - x_dot),
+            tire_force: self.tyre().reported_force(y, y_dot, x, x_dot),
         }
     }
 

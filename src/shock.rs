@@ -67,6 +67,241 @@ impl ShockParams {
     }
 }
 
+/// Local coordinates of one corner, in this order: chassis mount z, ż; m3 z1, ż1; wheel y, ẏ.
+/// The element's and the tyre's equations are written once, as linear forms over them, and every
+/// model (quarter car, full car) is assembled from these forms.
+pub mod corner {
+    /// Chassis mount displacement z.
+    pub const Z: usize = 0;
+    /// Chassis mount velocity ż.
+    pub const Z_DOT: usize = 1;
+    /// m3 displacement z1.
+    pub const Z1: usize = 2;
+    /// m3 velocity ż1.
+    pub const Z1_DOT: usize = 3;
+    /// Wheel mount displacement y.
+    pub const Y: usize = 4;
+    /// Wheel mount velocity ẏ.
+    pub const Y_DOT: usize = 5;
+}
+
+/// A force that is linear in the corner's local coordinates ([`corner`]): f = coeffs · s.
+pub type LinearForm = [f64; 6];
+
+/// A spring or damper between two corner coordinates: force gain·(s[plus] − s[minus]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// Stiffness [N/m] or damping [N·s/m].
+    pub gain: f64,
+    /// Coordinate whose increase stretches the link positively.
+    pub plus: usize,
+    /// The other end.
+    pub minus: usize,
+}
+
+impl Link {
+    /// Its force at local coordinates `s`.
+    #[inline]
+    pub fn force(&self, s: &[f64; 6]) -> f64 {
+        self.gain * (s[self.plus] - s[self.minus])
+    }
+
+    /// Its force as a linear form.
+    pub fn form(&self) -> LinearForm {
+        let mut f = [0.0; 6];
+        f[self.plus] += self.gain;
+        f[self.minus] -= self.gain;
+        f
+    }
+}
+
+/// A suspension element as `L` links and the signs with which they act on the chassis mount,
+/// the wheel mount and the inner mass m3. Every model's matrix (through [`Self::chassis_form`]
+/// and friends) and every reported force (through [`Self::chassis_force`] and friends) come
+/// from these same coefficients.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkElement<const L: usize> {
+    /// The springs and dampers.
+    pub links: [Link; L],
+    /// Sign of each link's force on the chassis mount.
+    pub on_chassis: [f64; L],
+    /// Sign of each link's force on the wheel mount.
+    pub on_wheel: [f64; L],
+    /// Sign of each link's force on m3 (all zero for an element without one).
+    pub on_m3: [f64; L],
+}
+
+impl<const L: usize> LinkElement<L> {
+    fn form(&self, signs: &[f64; L]) -> LinearForm {
+        let mut f = [0.0; 6];
+        for (link, sign) in self.links.iter().zip(signs) {
+            for (fi, li) in f.iter_mut().zip(link.form()) {
+                *fi += sign * li;
+            }
+        }
+        f
+    }
+
+    fn force(&self, signs: &[f64; L], s: &[f64; 6]) -> f64 {
+        let mut f = 0.0;
+        for (link, sign) in self.links.iter().zip(signs) {
+            if *sign != 0.0 {
+                f += sign * link.force(s);
+            }
+        }
+        f
+    }
+
+    /// Force on the chassis mount as a linear form (deviation from the design position).
+    pub fn chassis_form(&self) -> LinearForm {
+        self.form(&self.on_chassis)
+    }
+
+    /// Force on the wheel mount as a linear form.
+    pub fn wheel_form(&self) -> LinearForm {
+        self.form(&self.on_wheel)
+    }
+
+    /// Force on m3 (m3·z̈1) as a linear form.
+    pub fn m3_form(&self) -> LinearForm {
+        self.form(&self.on_m3)
+    }
+
+    /// Force on the chassis mount at `s`.
+    pub fn chassis_force(&self, s: &[f64; 6]) -> f64 {
+        self.force(&self.on_chassis, s)
+    }
+
+    /// Force on the wheel mount at `s`.
+    pub fn wheel_force(&self, s: &[f64; 6]) -> f64 {
+        self.force(&self.on_wheel, s)
+    }
+
+    /// Force on m3 at `s`.
+    pub fn m3_force(&self, s: &[f64; 6]) -> f64 {
+        self.force(&self.on_m3, s)
+    }
+}
+
+/// Index of the main spring k1 in a shock's links (also the passive strut's spring).
+pub const SPRING1: usize = 0;
+/// Index of the central spring k2 in a shock's links.
+pub const SPRING2: usize = 1;
+/// Index of the damper c1 in a shock's links.
+pub const DAMPER: usize = 2;
+/// Index of the damper in a passive strut's links.
+pub const STRUT_DAMPER: usize = 1;
+
+/// The changing-stiffness shock as links: equations (1)–(3)'s suspension terms,
+///
+/// ```text
+/// f_chassis = −k1(z − y) − k2(z − z1)
+/// m3·z̈1     =  k2(z − z1) − c1(ż1 − ẏ)
+/// f_wheel   =  k1(z − y) + c1(ż1 − ẏ)
+/// ```
+pub type ShockForms = LinkElement<3>;
+
+impl ShockParams {
+    /// The element's equations with damper `c1` (preload excluded: deviations from the design
+    /// position).
+    pub fn forms(&self, c1: f64) -> ShockForms {
+        use corner::*;
+        LinkElement {
+            links: [
+                Link {
+                    gain: self.k1,
+                    plus: Z,
+                    minus: Y,
+                },
+                Link {
+                    gain: self.k2,
+                    plus: Z,
+                    minus: Z1,
+                },
+                Link {
+                    gain: c1,
+                    plus: Z1_DOT,
+                    minus: Y_DOT,
+                },
+            ],
+            on_chassis: [-1.0, -1.0, 0.0],
+            on_m3: [0.0, 1.0, -1.0],
+            on_wheel: [1.0, 0.0, 1.0],
+        }
+    }
+}
+
+/// A plain strut: spring k and damper c in parallel between chassis and wheel mount (the
+/// passive comparison car's suspension).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassiveStrut {
+    /// Spring rate [N/m].
+    pub k: f64,
+    /// Damping [N·s/m].
+    pub c: f64,
+}
+
+/// A plain strut as links: spring ([`SPRING1`]) and damper ([`STRUT_DAMPER`]), no m3:
+/// f_chassis = −k(z − y) − c(ż − ẏ) = −f_wheel.
+pub type StrutForms = LinkElement<2>;
+
+impl PassiveStrut {
+    /// Its forces as links.
+    pub fn forms(&self) -> StrutForms {
+        use corner::*;
+        LinkElement {
+            links: [
+                Link {
+                    gain: self.k,
+                    plus: Z,
+                    minus: Y,
+                },
+                Link {
+                    gain: self.c,
+                    plus: Z_DOT,
+                    minus: Y_DOT,
+                },
+            ],
+            on_chassis: [-1.0, -1.0],
+            on_m3: [0.0, 0.0],
+            on_wheel: [1.0, 1.0],
+        }
+    }
+}
+
+/// The tyre: a spring k and a damper c between the wheel and the road (bonded: it can pull).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tyre {
+    /// Radial stiffness [N/m].
+    pub k: f64,
+    /// Radial damping [N·s/m].
+    pub c: f64,
+}
+
+impl Tyre {
+    /// The wheel-state part of the force on the wheel, −k·y − c·ẏ, as a linear form over
+    /// [`corner`] coordinates (the road adds k·x + c·ẋ).
+    pub fn form_on_wheel(&self) -> LinearForm {
+        let mut f = [0.0; 6];
+        f[corner::Y] = -self.k;
+        f[corner::Y_DOT] = -self.c;
+        f
+    }
+
+    /// Force of the road on the wheel, up positive: −k(y − x) − c(ẏ − ẋ) [N].
+    #[inline]
+    pub fn force_on_wheel(&self, y: f64, y_dot: f64, x: f64, x_dot: f64) -> f64 {
+        -self.k * (y - x) - self.c * (y_dot - x_dot)
+    }
+
+    /// The tyre force the outputs report, k(y − x) + c(ẏ − ẋ) (compression of the tyre negative).
+    #[inline]
+    pub fn reported_force(&self, y: f64, y_dot: f64, x: f64, x_dot: f64) -> f64 {
+        -self.force_on_wheel(y, y_dot, x, x_dot)
+    }
+}
+
 /// Mount motion along the strut axis (up positive), from the design position.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MountMotion {
@@ -196,11 +431,15 @@ impl ChangingStiffnessShock {
         self.state = SVector::<f64, 2>::new(self.mounts.x_chassis, self.mounts.v_chassis);
     }
 
-    /// m3's linear dynamics: d/dt (z1, ż1) = A·(z1, ż1) + B·(z, ẏ).
+    /// m3's linear dynamics: d/dt (z1, ż1) = A·(z1, ż1) + B·(z, ẏ), from [`ShockForms::m3`].
     pub fn linear_dynamics(&self) -> (SMatrix<f64, 2, 2>, SMatrix<f64, 2, 2>) {
-        let p = &self.params;
-        let a = SMatrix::<f64, 2, 2>::new(0.0, 1.0, -p.k2 / p.m3, -self.c1 / p.m3);
-        let b = SMatrix::<f64, 2, 2>::new(0.0, 0.0, p.k2 / p.m3, self.c1 / p.m3);
+        use corner::*;
+        let f = self.params.forms(self.c1).m3_form();
+        // m3 is driven through k2 by z and through c1 by ẏ only.
+        debug_assert!(f[Z_DOT] == 0.0 && f[Y] == 0.0);
+        let m3 = self.params.m3;
+        let a = SMatrix::<f64, 2, 2>::new(0.0, 1.0, f[Z1] / m3, f[Z1_DOT] / m3);
+        let b = SMatrix::<f64, 2, 2>::new(0.0, 0.0, f[Z] / m3, f[Y_DOT] / m3);
         (a, b)
     }
 
@@ -226,17 +465,15 @@ impl ChangingStiffnessShock {
         let p = &self.params;
         let m = &self.mounts;
         let (z1, z1_dot) = (self.state[0], self.state[1]);
-        let travel = m.x_chassis - m.x_wheel;
-        let damper_force = self.c1 * (z1_dot - m.v_wheel);
-        let spring1 = p.k1 * travel;
-        let spring2 = p.k2 * (m.x_chassis - z1);
+        let local = [m.x_chassis, m.v_chassis, z1, z1_dot, m.x_wheel, m.v_wheel];
+        let forms = p.forms(self.c1);
         ShockOutputs {
-            f_chassis: -spring1 - spring2 + p.preload,
-            f_wheel: spring1 + damper_force - p.preload,
+            f_chassis: forms.chassis_force(&local) + p.preload,
+            f_wheel: forms.wheel_force(&local) - p.preload,
             z1,
             z1_dot,
-            damper_force,
-            travel,
+            damper_force: forms.links[DAMPER].force(&local),
+            travel: m.x_chassis - m.x_wheel,
         }
     }
 
