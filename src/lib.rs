@@ -10,11 +10,14 @@
 
 #![warn(missing_docs)]
 
+pub mod damper;
 pub mod discretization;
 pub mod frequency;
+pub mod full_car;
 pub mod lift_off;
 pub mod metrics;
 pub mod models;
+pub mod nonlinear;
 pub mod orifice;
 pub mod outputs;
 pub mod params;

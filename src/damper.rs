@@ -1,0 +1,1 @@
+//! Damper laws and travel stops (work in progress; see issue 8).

@@ -1,0 +1,1 @@
+//! Linear full-car ride model (work in progress; see issue 8).

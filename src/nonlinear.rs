@@ -1,0 +1,1 @@
+//! Nonlinear quarter car (work in progress; see issue 8).
