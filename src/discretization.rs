@@ -7,8 +7,26 @@
 //! matrix [[A h, B h, 0], [0, 0, I], [0, 0, 0]] (nalgebra's Padé scaling-and-squaring `exp`). The result is exact for piecewise-linear inputs at any step,
 //! however stiff A is.
 
+use crate::domain::MAX_EXPONENT_NORM;
+use crate::solver::SolverError;
 use nalgebra::{DMatrix, SMatrix, SVector};
-use std::collections::HashMap;
+
+/// Refuses an augmented matrix the exponential cannot take: a non-finite entry or a 1-norm
+/// beyond [`MAX_EXPONENT_NORM`] (nalgebra's `exp` does not return there).
+fn check_exponent(aug: &DMatrix<f64>, h: f64) -> Result<(), SolverError> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(SolverError::InvalidStep(h));
+    }
+    let norm = aug
+        .column_iter()
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if norm.is_finite() && norm <= MAX_EXPONENT_NORM {
+        Ok(())
+    } else {
+        Err(SolverError::TooStiff { h, norm })
+    }
+}
 
 /// Φ, Γ0, Γ1 of one step size for one system with `N` states and `M` inputs (default 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,12 +42,10 @@ pub struct ExactDiscretization<const N: usize, const M: usize = 1> {
 }
 
 impl<const N: usize, const M: usize> ExactDiscretization<N, M> {
-    /// Discretises q̇ = A·q + B·u over a step `h` (positive and finite; callers check it).
-    pub fn new(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, M>, h: f64) -> Self {
-        debug_assert!(
-            h > 0.0 && h.is_finite(),
-            "step size must be positive and finite"
-        );
+    /// Discretises q̇ = A·q + B·u over a step `h`; refuses a step that is not positive and
+    /// finite, and a system the exponential cannot take (‖[A B]·h‖₁ > [`MAX_EXPONENT_NORM`] or
+    /// not finite).
+    pub fn new(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, M>, h: f64) -> Result<Self, SolverError> {
         let size = N + 2 * M;
         let mut aug = DMatrix::<f64>::zeros(size, size);
         for i in 0..N {
@@ -43,13 +59,14 @@ impl<const N: usize, const M: usize> ExactDiscretization<N, M> {
         for j in 0..M {
             aug[(N + j, N + M + j)] = 1.0;
         }
+        check_exponent(&aug, h)?;
         let ex = aug.exp();
-        Self {
+        Ok(Self {
             h,
             phi: SMatrix::<f64, N, N>::from_fn(|i, j| ex[(i, j)]),
             gamma0: SMatrix::<f64, N, M>::from_fn(|i, j| ex[(i, N + j)]),
             gamma1: SMatrix::<f64, N, M>::from_fn(|i, j| ex[(i, N + M + j)]),
-        }
+        })
     }
 
     /// One exact step: the inputs go linearly from `u_a` to `u_b` over the step.
@@ -73,38 +90,52 @@ impl<const N: usize> ExactDiscretization<N, 1> {
 }
 
 /// Discretisations keyed by (step size, damper coefficient), so that a run with a fixed step and
-/// a handful of damper settings computes each matrix exponential once.
+/// a handful of damper settings computes each matrix exponential once. The last entry used is
+/// checked first (a fixed-step run hits it every step, without hashing); others are found by a
+/// linear search over at most [`Self::CAPACITY`] entries.
 #[derive(Debug, Clone, Default)]
 pub struct DiscretizationCache<const N: usize, const M: usize = 1> {
-    entries: HashMap<(u64, u64), ExactDiscretization<N, M>>,
+    entries: Vec<((u64, u64), ExactDiscretization<N, M>)>,
+    last: usize,
 }
 
 impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
-    /// Most entries kept; a continuously varying damper would otherwise grow the map without end.
+    /// Most entries kept; a continuously varying damper would otherwise grow the cache without
+    /// end.
     pub const CAPACITY: usize = 256;
 
     /// An empty cache.
     pub fn new() -> Self {
         Self {
-            entries: HashMap::new(),
+            entries: Vec::new(),
+            last: 0,
         }
     }
 
-    /// The discretisation for step `h` of the system with damper `damper`, computed on first use.
+    /// The discretisation for step `h` of the system with damper `damper`, computed on first use
+    /// (the error of [`ExactDiscretization::new`] otherwise; nothing is cached then).
     pub fn get_or_insert(
         &mut self,
         h: f64,
         damper: f64,
         a: &SMatrix<f64, N, N>,
         b: &SMatrix<f64, N, M>,
-    ) -> &ExactDiscretization<N, M> {
+    ) -> Result<&ExactDiscretization<N, M>, SolverError> {
         let key = (h.to_bits(), damper.to_bits());
-        if !self.entries.contains_key(&key) && self.entries.len() >= Self::CAPACITY {
+        if self.entries.get(self.last).is_some_and(|e| e.0 == key) {
+            return Ok(&self.entries[self.last].1);
+        }
+        if let Some(i) = self.entries.iter().position(|e| e.0 == key) {
+            self.last = i;
+            return Ok(&self.entries[i].1);
+        }
+        let d = ExactDiscretization::new(a, b, h)?;
+        if self.entries.len() >= Self::CAPACITY {
             self.entries.clear();
         }
-        self.entries
-            .entry(key)
-            .or_insert_with(|| ExactDiscretization::new(a, b, h))
+        self.entries.push((key, d));
+        self.last = self.entries.len() - 1;
+        Ok(&self.entries[self.last].1)
     }
 
     /// Number of cached discretisations.
@@ -137,8 +168,9 @@ pub struct CubicDiscretization<const N: usize> {
 }
 
 impl<const N: usize> CubicDiscretization<N> {
-    /// Discretises q̇ = A·q + b·u over a step `h` (positive and finite; callers check it).
-    pub fn new(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>, h: f64) -> Self {
+    /// Discretises q̇ = A·q + b·u over a step `h`; refuses what [`ExactDiscretization::new`]
+    /// refuses.
+    pub fn new(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>, h: f64) -> Result<Self, SolverError> {
         let size = N + 4;
         let mut aug = DMatrix::<f64>::zeros(size, size);
         for i in 0..N {
@@ -150,12 +182,13 @@ impl<const N: usize> CubicDiscretization<N> {
         for k in 1..4 {
             aug[(N + k - 1, N + k)] = k as f64;
         }
+        check_exponent(&aug, h)?;
         let ex = aug.exp();
-        Self {
+        Ok(Self {
             h,
             phi: SMatrix::<f64, N, N>::from_fn(|i, j| ex[(i, j)]),
             gamma: std::array::from_fn(|k| SVector::<f64, N>::from_fn(|i, _| ex[(i, N + k)])),
-        }
+        })
     }
 
     /// One step with the cubic Hermite input through (u_a, u̇_a) at the start and (u_b, u̇_b)

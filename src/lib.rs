@@ -12,6 +12,7 @@
 
 pub mod damper;
 pub mod discretization;
+pub mod domain;
 pub mod frequency;
 pub mod full_car;
 pub mod lift_off;

@@ -10,7 +10,7 @@
 use crate::discretization::ExactDiscretization;
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
-use crate::road::Road;
+use crate::road::{GridStep, Road};
 use crate::simulate::{simulate, DamperControl, RunOptions, Trajectory};
 use crate::solver::SolverError;
 use crate::state_space::LinearModel;
@@ -56,26 +56,35 @@ impl<'a, M: QuarterCarModel<N>, const N: usize> Stepper<'a, M, N> {
         h: f64,
         (xa, xb): (f64, f64),
         cache: bool,
-    ) -> SVector<f64, N> {
+    ) -> Result<SVector<f64, N>, SolverError> {
         let lin = self.linear(mode, c);
         let make = || match mode {
             Mode::Contact => ExactDiscretization::new(&lin.a, &lin.shifted_input(), h),
             Mode::Air => ExactDiscretization::new(&lin.a, &lin.b, h),
         };
-        let d = if cache {
-            *self
-                .cache
-                .entry((h.to_bits(), c.to_bits(), mode))
-                .or_insert_with(make)
-        } else {
-            make()
+        let key = (h.to_bits(), c.to_bits(), mode);
+        let d = match self.cache.get(&key) {
+            Some(d) => *d,
+            None if cache => {
+                let d = make()?;
+                if self.cache.len() >= 256 {
+                    self.cache.clear();
+                }
+                *self.cache.entry(key).or_insert(d)
+            }
+            None => make()?,
         };
-        match mode {
+        let s_b = match mode {
             Mode::Contact => {
                 let q = lin.shifted_state(s, xa);
                 lin.physical_state(&d.step(&q, xa, xb), xb)
             }
             Mode::Air => d.step(s, -self.static_load, -self.static_load),
+        };
+        if s_b.iter().all(|v| v.is_finite()) {
+            Ok(s_b)
+        } else {
+            Err(SolverError::NonFinite(h))
         }
     }
 
@@ -101,9 +110,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     if contact == TireContact::Bonded {
         return simulate(model, road, opts, damper, None);
     }
-    if !(opts.dt.is_finite() && opts.dt > 0.0) {
-        return Err(SolverError::InvalidStep(opts.dt));
-    }
+    let steps = opts.check()?;
     let w = model.static_tire_load();
     let mut st = Stepper {
         model,
@@ -135,22 +142,19 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.energy.push(model.energy(s, x));
         traj.airborne.push(mode == Mode::Air);
     };
+    traj.reserve(steps + 1);
     record(&mut traj, &s, mode, c, 0.0);
-    let steps = (opts.t_end / opts.dt).round() as usize;
     for k in 0..steps {
         let t0 = k as f64 * opts.dt;
         let t1 = (k + 1) as f64 * opts.dt;
         let out = *traj.outputs.last().expect("recorded");
         let next = damper.value_at(t0, &out);
-        if !(next.is_finite() && next >= 0.0) {
-            return Err(SolverError::InvalidDamper(next));
-        }
+        crate::solver::check_damper(next)?;
         c = next;
-        let mut cuts = road.breakpoints(t0, t1);
-        cuts.retain(|t| *t > t0 && *t < t1);
-        cuts.push(t1);
-        let mut a = t0;
-        for b in cuts {
+        let grid = GridStep::new(road, t0, t1);
+        let unsplit = grid.cuts.is_empty();
+        let mut a = grid.start;
+        for b in grid.cuts.iter().copied().chain(std::iter::once(grid.end)) {
             if mode == Mode::Contact {
                 // A road jump at `a` acts through the tyre damping (shifted state).
                 let lin = model.linear_model(c);
@@ -160,9 +164,12 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
             while a < b {
                 guard += 1;
                 let (xa, xb) = (road.x(a), road.x_left(b));
-                let h = b - a;
-                let full = b == t1 && a == t0;
-                let s_b = st.advance(mode, c, &s, h, (xa, xb), full);
+                crate::solver::check_road(xa, 0.0)?;
+                crate::solver::check_road(xb, 0.0)?;
+                // An unsplit step has exactly the grid's length: one exponential per run.
+                let full = unsplit && a == grid.start;
+                let h = if full { opts.dt } else { b - a };
+                let s_b = st.advance(mode, c, &s, h, (xa, xb), full)?;
                 // After a few switches inside one step (grazing contact) finish it in the
                 // current mode rather than chatter.
                 if guard >= 8 || st.margin(mode, c, &s_b, xb, road.x_dot_left(b)) >= 0.0 {
@@ -178,7 +185,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
                         break;
                     }
                     let xm = xa + (xb - xa) * mid / h;
-                    let sm = st.advance(mode, c, &s, mid, (xa, xm), false);
+                    let sm = st.advance(mode, c, &s, mid, (xa, xm), false)?;
                     if st.margin(mode, c, &sm, xm, road.x_dot(a + mid)) >= 0.0 {
                         lo = mid;
                     } else {
@@ -186,7 +193,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
                     }
                 }
                 let xs = xa + (xb - xa) * hi / h;
-                s = st.advance(mode, c, &s, hi, (xa, xs), false);
+                s = st.advance(mode, c, &s, hi, (xa, xs), false)?;
                 a += hi;
                 mode = match mode {
                     Mode::Contact => Mode::Air,

@@ -3,6 +3,7 @@
 
 use crate::outputs::OUTPUT_NAMES;
 use crate::simulate::Trajectory;
+use crate::solver::SolverError;
 use crate::weighting::wk_filter;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -66,15 +67,16 @@ pub struct RideMetrics {
     pub rms: BTreeMap<String, f64>,
 }
 
-/// Ride metrics of `traj` for a tyre that carries `static_load` [N] at rest.
-pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> RideMetrics {
+/// Ride metrics of `traj` for a tyre that carries `static_load` [N] at rest (an error if its
+/// sample step is one the Wk filter cannot be discretised at).
+pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> Result<RideMetrics, SolverError> {
     let dt = if traj.time.len() > 1 {
         traj.time[1] - traj.time[0]
     } else {
         1.0
     };
     let acc = traj.series("z_ddot");
-    let weighted = wk_filter(&acc, dt);
+    let weighted = wk_filter(&acc, dt)?;
     let travel = traj.series("travel");
     let tire = traj.series("tire_force");
     let mut peaks = BTreeMap::new();
@@ -84,7 +86,7 @@ pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> RideMetrics {
         peaks.insert(name.to_string(), peak(&s));
         rmss.insert(name.to_string(), rms(&s));
     }
-    RideMetrics {
+    Ok(RideMetrics {
         wk_rms: rms(&weighted),
         vdv: vdv(&weighted, dt),
         travel_rms: rms(&travel),
@@ -98,5 +100,5 @@ pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> RideMetrics {
         },
         peak: peaks,
         rms: rmss,
-    }
+    })
 }

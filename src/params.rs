@@ -3,6 +3,7 @@
 //! Every parameter set is validated before use: a wrong value is reported as a
 //! [`ParamError`] naming the field and the reason, never silently accepted.
 
+use crate::domain::Quantity::{Damping, Mass, Stiffness};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -28,41 +29,6 @@ pub enum ParamError {
         /// What went wrong, including the field name where the parser knows it.
         reason: String,
     },
-}
-
-fn invalid(field: &str, reason: impl Into<String>) -> ParamError {
-    ParamError::Invalid {
-        field: field.to_string(),
-        reason: reason.into(),
-    }
-}
-
-/// Checks that `value` is a finite number strictly greater than zero (masses).
-pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
-    if !value.is_finite() {
-        return Err(invalid(
-            field,
-            format!("must be a finite number, got {value}"),
-        ));
-    }
-    if value <= 0.0 {
-        return Err(invalid(field, format!("must be positive, got {value}")));
-    }
-    Ok(())
-}
-
-/// Checks that `value` is a finite number greater than or equal to zero (stiffness, damping).
-pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
-    if !value.is_finite() {
-        return Err(invalid(
-            field,
-            format!("must be a finite number, got {value}"),
-        ));
-    }
-    if value < 0.0 {
-        return Err(invalid(field, format!("must not be negative, got {value}")));
-    }
-    Ok(())
 }
 
 /// Parameters of the changing-stiffness (CS) 3-DOF quarter car, equations (1)–(3).
@@ -111,14 +77,14 @@ impl ChangingStiffnessParams {
     /// Validates every field; the error names the first bad one (prefixed by `prefix`).
     pub fn validate_as(&self, prefix: &str) -> Result<(), ParamError> {
         let f = |name: &str| format!("{prefix}{name}");
-        check_positive(&f("m1"), self.m1)?;
-        check_positive(&f("m2"), self.m2)?;
-        check_positive(&f("m3"), self.m3)?;
-        check_non_negative(&f("k1"), self.k1)?;
-        check_non_negative(&f("k2"), self.k2)?;
-        check_non_negative(&f("k3"), self.k3)?;
-        check_non_negative(&f("c1"), self.c1)?;
-        check_non_negative(&f("c2"), self.c2)?;
+        Mass.check(&f("m1"), self.m1)?;
+        Mass.check(&f("m2"), self.m2)?;
+        Mass.check(&f("m3"), self.m3)?;
+        Stiffness.check(&f("k1"), self.k1)?;
+        Stiffness.check(&f("k2"), self.k2)?;
+        Stiffness.check(&f("k3"), self.k3)?;
+        Damping.check(&f("c1"), self.c1)?;
+        Damping.check(&f("c2"), self.c2)?;
         Ok(())
     }
 
@@ -176,12 +142,12 @@ impl PassiveParams {
     /// Validates every field; the error names the first bad one (prefixed by `prefix`).
     pub fn validate_as(&self, prefix: &str) -> Result<(), ParamError> {
         let f = |name: &str| format!("{prefix}{name}");
-        check_positive(&f("m1"), self.m1)?;
-        check_positive(&f("m4"), self.m4)?;
-        check_non_negative(&f("ks"), self.ks)?;
-        check_non_negative(&f("c4"), self.c4)?;
-        check_non_negative(&f("k5"), self.k5)?;
-        check_non_negative(&f("c_tire"), self.c_tire)?;
+        Mass.check(&f("m1"), self.m1)?;
+        Mass.check(&f("m4"), self.m4)?;
+        Stiffness.check(&f("ks"), self.ks)?;
+        Damping.check(&f("c4"), self.c4)?;
+        Stiffness.check(&f("k5"), self.k5)?;
+        Damping.check(&f("c_tire"), self.c_tire)?;
         Ok(())
     }
 

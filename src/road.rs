@@ -29,6 +29,52 @@ pub trait Road: Send + Sync {
     fn describe(&self) -> String;
 }
 
+/// One step [t0, t1] of a fixed time grid, as the solvers take it over a road.
+///
+/// Breakpoints within [`GridStep::SNAP`]·(t1 − t0) of an end are the same instant as that grid
+/// node written with other rounding (a CSV sampled at 1 ms, an ISO road, a step at 0.5 s): they
+/// move onto the node instead of splitting the step into an ulp-long piece, and the road is read
+/// at the breakpoint there (its right limit at the start, its left limit at the end), so a jump
+/// still acts exactly once. Only breakpoints truly inside split the step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridStep {
+    /// Where the road is read (right limit) at the start of the step.
+    pub start: f64,
+    /// Where the road is read (left limit) at the end of the step.
+    pub end: f64,
+    /// Breakpoints strictly inside, increasing (empty, without allocating, for most steps).
+    pub cuts: Vec<f64>,
+}
+
+impl GridStep {
+    /// Relative distance from a node under which a breakpoint is taken to be on it.
+    pub const SNAP: f64 = 1e-9;
+
+    /// The step [t0, t1] over `road`.
+    pub fn new(road: &dyn Road, t0: f64, t1: f64) -> Self {
+        let tol = Self::SNAP * (t1 - t0);
+        let mut step = Self {
+            start: t0,
+            end: t1,
+            cuts: Vec::new(),
+        };
+        let near = road.breakpoints(t0 - tol, t1 + tol);
+        if near.is_empty() {
+            return step;
+        }
+        for b in near {
+            if (b - t0).abs() <= tol {
+                step.start = b;
+            } else if (b - t1).abs() <= tol {
+                step.end = step.end.min(b);
+            } else if b > t0 && b < t1 {
+                step.cuts.push(b);
+            }
+        }
+        step
+    }
+}
+
 /// A step of `amplitude` at `time` (the paper's step input: 0.01 m at t = 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {

@@ -18,7 +18,8 @@
 //! The m3 state is advanced exactly over a step with the mount motion (z, ẏ) linear over it.
 
 use crate::discretization::DiscretizationCache;
-use crate::params::{check_non_negative, check_positive, ParamError};
+use crate::domain::Quantity;
+use crate::params::ParamError;
 use crate::solver::SolverError;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -54,15 +55,10 @@ impl Default for ShockParams {
 impl ShockParams {
     /// Validates every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check_positive("m3", self.m3)?;
-        check_non_negative("k1", self.k1)?;
-        check_non_negative("k2", self.k2)?;
-        if !self.preload.is_finite() {
-            return Err(ParamError::Invalid {
-                field: "preload".into(),
-                reason: format!("must be a finite number, got {}", self.preload),
-            });
-        }
+        Quantity::Mass.check("m3", self.m3)?;
+        Quantity::Stiffness.check("k1", self.k1)?;
+        Quantity::Stiffness.check("k2", self.k2)?;
+        Quantity::Force.check("preload", self.preload)?;
         Ok(())
     }
 }
@@ -453,8 +449,12 @@ impl ChangingStiffnessShock {
             return Err(SolverError::InvalidRoad(end.x_chassis, end.v_wheel));
         }
         let (a, b) = self.linear_dynamics();
-        let d = self.cache.get_or_insert(h, self.c1, &a, &b);
-        self.state = d.step_inputs(&self.state, &self.mounts.drive(), &end.drive());
+        let d = self.cache.get_or_insert(h, self.c1, &a, &b)?;
+        let state = d.step_inputs(&self.state, &self.mounts.drive(), &end.drive());
+        if !state.iter().all(|v| v.is_finite()) {
+            return Err(SolverError::NonFinite(self.time + h));
+        }
+        self.state = state;
         self.mounts = end;
         self.time += h;
         Ok(())

@@ -54,6 +54,15 @@ pub struct RunOptions {
     pub solver: SolverKind,
 }
 
+impl RunOptions {
+    /// Checks the settings against [`crate::domain`] (finite, in range, the step not longer
+    /// than the run, at most [`crate::domain::MAX_STEPS`] steps) and returns the number of
+    /// steps.
+    pub fn check(&self) -> Result<usize, SolverError> {
+        Ok(crate::domain::check_run(self.t_end, self.dt)?)
+    }
+}
+
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
@@ -83,6 +92,16 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// Reserves room for `samples` more samples in every series.
+    pub fn reserve(&mut self, samples: usize) {
+        self.time.reserve(samples);
+        self.outputs.reserve(samples);
+        self.road.reserve(samples);
+        self.damper.reserve(samples);
+        self.energy.reserve(samples);
+        self.airborne.reserve(samples);
+    }
+
     /// The time series of output `name` (see [`OUTPUT_NAMES`]).
     pub fn series(&self, name: &str) -> Vec<f64> {
         let i = OUTPUT_NAMES
@@ -119,16 +138,14 @@ pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
     mut damper: DamperControl,
     mut progress: Option<&mut dyn FnMut(f64)>,
 ) -> Result<Trajectory, SolverError> {
-    if !(opts.dt.is_finite() && opts.dt > 0.0) {
-        return Err(SolverError::InvalidStep(opts.dt));
-    }
-    let steps = (opts.t_end / opts.dt).round() as usize;
+    let steps = opts.check()?;
     let first = damper.value(0.0, &Outputs::default());
     let mut solver = QuarterCarSolver::new(model.clone(), first, opts.solver)?;
     solver.settle_on(road.x_left(0.0))?;
     // The road at t = 0⁺ (a step at 0 acts here, through the tyre damping).
     solver.set_road(road.x(0.0), road.x_dot(0.0))?;
     let mut traj = Trajectory::default();
+    traj.reserve(steps + 1);
     let record = |traj: &mut Trajectory, s: &QuarterCarSolver<M, N>, t: f64| {
         traj.time.push(t);
         traj.outputs.push(s.outputs());
@@ -143,8 +160,9 @@ pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
         let t = k as f64 * opts.dt;
         let out = *traj.outputs.last().expect("recorded");
         solver.set_damper(damper.value(t, &out))?;
-        solver.advance_on(road, opts.dt)?;
-        record(&mut traj, &solver, (k + 1) as f64 * opts.dt);
+        let t1 = (k + 1) as f64 * opts.dt;
+        solver.advance_grid(road, t, t1, opts.dt)?;
+        record(&mut traj, &solver, t1);
         if let Some(p) = progress.as_deref_mut() {
             if (k + 1) % every == 0 {
                 p((k + 1) as f64 / steps as f64);

@@ -6,9 +6,10 @@
 use crate::discretization::{CubicDiscretization, DiscretizationCache};
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
-use crate::road::Road;
+use crate::road::{GridStep, Road};
 use crate::state_space::LinearModel;
-use nalgebra::SVector;
+use crate::domain::Quantity;
+use nalgebra::{SMatrix, SVector};
 use std::collections::HashMap;
 
 /// A value the solver refuses; the state is left untouched.
@@ -20,9 +21,32 @@ pub enum SolverError {
     /// A step size that is not positive and finite.
     #[error("step size must be positive and finite, got {0}")]
     InvalidStep(f64),
-    /// A road value that is not finite.
-    #[error("road input must be finite, got x = {0}, x_dot = {1}")]
+    /// A road value that is not finite or outside the displacement and velocity domain.
+    #[error("road input must be finite and within ±1e4 m, ±1e4 m/s, got x = {0}, x_dot = {1}")]
     InvalidRoad(f64, f64),
+    /// A step the matrix exponential cannot take for this system (see
+    /// [`crate::domain::MAX_EXPONENT_NORM`]).
+    #[error("step {h} s is too long for this system: ‖A·h‖ = {norm:e} exceeds 1e12 (parameters out of range?)")]
+    TooStiff {
+        /// The step [s].
+        h: f64,
+        /// The 1-norm of the scaled augmented matrix.
+        norm: f64,
+    },
+    /// The explicit RK4 stepper is unstable for this step and system, or its state diverged.
+    #[error("RK4 is unstable at dt = {h} s for this model (spectral radius {radius:.3} > 1): use a smaller --dt or the exact solver")]
+    Unstable {
+        /// The step [s].
+        h: f64,
+        /// Largest |R(λh)| of RK4's amplification over the system's eigenvalues.
+        radius: f64,
+    },
+    /// The state became non-finite (diverged).
+    #[error("the state became non-finite at t = {0} s")]
+    NonFinite(f64),
+    /// A parameter or run setting outside the input domain.
+    #[error(transparent)]
+    Param(#[from] crate::params::ParamError),
 }
 
 /// Everything needed to resume a solver bit-identically (FMU state, checkpoints).
@@ -72,22 +96,51 @@ pub struct QuarterCarSolver<M, const N: usize> {
     time: f64,
     cache: DiscretizationCache<N>,
     cubic: HashMap<(u64, u64), CubicDiscretization<N>>,
+    rk4_checked: Option<(u64, u64)>,
 }
 
-fn check_damper(damper: f64) -> Result<(), SolverError> {
-    if damper.is_finite() && damper >= 0.0 {
+/// Checks a damper coefficient against [`Quantity::Damping`].
+pub fn check_damper(damper: f64) -> Result<(), SolverError> {
+    if Quantity::Damping.contains(damper) {
         Ok(())
     } else {
         Err(SolverError::InvalidDamper(damper))
     }
 }
 
-fn check_step(h: f64) -> Result<(), SolverError> {
-    if h.is_finite() && h > 0.0 {
+/// Checks a step the solver is asked to take: positive, finite and at most
+/// [`Quantity::Step`]'s maximum. (Pieces of a step split at a road breakpoint may be shorter
+/// than a run's smallest `dt`.)
+pub fn check_step(h: f64) -> Result<(), SolverError> {
+    if h.is_finite() && h > 0.0 && h <= Quantity::Step.bounds().1 {
         Ok(())
     } else {
         Err(SolverError::InvalidStep(h))
     }
+}
+
+/// Checks a road value against [`Quantity::Displacement`] and [`Quantity::Velocity`].
+pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
+    if Quantity::Displacement.contains(x) && Quantity::Velocity.contains(x_dot) {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidRoad(x, x_dot))
+    }
+}
+
+/// Largest |R(λh)| over the eigenvalues λ of `a`, with R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 the
+/// amplification of classic RK4: above 1 the explicit stepper diverges.
+pub fn rk4_spectral_radius<const N: usize>(a: &SMatrix<f64, N, N>, h: f64) -> f64 {
+    let dm = nalgebra::DMatrix::from_fn(N, N, |i, j| a[(i, j)]);
+    dm.complex_eigenvalues()
+        .iter()
+        .map(|l| {
+            let z = *l * h;
+            let r = nalgebra::Complex::new(1.0, 0.0)
+                + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)));
+            r.norm()
+        })
+        .fold(0.0, f64::max)
 }
 
 impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
@@ -107,6 +160,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             time: 0.0,
             cache: DiscretizationCache::new(),
             cubic: HashMap::new(),
+            rk4_checked: None,
         })
     }
 
@@ -152,9 +206,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// Sets the road to `x` now. A change of x is a jump: through the tyre damping it changes
     /// the wheel velocity at once (impulse c2·Δx), exactly as a step road does.
     pub fn set_road(&mut self, x: f64, x_dot: f64) -> Result<(), SolverError> {
-        if !(x.is_finite() && x_dot.is_finite()) {
-            return Err(SolverError::InvalidRoad(x, x_dot));
-        }
+        check_road(x, x_dot)?;
         self.x = x;
         self.x_dot = x_dot;
         Ok(())
@@ -163,69 +215,129 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// Advances by `h` with the road going from its current value to `x_end`: linearly with
     /// [`SolverKind::Exact`] and RK4, along the cubic through the current (x, ẋ) and
     /// (`x_end`, `x_dot_end`) with [`SolverKind::ExactCubic`]; `x_dot_end` is the road velocity
-    /// reported afterwards.
+    /// reported afterwards. A refused step (bad value, a step the exponential cannot take, RK4
+    /// unstable or diverging) leaves the solver unchanged.
     pub fn advance(&mut self, h: f64, x_end: f64, x_dot_end: f64) -> Result<(), SolverError> {
         check_step(h)?;
-        if !(x_end.is_finite() && x_dot_end.is_finite()) {
-            return Err(SolverError::InvalidRoad(x_end, x_dot_end));
-        }
+        check_road(x_end, x_dot_end)?;
         let x_start = self.x;
-        match self.kind {
+        let q = match self.kind {
             SolverKind::ExactCubic => {
                 let key = (h.to_bits(), self.damper.to_bits());
-                if !self.cubic.contains_key(&key)
-                    && self.cubic.len() >= DiscretizationCache::<N>::CAPACITY
-                {
-                    self.cubic.clear();
+                if !self.cubic.contains_key(&key) {
+                    let d = CubicDiscretization::new(&self.linear.a, &self.b_tilde, h)?;
+                    if self.cubic.len() >= DiscretizationCache::<N>::CAPACITY {
+                        self.cubic.clear();
+                    }
+                    self.cubic.insert(key, d);
                 }
-                let (a, b) = (&self.linear.a, &self.b_tilde);
-                let d = self
-                    .cubic
-                    .entry(key)
-                    .or_insert_with(|| CubicDiscretization::new(a, b, h));
-                self.q = d.step_hermite(&self.q, (x_start, self.x_dot), (x_end, x_dot_end));
+                self.cubic[&key].step_hermite(&self.q, (x_start, self.x_dot), (x_end, x_dot_end))
             }
             SolverKind::Exact => {
                 let d = self
                     .cache
-                    .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde);
-                self.q = d.step(&self.q, x_start, x_end);
+                    .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde)?;
+                d.step(&self.q, x_start, x_end)
             }
             SolverKind::Rk4 => {
+                self.check_rk4(h)?;
                 let road = |tau: f64| x_start + (x_end - x_start) * tau / h;
-                self.q = self.rk4(h, road);
+                self.rk4(h, road)
             }
-        }
+        };
+        self.accept(q, self.time + h)?;
         self.x = x_end;
         self.x_dot = x_dot_end;
-        self.time += h;
         Ok(())
     }
 
-    /// Advances by `h` along `road` from the current time. The road is sampled exactly by RK4
-    /// and linearly interpolated by the exact stepper; discontinuities inside the step (from
-    /// [`Road::breakpoints`]) split it so that a step or a CSV kink is honoured exactly.
+    /// Refuses an RK4 step at which the stepper is unstable for the current system (checked once
+    /// per (step, damper)).
+    fn check_rk4(&mut self, h: f64) -> Result<(), SolverError> {
+        let key = (h.to_bits(), self.damper.to_bits());
+        if self.rk4_checked == Some(key) {
+            return Ok(());
+        }
+        let radius = rk4_spectral_radius(&self.linear.a, h);
+        // A hair above 1 is rounding on an undamped mode, not growth.
+        if !(radius <= 1.0 + 1e-9) {
+            return Err(SolverError::Unstable { h, radius });
+        }
+        self.rk4_checked = Some(key);
+        Ok(())
+    }
+
+    /// Takes `q` as the new shifted state at time `t` if it is finite within the displacement
+    /// domain (a state beyond it can only come from a diverging or absurd run).
+    fn accept(&mut self, q: SVector<f64, N>, t: f64) -> Result<(), SolverError> {
+        let (lo, hi) = Quantity::Displacement.bounds();
+        let bound = hi.max(-lo) * 1e3;
+        if !q.iter().all(|v| v.is_finite() && v.abs() <= bound) {
+            return Err(SolverError::NonFinite(t));
+        }
+        self.q = q;
+        self.time = t;
+        Ok(())
+    }
+
+    /// Advances by `h` along `road` from the current time (see [`Self::advance_grid`]).
     pub fn advance_on(&mut self, road: &dyn Road, h: f64) -> Result<(), SolverError> {
-        check_step(h)?;
         let t0 = self.time;
-        let t1 = t0 + h;
-        let mut a = t0;
-        let mut cuts = road.breakpoints(t0, t1);
-        cuts.retain(|t| *t > t0 && *t < t1);
-        cuts.push(t1);
-        for b in cuts {
-            if b <= a {
+        self.advance_grid(road, t0, t0 + h, h)
+    }
+
+    /// Advances over the grid step [`t0`, `t1`] of nominal length `h` along `road` (a run's
+    /// n-th step is t0 = n·h, t1 = (n + 1)·h: time is never accumulated). The road is sampled
+    /// exactly by RK4 and linearly interpolated by the exact stepper; breakpoints inside the step
+    /// split it (see [`GridStep`]) so that a step or a CSV kink is honoured exactly, and an
+    /// unsplit step uses `h` itself, so a fixed-step run computes one matrix exponential. On
+    /// error the solver is left as it was.
+    pub fn advance_grid(
+        &mut self,
+        road: &dyn Road,
+        t0: f64,
+        t1: f64,
+        h: f64,
+    ) -> Result<(), SolverError> {
+        check_step(h)?;
+        if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
+            return Err(SolverError::InvalidStep(t1 - t0));
+        }
+        let before = self.snapshot();
+        let r = self.advance_pieces(road, &GridStep::new(road, t0, t1), t1, h);
+        if r.is_err() {
+            // Pieces already taken are undone: a refused step changes nothing.
+            self.restore(&before)?;
+        }
+        r
+    }
+
+    fn advance_pieces(
+        &mut self,
+        road: &dyn Road,
+        grid: &GridStep,
+        t1: f64,
+        h: f64,
+    ) -> Result<(), SolverError> {
+        let mut a = grid.start;
+        let ends = grid.cuts.iter().copied().chain(std::iter::once(grid.end));
+        let pieces = grid.cuts.len() + 1;
+        for b in ends {
+            // An unsplit step has exactly the nominal length.
+            let hh = if pieces == 1 { h } else { b - a };
+            if hh <= 0.0 {
                 continue;
             }
             self.set_road(road.x(a), road.x_dot(a))?;
             match self.kind {
-                SolverKind::Exact => self.advance(b - a, road.x_left(b), road.x_dot(b))?,
+                SolverKind::Exact => self.advance(hh, road.x_left(b), road.x_dot(b))?,
                 SolverKind::ExactCubic => {
-                    self.advance(b - a, road.x_left(b), road.x_dot_left(b))?
+                    self.advance(hh, road.x_left(b), road.x_dot_left(b))?
                 }
                 SolverKind::Rk4 => {
-                    let hh = b - a;
+                    self.check_rk4(hh)?;
                     let x_end = road.x_left(b);
+                    check_road(x_end, 0.0)?;
                     let sample = |tau: f64| {
                         if tau >= hh {
                             x_end
@@ -233,14 +345,14 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
                             road.x(a + tau)
                         }
                     };
-                    self.q = self.rk4(hh, sample);
+                    let q = self.rk4(hh, sample);
+                    self.accept(q, self.time + hh)?;
                     self.x = x_end;
-                    self.time += hh;
                 }
             }
             a = b;
         }
-        // Land exactly on t1 (no drift from summing sub-steps) and take the right limit there.
+        // Land exactly on t1 and take the right limit there.
         self.time = t1;
         self.set_road(road.x(t1), road.x_dot(t1))
     }

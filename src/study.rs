@@ -283,7 +283,7 @@ pub fn run_study(
             let traj = c.run(&road, &sine_opts)?;
             let z = steady_part(&traj, "z", steady_from);
             let acc = traj.series("z_ddot");
-            let weighted = crate::weighting::wk_filter(&acc, sine_opts.dt);
+            let weighted = crate::weighting::wk_filter(&acc, sine_opts.dt)?;
             let first = (steady_from / sine_opts.dt) as usize;
             sine_rows.push(SineRow {
                 label: c.label(),
@@ -330,8 +330,8 @@ pub fn run_study(
         )?;
         iso_rows.push(IsoRow {
             label: c.label(),
-            metrics: ride_metrics(&traj, c.static_tire_load()),
-            slack: ride_metrics(&slack, c.static_tire_load()),
+            metrics: ride_metrics(&traj, c.static_tire_load())?,
+            slack: ride_metrics(&slack, c.static_tire_load())?,
         });
         progress(&format!("iso C 20 m/s {}", c.label()), log);
     }

@@ -6,6 +6,7 @@
 //! f6 = 3.35 Hz, Q6 = 0.91.
 
 use crate::discretization::ExactDiscretization;
+use crate::solver::SolverError;
 use nalgebra::{Complex, SMatrix, SVector};
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
@@ -107,10 +108,11 @@ fn wk_state_space() -> (SMatrix<f64, 8, 8>, SVector<f64, 8>, SVector<f64, 8>, f6
     (a, b, c_prev, d_prev)
 }
 
-/// Applies Wk to `signal` sampled every `dt` seconds, starting from rest.
-pub fn wk_filter(signal: &[f64], dt: f64) -> Vec<f64> {
+/// Applies Wk to `signal` sampled every `dt` seconds, starting from rest; refuses a `dt` the
+/// exact discretisation refuses.
+pub fn wk_filter(signal: &[f64], dt: f64) -> Result<Vec<f64>, SolverError> {
     let (a, b, c, d) = wk_state_space();
-    let disc = ExactDiscretization::new(&a, &b, dt);
+    let disc = ExactDiscretization::new(&a, &b, dt)?;
     let mut xi = SVector::<f64, 8>::zeros();
     let mut out = Vec::with_capacity(signal.len());
     for (k, u) in signal.iter().enumerate() {
@@ -119,5 +121,5 @@ pub fn wk_filter(signal: &[f64], dt: f64) -> Vec<f64> {
             xi = disc.step(&xi, *u, *next);
         }
     }
-    out
+    Ok(out)
 }

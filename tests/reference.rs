@@ -150,26 +150,38 @@ fn library_rk4_agrees_with_exact_at_a_small_step() {
 }
 
 #[test]
-fn rk4_is_unstable_where_the_exact_solver_is_not() {
+fn rk4_is_refused_where_it_is_unstable_and_the_exact_solver_is_not() {
+    // RK4's stability limit for the CS car at 2 openings is ~1.16 ms (FIELD-NOTES: the m3 mode
+    // at ~2400 1/s, |R(z)| = 1 at z ≈ −2.785): 2 ms is refused before any step, 1 ms runs.
     let model = ChangingStiffnessModel::default();
-    let opts = RunOptions {
-        t_end: 1.0,
-        dt: 2e-3,
-        solver: SolverKind::Rk4,
+    let run = |dt: f64, solver: SolverKind| {
+        let opts = RunOptions {
+            t_end: 1.0,
+            dt,
+            solver,
+        };
+        simulate(
+            &model,
+            &Step::default(),
+            &opts,
+            DamperControl::Constant(2239.2128),
+            None,
+        )
     };
-    let traj = simulate(
-        &model,
-        &Step::default(),
-        &opts,
-        DamperControl::Constant(2239.2128),
-        None,
-    )
-    .unwrap();
-    let last = traj.series("z").last().copied().unwrap();
-    assert!(
-        !last.is_finite() || last.abs() > 1.0,
-        "RK4 at 2 ms should blow up, z = {last}"
-    );
+    let err = run(2e-3, SolverKind::Rk4).unwrap_err();
+    match err {
+        suspension::SolverError::Unstable { radius, .. } => assert!(radius > 1.0, "{radius}"),
+        other => panic!("expected Unstable, got {other}"),
+    }
+    assert!(err.to_string().contains("unstable"), "{err}");
+    let ok = run(1e-3, SolverKind::Rk4).unwrap();
+    assert!(ok.series("z").iter().all(|v| v.is_finite() && v.abs() < 0.1));
+    let exact = run(2e-3, SolverKind::Exact).unwrap();
+    assert!(exact.series("z").iter().all(|v| v.is_finite() && v.abs() < 0.1));
+    // The limit itself: stable at 1.15 ms, unstable at 1.17 ms.
+    let a = suspension::QuarterCarModel::linear_model(&model, 2239.2128).a;
+    assert!(suspension::solver::rk4_spectral_radius(&a, 1.15e-3) <= 1.0);
+    assert!(suspension::solver::rk4_spectral_radius(&a, 1.17e-3) > 1.0);
 }
 
 #[test]

@@ -30,7 +30,7 @@ fn wk_filter_in_time_scales_a_sine_by_the_gain() {
         let s: Vec<f64> = (0..n)
             .map(|k| (2.0 * PI * f * k as f64 * dt).sin())
             .collect();
-        let out = wk_filter(&s, dt);
+        let out = wk_filter(&s, dt).unwrap();
         // Skip the start-up transient (the 0.4 Hz high-pass settles in a few seconds).
         let ratio = rms(&out[20_000..]) / rms(&s[20_000..]);
         let g = wk_gain(f);

@@ -144,10 +144,11 @@ impl Experiment {
             duration,
             damper: self.damper.describe(),
             car: CarSummary::from(&self.car),
-            shock_car: car_metrics(&ours, |c| loads[c.index()], Some(&quarter)),
+            shock_car: car_metrics(&ours, |c| loads[c.index()], Some(&quarter))?,
             raycast_car: raycast
                 .as_ref()
-                .map(|(r, load)| car_metrics(r, |c| load[c.index()], Some(&quarter))),
+                .map(|(r, load)| car_metrics(r, |c| load[c.index()], Some(&quarter)))
+                .transpose()?,
         };
         Ok(Outcome {
             road,

@@ -68,7 +68,7 @@ pub fn car_metrics(
     rec: &CarRecord,
     static_load: impl Fn(Corner) -> f64,
     reference: Option<&[Trajectory; 4]>,
-) -> CarMetrics {
+) -> Result<CarMetrics, DemoError> {
     let dt = if rec.time.len() > 1 {
         rec.time[1] - rec.time[0]
     } else {
@@ -85,7 +85,7 @@ pub fn car_metrics(
         corners.insert(
             c.name().to_string(),
             CornerMetrics {
-                ride: ride_metrics(tr, load),
+                ride: ride_metrics(tr, load)?,
                 static_load: load,
                 wheel_left_road: off > 0,
                 time_off_road: off as f64 * dt,
@@ -111,15 +111,15 @@ pub fn car_metrics(
         pitch_peak_deg: peak(&deg(&rec.pitch)),
         roll_rms_deg: rms(&deg(&rec.roll)),
         roll_peak_deg: peak(&deg(&rec.roll)),
-        wk_rms_cg: rms(&wk_filter(&acc_cg, dt)),
+        wk_rms_cg: rms(&wk_filter(&acc_cg, dt)?),
     };
-    CarMetrics {
+    Ok(CarMetrics {
         corners,
         chassis,
         steps: rec.steps,
         step_cost_us: 1e6 * rec.wall_seconds / rec.steps.max(1) as f64,
         real_time_factor: rec.real_time_factor(),
-    }
+    })
 }
 
 /// The car's numbers as written into the metrics file.

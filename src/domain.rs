@@ -1,0 +1,175 @@
+//! The input domain: every number the library, the CLI, the FMUs and the plugin accept, in one
+//! place. A value outside it is refused with one error naming the field, before any work.
+//!
+//! The bounds are wide enough for any road vehicle (a 1 g inner mass, a 100 t body, a 10⁸ N/m
+//! bump stop) and narrow enough that every model built from them stays inside what the exact
+//! solver can compute: with masses ≥ 10⁻³ kg, rates ≤ 10⁸ N/m and damping ≤ 10⁶ N·s/m the system
+//! matrix has ‖A‖ ≤ ~10¹¹ s⁻¹, and with steps ≤ 10 s the matrix exponential's argument stays
+//! below [`MAX_EXPONENT_NORM`]. nalgebra's exponential never returns for arguments beyond
+//! ~10³⁰ (measured), so the bound is also checked where the exponential is called.
+
+use crate::params::ParamError;
+
+/// The kind of a number, with its accepted interval and unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// A mass [kg]: 10⁻³ ≤ m ≤ 10⁵.
+    Mass,
+    /// A spring rate [N/m]: 0 ≤ k ≤ 10⁸.
+    Stiffness,
+    /// A damping coefficient, c1 included [N·s/m]: 0 ≤ c ≤ 10⁶ (c1 = 0 is a valid limit: the
+    /// branch's m3 then rides on k2 alone).
+    Damping,
+    /// A rotational inertia [kg·m²]: 10⁻³ ≤ I ≤ 10⁶.
+    Inertia,
+    /// A length of the vehicle's geometry [m]: 10⁻³ ≤ l ≤ 100.
+    Length,
+    /// A displacement: road height, state, clearance [m]: |x| ≤ 10⁴.
+    Displacement,
+    /// A velocity [m/s]: |v| ≤ 10⁴.
+    Velocity,
+    /// A force [N]: |f| ≤ 10⁹.
+    Force,
+    /// A simulated time or duration [s]: |t| ≤ 10⁹.
+    Time,
+    /// An integration or communication step [s]: 10⁻⁷ ≤ h ≤ 10.
+    Step,
+    /// A vehicle speed [m/s]: 10⁻³ ≤ v ≤ 200.
+    Speed,
+}
+
+impl Quantity {
+    /// The smallest and largest accepted value (both inclusive).
+    pub const fn bounds(self) -> (f64, f64) {
+        match self {
+            Quantity::Mass => (1e-3, 1e5),
+            Quantity::Stiffness => (0.0, 1e8),
+            Quantity::Damping => (0.0, 1e6),
+            Quantity::Inertia => (1e-3, 1e6),
+            Quantity::Length => (1e-3, 100.0),
+            Quantity::Displacement => (-1e4, 1e4),
+            Quantity::Velocity => (-1e4, 1e4),
+            Quantity::Force => (-1e9, 1e9),
+            Quantity::Time => (-1e9, 1e9),
+            Quantity::Step => (1e-7, 10.0),
+            Quantity::Speed => (1e-3, 200.0),
+        }
+    }
+
+    /// Its SI unit as written in errors and model descriptions.
+    pub const fn unit(self) -> &'static str {
+        match self {
+            Quantity::Mass => "kg",
+            Quantity::Stiffness => "N/m",
+            Quantity::Damping => "N.s/m",
+            Quantity::Inertia => "kg.m2",
+            Quantity::Length | Quantity::Displacement => "m",
+            Quantity::Velocity | Quantity::Speed => "m/s",
+            Quantity::Force => "N",
+            Quantity::Time | Quantity::Step => "s",
+        }
+    }
+
+    /// Whether `v` is accepted.
+    pub fn contains(self, v: f64) -> bool {
+        let (lo, hi) = self.bounds();
+        v.is_finite() && v >= lo && v <= hi
+    }
+
+    /// Checks `v` for field `field`; the error names the field, the value and the interval.
+    pub fn check(self, field: &str, v: f64) -> Result<(), ParamError> {
+        if self.contains(v) {
+            return Ok(());
+        }
+        let (lo, hi) = self.bounds();
+        let why = if !v.is_finite() {
+            format!("must be a finite number, got {v}")
+        } else if v <= 0.0 && lo > 0.0 {
+            format!("must be positive, got {v}")
+        } else if v < 0.0 && lo == 0.0 {
+            format!("must not be negative, got {v}")
+        } else {
+            format!("{v} is outside [{lo:e}, {hi:e}] {}", self.unit())
+        };
+        Err(ParamError::Invalid {
+            field: field.to_string(),
+            reason: why,
+        })
+    }
+}
+
+/// Most steps one run may take (output samples are one per step): 10⁷, about 1.3 GB of
+/// trajectory in memory. A longer run is refused before it starts instead of aborting on
+/// allocation.
+pub const MAX_STEPS: u64 = 10_000_000;
+
+/// Largest ‖A·h‖₁ handed to the matrix exponential. Padé scaling and squaring needs about
+/// log₂ of it squarings (40 here); nalgebra's `exp` never returns far beyond it.
+pub const MAX_EXPONENT_NORM: f64 = 1e12;
+
+/// Most points of a road CSV or a damper table (10⁷).
+pub const MAX_POINTS: usize = 10_000_000;
+
+/// Checks a run's end time and step and returns its number of steps: both finite and in
+/// range, the step not longer than the run, at most [`MAX_STEPS`] steps.
+pub fn check_run(t_end: f64, dt: f64) -> Result<usize, ParamError> {
+    Quantity::Step.check("dt", dt)?;
+    Quantity::Time.check("t_end", t_end)?;
+    let invalid = |reason: String| ParamError::Invalid {
+        field: "t_end".into(),
+        reason,
+    };
+    if t_end <= 0.0 {
+        return Err(invalid(format!("must be positive, got {t_end}")));
+    }
+    if dt > t_end * (1.0 + 1e-12) {
+        return Err(ParamError::Invalid {
+            field: "dt".into(),
+            reason: format!("step {dt} s is longer than the run ({t_end} s)"),
+        });
+    }
+    let steps = (t_end / dt).round();
+    if steps > MAX_STEPS as f64 {
+        return Err(invalid(format!(
+            "{t_end} s at dt = {dt} s is {steps:.3e} steps, more than the {MAX_STEPS:.0e} a run may take"
+        )));
+    }
+    Ok((steps as usize).max(1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_refuse_non_finite_and_out_of_range() {
+        for q in [
+            Quantity::Mass,
+            Quantity::Stiffness,
+            Quantity::Damping,
+            Quantity::Step,
+            Quantity::Displacement,
+        ] {
+            assert!(!q.contains(f64::NAN));
+            assert!(!q.contains(f64::INFINITY));
+            assert!(!q.contains(1e308));
+            assert!(!q.contains(-1e308));
+        }
+        assert!(Quantity::Damping.contains(0.0));
+        assert!(!Quantity::Mass.contains(0.0));
+        assert!(Quantity::Damping.contains(2239.2128));
+        assert!(!Quantity::Damping.contains(1e50));
+    }
+
+    #[test]
+    fn runs_are_bounded() {
+        assert_eq!(check_run(5.0, 1e-3).unwrap(), 5000);
+        assert!(check_run(1.0, 1e-9).is_err());
+        assert!(check_run(1e7, 1e-3).is_err());
+        assert!(check_run(1.0, 10.0).is_err());
+        assert!(check_run(f64::NAN, 1e-3).is_err());
+        assert!(check_run(1.0, 0.0).is_err());
+        let e = check_run(1.0, -1e-3).unwrap_err().to_string();
+        assert!(e.contains("dt"), "{e}");
+    }
+}
