@@ -82,6 +82,53 @@ fn matched_rk4_step(road: &dyn Road, target: f64) -> f64 {
     dt
 }
 
+/// The library's step against its own floor, in one run: the bare kernel Φq + Γ0·u_a +
+/// Γ1·(u_b − u_a) on a cached discretisation, `QuarterCarSolver::advance`, `advance_grid` on an
+/// ISO road (road evaluation, breakpoint search), and a whole 10 s, 1 kHz run with all outputs.
+fn kernel_vs_library(c: &mut Criterion) {
+    use suspension::road::{IsoClass, IsoRoad};
+    use suspension::{ExactDiscretization, QuarterCarModel};
+    let model = ChangingStiffnessModel::default();
+    let lin = model.linear_model(C1);
+    let d = ExactDiscretization::<6>::new(&lin.a, &lin.shifted_input(), 1e-3).unwrap();
+    let mut group = c.benchmark_group("kernel_vs_library");
+    let mut q = nalgebra::SVector::<f64, 6>::zeros();
+    let mut x = 0.0;
+    group.bench_function("kernel", |b| {
+        b.iter(|| {
+            x = if x == 0.0 { 1e-3 } else { 0.0 };
+            q = d.step(black_box(&q), 0.0, black_box(x));
+        })
+    });
+    let mut s = QuarterCarSolver::new(model, C1, SolverKind::Exact).unwrap();
+    group.bench_function("solver_advance", |b| {
+        b.iter(|| {
+            x = if x == 0.0 { 1e-3 } else { 0.0 };
+            s.advance(black_box(1e-3), black_box(x), 0.0).unwrap();
+        })
+    });
+    let road = IsoRoad::new(IsoClass::C, 20.0, 1);
+    let mut g = QuarterCarSolver::new(model, C1, SolverKind::Exact).unwrap();
+    let mut k = 0u64;
+    group.bench_function("solver_advance_grid_iso", |b| {
+        b.iter(|| {
+            let t0 = (k % 10_000) as f64 * 1e-3;
+            if k % 10_000 == 0 {
+                g.reset();
+            }
+            g.advance_grid(&road, t0, t0 + 1e-3, 1e-3).unwrap();
+            k += 1;
+        })
+    });
+    group.finish();
+    let mut group = c.benchmark_group("run_10s_iso_c_20ms");
+    group.sample_size(20);
+    group.bench_function("simulate_exact_1ms_all_outputs", |b| {
+        b.iter(|| run(SolverKind::Exact, 1e-3, 10.0, &road))
+    });
+    group.finish();
+}
+
 fn bench(c: &mut Criterion) {
     let model = ChangingStiffnessModel::default();
     let mut group = c.benchmark_group("one_step_1ms");
@@ -142,6 +189,6 @@ criterion_group! {
     config = Criterion::default()
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = bench
+    targets = kernel_vs_library, bench
 }
 criterion_main!(benches);

@@ -36,6 +36,8 @@ pub enum Quantity {
     Step,
     /// A vehicle speed [m/s]: 10⁻³ ≤ v ≤ 200.
     Speed,
+    /// A frequency [Hz]: 10⁻⁶ ≤ f ≤ 10⁴.
+    Frequency,
 }
 
 impl Quantity {
@@ -53,6 +55,7 @@ impl Quantity {
             Quantity::Time => (-1e9, 1e9),
             Quantity::Step => (1e-7, 10.0),
             Quantity::Speed => (1e-3, 200.0),
+            Quantity::Frequency => (1e-6, 1e4),
         }
     }
 
@@ -67,6 +70,7 @@ impl Quantity {
             Quantity::Velocity | Quantity::Speed => "m/s",
             Quantity::Force => "N",
             Quantity::Time | Quantity::Step => "s",
+            Quantity::Frequency => "Hz",
         }
     }
 
@@ -85,16 +89,32 @@ impl Quantity {
         let why = if !v.is_finite() {
             format!("must be a finite number, got {v}")
         } else if v <= 0.0 && lo > 0.0 {
-            format!("must be positive, got {v}")
+            format!("must be positive, got {}", short(v))
         } else if v < 0.0 && lo == 0.0 {
-            format!("must not be negative, got {v}")
+            format!("must not be negative, got {}", short(v))
         } else {
-            format!("{v} is outside [{lo:e}, {hi:e}] {}", self.unit())
+            format!(
+                "{} is outside [{}, {}] {}",
+                short(v),
+                short(lo),
+                short(hi),
+                self.unit()
+            )
         };
         Err(ParamError::Invalid {
             field: field.to_string(),
             reason: why,
         })
+    }
+}
+
+/// `v` as an engineer writes it: plain between 10⁻⁴ and 10⁶, in exponent form beyond.
+pub fn short(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e6).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -125,13 +145,19 @@ pub fn check_run(t_end: f64, dt: f64) -> Result<usize, ParamError> {
     if dt > t_end * (1.0 + 1e-12) {
         return Err(ParamError::Invalid {
             field: "dt".into(),
-            reason: format!("step {dt} s is longer than the run ({t_end} s)"),
+            reason: format!(
+                "step {} s is longer than the run ({} s)",
+                short(dt),
+                short(t_end)
+            ),
         });
     }
     let steps = (t_end / dt).round();
     if steps > MAX_STEPS as f64 {
         return Err(invalid(format!(
-            "{t_end} s at dt = {dt} s is {steps:.3e} steps, more than the {MAX_STEPS:.0e} a run may take"
+            "{} s at dt = {} s is {steps:.3e} steps, more than the {MAX_STEPS:.0e} a run may take",
+            short(t_end),
+            short(dt)
         )));
     }
     Ok((steps as usize).max(1))

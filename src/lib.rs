@@ -22,12 +22,14 @@ pub mod nonlinear;
 pub mod orifice;
 pub mod outputs;
 pub mod params;
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod road;
 pub mod shock;
 pub mod simulate;
 pub mod solver;
 pub mod state_space;
+#[cfg(feature = "cli")]
 pub mod study;
 pub mod weighting;
 

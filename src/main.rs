@@ -4,10 +4,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use suspension::domain::Quantity;
 use suspension::frequency::frequency_response;
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::{Bump, Chirp, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
-use suspension::study::run_study;
+use suspension::study::{run_study_with, StudyOptions};
 use suspension::{
     c1_for_openings, simulate, ChangingStiffnessModel, DamperControl, ParameterSet, PassiveModel,
     QuarterCarModel, RunOptions, SolverKind, Trajectory, OUTPUT_NAMES,
@@ -35,6 +36,9 @@ enum Command {
         /// Parameter file (.toml or .json); missing fields take Table 1 values.
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Also write every run's full time series under OUT/csv/ (~400 MB).
+        #[arg(long)]
+        csv: bool,
     },
     /// Simulate one run and write it to CSV (`time`, then z, z_dot, z_ddot, y, y_dot, z1,
     /// z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force).
@@ -48,11 +52,11 @@ enum Command {
         /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1.
         #[arg(long, conflicts_with = "c1")]
         openings: Option<u32>,
-        /// Damper coefficient c1 (c4 for passive) [N·s/m].
-        #[arg(long)]
+        /// Damper coefficient c1 (c4 for passive) [N·s/m], 0 … 1e6.
+        #[arg(long, value_parser = damping)]
         c1: Option<f64>,
-        /// Comma-separated frequencies [Hz].
-        #[arg(long, default_value = "0.5,1,2,5,10", value_delimiter = ',')]
+        /// Comma-separated frequencies [Hz], 1e-6 … 1e4.
+        #[arg(long, default_value = "0.5,1,2,5,10", value_delimiter = ',', value_parser = frequency)]
         freq: Vec<f64>,
         /// Parameter file (.toml or .json).
         #[arg(long)]
@@ -95,8 +99,9 @@ struct SimulateArgs {
     /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1 of the CS model.
     #[arg(long, conflicts_with = "c1")]
     openings: Option<u32>,
-    /// Damper coefficient [N·s/m]: c1 for cs, c4 for passive (default: the parameter file's).
-    #[arg(long)]
+    /// Damper coefficient [N·s/m]: c1 for cs, c4 for passive (default: the parameter file's),
+    /// 0 … 1e6.
+    #[arg(long, value_parser = damping)]
     c1: Option<f64>,
     /// Damper schedule, `T:C,T:C,...` (from time T [s] use coefficient C [N·s/m]).
     #[arg(long, conflicts_with_all = ["c1", "openings"])]
@@ -106,11 +111,11 @@ struct SimulateArgs {
     /// (columns `time`, `x`; linear between samples). Amplitudes default to 0.01 m.
     #[arg(long, default_value = "step")]
     road: String,
-    /// End time [s].
-    #[arg(long, default_value_t = 5.0)]
+    /// End time [s]; at most 1e7 steps per run.
+    #[arg(long, default_value = "5", value_parser = seconds)]
     t_end: f64,
-    /// Time step [s] (also the output interval).
-    #[arg(long, default_value_t = 1e-3)]
+    /// Time step [s] (also the output interval), 1e-7 … 10, a number or a fraction like `1/60`.
+    #[arg(long, default_value = "0.001", value_parser = seconds)]
     dt: f64,
     /// Solver.
     #[arg(long, value_enum, default_value_t = SolverArg::Exact)]
@@ -134,16 +139,57 @@ fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
     }
 }
 
-fn number(s: &str, what: &str) -> Result<f64, String> {
+/// Parses a number for `what` and checks it against `q` (the core's input domain).
+fn number_in(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| format!("road: {what} `{s}` is not a number"))?;
+        .map_err(|_| format!("{what} `{s}` is not a number"))?;
+    q.check(what, v).map_err(|e| match e {
+        suspension::ParamError::Invalid { field, reason } => format!("{field}: {reason}"),
+        other => other.to_string(),
+    })?;
+    Ok(v)
+}
+
+fn number(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
+    number_in(s, what, q).map_err(|e| format!("road: {e}"))
+}
+
+/// A time in seconds: a decimal number or a fraction such as `1/60`.
+fn seconds(s: &str) -> Result<f64, String> {
+    let v = match s.split_once('/') {
+        Some((n, d)) => {
+            let n: f64 = n
+                .trim()
+                .parse()
+                .map_err(|_| format!("`{s}` is not a number or a fraction"))?;
+            let d: f64 = d
+                .trim()
+                .parse()
+                .map_err(|_| format!("`{s}` is not a number or a fraction"))?;
+            n / d
+        }
+        None => s
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{s}` is not a number"))?,
+    };
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("road: {what} must be finite, got `{s}`"))
+        Err(format!("`{s}` is not a finite number"))
     }
+}
+
+/// A damper coefficient [N·s/m] inside the core's domain.
+fn damping(s: &str) -> Result<f64, String> {
+    number_in(s, "c1", Quantity::Damping)
+}
+
+/// A frequency [Hz] inside the core's domain.
+fn frequency(s: &str) -> Result<f64, String> {
+    number_in(s, "frequency", Quantity::Frequency)
 }
 
 /// Parses a `--road` specification.
@@ -154,45 +200,43 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
     } else {
         rest.split(':').collect()
     };
-    let arg = |i: usize, what: &str, default: f64| -> Result<f64, String> {
-        args.get(i).map_or(Ok(default), |s| number(s, what))
+    let arg = |i: usize, what: &str, q: Quantity, default: f64| -> Result<f64, String> {
+        args.get(i).map_or(Ok(default), |s| number(s, what, q))
     };
+    use Quantity::{Displacement, Frequency, Length, Speed, Time};
     Ok(match kind {
         "step" => Box::new(Step {
-            amplitude: arg(0, "step amplitude", 0.01)?,
+            amplitude: arg(0, "step amplitude", Displacement, 0.01)?,
             time: 0.0,
         }),
         "sine" => {
             let frequency = args
                 .first()
                 .ok_or_else(|| "road: sine needs a frequency, e.g. sine:2".to_string())
-                .and_then(|s| number(s, "sine frequency"))?;
-            if frequency <= 0.0 {
-                return Err("road: sine frequency must be positive".into());
-            }
+                .and_then(|s| number(s, "sine frequency", Frequency))?;
             Box::new(Sine {
-                amplitude: arg(1, "sine amplitude", 0.01)?,
+                amplitude: arg(1, "sine amplitude", Displacement, 0.01)?,
                 frequency,
             })
         }
         "chirp" => {
-            let duration = arg(2, "chirp duration", 10.0)?;
+            let duration = arg(2, "chirp duration", Time, 10.0)?;
             if duration <= 0.0 {
                 return Err("road: chirp duration must be positive".into());
             }
             Box::new(Chirp {
-                f0: arg(0, "chirp start frequency", 0.5)?,
-                f1: arg(1, "chirp end frequency", 10.0)?,
+                f0: arg(0, "chirp start frequency", Frequency, 0.5)?,
+                f1: arg(1, "chirp end frequency", Frequency, 10.0)?,
                 duration,
-                amplitude: arg(3, "chirp amplitude", 0.01)?,
+                amplitude: arg(3, "chirp amplitude", Displacement, 0.01)?,
             })
         }
         "bump" => {
             let d = Bump::default();
             let b = Bump {
-                height: arg(0, "bump height", d.height)?,
-                length: arg(1, "bump length", d.length)?,
-                speed: arg(2, "bump speed", d.speed)?,
+                height: arg(0, "bump height", Displacement, d.height)?,
+                length: arg(1, "bump length", Length, d.length)?,
+                speed: arg(2, "bump speed", Speed, d.speed)?,
                 start: d.start,
             };
             if b.length <= 0.0 || b.speed <= 0.0 {
@@ -207,7 +251,7 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
                 .ok_or_else(|| "road: iso needs CLASS@SPEED, e.g. iso:C@20".to_string())?;
             let class = IsoClass::from_letter(class)
                 .ok_or_else(|| format!("road: ISO 8608 class `{class}` is not one of A–H"))?;
-            let speed = number(speed, "iso speed")?;
+            let speed = number(speed, "iso speed", Speed)?;
             if speed <= 0.0 {
                 return Err("road: iso speed must be positive".into());
             }
@@ -239,19 +283,9 @@ fn parse_schedule(s: &str) -> Result<Vec<(f64, f64)>, String> {
         let (t, c) = item
             .split_once(':')
             .ok_or_else(|| format!("c1-schedule: `{item}` is not T:C"))?;
-        let t: f64 = t
-            .trim()
-            .parse()
-            .map_err(|_| format!("c1-schedule: time `{t}` is not a number"))?;
-        let c: f64 = c
-            .trim()
-            .parse()
-            .map_err(|_| format!("c1-schedule: coefficient `{c}` is not a number"))?;
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(format!(
-                "c1-schedule: coefficient {c} must be finite and non-negative"
-            ));
-        }
+        let t = number_in(t, "time", Quantity::Time).map_err(|e| format!("c1-schedule: {e}"))?;
+        let c = number_in(c, "coefficient", Quantity::Damping)
+            .map_err(|e| format!("c1-schedule: {e}"))?;
         if let Some((last, _)) = out.last() {
             if t <= *last {
                 return Err(format!(
@@ -273,20 +307,19 @@ fn damper_control(args: &SimulateArgs, nominal: f64) -> Result<DamperControl, St
         (None, Some(c)) => c,
         (None, None) => nominal,
     };
-    if !(c.is_finite() && c >= 0.0) {
-        return Err(format!("c1 must be finite and non-negative, got {c}"));
-    }
+    suspension::solver::check_damper(c).map_err(|e| e.to_string())?;
     Ok(DamperControl::Constant(c))
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     let params = load_params(args.params.as_deref())?;
-    if !(args.dt.is_finite() && args.dt > 0.0) {
-        return Err(format!("--dt must be positive, got {}", args.dt));
-    }
-    if !(args.t_end.is_finite() && args.t_end > 0.0) {
-        return Err(format!("--t-end must be positive, got {}", args.t_end));
-    }
+    // Every number is checked before any work: the run's length first (cheap), then the road.
+    suspension::domain::check_run(args.t_end, args.dt).map_err(|e| match e {
+        suspension::ParamError::Invalid { field, reason } => {
+            format!("--{}: {reason}", field.replace('_', "-"))
+        }
+        other => other.to_string(),
+    })?;
     let road = parse_road(&args.road)?;
     let opts = RunOptions {
         t_end: args.t_end,
@@ -365,10 +398,13 @@ fn run_response(
         header.push(format!("phase_{n}_deg"));
     }
     writeln!(out, "{}", header.join(",")).map_err(|e| e.to_string())?;
+    if let Some(c) = c1 {
+        suspension::solver::check_damper(c).map_err(|e| e.to_string())?;
+    }
     for f in freq {
-        if !(f.is_finite() && *f > 0.0) {
-            return Err(format!("--freq: {f} is not a positive frequency"));
-        }
+        Quantity::Frequency
+            .check("--freq", *f)
+            .map_err(|e| e.to_string())?;
         let r = match model {
             ModelKind::Cs => {
                 let m = ChangingStiffnessModel::new(params.changing_stiffness);
@@ -417,18 +453,23 @@ fn run() -> Result<(), String> {
     match cli.command.unwrap_or(Command::Study {
         out: PathBuf::from("out"),
         params: None,
+        csv: false,
     }) {
-        Command::Study { out, params } => {
+        Command::Study { out, params, csv } => {
             let params = load_params(params.as_deref())?;
-            let results = run_study(&params, &out, &mut |line| eprintln!("{line}"))
+            let options = StudyOptions { time_series: csv };
+            let results = run_study_with(&params, &out, options, &mut |line| eprintln!("{line}"))
                 .map_err(|e| e.to_string())?;
             let report = std::fs::read_to_string(out.join("report.md"))
                 .map_err(|e| format!("reading report: {e}"))?;
             println!("{report}");
             eprintln!(
-                "wrote {} step and {} sine runs, figures and report.md under {}/",
+                "wrote {} step, {} sine and {} ISO runs (each bonded and slack tyre), figures and \
+                 report.md{} under {}/",
                 results.step.len(),
                 results.sine.len(),
+                results.iso.len(),
+                if csv { " and every run's CSV" } else { "" },
                 out.display()
             );
             Ok(())

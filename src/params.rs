@@ -5,7 +5,6 @@
 
 use crate::domain::Quantity::{Damping, Mass, Stiffness};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// Standard gravity used for static loads [m/s²].
 pub const GRAVITY: f64 = 9.80665;
@@ -189,6 +188,7 @@ impl ParameterSet {
     }
 
     /// Parses TOML text and validates it.
+    #[cfg(feature = "io")]
     pub fn from_toml_str(text: &str) -> Result<Self, ParamError> {
         let set: Self = toml::from_str(text).map_err(|e| ParamError::File {
             path: "<toml>".into(),
@@ -199,6 +199,7 @@ impl ParameterSet {
     }
 
     /// Parses JSON text and validates it.
+    #[cfg(feature = "io")]
     pub fn from_json_str(text: &str) -> Result<Self, ParamError> {
         let set: Self = serde_json::from_str(text).map_err(|e| ParamError::File {
             path: "<json>".into(),
@@ -209,7 +210,8 @@ impl ParameterSet {
     }
 
     /// Reads a `.toml` or `.json` file (chosen by extension) and validates it.
-    pub fn from_file(path: &Path) -> Result<Self, ParamError> {
+    #[cfg(feature = "io")]
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ParamError> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
             path: shown.clone(),
@@ -232,6 +234,32 @@ impl ParameterSet {
                 reason,
             },
             other => other,
+        })
+    }
+}
+
+/// Checks that `value` is finite and > 0 (transitional: new code checks against
+/// [`crate::domain::Quantity`]).
+pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field: field.into(),
+            reason: format!("must be a finite positive number, got {value}"),
+        })
+    }
+}
+
+/// Checks that `value` is finite and ≥ 0 (transitional: new code checks against
+/// [`crate::domain::Quantity`]).
+pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field: field.into(),
+            reason: format!("must be a finite non-negative number, got {value}"),
         })
     }
 }

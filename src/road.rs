@@ -3,8 +3,8 @@
 //! Each profile gives x and ẋ in closed form where it can, and lists its discontinuities so that
 //! the solvers can split a step there instead of smearing a jump or a kink over it.
 
+use crate::domain::Quantity;
 use std::f64::consts::PI;
-use std::path::Path;
 
 /// A road displacement x(t) [m] under the tyre.
 pub trait Road: Send + Sync {
@@ -426,6 +426,9 @@ impl SplitMix64 {
     }
 }
 
+/// Largest road CSV file read [bytes] (1 GiB).
+pub const MAX_CSV_BYTES: u64 = 1 << 30;
+
 /// A road read from samples (time, x), linear between them and held at the ends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampledRoad {
@@ -461,6 +464,14 @@ impl SampledRoad {
             if !t.is_finite() || !x.is_finite() {
                 return Err(err(format!("sample {} is not finite", i + 1)));
             }
+            if !(Quantity::Time.contains(*t) && Quantity::Displacement.contains(*x)) {
+                let ((t_lo, t_hi), (x_lo, x_hi)) =
+                    (Quantity::Time.bounds(), Quantity::Displacement.bounds());
+                return Err(err(format!(
+                    "sample {} (t = {t}, x = {x}) is outside t ∈ [{t_lo:e}, {t_hi:e}] s, x ∈ [{x_lo:e}, {x_hi:e}] m",
+                    i + 1
+                )));
+            }
             if i > 0 && *t <= times[i - 1] {
                 return Err(err(format!(
                     "time must increase strictly: sample {} has t = {t} after {}",
@@ -477,13 +488,26 @@ impl SampledRoad {
     }
 
     /// Reads a CSV with a header row and columns `time` and `x` (other columns are ignored).
-    pub fn from_csv(path: &Path) -> Result<Self, RoadError> {
+    #[cfg(feature = "io")]
+    pub fn from_csv(path: &std::path::Path) -> Result<Self, RoadError> {
         let name = path.display().to_string();
         let err = |reason: String| RoadError {
             source_name: name.clone(),
             reason,
         };
-        let mut reader = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
+        // Bounded before reading: a device (/dev/zero) or a huge file would exhaust memory.
+        let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
+        let meta = file.metadata().map_err(|e| err(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(err("not a regular file".into()));
+        }
+        if meta.len() > MAX_CSV_BYTES {
+            return Err(err(format!(
+                "{} bytes is more than the {MAX_CSV_BYTES} a road file may have",
+                meta.len()
+            )));
+        }
+        let mut reader = csv::Reader::from_reader(std::io::Read::take(file, MAX_CSV_BYTES));
         let headers = reader.headers().map_err(|e| err(e.to_string()))?.clone();
         let col = |want: &str| {
             headers
@@ -502,6 +526,12 @@ impl SampledRoad {
                 cell.parse::<f64>()
                     .map_err(|_| err(format!("line {line}: `{what}` = `{cell}` is not a number")))
             };
+            if times.len() >= crate::domain::MAX_POINTS {
+                return Err(err(format!(
+                    "more than {} samples",
+                    crate::domain::MAX_POINTS
+                )));
+            }
             times.push(parse(ti, "time")?);
             values.push(parse(xi, "x")?);
         }

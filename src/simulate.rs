@@ -111,20 +111,24 @@ impl Trajectory {
         self.outputs.iter().map(|o| o.values()[i]).collect()
     }
 
-    /// Writes `time` then every output, one row per sample.
-    pub fn write_csv<W: Write>(&self, w: W) -> Result<(), csv::Error> {
-        let mut wr = csv::Writer::from_writer(w);
-        let mut header = vec!["time"];
-        header.extend(OUTPUT_NAMES);
-        wr.write_record(&header)?;
-        for (t, o) in self.time.iter().zip(&self.outputs) {
-            let mut row = vec![format!("{t:.9}")];
-            // `+ 0.0` prints −0 as 0; shortest round-trip form keeps every bit of the value.
-            row.extend(o.values().iter().map(|v| format!("{:e}", v + 0.0)));
-            wr.write_record(&row)?;
+    /// Writes `time` then every output, one row per sample (comma-separated, a header row; the
+    /// values in shortest round-trip form, so every bit survives).
+    pub fn write_csv<W: Write>(&self, w: W) -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(w);
+        write!(w, "time")?;
+        for n in OUTPUT_NAMES {
+            write!(w, ",{n}")?;
         }
-        wr.flush()?;
-        Ok(())
+        writeln!(w)?;
+        for (t, o) in self.time.iter().zip(&self.outputs) {
+            write!(w, "{t:.9}")?;
+            // `+ 0.0` prints −0 as 0.
+            for v in o.values() {
+                write!(w, ",{:e}", v + 0.0)?;
+            }
+            writeln!(w)?;
+        }
+        w.flush()
     }
 }
 

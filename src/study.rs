@@ -15,7 +15,7 @@ use crate::simulate::{DamperControl, RunOptions, Trajectory};
 use crate::solver::SolverError;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The sine frequencies of the study [Hz] (the paper varies 0.5 to 10 Hz).
 pub const SINE_FREQUENCIES: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 8.0, 10.0];
@@ -214,23 +214,51 @@ fn steady_part(traj: &Trajectory, name: &str, from: f64) -> Vec<f64> {
         .collect()
 }
 
-fn write_csv(traj: &Trajectory, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let file = std::fs::File::create(path)
+/// Writes `traj` to `path`, or nothing when `path` is `None` (time series not requested).
+fn write_csv(traj: &Trajectory, path: Option<PathBuf>) -> Result<(), Box<dyn std::error::Error>> {
+    let Some(path) = path else {
+        return Ok(());
+    };
+    let file = std::fs::File::create(&path)
         .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
     traj.write_csv(std::io::BufWriter::new(file))?;
     Ok(())
 }
 
-/// Runs the whole study, writing CSVs, figures and `report.md` under `out`. `log` receives one
-/// progress line per run.
+/// What the study writes beside its tables, figures and report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StudyOptions {
+    /// Also write every run's full time series under `out/csv/` (~400 MB in 63 files; the
+    /// tables, figures and report alone are a few MB).
+    pub time_series: bool,
+}
+
+/// Runs the whole study, writing every run's CSV, the figures and `report.md` under `out`
+/// (see [`run_study_with`] to leave the time series out). `log` receives one progress line per
+/// run.
 pub fn run_study(
     params: &ParameterSet,
     out: &Path,
     log: &mut dyn FnMut(&str),
 ) -> Result<StudyResults, Box<dyn std::error::Error>> {
+    run_study_with(params, out, StudyOptions { time_series: true }, log)
+}
+
+/// Runs the whole study with `options`, writing figures and `report.md` (and, if asked, every
+/// run's CSV) under `out`.
+pub fn run_study_with(
+    params: &ParameterSet,
+    out: &Path,
+    options: StudyOptions,
+    log: &mut dyn FnMut(&str),
+) -> Result<StudyResults, Box<dyn std::error::Error>> {
     let csv_dir = out.join("csv");
-    std::fs::create_dir_all(&csv_dir)
-        .map_err(|e| format!("cannot create {}: {e}", csv_dir.display()))?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    if options.time_series {
+        std::fs::create_dir_all(&csv_dir)
+            .map_err(|e| format!("cannot create {}: {e}", csv_dir.display()))?;
+    }
+    let csv_path = |name: String| options.time_series.then(|| csv_dir.join(name));
     let configs = configurations(params);
     let total = configs.len() * (2 + SINE_FREQUENCIES.len());
     let mut done = 0;
@@ -250,7 +278,7 @@ pub fn run_study(
     let mut step_trajs = Vec::new();
     for c in &configs {
         let traj = c.run(&step_road, &step_opts)?;
-        write_csv(&traj, &csv_dir.join(format!("step_{}.csv", c.label())))?;
+        write_csv(&traj, csv_path(format!("step_{}.csv", c.label())))?;
         let z = traj.series("z");
         step_rows.push(StepRow {
             label: c.label(),
@@ -294,10 +322,7 @@ pub fn run_study(
                 peak_damper_force: peak(&steady_part(&traj, "damper_force", steady_from)),
                 wk_rms: rms(&weighted[first.min(weighted.len())..]),
             });
-            write_csv(
-                &traj,
-                &csv_dir.join(format!("sine_{f}hz_{}.csv", c.label())),
-            )?;
+            write_csv(&traj, csv_path(format!("sine_{f}hz_{}.csv", c.label())))?;
             progress(&format!("sine {f:>4} Hz {}", c.label()), log);
             if f == FIGURE_SINE_HZ {
                 figure_sine.push(traj);
@@ -319,14 +344,11 @@ pub fn run_study(
     let mut iso_rows = Vec::new();
     for c in &configs {
         let traj = c.run(&iso_road, &iso_opts)?;
-        write_csv(
-            &traj,
-            &csv_dir.join(format!("iso_C_20mps_{}.csv", c.label())),
-        )?;
+        write_csv(&traj, csv_path(format!("iso_C_20mps_{}.csv", c.label())))?;
         let slack = c.run_with(&iso_road, &iso_opts, TireContact::Slack)?;
         write_csv(
             &slack,
-            &csv_dir.join(format!("iso_C_20mps_{}_slack.csv", c.label())),
+            csv_path(format!("iso_C_20mps_{}_slack.csv", c.label())),
         )?;
         iso_rows.push(IsoRow {
             label: c.label(),

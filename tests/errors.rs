@@ -153,11 +153,8 @@ fn cli_errors_are_one_clear_line_with_non_zero_exit() {
             vec!["simulate", "--openings", "3"],
             "3 orifice openings is not in Table 2",
         ),
-        (vec!["simulate", "--dt", "0"], "--dt must be positive"),
-        (
-            vec!["simulate", "--c1", "-5"],
-            "c1 must be finite and non-negative",
-        ),
+        (vec!["simulate", "--dt", "0"], "--dt: must be positive"),
+        (vec!["simulate", "--c1", "-5"], "c1: must not be negative"),
         (
             vec!["simulate", "--road", "csv:/nonexistent.csv"],
             "/nonexistent.csv",
@@ -204,4 +201,122 @@ fn cli_simulate_writes_the_documented_columns() {
         "time,z,z_dot,z_ddot,y,y_dot,z1,z1_dot,travel,damper_force,spring1_force,spring2_force,tire_force"
     );
     assert_eq!(lines.count(), 11);
+}
+
+/// Runs the CLI with a deadline: a hang is a failure, not a stuck test.
+fn cli_within(args: &[&str], seconds: u64) -> (Option<i32>, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(seconds);
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let out = child.wait_with_output().unwrap();
+            return (
+                status.code(),
+                String::from_utf8_lossy(&out.stdout).into_owned(),
+                String::from_utf8_lossy(&out.stderr).into_owned(),
+            );
+        }
+        if std::time::Instant::now() > deadline {
+            child.kill().ok();
+            panic!("{args:?} did not finish within {seconds} s (hang)");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// The absurd inputs the core issue measured (23 of 24 were mishandled: hangs, allocation
+/// aborts, NaN CSVs with exit 0): each is refused with one `error:` line, exit code 1, no output
+/// file, well within a second or two.
+#[test]
+fn absurd_inputs_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let out_s = out.to_str().unwrap();
+    let huge_k2 = dir.path().join("k2.toml");
+    std::fs::write(&huge_k2, "[changing_stiffness]\nk2 = 1e100\n").unwrap();
+    let tiny_m3 = dir.path().join("m3.toml");
+    std::fs::write(&tiny_m3, "[changing_stiffness]\nm3 = 1e-60\n").unwrap();
+    let huge_road = dir.path().join("road.csv");
+    std::fs::write(&huge_road, "time,x\n0,0\n1,1e308\n").unwrap();
+    let (k2s, m3s, roads) = (
+        format!("--params={}", huge_k2.display()),
+        format!("--params={}", tiny_m3.display()),
+        format!("--road=csv:{}", huge_road.display()),
+    );
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["simulate", "--c1", "1e80"], "c1"),
+        (vec!["simulate", "--c1", "1e308"], "c1"),
+        (vec!["simulate", "--c1", "inf"], "c1"),
+        (vec!["simulate", "--c1", "nan"], "c1"),
+        (vec!["simulate", &k2s], "changing_stiffness.k2"),
+        (vec!["simulate", &m3s], "changing_stiffness.m3"),
+        (vec!["simulate", "--dt", "1e-9", "--t-end", "1"], "--dt"),
+        (vec!["simulate", "--t-end", "1e7"], "--t-end"),
+        (vec!["simulate", "--t-end", "1e308"], "--t-end"),
+        (vec!["simulate", "--t-end", "-1"], "--t-end"),
+        (
+            vec!["simulate", "--road", "csv:/dev/zero"],
+            "not a regular file",
+        ),
+        (vec!["simulate", &roads], "outside"),
+        (vec!["simulate", "--solver", "rk4", "--dt", "1"], "unstable"),
+        (
+            vec!["simulate", "--solver", "rk4", "--dt", "2e-3"],
+            "unstable",
+        ),
+        (
+            vec!["simulate", "--dt", "10", "--t-end", "1"],
+            "longer than the run",
+        ),
+        (vec!["simulate", "--dt", "1e308"], "--dt"),
+        (vec!["simulate", "--dt", "1/0"], "finite"),
+        (vec!["response", "--c1", "nan"], "c1"),
+        (vec!["response", "--freq", "1e300"], "frequency"),
+        (vec!["simulate", "--c1-schedule", "nan:1"], "c1-schedule"),
+        (vec!["simulate", "--c1-schedule", "0:1e80"], "c1-schedule"),
+        (vec!["simulate", "--road", "step:1e308"], "step amplitude"),
+        (vec!["simulate", "--road", "sine:1e300"], "sine frequency"),
+        (vec!["simulate", "--road", "iso:C@1e9"], "iso speed"),
+        (
+            vec!["simulate", "--road", "bump:0.05:1e-300:10"],
+            "bump length",
+        ),
+        (
+            vec!["simulate", "--road", "chirp:1:2:1e300"],
+            "chirp duration",
+        ),
+    ];
+    for (mut args, needle) in cases {
+        args.extend(["--out", out_s]);
+        if args[0] == "response" {
+            args.truncate(args.len() - 2);
+        }
+        let (code, stdout, err) = cli_within(&args, 20);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(
+            lines[0].starts_with("error: ") && lines[0].contains(needle),
+            "{args:?}: {err}"
+        );
+        assert!(!out.exists(), "{args:?} wrote {out_s}");
+        assert!(
+            !stdout.contains("NaN") && !stdout.contains("inf"),
+            "{args:?} printed {stdout}"
+        );
+    }
+    // The same run at a sane step works, and `--dt` takes a fraction.
+    let (code, _, err) = cli_within(
+        &["simulate", "--dt", "1/60", "--t-end", "1", "--out", out_s],
+        20,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text.lines().count(), 62, "1 s at 1/60 s: header + 61 rows");
+    assert!(!text.contains("NaN"));
 }
