@@ -45,7 +45,11 @@ impl<const N: usize, const M: usize> ExactDiscretization<N, M> {
     /// Discretises q̇ = A·q + B·u over a step `h`; refuses a step that is not positive and
     /// finite, and a system the exponential cannot take (‖[A B]·h‖₁ > [`MAX_EXPONENT_NORM`] or
     /// not finite).
-    pub fn new(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, M>, h: f64) -> Result<Self, SolverError> {
+    pub fn new(
+        a: &SMatrix<f64, N, N>,
+        b: &SMatrix<f64, N, M>,
+        h: f64,
+    ) -> Result<Self, SolverError> {
         let size = N + 2 * M;
         let mut aug = DMatrix::<f64>::zeros(size, size);
         for i in 0..N {

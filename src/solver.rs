@@ -4,11 +4,11 @@
 //! road gives the exact impulse c2·Δx on the wheel in either of them.
 
 use crate::discretization::{CubicDiscretization, DiscretizationCache};
+use crate::domain::Quantity;
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
 use crate::road::{GridStep, Road};
 use crate::state_space::LinearModel;
-use crate::domain::Quantity;
 use nalgebra::{SMatrix, SVector};
 use std::collections::HashMap;
 
@@ -331,9 +331,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             self.set_road(road.x(a), road.x_dot(a))?;
             match self.kind {
                 SolverKind::Exact => self.advance(hh, road.x_left(b), road.x_dot(b))?,
-                SolverKind::ExactCubic => {
-                    self.advance(hh, road.x_left(b), road.x_dot_left(b))?
-                }
+                SolverKind::ExactCubic => self.advance(hh, road.x_left(b), road.x_dot_left(b))?,
                 SolverKind::Rk4 => {
                     self.check_rk4(hh)?;
                     let x_end = road.x_left(b);
