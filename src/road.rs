@@ -21,6 +21,10 @@ pub trait Road: Send + Sync {
     fn x_dot_left(&self, t: f64) -> f64 {
         self.x_dot(t)
     }
+    /// (x(t), ẋ(t)) together: roads whose two share work (a sum of sinusoids) override it.
+    fn x_and_x_dot(&self, t: f64) -> (f64, f64) {
+        (self.x(t), self.x_dot(t))
+    }
     /// Times in the open interval (t0, t1) where x or ẋ is discontinuous.
     fn breakpoints(&self, _t0: f64, _t1: f64) -> Vec<f64> {
         Vec::new()
@@ -44,6 +48,8 @@ pub struct GridStep {
     pub end: f64,
     /// Breakpoints strictly inside, increasing (empty, without allocating, for most steps).
     pub cuts: Vec<f64>,
+    /// Whether a breakpoint sits at the end (then the left and right limits there differ).
+    pub end_is_breakpoint: bool,
 }
 
 impl GridStep {
@@ -57,6 +63,7 @@ impl GridStep {
             start: t0,
             end: t1,
             cuts: Vec::new(),
+            end_is_breakpoint: false,
         };
         let near = road.breakpoints(t0 - tol, t1 + tol);
         if near.is_empty() {
@@ -67,6 +74,7 @@ impl GridStep {
                 step.start = b;
             } else if (b - t1).abs() <= tol {
                 step.end = step.end.min(b);
+                step.end_is_breakpoint = true;
             } else if b > t0 && b < t1 {
                 step.cuts.push(b);
             }
@@ -404,6 +412,15 @@ impl Road for IsoRoad {
             v -= self.amplitudes[i] * self.omegas[i] * (self.omegas[i] * t + self.phases[i]).sin();
         }
         v
+    }
+    fn x_and_x_dot(&self, t: f64) -> (f64, f64) {
+        let (mut x, mut v) = (0.0, 0.0);
+        for i in 0..self.amplitudes.len() {
+            let (s, c) = (self.omegas[i] * t + self.phases[i]).sin_cos();
+            x += self.amplitudes[i] * c;
+            v -= self.amplitudes[i] * self.omegas[i] * s;
+        }
+        (x, v)
     }
     fn describe(&self) -> String {
         format!("ISO 8608 class {:?} at {} m/s", self.class, self.speed)

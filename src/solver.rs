@@ -97,6 +97,8 @@ pub struct QuarterCarSolver<M, const N: usize> {
     cache: DiscretizationCache<N>,
     cubic: HashMap<(u64, u64), CubicDiscretization<N>>,
     rk4_checked: Option<(u64, u64)>,
+    /// The time at which `advance_grid` last read the road (x, ẋ are its right limit there).
+    road_at: Option<f64>,
 }
 
 /// Checks a damper coefficient against [`Quantity::Damping`].
@@ -161,6 +163,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             cache: DiscretizationCache::new(),
             cubic: HashMap::new(),
             rk4_checked: None,
+            road_at: None,
         })
     }
 
@@ -207,6 +210,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// the wheel velocity at once (impulse c2·Δx), exactly as a step road does.
     pub fn set_road(&mut self, x: f64, x_dot: f64) -> Result<(), SolverError> {
         check_road(x, x_dot)?;
+        self.road_at = None;
         self.x = x;
         self.x_dot = x_dot;
         Ok(())
@@ -322,37 +326,55 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         let mut a = grid.start;
         let ends = grid.cuts.iter().copied().chain(std::iter::once(grid.end));
         let pieces = grid.cuts.len() + 1;
-        for b in ends {
+        // Where the road is smooth at t1 its left and right values are one evaluation, used for
+        // the end of this step and the start of the next (an ISO road costs 2,000 cosines).
+        let smooth_end = grid.end == t1 && !grid.end_is_breakpoint;
+        let mut at_end = None;
+        let road_at = self.road_at.take();
+        for (i, b) in ends.enumerate() {
             // An unsplit step has exactly the nominal length.
             let hh = if pieces == 1 { h } else { b - a };
             if hh <= 0.0 {
                 continue;
             }
-            self.set_road(road.x(a), road.x_dot(a))?;
+            if !(i == 0 && road_at == Some(a)) {
+                let (x, x_dot) = road.x_and_x_dot(a);
+                self.set_road(x, x_dot)?;
+            }
+            let (x_b, x_dot_b) = if i + 1 == pieces && smooth_end {
+                let v = road.x_and_x_dot(b);
+                at_end = Some(v);
+                v
+            } else if self.kind == SolverKind::ExactCubic {
+                (road.x_left(b), road.x_dot_left(b))
+            } else {
+                (road.x_left(b), road.x_dot(b))
+            };
             match self.kind {
-                SolverKind::Exact => self.advance(hh, road.x_left(b), road.x_dot(b))?,
-                SolverKind::ExactCubic => self.advance(hh, road.x_left(b), road.x_dot_left(b))?,
+                SolverKind::Exact | SolverKind::ExactCubic => self.advance(hh, x_b, x_dot_b)?,
                 SolverKind::Rk4 => {
                     self.check_rk4(hh)?;
-                    let x_end = road.x_left(b);
-                    check_road(x_end, 0.0)?;
+                    check_road(x_b, 0.0)?;
                     let sample = |tau: f64| {
                         if tau >= hh {
-                            x_end
+                            x_b
                         } else {
                             road.x(a + tau)
                         }
                     };
                     let q = self.rk4(hh, sample);
                     self.accept(q, self.time + hh)?;
-                    self.x = x_end;
+                    self.x = x_b;
                 }
             }
             a = b;
         }
         // Land exactly on t1 and take the right limit there.
         self.time = t1;
-        self.set_road(road.x(t1), road.x_dot(t1))
+        let (x, x_dot) = at_end.unwrap_or_else(|| road.x_and_x_dot(t1));
+        self.set_road(x, x_dot)?;
+        self.road_at = Some(t1);
+        Ok(())
     }
 
     fn rk4(&self, h: f64, road: impl Fn(f64) -> f64) -> SVector<f64, N> {
@@ -410,11 +432,13 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         self.x = snap.x;
         self.x_dot = snap.x_dot;
         self.time = snap.time;
+        self.road_at = None;
         Ok(())
     }
 
     /// Back to rest at time 0 over a flat road, damper unchanged.
     pub fn reset(&mut self) {
+        self.road_at = None;
         self.q = SVector::zeros();
         self.x = 0.0;
         self.x_dot = 0.0;
