@@ -12,6 +12,8 @@ pub struct Series<'a> {
     pub x: &'a [f64],
     /// Ordinates.
     pub y: &'a [f64],
+    /// Drawn thick and black so that it stands out (the like-for-like baseline).
+    pub highlight: bool,
 }
 
 const PALETTE: [RGBColor; 8] = [
@@ -21,7 +23,7 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
-    RGBColor(0, 0, 0),
+    RGBColor(23, 190, 207),
     RGBColor(127, 127, 127),
 ];
 
@@ -44,7 +46,25 @@ fn bounds(series: &[Series], log_x: bool) -> ((f64, f64), (f64, f64)) {
     (x, (y.0 - pad, y.1 + pad))
 }
 
-/// Draws `series` into an SVG at `path`; `log_x` puts the abscissa on a log scale.
+/// A tick label without the rounding noise of the tick's position (0.15, not 0.15000000000000002).
+fn tick(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
+/// Tick positions of a log axis from 0.1 to 1000 Hz at 1, 2, 5 per decade.
+const LOG_TICKS: [f64; 13] = [
+    0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0,
+];
+
+/// Draws `series` into an SVG at `path`; `log_x` puts the abscissa on a log scale (ticks
+/// labelled at 1, 2, 5 per decade). The legend sits in a column right of the chart, so it never
+/// covers a curve.
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -53,50 +73,69 @@ pub fn line_plot(
     series: &[Series],
     log_x: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::new(path, (900, 540)).into_drawing_area();
+    let root = SVGBackend::new(path, (1000, 540)).into_drawing_area();
     root.fill(&WHITE)?;
+    let (chart_area, legend_area) = root.split_horizontally(840);
     let ((x0, x1), (y0, y1)) = bounds(series, log_x);
-    let mut builder = ChartBuilder::on(&root);
+    let mut builder = ChartBuilder::on(&chart_area);
     builder
         .caption(title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(44)
         .y_label_area_size(72);
+    let style = |i: usize, s: &Series| {
+        if s.highlight {
+            BLACK.stroke_width(4)
+        } else {
+            PALETTE[i % PALETTE.len()].stroke_width(2)
+        }
+    };
     macro_rules! draw {
-        ($chart:expr) => {{
+        ($chart:expr, $fmt:expr) => {{
             let mut chart = $chart;
             chart
                 .configure_mesh()
                 .x_desc(x_label)
                 .y_desc(y_label)
+                .x_label_formatter($fmt)
                 .label_style(("sans-serif", 14))
                 .draw()?;
-            for (i, s) in series.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
+            // The highlighted curve last, on top.
+            let mut order: Vec<usize> = (0..series.len()).collect();
+            order.sort_by_key(|i| series[*i].highlight);
+            for i in order {
+                let s = &series[i];
                 let pts =
                     s.x.iter()
                         .zip(s.y)
                         .filter(|(a, b)| a.is_finite() && b.is_finite() && (!log_x || **a > 0.0))
                         .map(|(a, b)| (*a, *b));
-                chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
+                chart.draw_series(LineSeries::new(pts, style(i, s)))?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
         }};
     }
     if log_x {
-        draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?);
+        let ticks: Vec<f64> = LOG_TICKS
+            .iter()
+            .copied()
+            .filter(|t| *t >= x0 * (1.0 - 1e-9) && *t <= x1 * (1.0 + 1e-9))
+            .collect();
+        draw!(
+            builder.build_cartesian_2d((x0..x1).log_scale().with_key_points(ticks), y0..y1)?,
+            &|v: &f64| format!("{v}")
+        );
     } else {
-        draw!(builder.build_cartesian_2d(x0..x1, y0..y1)?);
+        draw!(
+            builder.build_cartesian_2d(x0..x1, y0..y1)?,
+            &|v: &f64| tick(*v)
+        );
+    }
+    // Legend column.
+    let font = ("sans-serif", 14).into_font();
+    for (i, s) in series.iter().enumerate() {
+        let y = 60 + 24 * i as i32;
+        legend_area.draw(&PathElement::new(vec![(6, y), (34, y)], style(i, s)))?;
+        legend_area.draw(&Text::new(s.label.clone(), (40, y - 8), font.clone()))?;
     }
     root.present()?;
     Ok(())

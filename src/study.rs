@@ -373,6 +373,9 @@ pub fn run_study_with(
     Ok(results)
 }
 
+/// The like-for-like passive car (ks = k1), drawn so that it stands out.
+const BASELINE: &str = "passive-k1";
+
 fn write_figures(
     out: &Path,
     configs: &[Configuration],
@@ -384,8 +387,14 @@ fn write_figures(
         ("z", "Sprung displacement z [m]", "sprung mass displacement"),
         ("z_dot", "Sprung velocity ż [m/s]", "sprung mass velocity"),
     ];
-    for (input, trajs, first_fig, window) in [("sine", sine, 5, 5.0), ("step", step, 8, 5.0)] {
+    for (input, trajs, first_fig) in [("sine", sine, 5), ("step", step, 8)] {
         for (k, (name, ylabel, what)) in figures.iter().enumerate() {
+            // Fig. 8's damping force is over within half a second: show that half second.
+            let window = if input == "step" && *name == "damper_force" {
+                0.5
+            } else {
+                5.0
+            };
             let data: Vec<(Vec<f64>, Vec<f64>)> = trajs
                 .iter()
                 .map(|t| {
@@ -406,11 +415,16 @@ fn write_figures(
                     label: c.label(),
                     x,
                     y,
+                    highlight: c.label() == BASELINE,
                 })
                 .collect();
             let title = match input {
                 "sine" => format!(
                     "Fig. {}: {what}, {FIGURE_SINE_HZ} Hz sine {AMPLITUDE} m",
+                    first_fig + k
+                ),
+                _ if window < 5.0 => format!(
+                    "Fig. {}: {what}, {AMPLITUDE} m step (first {window} s)",
                     first_fig + k
                 ),
                 _ => format!("Fig. {}: {what}, {AMPLITUDE} m step", first_fig + k),
@@ -434,6 +448,7 @@ fn write_figures(
             label: c.label(),
             x: &freqs,
             y: g,
+            highlight: c.label() == BASELINE,
         })
         .collect();
     line_plot(
