@@ -160,10 +160,16 @@ impl QuarterCarModel<6> for ChangingStiffnessModel {
     fn energy(&self, s: &SVector<f64, 6>, x: f64) -> f64 {
         use cs_state::*;
         let p = &self.params;
-        0.5 * (p.m1 * s[Z_DOT].powi(2) + p.m3 * s[Z1_DOT].powi(2) + p.m2 * s[Y_DOT].powi(2))
-            + 0.5 * p.k1 * (s[Z] - s[Y]).powi(2)
-            + 0.5 * p.k2 * (s[Z] - s[Z1]).powi(2)
-            + 0.5 * p.k3 * (s[Y] - x).powi(2)
+        let local: [f64; 6] = std::array::from_fn(|i| s[i]);
+        let forms = self.shock().forms(p.c1);
+        let kinetic = |m: f64, v: f64| 0.5 * m * (v * v);
+        let tyre = s[Y] - x;
+        kinetic(p.m1, s[Z_DOT])
+            + kinetic(p.m3, s[Z1_DOT])
+            + kinetic(p.m2, s[Y_DOT])
+            + forms.links[SPRING1].spring_energy(&local)
+            + forms.links[SPRING2].spring_energy(&local)
+            + 0.5 * p.k3 * (tyre * tyre)
     }
 
     fn airborne_model(&self, c1: f64) -> LinearModel<6> {
@@ -277,9 +283,13 @@ impl QuarterCarModel<4> for PassiveModel {
 
     fn energy(&self, s: &SVector<f64, 4>, x: f64) -> f64 {
         let p = &self.params;
-        0.5 * (p.m1 * s[1].powi(2) + p.m4 * s[3].powi(2))
-            + 0.5 * p.ks * (s[0] - s[2]).powi(2)
-            + 0.5 * p.k5 * (s[2] - x).powi(2)
+        let local = [s[0], s[1], 0.0, 0.0, s[2], s[3]];
+        let kinetic = |m: f64, v: f64| 0.5 * m * (v * v);
+        let tyre = s[2] - x;
+        kinetic(p.m1, s[1])
+            + kinetic(p.m4, s[3])
+            + self.strut(p.c4).links[SPRING1].spring_energy(&local)
+            + 0.5 * p.k5 * (tyre * tyre)
     }
 
     fn airborne_model(&self, c4: f64) -> LinearModel<4> {

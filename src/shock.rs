@@ -102,6 +102,13 @@ impl Link {
         self.gain * (s[self.plus] - s[self.minus])
     }
 
+    /// Energy stored in it as a spring, ½·gain·(s[plus] − s[minus])² [J].
+    #[inline]
+    pub fn spring_energy(&self, s: &[f64; 6]) -> f64 {
+        let d = s[self.plus] - s[self.minus];
+        0.5 * self.gain * (d * d)
+    }
+
     /// Its force as a linear form.
     pub fn form(&self) -> LinearForm {
         let mut f = [0.0; 6];
@@ -517,9 +524,13 @@ impl ChangingStiffnessShock {
 /// ½k1(z − y)² + ½k2(z − z1)² + ½m3·ż1² [J], preload excluded. For callers that only see the
 /// element's outputs (an FMU-backed shock).
 pub fn stored_energy(p: &ShockParams, mounts: &MountMotion, z1: f64, z1_dot: f64) -> f64 {
-    0.5 * p.k1 * (mounts.x_chassis - mounts.x_wheel).powi(2)
-        + 0.5 * p.k2 * (mounts.x_chassis - z1).powi(2)
-        + 0.5 * p.m3 * z1_dot.powi(2)
+    let m = mounts;
+    let local = [m.x_chassis, m.v_chassis, z1, z1_dot, m.x_wheel, m.v_wheel];
+    // Springs from the element's links; the damper stores nothing.
+    let forms = p.forms(0.0);
+    forms.links[SPRING1].spring_energy(&local)
+        + forms.links[SPRING2].spring_energy(&local)
+        + 0.5 * p.m3 * (z1_dot * z1_dot)
 }
 
 fn check_c1(c1: f64) -> Result<(), SolverError> {
