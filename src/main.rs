@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use suspension::domain::Quantity;
 use suspension::frequency::frequency_response;
+use suspension::full_car::simulate_full_car;
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::{Bump, Chirp, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
 use suspension::study::{run_study_with, StudyOptions};
@@ -70,6 +71,9 @@ enum ModelKind {
     Cs,
     /// The passive 2-DOF comparison car.
     Passive,
+    /// The linear full car (heave, pitch, roll, four CS corners) on two tracks: `--road` is the
+    /// left track, `--road-right` the right one, the rear wheels a wheelbase later at `--speed`.
+    FullCar,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -124,6 +128,12 @@ struct SimulateArgs {
     /// or `slack` (goes slack instead; the wheel flies). Slack runs use the exact solver.
     #[arg(long, value_enum, default_value_t = TireArg::Bonded)]
     tire: TireArg,
+    /// Right track of the full car (same syntax as --road; default: the --road profile).
+    #[arg(long)]
+    road_right: Option<String>,
+    /// Vehicle speed of the full car [m/s] (sets the rear wheels' delay, wheelbase/speed).
+    #[arg(long, default_value_t = 20.0)]
+    speed: f64,
     /// Parameter file (.toml or .json); missing fields take Table 1 values.
     #[arg(long)]
     params: Option<PathBuf>,
@@ -349,6 +359,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     }
     let slack = args.tire == TireArg::Slack;
     let traj: Trajectory = match args.model {
+        ModelKind::FullCar => return run_full_car(args, &params, road.as_ref(), &opts),
         ModelKind::Cs => {
             let model = ChangingStiffnessModel::new(params.changing_stiffness);
             let control = damper_control(args, model.nominal_damper())?;
@@ -377,6 +388,54 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
             let f = std::fs::File::create(p)
                 .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
             traj.write_csv(std::io::BufWriter::new(f))
+        }
+        None => traj.write_csv(std::io::stdout().lock()),
+    }
+    .map_err(|e| format!("writing CSV: {e}"))
+}
+
+/// `simulate --model full-car`: columns `time, heave, pitch, roll` then each corner's 12
+/// outputs prefixed `fl_`, `fr_`, `rl_`, `rr_`.
+fn run_full_car(
+    args: &SimulateArgs,
+    params: &ParameterSet,
+    left: &dyn Road,
+    opts: &RunOptions,
+) -> Result<(), String> {
+    if args.tire == TireArg::Slack {
+        return Err("--tire slack is not available for the full car (bonded tyres)".into());
+    }
+    if args.c1_schedule.is_some() {
+        return Err(
+            "--c1-schedule applies to the quarter cars; set the full car's c1 per corner \
+                    in the parameter file or with --c1/--openings"
+                .into(),
+        );
+    }
+    Quantity::Speed
+        .check("--speed", args.speed)
+        .map_err(|e| e.to_string())?;
+    let right = match &args.road_right {
+        Some(spec) => Some(parse_road(spec)?),
+        None => None,
+    };
+    let right: &dyn Road = right.as_deref().unwrap_or(left);
+    let mut car = params.full_car;
+    let c1 = match (args.openings, args.c1) {
+        (Some(n), _) => Some(c1_for_openings(n).map_err(|e| e.to_string())?),
+        (None, c) => c,
+    };
+    let dampers: [f64; 4] = std::array::from_fn(|i| c1.unwrap_or(car.corners[i].c1));
+    for (corner, c) in car.corners.iter_mut().zip(dampers) {
+        corner.c1 = c;
+    }
+    let traj = simulate_full_car(&car, left, right, args.speed, opts, dampers)
+        .map_err(|e| e.to_string())?;
+    match &args.out {
+        Some(p) => {
+            let f = std::fs::File::create(p)
+                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+            traj.write_csv(f)
         }
         None => traj.write_csv(std::io::stdout().lock()),
     }
@@ -417,6 +476,9 @@ fn run_response(
             ModelKind::Passive => {
                 let m = PassiveModel::new(params.passive);
                 frequency_response(&m, c1.unwrap_or(m.nominal_damper()), *f)
+            }
+            ModelKind::FullCar => {
+                return Err("response is for the quarter cars (cs, passive)".into());
             }
         };
         let row: Vec<String> = std::iter::once(format!("{f}"))

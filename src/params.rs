@@ -161,7 +161,8 @@ impl PassiveParams {
     }
 }
 
-/// A parameter file: both models, each section optional (missing fields take Table 1 values).
+/// A parameter file: every model, each section optional (missing fields take Table 1 values;
+/// the full car's defaults are four Table 1 corners, see [`crate::full_car::FullCarParams`]).
 ///
 /// ```toml
 /// [changing_stiffness]
@@ -178,13 +179,22 @@ pub struct ParameterSet {
     pub changing_stiffness: ChangingStiffnessParams,
     /// The passive comparison model.
     pub passive: PassiveParams,
+    /// The linear full car (`simulate --model full-car`).
+    pub full_car: crate::full_car::FullCarParams,
 }
 
 impl ParameterSet {
     /// Validates both sections; the error names the field as `section.field`.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.changing_stiffness.validate_as("changing_stiffness.")?;
-        self.passive.validate_as("passive.")
+        self.passive.validate_as("passive.")?;
+        self.full_car.validate().map_err(|e| match e {
+            ParamError::Invalid { field, reason } => ParamError::Invalid {
+                field: format!("full_car.{field}"),
+                reason,
+            },
+            other => other,
+        })
     }
 
     /// Parses TOML text and validates it.

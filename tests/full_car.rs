@@ -995,3 +995,65 @@ fn invalid_parameters_are_refused_by_name() {
     let json = serde_json::to_string(&ok).unwrap();
     assert_eq!(serde_json::from_str::<FullCarParams>(&json).unwrap(), ok);
 }
+
+/// `suspension simulate --model full-car` writes what the library computes, bit for bit, with
+/// the per-corner column names, two tracks and the rear delay from `--speed`.
+#[test]
+fn cli_full_car_matches_the_library() {
+    use suspension::road::Bump;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("car.csv");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args([
+            "simulate",
+            "--model",
+            "full-car",
+            "--road",
+            "bump:0.05:2:10",
+            "--road-right",
+            "step:0.01",
+            "--speed",
+            "10",
+            "--openings",
+            "4",
+            "--t-end",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let left = Bump {
+        height: 0.05,
+        length: 2.0,
+        speed: 10.0,
+        ..Bump::default()
+    };
+    let right = Step {
+        amplitude: 0.01,
+        time: 0.0,
+    };
+    let c1 = suspension::c1_for_openings(4).unwrap();
+    let traj = suspension::full_car::simulate_full_car(
+        &FullCarParams::default(),
+        &left,
+        &right,
+        10.0,
+        &opts(1.0),
+        [c1; 4],
+    )
+    .unwrap();
+    let mut expected = Vec::new();
+    traj.write_csv(&mut expected).unwrap();
+    let written = std::fs::read(&out).unwrap();
+    assert!(written == expected, "CLI and library differ");
+    let text = String::from_utf8(written).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(
+        header.starts_with("time,heave,pitch,roll,fl_z,"),
+        "{header}"
+    );
+    assert!(header.ends_with(",rr_tire_force"), "{header}");
+    assert_eq!(text.lines().count(), 1002);
+}
