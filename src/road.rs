@@ -50,11 +50,15 @@ pub struct GridStep {
     pub cuts: Vec<f64>,
     /// Whether a breakpoint sits at the end (then the left and right limits there differ).
     pub end_is_breakpoint: bool,
+    /// Where the road is read (right limit) for the sample at the end node: the breakpoint
+    /// snapped onto it, or t1. A jump just after the node is reported at the node, like one
+    /// just before it.
+    pub end_sample: f64,
 }
 
 impl GridStep {
     /// Relative distance from a node under which a breakpoint is taken to be on it.
-    pub const SNAP: f64 = 1e-9;
+    pub const SNAP: f64 = 1e-6;
 
     /// The step [t0, t1] over `road`.
     pub fn new(road: &dyn Road, t0: f64, t1: f64) -> Self {
@@ -64,6 +68,7 @@ impl GridStep {
             end: t1,
             cuts: Vec::new(),
             end_is_breakpoint: false,
+            end_sample: t1,
         };
         let near = road.breakpoints(t0 - tol, t1 + tol);
         if near.is_empty() {
@@ -75,6 +80,7 @@ impl GridStep {
             } else if (b - t1).abs() <= tol {
                 step.end = step.end.min(b);
                 step.end_is_breakpoint = true;
+                step.end_sample = step.end_sample.max(b);
             } else if b > t0 && b < t1 {
                 step.cuts.push(b);
             }

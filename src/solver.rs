@@ -177,6 +177,12 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         self.kind
     }
 
+    /// How many distinct exact discretisations (matrix exponentials) are cached: one per step
+    /// length and damper value used.
+    pub fn cached_discretizations(&self) -> usize {
+        self.cache.len() + self.cubic.len()
+    }
+
     /// Simulated time [s].
     pub fn time(&self) -> f64 {
         self.time
@@ -371,7 +377,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         }
         // Land exactly on t1 and take the right limit there.
         self.time = t1;
-        let (x, x_dot) = at_end.unwrap_or_else(|| road.x_and_x_dot(t1));
+        let (x, x_dot) = at_end.unwrap_or_else(|| road.x_and_x_dot(grid.end_sample));
         self.set_road(x, x_dot)?;
         self.road_at = Some(t1);
         Ok(())

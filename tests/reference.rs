@@ -175,9 +175,15 @@ fn rk4_is_refused_where_it_is_unstable_and_the_exact_solver_is_not() {
     }
     assert!(err.to_string().contains("unstable"), "{err}");
     let ok = run(1e-3, SolverKind::Rk4).unwrap();
-    assert!(ok.series("z").iter().all(|v| v.is_finite() && v.abs() < 0.1));
+    assert!(ok
+        .series("z")
+        .iter()
+        .all(|v| v.is_finite() && v.abs() < 0.1));
     let exact = run(2e-3, SolverKind::Exact).unwrap();
-    assert!(exact.series("z").iter().all(|v| v.is_finite() && v.abs() < 0.1));
+    assert!(exact
+        .series("z")
+        .iter()
+        .all(|v| v.is_finite() && v.abs() < 0.1));
     // The limit itself: stable at 1.15 ms, unstable at 1.17 ms.
     let a = suspension::QuarterCarModel::linear_model(&model, 2239.2128).a;
     assert!(suspension::solver::rk4_spectral_radius(&a, 1.15e-3) <= 1.0);
@@ -310,4 +316,52 @@ fn a_step_inside_a_solver_step_is_split_there_exactly() {
         }
     }
     assert!(worst < 1e-13, "{worst:e}");
+}
+
+/// A road sampled at the run's own rate, with sample times written with other rounding (a
+/// running sum, as a CSV exporter produces): every sample is a breakpoint a few ulps off a grid
+/// node. The run takes one matrix exponential (no ulp-long pieces), and equals the same road
+/// sampled at exactly k·dt to rounding (2.3e-14 m measured: the ≤ 4e-11 s drift times ẋ; bound
+/// 1e-13 m).
+#[test]
+fn breakpoints_a_few_ulps_off_the_grid_do_not_split_steps() {
+    use suspension::road::SampledRoad;
+    use suspension::solver::QuarterCarSolver;
+    let dt = 1e-3;
+    let n = 20_000;
+    let mut summed = Vec::with_capacity(n + 1);
+    let mut t = 0.0;
+    for _ in 0..=n {
+        summed.push(t);
+        t += dt;
+    }
+    let exact: Vec<f64> = (0..=n).map(|k| k as f64 * dt).collect();
+    let off = summed.iter().zip(&exact).filter(|(a, b)| a != b).count();
+    assert!(
+        off > n / 2,
+        "the running sum must drift off the grid ({off})"
+    );
+    let x: Vec<f64> = exact.iter().map(|t| 0.01 * (3.0 * t).sin()).collect();
+    let run = |times: Vec<f64>| {
+        let road = SampledRoad::new(times, x.clone(), "sampled").unwrap();
+        let model = ChangingStiffnessModel::default();
+        let mut s = QuarterCarSolver::new(model, 2239.2128, SolverKind::Exact).unwrap();
+        s.settle_on(0.0).unwrap();
+        let mut z = Vec::with_capacity(n);
+        for k in 0..n {
+            let t0 = k as f64 * dt;
+            s.advance_grid(&road, t0, (k + 1) as f64 * dt, dt).unwrap();
+            z.push(s.outputs().z);
+        }
+        (z, s.cached_discretizations())
+    };
+    let (z_summed, exps) = run(summed.clone());
+    let (z_exact, exps_exact) = run(exact);
+    assert_eq!(exps_exact, 1);
+    assert_eq!(exps, 1, "steps were split at ulp-off breakpoints");
+    let worst = z_summed
+        .iter()
+        .zip(&z_exact)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(worst < 1e-13, "{worst}");
 }
