@@ -18,6 +18,7 @@ pub mod full_car;
 pub mod lift_off;
 pub mod metrics;
 pub mod models;
+#[cfg(feature = "nonlinear")]
 pub mod nonlinear;
 pub mod orifice;
 pub mod outputs;
