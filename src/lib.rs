@@ -38,6 +38,6 @@ pub use discretization::{DiscretizationCache, ExactDiscretization};
 pub use models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 pub use orifice::c1_for_openings;
 pub use outputs::{Outputs, OUTPUT_NAMES};
-pub use params::{ChangingStiffnessParams, ParamError, ParameterSet, PassiveParams};
+pub use params::{ChangingStiffnessParams, ParamError, ParameterFile, ParameterSet, PassiveParams};
 pub use simulate::{simulate, DamperControl, RunOptions, Trajectory};
 pub use solver::{QuarterCarSolver, SolverError, SolverKind};

@@ -11,8 +11,8 @@ use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::{Bump, Chirp, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
 use suspension::study::{run_study_with, StudyOptions};
 use suspension::{
-    c1_for_openings, simulate, ChangingStiffnessModel, DamperControl, ParameterSet, PassiveModel,
-    QuarterCarModel, RunOptions, SolverKind, Trajectory, OUTPUT_NAMES,
+    c1_for_openings, simulate, ChangingStiffnessModel, DamperControl, ParameterFile, ParameterSet,
+    PassiveModel, QuarterCarModel, RunOptions, SolverKind, Trajectory, OUTPUT_NAMES,
 };
 
 /// Changing-stiffness shock absorber: quarter-car models, exact solver and the paper's study.
@@ -143,9 +143,13 @@ struct SimulateArgs {
 }
 
 fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
+    load_file(path)?.linear_set().map_err(|e| e.to_string())
+}
+
+fn load_file(path: Option<&Path>) -> Result<ParameterFile, String> {
     match path {
-        Some(p) => ParameterSet::from_file(p).map_err(|e| e.to_string()),
-        None => Ok(ParameterSet::default()),
+        Some(p) => ParameterFile::from_file(p).map_err(|e| e.to_string()),
+        None => Ok(ParameterFile::default()),
     }
 }
 
@@ -322,7 +326,8 @@ fn damper_control(args: &SimulateArgs, nominal: f64) -> Result<DamperControl, St
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
-    let params = load_params(args.params.as_deref())?;
+    let file = load_file(args.params.as_deref())?;
+    let params = file.set;
     // Every number is checked before any work: the run's length first (cheap), then the road.
     suspension::domain::check_run(args.t_end, args.dt).map_err(|e| match e {
         suspension::ParamError::Invalid { field, reason } => {
@@ -360,6 +365,9 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     let slack = args.tire == TireArg::Slack;
     let traj: Trajectory = match args.model {
         ModelKind::FullCar => return run_full_car(args, &params, road.as_ref(), &opts),
+        ModelKind::Cs if file.is_nonlinear() => {
+            return run_nonlinear(args, &file, road.as_ref(), &opts)
+        }
         ModelKind::Cs => {
             let model = ChangingStiffnessModel::new(params.changing_stiffness);
             let control = damper_control(args, model.nominal_damper())?;
@@ -383,11 +391,55 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
         }
     }
     .map_err(|e| e.to_string())?;
-    match &args.out {
+    write_trajectory(&traj, args.out.as_deref())
+}
+
+/// `simulate --model cs` with a damper table or travel stops in the parameter file: the stiff
+/// BDF solver (rtol 1e-9, atol 1e-12), the same columns.
+fn run_nonlinear(
+    args: &SimulateArgs,
+    file: &ParameterFile,
+    road: &dyn Road,
+    opts: &RunOptions,
+) -> Result<(), String> {
+    if args.c1.is_some() || args.openings.is_some() || args.c1_schedule.is_some() {
+        if !file.damper.is_linear() {
+            return Err(
+                "the parameter file's damper is a table: --c1, --openings and \
+                        --c1-schedule do not apply"
+                    .into(),
+            );
+        }
+        return Err("runs with travel stops take c1 from the parameter file \
+                    ([changing_stiffness] c1)"
+            .into());
+    }
+    if args.tire == TireArg::Slack {
+        return Err("--tire slack is not available with a damper table or stops".into());
+    }
+    if opts.solver != SolverKind::Exact {
+        return Err(
+            "a damper table or stops run on the stiff BDF solver: leave --solver out".into(),
+        );
+    }
+    let traj = suspension::nonlinear::simulate_nonlinear(
+        &file.set.changing_stiffness,
+        &file.damper,
+        file.stops.as_ref(),
+        road,
+        opts,
+        &suspension::nonlinear::StiffSettings::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    write_trajectory(&traj, args.out.as_deref())
+}
+
+fn write_trajectory(traj: &Trajectory, out: Option<&Path>) -> Result<(), String> {
+    match out {
         Some(p) => {
             let f = std::fs::File::create(p)
                 .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
-            traj.write_csv(std::io::BufWriter::new(f))
+            traj.write_csv(f)
         }
         None => traj.write_csv(std::io::stdout().lock()),
     }

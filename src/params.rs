@@ -197,36 +197,177 @@ impl ParameterSet {
         })
     }
 
-    /// Parses TOML text and validates it.
+    /// Parses TOML text and validates it (a damper table or stops are refused here: read such
+    /// a file with [`ParameterFile`]).
     #[cfg(feature = "io")]
     pub fn from_toml_str(text: &str) -> Result<Self, ParamError> {
-        let set: Self = toml::from_str(text).map_err(|e| ParamError::File {
-            path: "<toml>".into(),
-            reason: e.message().to_string(),
-        })?;
-        set.validate()?;
-        Ok(set)
+        ParameterFile::from_toml_str(text)?.linear_set()
     }
 
-    /// Parses JSON text and validates it.
+    /// Parses JSON text and validates it (see [`Self::from_toml_str`]).
     #[cfg(feature = "io")]
     pub fn from_json_str(text: &str) -> Result<Self, ParamError> {
-        let set: Self = serde_json::from_str(text).map_err(|e| ParamError::File {
-            path: "<json>".into(),
-            reason: e.to_string(),
-        })?;
+        ParameterFile::from_json_str(text)?.linear_set()
+    }
+
+    /// Reads a `.toml` or `.json` file (chosen by extension) and validates it (see
+    /// [`Self::from_toml_str`]).
+    #[cfg(feature = "io")]
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ParamError> {
+        ParameterFile::from_file(path)?.linear_set()
+    }
+}
+
+/// A whole parameter file: the [`ParameterSet`] and the CS car's damper law and travel stops
+/// (`[changing_stiffness.damper]`, `[changing_stiffness.stops]`).
+///
+/// c1 has one home, the damper law. `changing_stiffness.c1 = …` is the linear law's short form
+/// (what existing files say); `[changing_stiffness.damper] law = "linear"` with `c1` says the
+/// same; giving both with different values, or a flat c1 beside a table law, is refused.
+/// After reading, `set.changing_stiffness.c1` holds the linear law's c1 (the table law leaves
+/// Table 1's there, unused).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ParameterFile {
+    /// Every model's parameters.
+    pub set: ParameterSet,
+    /// The CS car's damper law.
+    pub damper: crate::damper::DamperLaw,
+    /// The CS car's travel stops, if any.
+    pub stops: Option<crate::damper::TravelStops>,
+}
+
+#[cfg(feature = "io")]
+impl ParameterFile {
+    /// Whether the CS car needs the nonlinear solver (a table law or stops).
+    pub fn is_nonlinear(&self) -> bool {
+        !self.damper.is_linear() || self.stops.is_some()
+    }
+
+    /// The parameter set, refusing what it cannot carry (a table law, stops).
+    pub fn linear_set(self) -> Result<ParameterSet, ParamError> {
+        if self.is_nonlinear() {
+            return Err(ParamError::Invalid {
+                field: "changing_stiffness.damper".into(),
+                reason: "a damper table or travel stops need the nonlinear solver: \
+                         `suspension simulate --model cs` runs them; the study and the \
+                         quarter-car API are linear"
+                    .into(),
+            });
+        }
+        Ok(self.set)
+    }
+
+    /// Builds the file from its two optional subsections and the rest, already split.
+    fn assemble(
+        mut set: ParameterSet,
+        flat_c1: bool,
+        damper: Option<crate::damper::DamperLaw>,
+        stops: Option<crate::damper::TravelStops>,
+    ) -> Result<Self, ParamError> {
+        use crate::damper::DamperLaw;
+        let damper = match damper {
+            None => DamperLaw::linear(set.changing_stiffness.c1),
+            Some(DamperLaw::Linear { c1 }) => {
+                if flat_c1 && c1.to_bits() != set.changing_stiffness.c1.to_bits() {
+                    return Err(ParamError::Invalid {
+                        field: "changing_stiffness.damper.c1".into(),
+                        reason: format!(
+                            "{c1} disagrees with changing_stiffness.c1 = {}: give c1 once",
+                            set.changing_stiffness.c1
+                        ),
+                    });
+                }
+                set.changing_stiffness.c1 = c1;
+                DamperLaw::Linear { c1 }
+            }
+            Some(table) => {
+                if flat_c1 {
+                    return Err(ParamError::Invalid {
+                        field: "changing_stiffness.c1".into(),
+                        reason: "a table damper law has no c1: remove changing_stiffness.c1".into(),
+                    });
+                }
+                table
+            }
+        };
         set.validate()?;
-        Ok(set)
+        damper.validate()?;
+        if let Some(s) = &stops {
+            s.validate()?;
+        }
+        Ok(Self { set, damper, stops })
+    }
+
+    /// Parses TOML text and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self, ParamError> {
+        let file_err = |reason: String| ParamError::File {
+            path: "<toml>".into(),
+            reason,
+        };
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e| file_err(e.message().to_string()))?;
+        let (mut damper, mut stops, mut flat_c1) = (None, None, false);
+        if let Some(toml::Value::Table(cs)) = table.get_mut("changing_stiffness") {
+            flat_c1 = cs.contains_key("c1");
+            if let Some(v) = cs.remove("damper") {
+                damper = Some(v.try_into().map_err(|e: toml::de::Error| {
+                    file_err(format!("changing_stiffness.damper: {}", e.message()))
+                })?);
+            }
+            if let Some(v) = cs.remove("stops") {
+                stops = Some(v.try_into().map_err(|e: toml::de::Error| {
+                    file_err(format!("changing_stiffness.stops: {}", e.message()))
+                })?);
+            }
+        }
+        let set: ParameterSet = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| file_err(e.message().to_string()))?;
+        Self::assemble(set, flat_c1, damper, stops)
+    }
+
+    /// Parses JSON text and validates it (same layout as the TOML file).
+    pub fn from_json_str(text: &str) -> Result<Self, ParamError> {
+        let file_err = |reason: String| ParamError::File {
+            path: "<json>".into(),
+            reason,
+        };
+        let mut value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| file_err(e.to_string()))?;
+        let (mut damper, mut stops, mut flat_c1) = (None, None, false);
+        if let Some(serde_json::Value::Object(cs)) = value.get_mut("changing_stiffness") {
+            flat_c1 = cs.contains_key("c1");
+            if let Some(v) = cs.remove("damper") {
+                damper = Some(
+                    serde_json::from_value(v)
+                        .map_err(|e| file_err(format!("changing_stiffness.damper: {e}")))?,
+                );
+            }
+            if let Some(v) = cs.remove("stops") {
+                stops = Some(
+                    serde_json::from_value(v)
+                        .map_err(|e| file_err(format!("changing_stiffness.stops: {e}")))?,
+                );
+            }
+        }
+        let set: ParameterSet =
+            serde_json::from_value(value).map_err(|e| file_err(e.to_string()))?;
+        Self::assemble(set, flat_c1, damper, stops)
     }
 
     /// Reads a `.toml` or `.json` file (chosen by extension) and validates it.
-    #[cfg(feature = "io")]
     pub fn from_file(path: &std::path::Path) -> Result<Self, ParamError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ParamError::File {
+        let file_err = |reason: String| ParamError::File {
             path: shown.clone(),
-            reason: e.to_string(),
-        })?;
+            reason,
+        };
+        // Bounded before reading: a device or a huge file would exhaust memory.
+        let meta = std::fs::metadata(path).map_err(|e| file_err(e.to_string()))?;
+        if !meta.is_file() || meta.len() > 16 << 20 {
+            return Err(file_err("not a regular file of at most 16 MiB".into()));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| file_err(e.to_string()))?;
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         let parsed = match ext.to_ascii_lowercase().as_str() {
             "toml" => Self::from_toml_str(&text),
@@ -244,32 +385,6 @@ impl ParameterSet {
                 reason,
             },
             other => other,
-        })
-    }
-}
-
-/// Checks that `value` is finite and > 0 (transitional: new code checks against
-/// [`crate::domain::Quantity`]).
-pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::Invalid {
-            field: field.into(),
-            reason: format!("must be a finite positive number, got {value}"),
-        })
-    }
-}
-
-/// Checks that `value` is finite and ≥ 0 (transitional: new code checks against
-/// [`crate::domain::Quantity`]).
-pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::Invalid {
-            field: field.into(),
-            reason: format!("must be a finite non-negative number, got {value}"),
         })
     }
 }

@@ -696,3 +696,68 @@ fn the_law_and_stops_evaluate_as_documented() {
     assert_eq!(STOPS.slope(0.03), 2.0e5);
     assert!((STOPS.energy(0.035) - 0.5 * 2.0e5 * 1e-4).abs() < 1e-12);
 }
+
+/// The parameter file carries the damper law and stops; `simulate --model cs` runs them on the
+/// stiff solver and writes what the library computes, bit for bit; c1 is given once.
+#[test]
+fn parameter_file_and_cli_run_the_table_law() {
+    use suspension::road::Bump;
+    use suspension::ParameterFile;
+    let text = "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\nforce = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n\n[changing_stiffness.stops]\ncompression = 0.03\nrebound = 0.04\nstiffness = 2e5\n";
+    let file = ParameterFile::from_toml_str(text).unwrap();
+    assert!(file.is_nonlinear());
+    assert!(suspension::ParameterSet::from_toml_str(text).is_err());
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("p.toml");
+    std::fs::write(&params, text).unwrap();
+    let out = dir.path().join("run.csv");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args(["simulate", "--params", params.to_str().unwrap()])
+        .args(["--road", "bump:0.1:1:10", "--t-end", "2", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let road = Bump {
+        height: 0.1,
+        length: 1.0,
+        speed: 10.0,
+        ..Bump::default()
+    };
+    let traj = simulate_nonlinear(
+        &file.set.changing_stiffness,
+        &file.damper,
+        file.stops.as_ref(),
+        &road,
+        &RunOptions {
+            t_end: 2.0,
+            ..RunOptions::default()
+        },
+        &StiffSettings::default(),
+    )
+    .unwrap();
+    let mut expected = Vec::new();
+    traj.write_csv(&mut expected).unwrap();
+    assert!(std::fs::read(&out).unwrap() == expected);
+    // The stops engage on this bump (travel beyond the 3 cm clearance without them).
+    assert!(traj.series("travel").iter().any(|t| *t < -0.03));
+
+    // c1 has one home: flat and law c1 must agree; a table has none.
+    let both =
+        "[changing_stiffness]\nc1 = 500\n[changing_stiffness.damper]\nlaw = \"linear\"\nc1 = 600\n";
+    let e = ParameterFile::from_toml_str(both).unwrap_err().to_string();
+    assert!(e.contains("changing_stiffness.damper.c1"), "{e}");
+    let same =
+        "[changing_stiffness]\nc1 = 600\n[changing_stiffness.damper]\nlaw = \"linear\"\nc1 = 600\n";
+    let f = ParameterFile::from_toml_str(same).unwrap();
+    assert_eq!(f.set.changing_stiffness.c1, 600.0);
+    assert!(!f.is_nonlinear());
+    let law_only = "[changing_stiffness.damper]\nlaw = \"linear\"\nc1 = 700\n";
+    let f = suspension::ParameterSet::from_toml_str(law_only).unwrap();
+    assert_eq!(f.changing_stiffness.c1, 700.0);
+    let table_and_c1 = format!("[changing_stiffness]\nc1 = 500\n{text}");
+    let e = ParameterFile::from_toml_str(&table_and_c1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("changing_stiffness.c1"), "{e}");
+}
