@@ -270,7 +270,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         }
         let radius = rk4_spectral_radius(&self.linear.a, h);
         // A hair above 1 is rounding on an undamped mode, not growth.
-        if !(radius <= 1.0 + 1e-9) {
+        if radius.is_nan() || radius > 1.0 + 1e-9 {
             return Err(SolverError::Unstable { h, radius });
         }
         self.rk4_checked = Some(key);
