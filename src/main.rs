@@ -435,13 +435,21 @@ fn run_nonlinear(
 }
 
 fn write_trajectory(traj: &Trajectory, out: Option<&Path>) -> Result<(), String> {
+    write_to(out, |w| traj.write_csv(w))
+}
+
+/// Runs `write` on the file `out` (created) or on standard output.
+fn write_to(
+    out: Option<&Path>,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), String> {
     match out {
         Some(p) => {
-            let f = std::fs::File::create(p)
+            let mut f = std::fs::File::create(p)
                 .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
-            traj.write_csv(f)
+            write(&mut f)
         }
-        None => traj.write_csv(std::io::stdout().lock()),
+        None => write(&mut std::io::stdout().lock()),
     }
     .map_err(|e| format!("writing CSV: {e}"))
 }
@@ -483,15 +491,7 @@ fn run_full_car(
     }
     let traj = simulate_full_car(&car, left, right, args.speed, opts, dampers)
         .map_err(|e| e.to_string())?;
-    match &args.out {
-        Some(p) => {
-            let f = std::fs::File::create(p)
-                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
-            traj.write_csv(f)
-        }
-        None => traj.write_csv(std::io::stdout().lock()),
-    }
-    .map_err(|e| format!("writing CSV: {e}"))
+    write_to(args.out.as_deref(), |w| traj.write_csv(w))
 }
 
 fn run_response(
