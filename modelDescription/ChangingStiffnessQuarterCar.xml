@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessQuarterCar" guid="{49b1abaf-659b-993b-c0c8-a8ce9e330c04}" description="Changing-stiffness 3-DOF quarter car (spring k1 in parallel with spring k2 - mass m3 - variable damper c1; tyre k3, c2), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessQuarterCar" guid="{6888b9e0-b95f-abf9-47e1-82b256f519bc}" description="Changing-stiffness 3-DOF quarter car (spring k1 in parallel with spring k2 - mass m3 - variable damper c1; tyre k3, c2), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChangingStiffnessQuarterCar" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -43,11 +43,11 @@
   <ModelVariables>
     <!-- index 1 -->
     <ScalarVariable name="x" valueReference="0" description="Road displacement under the tyre, up positive" causality="input" variability="continuous">
-      <Real unit="m" displayUnit="mm" start="0.0"/>
+      <Real unit="m" displayUnit="mm" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="c1" valueReference="1" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings) (must be &gt; 0)" causality="input" variability="continuous">
-      <Real unit="N.s/m" displayUnit="kN.s/m" start="2239.2128"/>
+    <ScalarVariable name="c1" valueReference="1" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)" causality="input" variability="continuous">
+      <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="2239.2128"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="z" valueReference="2" description="Sprung-mass displacement from static equilibrium" causality="output" variability="continuous" initial="calculated">
@@ -98,32 +98,32 @@
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="m1" valueReference="14" description="Sprung mass (must be &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" displayUnit="g" start="200.0"/>
+    <ScalarVariable name="m1" valueReference="14" description="Sprung mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.001" max="100000.0" start="200.0"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="m2" valueReference="15" description="Unsprung mass (must be &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" displayUnit="g" start="12.0"/>
+    <ScalarVariable name="m2" valueReference="15" description="Unsprung mass" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.001" max="100000.0" start="12.0"/>
     </ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="m3" valueReference="16" description="Mass between spring 2 and damper 1 (must be &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" displayUnit="g" start="1.0"/>
+    <ScalarVariable name="m3" valueReference="16" description="Mass between spring 2 and damper 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.001" max="100000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="k1" valueReference="17" description="Peripheral (main) spring stiffness" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="5190.0"/>
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" max="100000000.0" start="5190.0"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="k2" valueReference="18" description="Central spring stiffness" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="49050.0"/>
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" max="100000000.0" start="49050.0"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="k3" valueReference="19" description="Tyre rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="365600.0"/>
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" max="100000000.0" start="365600.0"/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="c2" valueReference="20" description="Tyre damping" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" start="100.0"/>
+      <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="100.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

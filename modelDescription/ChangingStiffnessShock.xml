@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessShock" guid="{91c13909-15cb-6746-5215-e93ed0d5bd6e}" description="Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessShock" guid="{66c5d4cb-40ee-139d-b7a1-aa21fb99d314}" description="Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChangingStiffnessShock" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -38,24 +38,24 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="c1" valueReference="0" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings) (must be &gt; 0)" causality="input" variability="continuous">
-      <Real unit="N.s/m" displayUnit="kN.s/m" start="2239.2128"/>
+    <ScalarVariable name="c1" valueReference="0" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)" causality="input" variability="continuous">
+      <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="2239.2128"/>
     </ScalarVariable>
     <!-- index 2 -->
     <ScalarVariable name="x_chassis" valueReference="1" description="Chassis mount displacement along the strut axis from the design position, up positive" causality="input" variability="continuous">
-      <Real unit="m" displayUnit="mm" start="0.0"/>
+      <Real unit="m" displayUnit="mm" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="v_chassis" valueReference="2" description="Chassis mount velocity along the strut axis" causality="input" variability="continuous">
-      <Real unit="m/s" displayUnit="mm/s" start="0.0"/>
+      <Real unit="m/s" displayUnit="mm/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 4 -->
     <ScalarVariable name="x_wheel" valueReference="3" description="Wheel mount displacement along the strut axis from the design position, up positive" causality="input" variability="continuous">
-      <Real unit="m" displayUnit="mm" start="0.0"/>
+      <Real unit="m" displayUnit="mm" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="v_wheel" valueReference="4" description="Wheel mount velocity along the strut axis" causality="input" variability="continuous">
-      <Real unit="m/s" displayUnit="mm/s" start="0.0"/>
+      <Real unit="m/s" displayUnit="mm/s" min="-10000.0" max="10000.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="f_chassis" valueReference="5" description="Force on the chassis mount along the axis, up positive: -k1*travel - k2*(x_chassis - z1) + preload" causality="output" variability="continuous" initial="calculated">
@@ -82,20 +82,20 @@
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="m3" valueReference="11" description="Mass between spring 2 and damper 1 (must be &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" displayUnit="g" start="1.0"/>
+    <ScalarVariable name="m3" valueReference="11" description="Mass between spring 2 and damper 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" displayUnit="g" min="0.001" max="100000.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="k1" valueReference="12" description="Peripheral (main) spring stiffness" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="5190.0"/>
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" max="100000000.0" start="5190.0"/>
     </ScalarVariable>
     <!-- index 14 -->
     <ScalarVariable name="k2" valueReference="13" description="Central spring stiffness" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" displayUnit="N/mm" min="0.0" start="49050.0"/>
+      <Real unit="N/m" displayUnit="N/mm" min="0.0" max="100000000.0" start="49050.0"/>
     </ScalarVariable>
     <!-- index 15 -->
     <ScalarVariable name="preload" valueReference="14" description="Main-spring force at the design position, compression positive (the static load it carries under gravity)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="0.0"/>
+      <Real unit="N" displayUnit="kN" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -2,50 +2,290 @@
 //!
 //! Each one checks its pointers, catches any panic (none may cross the ABI), and hands over to
 //! [`Instance`], which checks the state machine.
+//!
+//! # What an importer may pass
+//!
+//! The FMI 2.0 standard makes the importer responsible for its pointers: an array argument
+//! points to `n` elements of its type (or is NULL when `n` is 0), a string is NUL-terminated,
+//! an output pointer may be written, the callback functions are callable as declared. Those
+//! are the preconditions of every `unsafe extern "C"` function here, and the only thing the
+//! SAFETY comments rely on. Everything the FMU can check, it checks instead of trusting:
+//!
+//! - **Components and FMU states are handles, not pointers.** An `fmi2Component` is an index
+//!   into a table of instance slots plus the slot's generation; an `fmi2FMUstate` is a key of
+//!   the state registry. Nothing the importer passes as either is ever dereferenced, so NULL,
+//!   freed (double `fmi2FreeInstance`, a state used after `fmi2FreeFMUstate`), stale, forged or
+//!   foreign values are refused with fmi2Error (or ignored by `fmi2FreeInstance`) without
+//!   reading any memory that was freed or never ours. Slots are recycled, never freed, and a
+//!   recycled slot has a new generation: an old handle never reaches the new instance.
+//! - **`fmi2FreeInstance` frees the instance's outstanding FMU states** (those made by
+//!   `fmi2GetFMUstate` or `fmi2DeSerializeFMUstate` on it and not freed).
+//! - NULL arrays with a length, lengths above [`MAX_ARRAY`], misaligned arrays and NULL output
+//!   pointers are refused before a slice is made.
+//! - Two threads may use two instances at once; one instance is used by one thread at a time
+//!   (FMI 2.0, section 2.1.2), which is what makes the `&mut Instance` of a call exclusive.
 
-#![allow(non_snake_case, clippy::missing_safety_doc)]
+#![allow(non_snake_case)]
+#![deny(unsafe_op_in_unsafe_fn)]
 
 use crate::fmi2::*;
 use crate::instance::{log_to, mask, Instance, LogCategory};
 use std::ffi::{CStr, CString};
-use std::os::raw::{c_char, c_void};
+use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::{Mutex, MutexGuard};
 
-const HANDLE_MAGIC: u64 = 0x5355_5350_464d_5532;
+/// A lock that a caught panic may have poisoned: the data it guards is always consistent
+/// between statements, so the poison is ignored.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
 
-#[repr(C)]
-struct Handle {
-    magic: u64,
-    instance: Instance,
+/// The instance table: `fmi2Component` handles, checked without dereferencing them.
+mod handles {
+    use super::lock;
+    use crate::fmi2::Fmi2Component;
+    use crate::instance::Instance;
+    use std::cell::UnsafeCell;
+    use std::sync::atomic::{AtomicPtr, AtomicU32, Ordering};
+    use std::sync::Mutex;
+
+    // The handle layout needs 64-bit pointers (the FMUs are built for linux64 only).
+    const _: () = assert!(usize::BITS == 64, "component handles need 64-bit pointers");
+
+    /// Slots per chunk.
+    const CHUNK: usize = 64;
+    /// Most chunks: 262,144 instances alive at once.
+    const MAX_CHUNKS: usize = 4096;
+    /// High 16 bits of every component handle ("SU").
+    const TAG: u64 = 0x5355 << 48;
+    const TAG_MASK: u64 = 0xffff << 48;
+    const INDEX_BITS: u32 = 24;
+    const INDEX_MASK: u64 = (1 << INDEX_BITS) - 1;
+    const GEN_MASK: u64 = (1 << 24) - 1;
+
+    /// One instance's place. Never freed: a freed instance's slot is recycled with a new
+    /// generation.
+    pub struct Slot {
+        /// Odd while an instance lives here; incremented at every instantiation and free.
+        generation: AtomicU32,
+        instance: UnsafeCell<Option<Instance>>,
+    }
+
+    // SAFETY: a slot's instance is written only by `insert` (while the slot is free, so no
+    // handle reaches it) and `remove` (under the table lock, after the generation has made
+    // every handle to it stale), and otherwise reached only through a live handle by the one
+    // thread the importer calls that instance from (FMI 2.0 allows no concurrent calls on one
+    // instance). `Instance` is `Send`.
+    unsafe impl Sync for Slot {}
+
+    static CHUNKS: [AtomicPtr<Slot>; MAX_CHUNKS] =
+        [const { AtomicPtr::new(std::ptr::null_mut()) }; MAX_CHUNKS];
+
+    struct Table {
+        chunks: usize,
+        free: Vec<u32>,
+    }
+
+    static TABLE: Mutex<Table> = Mutex::new(Table {
+        chunks: 0,
+        free: Vec::new(),
+    });
+
+    fn slot_at(index: usize) -> Option<&'static Slot> {
+        let chunk = CHUNKS.get(index / CHUNK)?.load(Ordering::Acquire);
+        if chunk.is_null() {
+            return None;
+        }
+        // SAFETY: a published chunk is a leaked `[Slot; CHUNK]` (never freed) and
+        // `index % CHUNK < CHUNK`.
+        Some(unsafe { &*chunk.add(index % CHUNK) })
+    }
+
+    fn decode(c: Fmi2Component) -> Option<(usize, u64)> {
+        let v = c as usize as u64;
+        (v & TAG_MASK == TAG).then_some(((v & INDEX_MASK) as usize, (v >> INDEX_BITS) & GEN_MASK))
+    }
+
+    fn live(slot: &Slot, generation: u64) -> bool {
+        let g = slot.generation.load(Ordering::Acquire);
+        g & 1 == 1 && u64::from(g) & GEN_MASK == generation
+    }
+
+    /// Stores `instance` in a free slot and returns its handle (NULL if the table is full).
+    pub fn insert(instance: Instance) -> Fmi2Component {
+        let mut t = lock(&TABLE);
+        let index = match t.free.pop() {
+            Some(i) => i as usize,
+            None => {
+                if t.chunks == MAX_CHUNKS {
+                    return std::ptr::null_mut();
+                }
+                let chunk: Box<[Slot]> = (0..CHUNK)
+                    .map(|_| Slot {
+                        generation: AtomicU32::new(0),
+                        instance: UnsafeCell::new(None),
+                    })
+                    .collect();
+                let base = t.chunks * CHUNK;
+                CHUNKS[t.chunks].store(Box::leak(chunk).as_mut_ptr(), Ordering::Release);
+                t.chunks += 1;
+                t.free
+                    .extend((base + 1..base + CHUNK).rev().map(|i| i as u32));
+                base
+            }
+        };
+        let slot = slot_at(index).expect("a slot of a published chunk");
+        // SAFETY: the slot is free (even generation): no handle reaches it and only this
+        // function, under the table lock, writes a free slot.
+        unsafe { *slot.instance.get() = Some(instance) };
+        let generation = slot.generation.load(Ordering::Relaxed).wrapping_add(1);
+        slot.generation.store(generation, Ordering::Release);
+        (TAG | (u64::from(generation) & GEN_MASK) << INDEX_BITS | index as u64) as usize
+            as Fmi2Component
+    }
+
+    /// The live instance behind handle `c`, if it is one.
+    ///
+    /// # Safety
+    ///
+    /// The caller is the only thread using this instance until the reference is dropped
+    /// (FMI 2.0: one thread per instance at a time) and does not free it meanwhile.
+    pub unsafe fn get(c: Fmi2Component) -> Option<*mut Instance> {
+        let (index, generation) = decode(c)?;
+        let slot = slot_at(index)?;
+        if !live(slot, generation) {
+            return None;
+        }
+        // SAFETY: live slot, so it holds an instance; exclusive by the caller's contract.
+        unsafe { (*slot.instance.get()).as_mut().map(|i| i as *mut Instance) }
+    }
+
+    /// Takes the instance out of handle `c`'s slot and frees the slot (None if `c` is not
+    /// live). From here on `c` is refused everywhere.
+    pub fn remove(c: Fmi2Component) -> Option<Instance> {
+        let (index, generation) = decode(c)?;
+        let slot = slot_at(index)?;
+        let mut t = lock(&TABLE);
+        let g = slot.generation.load(Ordering::Acquire);
+        if !(g & 1 == 1 && u64::from(g) & GEN_MASK == generation) {
+            return None;
+        }
+        slot.generation.store(g.wrapping_add(1), Ordering::Release);
+        // SAFETY: the generation is even now, so no handle reaches the slot any more, and the
+        // importer does not call the instance it is freeing from another thread (FMI 2.0).
+        let instance = unsafe { (*slot.instance.get()).take() };
+        t.free.push(index as u32);
+        instance
+    }
+}
+
+/// The FMU-state registry: `fmi2FMUstate` handles are keys, never pointers.
+mod states {
+    use super::lock;
+    use crate::fmi2::{Fmi2Component, Fmi2FmuState};
+    use std::collections::BTreeMap;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::sync::Mutex;
+
+    /// High 16 bits of every state handle ("ST").
+    const TAG: u64 = 0x5354 << 48;
+
+    struct Saved {
+        /// The component that made it: freed with it.
+        owner: usize,
+        bytes: Vec<u8>,
+    }
+
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    static STATES: Mutex<BTreeMap<u64, Saved>> = Mutex::new(BTreeMap::new());
+
+    fn key(s: Fmi2FmuState) -> u64 {
+        s as usize as u64
+    }
+
+    fn unknown() -> String {
+        "FMUstate is not a live state of this FMU (never made here, or already freed with \
+         fmi2FreeFMUstate or with its instance)"
+            .into()
+    }
+
+    /// A new state of `owner` holding `bytes`.
+    pub fn insert(owner: Fmi2Component, bytes: Vec<u8>) -> Fmi2FmuState {
+        let k = TAG | NEXT.fetch_add(1, Ordering::Relaxed);
+        let saved = Saved {
+            owner: owner as usize,
+            bytes,
+        };
+        lock(&STATES).insert(k, saved);
+        k as usize as Fmi2FmuState
+    }
+
+    /// Replaces the bytes of live state `s`.
+    pub fn overwrite(s: Fmi2FmuState, bytes: Vec<u8>) -> Result<(), String> {
+        let mut m = lock(&STATES);
+        let saved = m.get_mut(&key(s)).ok_or_else(unknown)?;
+        saved.bytes = bytes;
+        Ok(())
+    }
+
+    /// `f` of the bytes of live state `s`.
+    pub fn read<R>(s: Fmi2FmuState, f: impl FnOnce(&[u8]) -> R) -> Result<R, String> {
+        let m = lock(&STATES);
+        m.get(&key(s))
+            .map(|saved| f(&saved.bytes))
+            .ok_or_else(unknown)
+    }
+
+    /// Frees live state `s`.
+    pub fn remove(s: Fmi2FmuState) -> Result<(), String> {
+        lock(&STATES).remove(&key(s)).map(drop).ok_or_else(unknown)
+    }
+
+    /// Frees every state `owner` made and did not free.
+    pub fn remove_owned_by(owner: Fmi2Component) {
+        let owner = owner as usize;
+        let gone: Vec<Saved> = {
+            let mut m = lock(&STATES);
+            let keys: Vec<u64> = m
+                .iter()
+                .filter(|(_, s)| s.owner == owner)
+                .map(|(&k, _)| k)
+                .collect();
+            keys.into_iter().filter_map(|k| m.remove(&k)).collect()
+        };
+        drop(gone);
+    }
 }
 
 fn guard<R>(on_panic: R, f: impl FnOnce() -> R) -> R {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(on_panic)
 }
 
-/// The instance behind `c`, if `c` is one of ours.
-unsafe fn instance<'a>(c: Fmi2Component) -> Option<&'a mut Instance> {
-    if c.is_null() {
-        return None;
-    }
-    let h = &mut *(c as *mut Handle);
-    (h.magic == HANDLE_MAGIC).then_some(&mut h.instance)
-}
-
+/// A copy of the C string at `p` (None for NULL).
+///
+/// # Safety
+///
+/// `p` is NULL or a NUL-terminated string (the importer's contract).
 unsafe fn c_str(p: *const c_char) -> Option<String> {
-    (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned())
+    // SAFETY: non-NULL, and NUL-terminated by the caller's contract.
+    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
 }
 
 /// Runs `f` on the instance behind `c` with a panic guard: a panic becomes a logged fmi2Error.
-unsafe fn with(c: Fmi2Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
-    let Some(inst) = instance(c) else {
+/// A `c` that is not a live instance is fmi2Error (nothing to log to).
+fn with(c: Fmi2Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
+    // SAFETY: this call is the only one on the instance until it returns (FMI 2.0: one thread
+    // per instance at a time); nothing in `f` frees an instance.
+    let Some(ptr) = (unsafe { handles::get(c) }) else {
         return Fmi2Status::Error;
     };
-    let ptr = inst as *mut Instance;
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *ptr))) {
+    // SAFETY: `ptr` is the live instance, exclusively ours for this call (see above).
+    match catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *ptr }))) {
         Ok(s) => s,
         Err(_) => guard(Fmi2Status::Error, || {
-            (*ptr).error(
+            // SAFETY: as above; the closure that panicked no longer holds its reference.
+            unsafe { &*ptr }.error(
                 "fmi2",
                 "internal error (caught panic); the instance may be inconsistent: restore a \
                  saved state, fmi2Reset or free it",
@@ -57,31 +297,64 @@ unsafe fn with(c: Fmi2Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) ->
 /// Longest array an importer may pass: far above any real call, far below the
 /// `isize::MAX` bytes `from_raw_parts` requires (a nonsense `nvr` such as `(size_t)-1` is
 /// refused instead of being undefined behaviour).
-const MAX_ARRAY: usize = 1 << 24;
+pub const MAX_ARRAY: usize = 1 << 24;
 
-/// Builds a slice from a C array, checking NULL (an empty array may be NULL) and the length.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], String> {
+fn check_array<T>(p: *const T, n: usize) -> Result<bool, String> {
     if n > MAX_ARRAY {
         Err(format!("array length {n} is not plausible"))
     } else if n == 0 {
-        Ok(&[])
+        Ok(false)
     } else if p.is_null() {
         Err("NULL array pointer".into())
+    } else if !p.is_aligned() {
+        Err("misaligned array pointer".into())
     } else {
-        Ok(std::slice::from_raw_parts(p, n))
+        Ok(true)
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], String> {
-    if n > MAX_ARRAY {
-        Err(format!("array length {n} is not plausible"))
-    } else if n == 0 {
-        Ok(&mut [])
-    } else if p.is_null() {
-        Err("NULL array pointer".into())
-    } else {
-        Ok(std::slice::from_raw_parts_mut(p, n))
+/// Builds a slice from a C array, checking NULL (an empty array may be NULL), the length and
+/// the alignment.
+///
+/// # Safety
+///
+/// A non-NULL `p` points to `n` initialised elements that stay valid and unchanged for `'a`.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], String> {
+    if !check_array(p, n)? {
+        return Ok(&[]);
     }
+    // SAFETY: non-NULL, aligned, `n` elements by the caller's contract; n ≤ MAX_ARRAY keeps
+    // the size within isize::MAX for the element types used here (≤ 8 bytes).
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// [`slice`] for an output array.
+///
+/// # Safety
+///
+/// A non-NULL `p` points to `n` writable elements not aliased elsewhere for `'a`.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], String> {
+    if !check_array(p, n)? {
+        return Ok(&mut []);
+    }
+    // SAFETY: as in `slice`, and writable and unaliased by the caller's contract.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// The single value an output pointer designates, checked for NULL and alignment.
+///
+/// # Safety
+///
+/// A non-NULL `p` may be written for `'a`.
+unsafe fn out<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, String> {
+    if p.is_null() {
+        return Err(format!("{what} pointer is NULL"));
+    }
+    if !p.is_aligned() {
+        return Err(format!("{what} pointer is misaligned"));
+    }
+    // SAFETY: non-NULL, aligned, writable by the caller's contract.
+    Ok(unsafe { &mut *p })
 }
 
 /// `fmi2GetTypesPlatform`.
@@ -98,6 +371,11 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 
 /// `fmi2Instantiate`: NULL (with the reason logged) for a wrong GUID, an empty name or a
 /// Model-Exchange request; NULL, unlogged, for NULL callbacks (there is no logger to log to).
+///
+/// # Safety
+///
+/// The strings are NULL or NUL-terminated; `functions` is NULL or points to the callbacks,
+/// whose logger (if any) may be called with `componentEnvironment` until fmi2FreeInstance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: Fmi2String,
@@ -109,11 +387,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
     guard(std::ptr::null_mut(), || {
-        if functions.is_null() {
+        if functions.is_null() || !functions.is_aligned() {
             return std::ptr::null_mut();
         }
-        let f = *functions;
-        let name = c_str(instance_name).unwrap_or_default();
+        // SAFETY: non-NULL, aligned, pointing to the callbacks by the caller's contract.
+        let f = unsafe { *functions };
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let name = unsafe { c_str(instance_name) }.unwrap_or_default();
         let c_name = CString::new(name.clone()).unwrap_or_default();
         let fail = |msg: &str| {
             log_to(
@@ -134,7 +414,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 "this FMU implements Co-Simulation only (fmuType must be fmi2CoSimulation)",
             );
         }
-        let Some(guid) = c_str(fmu_guid) else {
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let Some(guid) = (unsafe { c_str(fmu_guid) }) else {
             return fail("fmuGUID is NULL");
         };
         let Some(model) = crate::model::model_for_guid(&guid) else {
@@ -156,26 +437,35 @@ pub unsafe extern "C" fn fmi2Instantiate(
             LogCategory::Events,
             &format!("instantiated {}", inst.info().identifier),
         );
-        Box::into_raw(Box::new(Handle {
-            magic: HANDLE_MAGIC,
-            instance: inst,
-        })) as Fmi2Component
+        let c = handles::insert(inst);
+        if c.is_null() {
+            return fail("too many instances alive in this process");
+        }
+        c
     })
 }
 
-/// `fmi2FreeInstance`.
+/// `fmi2FreeInstance`: frees the instance and every FMU state it made that is still
+/// outstanding. NULL, an already freed or a foreign component is ignored.
+///
+/// # Safety
+///
+/// None beyond the module's: `c` is never dereferenced.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     guard((), || {
-        if instance(c).is_some() {
-            let mut h = Box::from_raw(c as *mut Handle);
-            h.magic = 0;
-            drop(h);
+        if let Some(inst) = handles::remove(c) {
+            states::remove_owned_by(c);
+            drop(inst);
         }
     })
 }
 
 /// `fmi2SetDebugLogging`.
+///
+/// # Safety
+///
+/// `categories` is NULL or `n_categories` NULL-or-NUL-terminated strings.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: Fmi2Component,
@@ -185,10 +475,12 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
-            let cats = slice(categories, n_categories)?;
+            // SAFETY: `n_categories` strings by the caller's contract.
+            let cats = unsafe { slice(categories, n_categories) }?;
             let mut names = Vec::new();
             for &p in cats {
-                names.push(c_str(p).ok_or("NULL category name")?);
+                // SAFETY: NULL or NUL-terminated by the caller's contract.
+                names.push(unsafe { c_str(p) }.ok_or("NULL category name")?);
             }
             inst.set_debug_logging(logging_on != 0, &names)
         })
@@ -196,6 +488,10 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 }
 
 /// `fmi2SetupExperiment`.
+///
+/// # Safety
+///
+/// None beyond the module's (no pointer arguments besides the handle).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: Fmi2Component,
@@ -213,6 +509,10 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 }
 
 /// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+///
+/// None beyond the module's.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
     with(c, |inst| {
@@ -225,6 +525,10 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2St
 }
 
 /// `fmi2ExitInitializationMode`.
+///
+/// # Safety
+///
+/// None beyond the module's.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
     with(c, |inst| {
@@ -237,6 +541,10 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Sta
 }
 
 /// `fmi2Terminate`.
+///
+/// # Safety
+///
+/// None beyond the module's.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
     with(c, |inst| {
@@ -245,12 +553,20 @@ pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
 }
 
 /// `fmi2Reset`.
+///
+/// # Safety
+///
+/// None beyond the module's.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
     with(c, |inst| inst.call("fmi2Reset", mask::RESET, |i| i.reset()))
 }
 
 /// `fmi2GetReal`.
+///
+/// # Safety
+///
+/// `vr` and `value` are NULL or arrays of `nvr` elements (`value` writable).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(
     c: Fmi2Component,
@@ -260,14 +576,20 @@ pub unsafe extern "C" fn fmi2GetReal(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2GetReal", mask::GET, |inst| {
-            let vrs = slice(vr, nvr)?;
-            let out = slice_mut(value, nvr)?;
+            // SAFETY: arrays of `nvr` elements by the caller's contract.
+            let vrs = unsafe { slice(vr, nvr) }?;
+            // SAFETY: as above, writable.
+            let out = unsafe { slice_mut(value, nvr) }?;
             inst.get_real(vrs, out)
         })
     })
 }
 
 /// `fmi2SetReal`.
+///
+/// # Safety
+///
+/// `vr` and `value` are NULL or arrays of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(
     c: Fmi2Component,
@@ -277,26 +599,34 @@ pub unsafe extern "C" fn fmi2SetReal(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2SetReal", mask::SET, |inst| {
-            let vrs = slice(vr, nvr)?;
-            let vals = slice(value, nvr)?;
+            // SAFETY: arrays of `nvr` elements by the caller's contract.
+            let vrs = unsafe { slice(vr, nvr) }?;
+            // SAFETY: as above.
+            let vals = unsafe { slice(value, nvr) }?;
             inst.set_real(vrs, vals)
         })
     })
 }
 
 /// The models have no Integer, Boolean or String variables: any value reference is unknown.
-unsafe fn no_variables(
+/// The value array is only checked (NULL, length), never read or written.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` value references.
+unsafe fn no_variables<T>(
     c: Fmi2Component,
     function: &str,
     mask: u32,
     vr: *const Fmi2ValueReference,
     nvr: usize,
-    value: *const c_void,
+    value: *const T,
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call(function, mask, |_| {
-            let vrs = slice(vr, nvr)?;
-            slice(value as *const u8, nvr)?;
+            // SAFETY: an array of `nvr` elements by the caller's contract.
+            let vrs = unsafe { slice(vr, nvr) }?;
+            check_array(value, nvr)?;
             match vrs.first() {
                 None => Ok(()),
                 Some(v) => Err(format!(
@@ -308,6 +638,10 @@ unsafe fn no_variables(
 }
 
 /// `fmi2GetInteger`.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: Fmi2Component,
@@ -315,17 +649,15 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut Fmi2Integer,
 ) -> Fmi2Status {
-    no_variables(
-        c,
-        "fmi2GetInteger",
-        mask::GET,
-        vr,
-        nvr,
-        value as *const c_void,
-    )
+    // SAFETY: forwarded contract.
+    unsafe { no_variables(c, "fmi2GetInteger", mask::GET, vr, nvr, value) }
 }
 
 /// `fmi2GetBoolean`.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: Fmi2Component,
@@ -333,17 +665,15 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    no_variables(
-        c,
-        "fmi2GetBoolean",
-        mask::GET,
-        vr,
-        nvr,
-        value as *const c_void,
-    )
+    // SAFETY: forwarded contract.
+    unsafe { no_variables(c, "fmi2GetBoolean", mask::GET, vr, nvr, value) }
 }
 
 /// `fmi2GetString`.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(
     c: Fmi2Component,
@@ -351,17 +681,15 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
-    no_variables(
-        c,
-        "fmi2GetString",
-        mask::GET,
-        vr,
-        nvr,
-        value as *const c_void,
-    )
+    // SAFETY: forwarded contract.
+    unsafe { no_variables(c, "fmi2GetString", mask::GET, vr, nvr, value) }
 }
 
 /// `fmi2SetInteger`.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: Fmi2Component,
@@ -369,17 +697,15 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const Fmi2Integer,
 ) -> Fmi2Status {
-    no_variables(
-        c,
-        "fmi2SetInteger",
-        mask::SET,
-        vr,
-        nvr,
-        value as *const c_void,
-    )
+    // SAFETY: forwarded contract.
+    unsafe { no_variables(c, "fmi2SetInteger", mask::SET, vr, nvr, value) }
 }
 
 /// `fmi2SetBoolean`.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: Fmi2Component,
@@ -387,17 +713,15 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const Fmi2Boolean,
 ) -> Fmi2Status {
-    no_variables(
-        c,
-        "fmi2SetBoolean",
-        mask::SET,
-        vr,
-        nvr,
-        value as *const c_void,
-    )
+    // SAFETY: forwarded contract.
+    unsafe { no_variables(c, "fmi2SetBoolean", mask::SET, vr, nvr, value) }
 }
 
 /// `fmi2SetString`.
+///
+/// # Safety
+///
+/// `vr` is NULL or an array of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(
     c: Fmi2Component,
@@ -405,69 +729,55 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const Fmi2String,
 ) -> Fmi2Status {
-    no_variables(
-        c,
-        "fmi2SetString",
-        mask::SET,
-        vr,
-        nvr,
-        value as *const c_void,
-    )
+    // SAFETY: forwarded contract.
+    unsafe { no_variables(c, "fmi2SetString", mask::SET, vr, nvr, value) }
 }
 
-const STATE_MAGIC: u64 = 0x5355_5350_5354_4154;
-
-#[repr(C)]
-struct SavedState {
-    magic: u64,
-    bytes: Vec<u8>,
-}
-
-unsafe fn saved<'a>(s: Fmi2FmuState) -> Result<&'a mut SavedState, String> {
-    if s.is_null() {
-        return Err("FMUstate is NULL".into());
-    }
-    let st = &mut *(s as *mut SavedState);
-    if st.magic != STATE_MAGIC {
-        return Err("FMUstate was not made by this FMU".into());
-    }
-    Ok(st)
-}
-
-/// `fmi2GetFMUstate`: a new state, or overwrites `*state` if it is one of ours.
+/// `fmi2GetFMUstate`: a new state, or overwrites `*state` if it is a live one.
+///
+/// # Safety
+///
+/// `state` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2GetFMUstate", mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return Err("FMUstate pointer is NULL".into());
-            }
+            // SAFETY: writable by the caller's contract.
+            let state = unsafe { out(state, "FMUstate") }?;
             let bytes = inst.serialize();
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(SavedState {
-                    magic: STATE_MAGIC,
-                    bytes,
-                })) as Fmi2FmuState;
+            if state.is_null() {
+                *state = states::insert(c, bytes);
+                Ok(())
             } else {
-                saved(*state)?.bytes = bytes;
+                states::overwrite(*state, bytes)
             }
-            Ok(())
         })
     })
 }
 
 /// `fmi2SetFMUstate`.
+///
+/// # Safety
+///
+/// None beyond the module's: `state` is a handle, never dereferenced.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2SetFMUstate", mask::FMU_STATE, |inst| {
-            let s = saved(state)?;
-            inst.deserialize(&s.bytes)
+            if state.is_null() {
+                return Err("FMUstate is NULL".into());
+            }
+            let bytes = states::read(state, <[u8]>::to_vec)?;
+            inst.deserialize(&bytes)
         })
     })
 }
 
 /// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL (NULL is a no-op).
+///
+/// # Safety
+///
+/// `state` is NULL or readable and writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: Fmi2Component,
@@ -475,13 +785,15 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2FreeFMUstate", mask::FMU_STATE, |_| {
-            if state.is_null() || (*state).is_null() {
+            if state.is_null() {
                 return Ok(());
             }
-            saved(*state)?;
-            let mut b = Box::from_raw(*state as *mut SavedState);
-            b.magic = 0;
-            drop(b);
+            // SAFETY: readable and writable by the caller's contract.
+            let state = unsafe { out(state, "FMUstate") }?;
+            if state.is_null() {
+                return Ok(());
+            }
+            states::remove(*state)?;
             *state = std::ptr::null_mut();
             Ok(())
         })
@@ -489,6 +801,10 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
 }
 
 /// `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+///
+/// `size` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Fmi2Component,
@@ -497,17 +813,19 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2SerializedFMUstateSize", mask::FMU_STATE, |_| {
-            let s = saved(state)?;
-            if size.is_null() {
-                return Err("size pointer is NULL".into());
-            }
-            *size = s.bytes.len();
+            let n = states::read(state, <[u8]>::len)?;
+            // SAFETY: writable by the caller's contract.
+            *unsafe { out(size, "size") }? = n;
             Ok(())
         })
     })
 }
 
 /// `fmi2SerializeFMUstate`.
+///
+/// # Safety
+///
+/// `serialized` is NULL or `size` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Fmi2Component,
@@ -517,22 +835,28 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2SerializeFMUstate", mask::FMU_STATE, |_| {
-            let s = saved(state)?;
-            if size < s.bytes.len() {
-                return Err(format!(
-                    "buffer of {size} bytes is too small: the state needs {}",
-                    s.bytes.len()
-                ));
-            }
-            let out = slice_mut(serialized as *mut u8, s.bytes.len())?;
-            out.copy_from_slice(&s.bytes);
-            Ok(())
+            states::read(state, |bytes| {
+                if size < bytes.len() {
+                    return Err(format!(
+                        "buffer of {size} bytes is too small: the state needs {}",
+                        bytes.len()
+                    ));
+                }
+                // SAFETY: `size` ≥ len writable bytes by the caller's contract.
+                let dst = unsafe { slice_mut(serialized as *mut u8, bytes.len()) }?;
+                dst.copy_from_slice(bytes);
+                Ok(())
+            })?
         })
     })
 }
 
-/// `fmi2DeSerializeFMUstate`: checks the bytes (length, magic, model, checksum) before making
-/// a state of them.
+/// `fmi2DeSerializeFMUstate`: checks the bytes (length, magic, model, checksum, the values'
+/// domain, consistency) before making a state of them.
+///
+/// # Safety
+///
+/// `serialized` is NULL or `size` readable bytes; `state` is NULL or readable and writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Fmi2Component,
@@ -542,29 +866,30 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> Fmi2Status {
     with(c, |inst| {
         inst.call("fmi2DeSerializeFMUstate", mask::FMU_STATE, |inst| {
-            if state.is_null() {
-                return Err("FMUstate pointer is NULL".into());
-            }
-            let bytes = slice(serialized as *const u8, size)?.to_vec();
+            // SAFETY: readable and writable by the caller's contract.
+            let state = unsafe { out(state, "FMUstate") }?;
+            // SAFETY: `size` readable bytes by the caller's contract.
+            let bytes = unsafe { slice(serialized as *const u8, size) }?.to_vec();
             // Check it by loading it into a scratch instance of the same model.
             let guid = crate::guid_of(inst.info());
             let model = crate::model::model_for_guid(&guid).ok_or("no model")?;
             let mut scratch = Instance::new("scratch", model, None, std::ptr::null_mut(), false);
             scratch.deserialize(&bytes)?;
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(SavedState {
-                    magic: STATE_MAGIC,
-                    bytes,
-                })) as Fmi2FmuState;
+            if state.is_null() {
+                *state = states::insert(c, bytes);
+                Ok(())
             } else {
-                saved(*state)?.bytes = bytes;
+                states::overwrite(*state, bytes)
             }
-            Ok(())
         })
     })
 }
 
 /// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative = false).
+///
+/// # Safety
+///
+/// None: no pointer is read.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Fmi2Component,
@@ -585,6 +910,10 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 }
 
 /// `fmi2SetRealInputDerivatives` (order 1).
+///
+/// # Safety
+///
+/// `vr`, `order` and `value` are NULL or arrays of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: Fmi2Component,
@@ -598,17 +927,20 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
             "fmi2SetRealInputDerivatives",
             mask::SET_REAL_INPUT_DERIVATIVES,
             |inst| {
-                inst.set_real_input_derivatives(
-                    slice(vr, nvr)?,
-                    slice(order, nvr)?,
-                    slice(value, nvr)?,
-                )
+                // SAFETY: arrays of `nvr` elements by the caller's contract.
+                let (vrs, orders, vals) =
+                    unsafe { (slice(vr, nvr)?, slice(order, nvr)?, slice(value, nvr)?) };
+                inst.set_real_input_derivatives(vrs, orders, vals)
             },
         )
     })
 }
 
 /// `fmi2GetRealOutputDerivatives`: not provided (maxOutputDerivativeOrder = 0).
+///
+/// # Safety
+///
+/// None: no pointer is read.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: Fmi2Component,
@@ -627,6 +959,10 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 }
 
 /// `fmi2DoStep`.
+///
+/// # Safety
+///
+/// None beyond the module's.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(
     c: Fmi2Component,
@@ -642,6 +978,10 @@ pub unsafe extern "C" fn fmi2DoStep(
 }
 
 /// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel.
+///
+/// # Safety
+///
+/// None beyond the module's.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     with(c, |inst| {
@@ -649,6 +989,11 @@ pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     })
 }
 
+/// One `fmi2Get*Status`: `answer` gives the value, or None for fmi2Discard.
+///
+/// # Safety
+///
+/// `value` is NULL or writable.
 unsafe fn status_query<T>(
     c: Fmi2Component,
     function: &str,
@@ -657,13 +1002,10 @@ unsafe fn status_query<T>(
     answer: impl FnOnce(&Instance, Fmi2StatusKind) -> Option<T>,
 ) -> Fmi2Status {
     with(c, |inst| {
-        if value.is_null() {
-            return inst.call(function, mask::GET_STATUS, |_| {
-                Err("value pointer is NULL".into())
-            });
-        }
         let mut discard = false;
         let s = inst.call(function, mask::GET_STATUS, |inst| {
+            // SAFETY: writable by the caller's contract.
+            let value = unsafe { out(value, "value") }?;
             match answer(inst, kind) {
                 Some(v) => *value = v,
                 None => discard = true,
@@ -684,55 +1026,84 @@ unsafe fn status_query<T>(
 }
 
 /// `fmi2GetStatus`: no asynchronous step, so fmi2Discard.
+///
+/// # Safety
+///
+/// `value` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Status,
 ) -> Fmi2Status {
-    status_query(c, "fmi2GetStatus", kind, value, |_, _| None)
+    // SAFETY: forwarded contract.
+    unsafe { status_query(c, "fmi2GetStatus", kind, value, |_, _| None) }
 }
 
 /// `fmi2GetRealStatus`: fmi2LastSuccessfulTime.
+///
+/// # Safety
+///
+/// `value` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Real,
 ) -> Fmi2Status {
-    status_query(c, "fmi2GetRealStatus", kind, value, |i, k| {
-        (k == FMI2_LAST_SUCCESSFUL_TIME).then(|| i.last_successful_time())
-    })
+    // SAFETY: forwarded contract.
+    unsafe {
+        status_query(c, "fmi2GetRealStatus", kind, value, |i, k| {
+            (k == FMI2_LAST_SUCCESSFUL_TIME).then(|| i.last_successful_time())
+        })
+    }
 }
 
 /// `fmi2GetIntegerStatus`: nothing available.
+///
+/// # Safety
+///
+/// `value` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Integer,
 ) -> Fmi2Status {
-    status_query(c, "fmi2GetIntegerStatus", kind, value, |_, _| None)
+    // SAFETY: forwarded contract.
+    unsafe { status_query(c, "fmi2GetIntegerStatus", kind, value, |_, _| None) }
 }
 
 /// `fmi2GetBooleanStatus`: fmi2Terminated (always false: the FMU never asks to stop).
+///
+/// # Safety
+///
+/// `value` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    status_query(c, "fmi2GetBooleanStatus", kind, value, |_, k| {
-        (k == FMI2_TERMINATED).then_some(FMI2_FALSE)
-    })
+    // SAFETY: forwarded contract.
+    unsafe {
+        status_query(c, "fmi2GetBooleanStatus", kind, value, |_, k| {
+            (k == FMI2_TERMINATED).then_some(FMI2_FALSE)
+        })
+    }
 }
 
 /// `fmi2GetStringStatus`: nothing available.
+///
+/// # Safety
+///
+/// `value` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
-    status_query(c, "fmi2GetStringStatus", kind, value, |_, _| None)
+    // SAFETY: forwarded contract.
+    unsafe { status_query(c, "fmi2GetStringStatus", kind, value, |_, _| None) }
 }

@@ -3,12 +3,18 @@
 //!
 //! Every call is checked against the state machine first (a bit mask per function, as in the
 //! standard's table); a refused call returns [`Fmi2Status::Error`] with the reason logged and
-//! leaves the instance exactly as it was, so the importer may go on using it.
+//! leaves the instance exactly as it was, so the importer may go on using it. Every value is
+//! checked against the core's input domain ([`suspension::domain`]) before it is used: an
+//! argument outside it is refused, so the model never computes with a number it cannot handle.
+//! A call that changes more than one thing runs as a transaction ([`Instance::transaction`]):
+//! on error the saved fields and model state are put back directly, never by re-running the
+//! failed path.
 
 use crate::fmi2::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
 use crate::model::Model;
-use crate::variables::{fnv1a_128, Causality, ModelInfo};
+use crate::variables::{fmt_number, fnv1a_128, Causality, ModelInfo};
 use std::ffi::CString;
+use suspension::domain::Quantity;
 
 /// The log categories (name, description), in the order of the model description.
 pub const LOG_CATEGORIES: [(&str, &str); 6] = [
@@ -133,6 +139,8 @@ pub struct Instance {
     c_name: CString,
     info: &'static ModelInfo,
     model: Box<dyn Model>,
+    /// Value references of the inputs (the only variables with derivatives).
+    inputs: Vec<u32>,
     values: Vec<f64>,
     derivatives: Vec<f64>,
     mode: Mode,
@@ -175,6 +183,7 @@ impl Instance {
             c_name: CString::new(name.replace('\0', "")).unwrap_or_default(),
             info,
             model,
+            inputs: info.with_causality(Causality::Input),
             values: Vec::new(),
             derivatives: Vec::new(),
             mode: Mode::Instantiated,
@@ -202,7 +211,52 @@ impl Instance {
         self.stop_time = None;
         self.mode = Mode::Instantiated;
         // An unconfigured model holds no state: loading nothing drops it.
-        let _ = self.model.load(&[]);
+        let _ = self.model.load(&self.values, &[]);
+    }
+
+    /// Everything a refused call must leave as it was (the serialized state, in memory).
+    fn saved(&self) -> Saved {
+        Saved {
+            values: self.values.clone(),
+            derivatives: self.derivatives.clone(),
+            mode: self.mode,
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            model: self.model.save(),
+        }
+    }
+
+    /// Puts `s` back. The model data came from this model with these values, so it always
+    /// loads; were it ever refused, the instance falls back to its start values (and says so)
+    /// rather than retrying: nothing here can recurse.
+    fn put_back(&mut self, s: Saved) {
+        self.values = s.values;
+        self.derivatives = s.derivatives;
+        self.mode = s.mode;
+        self.time = s.time;
+        self.start_time = s.start_time;
+        self.stop_time = s.stop_time;
+        let restored = self.model.load(&self.values, &s.model);
+        if let Err(e) = restored {
+            self.set_defaults();
+            self.log(
+                Fmi2Status::Error,
+                LogCategory::Error,
+                &format!("internal error: the state before a refused call could not be put back ({e}); the instance was reset"),
+            );
+        }
+    }
+
+    /// Runs `f`; if it fails, everything it may have changed is put back before the error is
+    /// returned.
+    pub fn transaction(&mut self, f: impl FnOnce(&mut Self) -> Res<()>) -> Res<()> {
+        let before = self.saved();
+        let result = f(self);
+        if result.is_err() {
+            self.put_back(before);
+        }
+        result
     }
 
     /// The instance name (copied at instantiation).
@@ -296,14 +350,11 @@ impl Instance {
 
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Res<()> {
-        if !start.is_finite() {
-            return Err(format!("startTime {start} is not finite"));
-        }
+        check_time("startTime", start)?;
         if let Some(s) = stop {
-            if !s.is_finite() || s < start {
-                return Err(format!(
-                    "stopTime {s} is not finite or before startTime {start}"
-                ));
+            check_time("stopTime", s)?;
+            if s < start {
+                return Err(format!("stopTime {s} is before startTime {start}"));
             }
         }
         self.start_time = start;
@@ -314,7 +365,7 @@ impl Instance {
 
     fn configure(&mut self) -> Res<()> {
         self.model.configure(&self.values)?;
-        for vr in self.info.with_causality(Causality::Input) {
+        for &vr in &self.inputs {
             let d = self.derivatives[vr as usize];
             if d != 0.0 {
                 self.model.set_input(vr, self.values[vr as usize], d)?;
@@ -325,7 +376,7 @@ impl Instance {
 
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> Res<()> {
-        self.configure()?;
+        self.transaction(|s| s.configure())?;
         self.time = self.start_time;
         self.mode = Mode::InitializationMode;
         self.log(
@@ -338,7 +389,7 @@ impl Instance {
 
     /// fmi2ExitInitializationMode: the model starts at rest over the inputs as set now.
     pub fn exit_initialization_mode(&mut self) -> Res<()> {
-        self.configure()?;
+        self.transaction(|s| s.configure())?;
         self.mode = Mode::StepComplete;
         self.log(
             Fmi2Status::Ok,
@@ -415,25 +466,9 @@ impl Instance {
                 }
                 _ => {}
             }
-            var.range
-                .check(v)
-                .map_err(|e| format!("`{}` = {e}; nothing was set", var.name))?;
+            var.check(v).map_err(|e| format!("{e}; nothing was set"))?;
         }
-        let before = (
-            self.values.clone(),
-            self.derivatives.clone(),
-            self.model.save(),
-        );
-        let result = self.apply_set(vrs, vals);
-        if result.is_err() {
-            self.values = before.0;
-            self.derivatives = before.1;
-            if self.mode != Mode::Instantiated {
-                let _ = self.model.configure(&self.values);
-                let _ = self.model.load(&before.2);
-            }
-        }
-        result
+        self.transaction(|s| s.apply_set(vrs, vals))
     }
 
     fn apply_set(&mut self, vrs: &[u32], vals: &[f64]) -> Res<()> {
@@ -469,27 +504,28 @@ impl Instance {
                     var.name
                 ));
             }
-            if !v.is_finite() {
-                return Err(format!(
-                    "derivative of `{}` = {v} is not finite; nothing was set",
-                    var.name
-                ));
-            }
+            var.check_derivative(v)
+                .map_err(|e| format!("{e}; nothing was set"))?;
         }
-        for (&vr, &v) in vrs.iter().zip(vals) {
-            self.derivatives[vr as usize] = v;
-            if self.mode != Mode::Instantiated {
-                self.model.set_input(vr, self.values[vr as usize], v)?;
+        self.transaction(|s| {
+            for (&vr, &v) in vrs.iter().zip(vals) {
+                s.derivatives[vr as usize] = v;
+                if s.mode != Mode::Instantiated {
+                    s.model.set_input(vr, s.values[vr as usize], v)?;
+                }
             }
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Res<()> {
-        if !(h.is_finite() && h > 0.0) {
+        if !Quantity::Step.contains(h) {
+            let (lo, hi) = Quantity::Step.bounds();
             return Err(format!(
-                "communicationStepSize {h} must be positive and finite"
+                "communicationStepSize {h} is outside [{}, {}] s",
+                fmt_number(lo),
+                fmt_number(hi)
             ));
         }
         if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
@@ -502,6 +538,18 @@ impl Instance {
         if let Some(stop) = self.stop_time {
             if t + h > stop + time_tolerance(stop) {
                 return Err(format!("a step to {} would pass stopTime {stop}", t + h));
+            }
+        }
+        check_time("the step's end time", t + h)?;
+        // An input moving with its derivative must stay in its domain over the step (it is
+        // linear, so checking the end suffices).
+        for &vr in &self.inputs {
+            let (i, var) = (vr as usize, &self.info.variables[vr as usize]);
+            let d = self.derivatives[i];
+            if d != 0.0 {
+                var.check(self.values[i] + d * h).map_err(|e| {
+                    format!("extrapolated with its derivative {d} over the step, {e}")
+                })?;
             }
         }
         self.model.do_step(h, &mut self.values, &self.derivatives)?;
@@ -595,12 +643,16 @@ impl Instance {
             .collect();
         let n = self.values.len();
         let bad = || "serialized state is inconsistent".to_string();
-        if nums.len() < 6 + 2 * n || nums[4] != n as f64 {
+        if nums.len() < 6 + 2 * n || nums[4].to_bits() != (n as f64).to_bits() {
             return Err(bad());
         }
-        let mode = Mode::from_code(nums[0]).ok_or_else(bad)?;
+        let mode = Mode::from_code(nums[0])
+            .filter(|&m| m != Mode::StepFailed)
+            .ok_or_else(bad)?;
         let (time, start) = (nums[1], nums[2]);
-        let stop = if nums[3].is_nan() {
+        // Bit patterns are compared where a number has one genuine encoding (counts, the 0 of
+        // an unused slot, the NaN of "no stop time"): a state restores bit for bit.
+        let stop = if nums[3].to_bits() == f64::NAN.to_bits() {
             None
         } else {
             Some(nums[3])
@@ -609,45 +661,60 @@ impl Instance {
         let derivatives = nums[5 + n..5 + 2 * n].to_vec();
         let m = nums[5 + 2 * n];
         let model = &nums[6 + 2 * n..];
-        if m != model.len() as f64 || !time.is_finite() || !start.is_finite() {
+        if m.to_bits() != (model.len() as f64).to_bits()
+            || !Quantity::Time.contains(time)
+            || !Quantity::Time.contains(start)
+        {
             return Err(bad());
         }
         // A configured model exactly when past instantiation; a stop time after the time.
         if model.is_empty() != (mode == Mode::Instantiated)
-            || stop.is_some_and(|s| !s.is_finite() || s < start || s + time_tolerance(s) < time)
+            || stop.is_some_and(|s| {
+                !Quantity::Time.contains(s) || s < start || s + time_tolerance(s) < time
+            })
         {
             return Err(bad());
         }
-        for (var, &v) in self.info.variables.iter().zip(&values) {
-            if var.causality != Causality::Output {
-                var.range
-                    .check(v)
-                    .map_err(|e| format!("serialized `{}` = {e}", var.name))?;
+        for ((var, &v), &d) in self.info.variables.iter().zip(&values).zip(&derivatives) {
+            // Outputs are computed: their slots hold 0, as do the derivatives of anything but
+            // an input.
+            if var.causality == Causality::Output {
+                if v.to_bits() != 0 {
+                    return Err(bad());
+                }
+            } else {
+                var.check(v).map_err(|e| format!("serialized {e}"))?;
+            }
+            if var.causality == Causality::Input {
+                var.check_derivative(d)
+                    .map_err(|e| format!("serialized {e}"))?;
+            } else if d.to_bits() != 0 {
+                return Err(bad());
             }
         }
-        if derivatives.iter().any(|d| !d.is_finite()) {
-            return Err(bad());
-        }
-        let previous = self.serialize();
-        let apply = |s: &mut Self| -> Res<()> {
-            s.values = values.clone();
-            s.derivatives = derivatives.clone();
-            if model.is_empty() {
-                s.model.load(&[])?;
-            } else {
-                s.model.configure(&s.values)?;
-                s.model.load(model)?;
+        self.transaction(|s| {
+            s.values = values;
+            s.derivatives = derivatives;
+            s.model.load(&s.values, model)?;
+            if !model.is_empty() {
+                // A restored state answers fmi2GetReal: its outputs must be numbers.
+                if let Some(vr) = (0..s.values.len() as u32).find(|&vr| {
+                    s.info.variables[vr as usize].causality == Causality::Output
+                        && !s.model.output(vr).is_finite()
+                }) {
+                    return Err(format!(
+                        "output `{}` would not be finite",
+                        s.info.variables[vr as usize].name
+                    ));
+                }
             }
             s.mode = mode;
             s.time = time;
             s.start_time = start;
             s.stop_time = stop;
             Ok(())
-        };
-        if let Err(e) = apply(self) {
-            apply_back(self, &previous);
-            return Err(format!("serialized state refused: {e}"));
-        }
+        })
+        .map_err(|e| format!("serialized state refused: {e}"))?;
         self.log(
             Fmi2Status::Ok,
             LogCategory::Events,
@@ -657,11 +724,28 @@ impl Instance {
     }
 }
 
-fn apply_back(inst: &mut Instance, previous: &[u8]) {
-    // Our own bytes always load; if not, the instance falls back to a fresh start.
-    if inst.deserialize(previous).is_err() {
-        inst.set_defaults();
+/// What [`Instance::transaction`] puts back on error.
+struct Saved {
+    values: Vec<f64>,
+    derivatives: Vec<f64>,
+    mode: Mode,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    model: Vec<f64>,
+}
+
+/// Checks a time against the core's [`Quantity::Time`] domain.
+fn check_time(what: &str, t: f64) -> Res<()> {
+    if Quantity::Time.contains(t) {
+        return Ok(());
     }
+    let (lo, hi) = Quantity::Time.bounds();
+    Err(format!(
+        "{what} {t} is outside [{}, {}] s",
+        fmt_number(lo),
+        fmt_number(hi)
+    ))
 }
 
 /// Sends one message to `logger` as `"%s"`, so that `%` in it is printed, not interpreted.
@@ -691,4 +775,108 @@ pub fn log_to(
             msg.as_ptr(),
         )
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::{Quantity, Variable};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+
+    static VARIABLES: [Variable; 2] = [
+        Variable::parameter("p", 1.0, Quantity::Mass, "a parameter"),
+        Variable::output("y", "m", "an output", &[]),
+    ];
+    static INFO: ModelInfo = ModelInfo {
+        identifier: "Mock",
+        description: "a model that fails on demand",
+        variables: &VARIABLES,
+        default_experiment: (0.0, 1.0, 0.1),
+    };
+
+    /// Configured state: one number; `configure` and `load` fail while told to.
+    #[derive(Default)]
+    struct Mock {
+        state: Option<f64>,
+        fail_configure: Arc<AtomicBool>,
+        fail_load: Arc<AtomicBool>,
+    }
+
+    impl Model for Mock {
+        fn info(&self) -> &'static ModelInfo {
+            &INFO
+        }
+        fn configure(&mut self, values: &[f64]) -> Result<(), String> {
+            // Half-done work before failing: the instance must undo it.
+            self.state = Some(values[0]);
+            if self.fail_configure.load(Ordering::SeqCst) {
+                return Err("configure failed".into());
+            }
+            Ok(())
+        }
+        fn set_input(&mut self, _: u32, _: f64, _: f64) -> Result<(), String> {
+            Ok(())
+        }
+        fn output(&self, _: u32) -> f64 {
+            self.state.unwrap_or(f64::NAN)
+        }
+        fn do_step(&mut self, _: f64, _: &mut [f64], _: &[f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn save(&self) -> Vec<f64> {
+            self.state.into_iter().collect()
+        }
+        fn load(&mut self, _: &[f64], data: &[f64]) -> Result<(), String> {
+            if data.is_empty() {
+                self.state = None;
+                return Ok(());
+            }
+            self.state = Some(data[0]);
+            if self.fail_load.load(Ordering::SeqCst) {
+                return Err("load failed".into());
+            }
+            Ok(())
+        }
+    }
+
+    fn instance() -> (Instance, Arc<AtomicBool>, Arc<AtomicBool>) {
+        let m = Mock::default();
+        let (c, l) = (m.fail_configure.clone(), m.fail_load.clone());
+        let inst = Instance::new("mock", Box::new(m), None, std::ptr::null_mut(), false);
+        (inst, c, l)
+    }
+
+    #[test]
+    fn a_refused_call_leaves_the_instance_as_it_was() {
+        let (mut inst, fail_configure, _) = instance();
+        let before = inst.serialize();
+        fail_configure.store(true, Ordering::SeqCst);
+        // The configure ran half-way (the model holds a state) and failed: all undone.
+        assert!(inst.enter_initialization_mode().is_err());
+        assert_eq!(inst.mode(), Mode::Instantiated);
+        assert_eq!(inst.serialize(), before);
+        fail_configure.store(false, Ordering::SeqCst);
+        inst.enter_initialization_mode().unwrap();
+        let before = inst.serialize();
+        fail_configure.store(true, Ordering::SeqCst);
+        assert!(inst.set_real(&[0], &[2.0]).is_err());
+        assert_eq!(inst.serialize(), before);
+    }
+
+    #[test]
+    fn a_refused_restore_puts_the_previous_state_back_without_recursion() {
+        let (mut inst, _, fail_load) = instance();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        let good = inst.serialize();
+        fail_load.store(true, Ordering::SeqCst);
+        // The restore fails, and so does putting the previous state back (the defect that
+        // recursed until the stack overflowed): the instance falls back to its start values.
+        assert!(inst.deserialize(&good).is_err());
+        assert_eq!(inst.mode(), Mode::Instantiated);
+        fail_load.store(false, Ordering::SeqCst);
+        inst.deserialize(&good).unwrap();
+        assert_eq!(inst.serialize(), good);
+    }
 }

@@ -12,7 +12,7 @@
 //! the C ABI; [`package`] writes the `.fmu` archives. The library picks the model by the GUID
 //! passed to `fmi2Instantiate`.
 
-#![warn(missing_docs)]
+#![warn(missing_docs, clippy::undocumented_unsafe_blocks)]
 
 pub mod exports;
 pub mod fmi2;

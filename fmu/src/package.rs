@@ -10,6 +10,16 @@ pub fn documentation(info: &ModelInfo) -> String {
     let mut rows = String::new();
     for (vr, v) in info.variables.iter().enumerate() {
         let start = v.start.map(|s| format!("{s}")).unwrap_or_default();
+        let range = v
+            .bounds()
+            .map(|(lo, hi)| {
+                format!(
+                    "[{}, {}]",
+                    crate::variables::fmt_number(lo),
+                    crate::variables::fmt_number(hi)
+                )
+            })
+            .unwrap_or_default();
         let deps = if v.causality == Causality::Output {
             if v.depends_on.is_empty() {
                 "none (state only)".to_string()
@@ -20,7 +30,7 @@ pub fn documentation(info: &ModelInfo) -> String {
             String::new()
         };
         rows.push_str(&format!(
-            "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{start}</td><td>{deps}</td><td>{}</td></tr>\n",
+            "<tr><td>{vr}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{start}</td><td>{range}</td><td>{deps}</td><td>{}</td></tr>\n",
             v.name, v.causality.as_str(), v.unit, v.description
         ));
     }
@@ -51,13 +61,16 @@ pub fn documentation(info: &ModelInfo) -> String {
          <h1>{id}</h1>\n<p>{desc}. FMI 2.0 Co-Simulation, linux64.</p>\n\
          <h2>Equations</h2>\n<pre>{equations}</pre>\n\
          <h2>Variables</h2>\n<table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th>\
-         <th>unit</th><th>start</th><th>direct dependencies</th><th>description</th></tr>\n{rows}</table>\n\
+         <th>unit</th><th>start</th><th>[min, max]</th><th>direct dependencies</th><th>description</th></tr>\n{rows}</table>\n\
          <h2>Table 2: damper coefficient per number of orifice openings</h2>\n\
          <table border=\"1\"><tr><th>openings</th><th>c1 [N·s/m]</th></tr>\n{table2}</table>\n\
          <h2>Use</h2>\n<p>Parameters are fixed: set them before fmi2ExitInitializationMode. Inputs\n\
-         may be set at every communication point. c1 must be positive and finite. The damper is\n\
+         may be set at every communication point. Every parameter and input must lie in its\n\
+         [min, max] (the core's input domain; c1 = 0 is valid), a communication step in\n\
+         [1e-7, 10] s, and an input moved by its derivative must stay in range. The damper is\n\
          constant over a step (with a c1 derivative, its mid-step value is used). Any refused call\n\
-         (wrong state, unknown value reference, NaN/Inf, step ≤ 0, wrong communication point,\n\
+         (wrong state, unknown value reference, NaN/Inf or out of range, bad step, wrong\n\
+         communication point,\n\
          foreign or truncated state) returns fmi2Error with the reason logged under\n\
          logStatusError and leaves the instance unchanged.</p>\n\
          <pre>import fmpy\nfmpy.simulate_fmu('{id}.fmu', stop_time=1.0, output_interval=1e-3)</pre>\n\

@@ -2,7 +2,7 @@
 //! The equations and the exact solver are the core's ([`suspension::QuarterCarSolver`]).
 
 use crate::model::Model;
-use crate::variables::{ModelInfo, Range, Variable};
+use crate::variables::{ModelInfo, Quantity, Variable};
 use suspension::solver::SolverSnapshot;
 use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, QuarterCarSolver, SolverKind};
 
@@ -23,15 +23,13 @@ pub const VARIABLES: [Variable; 21] = [
     Variable::input(
         "x",
         0.0,
-        Range::Finite,
-        "m",
+        Quantity::Displacement,
         "Road displacement under the tyre, up positive",
     ),
     Variable::input(
         "c1",
         P.c1,
-        Range::Positive,
-        "N.s/m",
+        Quantity::Damping,
         "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)",
     ),
     Variable::output(
@@ -81,31 +79,23 @@ pub const VARIABLES: [Variable; 21] = [
         "Dynamic tyre force k3*(y - x) + c2*(y_dot - x_dot), tension positive",
         &["x"],
     ),
-    Variable::parameter("m1", P.m1, Range::Positive, "kg", "Sprung mass"),
-    Variable::parameter("m2", P.m2, Range::Positive, "kg", "Unsprung mass"),
+    Variable::parameter("m1", P.m1, Quantity::Mass, "Sprung mass"),
+    Variable::parameter("m2", P.m2, Quantity::Mass, "Unsprung mass"),
     Variable::parameter(
         "m3",
         P.m3,
-        Range::Positive,
-        "kg",
+        Quantity::Mass,
         "Mass between spring 2 and damper 1",
     ),
     Variable::parameter(
         "k1",
         P.k1,
-        Range::NonNegative,
-        "N/m",
+        Quantity::Stiffness,
         "Peripheral (main) spring stiffness",
     ),
-    Variable::parameter(
-        "k2",
-        P.k2,
-        Range::NonNegative,
-        "N/m",
-        "Central spring stiffness",
-    ),
-    Variable::parameter("k3", P.k3, Range::NonNegative, "N/m", "Tyre rate"),
-    Variable::parameter("c2", P.c2, Range::NonNegative, "N.s/m", "Tyre damping"),
+    Variable::parameter("k2", P.k2, Quantity::Stiffness, "Central spring stiffness"),
+    Variable::parameter("k3", P.k3, Quantity::Stiffness, "Tyre rate"),
+    Variable::parameter("c2", P.c2, Quantity::Damping, "Tyre damping"),
 ];
 
 /// The model's description.
@@ -146,31 +136,38 @@ impl Model for QuarterCarFmu {
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
         let params = params_from(values);
         params.validate().map_err(|e| e.to_string())?;
+        let x0 = values[VR_X as usize];
         // Same parameters: keep the solver and its cached discretisations (fmi2SetFMUstate
         // reconfigures on every call; a fresh solver would redo the matrix exponential).
-        let mut solver = match self.solver.take() {
-            Some(mut s)
-                if ChangingStiffnessParams {
-                    c1: s.model().params.c1,
-                    ..params
-                } == s.model().params =>
-            {
+        if let Some(s) = self.solver.as_mut().filter(|s| {
+            ChangingStiffnessParams {
+                c1: s.model().params.c1,
+                ..params
+            } == s.model().params
+        }) {
+            let before = s.snapshot();
+            let result = (|| {
                 s.reset();
                 s.set_damper(params.c1).map_err(|e| e.to_string())?;
-                s
+                s.settle_on(x0).map_err(|e| e.to_string())?;
+                check_finite(s)
+            })();
+            if result.is_err() {
+                // Its own snapshot always restores.
+                let _ = s.restore(&before);
             }
-            _ => QuarterCarSolver::new(
-                ChangingStiffnessModel::new(params),
-                params.c1,
-                SolverKind::Exact,
-            )
-            .map_err(|e| e.to_string())?,
-        };
-        solver
-            .settle_on(values[VR_X as usize])
-            .map_err(|e| e.to_string())?;
+            return result;
+        }
+        let mut solver = QuarterCarSolver::new(
+            ChangingStiffnessModel::new(params),
+            params.c1,
+            SolverKind::Exact,
+        )
+        .map_err(|e| e.to_string())?;
+        solver.settle_on(x0).map_err(|e| e.to_string())?;
+        check_finite(&solver)?;
         self.solver = Some(solver);
-        self.check_finite()
+        Ok(())
     }
 
     fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
@@ -197,12 +194,14 @@ impl Model for QuarterCarFmu {
             .ok_or("model not configured")?
             .snapshot();
         let inputs = (values[VR_X as usize], values[VR_C1 as usize]);
-        let result = self
-            .step_inner(h, values, derivatives)
-            .and_then(|()| self.check_finite());
+        // The core's `advance` refuses a step whose state would not be finite (or would leave
+        // its bound) and leaves the solver unchanged; fmi2GetReal refuses an output that
+        // overflows from a finite state.
+        let result = self.step_inner(h, values, derivatives);
         if result.is_err() {
             if let Some(s) = self.solver.as_mut() {
-                s.restore(&before).map_err(|e| e.to_string())?;
+                // Its own snapshot always restores.
+                let _ = s.restore(&before);
             }
             values[VR_X as usize] = inputs.0;
             values[VR_C1 as usize] = inputs.1;
@@ -222,7 +221,7 @@ impl Model for QuarterCarFmu {
         }
     }
 
-    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+    fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
         if data.is_empty() {
             self.solver = None;
             return Ok(());
@@ -233,7 +232,9 @@ impl Model for QuarterCarFmu {
                 data.len()
             ));
         }
-        let solver = self.solver.as_mut().ok_or("model not configured")?;
+        if !data.iter().all(|v| v.is_finite()) {
+            return Err("quarter-car state is not finite".into());
+        }
         let snap = SolverSnapshot {
             q: nalgebra::SVector::<f64, 6>::from_column_slice(&data[0..6]),
             x: data[6],
@@ -241,7 +242,32 @@ impl Model for QuarterCarFmu {
             damper: data[8],
             time: data[9],
         };
-        solver.restore(&snap).map_err(|e| e.to_string())
+        // The solver's inputs are the instance's x and c1, bit for bit.
+        if snap.x.to_bits() != values[VR_X as usize].to_bits()
+            || snap.damper.to_bits() != values[VR_C1 as usize].to_bits()
+        {
+            return Err("quarter-car state disagrees with the inputs x, c1".into());
+        }
+        let params = params_from(values);
+        params.validate().map_err(|e| e.to_string())?;
+        // Same parameters: keep the solver and its cached discretisations.
+        if let Some(s) = self.solver.as_mut().filter(|s| {
+            ChangingStiffnessParams {
+                c1: s.model().params.c1,
+                ..params
+            } == s.model().params
+        }) {
+            return s.restore(&snap).map_err(|e| e.to_string());
+        }
+        let mut solver = QuarterCarSolver::new(
+            ChangingStiffnessModel::new(params),
+            params.c1,
+            SolverKind::Exact,
+        )
+        .map_err(|e| e.to_string())?;
+        solver.restore(&snap).map_err(|e| e.to_string())?;
+        self.solver = Some(solver);
+        Ok(())
     }
 }
 
@@ -260,37 +286,30 @@ impl QuarterCarFmu {
         if dc1 == 0.0 {
             solver.advance(h, x_end, dx).map_err(|e| e.to_string())?;
         } else {
+            // On error the caller restores the solver's snapshot.
             let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
-            let before = solver.snapshot();
-            let run = |s: &mut Solver| -> Result<(), suspension::SolverError> {
-                s.set_damper(c_mid)?;
-                s.advance(h, x_end, dx)?;
-                s.set_damper(c_end)
-            };
-            if let Err(e) = run(solver) {
-                solver.restore(&before).map_err(|e| e.to_string())?;
-                return Err(e.to_string());
-            }
+            solver.set_damper(c_mid).map_err(|e| e.to_string())?;
+            solver.advance(h, x_end, dx).map_err(|e| e.to_string())?;
+            solver.set_damper(c_end).map_err(|e| e.to_string())?;
             values[VR_C1 as usize] = c_end;
         }
         values[VR_X as usize] = x_end;
         Ok(())
     }
+}
 
-    /// Refuses a state that is not finite (parameters or a step size beyond the
-    /// model's numerical range, e.g. m1 = 1e-300): the caller rolls back.
-    fn check_finite(&self) -> Result<(), String> {
-        let solver = self.solver.as_ref().ok_or("model not configured")?;
-        // One sum: NaN or ±inf anywhere makes it non-finite (cheap enough for every step;
-        // outputs that overflow from a finite state are refused by fmi2GetReal).
-        if solver.state().iter().sum::<f64>().is_finite() {
-            Ok(())
-        } else {
-            Err(
-                "the model's state would not be finite (parameters or step size beyond its \
-                 numerical range); nothing was changed"
-                    .into(),
-            )
-        }
+/// Refuses a state that is not finite (parameters or a step size beyond the model's numerical
+/// range): the caller rolls back.
+fn check_finite(solver: &Solver) -> Result<(), String> {
+    // One sum: NaN or ±inf anywhere makes it non-finite (cheap enough for every step;
+    // outputs that overflow from a finite state are refused by fmi2GetReal).
+    if solver.state().iter().sum::<f64>().is_finite() {
+        Ok(())
+    } else {
+        Err(
+            "the model's state would not be finite (parameters or step size beyond its \
+             numerical range); nothing was changed"
+                .into(),
+        )
     }
 }

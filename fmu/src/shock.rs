@@ -2,7 +2,7 @@
 //! mount. The equations and the exact solver are the core's ([`suspension::shock`]).
 
 use crate::model::Model;
-use crate::variables::{ModelInfo, Range, Variable};
+use crate::variables::{ModelInfo, Quantity, Variable};
 use suspension::params::TABLE_1_CS;
 use suspension::shock::{
     ChangingStiffnessShock, MountMotion, ShockParams, ShockSnapshot, TABLE_1_SHOCK,
@@ -29,21 +29,21 @@ pub const OUTPUT_NAMES: [&str; 6] = [
 
 /// The variable table (value reference = index).
 pub const VARIABLES: [Variable; 15] = [
-    Variable::input("c1", TABLE_1_CS.c1, Range::Positive, "N.s/m", "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)"),
-    Variable::input("x_chassis", 0.0, Range::Finite, "m", "Chassis mount displacement along the strut axis from the design position, up positive"),
-    Variable::input("v_chassis", 0.0, Range::Finite, "m/s", "Chassis mount velocity along the strut axis"),
-    Variable::input("x_wheel", 0.0, Range::Finite, "m", "Wheel mount displacement along the strut axis from the design position, up positive"),
-    Variable::input("v_wheel", 0.0, Range::Finite, "m/s", "Wheel mount velocity along the strut axis"),
+    Variable::input("c1", TABLE_1_CS.c1, Quantity::Damping, "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)"),
+    Variable::input("x_chassis", 0.0, Quantity::Displacement, "Chassis mount displacement along the strut axis from the design position, up positive"),
+    Variable::input("v_chassis", 0.0, Quantity::Velocity, "Chassis mount velocity along the strut axis"),
+    Variable::input("x_wheel", 0.0, Quantity::Displacement, "Wheel mount displacement along the strut axis from the design position, up positive"),
+    Variable::input("v_wheel", 0.0, Quantity::Velocity, "Wheel mount velocity along the strut axis"),
     Variable::output("f_chassis", "N", "Force on the chassis mount along the axis, up positive: -k1*travel - k2*(x_chassis - z1) + preload", &["x_chassis", "x_wheel"]),
     Variable::output("f_wheel", "N", "Force on the wheel mount along the axis, up positive: k1*travel + c1*(z1_dot - v_wheel) - preload", &["c1", "x_chassis", "x_wheel", "v_wheel"]),
     Variable::output("z1", "m", "Displacement of m3", &[]),
     Variable::output("z1_dot", "m/s", "Velocity of m3", &[]),
     Variable::output("damper_force", "N", "Damper force c1*(z1_dot - v_wheel)", &["c1", "v_wheel"]),
     Variable::output("travel", "m", "Suspension travel x_chassis - x_wheel", &["x_chassis", "x_wheel"]),
-    Variable::parameter("m3", TABLE_1_SHOCK.m3, Range::Positive, "kg", "Mass between spring 2 and damper 1"),
-    Variable::parameter("k1", TABLE_1_SHOCK.k1, Range::NonNegative, "N/m", "Peripheral (main) spring stiffness"),
-    Variable::parameter("k2", TABLE_1_SHOCK.k2, Range::NonNegative, "N/m", "Central spring stiffness"),
-    Variable::parameter("preload", TABLE_1_SHOCK.preload, Range::Finite, "N", "Main-spring force at the design position, compression positive (the static load it carries under gravity)"),
+    Variable::parameter("m3", TABLE_1_SHOCK.m3, Quantity::Mass, "Mass between spring 2 and damper 1"),
+    Variable::parameter("k1", TABLE_1_SHOCK.k1, Quantity::Stiffness, "Peripheral (main) spring stiffness"),
+    Variable::parameter("k2", TABLE_1_SHOCK.k2, Quantity::Stiffness, "Central spring stiffness"),
+    Variable::parameter("preload", TABLE_1_SHOCK.preload, Quantity::Force, "Main-spring force at the design position, compression positive (the static load it carries under gravity)"),
 ];
 
 /// The model's description.
@@ -58,6 +58,16 @@ pub static INFO: ModelInfo = ModelInfo {
 #[derive(Debug, Default)]
 pub struct ShockFmu {
     shock: Option<ChangingStiffnessShock>,
+}
+
+fn params_from(values: &[f64]) -> ShockParams {
+    let p = |i: u32| values[(VR_FIRST_PARAMETER + i) as usize];
+    ShockParams {
+        m3: p(0),
+        k1: p(1),
+        k2: p(2),
+        preload: p(3),
+    }
 }
 
 fn mounts_from(values: &[f64], derivatives: Option<(&[f64], f64)>) -> MountMotion {
@@ -82,31 +92,33 @@ impl Model for ShockFmu {
     }
 
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
-        let p = |i: u32| values[(VR_FIRST_PARAMETER + i) as usize];
-        let params = ShockParams {
-            m3: p(0),
-            k1: p(1),
-            k2: p(2),
-            preload: p(3),
-        };
+        let params = params_from(values);
         params.validate().map_err(|e| e.to_string())?;
         let c1 = values[VR_C1 as usize];
+        let mounts = mounts_from(values, None);
         // Same parameters: keep the element and its cached discretisations (fmi2SetFMUstate
         // reconfigures on every call; a fresh element would redo the matrix exponential).
-        let mut shock = match self.shock.take() {
-            Some(mut s) if *s.params() == params => {
+        if let Some(s) = self.shock.as_mut().filter(|s| *s.params() == params) {
+            let before = s.snapshot();
+            let result = (|| {
                 s.reset();
                 s.set_c1(c1).map_err(|e| e.to_string())?;
-                s
+                s.set_mounts(mounts).map_err(|e| e.to_string())?;
+                s.settle();
+                check_finite(s)
+            })();
+            if result.is_err() {
+                // Its own snapshot always restores.
+                let _ = s.restore(&before);
             }
-            _ => ChangingStiffnessShock::new(params, c1).map_err(|e| e.to_string())?,
-        };
-        shock
-            .set_mounts(mounts_from(values, None))
-            .map_err(|e| e.to_string())?;
+            return result;
+        }
+        let mut shock = ChangingStiffnessShock::new(params, c1).map_err(|e| e.to_string())?;
+        shock.set_mounts(mounts).map_err(|e| e.to_string())?;
         shock.settle();
+        check_finite(&shock)?;
         self.shock = Some(shock);
-        self.check_finite()
+        Ok(())
     }
 
     fn set_input(&mut self, vr: u32, value: f64, _derivative: f64) -> Result<(), String> {
@@ -148,12 +160,13 @@ impl Model for ShockFmu {
         let first = VR_C1 as usize;
         let mut inputs = [0.0; 5];
         inputs.copy_from_slice(&values[first..first + 5]);
-        let result = self
-            .step_inner(h, values, derivatives)
-            .and_then(|()| self.check_finite());
+        // The core's `advance` refuses a step whose state would not be finite and leaves the
+        // element unchanged; fmi2GetReal refuses an output that overflows from a finite state.
+        let result = self.step_inner(h, values, derivatives);
         if result.is_err() {
             if let Some(s) = self.shock.as_mut() {
-                s.restore(&before).map_err(|e| e.to_string())?;
+                // Its own snapshot always restores.
+                let _ = s.restore(&before);
             }
             values[first..first + 5].copy_from_slice(&inputs);
         }
@@ -180,7 +193,7 @@ impl Model for ShockFmu {
         }
     }
 
-    fn load(&mut self, data: &[f64]) -> Result<(), String> {
+    fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
         if data.is_empty() {
             self.shock = None;
             return Ok(());
@@ -188,7 +201,9 @@ impl Model for ShockFmu {
         if data.len() != 8 {
             return Err(format!("shock state has 8 numbers, got {}", data.len()));
         }
-        let shock = self.shock.as_mut().ok_or("model not configured")?;
+        if !data.iter().all(|v| v.is_finite()) {
+            return Err("shock state is not finite".into());
+        }
         let snap = ShockSnapshot {
             state: nalgebra::SVector::<f64, 2>::new(data[0], data[1]),
             mounts: MountMotion {
@@ -200,7 +215,27 @@ impl Model for ShockFmu {
             c1: data[6],
             time: data[7],
         };
-        shock.restore(&snap).map_err(|e| e.to_string())
+        // The element's inputs are the instance's c1 and mount motion, bit for bit.
+        let (m, now) = (snap.mounts, mounts_from(values, None));
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        if !(same(snap.c1, values[VR_C1 as usize])
+            && same(m.x_chassis, now.x_chassis)
+            && same(m.v_chassis, now.v_chassis)
+            && same(m.x_wheel, now.x_wheel)
+            && same(m.v_wheel, now.v_wheel))
+        {
+            return Err("shock state disagrees with the inputs c1 and mount motion".into());
+        }
+        let params = params_from(values);
+        params.validate().map_err(|e| e.to_string())?;
+        // Same parameters: keep the element and its cached discretisations.
+        if let Some(s) = self.shock.as_mut().filter(|s| *s.params() == params) {
+            return s.restore(&snap).map_err(|e| e.to_string());
+        }
+        let mut shock = ChangingStiffnessShock::new(params, snap.c1).map_err(|e| e.to_string())?;
+        shock.restore(&snap).map_err(|e| e.to_string())?;
+        self.shock = Some(shock);
+        Ok(())
     }
 }
 
@@ -218,17 +253,11 @@ impl ShockFmu {
         if dc1 == 0.0 {
             shock.advance(h, end).map_err(|e| e.to_string())?;
         } else {
+            // On error the caller restores the element's snapshot.
             let (c_mid, c_end) = crate::model::damper_ramp(c1, dc1, h)?;
-            let before = shock.snapshot();
-            let run = |s: &mut ChangingStiffnessShock| -> Result<(), suspension::SolverError> {
-                s.set_c1(c_mid)?;
-                s.advance(h, end)?;
-                s.set_c1(c_end)
-            };
-            if let Err(e) = run(shock) {
-                shock.restore(&before).map_err(|e| e.to_string())?;
-                return Err(e.to_string());
-            }
+            shock.set_c1(c_mid).map_err(|e| e.to_string())?;
+            shock.advance(h, end).map_err(|e| e.to_string())?;
+            shock.set_c1(c_end).map_err(|e| e.to_string())?;
             values[VR_C1 as usize] = c_end;
         }
         values[VR_X_CHASSIS as usize] = end.x_chassis;
@@ -237,21 +266,20 @@ impl ShockFmu {
         values[VR_X_CHASSIS as usize + 3] = end.v_wheel;
         Ok(())
     }
+}
 
-    /// Refuses a state that is not finite (parameters or a step size beyond the
-    /// element's numerical range): the caller rolls back.
-    fn check_finite(&self) -> Result<(), String> {
-        let shock = self.shock.as_ref().ok_or("model not configured")?;
-        // One sum: NaN or ±inf anywhere makes it non-finite (outputs that overflow from a
-        // finite state are refused by fmi2GetReal).
-        if shock.state().iter().sum::<f64>().is_finite() {
-            Ok(())
-        } else {
-            Err(
-                "the element's state would not be finite (parameters or step size beyond its \
-                 numerical range); nothing was changed"
-                    .into(),
-            )
-        }
+/// Refuses a state that is not finite (parameters or a step size beyond the element's numerical
+/// range): the caller rolls back.
+fn check_finite(shock: &ChangingStiffnessShock) -> Result<(), String> {
+    // One sum: NaN or ±inf anywhere makes it non-finite (outputs that overflow from a finite
+    // state are refused by fmi2GetReal).
+    if shock.state().iter().sum::<f64>().is_finite() {
+        Ok(())
+    } else {
+        Err(
+            "the element's state would not be finite (parameters or step size beyond its \
+             numerical range); nothing was changed"
+                .into(),
+        )
     }
 }

@@ -31,30 +31,16 @@ impl Causality {
     }
 }
 
-/// Which values a settable variable accepts (anything else is refused with fmi2Error).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Range {
-    /// Any finite number.
-    Finite,
-    /// Finite and ≥ 0.
-    NonNegative,
-    /// Finite and > 0.
-    Positive,
-}
+/// The core's input domain: a settable variable's accepted interval (declared as `min`/`max` in
+/// the model description, enforced by the FMU) and unit are those of its [`Quantity`].
+pub use suspension::domain::Quantity;
 
-impl Range {
-    /// Checks `v`; the error says why it is refused.
-    pub fn check(self, v: f64) -> Result<(), String> {
-        if !v.is_finite() {
-            return Err(format!("{v} is not a finite number"));
-        }
-        match self {
-            Range::Finite => Ok(()),
-            Range::NonNegative if v >= 0.0 => Ok(()),
-            Range::NonNegative => Err(format!("{v} is negative")),
-            Range::Positive if v > 0.0 => Ok(()),
-            Range::Positive => Err(format!("{v} is not positive")),
-        }
+/// `v` as written in errors: exact, short (`0`, `0.001`, `1e6`, `-1e4`).
+pub fn fmt_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e4).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -137,9 +123,10 @@ pub struct Variable {
     pub causality: Causality,
     /// Start value (parameters and inputs).
     pub start: Option<f64>,
-    /// Accepted values (parameters and inputs).
-    pub range: Range,
-    /// Unit name (one of [`UNITS`]).
+    /// The core quantity of a parameter or input: its accepted interval and unit (`None` for
+    /// outputs, which are computed).
+    pub quantity: Option<Quantity>,
+    /// Unit name (one of [`UNITS`]; a settable variable's is its quantity's).
     pub unit: &'static str,
     /// What it is.
     pub description: &'static str,
@@ -152,16 +139,15 @@ impl Variable {
     pub const fn parameter(
         name: &'static str,
         start: f64,
-        range: Range,
-        unit: &'static str,
+        quantity: Quantity,
         description: &'static str,
     ) -> Self {
         Self {
             name,
             causality: Causality::Parameter,
             start: Some(start),
-            range,
-            unit,
+            quantity: Some(quantity),
+            unit: quantity.unit(),
             description,
             depends_on: &[],
         }
@@ -171,16 +157,15 @@ impl Variable {
     pub const fn input(
         name: &'static str,
         start: f64,
-        range: Range,
-        unit: &'static str,
+        quantity: Quantity,
         description: &'static str,
     ) -> Self {
         Self {
             name,
             causality: Causality::Input,
             start: Some(start),
-            range,
-            unit,
+            quantity: Some(quantity),
+            unit: quantity.unit(),
             description,
             depends_on: &[],
         }
@@ -197,11 +182,68 @@ impl Variable {
             name,
             causality: Causality::Output,
             start: None,
-            range: Range::Finite,
+            quantity: None,
             unit,
             description,
             depends_on,
         }
+    }
+
+    /// The declared interval `(min, max)` of a parameter or input.
+    pub fn bounds(&self) -> Option<(f64, f64)> {
+        self.quantity.map(Quantity::bounds)
+    }
+
+    /// The quantity of the variable's time derivative, where the core has one: a displacement
+    /// input moves at a [`Quantity::Velocity`].
+    pub fn derivative_quantity(&self) -> Option<Quantity> {
+        (self.quantity == Some(Quantity::Displacement)).then_some(Quantity::Velocity)
+    }
+
+    /// Checks a time derivative `d` of the variable: finite, and in its
+    /// [`Variable::derivative_quantity`] if it has one.
+    pub fn check_derivative(&self, d: f64) -> Result<(), String> {
+        if !d.is_finite() {
+            return Err(format!("derivative of `{}` = {d} is not finite", self.name));
+        }
+        match self.derivative_quantity() {
+            Some(q) if !q.contains(d) => {
+                let (lo, hi) = q.bounds();
+                Err(format!(
+                    "derivative of `{}` = {} is outside [{}, {}] {}",
+                    self.name,
+                    fmt_number(d),
+                    fmt_number(lo),
+                    fmt_number(hi),
+                    q.unit()
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Checks `v` against the variable's quantity; the error names the variable, the value and
+    /// the interval. Outputs accept nothing (they are not set).
+    pub fn check(&self, v: f64) -> Result<(), String> {
+        let Some(q) = self.quantity else {
+            return Err(format!("`{}` is an output", self.name));
+        };
+        if q.contains(v) {
+            return Ok(());
+        }
+        let (lo, hi) = q.bounds();
+        Err(if v.is_finite() {
+            format!(
+                "`{}` = {} is outside [{}, {}] {}",
+                self.name,
+                fmt_number(v),
+                fmt_number(lo),
+                fmt_number(hi),
+                q.unit()
+            )
+        } else {
+            format!("`{}` = {v} is not a finite number", self.name)
+        })
     }
 }
 
@@ -305,20 +347,15 @@ impl ModelInfo {
                  description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>\n",
                 vr + 1,
                 v.name,
-                escape(&match (v.causality, v.range) {
-                    (Causality::Output, _) => v.description.to_string(),
-                    (_, Range::Positive) => format!("{} (must be > 0)", v.description),
-                    _ => v.description.to_string(),
-                }),
+                escape(v.description),
                 v.causality.as_str(),
                 v.causality.variability()
             ));
-            // FMI's min is inclusive: a strictly positive variable gets no min (0 is refused) and
-            // says so in its description instead.
-            let min = match (v.causality, v.range) {
-                (Causality::Output, _) | (_, Range::Finite | Range::Positive) => String::new(),
-                (_, Range::NonNegative) => " min=\"0.0\"".to_string(),
-            };
+            // The core's interval, both ends inclusive as FMI's min and max are.
+            let min = v
+                .bounds()
+                .map(|(lo, hi)| format!(" min=\"{lo:?}\" max=\"{hi:?}\""))
+                .unwrap_or_default();
             let start = v
                 .start
                 .map(|x| format!(" start=\"{x:?}\""))

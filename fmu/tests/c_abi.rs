@@ -248,8 +248,10 @@ fn non_finite_inputs_are_refused_and_leave_the_state_untouched() {
         (VR_X, f64::NAN),
         (VR_X, f64::INFINITY),
         (VR_C1, f64::NAN),
-        (VR_C1, 0.0),
         (VR_C1, -5.0),
+        (VR_C1, 1e300),
+        (VR_X, 1e308),
+        (VR_X, -1e4 - 1e-9),
     ] {
         assert_eq!(f.set(&[VR_X, vr], &[0.02, v]), ERR, "{vr} = {v}");
         f.assert_error("nothing was set");
@@ -275,15 +277,16 @@ fn non_finite_inputs_are_refused_and_leave_the_state_untouched() {
     // Parameters are checked the same way, before initialization …
     let g = Fmu::quarter_car(&api);
     assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[-1.0]), ERR);
-    g.assert_error("`m1` = -1 is not positive");
+    g.assert_error("`m1` = -1 is outside [0.001, 1e5] kg");
     assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[f64::NAN]), ERR);
+    g.assert_error("`m1` = NaN is not a finite number");
     // … and in initialization mode, where a good one reconfigures the model and a bad one
     // leaves it as it was.
     assert_eq!(g.setup(0.0, None), OK);
     assert_eq!(g.enter(), OK);
     let before = g.serialize();
     assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[-1.0]), ERR);
-    g.assert_error("`m1` = -1 is not positive");
+    g.assert_error("`m1` = -1 is outside");
     assert_eq!(g.serialize(), before);
     assert_eq!(g.set(&[VR_FIRST_PARAMETER], &[250.0]), OK);
     assert_eq!(g.get(&[VR_FIRST_PARAMETER]).1, vec![250.0]);
@@ -305,63 +308,217 @@ fn assert_finite_or_refused(f: &Fmu, what: &str) {
 }
 
 #[test]
-fn values_that_would_make_the_state_non_finite_are_refused_and_rolled_back() {
+fn values_outside_the_core_domain_are_refused_before_any_work() {
     let api = Fmi2::load();
-    // Tiny masses pass the range check (positive) but overflow the dynamics: whatever happens,
-    // the FMU never answers fmi2OK with a non-finite output, and it refuses at the latest at
-    // the first step.
-    for m1 in [1e-300, 1e-310] {
-        let f = Fmu::quarter_car(&api);
-        assert_eq!(f.set(&[VR_FIRST_PARAMETER], &[m1]), OK);
-        assert_eq!(f.setup(0.0, None), OK);
-        assert_eq!(f.set(&[VR_X], &[0.01]), OK);
-        let mut refused = f.enter() != OK || f.exit() != OK;
-        let mut t = 0.0;
-        while !refused && t < 0.1 {
-            refused = f.step(t, H) != OK;
-            if !refused {
-                assert_finite_or_refused(&f, "tiny m1");
-            }
-            t += H;
-        }
-        if refused {
-            f.assert_error("would not be finite");
-        }
+    // Each of these made fmi2DoStep hang in nalgebra's matrix exponential, or a restore
+    // recurse until the stack overflowed; all are now refused where they are given, with the
+    // instance unchanged. (The declared min/max are the core's `suspension::domain`.)
+    let qc = &suspension_fmu::quarter_car::INFO;
+    let shock = &suspension_fmu::shock::INFO;
+    for (info, name, v) in [
+        (qc, "m1", 1e-300),
+        (qc, "m3", 1e-60),
+        (qc, "k2", 1e100),
+        (qc, "k3", 1e300),
+        (qc, "c2", 1e7),
+        (shock, "m3", 1e-60),
+        (shock, "k2", 1e100),
+        (shock, "preload", 1e308),
+    ] {
+        let f = Fmu::new(&api, &info.guid(), "domain");
+        let vr = info.vr(name).unwrap();
+        let before = f.serialize();
+        assert_eq!(f.set(&[vr], &[v]), ERR, "{name} = {v}");
+        f.assert_error(&format!("`{name}` = "));
+        assert_eq!(f.serialize(), before);
+        f.init();
     }
-    // Huge dampers and steps: a step either succeeds with finite outputs or is refused with
-    // the instance unchanged, never fmi2OK with NaN.
-    let mut refusals = 0;
-    for (c1, h) in [(1e300, H), (2239.2128, 1e300), (1e300, 1e300), (1e12, 1e8)] {
-        let g = Fmu::quarter_car(&api);
-        g.init();
-        assert_eq!(g.set(&[VR_X], &[0.01]), OK);
-        assert_eq!(g.step(0.0, H), OK);
-        assert_eq!(g.set(&[VR_C1], &[c1]), OK);
-        let before = g.serialize();
-        if g.step(H, h) == OK {
-            assert_finite_or_refused(&g, "quarter car");
+    for (info, name, v) in [(qc, "x", 1e308), (qc, "c1", 1e50), (shock, "c1", 1e70)] {
+        let f = Fmu::new(&api, &info.guid(), "domain");
+        f.init();
+        assert_eq!(f.step(0.0, H), OK);
+        let before = f.serialize();
+        assert_eq!(f.set(&[info.vr(name).unwrap()], &[v]), ERR, "{name} = {v}");
+        assert_eq!(f.serialize(), before);
+        // The sequence that overflowed the stack: get and set the instance's own state.
+        assert_eq!(f.restore(&before), OK);
+        assert_eq!(f.serialize(), before);
+    }
+    // Communication steps outside [1e-7, 10] s.
+    for info in [qc, shock] {
+        let f = Fmu::new(&api, &info.guid(), "steps");
+        f.init();
+        let before = f.serialize();
+        for h in [1e35, 1e72, 10.0 * (1.0 + 1e-15), 1e-8, f64::MAX] {
+            assert_eq!(f.step(0.0, h), ERR, "h = {h}");
+            f.assert_error("communicationStepSize");
+        }
+        assert_eq!(f.serialize(), before);
+        assert_eq!(f.step(0.0, 10.0), OK);
+        assert_eq!(f.step(10.0, 1e-7), OK);
+    }
+}
+
+#[test]
+fn the_ends_of_the_domain_run_finite_or_are_refused_never_hang() {
+    let api = Fmi2::load();
+    let qc = &suspension_fmu::quarter_car::INFO;
+    // The stiffest, lightest and most damped car the domain allows, stepped at the longest
+    // step: every call returns (quickly), and fmi2OK always comes with finite outputs.
+    let f = Fmu::quarter_car(&api);
+    for (name, v) in [
+        ("m1", 1e-3),
+        ("m2", 1e-3),
+        ("m3", 1e-3),
+        ("k1", 1e8),
+        ("k2", 1e8),
+        ("k3", 1e8),
+        ("c2", 1e6),
+        ("c1", 1e6),
+    ] {
+        assert_eq!(f.set(&[qc.vr(name).unwrap()], &[v]), OK, "{name}");
+    }
+    f.init();
+    assert_eq!(f.set(&[VR_X], &[1e4]), OK);
+    let t0 = std::time::Instant::now();
+    let mut t = 0.0;
+    for h in [10.0, 1e-7, 1.0, 1e-3, 10.0] {
+        let before = f.serialize();
+        if f.step(t, h) == OK {
+            t += h;
+            assert_finite_or_refused(&f, "domain ends");
         } else {
-            refusals += 1;
-            g.assert_error("would not be finite");
-            assert_eq!(g.serialize(), before);
-            assert_finite_or_refused(&g, "quarter car after a refusal");
+            assert_eq!(f.serialize(), before, "a refused step changed the instance");
         }
     }
-    // The Shock FMU guards its element the same way.
-    for (x, c1) in [(1e300, 2239.2128), (0.01, 1e300)] {
-        let s = Fmu::shock(&api);
-        s.init();
-        assert_eq!(s.set(&[0, 1], &[c1, x]), OK);
-        let before = s.serialize();
-        if s.step(0.0, H) == OK {
-            assert_finite_or_refused(&s, "shock");
-        } else {
-            refusals += 1;
-            s.assert_error("would not be finite");
-            assert_eq!(s.serialize(), before);
-        }
+    assert!(t0.elapsed().as_secs() < 10, "{:?}", t0.elapsed());
+}
+
+#[test]
+fn a_zero_damper_is_valid_and_runs_as_the_core() {
+    let api = Fmi2::load();
+    // c1 = 0 (Quantity::Damping's lower end): m3 then rides on k2 alone.
+    let f = Fmu::quarter_car(&api);
+    assert_eq!(f.set(&[VR_C1], &[0.0]), OK);
+    f.init();
+    let mut core = QuarterCarSolver::new(
+        ChangingStiffnessModel::new(ChangingStiffnessParams {
+            c1: 0.0,
+            ..Default::default()
+        }),
+        0.0,
+        SolverKind::Exact,
+    )
+    .unwrap();
+    core.settle_on(0.0).unwrap();
+    assert_eq!(f.set(&[VR_X], &[0.01]), OK);
+    core.set_road(0.01, 0.0).unwrap();
+    for k in 0..500 {
+        assert_eq!(f.step(k as f64 * H, H), OK);
+        core.advance(H, 0.01, 0.0).unwrap();
+        assert_eq!(outputs(&f), core.outputs().values().to_vec(), "step {k}");
     }
-    assert!(refusals > 0, "no extreme step reached the guard");
+    assert_finite_or_refused(&f, "c1 = 0");
+    // And set at a communication point, and through a derivative down to exactly 0.
+    assert_eq!(f.set(&[VR_C1], &[1000.0]), OK);
+    assert_eq!(f.der(&[VR_C1], &[-1e6]), OK);
+    assert_eq!(f.step(500.0 * H, H), OK);
+    assert_eq!(f.get(&[VR_C1]).1[0], 0.0);
+    // The shock too.
+    let s = Fmu::shock(&api);
+    assert_eq!(s.set(&[0], &[0.0]), OK);
+    s.init();
+    assert_eq!(s.set(&[1, 3], &[0.01, -0.01]), OK);
+    for k in 0..200 {
+        assert_eq!(s.step(k as f64 * H, H), OK);
+    }
+    assert_finite_or_refused(&s, "shock c1 = 0");
+    let v = s.all();
+    assert_eq!(v[9], 0.0, "no damper force with c1 = 0");
+}
+
+#[test]
+fn a_state_refused_after_reconfiguring_puts_the_previous_one_back() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    scripted_run(&f, 8, 0.0);
+    let good = f.serialize();
+    // A forged state whose x (a value) disagrees with the solver's road (model data): it
+    // passes every per-number check, reconfigures the model, and is refused when the model
+    // data is loaded. The instance must be exactly as before, without recursion.
+    let at = 32 + 8 * (5 + VR_X as usize);
+    let mut forged = good.clone();
+    forged[at..at + 8].copy_from_slice(&0.02f64.to_le_bytes());
+    let body = forged.len() - 16;
+    let sum = suspension_fmu::variables::fnv1a_128(&forged[..body]).to_le_bytes();
+    forged[body..].copy_from_slice(&sum);
+    assert_eq!(f.restore(&forged), ERR);
+    f.assert_error("disagrees with the inputs");
+    assert_eq!(f.serialize(), good);
+    assert_eq!(f.step(8.0 * H, H), OK);
+}
+
+#[test]
+fn an_instance_restores_every_state_it_gives() {
+    // Found by the fuzzer (seed 791): restoring used to settle the model over the state's
+    // inputs before loading the saved state over it. For a nearly singular car of the domain
+    // (c1 = 0, k1 = 5.7e-303, m3 = 1e5) the settle over x = 0.0105 is not finite, so a state
+    // taken after x changed at a communication point was refused by the instance that had
+    // just made it. Restoring now loads the state without settling.
+    let api = Fmi2::load();
+    let qc = &suspension_fmu::quarter_car::INFO;
+    let f = Fmu::quarter_car(&api);
+    for (k, v) in [
+        ("c1", 0.0),
+        ("m1", 200.0),
+        ("m2", 12.0),
+        ("m3", 1e5),
+        ("k1", 5.676748857909107e-303),
+        ("k2", 60788.63295089847),
+        ("k3", 365600.0),
+        ("c2", 100.0),
+    ] {
+        assert_eq!(f.set(&[qc.vr(k).unwrap()], &[v]), OK);
+    }
+    f.init();
+    assert_eq!(f.set(&[VR_X], &[0.0105180149804379]), OK);
+    assert_eq!(f.step(0.0, 0.0329), OK);
+    let state = f.serialize();
+    assert_eq!(f.restore(&state), OK, "{:?}", f.errors());
+    assert_eq!(f.serialize(), state);
+}
+
+#[test]
+fn free_instance_frees_outstanding_states_and_tolerates_double_free() {
+    let api = Fmi2::load();
+    let a = Fmu::quarter_car(&api);
+    let b = Fmu::quarter_car(&api);
+    a.init();
+    b.init();
+    let mut st: *mut c_void = std::ptr::null_mut();
+    unsafe {
+        assert_eq!((api.fmi2GetFMUstate)(a.c, &mut st), OK);
+        // A state of one instance may be restored into another of the same model.
+        assert_eq!((api.fmi2SetFMUstate)(b.c, st), OK);
+        (api.fmi2FreeInstance)(a.c);
+        // Freed with its instance: refused everywhere, nothing read.
+        assert_eq!((api.fmi2SetFMUstate)(b.c, st), ERR);
+        b.assert_error("not a live state");
+        assert_eq!((api.fmi2FreeFMUstate)(b.c, &mut st), ERR);
+        // Double free and use after free of the component.
+        (api.fmi2FreeInstance)(a.c);
+        assert_eq!((api.fmi2DoStep)(a.c, 0.0, H, 0), ERR);
+        assert_eq!((api.fmi2Reset)(a.c), ERR);
+        // A forged component is refused too (it is a handle, never dereferenced).
+        let forged = (a.c as usize ^ (1 << 30)) as *mut c_void;
+        assert_eq!((api.fmi2EnterInitializationMode)(forged), ERR);
+        (api.fmi2FreeInstance)(forged);
+        (api.fmi2FreeInstance)(0xdead_beef as *mut c_void);
+    }
+    assert_eq!(b.step(0.0, H), OK);
+    // `a` was freed by hand: keep its Drop from freeing again (harmless, but not the point).
+    std::mem::forget(a);
 }
 
 #[test]
@@ -589,7 +746,7 @@ fn fmu_state_round_trips_resume_bit_identically() {
             (api.fmi2SetFMUstate)(f.c, fake.as_mut_ptr() as *mut c_void),
             ERR
         );
-        f.assert_error("not made by this FMU");
+        f.assert_error("not a live state of this FMU");
     }
     // Serialized, into another instance.
     assert_eq!(f.restore(&f.serialize()), OK);
@@ -860,7 +1017,7 @@ fn a_damper_derivative_uses_the_mid_step_value() {
     let before = f.serialize();
     assert_eq!(f.der(&[VR_C1], &[-1e7]), OK);
     assert_eq!(f.step(20.0 * H, H), ERR);
-    f.assert_error("c1 extrapolated over the step");
+    f.assert_error("extrapolated with its derivative -10000000 over the step, `c1` = ");
     assert_eq!(f.der(&[VR_C1], &[-50_000.0]), OK);
     assert_eq!(f.serialize(), before);
 }

@@ -112,7 +112,7 @@ fn fmi2_error_is_propagated_with_the_logged_message() {
     assert!(err.contains("fmi2SetReal returned fmi2Error: "), "{err}");
     // The FMU's own logged message, category and reason.
     assert!(
-        err.contains("logStatusError") && err.contains("`c1` = -1") && err.contains("not positive"),
+        err.contains("logStatusError") && err.contains("`c1` = -1") && err.contains("outside"),
         "no logged message: {err}"
     );
     // FMI 2.0: after fmi2Error only fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance; the rig
