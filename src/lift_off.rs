@@ -164,8 +164,8 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
             while a < b {
                 guard += 1;
                 let (xa, xb) = (road.x(a), road.x_left(b));
-                crate::solver::check_road(xa, 0.0)?;
-                crate::solver::check_road(xb, 0.0)?;
+                crate::solver::check_road(xa, road.x_dot(a))?;
+                crate::solver::check_road(xb, road.x_dot_left(b))?;
                 // An unsplit step has exactly the grid's length: one exponential per run.
                 let full = unsplit && a == grid.start;
                 let h = if full { opts.dt } else { b - a };

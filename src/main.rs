@@ -218,6 +218,20 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
         args.get(i).map_or(Ok(default), |s| number(s, what, q))
     };
     use Quantity::{Displacement, Frequency, Length, Speed, Time};
+    let most = match kind {
+        "step" => 1,
+        "sine" | "iso" => 2,
+        "bump" => 3,
+        "chirp" => 4,
+        _ => usize::MAX,
+    };
+    if args.len() > most || (kind != "csv" && args.iter().any(|a| a.trim().is_empty())) {
+        return Err(format!(
+            "road: `{spec}` has {} field(s) after `{kind}`, at most {most} and none empty \
+             (see --help for the road syntax)",
+            args.len()
+        ));
+    }
     Ok(match kind {
         "step" => Box::new(Step {
             amplitude: arg(0, "step amplitude", Displacement, 0.01)?,
@@ -328,6 +342,17 @@ fn damper_control(args: &SimulateArgs, nominal: f64) -> Result<DamperControl, St
 fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     let file = load_file(args.params.as_deref())?;
     let params = file.set;
+    if file.is_nonlinear() && !matches!(args.model, ModelKind::Cs) {
+        return Err(
+            "the parameter file's damper table or travel stops apply to the cs model only".into(),
+        );
+    }
+    if args.road_right.is_some() && !matches!(args.model, ModelKind::FullCar) {
+        return Err("--road-right applies to --model full-car only".into());
+    }
+    Quantity::Speed
+        .check("--speed", args.speed)
+        .map_err(|e| e.to_string())?;
     // Every number is checked before any work: the run's length first (cheap), then the road.
     suspension::domain::check_run(args.t_end, args.dt).map_err(|e| match e {
         suspension::ParamError::Invalid { field, reason } => {
@@ -502,6 +527,24 @@ fn run_response(
     params: Option<&Path>,
 ) -> Result<(), String> {
     let params = load_params(params)?;
+    // Every input checked before the first byte is written.
+    if let Some(c) = c1 {
+        suspension::solver::check_damper(c).map_err(|e| e.to_string())?;
+    }
+    if let Some(n) = openings {
+        if !matches!(model, ModelKind::Cs) {
+            return Err("--openings applies to the cs model only (use --c1 for c4)".into());
+        }
+        c1_for_openings(n).map_err(|e| e.to_string())?;
+    }
+    if matches!(model, ModelKind::FullCar) {
+        return Err("response is for the quarter cars (cs, passive)".into());
+    }
+    for f in freq {
+        Quantity::Frequency
+            .check("--freq", *f)
+            .map_err(|e| e.to_string())?;
+    }
     let mut out = std::io::stdout().lock();
     let mut header = vec!["frequency".to_string()];
     for n in OUTPUT_NAMES {
@@ -509,13 +552,7 @@ fn run_response(
         header.push(format!("phase_{n}_deg"));
     }
     writeln!(out, "{}", header.join(",")).map_err(|e| e.to_string())?;
-    if let Some(c) = c1 {
-        suspension::solver::check_damper(c).map_err(|e| e.to_string())?;
-    }
     for f in freq {
-        Quantity::Frequency
-            .check("--freq", *f)
-            .map_err(|e| e.to_string())?;
         let r = match model {
             ModelKind::Cs => {
                 let m = ChangingStiffnessModel::new(params.changing_stiffness);

@@ -41,8 +41,9 @@ pub enum SolverError {
         /// Largest |R(λh)| of RK4's amplification over the system's eigenvalues.
         radius: f64,
     },
-    /// The state became non-finite (diverged).
-    #[error("the state became non-finite at t = {0} s")]
+    /// The state became non-finite or left 1e3 × the displacement domain (diverged, or a run
+    /// far outside what a suspension does).
+    #[error("the state became non-finite or left ±1e7 (diverged) at t = {0} s")]
     NonFinite(f64),
     /// A parameter or run setting outside the input domain.
     #[error(transparent)]

@@ -310,6 +310,10 @@ fn absurd_inputs_are_refused_before_any_work() {
             "{args:?} printed {stdout}"
         );
     }
+    // `response` checks everything before it writes its header.
+    let (code, stdout, _) = cli_within(&["response", "--openings", "3"], 20);
+    assert_eq!(code, Some(1));
+    assert!(stdout.is_empty(), "{stdout}");
     // The same run at a sane step works, and `--dt` takes a fraction.
     let (code, _, err) = cli_within(
         &["simulate", "--dt", "1/60", "--t-end", "1", "--out", out_s],
