@@ -42,7 +42,8 @@ enum Command {
         csv: bool,
     },
     /// Simulate one run and write it to CSV (`time`, then z, z_dot, z_ddot, y, y_dot, z1,
-    /// z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force).
+    /// z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force; the full car:
+    /// `time, heave, pitch, roll`, then those per corner prefixed fl_, fr_, rl_, rr_).
     Simulate(SimulateArgs),
     /// Print the analytic frequency response of every output (gain |output/x| and phase in
     /// degrees) at given frequencies, as CSV.
@@ -100,14 +101,16 @@ struct SimulateArgs {
     /// Model.
     #[arg(long, value_enum, default_value_t = ModelKind::Cs)]
     model: ModelKind,
-    /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1 of the CS model.
+    /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1 of the CS model (all four corners
+    /// of the full car).
     #[arg(long, conflicts_with = "c1")]
     openings: Option<u32>,
     /// Damper coefficient [N·s/m]: c1 for cs, c4 for passive (default: the parameter file's),
     /// 0 … 1e6.
     #[arg(long, value_parser = damping)]
     c1: Option<f64>,
-    /// Damper schedule, `T:C,T:C,...` (from time T [s] use coefficient C [N·s/m]).
+    /// Damper schedule, `T:C,T:C,...` (from time T [s] use coefficient C [N·s/m]; before the
+    /// first T the first C applies). Quarter cars only.
     #[arg(long, conflicts_with_all = ["c1", "openings"])]
     c1_schedule: Option<String>,
     /// Road: `step[:AMP]`, `sine:F[:AMP]`, `chirp[:F0:F1[:T[:AMP]]]`,
