@@ -466,20 +466,34 @@ fn write_trajectory(traj: &Trajectory, out: Option<&Path>) -> Result<(), String>
     write_to(out, |w| traj.write_csv(w))
 }
 
-/// Runs `write` on the file `out` (created) or on standard output.
+/// Runs `write` on the file `out` or on standard output. A file appears only complete: it is
+/// written beside as `.NAME.partial` and renamed when done (removed on error), so a failed or
+/// killed run never leaves a CSV that looks whole.
 fn write_to(
     out: Option<&Path>,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), String> {
-    match out {
-        Some(p) => {
-            let mut f = std::fs::File::create(p)
-                .map_err(|e| format!("cannot create {}: {e}", p.display()))?;
+    let Some(p) = out else {
+        return write(&mut std::io::stdout().lock()).map_err(|e| format!("writing CSV: {e}"));
+    };
+    let name = p
+        .file_name()
+        .ok_or_else(|| format!("--out {} is not a file name", p.display()))?;
+    let partial = p.with_file_name(format!(".{}.partial", name.to_string_lossy()));
+    let result = std::fs::File::create(&partial)
+        .map_err(|e| format!("cannot create {}: {e}", p.display()))
+        .and_then(|mut f| {
             write(&mut f)
-        }
-        None => write(&mut std::io::stdout().lock()),
+                .and_then(|()| f.sync_all())
+                .map_err(|e| format!("writing CSV: {e}"))
+        })
+        .and_then(|()| {
+            std::fs::rename(&partial, p).map_err(|e| format!("cannot create {}: {e}", p.display()))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&partial);
     }
-    .map_err(|e| format!("writing CSV: {e}"))
+    result
 }
 
 /// `simulate --model full-car`: columns `time, heave, pitch, roll` then each corner's 12

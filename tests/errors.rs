@@ -306,6 +306,10 @@ fn absurd_inputs_are_refused_before_any_work() {
         );
         assert!(!out.exists(), "{args:?} wrote {out_s}");
         assert!(
+            !dir.path().join(".run.csv.partial").exists(),
+            "{args:?} left a partial file"
+        );
+        assert!(
             !stdout.contains("NaN") && !stdout.contains("inf"),
             "{args:?} printed {stdout}"
         );
@@ -322,5 +326,7 @@ fn absurd_inputs_are_refused_before_any_work() {
     assert_eq!(code, Some(0), "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
     assert_eq!(text.lines().count(), 62, "1 s at 1/60 s: header + 61 rows");
+    // Written beside and renamed when complete: nothing partial is left.
+    assert!(!dir.path().join(".run.csv.partial").exists());
     assert!(!text.contains("NaN"));
 }
