@@ -146,6 +146,16 @@ impl Corner {
     pub fn is_left(self) -> bool {
         matches!(self, Corner::FrontLeft | Corner::RearLeft)
     }
+
+    /// The corner on the other side of the same axle.
+    pub fn mirrored(self) -> Corner {
+        match self {
+            Corner::FrontLeft => Corner::FrontRight,
+            Corner::FrontRight => Corner::FrontLeft,
+            Corner::RearLeft => Corner::RearRight,
+            Corner::RearRight => Corner::RearLeft,
+        }
+    }
 }
 
 /// One corner's suspension, wheel and tyre (Table 1 defaults).

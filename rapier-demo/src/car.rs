@@ -19,63 +19,9 @@
 use suspension::params::GRAVITY;
 use suspension::ChangingStiffnessParams;
 
-/// One of the four corners.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Corner {
-    /// Front left.
-    FrontLeft,
-    /// Front right.
-    FrontRight,
-    /// Rear left.
-    RearLeft,
-    /// Rear right.
-    RearRight,
-}
-
-impl Corner {
-    /// All four, in output order.
-    pub const ALL: [Corner; 4] = [
-        Corner::FrontLeft,
-        Corner::FrontRight,
-        Corner::RearLeft,
-        Corner::RearRight,
-    ];
-
-    /// Short name used in file names and JSON keys.
-    pub fn name(self) -> &'static str {
-        match self {
-            Corner::FrontLeft => "fl",
-            Corner::FrontRight => "fr",
-            Corner::RearLeft => "rl",
-            Corner::RearRight => "rr",
-        }
-    }
-
-    /// Index in [`Corner::ALL`].
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Whether the corner is on the front axle.
-    pub fn is_front(self) -> bool {
-        matches!(self, Corner::FrontLeft | Corner::FrontRight)
-    }
-
-    /// Whether the corner is on the left track.
-    pub fn is_left(self) -> bool {
-        matches!(self, Corner::FrontLeft | Corner::RearLeft)
-    }
-
-    /// The corner on the other side of the same axle.
-    pub fn mirrored(self) -> Corner {
-        match self {
-            Corner::FrontLeft => Corner::FrontRight,
-            Corner::FrontRight => Corner::FrontLeft,
-            Corner::RearLeft => Corner::RearRight,
-            Corner::RearRight => Corner::RearLeft,
-        }
-    }
-}
+/// One of the four corners: the core full car's, so that the rigid car and its linear
+/// reference index corners alike.
+pub use suspension::full_car::Corner;
 
 /// The car: chassis, geometry and the suspension of each corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
