@@ -7,7 +7,7 @@
 //! static load no longer supported), each advanced exactly, with the switching instants located
 //! by bisection to within 1e-12 of the step.
 
-use crate::discretization::ExactDiscretization;
+use crate::discretization::{DiscretizationCache, ExactDiscretization};
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
 use crate::road::{GridStep, Road};
@@ -15,7 +15,6 @@ use crate::simulate::{simulate, DamperControl, RunOptions, Trajectory};
 use crate::solver::SolverError;
 use crate::state_space::LinearModel;
 use nalgebra::SVector;
-use std::collections::HashMap;
 
 /// How the tyre meets the road.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -27,7 +26,7 @@ pub enum TireContact {
     Slack,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Mode {
     Contact,
     Air,
@@ -36,7 +35,8 @@ enum Mode {
 struct Stepper<'a, M, const N: usize> {
     model: &'a M,
     static_load: f64,
-    cache: HashMap<(u64, u64, Mode), ExactDiscretization<N>>,
+    /// Full-step discretisations in contact and in the air (bisection pieces are not cached).
+    cache: [DiscretizationCache<N>; 2],
 }
 
 impl<'a, M: QuarterCarModel<N>, const N: usize> Stepper<'a, M, N> {
@@ -58,21 +58,14 @@ impl<'a, M: QuarterCarModel<N>, const N: usize> Stepper<'a, M, N> {
         cache: bool,
     ) -> Result<SVector<f64, N>, SolverError> {
         let lin = self.linear(mode, c);
-        let make = || match mode {
-            Mode::Contact => ExactDiscretization::new(&lin.a, &lin.shifted_input(), h),
-            Mode::Air => ExactDiscretization::new(&lin.a, &lin.b, h),
+        let (b, slot) = match mode {
+            Mode::Contact => (lin.shifted_input(), 0),
+            Mode::Air => (lin.b, 1),
         };
-        let key = (h.to_bits(), c.to_bits(), mode);
-        let d = match self.cache.get(&key) {
-            Some(d) => *d,
-            None if cache => {
-                let d = make()?;
-                if self.cache.len() >= 256 {
-                    self.cache.clear();
-                }
-                *self.cache.entry(key).or_insert(d)
-            }
-            None => make()?,
+        let d = if cache {
+            *self.cache[slot].get_or_insert(h, c, &lin.a, &b)?
+        } else {
+            ExactDiscretization::new(&lin.a, &b, h)?
         };
         let s_b = match mode {
             Mode::Contact => {
@@ -115,7 +108,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     let mut st = Stepper {
         model,
         static_load: w,
-        cache: HashMap::new(),
+        cache: [DiscretizationCache::new(), DiscretizationCache::new()],
     };
     // Static equilibrium over x(0⁻) is every body at that height; the step at 0 then acts
     // through the tyre damping as an impulse, exactly as in the bonded model.
