@@ -3,7 +3,10 @@
 //! differs from the code's tables, unless given `--update-model-descriptions` (which rewrites it).
 //!
 //! `cargo run --release -p suspension-fmu --bin package-fmu` (it builds the shared library
-//! itself first when run through cargo).
+//! itself first when run through cargo). `--model-descriptions DIR` checks (or refreshes) the
+//! descriptions in DIR instead of the repository's `modelDescription/` (the tests use it on a
+//! scratch copy, so that the refusal of a stale copy can be checked without touching the
+//! checked-in one).
 
 use std::path::PathBuf;
 
@@ -15,7 +18,8 @@ fn main() {
 }
 
 fn run() -> Result<(), String> {
-    let update = std::env::args().any(|a| a == "--update-model-descriptions");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let update = args.iter().any(|a| a == "--update-model-descriptions");
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let profile_dir = exe.parent().ok_or("no executable directory")?.to_path_buf();
     // `cargo run --bin package-fmu` builds this binary and the rlib it links, not the cdylib:
@@ -42,7 +46,13 @@ fn run() -> Result<(), String> {
     }
     let target = profile_dir.parent().ok_or("no target directory")?;
     let out = target.join("fmu");
-    let md_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
+    let md_dir = match args.iter().position(|a| a == "--model-descriptions") {
+        Some(i) => PathBuf::from(
+            args.get(i + 1)
+                .ok_or("--model-descriptions needs a directory")?,
+        ),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../modelDescription"),
+    };
     // Check (or refresh) the checked-in descriptions before writing any archive: a stale copy
     // must not leave freshly written FMUs behind.
     for info in suspension_fmu::models() {

@@ -1,0 +1,402 @@
+//! Tests written to kill the mutants that cargo-mutants left alive in `fmu/src` (see
+//! `docs/mutants-fmu.md`). Each one checks a rule against an independent reference: the FMI 2.0
+//! standard, the core crate's public API (`suspension`), the documented behaviour of the binaries,
+//! or a closed form.
+
+mod common;
+
+use common::{Fmi2, Fmu, ERR, OK};
+use std::ffi::c_void;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use suspension::shock::{ChangingStiffnessShock, MountMotion, ShockParams};
+use suspension_fmu::{quarter_car, shock};
+
+/// A fresh scratch directory for one test (removed first if a previous run left it).
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fmu-mutants-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+// ---------------------------------------------------------------------------------------------
+// `package-fmu`
+// ---------------------------------------------------------------------------------------------
+
+/// `package-fmu` copied into `<root>/<profile>/` next to a copy of the shared library, so that
+/// it writes `<root>/fmu/` and nothing in the real target directory.
+fn package_fmu_in(root: &Path, profile: &str, with_library: bool) -> PathBuf {
+    let dir = root.join(profile);
+    std::fs::create_dir_all(&dir).unwrap();
+    let exe = dir.join("package-fmu");
+    std::fs::copy(env!("CARGO_BIN_EXE_package-fmu"), &exe).unwrap();
+    if with_library {
+        std::fs::copy(common::library_path(), dir.join("libsuspension_fmu.so")).unwrap();
+    }
+    exe
+}
+
+/// A stand-in for cargo that records its arguments in `<root>/cargo-args` and exits with `code`.
+fn fake_cargo(root: &Path, code: i32) -> PathBuf {
+    let p = root.join("fake-cargo");
+    std::fs::write(
+        &p,
+        format!(
+            "#!/bin/sh\necho \"$@\" > '{}'\nexit {code}\n",
+            root.join("cargo-args").display()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    p
+}
+
+/// The current model descriptions written into `<root>/md/`.
+fn fresh_descriptions(root: &Path) -> PathBuf {
+    let md = root.join("md");
+    std::fs::create_dir_all(&md).unwrap();
+    for info in suspension_fmu::models() {
+        std::fs::write(
+            md.join(format!("{}.xml", info.identifier)),
+            info.model_description(),
+        )
+        .unwrap();
+    }
+    md
+}
+
+struct Run {
+    ok: bool,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(mut cmd: Command) -> Run {
+    let out = cmd.output().expect("runs");
+    Run {
+        ok: out.status.success(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// The entry `name` of the archive at `path`.
+fn zip_entry(path: &Path, name: &str) -> Vec<u8> {
+    use std::io::Read;
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
+    let mut v = Vec::new();
+    zip.by_name(name).unwrap().read_to_end(&mut v).unwrap();
+    v
+}
+
+#[test]
+fn package_fmu_builds_the_library_in_its_profile_checks_descriptions_and_writes_both_fmus() {
+    let root = scratch("package-ok");
+    let md = fresh_descriptions(&root);
+    for (profile, release) in [("release", true), ("debug", false)] {
+        let exe = package_fmu_in(&root, profile, true);
+        let mut cmd = Command::new(&exe);
+        cmd.arg("--model-descriptions")
+            .arg(&md)
+            .env("CARGO", fake_cargo(&root, 0));
+        let r = run(cmd);
+        assert!(r.ok, "{profile}: {}", r.stderr);
+        // Run through cargo it builds the cdylib first, in the profile it was built in.
+        let args = std::fs::read_to_string(root.join("cargo-args")).unwrap();
+        let want = if release {
+            "build -p suspension-fmu --lib --release"
+        } else {
+            "build -p suspension-fmu --lib"
+        };
+        assert_eq!(args.trim(), want, "{profile}");
+        // Matching descriptions are left alone; both archives are written from the library.
+        assert!(!r.stdout.contains("updated"), "{}", r.stdout);
+        let so = std::fs::read(common::library_path()).unwrap();
+        for info in suspension_fmu::models() {
+            let fmu = root.join("fmu").join(format!("{}.fmu", info.identifier));
+            assert!(r.stdout.contains(&format!("wrote {}", fmu.display())));
+            assert_eq!(
+                zip_entry(&fmu, "modelDescription.xml"),
+                info.model_description().into_bytes()
+            );
+            assert_eq!(
+                zip_entry(&fmu, &format!("binaries/linux64/{}.so", info.identifier)),
+                so
+            );
+        }
+        std::fs::remove_dir_all(root.join("fmu")).unwrap();
+    }
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn package_fmu_fails_without_a_library_or_when_cargo_fails() {
+    let root = scratch("package-fail");
+    let md = fresh_descriptions(&root);
+    // The library build fails: nothing is packaged.
+    let exe = package_fmu_in(&root, "release", true);
+    let mut cmd = Command::new(&exe);
+    cmd.arg("--model-descriptions")
+        .arg(&md)
+        .env("CARGO", fake_cargo(&root, 1));
+    let r = run(cmd);
+    assert!(!r.ok);
+    assert!(
+        r.stderr.contains("building the shared library failed"),
+        "{}",
+        r.stderr
+    );
+    assert!(!root.join("fmu").exists());
+    // Not run through cargo and no library next to it.
+    let exe = package_fmu_in(&root, "bare", false);
+    let mut cmd = Command::new(&exe);
+    cmd.arg("--model-descriptions").arg(&md).env_remove("CARGO");
+    let r = run(cmd);
+    assert!(!r.ok);
+    assert!(r.stderr.contains("not found"), "{}", r.stderr);
+    assert!(!root.join("fmu").exists());
+    // `--model-descriptions` without a directory.
+    let mut cmd = Command::new(root.join("release").join("package-fmu"));
+    cmd.arg("--model-descriptions").env_remove("CARGO");
+    let r = run(cmd);
+    assert!(!r.ok);
+    assert!(r.stderr.contains("needs a directory"), "{}", r.stderr);
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn package_fmu_refuses_a_stale_description_unless_told_to_update_it() {
+    let root = scratch("package-stale");
+    let md = fresh_descriptions(&root);
+    let exe = package_fmu_in(&root, "release", true);
+    let stale_path = md.join(format!("{}.xml", shock::INFO.identifier));
+    let stale = "<fmiModelDescription/>\n";
+    std::fs::write(&stale_path, stale).unwrap();
+    // Refused, the stale copy untouched and no archive written.
+    let mut cmd = Command::new(&exe);
+    cmd.arg("--model-descriptions").arg(&md).env_remove("CARGO");
+    let r = run(cmd);
+    assert!(!r.ok);
+    assert!(r.stderr.contains("differs"), "{}", r.stderr);
+    assert_eq!(std::fs::read_to_string(&stale_path).unwrap(), stale);
+    assert!(!root.join("fmu").exists());
+    // With --update-model-descriptions: rewritten, said so, and packaged.
+    let mut cmd = Command::new(&exe);
+    cmd.arg("--update-model-descriptions")
+        .arg("--model-descriptions")
+        .arg(&md)
+        .env_remove("CARGO");
+    let r = run(cmd);
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(
+        std::fs::read_to_string(&stale_path).unwrap(),
+        shock::INFO.model_description()
+    );
+    assert_eq!(r.stdout.matches("updated").count(), 1, "{}", r.stdout);
+    assert!(root
+        .join("fmu")
+        .join(format!("{}.fmu", shock::INFO.identifier))
+        .exists());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+// ---------------------------------------------------------------------------------------------
+// `shock-reference`
+// ---------------------------------------------------------------------------------------------
+
+/// Mount samples (time, x_chassis, v_chassis, x_wheel, v_wheel) on an uneven grid.
+const SAMPLES: [[f64; 5]; 5] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.002, 0.001, 0.5, -0.002, -1.0],
+    [0.0025, 0.0013, 0.7, -0.0021, -0.2],
+    [0.006, -0.004, -1.2, 0.003, 0.9],
+    [0.013, 0.002, 0.3, 0.0, 0.0],
+];
+
+/// What `shock-reference` is documented to do, through the core's element: start relaxed on
+/// the first sample, then from sample to sample with the motion linear between them (or held).
+fn core_reference(c1: f64, preload: f64, hold: bool) -> Vec<[f64; 7]> {
+    let m = |r: &[f64; 5]| MountMotion {
+        x_chassis: r[1],
+        v_chassis: r[2],
+        x_wheel: r[3],
+        v_wheel: r[4],
+    };
+    let params = ShockParams {
+        preload,
+        ..ShockParams::default()
+    };
+    let mut s = ChangingStiffnessShock::new(params, c1).unwrap();
+    s.set_mounts(m(&SAMPLES[0])).unwrap();
+    s.settle();
+    let row = |t: f64, s: &ChangingStiffnessShock| {
+        let o = s.outputs();
+        [
+            t,
+            o.f_chassis,
+            o.f_wheel,
+            o.z1,
+            o.z1_dot,
+            o.damper_force,
+            o.travel,
+        ]
+    };
+    let mut rows = vec![row(SAMPLES[0][0], &s)];
+    for w in SAMPLES.windows(2) {
+        s.set_mounts(m(&w[0])).unwrap();
+        let end = if hold { m(&w[0]) } else { m(&w[1]) };
+        s.advance(w[1][0] - w[0][0], end).unwrap();
+        rows.push(row(w[1][0], &s));
+    }
+    rows
+}
+
+fn shock_reference(dir: &Path, args: &[&str]) -> (Run, Vec<Vec<f64>>) {
+    let input = dir.join("in.csv");
+    let output = dir.join("out.csv");
+    let mut csv = String::from("time,x_chassis,v_chassis,x_wheel,v_wheel\n");
+    for r in SAMPLES {
+        let cells: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
+        csv.push_str(&cells.join(","));
+        csv.push('\n');
+    }
+    std::fs::write(&input, csv).unwrap();
+    let _ = std::fs::remove_file(&output);
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shock-reference"));
+    cmd.arg(&input).arg(&output).args(args);
+    let r = run(cmd);
+    let rows = std::fs::read_to_string(&output)
+        .map(|t| {
+            assert!(t.starts_with("time,f_chassis,f_wheel,z1,z1_dot,damper_force,travel\n"));
+            t.lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect())
+                .collect()
+        })
+        .unwrap_or_default();
+    (r, rows)
+}
+
+#[test]
+fn shock_reference_is_the_core_element_on_the_samples() {
+    let dir = scratch("shock-reference");
+    for (args, c1, preload, hold) in [
+        (vec![], 2239.2128, 0.0, false),
+        (vec!["--hold"], 2239.2128, 0.0, true),
+        (
+            vec!["--c1", "830.5", "--preload", "1962", "--hold"],
+            830.5,
+            1962.0,
+            true,
+        ),
+        (
+            vec!["--preload", "-250", "--c1", "4000"],
+            4000.0,
+            -250.0,
+            false,
+        ),
+    ] {
+        let (r, rows) = shock_reference(&dir, &args);
+        assert!(r.ok, "{args:?}: {}", r.stderr);
+        let want = core_reference(c1, preload, hold);
+        assert_eq!(rows.len(), want.len(), "{args:?}");
+        // Tolerance 0: the same core code on the same numbers, printed with `{:?}` (shortest
+        // round-trip), so the binary's numbers are the element's bit for bit (measured: 0).
+        for (got, want) in rows.iter().zip(&want) {
+            assert_eq!(got.as_slice(), want.as_slice(), "{args:?}");
+        }
+        // The settings compared really change the result.
+        if c1 != 2239.2128 {
+            assert_ne!(want, core_reference(2239.2128, 0.0, hold));
+        }
+    }
+    assert_ne!(
+        core_reference(2239.2128, 0.0, true),
+        core_reference(2239.2128, 0.0, false)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn shock_reference_refuses_bad_arguments_and_files() {
+    let dir = scratch("shock-reference-bad");
+    // No arguments: usage, and a failing exit status.
+    let r = run(Command::new(env!("CARGO_BIN_EXE_shock-reference")));
+    assert!(!r.ok);
+    assert!(r.stderr.contains("usage"), "{}", r.stderr);
+    // A flag without its number.
+    let (r, rows) = shock_reference(&dir, &["--c1"]);
+    assert!(!r.ok && rows.is_empty());
+    assert!(r.stderr.contains("--c1 needs a number"), "{}", r.stderr);
+    let (r, _) = shock_reference(&dir, &["--preload", "x"]);
+    assert!(
+        r.stderr.contains("--preload needs a number"),
+        "{}",
+        r.stderr
+    );
+    // A row with four columns.
+    let input = dir.join("short.csv");
+    std::fs::write(
+        &input,
+        "time,x_chassis,v_chassis,x_wheel,v_wheel\n0,0,0,0\n",
+    )
+    .unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_shock-reference"));
+    cmd.arg(&input).arg(dir.join("o.csv"));
+    let r = run(cmd);
+    assert!(!r.ok);
+    assert!(
+        r.stderr.contains("line 2: expected 5 columns"),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Handles and the model identity of states
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn component_handles_carry_their_tag_and_a_handle_without_it_is_refused() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let c = f.c as usize as u64;
+    // exports.rs: the high 16 bits of every component handle are "SU".
+    assert_eq!(c >> 48, 0x5355, "{c:#x}");
+    // The same index and generation without the tag is not a handle the FMU gave.
+    let untagged = (c & ((1 << 48) - 1)) as usize as *mut c_void;
+    let mut v = [0.0];
+    let s = unsafe { (api.fmi2GetReal)(untagged, [2u32].as_ptr(), 1, v.as_mut_ptr()) };
+    assert_eq!(s, ERR);
+    assert_eq!(f.get(&[2]).0, OK);
+}
+
+#[test]
+fn each_model_restores_its_own_states_and_refuses_the_other_models() {
+    let api = Fmi2::load();
+    let (qc, sh) = (Fmu::quarter_car(&api), Fmu::shock(&api));
+    for f in [&qc, &sh] {
+        f.init();
+        assert_eq!(f.step(0.0, 0.001), OK);
+    }
+    let (qc_state, sh_state) = (qc.serialize(), sh.serialize());
+    // fmi2DeSerializeFMUstate + fmi2SetFMUstate of its own state: restored bit for bit.
+    for (f, own) in [(&qc, &qc_state), (&sh, &sh_state)] {
+        assert_eq!(f.step(0.001, 0.001), OK);
+        assert_eq!(f.restore(own), OK, "{:?}", f.errors());
+        assert_eq!(&f.serialize(), own);
+    }
+    // The other model's state: refused as such (the model hash in the header), not later.
+    for (f, foreign, id) in [
+        (&qc, &sh_state, quarter_car::INFO.identifier),
+        (&sh, &qc_state, shock::INFO.identifier),
+    ] {
+        f.errors();
+        assert_eq!(f.restore(foreign), ERR);
+        f.assert_error(&format!("serialized state is of another model, not {id}"));
+    }
+}
