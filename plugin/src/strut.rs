@@ -34,6 +34,8 @@ struct Measured {
     v_c: f64,
     /// Wheel anchor velocity along the axis [m/s].
     v_w: f64,
+    /// World chassis anchor velocity [m/s].
+    vel_c: Vector,
     /// World axis.
     axis: Vector,
     /// World chassis anchor.
@@ -65,6 +67,7 @@ impl Geometry {
             s: (pw.position - pc.position).dot(axis),
             v_c: pc.velocity.dot(axis),
             v_w: pw.velocity.dot(axis),
+            vel_c: pc.velocity,
             axis,
             anchor_c: pc.position,
             anchor_w: pw.position,
@@ -82,6 +85,15 @@ pub struct Strut {
     theta: f64,
     jacobian_cache: JacobianCache,
     last_anchor_c: Vector,
+    /// World axis at the end of the last step.
+    last_axis: Vector,
+    /// ∫ v_c·d(axis): what turning the axis under the chassis mount's world velocity adds to
+    /// v_c·axis without any acceleration along the axis [m/s]. The element's mount motion is
+    /// taken relative to it (see [`Strut::finish`]).
+    frame_velocity: f64,
+    /// The shock's outputs just before a change of c1 (the step's force is then the mean of
+    /// the old and new damper's, see [`Strut::prepare`]).
+    switched_from: Option<ShockOutputs>,
 }
 
 impl Strut {
@@ -137,6 +149,9 @@ impl Strut {
             theta: 0.0,
             jacobian_cache: JacobianCache::default(),
             last_anchor_c: m.anchor_c,
+            last_axis: m.axis,
+            frame_velocity: 0.0,
+            switched_from: None,
         })
     }
 
@@ -177,6 +192,9 @@ impl Strut {
 
     /// Changes the damper coefficient from the next step on (semi-active control).
     pub fn set_c1(&mut self, c1: f64) -> Result<(), PluginError> {
+        if self.switched_from.is_none() && c1 != self.backend.c1() {
+            self.switched_from = Some(self.backend.outputs());
+        }
         self.backend.set_c1(c1)
     }
 
@@ -210,8 +228,14 @@ impl Strut {
         h: f64,
     ) -> Result<(), PluginError> {
         let m = self.geometry.measure(bodies)?;
-        let start = self.backend.outputs();
-        let predicted = [m.v_c, m.v_w];
+        let mut start = self.backend.outputs();
+        if let Some(old) = self.switched_from.take() {
+            // Rapier's step is a kick at its start between velocities that belong half a step
+            // before and after it: a damper switched now acts over half of that kick.
+            start.f_chassis = 0.5 * (start.f_chassis + old.f_chassis);
+            start.f_wheel = 0.5 * (start.f_wheel + old.f_wheel);
+        }
+        let predicted = [m.v_c - self.frame_velocity, m.v_w - self.frame_velocity];
         let c1 = self.backend.c1();
         let mut fresh = false;
         let jacobian = match self.jacobian_cache.get(h, c1) {
@@ -279,20 +303,37 @@ impl Strut {
     pub(crate) fn finish(&mut self, bodies: &RigidBodySet, h: f64) -> Result<(), PluginError> {
         let m = self.geometry.measure(bodies)?;
         let start = self.backend.mounts();
-        // The chassis mount's displacement along the axis, from positions (rapier's position
-        // update is not exactly x + h·v' when constraints stabilise positions).
-        let x_chassis = start.x_chassis + (m.anchor_c - self.last_anchor_c).dot(m.axis);
+        // The element is one-dimensional along the axis: its mount coordinates must move with
+        // the mount's acceleration along the axis. v_c·axis also changes when the axis turns
+        // under a mount moving sideways (a car at speed V pitching by θ: −V·θ), which would
+        // shake m3 by a spurious V·θ̇; the frame velocity ∫v_c·d(axis) takes that out.
+        // Displacement from positions (rapier's position update is not exactly x + h·v' when
+        // constraints stabilise positions), along the start axis, less the frame's motion
+        // (exact for the axis turning uniformly over the step).
+        let x_chassis = start.x_chassis + (m.anchor_c - self.last_anchor_c).dot(self.last_axis)
+            - h * self.frame_velocity;
+        self.frame_velocity += m.vel_c.dot(m.axis - self.last_axis);
+        self.last_axis = m.axis;
         self.last_anchor_c = m.anchor_c;
         let travel = self.design_s - m.s;
-        self.backend.advance(
-            h,
-            MountMotion {
-                x_chassis,
-                v_chassis: m.v_c,
-                x_wheel: x_chassis - travel,
-                v_wheel: m.v_w,
-            },
-        )
+        let mut v = [m.v_c - self.frame_velocity, m.v_w - self.frame_velocity];
+        if self.theta == 0.0 {
+            // Rapier's velocities after a step belong to its middle (symplectic Euler moves
+            // the positions by h·v'). Fed as end-of-step values, the damper would integrate
+            // the wheel's motion half a step late and the k2–c1 branch keep that lag as a
+            // spring force (0.4 % of peak after a c1 switch at 1 ms). Extrapolated to the
+            // step's end, (3·v' − v)/2, the hold's displacement over a step is h·v' to second
+            // order. Only where the step resolves the element (explicit strut).
+            let p = self.response.predicted;
+            v = [1.5 * v[0] - 0.5 * p[0], 1.5 * v[1] - 0.5 * p[1]];
+        }
+        let end = MountMotion {
+            x_chassis,
+            v_chassis: v[0],
+            x_wheel: x_chassis - travel,
+            v_wheel: v[1],
+        };
+        self.backend.advance(h, end)
     }
 }
 

@@ -99,6 +99,8 @@ pub struct Tyre {
     road_start: f64,
     road_end: f64,
     last_velocity: Option<f64>,
+    /// Road height at the start of the previous step.
+    previous_road: Option<f64>,
     explicit: f64,
     outputs: TyreOutputs,
 }
@@ -164,6 +166,7 @@ impl Tyre {
             road_start: road,
             road_end: road,
             last_velocity: None,
+            previous_road: None,
             explicit: 0.0,
             outputs: TyreOutputs {
                 force: params.static_load,
@@ -233,7 +236,8 @@ impl Tyre {
             Some(v_last) if mass > 0.0 => s_dot + (s_dot - v_last) - h * self.outputs.force / mass,
             _ => s_dot,
         };
-        self.last_velocity = Some(s_dot);
+        let last_velocity = self.last_velocity.replace(s_dot);
+        let previous_road = self.previous_road.replace(self.road_start);
         let p_end = p + v * h;
         self.road_end = self.terrain.height(p_end, t + h);
         let x_dot = (self.road_end - self.road_start) / h;
@@ -248,7 +252,19 @@ impl Tyre {
             0.5
         };
         // Over the step: F_up = (1 − θ)·F_start + θ·F_end(ṡ') = a − θ·(k·h + c)·ṡ'.
-        let f_start = load + k * (self.road_start + self.design_height - s) + c * (x_dot - s_dot);
+        // The damping at the step's start: rapier's wheel velocity belongs half a step
+        // earlier and the road's slope over the step half a step later. Where the step
+        // resolves the wheel hop (θ at its floor), both are taken at the start ((3·ṡ − ṡ₋)/2
+        // and the centred difference of the road), which takes the damping's time lag out.
+        let resolved = theta <= MIN_IMPLICITNESS;
+        let (s_dot_c, x_dot_c) = match (last_velocity, previous_road) {
+            (Some(v), Some(r)) if resolved => {
+                (1.5 * s_dot - 0.5 * v, (self.road_end - r) / (2.0 * h))
+            }
+            _ => (s_dot, x_dot),
+        };
+        let f_start =
+            load + k * (self.road_start + self.design_height - s) + c * (x_dot_c - s_dot_c);
         let a = (1.0 - theta) * f_start
             + theta * (load + k * (self.road_end + self.design_height - s) + c * x_dot);
         let slope = theta * (k * h + c);

@@ -16,7 +16,9 @@
 //! | unsprung mass per corner m2, shock mass m3 | 12 kg, 1 kg |
 //! | wheel radius (drawing and ray length) | 0.30 m |
 
+use suspension::full_car::{FullCarCorner, FullCarParams};
 use suspension::params::GRAVITY;
+use suspension::shock::{ShockParams, Tyre};
 use suspension::ChangingStiffnessParams;
 
 /// One of the four corners: the core full car's, so that the rigid car and its linear
@@ -55,6 +57,10 @@ impl Default for CarParams {
 }
 
 impl CarParams {
+    /// Each wheel's own rotational inertia about each axis [kg·m²]. The wheels do not spin
+    /// here: the struts lock their rotation to the chassis, so this only adds to the chassis'.
+    pub const WHEEL_INERTIA: f64 = 0.05;
+
     /// The decoupled car of the module docs: every corner is the paper's quarter car.
     pub fn decoupled() -> Self {
         Self {
@@ -164,6 +170,43 @@ impl CarParams {
     /// its shocks' preload ([`Self::shock_preload`]), its metrics and its plots use.
     pub fn static_tire_load(&self, corner: Corner) -> f64 {
         self.quarter_car(corner).static_tire_load()
+    }
+
+    /// The core's linear full car ([`suspension::full_car`]) for this car: the same masses,
+    /// inertias, geometry and corners, derived from these fields (the one source), so that it
+    /// is the rigid car's reference for every configuration.
+    pub fn full_car(&self) -> FullCarParams {
+        let [roll, _, pitch] = self.principal_inertia();
+        // The struts lock the wheels' rotation and their motion across the strut to the
+        // chassis: in pitch and roll each wheel turns with it and, hanging h below the centre
+        // of mass, swings with it by h·angle. Both add to the chassis' inertia.
+        let locked =
+            4.0 * (Self::WHEEL_INERTIA + self.corner.m2 * self.cg_above_wheel_centre.powi(2));
+        let corner = |c: Corner| FullCarCorner {
+            shock: ShockParams {
+                m3: self.corner.m3,
+                k1: self.corner.k1,
+                k2: self.corner.k2,
+                preload: self.shock_preload(c),
+            },
+            c1: self.corner.c1,
+            wheel_mass: self.corner.m2,
+            tyre: Tyre {
+                k: self.corner.k3,
+                c: self.corner.c2,
+            },
+        };
+        FullCarParams {
+            sprung_mass: self.sprung_mass,
+            pitch_inertia: pitch + locked,
+            roll_inertia: roll + locked,
+            wheelbase: self.wheelbase,
+            front_track: self.track,
+            rear_track: self.track,
+            cg_to_front_axle: self.cg_to_front(),
+            cg_lateral_offset: 0.0,
+            corners: Corner::ALL.map(corner),
+        }
     }
 
     /// Preload of the main spring of `corner`: everything the tyre carries above the wheel,

@@ -250,6 +250,8 @@ impl CarSim for RaycastCar {
                 },
                 road,
                 tyre_normal: normal,
+                // A ray that finds no road carries nothing; its spring only pushes.
+                in_contact: normal > 0.0,
                 wheel_centre: [centre.x, centre.y, centre.z],
             };
         }

@@ -16,6 +16,9 @@ pub struct CornerSample {
     pub road: f64,
     /// Tyre normal force, compression positive, 0 when the wheel is off the road [N].
     pub tyre_normal: f64,
+    /// Whether the tyre touched the road over the last step. Off the road is this, not a
+    /// normal force ≤ 0: a tyre that pulls (never slack) also has a force ≤ 0 but is on it.
+    pub in_contact: bool,
     /// Wheel centre in the world [m].
     pub wheel_centre: [f64; 3],
 }
@@ -143,7 +146,7 @@ impl CarRecord {
             tr.road.push(cs.road);
             tr.damper.push(s.c1);
             tr.energy.push(f64::NAN);
-            tr.airborne.push(cs.tyre_normal <= 0.0);
+            tr.airborne.push(!cs.in_contact);
             self.tyre_normal[k].push(cs.tyre_normal);
             self.wheels[k].push(cs.wheel_centre);
         }

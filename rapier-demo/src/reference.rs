@@ -4,12 +4,20 @@ use crate::car::{CarParams, Corner};
 use crate::road::TwoTrackRoad;
 use crate::scenario::DamperSetting;
 use crate::DemoError;
+use suspension::full_car::{
+    simulate_full_car, state, FullCarDamper, FullCarModel, FullCarRoads, FullCarState,
+    FullCarTrajectory,
+};
 use suspension::lift_off::{simulate_with_contact, TireContact};
+use suspension::params::GRAVITY;
+use suspension::road::Road;
 use suspension::{ChangingStiffnessModel, RunOptions, SolverKind, Trajectory};
+use suspension::{ExactDiscretization, Outputs};
 
 /// Simulates the quarter car of `corner` (its sprung mass, Table 1 otherwise) on the road under
 /// that wheel, exactly, on the grid `dt` up to `duration`, with the core's slack tyre (the wheel
-/// flies instead of the tyre pulling, like the plugin's tyre).
+/// flies instead of the tyre pulling, like the plugin's tyre). Displacements are from rest over
+/// the road at t = 0, as the rigid car reports them.
 pub fn quarter_car(
     car: &CarParams,
     road: &TwoTrackRoad,
@@ -25,13 +33,177 @@ pub fn quarter_car(
         dt,
         solver: SolverKind::Exact,
     };
-    Ok(simulate_with_contact(
-        &model,
-        &under,
-        &opts,
-        damper.to_core(),
-        TireContact::Slack,
-    )?)
+    let mut traj =
+        simulate_with_contact(&model, &under, &opts, damper.to_core(), TireContact::Slack)?;
+    // From rest over the road at t = 0 (where the car starts and reports from), not over a
+    // flat road at 0: there every body sits at the road's height and no force has changed.
+    let x0 = under.x_left(0.0);
+    for o in &mut traj.outputs {
+        o.z -= x0;
+        o.y -= x0;
+        o.z1 -= x0;
+    }
+    Ok(traj)
+}
+
+/// Simulates the linear full car of `car` ([`CarParams::full_car`]) on `road` (left and right
+/// tracks, the rear a wheelbase later), exactly, on the grid `dt` up to `duration`, with the
+/// damper setting applied at all four corners at the start of every step, as the rigid car
+/// does. Its tyres are linear (they pull): a reference only while no wheel lifts off.
+///
+/// Outputs are deviations from the static equilibrium over the road at t = 0 (the rigid car's
+/// convention: it starts there, and reports from there), not over a flat road at 0.
+///
+/// With the centre of mass at the wheel centres this is the core's `simulate_full_car`. Above
+/// them (`cg_above_wheel_centre` = h ≠ 0) the rigid car has one more linear term the core's
+/// model lacks: the wheels swing with the chassis, so the struts' vertical load
+/// W = (M + Σm3)·g, carried at the wheel centres, tilts with it by h·angle and adds W·h·angle
+/// to the pitch and roll moments (an inverted pendulum; 3.3 % of peak at h = 0.25 m without
+/// it). That term is added here to the core's matrices, and the run is the core's exact
+/// first-order hold on the grid (roads sampled at the nodes: exact for roads linear between
+/// them, as the car's tyres read them).
+pub fn full_car(
+    car: &CarParams,
+    road: &TwoTrackRoad,
+    damper: &DamperSetting,
+    duration: f64,
+    dt: f64,
+) -> Result<FullCarTrajectory, DemoError> {
+    let params = car.full_car();
+    if car.cg_above_wheel_centre != 0.0 {
+        return full_car_with_cg_height(car, road, damper, duration, dt);
+    }
+    let mut traj = {
+        let opts = RunOptions {
+            t_end: duration,
+            dt,
+            solver: SolverKind::Exact,
+        };
+        let setting = damper.clone();
+        let control = FullCarDamper::Callback(Box::new(move |t, _| [setting.value(t); 4]));
+        simulate_full_car(
+            &params,
+            road.left.as_ref(),
+            road.right.as_ref(),
+            road.speed,
+            &opts,
+            control,
+        )?
+    };
+    let model = FullCarModel::new(params).map_err(suspension::SolverError::from)?;
+    let roads = FullCarRoads::new(&params, road.left.as_ref(), road.right.as_ref(), road.speed)
+        .map_err(suspension::SolverError::from)?;
+    let x0 = roads.x_left(0.0);
+    let c1 = [damper.value(0.0); 4];
+    if let Some(eq) = model.equilibrium(&x0) {
+        let rest = model.outputs(&c1, &eq, &x0, &[0.0; 4]);
+        for o in &mut traj.outputs {
+            for (k, c) in o.corners.iter_mut().enumerate() {
+                *c = from_rest(c, &rest.corners[k]);
+            }
+            o.heave -= rest.heave;
+            o.pitch -= rest.pitch;
+            o.roll -= rest.roll;
+        }
+    }
+    Ok(traj)
+}
+
+/// `o` relative to the state at rest `rest` (displacements and static forces; rates as they
+/// are, being zero at rest).
+fn from_rest(o: &Outputs, rest: &Outputs) -> Outputs {
+    Outputs {
+        z: o.z - rest.z,
+        y: o.y - rest.y,
+        z1: o.z1 - rest.z1,
+        travel: o.travel - rest.travel,
+        damper_force: o.damper_force - rest.damper_force,
+        spring1_force: o.spring1_force - rest.spring1_force,
+        spring2_force: o.spring2_force - rest.spring2_force,
+        tire_force: o.tire_force - rest.tire_force,
+        ..*o
+    }
+}
+
+/// The full car with the pendulum term of a centre of mass `h` above the wheel centres (see
+/// [`full_car`]), from static equilibrium over the road at t = 0, on the grid.
+fn full_car_with_cg_height(
+    car: &CarParams,
+    road: &TwoTrackRoad,
+    damper: &DamperSetting,
+    duration: f64,
+    dt: f64,
+) -> Result<FullCarTrajectory, DemoError> {
+    let params = car.full_car();
+    let model = FullCarModel::new(params).map_err(suspension::SolverError::from)?;
+    let roads = FullCarRoads::new(&params, road.left.as_ref(), road.right.as_ref(), road.speed)
+        .map_err(suspension::SolverError::from)?;
+    let tilt = (car.sprung_mass + 4.0 * car.corner.m3) * GRAVITY * car.cg_above_wheel_centre;
+    let linear = |c1: f64| -> Result<_, DemoError> {
+        let mut lin = model.linear_model(&[c1; 4]);
+        lin.a[(state::PITCH_DOT, state::PITCH)] += tilt / params.pitch_inertia;
+        lin.a[(state::ROLL_DOT, state::ROLL)] += tilt / params.roll_inertia;
+        let d = ExactDiscretization::new(&lin.a, &lin.shifted_input(), dt)?;
+        Ok((lin, d))
+    };
+    let steps = (duration / dt).round() as usize;
+    let mut c1 = damper.value(0.0);
+    let (mut lin, mut d) = linear(c1)?;
+    // From rest on the road at t = 0: the car's motion is its response to the road's change
+    // since then (with the pendulum term, rest over a warped road is not the core's
+    // equilibrium; the rigid car starts level there, its tyres' design heights on that road).
+    let x0 = roads.x_left(0.0);
+    // The core's input vector type, without naming its linear-algebra crate.
+    let zero = lin.e.tr_mul(&FullCarState::zeros());
+    let relative = |t: f64| {
+        let x = roads.x(t);
+        let mut u = zero;
+        for i in 0..4 {
+            u[i] = x[i] - x0[i];
+        }
+        u
+    };
+    let mut u = relative(0.0);
+    let mut q = lin.shifted_state(&FullCarState::zeros(), &zero);
+    let mut traj = FullCarTrajectory::default();
+    for k in 0..=steps {
+        // On the grid: time is n·dt, never a running sum.
+        let t = k as f64 * dt;
+        let s = lin.physical_state(&q, &u);
+        traj.time.push(t);
+        traj.outputs
+            .push(model.outputs(&[c1; 4], &s, &u.into(), &roads.x_dot(t)));
+        traj.roads.push(roads.x(t));
+        traj.dampers.push([c1; 4]);
+        if k == steps {
+            break;
+        }
+        let next = damper.value(t);
+        if next != c1 {
+            c1 = next;
+            (lin, d) = linear(c1)?;
+            q = lin.shifted_state(&s, &u);
+        }
+        let u1 = relative(t + dt);
+        q = d.step_inputs(&q, &u, &u1);
+        u = u1;
+    }
+    Ok(traj)
+}
+
+/// The full car's corner `corner` as a quarter-car [`Trajectory`] (the core's outputs of that
+/// corner, the road under it, its damper), so that the same metrics and error measures apply.
+pub fn full_car_corner(traj: &FullCarTrajectory, corner: Corner) -> Trajectory {
+    let k = corner.index();
+    let n = traj.time.len();
+    Trajectory {
+        time: traj.time.clone(),
+        outputs: traj.outputs.iter().map(|o| o.corners[k]).collect(),
+        road: traj.roads.iter().map(|r| r[k]).collect(),
+        damper: traj.dampers.iter().map(|d| d[k]).collect(),
+        energy: vec![f64::NAN; n],
+        airborne: vec![false; n],
+    }
 }
 
 /// RMS of the difference between `a` and `b` over their common samples.

@@ -21,7 +21,8 @@ pub struct CornerMetrics {
     pub ride: RideMetrics,
     /// Static tyre load used for the ratios [N].
     pub static_load: f64,
-    /// Whether the tyre lost contact (normal force 0) at any sample.
+    /// Whether the tyre lost contact (the tyre's own contact flag, not its force) at any
+    /// sample.
     pub wheel_left_road: bool,
     /// Time spent off the road [s].
     pub time_off_road: f64,
@@ -79,7 +80,7 @@ pub fn car_metrics(
         let tr = rec.corner(c);
         let load = static_load(c);
         let normal = &rec.tyre_normal[c.index()];
-        let off = normal.iter().filter(|n| **n <= 0.0).count();
+        let off = tr.airborne.iter().filter(|a| **a).count();
         let min = normal.iter().copied().fold(f64::INFINITY, f64::min);
         let max = normal.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         corners.insert(

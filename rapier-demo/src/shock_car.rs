@@ -123,7 +123,7 @@ pub struct ShockCar {
 impl ShockCar {
     /// Wheel's own rotational inertia about each axis [kg·m²]: the wheels do not spin here
     /// (the strut locks their rotation to the chassis), so this only adds to the chassis'.
-    pub const WHEEL_INERTIA: f64 = 0.05;
+    pub const WHEEL_INERTIA: f64 = CarParams::WHEEL_INERTIA;
 
     /// The car at rest at its design height, moving at the road's speed, shocks computed by
     /// `backend`, damper set by `damper`.
@@ -344,6 +344,7 @@ impl CarSim for ShockCar {
                 },
                 road: tyre.road,
                 tyre_normal: tyre.force,
+                in_contact: tyre.in_contact,
                 wheel_centre: [centre.x, centre.y, centre.z],
             };
         }
