@@ -82,6 +82,7 @@ impl ChangingStiffnessModel {
 
     /// The shock element of this quarter car (Table 1's m3, k1, k2; no preload: states are
     /// deviations from static equilibrium).
+    #[inline]
     pub fn shock(&self) -> ShockParams {
         let p = &self.params;
         ShockParams {
@@ -93,6 +94,7 @@ impl ChangingStiffnessModel {
     }
 
     /// The tyre (k3, c2).
+    #[inline]
     pub fn tyre(&self) -> Tyre {
         Tyre {
             k: self.params.k3,
@@ -130,6 +132,7 @@ impl QuarterCarModel<6> for ChangingStiffnessModel {
         LinearModel { a, b, e }
     }
 
+    #[inline]
     fn outputs(&self, c1: f64, s: &SVector<f64, 6>, x: f64, x_dot: f64) -> Outputs {
         let local: [f64; 6] = std::array::from_fn(|i| s[i]);
         let forms = self.shock().forms(c1);
@@ -157,6 +160,7 @@ impl QuarterCarModel<6> for ChangingStiffnessModel {
         self.params.c1
     }
 
+    #[inline]
     fn energy(&self, s: &SVector<f64, 6>, x: f64) -> f64 {
         use cs_state::*;
         let p = &self.params;
@@ -204,6 +208,7 @@ impl PassiveModel {
     }
 
     /// The passive strut (spring ks, damper `c4`).
+    #[inline]
     pub fn strut(&self, c4: f64) -> StrutForms {
         PassiveStrut {
             k: self.params.ks,
@@ -213,6 +218,7 @@ impl PassiveModel {
     }
 
     /// The tyre (k5, c_tire).
+    #[inline]
     pub fn tyre(&self) -> Tyre {
         Tyre {
             k: self.params.k5,
@@ -253,6 +259,7 @@ impl QuarterCarModel<4> for PassiveModel {
         LinearModel { a, b, e }
     }
 
+    #[inline]
     fn outputs(&self, c4: f64, s: &SVector<f64, 4>, x: f64, x_dot: f64) -> Outputs {
         let (z, z_dot, y, y_dot) = (s[0], s[1], s[2], s[3]);
         let local = [z, z_dot, 0.0, 0.0, y, y_dot];
@@ -281,6 +288,7 @@ impl QuarterCarModel<4> for PassiveModel {
         self.params.c4
     }
 
+    #[inline]
     fn energy(&self, s: &SVector<f64, 4>, x: f64) -> f64 {
         let p = &self.params;
         let local = [s[0], s[1], 0.0, 0.0, s[2], s[3]];

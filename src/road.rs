@@ -63,6 +63,12 @@ impl GridStep {
     /// The step [t0, t1] over `road`.
     pub fn new(road: &dyn Road, t0: f64, t1: f64) -> Self {
         let tol = Self::SNAP * (t1 - t0);
+        Self::from_near(road.breakpoints(t0 - tol, t1 + tol), t0, t1)
+    }
+
+    /// The step [t0, t1] given the road's breakpoints in (t0 − tol, t1 + tol), tol =
+    /// [`Self::SNAP`]·(t1 − t0), in increasing order.
+    fn from_near(near: impl IntoIterator<Item = f64>, t0: f64, t1: f64) -> Self {
         let mut step = Self {
             start: t0,
             end: t1,
@@ -70,10 +76,19 @@ impl GridStep {
             end_is_breakpoint: false,
             end_sample: t1,
         };
-        let near = road.breakpoints(t0 - tol, t1 + tol);
-        if near.is_empty() {
-            return step;
-        }
+        step.fill(near, t0, t1);
+        step
+    }
+
+    /// Makes this the step [t0, t1] (see [`Self::from_near`]), reusing its storage.
+    fn fill(&mut self, near: impl IntoIterator<Item = f64>, t0: f64, t1: f64) {
+        let tol = Self::SNAP * (t1 - t0);
+        self.start = t0;
+        self.end = t1;
+        self.cuts.clear();
+        self.end_is_breakpoint = false;
+        self.end_sample = t1;
+        let step = self;
         for b in near {
             if (b - t0).abs() <= tol {
                 step.start = b;
@@ -85,7 +100,73 @@ impl GridStep {
                 step.cuts.push(b);
             }
         }
-        step
+    }
+}
+
+/// The steps [n·h, (n + 1)·h], n = 0, 1, …, of a run's grid over a road, as [`GridStep`]s.
+///
+/// The same steps as [`GridStep::new`] gives one by one, but the road's breakpoints are fetched
+/// for [`Self::BLOCK`] steps at a time, so a step without a breakpoint near it costs a comparison
+/// instead of a (virtual, possibly allocating) call, and the step is built in place.
+pub struct GridSteps<'a> {
+    road: &'a dyn Road,
+    h: f64,
+    steps: usize,
+    next: usize,
+    /// Breakpoints of the current block, increasing; `cursor` is the first not yet passed.
+    block: Vec<f64>,
+    cursor: usize,
+    /// First step after the current block.
+    block_end: usize,
+    current: GridStep,
+}
+
+impl<'a> GridSteps<'a> {
+    /// Steps fetched together.
+    pub const BLOCK: usize = 1024;
+
+    /// The first `steps` steps of length `h` from t = 0 over `road`.
+    pub fn new(road: &'a dyn Road, h: f64, steps: usize) -> Self {
+        Self {
+            road,
+            h,
+            steps,
+            next: 0,
+            block: Vec::new(),
+            cursor: 0,
+            block_end: 0,
+            current: GridStep::from_near([], 0.0, h),
+        }
+    }
+
+    /// The next step: (t0, t1, the step), or `None` after the last.
+    #[allow(clippy::should_implement_trait)] // lends the step: not an `Iterator`
+    pub fn next(&mut self) -> Option<(f64, f64, &GridStep)> {
+        if self.next >= self.steps {
+            return None;
+        }
+        let k = self.next;
+        let (t0, t1) = (k as f64 * self.h, (k + 1) as f64 * self.h);
+        if k >= self.block_end {
+            self.block_end = (k + Self::BLOCK).min(self.steps);
+            // Twice a step's tolerance: the steps' own lengths differ from h by rounding.
+            let margin = 2.0 * GridStep::SNAP * self.h;
+            let end = self.block_end as f64 * self.h;
+            self.block = self.road.breakpoints(t0 - margin, end + margin);
+            self.block.sort_by(f64::total_cmp);
+            self.cursor = 0;
+        }
+        self.next += 1;
+        let tol = GridStep::SNAP * (t1 - t0);
+        while self.cursor < self.block.len() && self.block[self.cursor] <= t0 - tol {
+            self.cursor += 1;
+        }
+        let near = self.block[self.cursor..]
+            .iter()
+            .copied()
+            .take_while(|b| *b < t1 + tol);
+        self.current.fill(near, t0, t1);
+        Some((t0, t1, &self.current))
     }
 }
 

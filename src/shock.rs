@@ -145,6 +145,7 @@ impl<const L: usize> LinkElement<L> {
         f
     }
 
+    #[inline]
     fn force(&self, signs: &[f64; L], s: &[f64; 6]) -> f64 {
         let mut f = 0.0;
         for (link, sign) in self.links.iter().zip(signs) {
@@ -171,6 +172,7 @@ impl<const L: usize> LinkElement<L> {
     }
 
     /// Force on the chassis mount at `s`.
+    #[inline]
     pub fn chassis_force(&self, s: &[f64; 6]) -> f64 {
         self.force(&self.on_chassis, s)
     }
@@ -207,6 +209,7 @@ pub type ShockForms = LinkElement<3>;
 impl ShockParams {
     /// The element's equations with damper `c1` (preload excluded: deviations from the design
     /// position).
+    #[inline]
     pub fn forms(&self, c1: f64) -> ShockForms {
         use corner::*;
         LinkElement {
@@ -250,6 +253,7 @@ pub type StrutForms = LinkElement<2>;
 
 impl PassiveStrut {
     /// Its forces as links.
+    #[inline]
     pub fn forms(&self) -> StrutForms {
         use corner::*;
         LinkElement {

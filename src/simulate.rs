@@ -2,7 +2,7 @@
 
 use crate::models::QuarterCarModel;
 use crate::outputs::{Outputs, OUTPUT_NAMES};
-use crate::road::Road;
+use crate::road::{GridSteps, Road};
 use crate::solver::{QuarterCarSolver, SolverError, SolverKind};
 use std::io::Write;
 
@@ -152,24 +152,28 @@ pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
     traj.reserve(steps + 1);
     let record = |traj: &mut Trajectory, s: &QuarterCarSolver<M, N>, t: f64| {
         traj.time.push(t);
-        traj.outputs.push(s.outputs());
+        let (outputs, energy) = s.outputs_and_energy();
+        traj.outputs.push(outputs);
         traj.road.push(s.road());
         traj.damper.push(s.damper());
-        traj.energy.push(s.energy());
+        traj.energy.push(energy);
         traj.airborne.push(false);
     };
     record(&mut traj, &solver, 0.0);
     let every = (steps / 100).max(1);
-    for k in 0..steps {
-        let t = k as f64 * opts.dt;
-        let out = *traj.outputs.last().expect("recorded");
-        solver.set_damper(damper.value(t, &out))?;
-        let t1 = (k + 1) as f64 * opts.dt;
-        solver.advance_grid(road, t, t1, opts.dt)?;
+    let mut grid_steps = GridSteps::new(road, opts.dt, steps);
+    let mut k = 0;
+    while let Some((t, t1, grid)) = grid_steps.next() {
+        if !matches!(damper, DamperControl::Constant(_)) {
+            let out = *traj.outputs.last().expect("recorded");
+            solver.set_damper(damper.value(t, &out))?;
+        }
+        solver.advance_grid_step(road, t, t1, opts.dt, grid)?;
         record(&mut traj, &solver, t1);
+        k += 1;
         if let Some(p) = progress.as_deref_mut() {
-            if (k + 1) % every == 0 {
-                p((k + 1) as f64 / steps as f64);
+            if k % every == 0 {
+                p(k as f64 / steps as f64);
             }
         }
     }

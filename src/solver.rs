@@ -103,6 +103,7 @@ pub struct QuarterCarSolver<M, const N: usize> {
 }
 
 /// Checks a damper coefficient against [`Quantity::Damping`].
+#[inline]
 pub fn check_damper(damper: f64) -> Result<(), SolverError> {
     if Quantity::Damping.contains(damper) {
         Ok(())
@@ -114,6 +115,7 @@ pub fn check_damper(damper: f64) -> Result<(), SolverError> {
 /// Checks a step the solver is asked to take: positive, finite and at most
 /// [`Quantity::Step`]'s maximum. (Pieces of a step split at a road breakpoint may be shorter
 /// than a run's smallest `dt`.)
+#[inline]
 pub fn check_step(h: f64) -> Result<(), SolverError> {
     if h.is_finite() && h > 0.0 && h <= Quantity::Step.bounds().1 {
         Ok(())
@@ -123,6 +125,7 @@ pub fn check_step(h: f64) -> Result<(), SolverError> {
 }
 
 /// Checks a road value against [`Quantity::Displacement`] and [`Quantity::Velocity`].
+#[inline]
 pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
     if Quantity::Displacement.contains(x) && Quantity::Velocity.contains(x_dot) {
         Ok(())
@@ -280,10 +283,12 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
 
     /// Takes `q` as the new shifted state at time `t` if it is finite within the displacement
     /// domain (a state beyond it can only come from a diverging or absurd run).
+    #[inline]
     fn accept(&mut self, q: SVector<f64, N>, t: f64) -> Result<(), SolverError> {
         let (lo, hi) = Quantity::Displacement.bounds();
         let bound = hi.max(-lo) * 1e3;
-        if !q.iter().all(|v| v.is_finite() && v.abs() <= bound) {
+        // `abs() <= bound` is false for NaN and ±∞ too; no early exit (branch-free).
+        if !q.iter().fold(true, |ok, v| ok & (v.abs() <= bound)) {
             return Err(SolverError::NonFinite(t));
         }
         self.q = q;
@@ -310,12 +315,46 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         t1: f64,
         h: f64,
     ) -> Result<(), SolverError> {
+        self.advance_grid_step(road, t0, t1, h, &GridStep::new(road, t0, t1))
+    }
+
+    /// [`Self::advance_grid`] with the step's breakpoints already found (`grid` is the
+    /// [`GridStep`] of [`t0`, `t1`] over `road`, e.g. from [`crate::road::GridSteps`]).
+    pub fn advance_grid_step(
+        &mut self,
+        road: &dyn Road,
+        t0: f64,
+        t1: f64,
+        h: f64,
+        grid: &GridStep,
+    ) -> Result<(), SolverError> {
         check_step(h)?;
         if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
             return Err(SolverError::InvalidStep(t1 - t0));
         }
+        if self.kind == SolverKind::Exact
+            && grid.cuts.is_empty()
+            && self.road_at == Some(grid.start)
+            && grid.end == t1
+            && !grid.end_is_breakpoint
+        {
+            // The common step (smooth road, started where the last one ended): the general
+            // path below computes the same bits, with one road read and no rollback copy.
+            let (x_b, x_dot_b) = road.x_and_x_dot(t1);
+            check_road(x_b, x_dot_b)?;
+            let d = self
+                .cache
+                .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde)?;
+            let q = d.step(&self.q, self.x, x_b);
+            self.accept(q, self.time + h)?;
+            self.time = t1;
+            self.x = x_b;
+            self.x_dot = x_dot_b;
+            self.road_at = Some(t1);
+            return Ok(());
+        }
         let before = self.snapshot();
-        let r = self.advance_pieces(road, &GridStep::new(road, t0, t1), t1, h);
+        let r = self.advance_pieces(road, grid, t1, h);
         if r.is_err() {
             // Pieces already taken are undone: a refused step changes nothing.
             self.restore(&before)?;
@@ -395,6 +434,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     }
 
     /// Physical state s (deviations from static equilibrium).
+    #[inline]
     pub fn state(&self) -> SVector<f64, N> {
         self.linear.physical_state(&self.q, self.x)
     }
@@ -405,14 +445,26 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     }
 
     /// The outputs now.
+    #[inline]
     pub fn outputs(&self) -> Outputs {
         self.model
             .outputs(self.damper, &self.state(), self.x, self.x_dot)
     }
 
     /// Total mechanical energy now [J].
+    #[inline]
     pub fn energy(&self) -> f64 {
         self.model.energy(&self.state(), self.x)
+    }
+
+    /// [`Self::outputs`] and [`Self::energy`] together (the physical state computed once).
+    #[inline]
+    pub fn outputs_and_energy(&self) -> (Outputs, f64) {
+        let s = self.state();
+        (
+            self.model.outputs(self.damper, &s, self.x, self.x_dot),
+            self.model.energy(&s, self.x),
+        )
     }
 
     /// Everything needed to resume from here.
@@ -432,9 +484,11 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         if !(snap.time.is_finite() && snap.x.is_finite() && snap.q.iter().all(|v| v.is_finite())) {
             return Err(SolverError::InvalidRoad(snap.x, snap.x_dot));
         }
-        self.damper = snap.damper;
-        self.linear = self.model.linear_model(snap.damper);
-        self.b_tilde = self.linear.shifted_input();
+        if snap.damper.to_bits() != self.damper.to_bits() {
+            self.damper = snap.damper;
+            self.linear = self.model.linear_model(snap.damper);
+            self.b_tilde = self.linear.shifted_input();
+        }
         self.q = snap.q;
         self.x = snap.x;
         self.x_dot = snap.x_dot;

@@ -26,11 +26,13 @@ impl<const N: usize> LinearModel<N> {
     }
 
     /// The physical state s = q + e·x from the shifted state q.
+    #[inline]
     pub fn physical_state(&self, q: &SVector<f64, N>, x: f64) -> SVector<f64, N> {
         q + self.e * x
     }
 
     /// The shifted state q = s − e·x from the physical state s.
+    #[inline]
     pub fn shifted_state(&self, s: &SVector<f64, N>, x: f64) -> SVector<f64, N> {
         s - self.e * x
     }

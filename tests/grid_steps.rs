@@ -1,0 +1,139 @@
+//! The fixed-grid hot path (`GridSteps`, the unsplit-step fast path of
+//! `QuarterCarSolver::advance_grid_step`) against the step-by-step path it replaces: the same
+//! steps and the same bits, on roads with breakpoints on, near and between the grid nodes.
+
+use suspension::road::{Bump, GridStep, GridSteps, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
+use suspension::solver::QuarterCarSolver;
+use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+
+const C1: f64 = 2239.2128;
+
+/// Roads whose breakpoints fall on grid nodes, a few ulps off them, and strictly inside steps.
+fn roads() -> Vec<Box<dyn Road>> {
+    // Kinks at 1 ms (on the 1 ms grid, written with other rounding: 0.1 * 3 ≠ 0.3), plus kinks
+    // at 0.25 ms and 0.7 ms offsets inside steps, and a jump.
+    let mut times = Vec::new();
+    let mut values = Vec::new();
+    for i in 0..400 {
+        let t = i as f64 * 0.1 * 1e-2;
+        times.push(t);
+        values.push(0.01 * ((i % 7) as f64 - 3.0) / 3.0);
+        times.push(t + 2.5e-4);
+        values.push(0.004 * ((i % 5) as f64 - 2.0));
+        times.push(t + 7e-4);
+        values.push(0.002 * ((i % 3) as f64 - 1.0));
+    }
+    let csv = SampledRoad::new(times, values, "kinks").expect("valid road");
+    vec![
+        Box::new(Step::default()),
+        Box::new(Step {
+            amplitude: 0.02,
+            time: 0.5,
+        }),
+        Box::new(Step {
+            amplitude: -0.01,
+            time: 0.000_250_3,
+        }),
+        Box::new(Sine {
+            amplitude: 0.01,
+            frequency: 5.0,
+        }),
+        Box::new(Bump::default()),
+        Box::new(IsoRoad::new(IsoClass::C, 20.0, 3)),
+        Box::new(csv),
+    ]
+}
+
+#[test]
+fn grid_steps_are_the_steps_grid_step_gives() {
+    for h in [1e-3, 1.0 / 60.0, 2.5e-4, 7.3e-4] {
+        for road in roads() {
+            let steps = (3.9 / h) as usize;
+            let mut grid = GridSteps::new(road.as_ref(), h, steps);
+            let mut k = 0;
+            while let Some((t0, t1, step)) = grid.next() {
+                assert_eq!(t0.to_bits(), (k as f64 * h).to_bits());
+                assert_eq!(t1.to_bits(), ((k + 1) as f64 * h).to_bits());
+                let want = GridStep::new(road.as_ref(), t0, t1);
+                assert_eq!(*step, want, "{} h = {h}, step {k}", road.describe());
+                k += 1;
+            }
+            assert_eq!(k, steps, "{}: every step", road.describe());
+        }
+    }
+}
+
+/// A solver driven with `advance_grid`, its road memory cleared before every step (a restore
+/// does that), takes the general, rollback-safe path every step; `simulate` takes the fast path
+/// wherever it can. Their states must agree bit for bit.
+#[test]
+fn fast_path_is_bit_identical_to_the_general_path() {
+    let model = ChangingStiffnessModel::default();
+    for kind in [SolverKind::Exact, SolverKind::ExactCubic] {
+        for h in [1e-3, 1.0 / 60.0] {
+            for road in roads() {
+                let road = road.as_ref();
+                let steps = (3.0 / h) as usize;
+                let opts = RunOptions {
+                    t_end: steps as f64 * h,
+                    dt: h,
+                    solver: kind,
+                };
+                let fast = simulate(&model, road, &opts, DamperControl::Constant(C1), None)
+                    .expect("run");
+                let mut s = QuarterCarSolver::new(model, C1, kind).expect("solver");
+                s.settle_on(road.x_left(0.0)).expect("settle");
+                s.set_road(road.x(0.0), road.x_dot(0.0)).expect("road");
+                for k in 0..steps {
+                    let snap = s.snapshot();
+                    s.restore(&snap).expect("restore");
+                    let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+                    s.advance_grid(road, t0, t1, h).expect("step");
+                    let got = s.outputs().values();
+                    let want = fast.outputs[k + 1].values();
+                    for (i, (a, b)) in got.iter().zip(want).enumerate() {
+                        assert_eq!(
+                            a.to_bits(),
+                            b.to_bits(),
+                            "{} {kind:?} h = {h}: output {i} at step {k}: {a} vs {b}",
+                            road.describe()
+                        );
+                    }
+                    assert_eq!(s.time().to_bits(), fast.time[k + 1].to_bits());
+                }
+            }
+        }
+    }
+}
+
+/// A refused step on the fast path changes nothing (a road value outside the domain at t1).
+#[test]
+fn refused_fast_step_changes_nothing() {
+    struct Cliff;
+    impl Road for Cliff {
+        fn x(&self, t: f64) -> f64 {
+            if t > 0.0105 {
+                f64::NAN
+            } else {
+                0.01 * t
+            }
+        }
+        fn x_dot(&self, _t: f64) -> f64 {
+            0.01
+        }
+        fn describe(&self) -> String {
+            "cliff".into()
+        }
+    }
+    let model = ChangingStiffnessModel::default();
+    let mut s = QuarterCarSolver::new(model, C1, SolverKind::Exact).expect("solver");
+    let h = 1e-3;
+    for k in 0..10 {
+        s.advance_grid(&Cliff, k as f64 * h, (k + 1) as f64 * h, h)
+            .expect("step before the cliff");
+    }
+    let before = s.snapshot();
+    let err = s.advance_grid(&Cliff, 10.0 * h, 11.0 * h, h);
+    assert!(err.is_err(), "NaN road refused");
+    assert_eq!(s.snapshot(), before, "refused step left the solver as it was");
+}
