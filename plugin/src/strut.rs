@@ -22,6 +22,10 @@ use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use suspension::shock::{MountMotion, ShockOutputs};
 
+/// Stiffness number h·|∂f_wheel/∂v_w|/m up to which the step resolves the element well
+/// enough for its velocities to be extrapolated to the step's end (Table 1: 0.2 at 1 ms).
+const RESOLVED: f64 = 0.25;
+
 /// Relative damping below which the motor is not used (the whole force is then explicit).
 const MIN_MOTOR_DAMPING: f64 = 1e-9;
 
@@ -94,6 +98,8 @@ pub struct Strut {
     /// The shock's outputs just before a change of c1 (the step's force is then the mean of
     /// the old and new damper's, see [`Strut::prepare`]).
     switched_from: Option<ShockOutputs>,
+    /// Whether the last step resolved the element (stiffness number ≤ [`RESOLVED`]).
+    resolved: bool,
 }
 
 impl Strut {
@@ -152,6 +158,7 @@ impl Strut {
             last_axis: m.axis,
             frame_velocity: 0.0,
             switched_from: None,
+            resolved: false,
         })
     }
 
@@ -248,8 +255,10 @@ impl Strut {
             }
         };
         let mass = reduced_mass(bodies, self.geometry.chassis, self.geometry.wheel);
+        let n = mass.map_or(f64::INFINITY, |m| h * (-jacobian[1][1]) / m);
+        self.resolved = n <= RESOLVED;
         let theta = match mass {
-            Some(m) => implicitness(h * (-jacobian[1][1]) / m),
+            Some(_) => implicitness(n),
             None => 0.5,
         };
         if !fresh {
@@ -317,13 +326,14 @@ impl Strut {
         self.last_anchor_c = m.anchor_c;
         let travel = self.design_s - m.s;
         let mut v = [m.v_c - self.frame_velocity, m.v_w - self.frame_velocity];
-        if self.theta == 0.0 {
+        if self.resolved {
             // Rapier's velocities after a step belong to its middle (symplectic Euler moves
             // the positions by h·v'). Fed as end-of-step values, the damper would integrate
             // the wheel's motion half a step late and the k2–c1 branch keep that lag as a
             // spring force (0.4 % of peak after a c1 switch at 1 ms). Extrapolated to the
             // step's end, (3·v' − v)/2, the hold's displacement over a step is h·v' to second
-            // order. Only where the step resolves the element (explicit strut).
+            // order. Only where the step resolves the element well (the extrapolation amplifies
+            // what it does not resolve: 8 Hz at 1/60 s went from 11 % to 24 % of peak).
             let p = self.response.predicted;
             v = [1.5 * v[0] - 0.5 * p[0], 1.5 * v[1] - 0.5 * p[1]];
         }

@@ -335,3 +335,111 @@ fn stable_at_sixty_hertz_on_every_scenario() {
     let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// The coupled car against the linear full car (the reference for every configuration): 60 %
+/// front, pitch index 0.8, roll index 1.2, CG 0.2 m above the wheel centres or at them, two
+/// different tracks starting 1 cm and 0.5 cm up (references from rest over x(0)), c1 switched
+/// 2239 → 330 → 1700 N·s/m. Worst corner z RMS error, % of peak (measured, this build):
+/// CG at the wheels 0.210 / 0.065 / 0.022 at 1 / 0.5 / 0.25 ms; CG 0.2 m up 0.207 / 0.060 /
+/// 0.017. Bounds ≈ 1.5× those.
+#[test]
+fn coupled_car_matches_the_full_car() {
+    use rapier_demo::car::CarParams;
+    use rapier_demo::reference::{full_car, full_car_corner, z_error_percent_of_peak};
+    use rapier_demo::road::TwoTrackRoad;
+    use std::sync::Arc;
+    use suspension::road::{Bump, Road};
+    #[derive(Clone)]
+    struct Raised(Bump, f64);
+    impl Road for Raised {
+        fn x(&self, t: f64) -> f64 {
+            self.1 + self.0.x(t)
+        }
+        fn x_dot(&self, t: f64) -> f64 {
+            self.0.x_dot(t)
+        }
+        fn describe(&self) -> String {
+            "raised bump".into()
+        }
+    }
+    let speed = 10.0;
+    let bump = |height, length, start| Bump {
+        height,
+        length,
+        speed,
+        start,
+    };
+    let road = TwoTrackRoad {
+        left: Arc::new(Raised(bump(0.005, 0.5, 0.2), 0.01)),
+        right: Arc::new(Raised(bump(0.004, 1.0, 0.3), 0.005)),
+        speed,
+    };
+    let damper = DamperSetting::Schedule(vec![(0.0, 2239.2128), (0.6, 330.0), (1.2, 1700.0)]);
+    let mut failures = Vec::new();
+    for (cg, bounds) in [(0.0, [0.32, 0.10, 0.033]), (0.2, [0.31, 0.09, 0.026])] {
+        let car = CarParams {
+            front_fraction: 0.6,
+            pitch_index: 0.8,
+            roll_index: 1.2,
+            cg_above_wheel_centre: cg,
+            ..CarParams::decoupled()
+        };
+        for (dt, bound) in [1e-3, 5e-4, 2.5e-4].into_iter().zip(bounds) {
+            let options = ShockCarOptions {
+                dt,
+                ..ShockCarOptions::default()
+            };
+            let mut sim =
+                ShockCar::new(car, road.clone(), damper.clone(), &Backend::Native, options)
+                    .unwrap();
+            let rec = run(&mut sim, 3.0).unwrap();
+            let reference = full_car(&car, &road, &damper, 3.0, dt).unwrap();
+            for c in Corner::ALL {
+                let tyre = &rec.tyre_normal[c.index()];
+                assert!(tyre.iter().all(|n| *n > 0.0), "a wheel lifted off");
+                let err = z_error_percent_of_peak(rec.corner(c), &full_car_corner(&reference, c))
+                    .unwrap();
+                println!("CG {cg} m, dt {dt}: {} {err:.4} % of peak", c.name());
+                if err > bound {
+                    failures.push(format!(
+                        "CG {cg}, dt {dt}, {}: {err:.4} % > {bound}",
+                        c.name()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// With the slack tyre the tyre force (compression) never goes below zero, on the 5 cm bumps
+/// that fling the wheels (measured minimum: 0 N, wheels off the road), and a wheel counts as
+/// off the road only from the tyre's contact flag.
+#[test]
+fn slack_tyre_never_pulls() {
+    for kind in [ScenarioKind::BumpBoth, ScenarioKind::BumpOne] {
+        let out = outcome(ScenarioSpec::new(kind), 1e-3);
+        for c in Corner::ALL {
+            let m = &out.metrics.shock_car.corners[c.name()];
+            let min = out.ours.tyre_normal[c.index()]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            println!("{} {}: min tyre force {min:.3} N", kind.name(), c.name());
+            assert!(
+                min >= 0.0,
+                "{} {}: tyre pulled {min} N",
+                kind.name(),
+                c.name()
+            );
+            if c.is_left() || kind == ScenarioKind::BumpBoth {
+                assert!(
+                    m.wheel_left_road,
+                    "{} {}: should fly",
+                    kind.name(),
+                    c.name()
+                );
+            }
+        }
+    }
+}
