@@ -400,3 +400,204 @@ fn each_model_restores_its_own_states_and_refuses_the_other_models() {
         f.assert_error(&format!("serialized state is of another model, not {id}"));
     }
 }
+
+#[test]
+fn more_instances_than_one_chunk_of_slots_live_side_by_side() {
+    // In a fresh process, so that the instance table starts empty (the other tests of this
+    // binary instantiate and free on other threads).
+    let out = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--ignored",
+            "--exact",
+            "instance_table_from_empty",
+            "--test-threads=1",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && text.contains("1 passed"),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+#[ignore = "run in a fresh process by more_instances_than_one_chunk_of_slots_live_side_by_side"]
+fn instance_table_from_empty() {
+    // The instance table grows by chunks of 64 slots: 150 live instances span three chunks.
+    let api = Fmi2::load();
+    let fmus: Vec<Fmu> = (0..150).map(|_| Fmu::quarter_car(&api)).collect();
+    let mut handles: Vec<usize> = fmus.iter().map(|f| f.c as usize).collect();
+    handles.sort_unstable();
+    handles.dedup();
+    assert_eq!(handles.len(), fmus.len(), "every handle is distinct");
+    // Each one holds its own value (c1 = 1000 + i, inside the Damping domain [0, 1e6]).
+    for (i, f) in fmus.iter().enumerate() {
+        assert_eq!(f.setup(0.0, None), OK);
+        assert_eq!(f.enter(), OK);
+        assert_eq!(f.set(&[quarter_car::VR_C1], &[1000.0 + i as f64]), OK);
+    }
+    for (i, f) in fmus.iter().enumerate() {
+        assert_eq!(f.get(&[quarter_car::VR_C1]), (OK, vec![1000.0 + i as f64]));
+    }
+    // Freed, every handle is refused; new instances reuse the slots with new handles.
+    let old: Vec<*mut c_void> = fmus.iter().map(|f| f.c).collect();
+    drop(fmus);
+    for &c in &old {
+        let mut v = [0.0];
+        let s = unsafe { (api.fmi2GetReal)(c, [1u32].as_ptr(), 1, v.as_mut_ptr()) };
+        assert_eq!(s, ERR);
+    }
+    let again: Vec<Fmu> = (0..150).map(|_| Fmu::shock(&api)).collect();
+    for f in &again {
+        assert!(!old.contains(&f.c));
+        f.init();
+    }
+}
+
+#[test]
+fn state_handles_carry_their_tag_and_a_handle_without_it_is_refused() {
+    let api = Fmi2::load();
+    let f = Fmu::shock(&api);
+    f.init();
+    let mut st: *mut c_void = std::ptr::null_mut();
+    assert_eq!(unsafe { (api.fmi2GetFMUstate)(f.c, &mut st) }, OK);
+    let k = st as usize as u64;
+    // exports.rs: the high 16 bits of every FMU-state handle are "ST".
+    assert_eq!(k >> 48, 0x5354, "{k:#x}");
+    let untagged = (k & ((1 << 48) - 1)) as usize as *mut c_void;
+    f.errors();
+    assert_eq!(unsafe { (api.fmi2SetFMUstate)(f.c, untagged) }, ERR);
+    f.assert_error("not a live state");
+    let mut n = 0usize;
+    assert_eq!(
+        unsafe { (api.fmi2SerializedFMUstateSize)(f.c, untagged, &mut n) },
+        ERR
+    );
+    assert_eq!(unsafe { (api.fmi2SetFMUstate)(f.c, st) }, OK);
+    assert_eq!(unsafe { (api.fmi2FreeFMUstate)(f.c, &mut st) }, OK);
+}
+
+#[test]
+fn an_array_of_exactly_max_array_elements_is_plausible() {
+    // exports.rs: lengths above MAX_ARRAY = 2^24 are refused as implausible; 2^24 itself is
+    // accepted (the Integer functions then refuse the first value reference as unknown, without
+    // reading the value array).
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let n = suspension_fmu::exports::MAX_ARRAY;
+    assert_eq!(n, 1 << 24);
+    let vrs = vec![0u32; n];
+    let mut value = [0i32; 1];
+    for (len, needle) in [
+        (n, "unknown value reference 0"),
+        (n + 1, "array length 16777217 is not plausible"),
+    ] {
+        f.errors();
+        let s = unsafe { (api.fmi2GetInteger)(f.c, vrs.as_ptr(), len, value.as_mut_ptr()) };
+        assert_eq!(s, ERR);
+        f.assert_error(needle);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The instance: its accessors, the communication-point tolerance, unsupported functions
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn instance_accessors_report_name_model_mode_and_time() {
+    use suspension_fmu::instance::{Instance, Mode};
+    let model = suspension_fmu::model::model_for_guid(&suspension_fmu::guids().1).unwrap();
+    let mut inst = Instance::new("strut front left", model, None, std::ptr::null_mut(), false);
+    assert_eq!(inst.name(), "strut front left");
+    assert_eq!(inst.info().identifier, shock::INFO.identifier);
+    assert_eq!(inst.mode(), Mode::Instantiated);
+    inst.setup_experiment(0.25, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    assert_eq!(inst.mode(), Mode::StepComplete);
+    let h = 0.001;
+    let mut t = 0.25;
+    for _ in 0..3 {
+        inst.do_step(t, h).unwrap();
+        t += h;
+        // The time after each step is the communication point plus the step, as given.
+        assert_eq!(inst.time(), t);
+        assert_eq!(inst.last_successful_time(), t);
+    }
+}
+
+#[test]
+fn the_communication_point_tolerance_is_relative_above_one_second() {
+    // instance.rs: |currentCommunicationPoint − time| ≤ 1e-9·max(1, |time|).
+    use suspension_fmu::instance::time_tolerance;
+    assert_eq!(time_tolerance(0.0), 1e-9);
+    assert_eq!(time_tolerance(-0.5), 1e-9);
+    assert_eq!(time_tolerance(1e6), 1e-3);
+    assert_eq!(time_tolerance(-2e6), 2e-3);
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let t0 = 1e6;
+    assert_eq!(f.setup(t0, None), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.exit(), OK);
+    // 0.4 ms off at t = 1e6 s is within the 1 ms tolerance; the step then ends on t + h.
+    assert_eq!(f.step(t0 + 4e-4, 0.01), OK, "{:?}", f.errors());
+    let mut now = 0.0;
+    let s = unsafe { (api.fmi2GetRealStatus)(f.c, 2, &mut now) };
+    assert_eq!((s, now), (OK, t0 + 4e-4 + 0.01));
+    // 2 ms off is refused.
+    assert_eq!(f.step(now + 2e-3, 0.01), ERR);
+    f.assert_error("does not match the FMU's time");
+}
+
+#[test]
+fn unsupported_functions_are_refused_as_such_in_legal_states() {
+    // FMI 2.0 allows fmi2GetRealOutputDerivatives in stepComplete, stepFailed and terminated,
+    // fmi2GetDirectionalDerivative wherever fmi2GetReal is allowed: there they are refused
+    // because the capability flags say they are not provided, not as an illegal call sequence.
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let (vr, order) = ([2u32], [1i32]);
+    let out_ders = |f: &Fmu| unsafe {
+        let mut v = [0.0];
+        (api.fmi2GetRealOutputDerivatives)(f.c, vr.as_ptr(), 1, order.as_ptr(), v.as_mut_ptr())
+    };
+    let dir_der = |f: &Fmu| unsafe {
+        let mut dv = [0.0];
+        (api.fmi2GetDirectionalDerivative)(
+            f.c,
+            vr.as_ptr(),
+            1,
+            [0u32].as_ptr(),
+            1,
+            [1.0].as_ptr(),
+            dv.as_mut_ptr(),
+        )
+    };
+    // Instantiated: both out of sequence.
+    assert_eq!(out_ders(&f), ERR);
+    f.assert_error("fmi2GetRealOutputDerivatives: Illegal call sequence");
+    assert_eq!(dir_der(&f), ERR);
+    f.assert_error("fmi2GetDirectionalDerivative: Illegal call sequence");
+    // Initialization mode: directional derivatives are in sequence, output derivatives not.
+    assert_eq!(f.setup(0.0, None), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(dir_der(&f), ERR);
+    f.assert_error("not provided (providesDirectionalDerivative = false)");
+    assert_eq!(out_ders(&f), ERR);
+    f.assert_error("Illegal call sequence");
+    // Step complete and terminated: both in sequence, both not provided.
+    assert_eq!(f.exit(), OK);
+    for terminate in [false, true] {
+        if terminate {
+            assert_eq!(unsafe { (api.fmi2Terminate)(f.c) }, OK);
+        }
+        assert_eq!(out_ders(&f), ERR);
+        f.assert_error("not provided (maxOutputDerivativeOrder = 0)");
+        assert_eq!(dir_der(&f), ERR);
+        f.assert_error("not provided (providesDirectionalDerivative = false)");
+    }
+}
