@@ -184,11 +184,128 @@ fn bench(c: &mut Criterion) {
     }
 }
 
+/// Batched and parallel runs against one at a time, same run: the lane kernel (8 runs per step)
+/// against 8 scalar kernel steps; 8 runs kept whole (`simulate_batch` vs 8 × `simulate`) and
+/// reduced to a summary (`run_batch` vs 8 × `simulate` then the summary); a sweep of 64 runs on
+/// 1 and 2 threads (the machine's cores).
+fn batch_and_sweep(c: &mut Criterion) {
+    use suspension::batch::{LaneKernel, LANES};
+    use suspension::{run_batch, simulate_batch, BatchCase, ExactDiscretization, QuarterCarModel};
+    let model = ChangingStiffnessModel::default();
+    let lin = model.linear_model(C1);
+    let d = ExactDiscretization::<6>::new(&lin.a, &lin.shifted_input(), 1e-3).unwrap();
+    let lanes = LaneKernel::new(&vec![d; LANES]);
+    let portable = lanes.clone().portable();
+    eprintln!("lane kernel: AVX2 build in use: {}", lanes.uses_avx2());
+    let mut group = c.benchmark_group("batch_kernel_8_runs_one_step");
+    let mut q = [[0.0; LANES]; 6];
+    let (xa, xb) = ([0.0; LANES], [1e-3; LANES]);
+    group.bench_function("scalar_kernel_x8", |b| {
+        let mut qs = [nalgebra::SVector::<f64, 6>::zeros(); LANES];
+        b.iter(|| {
+            for q in qs.iter_mut() {
+                *q = d.step(black_box(q), 0.0, black_box(1e-3));
+            }
+        })
+    });
+    group.bench_function("lane_kernel", |b| {
+        b.iter(|| lanes.step(black_box(&mut q), black_box(&xa), black_box(&xb)))
+    });
+    group.bench_function("lane_kernel_portable", |b| {
+        b.iter(|| portable.step(black_box(&mut q), black_box(&xa), black_box(&xb)))
+    });
+    group.finish();
+
+    let road = Step::default();
+    let opts = RunOptions {
+        t_end: 10.0,
+        dt: 1e-3,
+        solver: SolverKind::Exact,
+    };
+    let cases: Vec<_> = (0..LANES)
+        .map(|i| BatchCase {
+            model,
+            damper: 330.0 + 230.0 * i as f64,
+            road: &road as &dyn Road,
+        })
+        .collect();
+    let one_by_one = |cases: &[BatchCase<'_, ChangingStiffnessModel>]| -> Vec<_> {
+        cases
+            .iter()
+            .map(|c| {
+                simulate(
+                    &c.model,
+                    c.road,
+                    &opts,
+                    DamperControl::Constant(c.damper),
+                    None,
+                )
+            })
+            .collect()
+    };
+    let peak_z =
+        |t: &suspension::Trajectory| t.outputs.iter().fold(0.0f64, |m, o| m.max(o.z.abs()));
+    let mut group = c.benchmark_group("batch_8_runs_10s_1khz");
+    group.sample_size(10);
+    group.bench_function("simulate_x8_kept", |b| b.iter(|| one_by_one(&cases)));
+    group.bench_function("simulate_batch_kept", |b| {
+        b.iter(|| simulate_batch(&cases, &opts))
+    });
+    group.bench_function("simulate_x8_peak_z", |b| {
+        b.iter(|| {
+            cases
+                .iter()
+                .map(|c| {
+                    let t = simulate(
+                        &c.model,
+                        c.road,
+                        &opts,
+                        DamperControl::Constant(c.damper),
+                        None,
+                    )
+                    .unwrap();
+                    peak_z(&t)
+                })
+                .collect::<Vec<_>>()
+        })
+    });
+    group.bench_function("run_batch_peak_z", |b| {
+        b.iter(|| {
+            let mut peak = [0.0f64; LANES];
+            run_batch(&cases, &opts, |k, s| {
+                peak[k] = peak[k].max(s.outputs.z.abs())
+            });
+            peak
+        })
+    });
+    group.finish();
+
+    let many: Vec<_> = (0..64)
+        .map(|i| BatchCase {
+            model,
+            damper: 330.0 + 30.0 * i as f64,
+            road: &road as &dyn Road,
+        })
+        .collect();
+    let mut group = c.benchmark_group("sweep_64_runs_10s_1khz");
+    group.sample_size(10);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        group.bench_function(format!("threads_{threads}"), |b| {
+            b.iter(|| pool.install(|| suspension::sweep(&many, &opts, |_, t| peak_z(t))))
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = kernel_vs_library, bench
+    targets = kernel_vs_library, batch_and_sweep, bench
 }
 criterion_main!(benches);

@@ -10,6 +10,7 @@
 
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod damper;
 pub mod discretization;
 pub mod domain;
@@ -32,8 +33,11 @@ pub mod solver;
 pub mod state_space;
 #[cfg(feature = "cli")]
 pub mod study;
+#[cfg(feature = "parallel")]
+pub mod sweep;
 pub mod weighting;
 
+pub use batch::{run_batch, simulate_batch, BatchCase};
 pub use discretization::{DiscretizationCache, ExactDiscretization};
 pub use models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 pub use orifice::c1_for_openings;
@@ -41,3 +45,5 @@ pub use outputs::{Outputs, OUTPUT_NAMES};
 pub use params::{ChangingStiffnessParams, ParamError, ParameterFile, ParameterSet, PassiveParams};
 pub use simulate::{simulate, DamperControl, RunOptions, Trajectory};
 pub use solver::{QuarterCarSolver, SolverError, SolverKind};
+#[cfg(feature = "parallel")]
+pub use sweep::sweep;
