@@ -601,3 +601,191 @@ fn unsupported_functions_are_refused_as_such_in_legal_states() {
         f.assert_error("not provided (providesDirectionalDerivative = false)");
     }
 }
+
+#[test]
+fn logs_answers_whether_a_category_is_on() {
+    use suspension_fmu::instance::{Instance, LogCategory};
+    let model = suspension_fmu::model::model_for_guid(&suspension_fmu::guids().0).unwrap();
+    // loggingOn = false: the status categories are on anyway, events and logAll off.
+    let mut inst = Instance::new("qc", model, None, std::ptr::null_mut(), false);
+    assert!(inst.logs(LogCategory::Error) && inst.logs(LogCategory::Warning));
+    assert!(!inst.logs(LogCategory::Events) && !inst.logs(LogCategory::All));
+    // One category on: that one only.
+    inst.set_debug_logging(true, &["logEvents".into()]).unwrap();
+    assert!(inst.logs(LogCategory::Events) && !inst.logs(LogCategory::All));
+    // Everything off, then logAll on: every category is logged.
+    inst.set_debug_logging(false, &[]).unwrap();
+    assert!(!inst.logs(LogCategory::Error) && !inst.logs(LogCategory::Events));
+    inst.set_debug_logging(true, &["logAll".into()]).unwrap();
+    assert!(inst.logs(LogCategory::Error) && inst.logs(LogCategory::Events));
+}
+
+#[test]
+fn a_stop_time_equal_to_the_start_time_is_valid() {
+    // FMI 2.0 requires stopTime ≥ startTime when defined: equal is allowed, before is not.
+    let api = Fmi2::load();
+    let f = Fmu::shock(&api);
+    assert_eq!(f.setup(1.5, Some(1.5)), OK, "{:?}", f.errors());
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.exit(), OK);
+    // No step fits before the stop time.
+    assert_eq!(f.step(1.5, 0.001), ERR);
+    f.assert_error("would pass stopTime");
+    let g = Fmu::shock(&api);
+    assert_eq!(g.setup(1.5, Some(1.4999)), ERR);
+    g.assert_error("is before startTime");
+}
+
+#[test]
+fn a_road_derivative_given_before_initialisation_reaches_the_tyre_force() {
+    // ẋ set while instantiated is the road's derivative from the first communication point on:
+    // at rest (y = x, ẏ = 0) tire_force = k3(y − x) + c2(ẏ − ẋ) = −c2·ẋ.
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let xdot = 0.5;
+    assert_eq!(f.der(&[quarter_car::VR_X], &[xdot]), OK);
+    f.init();
+    let vr = |n: &str| quarter_car::INFO.vr(n).unwrap();
+    let (s, v) = f.get(&[vr("c2"), vr("tire_force"), vr("y_dot")]);
+    assert_eq!(s, OK);
+    assert_eq!(v[2], 0.0);
+    // Tolerance: one rounding of c2·ẋ (measured: exact).
+    assert!((v[1] + v[0] * xdot).abs() <= 1e-12 * v[0] * xdot, "{v:?}");
+    assert!(v[1] != 0.0);
+}
+
+#[test]
+fn setting_an_output_is_refused_as_an_output() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    let before = f.serialize();
+    let z = quarter_car::INFO.vr("z").unwrap();
+    assert_eq!(f.set(&[z], &[0.1]), ERR);
+    f.assert_error("`z` is an output and cannot be set");
+    assert_eq!(f.serialize(), before);
+}
+
+#[test]
+fn the_time_tolerances_are_inclusive() {
+    use suspension_fmu::instance::time_tolerance;
+    let api = Fmi2::load();
+    // A communication point exactly the tolerance away from the FMU's time is accepted.
+    let f = Fmu::quarter_car(&api);
+    f.init();
+    assert_eq!(f.step(time_tolerance(0.0), 0.001), OK, "{:?}", f.errors());
+    // A step that ends exactly the tolerance past stopTime is accepted: the end time t + h
+    // equals stop + 1e-9·max(1, |stop|) bit for bit (t = 0).
+    let stop = 1.0;
+    let g = Fmu::shock(&api);
+    assert_eq!(g.setup(0.0, Some(stop)), OK);
+    assert_eq!(g.enter(), OK);
+    assert_eq!(g.exit(), OK);
+    let h = stop + time_tolerance(stop);
+    assert_eq!(g.step(0.0, h), OK, "{:?}", g.errors());
+    // One ulp more is refused.
+    let g = Fmu::shock(&api);
+    assert_eq!(g.setup(0.0, Some(stop)), OK);
+    assert_eq!(g.enter(), OK);
+    assert_eq!(g.exit(), OK);
+    assert_eq!(g.step(0.0, f64::from_bits(h.to_bits() + 1)), ERR);
+    g.assert_error("would pass stopTime");
+}
+
+#[test]
+fn short_states_are_refused_as_truncated_and_an_empty_one_as_inconsistent() {
+    use suspension_fmu::variables::fnv1a_128;
+    let api = Fmi2::load();
+    let f = Fmu::shock(&api);
+    f.init();
+    let good = f.serialize();
+    // Header (magic 8, model hash 16, version 4, count 4) and checksum 16: 48 bytes at least.
+    for n in [0, 7, 20, 30, 40, 47] {
+        f.errors();
+        assert_eq!(f.restore(&good[..n]), ERR, "{n} bytes");
+        f.assert_error(&format!("serialized state of {n} bytes is truncated"));
+    }
+    // 48 bytes: a well-formed header with no numbers and a right checksum; it is long enough
+    // to read, and refused because it holds no state.
+    let mut empty = good[..24].to_vec();
+    empty.extend(1u32.to_le_bytes());
+    empty.extend(0u32.to_le_bytes());
+    let sum = fnv1a_128(&empty);
+    empty.extend(sum.to_le_bytes());
+    assert_eq!(empty.len(), 48);
+    f.errors();
+    assert_eq!(f.restore(&empty), ERR);
+    f.assert_error("serialized state is inconsistent");
+    assert_eq!(f.serialize(), good);
+}
+
+/// `bytes` (a genuine serialized state) with its numbers changed by `f` and the count and
+/// checksum made right again: the layout of `Instance::serialize` (magic 8, model hash 16,
+/// version 4, count 4, the numbers as f64, FNV-1a 128 of everything before it).
+fn forge(bytes: &[u8], f: impl FnOnce(&mut Vec<f64>)) -> Vec<u8> {
+    use suspension_fmu::variables::fnv1a_128;
+    let body = &bytes[32..bytes.len() - 16];
+    let mut nums: Vec<f64> = body
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    f(&mut nums);
+    let mut b = bytes[..28].to_vec();
+    b.extend((nums.len() as u32).to_le_bytes());
+    for x in nums {
+        b.extend(x.to_le_bytes());
+    }
+    let sum = fnv1a_128(&b);
+    b.extend(sum.to_le_bytes());
+    b
+}
+
+#[test]
+fn forged_states_with_a_bad_stop_time_or_too_few_numbers_are_refused() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    assert_eq!(f.setup(0.0, Some(1.0)), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.exit(), OK);
+    let good = f.serialize();
+    // The forging itself is sound: unchanged numbers restore.
+    assert_eq!(forge(&good, |_| {}), good);
+    assert_eq!(f.restore(&forge(&good, |_| {})), OK);
+    // nums: [mode, time, start, stop, n, values.., derivatives.., model count, model..]
+    let cases: [(&str, Box<dyn Fn(&mut Vec<f64>)>); 4] = [
+        // A stop time outside the Time domain [-1e9, 1e9] s, after start and time.
+        ("stop outside the domain", Box::new(|v| v[3] = 2e9)),
+        // A stop time before the start time, but not before the time.
+        (
+            "stop before start",
+            Box::new(|v| {
+                v[1] = 0.0;
+                v[2] = 1.0;
+                v[3] = 0.5;
+            }),
+        ),
+        // A stop time more than the tolerance before the time.
+        (
+            "stop before time",
+            Box::new(|v| {
+                v[1] = 0.7;
+                v[3] = 0.5;
+            }),
+        ),
+        // Fewer numbers than the values and derivatives need (the count still says n).
+        ("too few numbers", Box::new(|v| v.truncate(10))),
+    ];
+    for (what, change) in cases {
+        let forged = forge(&good, change);
+        f.errors();
+        assert_eq!(f.restore(&forged), ERR, "{what}");
+        let e = f.errors();
+        assert!(
+            e.iter()
+                .any(|m| m.contains("serialized state is inconsistent"))
+                && !e.iter().any(|m| m.contains("internal error")),
+            "{what}: {e:?}"
+        );
+        assert_eq!(f.serialize(), good, "{what}");
+    }
+}
