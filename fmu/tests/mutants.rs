@@ -628,6 +628,10 @@ fn a_stop_time_equal_to_the_start_time_is_valid() {
     assert_eq!(f.setup(1.5, Some(1.5)), OK, "{:?}", f.errors());
     assert_eq!(f.enter(), OK);
     assert_eq!(f.exit(), OK);
+    // The instance restores the state it gives (stop = start).
+    let state = f.serialize();
+    assert_eq!(f.restore(&state), OK, "{:?}", f.errors());
+    assert_eq!(f.serialize(), state);
     // No step fits before the stop time.
     assert_eq!(f.step(1.5, 0.001), ERR);
     f.assert_error("would pass stopTime");
@@ -683,6 +687,10 @@ fn the_time_tolerances_are_inclusive() {
     assert_eq!(g.exit(), OK);
     let h = stop + time_tolerance(stop);
     assert_eq!(g.step(0.0, h), OK, "{:?}", g.errors());
+    // The instance restores the state it gives there (time = stop + tolerance exactly).
+    let at_stop = g.serialize();
+    assert_eq!(g.restore(&at_stop), OK, "{:?}", g.errors());
+    assert_eq!(g.serialize(), at_stop);
     // One ulp more is refused.
     let g = Fmu::shock(&api);
     assert_eq!(g.setup(0.0, Some(stop)), OK);
@@ -787,5 +795,37 @@ fn forged_states_with_a_bad_stop_time_or_too_few_numbers_are_refused() {
             "{what}: {e:?}"
         );
         assert_eq!(f.serialize(), good, "{what}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The archive's documentation
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn documentation_has_each_models_equations_and_the_dependencies_of_outputs_only() {
+    use suspension_fmu::package::documentation;
+    let qc = documentation(&quarter_car::INFO);
+    let sh = documentation(&shock::INFO);
+    // Each model's own equations (README, "Semantics"), not the other's.
+    assert!(qc.contains("m1·z̈  = −k1(z − y) − k2(z − z1)"));
+    assert!(!qc.contains("f_chassis ="));
+    assert!(sh.contains("f_chassis = −k1(x_chassis − x_wheel) − k2(x_chassis − z1) + preload"));
+    assert!(!sh.contains("m1·z̈"));
+    // The rows: vr, name, causality, unit, start, [min, max], direct dependencies (outputs
+    // only: the inputs named in the model structure, or "none (state only)"), description.
+    for row in [
+        "<tr><td>0</td><td><code>x</code></td><td>input</td><td>m</td><td>0</td><td>[-1e4, 1e4]</td><td></td>",
+        "<tr><td>2</td><td><code>z</code></td><td>output</td><td>m</td><td></td><td></td><td>none (state only)</td>",
+        "<tr><td>10</td><td><code>damper_force</code></td><td>output</td><td>N</td><td></td><td></td><td>x, c1</td>",
+        "<tr><td>14</td><td><code>m1</code></td><td>parameter</td><td>kg</td><td>200</td><td>[0.001, 1e5]</td><td></td>",
+    ] {
+        assert!(qc.contains(row), "missing {row}");
+    }
+    for row in [
+        "<tr><td>5</td><td><code>f_chassis</code></td><td>output</td><td>N</td><td></td><td></td><td>",
+        "<tr><td>1</td><td><code>x_chassis</code></td><td>input</td><td>m</td><td>0</td><td>[-1e4, 1e4]</td><td></td>",
+    ] {
+        assert!(sh.contains(row), "missing {row}");
     }
 }
