@@ -235,6 +235,12 @@ pub struct FullCarParams {
     pub cg_to_front_axle: f64,
     /// Lateral offset e of the centre of mass from the centre line, right positive [m].
     pub cg_lateral_offset: f64,
+    /// Height h of the centre of mass above the wheel centres, where the struts carry the body
+    /// [m] (0, the default: the classic ride model). Tilted by a small pitch or roll angle φ,
+    /// the body's weight on the struts, W = (m + Σm3)·g, acts h·φ off their support line and
+    /// adds W·h·φ to the moment (an inverted pendulum: the car falls over once W·h exceeds the
+    /// suspension's angular stiffness).
+    pub cg_height: f64,
     /// The corners, in the order FL, FR, RL, RR.
     pub corners: [FullCarCorner; 4],
 }
@@ -253,6 +259,7 @@ impl Default for FullCarParams {
             rear_track: track,
             cg_to_front_axle: a,
             cg_lateral_offset: 0.0,
+            cg_height: 0.0,
             corners: [TABLE_1_CORNER; 4],
         }
     }
@@ -293,6 +300,7 @@ impl FullCarParams {
                 format!("must lie within half the narrower track (±{half}), got {e}"),
             ));
         }
+        Quantity::Displacement.check("cg_height", self.cg_height)?;
         for (i, c) in self.corners.iter().enumerate() {
             c.validate_as(&format!("corners[{i}]."))?;
         }
@@ -444,6 +452,14 @@ impl FullCarModel {
         [p.sprung_mass, p.pitch_inertia, p.roll_inertia]
     }
 
+    /// The pendulum moment per radian of pitch or roll, W·h [N·m/rad] (see
+    /// [`FullCarParams::cg_height`]).
+    fn tilt_moment(&self) -> f64 {
+        let p = &self.params;
+        let m3: f64 = p.corners.iter().map(|c| c.shock.m3).sum();
+        (p.sprung_mass + m3) * GRAVITY * p.cg_height
+    }
+
     /// Its linear dynamics with dampers `c1` (FL, FR, RL, RR) [N·s/m], assembled from each
     /// corner's shock forms and tyre form through [`Self::corner_map`].
     pub fn linear_model(&self, c1: &[f64; 4]) -> FullCarLinearModel {
@@ -479,6 +495,9 @@ impl FullCarModel {
             b[(state::y_dot(i), i)] = corner.tyre.k / corner.wheel_mass;
             e[(state::y_dot(i), i)] = corner.tyre.c / corner.wheel_mass;
         }
+        let tilt = self.tilt_moment();
+        generalized[(1, state::PITCH)] += tilt;
+        generalized[(2, state::ROLL)] += tilt;
         let rows = [state::HEAVE_DOT, state::PITCH_DOT, state::ROLL_DOT];
         for ((k, r), inertia) in rows.into_iter().enumerate().zip(self.inertias()) {
             a.set_row(r, &(generalized.row(k) / inertia));
@@ -507,6 +526,9 @@ impl FullCarModel {
             generalized[1] += x * f;
             generalized[2] += y * f;
         }
+        let tilt = self.tilt_moment();
+        generalized[1] += tilt * s[state::PITCH];
+        generalized[2] += tilt * s[state::ROLL];
         let [m, i_pitch, i_roll] = self.inertias();
         let acc = [
             generalized[0] / m,

@@ -51,6 +51,7 @@ fn skewed_car() -> FullCarParams {
         rear_track: tr,
         cg_to_front_axle: a,
         cg_lateral_offset: 0.03,
+        cg_height: 0.0,
         corners: [
             corner(1.0, 7785.0, 49050.0, 2239.2128, 13.0, 365_600.0, 100.0),
             corner(1.1, 7500.0, 52000.0, 2000.0, 13.5, 350_000.0, 120.0),
@@ -1056,4 +1057,86 @@ fn cli_full_car_matches_the_library() {
     );
     assert!(header.ends_with(",rr_tire_force"), "{header}");
     assert_eq!(text.lines().count(), 1002);
+}
+
+/// The centre-of-mass height's pendulum term against its closed form: the body falls over in
+/// roll exactly when W·h exceeds the suspension's static roll stiffness Σ k_c·yᵢ², with
+/// W = (m + Σm3)·g and k_c = k1·k3/(k1 + k3) per corner (statically the k2–c1 branch carries
+/// nothing; the spring and the tyre are in series). The default car's pitch stiffness is larger
+/// (arms 1.3 m against 0.75 m), so roll goes first. Checked by the free response over 600 s
+/// (exact steps of 1 s; nalgebra's eigenvalue routine does not return on this 22-state A): at
+/// 0.99 of the critical height a rolled car comes back, at 1.01 it tips over (measured: a roll
+/// of 1 mrad ends at 1.6e-12 rad and at 2.8 rad; 0.97 and 1.03: 2e-24 and 1e13 — the unstable
+/// root is slow near h*, damped by the suspension).
+#[test]
+fn cg_height_pendulum_tips_the_car_at_the_closed_form_height() {
+    use suspension::full_car::state;
+    use suspension::ExactDiscretization;
+    let p = FullCarParams::default();
+    let c = &p.corners[0];
+    let k_c = c.shock.k1 * c.tyre.k / (c.shock.k1 + c.tyre.k);
+    let half = 0.5 * p.front_track;
+    let roll_stiffness = 4.0 * k_c * half * half;
+    let weight = (p.sprung_mass + 4.0 * c.shock.m3) * GRAVITY;
+    let critical = roll_stiffness / weight;
+    // |roll| after 600 s of free response from a roll of 1 mrad.
+    let roll_after = |h: f64| {
+        let model = FullCarModel::new(FullCarParams { cg_height: h, ..p }).expect("valid");
+        let lin = model.linear_model(&[c.c1; 4]);
+        let d = ExactDiscretization::new(&lin.a, &lin.b, 1.0).expect("discretisation");
+        let mut s = suspension::full_car::FullCarState::zeros();
+        s[state::ROLL] = 1e-3;
+        let u = SVector::<f64, 4>::zeros();
+        for _ in 0..600 {
+            s = d.step_inputs(&s, &u, &u);
+        }
+        s[state::ROLL].abs()
+    };
+    let below = roll_after(0.99 * critical);
+    let above = roll_after(1.01 * critical);
+    assert!(
+        below < 1e-6,
+        "stable below h* = {critical} m: roll {below} after 600 s"
+    );
+    assert!(
+        above > 1.0,
+        "tips over above h* = {critical} m: roll {above} after 600 s"
+    );
+    // And the term is exactly W·h/I in the two angular rows, nothing else.
+    let h = 0.3;
+    let a0 = FullCarModel::new(p)
+        .expect("valid")
+        .linear_model(&[c.c1; 4])
+        .a;
+    let a1 = FullCarModel::new(FullCarParams { cg_height: h, ..p })
+        .expect("valid")
+        .linear_model(&[c.c1; 4])
+        .a;
+    let diff = a1 - a0;
+    let pitch = weight * h / p.pitch_inertia;
+    let roll = weight * h / p.roll_inertia;
+    let nonzero: Vec<_> = (0..diff.nrows())
+        .flat_map(|i| (0..diff.ncols()).map(move |j| (i, j)))
+        .filter(|&(i, j)| diff[(i, j)] != 0.0)
+        .collect();
+    assert_eq!(nonzero.len(), 2, "two entries change: {nonzero:?}");
+    let got: Vec<f64> = nonzero.iter().map(|&(i, j)| diff[(i, j)]).collect();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(
+        (close(got[0], pitch) && close(got[1], roll))
+            || (close(got[0], roll) && close(got[1], pitch)),
+        "{got:?} vs W·h/I = {pitch}, {roll}"
+    );
+    // The reported angular accelerations carry it too: tilted at rest, pitch_ddot = W·h·θ/I.
+    let model = FullCarModel::new(FullCarParams { cg_height: h, ..p }).expect("valid");
+    let mut s = suspension::full_car::FullCarState::zeros();
+    s[suspension::full_car::state::PITCH] = 1e-3;
+    let lin = model.linear_model(&[c.c1; 4]);
+    let o = model.outputs(&[c.c1; 4], &s, &[0.0; 4], &[0.0; 4]);
+    let want = (lin.a * s)[suspension::full_car::state::PITCH_DOT];
+    assert!(
+        (o.pitch_ddot - want).abs() <= 1e-12 * want.abs().max(1e-9),
+        "pitch_ddot {} vs A·s {want}",
+        o.pitch_ddot
+    );
 }

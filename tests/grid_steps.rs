@@ -2,7 +2,9 @@
 //! `QuarterCarSolver::advance_grid_step`) against the step-by-step path it replaces: the same
 //! steps and the same bits, on roads with breakpoints on, near and between the grid nodes.
 
-use suspension::road::{Bump, GridStep, GridSteps, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
+use suspension::road::{
+    Bump, GridStep, GridSteps, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step,
+};
 use suspension::solver::QuarterCarSolver;
 use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
 
@@ -79,8 +81,8 @@ fn fast_path_is_bit_identical_to_the_general_path() {
                     dt: h,
                     solver: kind,
                 };
-                let fast = simulate(&model, road, &opts, DamperControl::Constant(C1), None)
-                    .expect("run");
+                let fast =
+                    simulate(&model, road, &opts, DamperControl::Constant(C1), None).expect("run");
                 let mut s = QuarterCarSolver::new(model, C1, kind).expect("solver");
                 s.settle_on(road.x_left(0.0)).expect("settle");
                 s.set_road(road.x(0.0), road.x_dot(0.0)).expect("road");
@@ -135,5 +137,9 @@ fn refused_fast_step_changes_nothing() {
     let before = s.snapshot();
     let err = s.advance_grid(&Cliff, 10.0 * h, 11.0 * h, h);
     assert!(err.is_err(), "NaN road refused");
-    assert_eq!(s.snapshot(), before, "refused step left the solver as it was");
+    assert_eq!(
+        s.snapshot(),
+        before,
+        "refused step left the solver as it was"
+    );
 }

@@ -205,6 +205,7 @@ impl CarParams {
             rear_track: self.track,
             cg_to_front_axle: self.cg_to_front(),
             cg_lateral_offset: 0.0,
+            cg_height: self.cg_above_wheel_centre,
             corners: Corner::ALL.map(corner),
         }
     }

@@ -5,14 +5,12 @@ use crate::road::TwoTrackRoad;
 use crate::scenario::DamperSetting;
 use crate::DemoError;
 use suspension::full_car::{
-    simulate_full_car, state, FullCarDamper, FullCarModel, FullCarRoads, FullCarState,
-    FullCarTrajectory,
+    simulate_full_car, FullCarDamper, FullCarModel, FullCarRoads, FullCarTrajectory,
 };
 use suspension::lift_off::{simulate_with_contact, TireContact};
-use suspension::params::GRAVITY;
 use suspension::road::Road;
+use suspension::Outputs;
 use suspension::{ChangingStiffnessModel, RunOptions, SolverKind, Trajectory};
-use suspension::{ExactDiscretization, Outputs};
 
 /// Simulates the quarter car of `corner` (its sprung mass, Table 1 otherwise) on the road under
 /// that wheel, exactly, on the grid `dt` up to `duration`, with the core's slack tyre (the wheel
@@ -54,14 +52,10 @@ pub fn quarter_car(
 /// Outputs are deviations from the static equilibrium over the road at t = 0 (the rigid car's
 /// convention: it starts there, and reports from there), not over a flat road at 0.
 ///
-/// With the centre of mass at the wheel centres this is the core's `simulate_full_car`. Above
-/// them (`cg_above_wheel_centre` = h ≠ 0) the rigid car has one more linear term the core's
-/// model lacks: the wheels swing with the chassis, so the struts' vertical load
-/// W = (M + Σm3)·g, carried at the wheel centres, tilts with it by h·angle and adds W·h·angle
-/// to the pitch and roll moments (an inverted pendulum; 3.3 % of peak at h = 0.25 m without
-/// it). That term is added here to the core's matrices, and the run is the core's exact
-/// first-order hold on the grid (roads sampled at the nodes: exact for roads linear between
-/// them, as the car's tyres read them).
+/// This is the core's `simulate_full_car` with [`CarParams::full_car`]'s parameters: a centre
+/// of mass above the wheel centres (`cg_above_wheel_centre` = h ≠ 0) enters as the core's
+/// `cg_height` (the struts' load W = (M + Σm3)·g tilting with the chassis adds W·h·angle to the
+/// pitch and roll moments, an inverted pendulum: 3.3 % of peak at h = 0.25 m without it).
 pub fn full_car(
     car: &CarParams,
     road: &TwoTrackRoad,
@@ -70,9 +64,6 @@ pub fn full_car(
     dt: f64,
 ) -> Result<FullCarTrajectory, DemoError> {
     let params = car.full_car();
-    if car.cg_above_wheel_centre != 0.0 {
-        return full_car_with_cg_height(car, road, damper, duration, dt);
-    }
     let mut traj = {
         let opts = RunOptions {
             t_end: duration,
@@ -123,72 +114,6 @@ fn from_rest(o: &Outputs, rest: &Outputs) -> Outputs {
         tire_force: o.tire_force - rest.tire_force,
         ..*o
     }
-}
-
-/// The full car with the pendulum term of a centre of mass `h` above the wheel centres (see
-/// [`full_car`]), from static equilibrium over the road at t = 0, on the grid.
-fn full_car_with_cg_height(
-    car: &CarParams,
-    road: &TwoTrackRoad,
-    damper: &DamperSetting,
-    duration: f64,
-    dt: f64,
-) -> Result<FullCarTrajectory, DemoError> {
-    let params = car.full_car();
-    let model = FullCarModel::new(params).map_err(suspension::SolverError::from)?;
-    let roads = FullCarRoads::new(&params, road.left.as_ref(), road.right.as_ref(), road.speed)
-        .map_err(suspension::SolverError::from)?;
-    let tilt = (car.sprung_mass + 4.0 * car.corner.m3) * GRAVITY * car.cg_above_wheel_centre;
-    let linear = |c1: f64| -> Result<_, DemoError> {
-        let mut lin = model.linear_model(&[c1; 4]);
-        lin.a[(state::PITCH_DOT, state::PITCH)] += tilt / params.pitch_inertia;
-        lin.a[(state::ROLL_DOT, state::ROLL)] += tilt / params.roll_inertia;
-        let d = ExactDiscretization::new(&lin.a, &lin.shifted_input(), dt)?;
-        Ok((lin, d))
-    };
-    let steps = (duration / dt).round() as usize;
-    let mut c1 = damper.value(0.0);
-    let (mut lin, mut d) = linear(c1)?;
-    // From rest on the road at t = 0: the car's motion is its response to the road's change
-    // since then (with the pendulum term, rest over a warped road is not the core's
-    // equilibrium; the rigid car starts level there, its tyres' design heights on that road).
-    let x0 = roads.x_left(0.0);
-    // The core's input vector type, without naming its linear-algebra crate.
-    let zero = lin.e.tr_mul(&FullCarState::zeros());
-    let relative = |t: f64| {
-        let x = roads.x(t);
-        let mut u = zero;
-        for i in 0..4 {
-            u[i] = x[i] - x0[i];
-        }
-        u
-    };
-    let mut u = relative(0.0);
-    let mut q = lin.shifted_state(&FullCarState::zeros(), &zero);
-    let mut traj = FullCarTrajectory::default();
-    for k in 0..=steps {
-        // On the grid: time is n·dt, never a running sum.
-        let t = k as f64 * dt;
-        let s = lin.physical_state(&q, &u);
-        traj.time.push(t);
-        traj.outputs
-            .push(model.outputs(&[c1; 4], &s, &u.into(), &roads.x_dot(t)));
-        traj.roads.push(roads.x(t));
-        traj.dampers.push([c1; 4]);
-        if k == steps {
-            break;
-        }
-        let next = damper.value(t);
-        if next != c1 {
-            c1 = next;
-            (lin, d) = linear(c1)?;
-            q = lin.shifted_state(&s, &u);
-        }
-        let u1 = relative(t + dt);
-        q = d.step_inputs(&q, &u, &u1);
-        u = u1;
-    }
-    Ok(traj)
 }
 
 /// The full car's corner `corner` as a quarter-car [`Trajectory`] (the core's outputs of that
