@@ -829,3 +829,81 @@ fn documentation_has_each_models_equations_and_the_dependencies_of_outputs_only(
         assert!(sh.contains(row), "missing {row}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The models behind the FMUs, through the `Model` trait
+// ---------------------------------------------------------------------------------------------
+
+/// Every variable's start value (0 for outputs), as the instance hands them to a model.
+fn start_values(info: &suspension_fmu::variables::ModelInfo) -> Vec<f64> {
+    info.variables
+        .iter()
+        .map(|v| v.start.unwrap_or(0.0))
+        .collect()
+}
+
+#[test]
+fn a_models_output_is_a_number_for_its_outputs_only() {
+    use suspension_fmu::model::Model;
+    use suspension_fmu::variables::Causality;
+    let models: [Box<dyn Model>; 2] = [
+        Box::new(quarter_car::QuarterCarFmu::default()),
+        Box::new(shock::ShockFmu::default()),
+    ];
+    for mut m in models {
+        let info = m.info();
+        let n = info.variables.len() as u32;
+        // Unconfigured: nothing to answer.
+        assert!(
+            (0..n + 2).all(|vr| m.output(vr).is_nan()),
+            "{}",
+            info.identifier
+        );
+        m.configure(&start_values(info)).unwrap();
+        for vr in 0..n + 2 {
+            let is_output = info.variable(vr).map(|v| v.causality) == Some(Causality::Output);
+            assert_eq!(
+                m.output(vr).is_finite(),
+                is_output,
+                "{} vr {vr}",
+                info.identifier
+            );
+        }
+    }
+}
+
+#[test]
+fn a_state_restored_into_an_instance_with_other_parameters_runs_with_the_states_parameters() {
+    // FMI 2.0: a state may be restored into another instance of the same model; it brings its
+    // fixed parameters, and the restored instance must then run exactly as the one that gave it.
+    let api = Fmi2::load();
+    for (guid, param, value, input) in [
+        (&suspension_fmu::guids().0, "m1", 260.0, "x"),
+        (&suspension_fmu::guids().1, "k2", 5.0e4, "x_chassis"),
+    ] {
+        let (a, b) = (Fmu::new(&api, guid, "a"), Fmu::new(&api, guid, "b"));
+        let info = suspension_fmu::models()
+            .into_iter()
+            .find(|m| &m.guid() == guid)
+            .unwrap();
+        let (p, x) = (info.vr(param).unwrap(), info.vr(input).unwrap());
+        assert_eq!(a.set(&[p], &[value]), OK);
+        for f in [&a, &b] {
+            f.init();
+            assert_eq!(f.set(&[x], &[0.01]), OK);
+            assert_eq!(f.step(0.0, 0.002), OK);
+        }
+        let state = a.serialize();
+        assert_eq!(b.restore(&state), OK, "{:?}", b.errors());
+        assert_eq!(b.get(&[p]), (OK, vec![value]));
+        // Then both run on the same input, bit for bit.
+        for k in 1..20 {
+            let t = 0.002 * k as f64;
+            for f in [&a, &b] {
+                assert_eq!(f.set(&[x], &[0.01 + 0.001 * k as f64]), OK);
+                assert_eq!(f.step(t, 0.002), OK);
+            }
+            assert_eq!(a.all(), b.all(), "{} step {k}", info.identifier);
+        }
+    }
+}
