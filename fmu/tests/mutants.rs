@@ -907,3 +907,133 @@ fn a_state_restored_into_an_instance_with_other_parameters_runs_with_the_states_
         }
     }
 }
+
+#[test]
+fn a_shock_parameter_set_during_initialisation_is_the_one_the_element_runs_with() {
+    // k2 changed in initialization mode (after the element was first built on entering it):
+    // the run is the core element's with that k2, bit for bit (the same code on the same
+    // numbers; measured difference 0).
+    let api = Fmi2::load();
+    let f = Fmu::shock(&api);
+    let vr = |n: &str| shock::INFO.vr(n).unwrap();
+    let k2 = 5.0e4;
+    assert_eq!(f.setup(0.0, None), OK);
+    assert_eq!(f.enter(), OK);
+    assert_eq!(f.set(&[vr("k2")], &[k2]), OK);
+    assert_eq!(f.exit(), OK);
+    let params = ShockParams {
+        k2,
+        ..suspension::shock::TABLE_1_SHOCK
+    };
+    assert_ne!(k2, suspension::shock::TABLE_1_SHOCK.k2);
+    let c1 = shock::VARIABLES[shock::VR_C1 as usize].start.unwrap();
+    let mut core = ChangingStiffnessShock::new(params, c1).unwrap();
+    core.set_mounts(MountMotion::default()).unwrap();
+    core.settle();
+    let h = 0.001;
+    for k in 0..30 {
+        let m = MountMotion {
+            x_chassis: 0.002 * (k as f64 * 0.3).sin(),
+            v_chassis: 0.0,
+            x_wheel: 0.0,
+            v_wheel: 0.1,
+        };
+        assert_eq!(
+            f.set(
+                &[
+                    vr("x_chassis"),
+                    vr("v_chassis"),
+                    vr("x_wheel"),
+                    vr("v_wheel")
+                ],
+                &[m.x_chassis, m.v_chassis, m.x_wheel, m.v_wheel]
+            ),
+            OK
+        );
+        assert_eq!(f.step(h * k as f64, h), OK);
+        core.set_mounts(m).unwrap();
+        core.advance(h, m).unwrap();
+        let o = core.outputs();
+        let (s, got) = f.get(&[
+            vr("f_chassis"),
+            vr("f_wheel"),
+            vr("z1"),
+            vr("z1_dot"),
+            vr("damper_force"),
+            vr("travel"),
+        ]);
+        assert_eq!(s, OK);
+        assert_eq!(
+            got,
+            [
+                o.f_chassis,
+                o.f_wheel,
+                o.z1,
+                o.z1_dot,
+                o.damper_force,
+                o.travel
+            ],
+            "step {k}"
+        );
+    }
+}
+
+#[test]
+fn a_refused_model_step_leaves_the_model_and_its_inputs_unchanged() {
+    // Through the `Model` trait: a step the core refuses (h ≤ 0, NaN) is an error and changes
+    // nothing, neither the model's state nor the input values handed in.
+    use suspension_fmu::model::Model;
+    let models: [Box<dyn Model>; 2] = [
+        Box::new(quarter_car::QuarterCarFmu::default()),
+        Box::new(shock::ShockFmu::default()),
+    ];
+    for mut m in models {
+        let info = m.info();
+        let mut values = start_values(info);
+        m.configure(&values).unwrap();
+        // Every input moving (a derivative on each), so that a step would change them all.
+        let inputs = info.with_causality(suspension_fmu::variables::Causality::Input);
+        let mut ders = vec![0.0; values.len()];
+        for &i in &inputs {
+            ders[i as usize] = 0.25;
+        }
+        let (state, before) = (m.save(), values.clone());
+        for h in [0.0, -0.001, f64::NAN] {
+            assert!(m.do_step(h, &mut values, &ders).is_err(), "{h}");
+            assert_eq!(m.save(), state, "{} h = {h}", info.identifier);
+            assert_eq!(values, before, "{} h = {h}", info.identifier);
+        }
+        // And a good step moves every input by its derivative.
+        m.do_step(0.002, &mut values, &ders).unwrap();
+        for &i in &inputs {
+            assert_eq!(values[i as usize], before[i as usize] + 0.25 * 0.002);
+        }
+    }
+}
+
+#[test]
+fn a_state_whose_model_data_disagrees_with_any_input_is_refused() {
+    // Each input's value is in the instance's values and in the model data: a state in which
+    // they differ for any one input (the others agreeing) is refused.
+    let api = Fmi2::load();
+    for (guid, info) in [
+        (&suspension_fmu::guids().0, &quarter_car::INFO),
+        (&suspension_fmu::guids().1, &shock::INFO),
+    ] {
+        let f = Fmu::new(&api, guid, "f");
+        f.init();
+        assert_eq!(f.step(0.0, 0.001), OK);
+        let good = f.serialize();
+        let n = info.variables.len();
+        for vr in info.with_causality(suspension_fmu::variables::Causality::Input) {
+            // nums[5 + vr] is the value of `vr`; moved by 1e-3 (inside every input's domain).
+            let forged = forge(&good, |v| v[5 + vr as usize] += 1e-3);
+            assert_eq!(forged.len(), good.len());
+            f.errors();
+            assert_eq!(f.restore(&forged), ERR, "{} vr {vr}", info.identifier);
+            f.assert_error("disagrees with the inputs");
+            assert_eq!(f.serialize(), good);
+        }
+        assert!(n > 5);
+    }
+}
