@@ -93,53 +93,44 @@ impl<const N: usize> ExactDiscretization<N, 1> {
     }
 }
 
-/// Discretisations keyed by (step size, damper coefficient), so that a run with a fixed step and
-/// a handful of damper settings computes each matrix exponential once. The last entry used is
-/// checked first (a fixed-step run hits it every step, without hashing); others are found by a
-/// linear search over at most [`Self::CAPACITY`] entries.
-#[derive(Debug, Clone, Default)]
-pub struct DiscretizationCache<const N: usize, const M: usize = 1> {
-    entries: Vec<((u64, u64), ExactDiscretization<N, M>)>,
+/// Discretisations keyed by (step size, damper coefficient) — or any other key `K` that names a
+/// system and a step, such as the full car's step and four dampers — so that a run with a fixed
+/// step and a handful of damper settings computes each matrix exponential once. The last entry
+/// used is checked first (a fixed-step run hits it every step, without hashing); others are
+/// found by a linear search; when full, the least recently used entry is replaced.
+#[derive(Debug, Clone)]
+pub struct DiscretizationCache<const N: usize, const M: usize = 1, K = (u64, u64)> {
+    /// (key, last use, discretisation).
+    entries: Vec<(K, u64, ExactDiscretization<N, M>)>,
     last: usize,
+    clock: u64,
+    capacity: usize,
 }
 
-impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
-    /// Most entries kept; a continuously varying damper would otherwise grow the cache without
-    /// end.
+impl<const N: usize, const M: usize, K> Default for DiscretizationCache<N, M, K> {
+    fn default() -> Self {
+        Self::with_capacity(Self::CAPACITY)
+    }
+}
+
+impl<const N: usize, const M: usize, K> DiscretizationCache<N, M, K> {
+    /// Most entries kept by [`Self::new`]; a continuously varying damper would otherwise grow
+    /// the cache without end.
     pub const CAPACITY: usize = 256;
 
-    /// An empty cache.
+    /// An empty cache of [`Self::CAPACITY`] entries.
     pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// An empty cache of at most `capacity` (≥ 1) entries.
+    pub fn with_capacity(capacity: usize) -> Self {
         Self {
             entries: Vec::new(),
             last: 0,
+            clock: 0,
+            capacity: capacity.max(1),
         }
-    }
-
-    /// The discretisation for step `h` of the system with damper `damper`, computed on first use
-    /// (the error of [`ExactDiscretization::new`] otherwise; nothing is cached then).
-    pub fn get_or_insert(
-        &mut self,
-        h: f64,
-        damper: f64,
-        a: &SMatrix<f64, N, N>,
-        b: &SMatrix<f64, N, M>,
-    ) -> Result<&ExactDiscretization<N, M>, SolverError> {
-        let key = (h.to_bits(), damper.to_bits());
-        if self.entries.get(self.last).is_some_and(|e| e.0 == key) {
-            return Ok(&self.entries[self.last].1);
-        }
-        if let Some(i) = self.entries.iter().position(|e| e.0 == key) {
-            self.last = i;
-            return Ok(&self.entries[i].1);
-        }
-        let d = ExactDiscretization::new(a, b, h)?;
-        if self.entries.len() >= Self::CAPACITY {
-            self.entries.clear();
-        }
-        self.entries.push((key, d));
-        self.last = self.entries.len() - 1;
-        Ok(&self.entries[self.last].1)
     }
 
     /// Number of cached discretisations.
@@ -150,6 +141,60 @@ impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
     /// Whether the cache is empty.
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
+    }
+}
+
+impl<const N: usize, const M: usize, K: PartialEq + Copy> DiscretizationCache<N, M, K> {
+    /// The discretisation cached under `key`, made by `make` on first use (its error
+    /// otherwise; nothing is cached then).
+    pub fn get_or_insert_with(
+        &mut self,
+        key: K,
+        make: impl FnOnce() -> Result<ExactDiscretization<N, M>, SolverError>,
+    ) -> Result<&ExactDiscretization<N, M>, SolverError> {
+        self.clock += 1;
+        let hit = match self.entries.get(self.last) {
+            Some(e) if e.0 == key => Some(self.last),
+            _ => self.entries.iter().position(|e| e.0 == key),
+        };
+        let i = match hit {
+            Some(i) => i,
+            None => {
+                let d = make()?;
+                if self.entries.len() < self.capacity {
+                    self.entries.push((key, 0, d));
+                    self.entries.len() - 1
+                } else {
+                    let (lru, _) = self
+                        .entries
+                        .iter()
+                        .enumerate()
+                        .min_by_key(|(_, e)| e.1)
+                        .expect("a full cache has entries");
+                    self.entries[lru] = (key, 0, d);
+                    lru
+                }
+            }
+        };
+        self.entries[i].1 = self.clock;
+        self.last = i;
+        Ok(&self.entries[i].2)
+    }
+}
+
+impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
+    /// The discretisation for step `h` of the system with damper `damper`, computed on first use
+    /// (the error of [`ExactDiscretization::new`] otherwise; nothing is cached then).
+    pub fn get_or_insert(
+        &mut self,
+        h: f64,
+        damper: f64,
+        a: &SMatrix<f64, N, N>,
+        b: &SMatrix<f64, N, M>,
+    ) -> Result<&ExactDiscretization<N, M>, SolverError> {
+        self.get_or_insert_with((h.to_bits(), damper.to_bits()), || {
+            ExactDiscretization::new(a, b, h)
+        })
     }
 }
 

@@ -46,7 +46,7 @@
 //! ([`ExactDiscretization<22, 4>`](ExactDiscretization)); a step is split at the roads'
 //! breakpoints (jumps and kinks of either track, at the front and, delayed, at the rear).
 
-use crate::discretization::ExactDiscretization;
+use crate::discretization::{DiscretizationCache, ExactDiscretization};
 use crate::domain::Quantity;
 use crate::outputs::{Outputs, OUTPUT_NAMES};
 use crate::params::{ParamError, GRAVITY, TABLE_1_CS};
@@ -729,53 +729,6 @@ fn grid_cuts(roads: &FullCarRoads, t0: f64, t1: f64, cuts: &mut Vec<Cut>) {
     cuts.truncate(n);
 }
 
-/// Discretisations kept per (step, dampers), least recently used evicted; searched linearly
-/// (no hashing, no allocation once full).
-#[derive(Debug, Clone)]
-struct StepCache {
-    entries: Vec<([u64; 5], u64, ExactDiscretization<STATES, INPUTS>)>,
-    clock: u64,
-}
-
-impl StepCache {
-    const CAPACITY: usize = 8;
-
-    fn new() -> Self {
-        Self {
-            entries: Vec::with_capacity(Self::CAPACITY),
-            clock: 0,
-        }
-    }
-
-    fn get(
-        &mut self,
-        key: [u64; 5],
-        make: impl FnOnce() -> Result<ExactDiscretization<STATES, INPUTS>, SolverError>,
-    ) -> Result<&ExactDiscretization<STATES, INPUTS>, SolverError> {
-        self.clock += 1;
-        let pos = match self.entries.iter().position(|e| e.0 == key) {
-            Some(p) => p,
-            None if self.entries.len() < Self::CAPACITY => {
-                self.entries.push((key, 0, make()?));
-                self.entries.len() - 1
-            }
-            None => {
-                let d = make()?;
-                let (p, _) = self
-                    .entries
-                    .iter()
-                    .enumerate()
-                    .min_by_key(|(_, e)| e.1)
-                    .expect("the cache is full");
-                self.entries[p] = (key, 0, d);
-                p
-            }
-        };
-        self.entries[pos].1 = self.clock;
-        Ok(&self.entries[pos].2)
-    }
-}
-
 /// Everything needed to resume a full-car solver bit-identically.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FullCarSnapshot {
@@ -815,7 +768,9 @@ pub struct FullCarSolver {
     x: SVector<f64, INPUTS>,
     x_dot: [f64; 4],
     time: f64,
-    cache: StepCache,
+    /// Keyed by the step and the four dampers' bits; a few entries (a 22-state exponential
+    /// is large, and a run uses few damper combinations).
+    cache: DiscretizationCache<STATES, INPUTS, [u64; 5]>,
     cuts: Vec<Cut>,
 }
 
@@ -834,7 +789,7 @@ impl FullCarSolver {
             x: SVector::zeros(),
             x_dot: [0.0; 4],
             time: 0.0,
-            cache: StepCache::new(),
+            cache: DiscretizationCache::with_capacity(8),
             cuts: Vec::new(),
         })
     }
@@ -920,7 +875,9 @@ impl FullCarSolver {
             self.c1[3].to_bits(),
         ];
         let (a, b) = (&self.linear.a, &self.b_tilde);
-        let d = self.cache.get(key, || ExactDiscretization::new(a, b, h))?;
+        let d = self
+            .cache
+            .get_or_insert_with(key, || ExactDiscretization::new(a, b, h))?;
         let x_end_v = SVector::from(x_end);
         let q = d.step_inputs(&self.q, &self.x, &x_end_v);
         let (lo, hi) = Quantity::Displacement.bounds();

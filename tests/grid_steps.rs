@@ -143,3 +143,45 @@ fn refused_fast_step_changes_nothing() {
         "refused step left the solver as it was"
     );
 }
+
+/// The discretisation cache: the last entry, then any entry, then a new one; when full, the
+/// least recently used goes (counted by how often `make` runs).
+#[test]
+fn discretization_cache_keeps_the_recently_used() {
+    use std::cell::Cell;
+    use suspension::{DiscretizationCache, ExactDiscretization, QuarterCarModel};
+    let lin = ChangingStiffnessModel::default().linear_model(C1);
+    let made = Cell::new(0);
+    let make = |h: f64| {
+        made.set(made.get() + 1);
+        ExactDiscretization::<6>::new(&lin.a, &lin.shifted_input(), h)
+    };
+    let mut cache = DiscretizationCache::<6, 1, u32>::with_capacity(2);
+    let mut get = |key: u32| {
+        let d = *cache
+            .get_or_insert_with(key, || make(1e-3 * f64::from(key)))
+            .expect("discretisation");
+        assert_eq!(d.h, 1e-3 * f64::from(key), "the entry of key {key}");
+    };
+    get(1);
+    get(2);
+    get(1);
+    get(1);
+    assert_eq!(made.get(), 2, "hits make nothing");
+    get(3); // evicts 2, the least recently used
+    assert_eq!(made.get(), 3);
+    get(1);
+    assert_eq!(made.get(), 3, "1 was kept");
+    get(2);
+    assert_eq!(made.get(), 4, "2 was evicted");
+    // A refused discretisation is not cached.
+    let mut refusing = DiscretizationCache::<6, 1, u32>::with_capacity(2);
+    assert!(refusing
+        .get_or_insert_with(9, || ExactDiscretization::new(
+            &lin.a,
+            &lin.shifted_input(),
+            f64::NAN
+        ))
+        .is_err());
+    assert!(refusing.is_empty());
+}
