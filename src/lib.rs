@@ -47,3 +47,8 @@ pub use simulate::{simulate, DamperControl, RunOptions, Trajectory};
 pub use solver::{QuarterCarSolver, SolverError, SolverKind};
 #[cfg(feature = "parallel")]
 pub use sweep::sweep;
+
+/// The README's Rust snippets, compiled and run as doc tests (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeSnippets;
