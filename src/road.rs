@@ -698,3 +698,88 @@ impl Road for SampledRoad {
         format!("profile {}", self.name)
     }
 }
+
+/// A smooth road tabulated on a run's grid: x and ẋ of `road` at t = k·h, k = 0…n, computed
+/// once, so that several runs over an expensive road (an ISO 8608 road is 2,000 sinusoids)
+/// evaluate it once. At a node it returns the road's own values, bit for bit (a fixed-step run
+/// on this grid therefore computes exactly what it computes on `road`); between nodes the cubic
+/// Hermite through (x, ẋ) at both ends (error O(h⁴), for the slack tyre's lift-off search);
+/// held beyond t = n·h. For smooth roads only: breakpoints are not carried over.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridSampled {
+    h: f64,
+    x: Vec<f64>,
+    x_dot: Vec<f64>,
+    name: String,
+}
+
+impl GridSampled {
+    /// Samples `road` at t = k·`h` for k = 0…`nodes` − 1; `None` if `h` is not a step of the
+    /// input domain, `nodes` is below 2 or above [`crate::domain::MAX_POINTS`], or `road` has a
+    /// breakpoint in the span (it is not smooth there).
+    pub fn new(road: &dyn Road, h: f64, nodes: usize) -> Option<Self> {
+        if !Quantity::Step.contains(h) || !(2..=crate::domain::MAX_POINTS).contains(&nodes) {
+            return None;
+        }
+        let end = (nodes - 1) as f64 * h;
+        if !road.breakpoints(-h, end + h).is_empty() {
+            return None;
+        }
+        let (x, x_dot) = (0..nodes).map(|k| road.x_and_x_dot(k as f64 * h)).unzip();
+        Some(Self {
+            h,
+            x,
+            x_dot,
+            name: road.describe(),
+        })
+    }
+
+    /// The node at or before `t` and the fraction of the step beyond it (0 exactly on a node,
+    /// written as k·h).
+    fn locate(&self, t: f64) -> (usize, f64) {
+        let last = self.x.len() - 1;
+        if t.is_nan() || t <= 0.0 {
+            return (0, 0.0);
+        }
+        let k = (t / self.h).round();
+        if k <= last as f64 && k * self.h == t {
+            return (k as usize, 0.0);
+        }
+        let k = ((t / self.h).floor() as usize).min(last);
+        if k == last {
+            return (last, 0.0);
+        }
+        (k, ((t - k as f64 * self.h) / self.h).clamp(0.0, 1.0))
+    }
+}
+
+impl Road for GridSampled {
+    fn x(&self, t: f64) -> f64 {
+        self.x_and_x_dot(t).0
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        self.x_and_x_dot(t).1
+    }
+    fn x_and_x_dot(&self, t: f64) -> (f64, f64) {
+        let (k, s) = self.locate(t);
+        if s == 0.0 {
+            return (self.x[k], self.x_dot[k]);
+        }
+        let (x0, x1) = (self.x[k], self.x[k + 1]);
+        let (m0, m1) = (self.h * self.x_dot[k], self.h * self.x_dot[k + 1]);
+        // Cubic Hermite on [0, 1] and its derivative.
+        let (s2, s3) = (s * s, s * s * s);
+        let x = (2.0 * s3 - 3.0 * s2 + 1.0) * x0
+            + (s3 - 2.0 * s2 + s) * m0
+            + (-2.0 * s3 + 3.0 * s2) * x1
+            + (s3 - s2) * m1;
+        let dx = (6.0 * s2 - 6.0 * s) * x0
+            + (3.0 * s2 - 4.0 * s + 1.0) * m0
+            + (-6.0 * s2 + 6.0 * s) * x1
+            + (3.0 * s2 - 2.0 * s) * m1;
+        (x, dx / self.h)
+    }
+    fn describe(&self) -> String {
+        self.name.clone()
+    }
+}

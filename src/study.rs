@@ -10,7 +10,7 @@ use crate::models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 use crate::orifice::TABLE_2;
 use crate::params::ParameterSet;
 use crate::plot::{line_plot, Series};
-use crate::road::{IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
+use crate::road::{GridSampled, IsoClass, IsoRoad, Road, Sine, Step};
 use crate::simulate::{DamperControl, RunOptions, Trajectory};
 use crate::solver::SolverError;
 use serde::Serialize;
@@ -337,10 +337,11 @@ pub fn run_study_with(
         ..Default::default()
     };
     let iso = IsoRoad::new(IsoClass::C, 20.0, 1);
+    // Evaluated once for all configurations (2,000 sinusoids a node); on the grid the runs see
+    // the smooth road itself, bit for bit, as `simulate --road iso:C@20` does.
     let n = (iso_opts.t_end / iso_opts.dt).round() as usize;
-    let times: Vec<f64> = (0..=n + 1).map(|k| k as f64 * iso_opts.dt).collect();
-    let values: Vec<f64> = times.iter().map(|t| iso.x(*t)).collect();
-    let iso_road = SampledRoad::new(times, values, "ISO 8608 class C at 20 m/s (seed 1)")?;
+    let iso_road = GridSampled::new(&iso, iso_opts.dt, n + 2)
+        .ok_or("the ISO road cannot be tabulated on the study's grid")?;
     let mut iso_rows = Vec::new();
     for c in &configs {
         let traj = c.run(&iso_road, &iso_opts)?;

@@ -185,3 +185,60 @@ fn discretization_cache_keeps_the_recently_used() {
         .is_err());
     assert!(refusing.is_empty());
 }
+
+/// A tabulated ISO road is the road itself on the grid (bit for bit, so the study's runs equal
+/// `simulate --road iso:…`), a cubic Hermite between nodes (O(h⁴): measured 1.33e-6 of the
+/// road's peak at 1 ms — its 57 Hz components are 2.8 nodes a period —, bound 2e-6), and gives the slack tyre's airborne share to 0.1 % of the
+/// run (measured below).
+#[test]
+fn grid_sampled_road_is_the_road_on_the_grid() {
+    use suspension::lift_off::{simulate_with_contact, TireContact};
+    use suspension::road::GridSampled;
+    let iso = IsoRoad::new(IsoClass::C, 20.0, 1);
+    let h = 1e-3;
+    let n = 4000;
+    let tab = GridSampled::new(&iso, h, n + 2).expect("tabulated");
+    let mut peak = 0.0f64;
+    let mut worst = 0.0f64;
+    for k in 0..=n {
+        let t = k as f64 * h;
+        let (a, b) = (tab.x_and_x_dot(t), iso.x_and_x_dot(t));
+        assert_eq!(a.0.to_bits(), b.0.to_bits(), "x at node {k}");
+        assert_eq!(a.1.to_bits(), b.1.to_bits(), "ẋ at node {k}");
+        assert_eq!(tab.x(t).to_bits(), iso.x(t).to_bits());
+        peak = peak.max(b.0.abs());
+        let mid = t + 0.37 * h;
+        worst = worst.max((tab.x(mid) - iso.x(mid)).abs());
+    }
+    assert!(
+        worst <= 2e-6 * peak,
+        "between nodes: {:e} of peak",
+        worst / peak
+    );
+    let model = ChangingStiffnessModel::default();
+    let opts = RunOptions {
+        t_end: n as f64 * h,
+        dt: h,
+        solver: SolverKind::Exact,
+    };
+    let run = |road: &dyn Road, contact| {
+        simulate_with_contact(&model, road, &opts, DamperControl::Constant(C1), contact)
+            .expect("run")
+    };
+    let (a, b) = (
+        run(&tab, TireContact::Bonded),
+        run(&iso, TireContact::Bonded),
+    );
+    for (x, y) in a.outputs.iter().zip(&b.outputs) {
+        let bits = |o: &suspension::Outputs| o.values().map(f64::to_bits);
+        assert_eq!(bits(x), bits(y), "bonded runs bit for bit");
+    }
+    let share = |t: &suspension::Trajectory| {
+        t.airborne.iter().filter(|a| **a).count() as f64 / t.airborne.len() as f64
+    };
+    let (a, b) = (run(&tab, TireContact::Slack), run(&iso, TireContact::Slack));
+    let (sa, sb) = (share(&a), share(&b));
+    eprintln!("slack airborne share: tabulated {sa}, smooth {sb}");
+    assert!(sb > 0.05, "the slack wheel does fly on this road: {sb}");
+    assert!((sa - sb).abs() <= 1e-3, "airborne share {sa} vs {sb}");
+}
