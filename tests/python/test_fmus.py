@@ -14,8 +14,13 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+import sys
+
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "fmu" / "python"))
+import suspension_fmpy as sf  # noqa: E402  (the shipped fmpy helper)
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("SUSPENSION_BIN", ROOT / "target" / "release" / "suspension"))
@@ -65,42 +70,14 @@ def core_run(tmp, road, t_end, dt=DT):
 
 
 def kinked_signal(times, columns):
-    """An fmpy input table for motion linear between samples: every sample is repeated so that
-    fmpy treats it as a kink (it then stops there and, with set_input_derivatives, passes the
-    slope of the segment that starts there). One sample before t0 holds the first value."""
-    names = list(columns)
-    rows = [(times[0] - DT,) + tuple(columns[n][0] for n in names)]
-    for i, t in enumerate(times):
-        row = (t,) + tuple(columns[n][i] for n in names)
-        rows += [row, row]
-    return np.array(rows, dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
-
-
-def _fix_fmpy_input_derivatives():
-    """fmpy 0.3.32's Input allocates the derivative buffer with 9 entries whatever the number of
-    continuous inputs, so `derivatives[:] = d` raises unless there are exactly 9. Re-size the
-    buffer to the number of inputs (the only change; the values passed are fmpy's own)."""
-    import fmpy.simulation as sim
-    if getattr(sim.Input, "_suspension_fixed", False):
-        return
-    original = sim.Input.__init__
-
-    def init(self, *args, **kwargs):
-        original(self, *args, **kwargs)
-        if getattr(self, "t", None) is None:
-            return
-        self.continuous = [
-            info._replace(derivatives=(type(info.derivatives)._type_ * len(info.vrs))())
-            for info in self.continuous
-        ]
-
-    sim.Input.__init__ = init
-    sim.Input._suspension_fixed = True
+    """An fmpy input table for motion linear between samples (the shipped helper's, see
+    fmu/python/suspension_fmpy.py): every sample repeated, one row DT before t0."""
+    return sf.input_table(times, columns, before=DT)
 
 
 def simulate_qc(signal, t_end, derivatives, **kw):
     import fmpy
-    _fix_fmpy_input_derivatives()
+    sf.fix_input_derivatives()
     _need(QC)
     return fmpy.simulate_fmu(str(QC), stop_time=t_end, output_interval=DT, input=signal,
                              output=OUTPUTS, set_input_derivatives=derivatives, **kw)
@@ -264,7 +241,7 @@ def test_shock_fmu_matches_core_element(tmp, derivatives):
         args.append("--hold")
     subprocess.run(args, check=True, capture_output=True)
     ref = np.genfromtxt(ref_path, delimiter=",", names=True)
-    _fix_fmpy_input_derivatives()
+    sf.fix_input_derivatives()
     names = ["f_chassis", "f_wheel", "z1", "z1_dot", "damper_force", "travel"]
     res = fmpy.simulate_fmu(str(SHOCK), stop_time=t_end, output_interval=DT,
                             input=kinked_signal(t, cols), output=names,
