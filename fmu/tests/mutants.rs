@@ -760,7 +760,8 @@ fn forged_states_with_a_bad_stop_time_or_too_few_numbers_are_refused() {
     assert_eq!(forge(&good, |_| {}), good);
     assert_eq!(f.restore(&forge(&good, |_| {})), OK);
     // nums: [mode, time, start, stop, n, values.., derivatives.., model count, model..]
-    let cases: [(&str, Box<dyn Fn(&mut Vec<f64>)>); 4] = [
+    type Change = Box<dyn Fn(&mut Vec<f64>)>;
+    let cases: [(&str, Change); 4] = [
         // A stop time outside the Time domain [-1e9, 1e9] s, after start and time.
         ("stop outside the domain", Box::new(|v| v[3] = 2e9)),
         // A stop time before the start time, but not before the time.
@@ -1036,4 +1037,45 @@ fn a_state_whose_model_data_disagrees_with_any_input_is_refused() {
         }
         assert!(n > 5);
     }
+}
+
+#[test]
+fn numbers_in_errors_are_written_exactly_and_short() {
+    use suspension_fmu::variables::fmt_number;
+    // variables.rs: plain decimal in [1e-3, 1e4) and for 0 and non-finite values, exponent
+    // form otherwise; always the shortest round-trip digits.
+    for (v, s) in [
+        (0.0, "0"),
+        (-0.0, "-0"),
+        (0.001, "0.001"),
+        (9999.5, "9999.5"),
+        (-2.5, "-2.5"),
+        (1e4, "1e4"),
+        (-1e4, "-1e4"),
+        (1e6, "1e6"),
+        (0.00099, "9.9e-4"),
+        (1e-7, "1e-7"),
+        (f64::INFINITY, "inf"),
+        (f64::NEG_INFINITY, "-inf"),
+        (f64::NAN, "NaN"),
+    ] {
+        assert_eq!(fmt_number(v), s, "{v:?}");
+    }
+}
+
+#[test]
+fn guid_of_is_the_guid_of_any_model_description() {
+    use suspension_fmu::variables::ModelInfo;
+    // The two models' GUIDs are cached; any other description gets its own GUID.
+    assert_eq!(
+        suspension_fmu::guid_of(&quarter_car::INFO),
+        quarter_car::INFO.guid()
+    );
+    assert_eq!(suspension_fmu::guid_of(&shock::INFO), shock::INFO.guid());
+    let other = ModelInfo {
+        identifier: "AnotherModel",
+        ..shock::INFO
+    };
+    assert_eq!(suspension_fmu::guid_of(&other), other.guid());
+    assert_ne!(other.guid(), shock::INFO.guid());
 }
