@@ -226,6 +226,29 @@ impl Drop for Instance {
     }
 }
 
+/// The FMI 2.0 platform folder and library suffix of the machine this was built for
+/// (`binaries/<platform>/<modelIdentifier>.<suffix>`, FMI 2.0 §2.1.1). Only linux64 is built
+/// and tested here (the FMUs of this project ship a linux64 binary); the others follow the
+/// standard's names.
+const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+    ("linux64", "so")
+} else if cfg!(all(target_os = "linux", target_pointer_width = "32")) {
+    ("linux32", "so")
+} else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
+    ("win64", "dll")
+} else if cfg!(all(target_os = "windows", target_pointer_width = "32")) {
+    ("win32", "dll")
+} else if cfg!(target_os = "macos") {
+    ("darwin64", "dylib")
+} else {
+    ("unsupported", "so")
+};
+
+/// `binaries/<platform>/<id>.<suffix>` for this machine (see [`PLATFORM`]).
+fn binary_path(id: &str) -> String {
+    format!("binaries/{}/{id}.{}", PLATFORM.0, PLATFORM.1)
+}
+
 /// Whether `id` may name `binaries/linux64/<id>.so`: a C identifier (FMI 2.0 requires one), so
 /// no separator, `..`, NUL, drive or absolute path can take the path out of the folder.
 pub fn valid_model_identifier(id: &str) -> bool {
@@ -333,9 +356,10 @@ impl FmuShock {
         if !valid_model_identifier(id) {
             return Err(FmuError::InvalidModelIdentifier(id.clone()).into());
         }
-        let so = dir.path().join("binaries/linux64").join(format!("{id}.so"));
+        let relative = binary_path(id);
+        let so = dir.path().join(&relative);
         if !so.is_file() {
-            return Err(FmuError::MissingBinary(format!("binaries/linux64/{id}.so")).into());
+            return Err(FmuError::MissingBinary(relative).into());
         }
         // Belt and braces: the binary that is loaded must really be inside the folder.
         let canon = |p: &Path| {

@@ -1,0 +1,25 @@
+/* The importer's fmi2CallbackLogger. It is variadic in C (`..., fmi2String message, ...`), which
+ * stable Rust cannot define; written here it formats the message with the platform's own
+ * vsnprintf, whatever the calling convention, and hands the text to Rust
+ * (`suspension_rapier_log_text` in ffi.rs). Messages longer than the buffer are cut. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+
+void suspension_rapier_log_text(void *env, int status, const char *category, const char *text);
+
+void suspension_rapier_logger(void *env, const char *instance, int status, const char *category,
+                              const char *message, ...) {
+    char text[2048];
+    (void)instance;
+    text[0] = '\0';
+    if (message != NULL) {
+        va_list args;
+        va_start(args, message);
+        if (vsnprintf(text, sizeof text, message, args) < 0) {
+            text[0] = '\0';
+        }
+        va_end(args);
+    }
+    suspension_rapier_log_text(env, status, category, text);
+}
