@@ -761,7 +761,7 @@ fn forged_states_with_a_bad_stop_time_or_too_few_numbers_are_refused() {
     assert_eq!(f.restore(&forge(&good, |_| {})), OK);
     // nums: [mode, time, start, stop, n, values.., derivatives.., model count, model..]
     type Change = Box<dyn Fn(&mut Vec<f64>)>;
-    let cases: [(&str, Change); 4] = [
+    let cases: [(&str, Change); 5] = [
         // A stop time outside the Time domain [-1e9, 1e9] s, after start and time.
         ("stop outside the domain", Box::new(|v| v[3] = 2e9)),
         // A stop time before the start time, but not before the time.
@@ -781,8 +781,10 @@ fn forged_states_with_a_bad_stop_time_or_too_few_numbers_are_refused() {
                 v[3] = 0.5;
             }),
         ),
-        // Fewer numbers than the values and derivatives need (the count still says n).
-        ("too few numbers", Box::new(|v| v.truncate(10))),
+        // Fewer numbers than the values and derivatives need (the count still says n = 21):
+        // 6 + 2·21 = 48 at least; 10 is fewer than 6 + 21, 30 more than 6 + 2 + 21.
+        ("10 numbers", Box::new(|v| v.truncate(10))),
+        ("30 numbers", Box::new(|v| v.truncate(30))),
     ];
     for (what, change) in cases {
         let forged = forge(&good, change);
