@@ -80,6 +80,17 @@ impl Quantity {
         v.is_finite() && v >= lo && v <= hi
     }
 
+    /// Parses `s` (see [`parse_number`]) and checks it for field `field`: the one parser of
+    /// the command lines' numbers; the error is one line naming the field.
+    pub fn parse(self, field: &str, s: &str) -> Result<f64, String> {
+        let v = parse_number(s).map_err(|e| format!("{field}: {e}"))?;
+        self.check(field, v).map_err(|e| match e {
+            ParamError::Invalid { field, reason } => format!("{field}: {reason}"),
+            other => other.to_string(),
+        })?;
+        Ok(v)
+    }
+
     /// Checks `v` for field `field`; the error names the field, the value and the interval.
     pub fn check(self, field: &str, v: f64) -> Result<(), ParamError> {
         if self.contains(v) {
@@ -129,6 +140,24 @@ pub const MAX_EXPONENT_NORM: f64 = 1e12;
 
 /// Most points of a road CSV or a damper table (10⁷).
 pub const MAX_POINTS: usize = 10_000_000;
+
+/// A number as a user writes it on a command line: decimal (`0.001`, `1e-3`) or a fraction
+/// (`1/60`); refused if it is not finite.
+pub fn parse_number(s: &str) -> Result<f64, String> {
+    let parse = |t: &str| t.trim().parse::<f64>();
+    let v = match s.split_once('/') {
+        Some((n, d)) => match (parse(n), parse(d)) {
+            (Ok(n), Ok(d)) => n / d,
+            _ => return Err(format!("`{s}` is not a number or a fraction")),
+        },
+        None => parse(s).map_err(|_| format!("`{s}` is not a number"))?,
+    };
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not a finite number"))
+    }
+}
 
 /// Checks a run's end time and step and returns its number of steps: both finite and in
 /// range, the step not longer than the run, at most [`MAX_STEPS`] steps.

@@ -158,15 +158,7 @@ fn load_file(path: Option<&Path>) -> Result<ParameterFile, String> {
 
 /// Parses a number for `what` and checks it against `q` (the core's input domain).
 fn number_in(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("{what} `{s}` is not a number"))?;
-    q.check(what, v).map_err(|e| match e {
-        suspension::ParamError::Invalid { field, reason } => format!("{field}: {reason}"),
-        other => other.to_string(),
-    })?;
-    Ok(v)
+    q.parse(what, s)
 }
 
 fn number(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
@@ -175,28 +167,7 @@ fn number(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
 
 /// A time in seconds: a decimal number or a fraction such as `1/60`.
 fn seconds(s: &str) -> Result<f64, String> {
-    let v = match s.split_once('/') {
-        Some((n, d)) => {
-            let n: f64 = n
-                .trim()
-                .parse()
-                .map_err(|_| format!("`{s}` is not a number or a fraction"))?;
-            let d: f64 = d
-                .trim()
-                .parse()
-                .map_err(|_| format!("`{s}` is not a number or a fraction"))?;
-            n / d
-        }
-        None => s
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{s}` is not a number"))?,
-    };
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!("`{s}` is not a finite number"))
-    }
+    suspension::domain::parse_number(s)
 }
 
 /// A damper coefficient [N·s/m] inside the core's domain.

@@ -7,6 +7,7 @@ use rapier_demo::experiment::Experiment;
 use rapier_demo::scenario::{DamperSetting, ScenarioKind, ScenarioSpec};
 use rapier_demo::shock_car::Backend;
 use std::path::PathBuf;
+use suspension::domain::Quantity;
 use suspension::road::IsoClass;
 
 /// Backend choice on the command line.
@@ -22,7 +23,7 @@ enum BackendArg {
 /// per-corner CSVs, metrics.json, one SVG per corner against the standalone quarter car, and
 /// trajectory.json for the 3D replay.
 #[derive(Parser, Debug)]
-#[command(name = "rapier-demo", version)]
+#[command(name = "rapier-demo", version, allow_negative_numbers = true)]
 struct Args {
     /// The road.
     #[arg(long, value_enum)]
@@ -34,31 +35,31 @@ struct Args {
     #[arg(long)]
     fmu: Option<PathBuf>,
     /// Vehicle speed [m/s] (default: 20 for iso, 10 otherwise).
-    #[arg(long)]
+    #[arg(long, value_parser = speed)]
     speed: Option<f64>,
-    /// Rigid-body step [s] (rapier's default is 1/60).
-    #[arg(long, default_value_t = 1e-3)]
+    /// Rigid-body step [s], a number or a fraction like `1/60` (rapier's default).
+    #[arg(long, default_value = "0.001", value_parser = step)]
     dt: f64,
-    /// Simulated time [s] (default per scenario: 3 to 10 s).
-    #[arg(long)]
+    /// Simulated time [s] (default per scenario: 3 to 10 s; at most 10⁷ steps).
+    #[arg(long, value_parser = time)]
     duration: Option<f64>,
     /// Table 2 setting: number of orifice openings (2, 4, 6, 8, 10).
     #[arg(long, conflicts_with_all = ["c1", "c1_schedule"])]
     openings: Option<u32>,
     /// Damper coefficient c1 [N·s/m] (default: 2 openings, 2239.2128).
-    #[arg(long, conflicts_with = "c1_schedule")]
+    #[arg(long, conflicts_with = "c1_schedule", value_parser = damping)]
     c1: Option<f64>,
     /// Semi-active schedule `time:c1,time:c1,…` [s:N·s/m], e.g. `0:2239.2128,1.0:330`.
     #[arg(long)]
     c1_schedule: Option<String>,
     /// Sine frequency [Hz] (sine scenario).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value = "1", value_parser = frequency)]
     frequency: f64,
     /// Bump height [m] (bump scenarios).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value = "0.05", value_parser = height)]
     bump_height: f64,
     /// Step height [m] (step scenario; the paper's 0.01 m).
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value = "0.01", value_parser = height)]
     step_height: f64,
     /// ISO 8608 class A–H (iso scenario).
     #[arg(long, default_value = "C")]
@@ -73,13 +74,13 @@ struct Args {
     #[arg(long)]
     road_csv_right: Option<PathBuf>,
     /// Share of the sprung mass on the front axle (0.5: the decoupled car).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value = "0.5", value_parser = suspension::domain::parse_number)]
     front_fraction: f64,
     /// Dynamic index in pitch, I_pitch / (M·a·b) (1: the decoupled car).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value = "1", value_parser = suspension::domain::parse_number)]
     pitch_index: f64,
     /// Dynamic index in roll, I_roll / (M·(T/2)²) (1: the decoupled car).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value = "1", value_parser = suspension::domain::parse_number)]
     roll_index: f64,
     /// Skip the ray-cast baseline.
     #[arg(long)]
@@ -89,13 +90,31 @@ struct Args {
     out: Option<PathBuf>,
 }
 
+// Every number is parsed and checked against the core's input domain before any work (one
+// line of error, exit code 1).
+fn speed(s: &str) -> Result<f64, String> {
+    Quantity::Speed.parse("--speed", s)
+}
+fn step(s: &str) -> Result<f64, String> {
+    Quantity::Step.parse("--dt", s)
+}
+fn time(s: &str) -> Result<f64, String> {
+    Quantity::Time.parse("--duration", s)
+}
+fn damping(s: &str) -> Result<f64, String> {
+    Quantity::Damping.parse("--c1", s)
+}
+fn frequency(s: &str) -> Result<f64, String> {
+    Quantity::Frequency.parse("--frequency", s)
+}
+fn height(s: &str) -> Result<f64, String> {
+    Quantity::Displacement.parse("height", s)
+}
+
 fn damper(args: &Args) -> Result<DamperSetting, Box<dyn std::error::Error>> {
     Ok(if let Some(n) = args.openings {
         DamperSetting::Constant(suspension::c1_for_openings(n)?)
     } else if let Some(c) = args.c1 {
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(format!("--c1 must be ≥ 0, got {c}").into());
-        }
         DamperSetting::Constant(c)
     } else if let Some(s) = &args.c1_schedule {
         DamperSetting::parse_schedule(s)?
@@ -122,6 +141,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     if let Some(d) = args.duration {
         spec.duration = d;
     }
+    // The run's length against its step (positive, at most 10⁷ steps) before any work.
+    suspension::domain::check_run(spec.duration, args.dt)
+        .map_err(|e| format!("--duration/--dt: {e}"))?;
     spec.frequency = args.frequency;
     spec.bump_height = args.bump_height;
     spec.step_height = args.step_height;
@@ -164,13 +186,15 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
     for c in Corner::ALL {
         let k = &m.shock_car.corners[c.name()];
         println!(
-            "{:<6} {:>10.4} {:>10.4} {:>10.3} {:>9.3}s {:>9.3}",
+            "{:<6} {:>10.4} {:>10.4} {:>10.3} {:>9.3}s {:>9}",
             c.name(),
             k.ride.wk_rms,
             k.ride.travel_peak,
             k.ride.tire_load_ratio,
             k.time_off_road,
-            k.z_error_vs_quarter_car_percent.unwrap_or(f64::NAN)
+            k.z_error_vs_quarter_car_percent
+                .filter(|e| e.is_finite())
+                .map_or("—".to_string(), |e| format!("{e:.3}"))
         );
     }
     let ch = &m.shock_car.chassis;

@@ -99,3 +99,67 @@ fn bad_input_is_refused_with_a_reason() {
     let out = demo().args(["--scenario", "csv"]).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("--road-csv"));
 }
+
+/// The absurd inputs: each is refused before any work (within seconds, a non-zero exit,
+/// one error line naming the flag, no output folder), and `--dt 1/60` is accepted.
+#[test]
+fn absurd_numbers_are_refused_before_any_work() {
+    let dir = std::env::temp_dir().join(format!("rapier-demo-absurd-{}", std::process::id()));
+    for (flag, value) in [
+        ("--duration", "inf"),
+        ("--duration", "1e6"),
+        ("--duration", "nan"),
+        ("--duration", "0"),
+        ("--duration", "-1"),
+        ("--speed", "1e308"),
+        ("--speed", "0"),
+        ("--dt", "1e40"),
+        ("--dt", "0"),
+        ("--dt", "1/0"),
+        ("--step-height", "inf"),
+        ("--bump-height", "nan"),
+        ("--c1", "1e80"),
+        ("--c1", "-1"),
+        ("--frequency", "nan"),
+        ("--front-fraction", "nan"),
+        ("--pitch-index", "inf"),
+    ] {
+        let started = std::time::Instant::now();
+        let out = demo()
+            .args(["--scenario", "step", flag, value, "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{flag} {value} accepted");
+        assert!(
+            started.elapsed().as_secs_f64() < 10.0,
+            "{flag} {value}: took {:?}",
+            started.elapsed()
+        );
+        let name = flag.trim_start_matches('-').replace('-', "_");
+        let names_it = err.contains(flag) || err.contains(&name) || err.contains("t_end");
+        assert!(names_it, "{flag} {value}: error does not name it: {err}");
+        assert!(!dir.exists(), "{flag} {value}: wrote {}", dir.display());
+    }
+    let out = demo()
+        .args([
+            "--scenario",
+            "step",
+            "--dt",
+            "1/60",
+            "--duration",
+            "0.5",
+            "--no-raycast",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
