@@ -14,7 +14,9 @@ use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
 use crate::road::{GridSteps, Road};
 use crate::simulate::{RunOptions, Trajectory};
-use crate::solver::{check_road, QuarterCarSolver, SolverError, SolverKind, SolverSnapshot};
+use crate::solver::{
+    check_road, check_state, QuarterCarSolver, SolverError, SolverKind, SolverSnapshot,
+};
 use crate::state_space::LinearModel;
 use nalgebra::SVector;
 
@@ -356,8 +358,6 @@ fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
         }
     }
     let kernel = LaneKernel::new(&discretizations);
-    let (lo, hi) = crate::domain::Quantity::Displacement.bounds();
-    let bound = hi.max(-lo) * 1e3;
     let mut x_a = [0.0; LANES];
     let mut x_b = [0.0; LANES];
     let mut x_dot_b = [0.0; LANES];
@@ -370,11 +370,7 @@ fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
             in_kernel[l] = false;
             let Some(lane) = slot else { continue };
             let (_, _, grid) = lane.grid.next().expect("one step per step");
-            let simple = grid.cuts.is_empty()
-                && lane.road_at == Some(grid.start)
-                && grid.end == t1
-                && !grid.end_is_breakpoint;
-            let r = if simple {
+            let r = if grid.is_plain(lane.road_at, t1) {
                 // The solver's unsplit-step path, on the lane's arrays.
                 let (x, x_dot) = lane.case.road.x_and_x_dot(t1);
                 check_road(x, x_dot).map(|()| {
@@ -408,8 +404,8 @@ fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
             if in_kernel[l] {
                 let qv = SVector::<f64, N>::from_fn(|i, _| q[i][l]);
                 // The solver's acceptance test, and its error.
-                if !qv.iter().fold(true, |ok, v| ok & (v.abs() <= bound)) {
-                    results[l] = Err(SolverError::NonFinite(t0 + h));
+                if let Err(e) = check_state(&qv, t0 + h) {
+                    results[l] = Err(e);
                     *slot = None;
                     continue;
                 }

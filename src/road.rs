@@ -80,6 +80,17 @@ impl GridStep {
         step
     }
 
+    /// Whether a stepper that last read the road at `road_read_at` can take this step whole,
+    /// reading the road only at `t1`: no breakpoint inside or at the end, and starting where
+    /// the road was last read (the solvers' fast path).
+    #[inline]
+    pub fn is_plain(&self, road_read_at: Option<f64>, t1: f64) -> bool {
+        self.cuts.is_empty()
+            && road_read_at == Some(self.start)
+            && self.end == t1
+            && !self.end_is_breakpoint
+    }
+
     /// Makes this the step [t0, t1] (see [`Self::from_near`]), reusing its storage.
     fn fill(&mut self, near: impl IntoIterator<Item = f64>, t0: f64, t1: f64) {
         let tol = Self::SNAP * (t1 - t0);

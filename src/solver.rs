@@ -134,6 +134,21 @@ pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
     }
 }
 
+/// Checks a state reached at time `t`: finite and within 1e3 × the displacement domain (a
+/// state beyond it can only come from a diverging or absurd run); [`SolverError::NonFinite`]
+/// otherwise.
+#[inline]
+pub fn check_state<const N: usize>(q: &SVector<f64, N>, t: f64) -> Result<(), SolverError> {
+    let (lo, hi) = Quantity::Displacement.bounds();
+    let bound = hi.max(-lo) * 1e3;
+    // `abs() <= bound` is false for NaN and ±∞ too; no early exit (branch-free).
+    if q.iter().fold(true, |ok, v| ok & (v.abs() <= bound)) {
+        Ok(())
+    } else {
+        Err(SolverError::NonFinite(t))
+    }
+}
+
 /// Largest |R(λh)| over the eigenvalues λ of `a`, with R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 the
 /// amplification of classic RK4: above 1 the explicit stepper diverges.
 pub fn rk4_spectral_radius<const N: usize>(a: &SMatrix<f64, N, N>, h: f64) -> f64 {
@@ -285,12 +300,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// domain (a state beyond it can only come from a diverging or absurd run).
     #[inline]
     fn accept(&mut self, q: SVector<f64, N>, t: f64) -> Result<(), SolverError> {
-        let (lo, hi) = Quantity::Displacement.bounds();
-        let bound = hi.max(-lo) * 1e3;
-        // `abs() <= bound` is false for NaN and ±∞ too; no early exit (branch-free).
-        if !q.iter().fold(true, |ok, v| ok & (v.abs() <= bound)) {
-            return Err(SolverError::NonFinite(t));
-        }
+        check_state(&q, t)?;
         self.q = q;
         self.time = t;
         Ok(())
@@ -332,12 +342,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
             return Err(SolverError::InvalidStep(t1 - t0));
         }
-        if self.kind == SolverKind::Exact
-            && grid.cuts.is_empty()
-            && self.road_at == Some(grid.start)
-            && grid.end == t1
-            && !grid.end_is_breakpoint
-        {
+        if self.kind == SolverKind::Exact && grid.is_plain(self.road_at, t1) {
             // The common step (smooth road, started where the last one ended): the general
             // path below computes the same bits, with one road read and no rollback copy.
             let (x_b, x_dot_b) = road.x_and_x_dot(t1);
