@@ -1,6 +1,6 @@
 //! Damper laws and travel stops for the nonlinear quarter car ([`crate::nonlinear`]).
 //!
-//! The paper's damper is linear, f = c1·(ż1 − ẏ). A real damper is not: [`DamperLaw::Table`]
+//! The paper's damper is linear, f = c1·(ż1 − ẏ). A real damper is not: a [`DamperTable`]
 //! gives its force as a piecewise-linear function of the velocity across it, with different
 //! rebound and compression branches if wanted. [`TravelStops`] are the bump and rebound
 //! stops: an elastic force between sprung and unsprung mass once the travel z − y leaves the
@@ -25,10 +25,13 @@ use crate::params::{ParamError, TABLE_1_CS};
 use serde::{Deserialize, Serialize};
 
 /// The damper force as a function of the velocity across it, v = ż1 − ẏ (positive when the
-/// damper extends, the sign of the paper's c1·(ż1 − ẏ)).
+/// damper extends, the sign of the paper's c1·(ż1 − ẏ)): what a parameter file's
+/// `[changing_stiffness.damper]` says ([`crate::ParameterFile::damper`]).
 ///
 /// Serialised with the tag `law`: `law = "linear"` with `c1`, or `law = "table"` with
-/// `velocity` and `force`.
+/// `velocity` and `force`. The cars take c1 from their parameters
+/// ([`crate::ChangingStiffnessParams::c1`], the linear solver's and the nonlinear car's one
+/// home of c1) and a table as a [`DamperTable`]; this enum is the file's form of the choice.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "law", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DamperLaw {
@@ -37,17 +40,22 @@ pub enum DamperLaw {
         /// Damping coefficient [N·s/m], finite and ≥ 0.
         c1: f64,
     },
-    /// Piecewise linear through the points (velocityᵢ, forceᵢ), continued beyond the first and
-    /// last point with the slopes of the end segments. Velocities strictly increasing, at least
-    /// two points, all values finite, both lists of one length. The force need not be odd
-    /// (rebound and compression differ) nor zero at v = 0 (a gas force): the nonlinear car
-    /// starts from the static equilibrium that force gives.
-    Table {
-        /// Velocities ż1 − ẏ [m/s], strictly increasing.
-        velocity: Vec<f64>,
-        /// Damper force at each velocity [N] (the `damper_force` output).
-        force: Vec<f64>,
-    },
+    /// The piecewise-linear [`DamperTable`].
+    Table(DamperTable),
+}
+
+/// A damper force table: piecewise linear through the points (velocityᵢ, forceᵢ), continued
+/// beyond the first and last point with the slopes of the end segments. Velocities strictly
+/// increasing, at least two points, all values finite, both lists of one length. The force
+/// need not be odd (rebound and compression differ) nor zero at v = 0 (a gas force): the
+/// nonlinear car starts from the static equilibrium that force gives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperTable {
+    /// Velocities ż1 − ẏ [m/s], strictly increasing.
+    pub velocity: Vec<f64>,
+    /// Damper force at each velocity [N] (the `damper_force` output).
+    pub force: Vec<f64>,
 }
 
 impl Default for DamperLaw {
@@ -76,80 +84,12 @@ impl DamperLaw {
     }
 
     /// Validates the law; the error names the field as `<prefix><field>` (`c1`, `velocity` or
-    /// `force`). Values must lie in [`crate::domain`]'s intervals (c1 a damping, velocities
-    /// within ±10⁴ m/s, forces within ±10⁹ N, at most [`MAX_POINTS`] points), and so must every
-    /// segment's slope in magnitude (≤ 10⁶ N·s/m), so that the system stays one the solver
-    /// can integrate.
+    /// `force`): c1 in [`crate::domain`]'s damping interval, a table as
+    /// [`DamperTable::validate_as`] says.
     pub fn validate_as(&self, prefix: &str) -> Result<(), ParamError> {
-        let field = |name: &str| format!("{prefix}{name}");
         match self {
-            Self::Linear { c1 } => Quantity::Damping.check(&field("c1"), *c1),
-            Self::Table { velocity, force } => {
-                if velocity.len() < 2 {
-                    return Err(invalid(
-                        field("velocity"),
-                        format!("needs at least 2 points, got {}", velocity.len()),
-                    ));
-                }
-                if velocity.len() > MAX_POINTS {
-                    return Err(invalid(
-                        field("velocity"),
-                        format!("has {} points, more than {MAX_POINTS}", velocity.len()),
-                    ));
-                }
-                if force.len() != velocity.len() {
-                    return Err(invalid(
-                        field("force"),
-                        format!(
-                            "has {} values but velocity has {}: one force per velocity",
-                            force.len(),
-                            velocity.len()
-                        ),
-                    ));
-                }
-                for (name, values, q) in [
-                    ("velocity", velocity, Quantity::Velocity),
-                    ("force", force, Quantity::Force),
-                ] {
-                    for (i, v) in values.iter().enumerate() {
-                        q.check(&field(name), *v).map_err(|e| match e {
-                            ParamError::Invalid { field, reason } => ParamError::Invalid {
-                                field,
-                                reason: format!("point {}: {reason}", i + 1),
-                            },
-                            other => other,
-                        })?;
-                    }
-                }
-                for (i, w) in velocity.windows(2).enumerate() {
-                    if w[1] <= w[0] {
-                        return Err(invalid(
-                            field("velocity"),
-                            format!(
-                                "must increase strictly: point {} is {} after {}",
-                                i + 2,
-                                w[1],
-                                w[0]
-                            ),
-                        ));
-                    }
-                }
-                let max_slope = Quantity::Damping.bounds().1;
-                for i in 0..velocity.len() - 1 {
-                    let slope = (force[i + 1] - force[i]) / (velocity[i + 1] - velocity[i]);
-                    if !slope.is_finite() || slope.abs() > max_slope {
-                        return Err(invalid(
-                            field("force"),
-                            format!(
-                                "segment {}–{} has slope {slope:e} N.s/m, steeper than ±{max_slope:e}",
-                                i + 1,
-                                i + 2
-                            ),
-                        ));
-                    }
-                }
-                Ok(())
-            }
+            Self::Linear { c1 } => Quantity::Damping.check(&format!("{prefix}c1"), *c1),
+            Self::Table(table) => table.validate_as(prefix),
         }
     }
 
@@ -162,14 +102,16 @@ impl DamperLaw {
     pub fn linear_coefficient(&self) -> Option<f64> {
         match self {
             Self::Linear { c1 } => Some(*c1),
-            Self::Table { .. } => None,
+            Self::Table(_) => None,
         }
     }
 
-    /// Index i of the table segment [vᵢ, vᵢ₊₁) used at `v` (the end segments beyond the table).
-    fn segment(velocity: &[f64], v: f64) -> usize {
-        let n = velocity.len();
-        velocity.partition_point(|p| *p <= v).clamp(1, n - 1) - 1
+    /// The table, `None` for the linear law.
+    pub fn table(&self) -> Option<&DamperTable> {
+        match self {
+            Self::Linear { .. } => None,
+            Self::Table(table) => Some(table),
+        }
     }
 
     /// Damper force at velocity `v` = ż1 − ẏ [N] (validate the law first).
@@ -177,25 +119,125 @@ impl DamperLaw {
     pub fn force(&self, v: f64) -> f64 {
         match self {
             Self::Linear { c1 } => c1 * v,
-            Self::Table { velocity, force } => {
-                let i = Self::segment(velocity, v);
-                let slope = (force[i + 1] - force[i]) / (velocity[i + 1] - velocity[i]);
-                force[i] + slope * (v - velocity[i])
+            Self::Table(table) => table.force(v),
+        }
+    }
+
+    /// df/dv at `v` [N·s/m], for Jacobians (a table: [`DamperTable::slope`]).
+    #[inline]
+    pub fn slope(&self, v: f64) -> f64 {
+        match self {
+            Self::Linear { c1 } => *c1,
+            Self::Table(table) => table.slope(v),
+        }
+    }
+}
+
+impl DamperTable {
+    /// Validates the table; the error names the field as `changing_stiffness.damper.<field>`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.validate_as(DamperLaw::SECTION)
+    }
+
+    /// Validates the table; the error names the field as `<prefix><field>` (`velocity` or
+    /// `force`). Values must lie in [`crate::domain`]'s intervals (velocities within ±10⁴ m/s,
+    /// forces within ±10⁹ N, at most [`MAX_POINTS`] points), and so must every segment's slope
+    /// in magnitude (≤ 10⁶ N·s/m, the damping interval), so that the system stays one the
+    /// solver can integrate.
+    pub fn validate_as(&self, prefix: &str) -> Result<(), ParamError> {
+        let field = |name: &str| format!("{prefix}{name}");
+        let Self { velocity, force } = self;
+        if velocity.len() < 2 {
+            return Err(invalid(
+                field("velocity"),
+                format!("needs at least 2 points, got {}", velocity.len()),
+            ));
+        }
+        if velocity.len() > MAX_POINTS {
+            return Err(invalid(
+                field("velocity"),
+                format!("has {} points, more than {MAX_POINTS}", velocity.len()),
+            ));
+        }
+        if force.len() != velocity.len() {
+            return Err(invalid(
+                field("force"),
+                format!(
+                    "has {} values but velocity has {}: one force per velocity",
+                    force.len(),
+                    velocity.len()
+                ),
+            ));
+        }
+        for (name, values, q) in [
+            ("velocity", velocity, Quantity::Velocity),
+            ("force", force, Quantity::Force),
+        ] {
+            for (i, v) in values.iter().enumerate() {
+                q.check(&field(name), *v).map_err(|e| match e {
+                    ParamError::Invalid { field, reason } => ParamError::Invalid {
+                        field,
+                        reason: format!("point {}: {reason}", i + 1),
+                    },
+                    other => other,
+                })?;
             }
         }
+        for (i, w) in velocity.windows(2).enumerate() {
+            if w[1] <= w[0] {
+                return Err(invalid(
+                    field("velocity"),
+                    format!(
+                        "must increase strictly: point {} is {} after {}",
+                        i + 2,
+                        w[1],
+                        w[0]
+                    ),
+                ));
+            }
+        }
+        let max_slope = Quantity::Damping.bounds().1;
+        for i in 0..velocity.len() - 1 {
+            let slope = self.segment_slope(i);
+            if !slope.is_finite() || slope.abs() > max_slope {
+                return Err(invalid(
+                    field("force"),
+                    format!(
+                        "segment {}–{} has slope {slope:e} N.s/m, steeper than ±{max_slope:e}",
+                        i + 1,
+                        i + 2
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Index i of the segment [vᵢ, vᵢ₊₁) used at `v` (the end segments beyond the table).
+    fn segment(&self, v: f64) -> usize {
+        let n = self.velocity.len();
+        self.velocity.partition_point(|p| *p <= v).clamp(1, n - 1) - 1
+    }
+
+    /// Slope of segment `i` [N·s/m].
+    #[inline]
+    fn segment_slope(&self, i: usize) -> f64 {
+        let (v, f) = (&self.velocity, &self.force);
+        (f[i + 1] - f[i]) / (v[i + 1] - v[i])
+    }
+
+    /// Damper force at velocity `v` = ż1 − ẏ [N] (validate the table first).
+    #[inline]
+    pub fn force(&self, v: f64) -> f64 {
+        let i = self.segment(v);
+        self.force[i] + self.segment_slope(i) * (v - self.velocity[i])
     }
 
     /// df/dv at `v` [N·s/m], for Jacobians: the slope of the segment holding `v` (at a table
     /// point, the segment to its right).
     #[inline]
     pub fn slope(&self, v: f64) -> f64 {
-        match self {
-            Self::Linear { c1 } => *c1,
-            Self::Table { velocity, force } => {
-                let i = Self::segment(velocity, v);
-                (force[i + 1] - force[i]) / (velocity[i + 1] - velocity[i])
-            }
-        }
+        self.segment_slope(self.segment(v))
     }
 }
 

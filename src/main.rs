@@ -418,7 +418,7 @@ fn run_nonlinear(
     }
     let traj = suspension::nonlinear::simulate_nonlinear(
         file.changing_stiffness(),
-        &file.damper(),
+        file.damper_table(),
         file.stops(),
         road,
         opts,

@@ -1,9 +1,11 @@
 //! The changing-stiffness quarter car with a nonlinear damper law and travel stops, integrated
 //! by a stiff solver with error control.
 //!
-//! The equations are the paper's (1)–(3) with the damper force c1·(ż1 − ẏ) replaced by
-//! f(ż1 − ẏ) from a [`DamperLaw`] and, with [`TravelStops`], the stop force g(z − y) added
-//! between sprung and unsprung mass:
+//! The equations are the paper's (1)–(3) with the damper force c1·(ż1 − ẏ) replaced, when a
+//! [`DamperTable`] is given, by f(ż1 − ẏ) from it and, with [`TravelStops`], the stop force
+//! g(z − y) added between sprung and unsprung mass (without a table f(v) = c1·v, c1 the
+//! parameters' own, as for the linear solvers: c1 has one home, changed by
+//! [`NonlinearCar::with_damper`]):
 //!
 //! ```text
 //! m1·z̈  = −k1(z − y) − k2(z − z1)                           − g(z − y)
@@ -29,7 +31,7 @@
 //! cannot step over a road feature while the car is at rest. Kinks of the damper table and the
 //! stop engagement are left to the error control.
 
-use crate::damper::{DamperLaw, TravelStops};
+use crate::damper::{DamperLaw, DamperTable, TravelStops};
 use crate::domain::Quantity;
 use crate::models::{ChangingStiffnessModel, QuarterCarModel};
 use crate::outputs::Outputs;
@@ -155,11 +157,13 @@ pub struct SolveStats {
     pub restarts: usize,
 }
 
-/// The CS quarter car with a damper law and optional stops.
+/// The CS quarter car with a damper table or its parameters' linear c1, and optional stops.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NonlinearCar {
+    /// Its parameters; without a table `params.c1` is the damper (c1's one home).
     params: ChangingStiffnessParams,
-    law: DamperLaw,
+    /// The damper table replacing c1·v, if any.
+    table: Option<DamperTable>,
     stops: Option<TravelStops>,
     /// The shock's links with the damper's gain at zero: springs only.
     forms: ShockForms,
@@ -175,16 +179,20 @@ pub struct NonlinearCar {
 }
 
 impl NonlinearCar {
-    /// The car with parameters `params`, damper `law` and `stops`; every one is validated
+    /// The car with parameters `params`, damper `table` and `stops`; every one is validated
     /// (fields named `changing_stiffness.<field>`, `changing_stiffness.damper.<field>`,
-    /// `changing_stiffness.stops.<field>`).
+    /// `changing_stiffness.stops.<field>`). Without a table the damper is the paper's linear
+    /// `params.c1`, as for [`ChangingStiffnessModel`]; a table replaces it (`params.c1` is then
+    /// validated but does not act). [`crate::ParameterFile::damper_table`] is a file's table.
     pub fn new(
         params: &ChangingStiffnessParams,
-        law: &DamperLaw,
+        table: Option<&DamperTable>,
         stops: Option<&TravelStops>,
     ) -> Result<Self, ParamError> {
         params.validate_as("changing_stiffness.")?;
-        law.validate()?;
+        if let Some(t) = table {
+            t.validate()?;
+        }
         if let Some(s) = stops {
             s.validate()?;
         }
@@ -201,7 +209,7 @@ impl NonlinearCar {
         };
         Ok(Self {
             params: *params,
-            law: law.clone(),
+            table: table.cloned(),
             stops: stops.copied(),
             tyre: model.tyre(),
             b_tilde: linear.shifted_input(),
@@ -217,9 +225,45 @@ impl NonlinearCar {
         &self.params
     }
 
-    /// Its damper law.
-    pub fn law(&self) -> &DamperLaw {
-        &self.law
+    /// The same car with linear damper `c1` (the parameters' c1, as
+    /// [`ChangingStiffnessModel::with_damper`] sets it), validated first (a refused c1 builds
+    /// nothing). Under a table c1 does not act: the table stays.
+    pub fn with_damper(&self, c1: f64) -> Result<Self, ParamError> {
+        Quantity::Damping.check("changing_stiffness.c1", c1)?;
+        let mut car = self.clone();
+        car.params.c1 = c1;
+        Ok(car)
+    }
+
+    /// Its damper table, `None` for the linear damper `params().c1`.
+    pub fn table(&self) -> Option<&DamperTable> {
+        self.table.as_ref()
+    }
+
+    /// Its damper law as a parameter file states it: the table, or linear with `params().c1`.
+    pub fn law(&self) -> DamperLaw {
+        match &self.table {
+            Some(t) => DamperLaw::Table(t.clone()),
+            None => DamperLaw::linear(self.params.c1),
+        }
+    }
+
+    /// The damper force f at damper velocity `v` = ż1 − ẏ [N].
+    #[inline]
+    pub fn damper_force(&self, v: f64) -> f64 {
+        match &self.table {
+            Some(t) => t.force(v),
+            None => self.params.c1 * v,
+        }
+    }
+
+    /// df/dv at damper velocity `v` [N·s/m] (the table's slope, or c1).
+    #[inline]
+    pub fn damper_slope(&self, v: f64) -> f64 {
+        match &self.table {
+            Some(t) => t.slope(v),
+            None => self.params.c1,
+        }
     }
 
     /// Its travel stops, if any.
@@ -259,7 +303,7 @@ impl NonlinearCar {
     /// Damper and stop accelerations at `s`.
     #[inline]
     fn nonlinear_part(&self, s: &State) -> SVector<f64, 6> {
-        self.damper_dir * self.law.force(self.damper_velocity(s))
+        self.damper_dir * self.damper_force(self.damper_velocity(s))
             + self.stop_dir * self.stop_force(s)
     }
 
@@ -277,7 +321,8 @@ impl NonlinearCar {
     pub fn jacobian_times(&self, s: &State, v: &State) -> State {
         let vv = SVector::<f64, 6>::from_column_slice(v);
         let mut d = self.linear.a * vv
-            + self.damper_dir * (self.law.slope(self.damper_velocity(s)) * self.damper_velocity(v));
+            + self.damper_dir
+                * (self.damper_slope(self.damper_velocity(s)) * self.damper_velocity(v));
         if let Some(st) = &self.stops {
             d += self.stop_dir * (st.slope(self.travel(s)) * self.travel(v));
         }
@@ -294,7 +339,7 @@ impl NonlinearCar {
 
     /// The outputs at physical state `s`, road `x` and road velocity `x_dot`.
     pub fn outputs(&self, s: &State, x: f64, x_dot: f64) -> Outputs {
-        let f = self.law.force(self.damper_velocity(s));
+        let f = self.damper_force(self.damper_velocity(s));
         let g = self.stop_force(s);
         let forms = &self.forms;
         let chassis =
@@ -333,7 +378,7 @@ impl NonlinearCar {
         if !x0.is_finite() {
             return Err(SolverError::InvalidRoad(x0, 0.0).into());
         }
-        let f0 = self.law.force(0.0);
+        let f0 = self.damper_force(0.0);
         let mut rigid = [0.0; 6];
         for i in [Z, Z1, Y] {
             rigid[i] = x0;
@@ -614,7 +659,8 @@ impl NonlinearCar {
         traj.time.push(t);
         traj.outputs.push(self.outputs(&s, x, x_dot));
         traj.road.push(x);
-        traj.damper.push(self.law.slope(self.damper_velocity(&s)));
+        traj.damper
+            .push(self.damper_slope(self.damper_velocity(&s)));
         traj.energy.push(self.energy(&s, x));
         traj.airborne.push(false);
         Ok(())
@@ -743,7 +789,8 @@ fn finite_road(x: f64) -> Result<f64, NonlinearError> {
     }
 }
 
-/// Simulates the CS car `params` with damper `law` and optional `stops` over `road` on the
+/// Simulates the CS car `params` with damper `table` (`None`: linear with `params.c1`) and
+/// optional `stops` over `road` on the
 /// output grid of `opts` (t = n·dt), with the stiff solver at `settings`
 /// ([`StiffSettings::default`]: BDF, rtol 1e-9, atol 1e-12). Every input is validated first;
 /// non-finite road values and runs needing more than `settings.max_steps` steps fail with an
@@ -751,12 +798,12 @@ fn finite_road(x: f64) -> Result<f64, NonlinearError> {
 /// returns the work done ([`SolveStats`]).
 pub fn simulate_nonlinear(
     params: &ChangingStiffnessParams,
-    law: &DamperLaw,
+    table: Option<&DamperTable>,
     stops: Option<&TravelStops>,
     road: &dyn Road,
     opts: &RunOptions,
     settings: &StiffSettings,
 ) -> Result<Trajectory, NonlinearError> {
-    let car = NonlinearCar::new(params, law, stops)?;
+    let car = NonlinearCar::new(params, table, stops)?;
     Ok(car.simulate(road, opts, settings)?.0)
 }

@@ -232,8 +232,8 @@ impl ParameterSet {
 pub struct ParameterFile {
     /// Every model's parameters; under the linear law `set.changing_stiffness.c1` is its c1.
     set: ParameterSet,
-    /// A table law (always `DamperLaw::Table`); `None`: the linear law.
-    table: Option<crate::damper::DamperLaw>,
+    /// A table law; `None`: the linear law.
+    table: Option<crate::damper::DamperTable>,
     /// The CS car's travel stops, if any.
     stops: Option<crate::damper::TravelStops>,
 }
@@ -259,7 +259,7 @@ impl ParameterFile {
                 self.set.changing_stiffness.c1 = c1;
                 self.table = None;
             }
-            None => self.table = Some(law),
+            None => self.table = law.table().cloned(),
         }
         Ok(())
     }
@@ -280,9 +280,16 @@ impl ParameterFile {
     /// The CS car's damper law: c1's one home in a file.
     pub fn damper(&self) -> crate::damper::DamperLaw {
         match &self.table {
-            Some(table) => table.clone(),
+            Some(table) => crate::damper::DamperLaw::Table(table.clone()),
             None => crate::damper::DamperLaw::linear(self.set.changing_stiffness.c1),
         }
+    }
+
+    /// The CS car's damper table, `None` under the linear law (whose c1 is
+    /// [`Self::changing_stiffness`]'s): with it and [`Self::stops`] the nonlinear car
+    /// ([`crate::nonlinear::NonlinearCar::new`]) holds c1 once too.
+    pub fn damper_table(&self) -> Option<&crate::damper::DamperTable> {
+        self.table.as_ref()
     }
 
     /// The CS car's travel stops, if any.
@@ -291,7 +298,7 @@ impl ParameterFile {
     }
 
     /// The CS car's masses, springs and tyre. Its `c1` is the linear law's; under a table law
-    /// it is Table 1's and unused (the nonlinear car takes the law, [`Self::damper`]).
+    /// it is Table 1's and does not act (the nonlinear car takes [`Self::damper_table`]).
     pub fn changing_stiffness(&self) -> &ChangingStiffnessParams {
         &self.set.changing_stiffness
     }

@@ -14,7 +14,7 @@ fn invalid(r: Result<(), ParamError>) -> (String, String) {
 }
 
 fn table(velocity: Vec<f64>, force: Vec<f64>) -> DamperLaw {
-    DamperLaw::Table { velocity, force }
+    DamperLaw::Table(suspension::damper::DamperTable { velocity, force })
 }
 
 fn pair(field: &str, reason: &str) -> (String, String) {

@@ -4,7 +4,7 @@
 //! (1)–(3) with a damper table and travel stops typed again here, at states where every term
 //! acts (non-default parameters, so m3 ≠ 1 and no two coefficients coincide).
 
-use suspension::damper::{DamperLaw, TravelStops};
+use suspension::damper::{DamperTable, TravelStops};
 use suspension::nonlinear::{NonlinearCar, State, StiffSettings};
 use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, QuarterCarModel};
 
@@ -17,8 +17,8 @@ const STOPS: TravelStops = TravelStops {
     stiffness: 2.0e5,
 };
 
-fn table(offset: f64) -> DamperLaw {
-    DamperLaw::Table {
+fn table(offset: f64) -> DamperTable {
+    DamperTable {
         velocity: VT.to_vec(),
         force: FT.iter().map(|f| f + offset).collect(),
     }
@@ -89,11 +89,14 @@ fn close(got: f64, want: f64, scale: f64, tol: f64, what: &str) {
 fn accessors_return_what_the_car_was_built_from() {
     let p = params();
     let law = table(0.0);
-    let car = NonlinearCar::new(&p, &law, Some(&STOPS)).unwrap();
+    let car = NonlinearCar::new(&p, Some(&law), Some(&STOPS)).unwrap();
     assert_eq!(car.params(), &p);
-    assert_eq!(car.law(), &law);
+    assert_eq!(car.table(), Some(&law));
     assert_eq!(car.stops(), Some(&STOPS));
-    assert_eq!(NonlinearCar::new(&p, &law, None).unwrap().stops(), None);
+    assert_eq!(
+        NonlinearCar::new(&p, Some(&law), None).unwrap().stops(),
+        None
+    );
 }
 
 /// ṡ, the damper velocity, the travel and the stop force against the equations typed again
@@ -103,7 +106,7 @@ fn derivative_is_the_paper_equations_with_table_and_stops() {
     let p = params();
     for (stops, off) in [(true, 0.0), (false, 0.0), (true, 150.0)] {
         let law = table(off);
-        let car = NonlinearCar::new(&p, &law, stops.then_some(&STOPS)).unwrap();
+        let car = NonlinearCar::new(&p, Some(&law), stops.then_some(&STOPS)).unwrap();
         for s in states() {
             let (x, xd) = (0.011, -0.7);
             let got = car.derivative(&s, x, xd);
@@ -128,7 +131,7 @@ fn derivative_is_the_paper_equations_with_table_and_stops() {
 #[test]
 fn outputs_are_the_equations() {
     let p = params();
-    let car = NonlinearCar::new(&p, &table(0.0), Some(&STOPS)).unwrap();
+    let car = NonlinearCar::new(&p, Some(&table(0.0)), Some(&STOPS)).unwrap();
     for s in states() {
         let (x, xd) = (-0.008, 0.35);
         let o = car.outputs(&s, x, xd);
@@ -145,7 +148,7 @@ fn outputs_are_the_equations() {
         assert_eq!(o.travel, s[0] - s[4]);
     }
     let lin = ChangingStiffnessModel::new(p);
-    let car = NonlinearCar::new(&p, &DamperLaw::linear(1700.0), None).unwrap();
+    let car = NonlinearCar::new(&ChangingStiffnessParams { c1: 1700.0, ..p }, None, None).unwrap();
     for s in states() {
         let (x, xd) = (0.013, -0.4);
         let o = car.outputs(&s, x, xd);
@@ -167,8 +170,8 @@ fn outputs_are_the_equations() {
 #[test]
 fn energy_adds_the_stops_elastic_energy() {
     let p = params();
-    let car = NonlinearCar::new(&p, &table(0.0), Some(&STOPS)).unwrap();
-    let free = NonlinearCar::new(&p, &table(0.0), None).unwrap();
+    let car = NonlinearCar::new(&p, Some(&table(0.0)), Some(&STOPS)).unwrap();
+    let free = NonlinearCar::new(&p, Some(&table(0.0)), None).unwrap();
     let lin = ChangingStiffnessModel::new(p);
     for s in states() {
         let x = 0.004;
@@ -206,7 +209,7 @@ fn energy_adds_the_stops_elastic_energy() {
 #[test]
 fn static_equilibrium_is_where_the_equations_are_at_rest() {
     let p = params();
-    let car = NonlinearCar::new(&p, &table(0.0), Some(&STOPS)).unwrap();
+    let car = NonlinearCar::new(&p, Some(&table(0.0)), Some(&STOPS)).unwrap();
     let s = car.static_equilibrium(0.02).unwrap();
     assert_eq!(s, [0.02, 0.0, 0.02, 0.0, 0.02, 0.0]);
     assert!(car.static_equilibrium(f64::NAN).is_err());
@@ -214,7 +217,7 @@ fn static_equilibrium_is_where_the_equations_are_at_rest() {
     // −400 N put the travel beyond the compression and rebound clearances.
     for (off, stops) in [(150.0, true), (150.0, false), (400.0, true), (-400.0, true)] {
         let law = table(off);
-        let car = NonlinearCar::new(&p, &law, stops.then_some(&STOPS)).unwrap();
+        let car = NonlinearCar::new(&p, Some(&law), stops.then_some(&STOPS)).unwrap();
         let x0 = -0.01;
         let s = car.static_equilibrium(x0).unwrap();
         assert_eq!([s[1], s[3], s[5]], [0.0; 3]);
@@ -269,7 +272,7 @@ fn jacobian_is_the_derivative_of_the_equations() {
     let mut worst: f64 = 0.0;
     for (stops, off) in [(true, 0.0), (false, 0.0), (true, 150.0)] {
         let law = table(off);
-        let car = NonlinearCar::new(&p, &law, stops.then_some(&STOPS)).unwrap();
+        let car = NonlinearCar::new(&p, Some(&law), stops.then_some(&STOPS)).unwrap();
         for s in states() {
             let (x, xd) = (0.011, -0.7);
             let h = 1e-6;
@@ -334,11 +337,11 @@ fn an_equilibrium_on_a_stop_edge_is_found() {
         };
         for edge in [-compression, rebound] {
             let f0 = -edge * p.k1;
-            let law = DamperLaw::Table {
+            let law = DamperTable {
                 velocity: vec![-1.0, 1.0],
                 force: vec![f0 - 1000.0, f0 + 1000.0],
             };
-            let car = NonlinearCar::new(&p, &law, Some(&stops)).unwrap();
+            let car = NonlinearCar::new(&p, Some(&law), Some(&stops)).unwrap();
             let x0 = 0.004;
             let s = car
                 .static_equilibrium(x0)

@@ -5,7 +5,7 @@
 //! without stops where the stops never engage.
 
 use std::time::Instant;
-use suspension::damper::{DamperLaw, TravelStops};
+use suspension::damper::{DamperLaw, DamperTable, TravelStops};
 use suspension::nonlinear::{
     simulate_nonlinear, NonlinearCar, NonlinearError, StiffMethod, StiffSettings,
 };
@@ -16,8 +16,8 @@ use suspension::{
 };
 
 /// The issue's example table (asymmetric: compression −1900 N at −1.5 m/s, rebound 1100 N).
-fn table() -> DamperLaw {
-    DamperLaw::Table {
+fn table() -> DamperTable {
+    DamperTable {
         velocity: vec![-1.5, -0.3, 0.0, 0.3, 1.5],
         force: vec![-1900.0, -700.0, 0.0, 300.0, 1100.0],
     }
@@ -188,7 +188,7 @@ fn table_and_stops_match_an_independent_rk4_reference() {
     let start = Instant::now();
     let run = simulate_nonlinear(
         &p,
-        &table(),
+        Some(&table()),
         Some(&STOPS),
         &road,
         &opts(t_end),
@@ -214,8 +214,15 @@ fn table_and_stops_match_an_independent_rk4_reference() {
         atol: 1e-13,
         ..StiffSettings::default()
     };
-    let esdirk =
-        simulate_nonlinear(&p, &table(), Some(&STOPS), &road, &opts(t_end), &settings).unwrap();
+    let esdirk = simulate_nonlinear(
+        &p,
+        Some(&table()),
+        Some(&STOPS),
+        &road,
+        &opts(t_end),
+        &settings,
+    )
+    .unwrap();
     let err = relative_errors(&states(&esdirk), &reference);
     eprintln!("ESDIRK34 rtol 1e-10: errors / peak = {}", sci(&err));
     assert!(worst(&err) < 1e-6, "{}", sci(&err));
@@ -258,7 +265,7 @@ fn a_road_sampled_every_millisecond_restarts_accurately() {
     }
     let road = SampledRoad::new(times, values, "rough").unwrap();
     let reference = rk4(&p, Some(&STOPS), &road, 2.0, 1e-3, 1e-6);
-    let car = NonlinearCar::new(&p, &table(), Some(&STOPS)).unwrap();
+    let car = NonlinearCar::new(&p, Some(&table()), Some(&STOPS)).unwrap();
     let start = Instant::now();
     let (run, stats) = car
         .simulate(&road, &opts(2.0), &StiffSettings::default())
@@ -279,7 +286,7 @@ fn a_road_sampled_every_millisecond_restarts_accurately() {
 #[test]
 fn linear_table_reproduces_the_exact_linear_solver() {
     let p = ChangingStiffnessParams::default();
-    let law = DamperLaw::Table {
+    let law = DamperTable {
         velocity: vec![-1.0, 1.0],
         force: vec![-p.c1, p.c1],
     };
@@ -302,7 +309,7 @@ fn linear_table_reproduces_the_exact_linear_solver() {
             None,
         )
         .unwrap();
-        let run = simulate_nonlinear(&p, &law, None, road.as_ref(), &o, &settings).unwrap();
+        let run = simulate_nonlinear(&p, Some(&law), None, road.as_ref(), &o, &settings).unwrap();
         let err = relative_errors(&states(&run), &states(&exact));
         eprintln!(
             "linear table vs exact, {name}: errors / peak = {}",
@@ -310,16 +317,8 @@ fn linear_table_reproduces_the_exact_linear_solver() {
         );
         // Measured: 3.0e-9 of peak at worst (ż1; the step's impulse included).
         assert!(worst(&err) < 1e-8, "{name}: {}", sci(&err));
-        // The linear law itself gives the same run.
-        let lin = simulate_nonlinear(
-            &p,
-            &DamperLaw::linear(p.c1),
-            None,
-            road.as_ref(),
-            &o,
-            &settings,
-        )
-        .unwrap();
+        // The linear damper itself (no table: the parameters' c1) gives the same run.
+        let lin = simulate_nonlinear(&p, None, None, road.as_ref(), &o, &settings).unwrap();
         assert!(worst(&relative_errors(&states(&lin), &states(&exact))) < 1e-8);
         // Every reported output follows the exact solver's (forces, tyre, travel).
         for (a, b) in run.outputs.iter().zip(&exact.outputs).step_by(50) {
@@ -346,8 +345,8 @@ fn stops_act_only_beyond_the_clearances() {
     };
     let o = opts(2.0);
     let s = StiffSettings::default();
-    let free = simulate_nonlinear(&p, &table(), None, &road, &o, &s).unwrap();
-    let stopped = simulate_nonlinear(&p, &table(), Some(&wide), &road, &o, &s).unwrap();
+    let free = simulate_nonlinear(&p, Some(&table()), None, &road, &o, &s).unwrap();
+    let stopped = simulate_nonlinear(&p, Some(&table()), Some(&wide), &road, &o, &s).unwrap();
     let max_travel = free
         .series("travel")
         .iter()
@@ -376,8 +375,8 @@ fn stops_limit_the_travel_on_a_large_bump() {
     };
     let o = opts(2.0);
     let s = StiffSettings::default();
-    let free = simulate_nonlinear(&p, &table(), None, &road, &o, &s).unwrap();
-    let stopped = simulate_nonlinear(&p, &table(), Some(&stops), &road, &o, &s).unwrap();
+    let free = simulate_nonlinear(&p, Some(&table()), None, &road, &o, &s).unwrap();
+    let stopped = simulate_nonlinear(&p, Some(&table()), Some(&stops), &road, &o, &s).unwrap();
     let range = |t: &Trajectory| {
         t.series("travel")
             .iter()
@@ -412,7 +411,7 @@ fn field_of(e: ParamError) -> String {
 
 #[test]
 fn invalid_tables_are_refused_with_the_field_name() {
-    let t = |velocity: Vec<f64>, force: Vec<f64>| DamperLaw::Table { velocity, force };
+    let t = |velocity: Vec<f64>, force: Vec<f64>| DamperLaw::Table(DamperTable { velocity, force });
     let cases = [
         (t(vec![0.0, 0.0, 1.0], vec![0.0, 1.0, 2.0]), "velocity"), // not increasing
         (t(vec![0.0, -1.0], vec![0.0, 1.0]), "velocity"),          // decreasing
@@ -430,16 +429,29 @@ fn invalid_tables_are_refused_with_the_field_name() {
         let want = format!("changing_stiffness.damper.{field}");
         let e = law.validate().unwrap_err();
         assert_eq!(field_of(e.clone()), want, "{law:?}: {e}");
-        // A run refuses it too, with the same error.
+        // A run refuses it too, with the same error (a linear law's c1 is the parameters').
+        let (run_p, want_run) = match law.linear_coefficient() {
+            Some(c1) => (
+                ChangingStiffnessParams { c1, ..p },
+                ParamError::Invalid {
+                    field: "changing_stiffness.c1".into(),
+                    reason: match &e {
+                        ParamError::Invalid { reason, .. } => reason.clone(),
+                        other => panic!("{other:?}"),
+                    },
+                },
+            ),
+            None => (p, e.clone()),
+        };
         match simulate_nonlinear(
-            &p,
-            &law,
+            &run_p,
+            law.table(),
             None,
             &Step::default(),
             &opts(0.1),
             &StiffSettings::default(),
         ) {
-            Err(NonlinearError::Param(e2)) => assert_eq!(e2, e),
+            Err(NonlinearError::Param(e2)) => assert_eq!(e2, want_run),
             other => panic!("{law:?}: {other:?}"),
         }
     }
@@ -485,7 +497,7 @@ fn invalid_stops_settings_and_roads_are_refused() {
     }
     let bad_params = ChangingStiffnessParams { m3: f64::NAN, ..p };
     assert!(matches!(
-        NonlinearCar::new(&bad_params, &table(), None),
+        NonlinearCar::new(&bad_params, Some(&table()), None),
         Err(ParamError::Invalid { field, .. }) if field == "changing_stiffness.m3"
     ));
     for settings in [
@@ -502,7 +514,14 @@ fn invalid_stops_settings_and_roads_are_refused() {
             ..StiffSettings::default()
         },
     ] {
-        let r = simulate_nonlinear(&p, &table(), None, &Step::default(), &opts(0.1), &settings);
+        let r = simulate_nonlinear(
+            &p,
+            Some(&table()),
+            None,
+            &Step::default(),
+            &opts(0.1),
+            &settings,
+        );
         assert!(matches!(r, Err(NonlinearError::Param(_))), "{r:?}");
     }
     for o in [
@@ -521,7 +540,7 @@ fn invalid_stops_settings_and_roads_are_refused() {
     ] {
         let r = simulate_nonlinear(
             &p,
-            &table(),
+            Some(&table()),
             None,
             &Step::default(),
             &o,
@@ -548,7 +567,7 @@ fn invalid_stops_settings_and_roads_are_refused() {
     }
     let r = simulate_nonlinear(
         &p,
-        &table(),
+        Some(&table()),
         None,
         &Broken,
         &opts(1.0),
@@ -566,7 +585,7 @@ fn the_work_is_bounded() {
     };
     let r = simulate_nonlinear(
         &p,
-        &table(),
+        Some(&table()),
         Some(&STOPS),
         &kinked_road(),
         &opts(5.0),
@@ -588,14 +607,14 @@ fn the_work_is_bounded() {
 fn a_gas_force_starts_from_its_static_equilibrium() {
     // f(0) = 100 N: at rest the springs hold it, and nothing moves on a flat road.
     let p = ChangingStiffnessParams::default();
-    let law = DamperLaw::Table {
+    let law = DamperTable {
         velocity: vec![-1.0, 0.0, 1.0],
         force: vec![-900.0, 100.0, 1100.0],
     };
     let flat = SampledRoad::new(vec![0.0, 1.0], vec![0.0, 0.0], "flat").unwrap();
     let run = simulate_nonlinear(
         &p,
-        &law,
+        Some(&law),
         Some(&STOPS),
         &flat,
         &opts(0.5),
@@ -643,7 +662,7 @@ fn the_parameter_file_sections_parse() {
         stiffness = 2.0e5
     "#;
     let f: File = toml::from_str(text).unwrap();
-    assert_eq!(f.changing_stiffness.damper, table());
+    assert_eq!(f.changing_stiffness.damper, DamperLaw::Table(table()));
     assert_eq!(f.changing_stiffness.stops, Some(STOPS));
     f.changing_stiffness.damper.validate().unwrap();
 
@@ -652,7 +671,7 @@ fn the_parameter_file_sections_parse() {
     assert_eq!(linear.changing_stiffness.damper, DamperLaw::linear(1500.0));
     assert!(linear.changing_stiffness.stops.is_none());
     assert!(linear.changing_stiffness.damper.is_linear());
-    assert!(!table().is_linear());
+    assert!(!DamperLaw::Table(table()).is_linear());
 
     // Unknown fields and laws are refused by name.
     for bad in [
@@ -666,7 +685,7 @@ fn the_parameter_file_sections_parse() {
         eprintln!("refused: {}", e.message());
     }
     // Serialised back with the tag.
-    let back = toml::to_string(&table()).unwrap();
+    let back = toml::to_string(&DamperLaw::Table(table())).unwrap();
     assert!(back.contains("law = \"table\""), "{back}");
 }
 
@@ -726,7 +745,7 @@ fn parameter_file_and_cli_run_the_table_law() {
     };
     let traj = simulate_nonlinear(
         file.changing_stiffness(),
-        &file.damper(),
+        file.damper_table(),
         file.stops(),
         &road,
         &RunOptions {
@@ -775,8 +794,9 @@ fn parameter_file_holds_c1_once() {
     let mut f = ParameterFile::from_set(set).unwrap();
     assert_eq!(f.damper(), DamperLaw::linear(1234.0));
     assert!(!f.is_nonlinear());
-    f.set_damper(table()).unwrap();
-    assert_eq!(f.damper(), table());
+    f.set_damper(DamperLaw::Table(table())).unwrap();
+    assert_eq!(f.damper(), DamperLaw::Table(table()));
+    assert_eq!(f.damper_table(), Some(&table()));
     assert!(f.is_nonlinear());
     assert!(f.clone().linear_set().is_err());
     f.set_damper(DamperLaw::linear(800.0)).unwrap();
@@ -790,10 +810,10 @@ fn parameter_file_holds_c1_once() {
         e.to_string().contains("changing_stiffness.damper.c1"),
         "{e}"
     );
-    let bad_table = DamperLaw::Table {
+    let bad_table = DamperLaw::Table(DamperTable {
         velocity: vec![0.0, 0.0],
         force: vec![0.0, 1.0],
-    };
+    });
     assert!(f.set_damper(bad_table).is_err());
     let bad_stops = TravelStops {
         compression: -1.0,

@@ -4,7 +4,7 @@
 use crate::model::Model;
 use crate::variables::{ModelInfo, Quantity, Variable};
 use nalgebra::{DMatrix, SVector};
-use suspension::damper::{DamperLaw, TravelStops};
+use suspension::damper::{DamperTable, TravelStops};
 use suspension::lift_off::{SlackTire, TireContact};
 use suspension::models::QuarterCarModel;
 use suspension::nonlinear::{NonlinearCar, StiffSettings};
@@ -507,18 +507,19 @@ pub struct Config {
     params: ChangingStiffnessParams,
     contact: TireContact,
     openings: bool,
-    /// A damper table or stops: the law and the stops of the core's nonlinear car.
-    nonlinear: Option<(DamperLaw, Option<TravelStops>)>,
+    /// A damper table or stops: the table (`None`: `params.c1`) and the stops of the core's
+    /// nonlinear car.
+    nonlinear: Option<(Option<DamperTable>, Option<TravelStops>)>,
 }
 
 /// The damper table of `values` (`None`: `damper_points` = 0, the linear damper).
-fn table_from(values: &[f64]) -> Option<DamperLaw> {
+fn table_from(values: &[f64]) -> Option<DamperTable> {
     // The FMI layer has checked it against Quantity::TablePoints: 0 or 2..=16.
     let n = values[VR_DAMPER_POINTS as usize] as usize;
     (n > 0).then(|| {
         let v = VR_DAMPER_VELOCITY_1 as usize;
         let f = VR_DAMPER_FORCE_1 as usize;
-        DamperLaw::Table {
+        DamperTable {
             velocity: values[v..v + n].to_vec(),
             force: values[f..f + n].to_vec(),
         }
@@ -548,7 +549,7 @@ fn config_from(values: &[f64]) -> Result<Config, String> {
     }
     let nonlinear = match (table, stops) {
         (None, None) => None,
-        (table, stops) => Some((table.unwrap_or(DamperLaw::linear(params.c1)), stops)),
+        (table, stops) => Some((table, stops)),
     };
     if nonlinear.is_some() && contact == TireContact::Slack {
         return Err(
@@ -613,16 +614,16 @@ impl QuarterCarFmu {
     fn build(&mut self, config: &Config) -> Result<&mut Solver, String> {
         self.nonlinear = match &config.nonlinear {
             None => None,
-            Some((law, stops)) => match self.nonlinear.take() {
+            Some((table, stops)) => match self.nonlinear.take() {
                 Some(car)
                     if car.params() == &config.params
-                        && car.law() == law
+                        && car.table() == table.as_ref()
                         && car.stops() == stops.as_ref() =>
                 {
                     Some(car)
                 }
                 _ => Some(
-                    NonlinearCar::new(&config.params, law, stops.as_ref())
+                    NonlinearCar::new(&config.params, table.as_ref(), stops.as_ref())
                         .map_err(|e| e.to_string())?,
                 ),
             },
@@ -650,7 +651,11 @@ impl QuarterCarFmu {
 
     fn config(&self) -> Option<Config> {
         self.solver.as_ref().map(|s| Config {
-            params: s.model().params,
+            // The nonlinear car's c1 follows the input c1 (under stops; a table ignores it).
+            params: self
+                .nonlinear
+                .as_ref()
+                .map_or(s.model().params, |c| *c.params()),
             contact: if self.slack.is_some() {
                 TireContact::Slack
             } else {
@@ -660,7 +665,7 @@ impl QuarterCarFmu {
             nonlinear: self
                 .nonlinear
                 .as_ref()
-                .map(|car| (car.law().clone(), car.stops().copied())),
+                .map(|car| (car.table().cloned(), car.stops().copied())),
         })
     }
 
@@ -781,17 +786,12 @@ impl Model for QuarterCarFmu {
     fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
         if vr == VR_C1 && !self.openings {
             if let Some(car) = &self.nonlinear {
-                match car.law() {
-                    // A table rules: the input c1 is ignored.
-                    DamperLaw::Table { .. } => return Ok(()),
-                    // Stops with the linear damper: the law follows c1.
-                    DamperLaw::Linear { .. } => {
-                        let car =
-                            NonlinearCar::new(car.params(), &DamperLaw::linear(value), car.stops())
-                                .map_err(|e| e.to_string())?;
-                        self.nonlinear = Some(car);
-                    }
+                // A table rules: the input c1 is ignored.
+                if car.table().is_some() {
+                    return Ok(());
                 }
+                // Stops with the linear damper: the car's c1 follows.
+                self.nonlinear = Some(car.with_damper(value).map_err(|e| e.to_string())?);
             }
         }
         let openings = self.openings;

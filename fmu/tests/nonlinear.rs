@@ -13,7 +13,7 @@
 mod common;
 
 use common::{Fmi2, Fmu, ERR, OK};
-use suspension::damper::{DamperLaw, TravelStops};
+use suspension::damper::{DamperTable, TravelStops};
 use suspension::nonlinear::{simulate_nonlinear, StiffSettings};
 use suspension::road::{Bump, Road, SampledRoad};
 use suspension::{
@@ -148,13 +148,13 @@ fn a_table_with_stops_is_the_cores_nonlinear_run() {
         rebound: 0.015,
         stiffness: 2e5,
     };
-    let law = DamperLaw::Table {
+    let law = DamperTable {
         velocity: table.iter().map(|p| p.0).collect(),
         force: table.iter().map(|p| p.1).collect(),
     };
     let core = simulate_nonlinear(
         &ChangingStiffnessParams::default(),
-        &law,
+        Some(&law),
         Some(&stops),
         &road,
         &opts(steps),
