@@ -927,9 +927,7 @@ impl FullCarSolver {
         h: f64,
     ) -> Result<(), SolverError> {
         check_step(h)?;
-        if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
-            return Err(SolverError::InvalidStep(t1 - t0));
-        }
+        crate::solver::check_grid_step(t0, t1, h)?;
         let before = self.snapshot();
         let mut cuts = std::mem::take(&mut self.cuts);
         grid_cuts(roads, t0, t1, &mut cuts);

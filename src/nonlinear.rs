@@ -98,7 +98,9 @@ pub enum StiffMethod {
 /// Error control and work bound of the stiff solver.
 ///
 /// The local error of every state component is kept below `atol + rtol·|value|` (RMS over the
-/// components). At the defaults a 5 s run on a kinked road with a table damper and engaged
+/// components). [`Self::validate`] accepts rtol in [`Self::RTOL_RANGE`] and atol in
+/// [`Self::ATOL_RANGE`] (tighter than f64 can deliver fails at once with a step size too small;
+/// looser gives results of no accuracy) and 1 ≤ `max_steps` ≤ [`Self::MAX_STEPS`]. At the defaults a 5 s run on a kinked road with a table damper and engaged
 /// stops matches a converged RK4 reference to 1.2e-7 of each state's peak at worst (3e-8 for
 /// the positions) and takes ≈ 20 ms; the error falls about tenfold per tenfold tighter `rtol`
 /// (see `tests/nonlinear.rs`).
@@ -109,8 +111,9 @@ pub struct StiffSettings {
     /// Absolute tolerance on every state, metres and metres per second alike (default 1e-12).
     pub atol: f64,
     /// The most integrator steps a run may take before it fails with
-    /// [`NonlinearError::TooManySteps`] (default 10 000 000, a few seconds of work; a 5 s run at
-    /// the defaults takes some tens of thousands).
+    /// [`NonlinearError::TooManySteps`] (default 2 000 000: at 1.2–2.5 µs a step measured here,
+    /// 2.5–5 s of work; a 5 s run at the defaults takes some tens of thousands, a second of a
+    /// 3 Hz sine about 4,700).
     pub max_steps: usize,
     /// The method (default [`StiffMethod::Bdf`]).
     pub method: StiffMethod,
@@ -121,27 +124,46 @@ impl Default for StiffSettings {
         Self {
             rtol: 1e-9,
             atol: 1e-12,
-            max_steps: 10_000_000,
+            max_steps: 2_000_000,
             method: StiffMethod::Bdf,
         }
     }
 }
 
 impl StiffSettings {
+    /// Accepted relative tolerances (inclusive): below 1e-14 BDF fails at its first step
+    /// (measured: "step size is too small" at 1e-16), above 1e-3 a run has no accuracy worth
+    /// the name (rtol 0.5 put a 1 s sine run's z at 4.5e-4 instead of −6.07e-3).
+    pub const RTOL_RANGE: (f64, f64) = (1e-14, 1e-3);
+    /// Accepted absolute tolerances [m, m/s] (inclusive): the states are centimetres, so
+    /// beyond 1e-6 the error control loses them; below 1e-20 it asks for less than rounding
+    /// leaves of a micrometre.
+    pub const ATOL_RANGE: (f64, f64) = (1e-20, 1e-6);
+    /// The largest accepted `max_steps`: [`crate::domain::MAX_STEPS`], 10⁷ (24–28 s of work
+    /// measured on a loaded machine).
+    pub const MAX_STEPS: usize = crate::domain::MAX_STEPS as usize;
+
     /// Validates the settings; the error names the field (`rtol`, `atol`, `max_steps`).
     pub fn validate(&self) -> Result<(), ParamError> {
-        for (name, value) in [("rtol", self.rtol), ("atol", self.atol)] {
-            if !(value.is_finite() && value > 0.0 && value < 1.0) {
+        for (name, value, (lo, hi)) in [
+            ("rtol", self.rtol, Self::RTOL_RANGE),
+            ("atol", self.atol, Self::ATOL_RANGE),
+        ] {
+            if !(value.is_finite() && value >= lo && value <= hi) {
                 return Err(ParamError::Invalid {
                     field: name.into(),
-                    reason: format!("must be a finite number in (0, 1), got {value}"),
+                    reason: format!("must be a finite number in [{lo:e}, {hi:e}], got {value:e}"),
                 });
             }
         }
-        if self.max_steps == 0 {
+        if !(1..=Self::MAX_STEPS).contains(&self.max_steps) {
             return Err(ParamError::Invalid {
                 field: "max_steps".into(),
-                reason: "must be at least 1".into(),
+                reason: format!(
+                    "must be in [1, {:e}], got {}",
+                    Self::MAX_STEPS as f64,
+                    self.max_steps
+                ),
             });
         }
         Ok(())
@@ -375,9 +397,7 @@ impl NonlinearCar {
     /// damper force at zero velocity is zero; otherwise that force f(0) is held by the springs
     /// (and stops) and the static position shifts.
     pub fn static_equilibrium(&self, x0: f64) -> Result<State, NonlinearError> {
-        if !x0.is_finite() {
-            return Err(SolverError::InvalidRoad(x0, 0.0).into());
-        }
+        finite_road(x0)?;
         let f0 = self.damper_force(0.0);
         let mut rigid = [0.0; 6];
         for i in [Z, Z1, Y] {
@@ -532,7 +552,11 @@ impl NonlinearCar {
     /// its right limit at `ta`, its left limit at `tb`), restarted afresh as [`Self::simulate`]
     /// restarts at each breakpoint, with at most `settings.max_steps` steps; returns the
     /// shifted state at `tb` and the steps taken. One piece of [`Self::simulate`] without the
-    /// output times inside it (the FMUs take one per communication step).
+    /// output times inside it (the FMUs take one per communication step). `ta` and `tb` must
+    /// be times ([`Quantity::Time`], |t| ≤ 10⁹ s) and the span tb − ta a step (0 < tb − ta ≤
+    /// [`Quantity::Step`]'s 10 s): a longer span is refused before any work (the integrator's
+    /// steps are not bounded by output times here, so a long span is a long run); the state
+    /// must be finite and within 10⁷ m (m/s).
     pub fn advance(
         &self,
         q: &State,
@@ -542,15 +566,12 @@ impl NonlinearCar {
         settings: &StiffSettings,
     ) -> Result<(State, usize), NonlinearError> {
         settings.validate()?;
-        if !(ta.is_finite() && tb.is_finite() && tb > ta) {
+        Quantity::Time.check("ta", ta)?;
+        Quantity::Time.check("tb", tb)?;
+        if !(tb > ta && tb - ta <= Quantity::Step.bounds().1) {
             return Err(SolverError::InvalidStep(tb - ta).into());
         }
-        if !q.iter().all(|v| v.is_finite()) {
-            return Err(NonlinearError::Integrator {
-                time: ta,
-                reason: "the state is not finite".into(),
-            });
-        }
+        crate::solver::check_state(&SVector::<f64, 6>::from_column_slice(q), ta)?;
         let tol = 1e-9 * (tb - ta) + 1e4 * f64::EPSILON * tb.abs().max(ta.abs());
         let mut traj = Trajectory::default();
         let mut steps = 0;

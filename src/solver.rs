@@ -124,6 +124,23 @@ pub fn check_step(h: f64) -> Result<(), SolverError> {
     }
 }
 
+/// Checks a grid step [`t0`, `t1`] of nominal length `h` (checked by [`check_step`]): both
+/// ends times ([`Quantity::Time`], |t| ≤ 10⁹ s) and t1 − t0 equal to `h` up to
+/// [`GridStep::SNAP`]·h and the rounding of t1 (a run's n-th step is t0 = n·h,
+/// t1 = (n + 1)·h). Anything else ([0, 1e300] at h = 1 ms, a NaN end, t1 ≤ t0) is
+/// [`SolverError::InvalidStep`] with t1 − t0.
+#[inline]
+pub fn check_grid_step(t0: f64, t1: f64, h: f64) -> Result<(), SolverError> {
+    let t_max = Quantity::Time.bounds().1;
+    let slack = GridStep::SNAP * h + 8.0 * f64::EPSILON * t1.abs();
+    // False for NaN and ±∞ too.
+    if t0.abs() <= t_max && t1.abs() <= t_max && (t1 - t0 - h).abs() <= slack {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidStep(t1 - t0))
+    }
+}
+
 /// Checks a road value against [`Quantity::Displacement`] and [`Quantity::Velocity`].
 #[inline]
 pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
@@ -342,9 +359,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         grid: &GridStep,
     ) -> Result<(), SolverError> {
         check_step(h)?;
-        if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
-            return Err(SolverError::InvalidStep(t1 - t0));
-        }
+        check_grid_step(t0, t1, h)?;
         if self.kind == SolverKind::Exact && grid.is_plain(self.road_at, t1) {
             // The common step (smooth road, started where the last one ended): the general
             // path below computes the same bits, with one road read and no rollback copy.

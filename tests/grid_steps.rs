@@ -254,3 +254,52 @@ fn grid_sampled_road_is_the_road_on_the_grid() {
     assert!(sb > 0.05, "the slack wheel does fly on this road: {sb}");
     assert!((sa - sb).abs() <= 1e-3, "airborne share {sa} vs {sb}");
 }
+
+/// A grid step must be one: both ends times (|t| ≤ 1e9 s) and t1 − t0 equal to the nominal h
+/// up to 1e-6·h and t1's rounding. [0, 1e300] at h = 1 ms (which used to take one 1 ms step
+/// and call the time 1e300), a span of 2·h, NaN or infinite ends are refused with
+/// `InvalidStep(t1 − t0)` by the quarter car and the full car alike, and change nothing; the
+/// rounding of (k + 1)·h − k·h far out on the grid is accepted.
+#[test]
+fn grid_steps_that_are_not_one_step_are_refused() {
+    use suspension::full_car::{FullCarModel, FullCarParams, FullCarRoads, FullCarSolver};
+    use suspension::SolverError;
+    let h = 1e-3;
+    let bad = [
+        (0.0, 1e300),
+        (0.0, 2.0 * h),
+        (0.0, 0.5 * h),
+        (1e300, 1e300 + h),
+        (2e9, 2e9 + h),
+        (f64::NAN, h),
+        (0.0, f64::INFINITY),
+    ];
+    let road = Step::default();
+    let model = ChangingStiffnessModel::default();
+    let mut s = QuarterCarSolver::new(model.with_damper(C1), SolverKind::Exact).expect("solver");
+    s.advance_grid(&road, 0.0, h, h).expect("a step");
+    let p = FullCarParams::default();
+    let roads = FullCarRoads::new(&p, &road, &road, 20.0).expect("roads");
+    let mut f = FullCarSolver::new(FullCarModel::new(p).expect("model")).expect("solver");
+    f.advance_grid(&roads, 0.0, h, h).expect("a step");
+    let (before, before_full) = (s.snapshot(), f.snapshot());
+    for (t0, t1) in bad {
+        let want = (t1 - t0).to_bits();
+        match s.advance_grid(&road, t0, t1, h) {
+            Err(SolverError::InvalidStep(g)) => assert_eq!(g.to_bits(), want, "[{t0}, {t1}]"),
+            r => panic!("quarter car [{t0}, {t1}]: {r:?}"),
+        }
+        match f.advance_grid(&roads, t0, t1, h) {
+            Err(SolverError::InvalidStep(g)) => assert_eq!(g.to_bits(), want, "[{t0}, {t1}]"),
+            r => panic!("full car [{t0}, {t1}]: {r:?}"),
+        }
+    }
+    assert_eq!(s.snapshot(), before);
+    assert_eq!(f.snapshot(), before_full);
+    // The 10⁷-th step of a 1 ms grid: t1 − t0 = h to rounding of 1e4 s, accepted.
+    let k = 1e7;
+    s.advance_grid(&road, k * h, (k + 1.0) * h, h)
+        .expect("far out on the grid");
+    f.advance_grid(&roads, k * h, (k + 1.0) * h, h)
+        .expect("far out on the grid");
+}

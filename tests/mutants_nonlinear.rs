@@ -238,27 +238,35 @@ fn static_equilibrium_is_where_the_equations_are_at_rest() {
     }
 }
 
-/// Tolerances lie in the open interval (0, 1): 1 itself is refused for both.
+/// Tolerances lie in the closed ranges `RTOL_RANGE`, `ATOL_RANGE`: their ends are accepted,
+/// the next float beyond either end is refused, for both.
 #[test]
-fn tolerances_of_one_are_refused() {
-    for s in [
-        StiffSettings {
-            rtol: 1.0,
-            ..StiffSettings::default()
-        },
-        StiffSettings {
-            atol: 1.0,
-            ..StiffSettings::default()
-        },
+fn tolerances_beyond_their_ranges_are_refused() {
+    let d = StiffSettings::default();
+    let (r, a) = (StiffSettings::RTOL_RANGE, StiffSettings::ATOL_RANGE);
+    let next_up = |v: f64| f64::from_bits(v.to_bits() + 1);
+    let next_down = |v: f64| f64::from_bits(v.to_bits() - 1);
+    for (rtol, atol, ok) in [
+        (r.0, a.0, true),
+        (r.1, a.1, true),
+        (next_down(r.0), a.0, false),
+        (next_up(r.1), a.0, false),
+        (r.0, next_down(a.0), false),
+        (r.0, next_up(a.1), false),
     ] {
-        assert!(s.validate().is_err(), "{s:?}");
+        let s = StiffSettings { rtol, atol, ..d };
+        assert_eq!(s.validate().is_ok(), ok, "{s:?}");
     }
-    let just_below = StiffSettings {
-        rtol: 1.0 - f64::EPSILON,
-        atol: 1.0 - f64::EPSILON,
-        ..StiffSettings::default()
+    let max = StiffSettings {
+        max_steps: StiffSettings::MAX_STEPS,
+        ..d
     };
-    assert!(just_below.validate().is_ok());
+    assert!(max.validate().is_ok());
+    let beyond = StiffSettings {
+        max_steps: StiffSettings::MAX_STEPS + 1,
+        ..d
+    };
+    assert!(beyond.validate().is_err());
 }
 
 /// The Jacobian the Newton iterations use, column by column, against central differences of

@@ -7,7 +7,7 @@
 use std::time::Instant;
 use suspension::damper::{DamperLaw, DamperTable, TravelStops};
 use suspension::nonlinear::{
-    simulate_nonlinear, NonlinearCar, NonlinearError, StiffMethod, StiffSettings,
+    simulate_nonlinear, NonlinearCar, NonlinearError, State, StiffMethod, StiffSettings,
 };
 use suspension::road::{Road, SampledRoad, Step};
 use suspension::{
@@ -839,4 +839,163 @@ fn parameter_file_holds_c1_once() {
         *ParameterFile::default().full_car(),
         ParameterSet::default().full_car
     );
+}
+
+/// The nonlinear API's domain: absurd spans, times, states, tolerances, step limits and road
+/// values are refused before any integrator step with one error naming what is wrong (the
+/// variants below are returned before the integrator is built), and a run whose work cannot be
+/// known beforehand (a 10⁷ s run at dt = 10 s) stops at its step limit. The car is `&self`
+/// throughout and is compared whole afterwards: a refused call changes nothing.
+#[test]
+fn the_nonlinear_api_refuses_absurd_inputs_before_work() {
+    let p = ChangingStiffnessParams::default();
+    let car = NonlinearCar::new(&p, Some(&table()), Some(&STOPS)).unwrap();
+    let before = car.clone();
+    let q = car.shifted_state(&[0.0; 6], 0.0);
+    let s = StiffSettings::default();
+    let road = Step::default();
+    let invalid_step = |r: Result<(State, usize), NonlinearError>| {
+        matches!(
+            r,
+            Err(NonlinearError::Solver(
+                suspension::SolverError::InvalidStep(_)
+            ))
+        )
+    };
+    // Spans: 1e300, 1e7 s, longer than a 10 s step, empty, backwards.
+    for (ta, tb) in [
+        (0.0, 1e300),
+        (0.0, 1e7),
+        (0.0, 10.5),
+        (1.0, 1.0),
+        (1.0, 0.5),
+    ] {
+        let r = car.advance(&q, &road, ta, tb, &s);
+        let refused = invalid_step(r.clone())
+            || matches!(&r, Err(NonlinearError::Param(ParamError::Invalid { field, .. })) if field == "tb");
+        assert!(refused, "[{ta}, {tb}]: {r:?}");
+    }
+    // Times outside ±1e9 s, non-finite: named.
+    for (ta, tb, field) in [
+        (f64::NAN, 1.0, "ta"),
+        (-f64::INFINITY, 1.0, "ta"),
+        (2e9, 2e9 + 1.0, "ta"),
+        (0.0, f64::NAN, "tb"),
+    ] {
+        match car.advance(&q, &road, ta, tb, &s) {
+            Err(NonlinearError::Param(e)) => assert_eq!(field_of(e), field),
+            other => panic!("[{ta}, {tb}]: {other:?}"),
+        }
+    }
+    // A state that is not finite or beyond 10⁷.
+    for bad in [f64::NAN, f64::INFINITY, 1e308] {
+        let mut qb = q;
+        qb[2] = bad;
+        let r = car.advance(&qb, &road, 0.0, 0.1, &s);
+        assert!(
+            matches!(
+                r,
+                Err(NonlinearError::Solver(suspension::SolverError::NonFinite(
+                    _
+                )))
+            ),
+            "{bad}: {r:?}"
+        );
+    }
+    // Tolerances tighter than f64 or too loose to mean anything, step limits 0 and beyond 10⁷.
+    for (settings, field) in [
+        (StiffSettings { rtol: 1e-16, ..s }, "rtol"),
+        (StiffSettings { rtol: 1e-300, ..s }, "rtol"),
+        (StiffSettings { rtol: 0.5, ..s }, "rtol"),
+        (
+            StiffSettings {
+                rtol: f64::INFINITY,
+                ..s
+            },
+            "rtol",
+        ),
+        (StiffSettings { atol: 1e-300, ..s }, "atol"),
+        (StiffSettings { atol: 0.9, ..s }, "atol"),
+        (StiffSettings { max_steps: 0, ..s }, "max_steps"),
+        (
+            StiffSettings {
+                max_steps: usize::MAX,
+                ..s
+            },
+            "max_steps",
+        ),
+    ] {
+        match car.advance(&q, &road, 0.0, 0.1, &settings) {
+            Err(NonlinearError::Param(e)) => assert_eq!(field_of(e.clone()), field, "{e}"),
+            other => panic!("{settings:?}: {other:?}"),
+        }
+        let r = car.simulate(&road, &opts(1.0), &settings);
+        assert!(matches!(r, Err(NonlinearError::Param(_))), "{settings:?}");
+    }
+    // The accepted ends work (the range's ends are inclusive).
+    let (lo, hi) = StiffSettings::RTOL_RANGE;
+    for rtol in [lo, hi] {
+        assert!(car
+            .advance(&q, &road, 0.0, 0.05, &StiffSettings { rtol, ..s })
+            .is_ok());
+    }
+    // Road values: NaN or 1e308 where a piece starts or ends, and a static position of 1e308.
+    struct Flat(f64);
+    impl Road for Flat {
+        fn x(&self, _t: f64) -> f64 {
+            self.0
+        }
+        fn x_dot(&self, _t: f64) -> f64 {
+            0.0
+        }
+        fn describe(&self) -> String {
+            "flat".into()
+        }
+    }
+    for x in [f64::NAN, 1e308, -f64::INFINITY] {
+        let r = car.advance(&q, &Flat(x), 0.0, 0.1, &s);
+        assert!(
+            matches!(
+                r,
+                Err(NonlinearError::Solver(
+                    suspension::SolverError::InvalidRoad(..)
+                ))
+            ),
+            "{x}: {r:?}"
+        );
+        assert!(car.simulate(&Flat(x), &opts(0.1), &s).is_err(), "{x}");
+        assert!(matches!(
+            car.static_equilibrium(x),
+            Err(NonlinearError::Solver(
+                suspension::SolverError::InvalidRoad(..)
+            ))
+        ));
+    }
+    // t_end = 1e7 s: refused at dt = 1 ms (10¹⁰ outputs); at dt = 10 s (10⁶ outputs) its work
+    // is not known beforehand, and the step limit stops it.
+    let long = RunOptions {
+        t_end: 1e7,
+        ..opts(1.0)
+    };
+    assert!(matches!(
+        car.simulate(&road, &long, &s),
+        Err(NonlinearError::Solver(_))
+    ));
+    let coarse = RunOptions {
+        t_end: 1e7,
+        dt: 10.0,
+        ..opts(1.0)
+    };
+    let limited = StiffSettings {
+        max_steps: 5_000,
+        ..s
+    };
+    assert!(matches!(
+        car.simulate(&road, &coarse, &limited),
+        Err(NonlinearError::TooManySteps {
+            max_steps: 5_000,
+            ..
+        })
+    ));
+    assert_eq!(car, before);
 }
