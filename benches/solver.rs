@@ -5,7 +5,10 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::time::Duration;
 use suspension::road::{Road, Sine, Step};
 use suspension::solver::QuarterCarSolver;
-use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+use suspension::{
+    simulate, simulate_into, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind,
+    Trajectory,
+};
 
 const C1: f64 = 2239.2128;
 
@@ -201,6 +204,32 @@ fn bench(c: &mut Criterion) {
         group.sample_size(10);
         group.bench_function("exact_1ms", |b| {
             b.iter(|| run(SolverKind::Exact, 1e-3, 10.0, road.as_ref()))
+        });
+        // The same run without the `z` copy (a new trajectory each run), and into one
+        // trajectory reused across runs (`simulate_into`: no allocation, no first touch).
+        let opts = RunOptions {
+            t_end: 10.0,
+            dt: 1e-3,
+            solver: SolverKind::Exact,
+        };
+        let model = ChangingStiffnessModel::default().with_damper(C1);
+        group.bench_function("exact_1ms_new_trajectory", |b| {
+            b.iter(|| simulate(&model, road.as_ref(), &opts, DamperControl::Fixed, None).unwrap())
+        });
+        let mut traj = Trajectory::default();
+        group.bench_function("exact_1ms_into_trajectory", |b| {
+            b.iter(|| {
+                simulate_into(
+                    &model,
+                    road.as_ref(),
+                    &opts,
+                    DamperControl::Fixed,
+                    None,
+                    &mut traj,
+                )
+                .unwrap();
+                black_box(traj.outputs.len())
+            })
         });
         group.bench_function("exact_cubic_1ms", |b| {
             b.iter(|| run(SolverKind::ExactCubic, 1e-3, 10.0, road.as_ref()))

@@ -44,7 +44,7 @@ pub use models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 pub use orifice::c1_for_openings;
 pub use outputs::{Outputs, OUTPUT_NAMES};
 pub use params::{ChangingStiffnessParams, ParamError, ParameterFile, ParameterSet, PassiveParams};
-pub use simulate::{simulate, DamperControl, RunOptions, Trajectory};
+pub use simulate::{simulate, simulate_into, DamperControl, RunOptions, Trajectory};
 pub use solver::{QuarterCarSolver, SolverError, SolverKind};
 #[cfg(feature = "parallel")]
 pub use sweep::sweep;

@@ -128,6 +128,16 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// Empties every series, keeping their storage.
+    pub fn clear(&mut self) {
+        self.time.clear();
+        self.outputs.clear();
+        self.road.clear();
+        self.damper.clear();
+        self.energy.clear();
+        self.airborne.clear();
+    }
+
     /// Reserves room for `samples` more samples in every series.
     pub fn reserve(&mut self, samples: usize) {
         self.time.reserve(samples);
@@ -170,22 +180,75 @@ impl Trajectory {
 
 /// Simulates `model` over `road` from static equilibrium on the road's height at t = 0⁻.
 ///
-/// `progress`, if given, is called with the fraction done about a hundred times.
+/// `progress`, if given, is called with the fraction done about a hundred times. A new
+/// trajectory each run; [`simulate_into`] reuses one.
 pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
+    model: &M,
+    road: &dyn Road,
+    opts: &RunOptions,
+    damper: DamperControl,
+    progress: Option<&mut dyn FnMut(f64)>,
+) -> Result<Trajectory, SolverError> {
+    let mut traj = Trajectory::default();
+    simulate_into(model, road, opts, damper, progress, &mut traj)?;
+    Ok(traj)
+}
+
+/// [`simulate`] into `traj`, whose series are cleared and refilled, keeping their storage: a
+/// run that repeats (a sweep, an optimiser, a benchmark) allocates and first-touches its
+/// ~1 MB of samples once instead of every run. The same samples, bit for bit. A refused run
+/// (options, model, road at t = 0) leaves `traj` as it was; a run that fails later leaves it
+/// empty (never a part that looks whole).
+pub fn simulate_into<M: QuarterCarModel<N> + Clone, const N: usize>(
+    model: &M,
+    road: &dyn Road,
+    opts: &RunOptions,
+    damper: DamperControl,
+    progress: Option<&mut dyn FnMut(f64)>,
+    traj: &mut Trajectory,
+) -> Result<(), SolverError> {
+    let r = run_into(model, road, opts, damper, progress, traj);
+    if matches!(r, Err(RunError::During(_))) {
+        traj.clear();
+    }
+    r.map_err(RunError::into_inner)
+}
+
+/// Where a run failed: before its first sample (nothing touched) or during it.
+enum RunError {
+    Before(SolverError),
+    During(SolverError),
+}
+
+impl RunError {
+    fn into_inner(self) -> SolverError {
+        match self {
+            Self::Before(e) | Self::During(e) => e,
+        }
+    }
+}
+
+fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     model: &M,
     road: &dyn Road,
     opts: &RunOptions,
     mut damper: DamperControl,
     mut progress: Option<&mut dyn FnMut(f64)>,
-) -> Result<Trajectory, SolverError> {
-    let steps = opts.check()?;
+    traj: &mut Trajectory,
+) -> Result<(), RunError> {
+    let before = RunError::Before;
+    let steps = opts.check().map_err(before)?;
     let nominal = model.nominal_damper();
-    let mut solver = QuarterCarSolver::new(model.clone(), opts.solver)?;
-    solver.set_damper(damper.value_at(nominal, 0.0, &Outputs::default()))?;
-    solver.settle_on(road.x_left(0.0))?;
+    let mut solver = QuarterCarSolver::new(model.clone(), opts.solver).map_err(before)?;
+    let c0 = damper.value_at(nominal, 0.0, &Outputs::default());
+    solver.set_damper(c0).map_err(before)?;
+    solver.settle_on(road.x_left(0.0)).map_err(before)?;
     // The road at t = 0⁺ (a step at 0 acts here, through the tyre damping).
-    solver.set_road(road.x(0.0), road.x_dot(0.0))?;
-    let mut traj = Trajectory::default();
+    solver
+        .set_road(road.x(0.0), road.x_dot(0.0))
+        .map_err(before)?;
+    let during = RunError::During;
+    traj.clear();
     traj.reserve(steps + 1);
     let record = |traj: &mut Trajectory, s: &QuarterCarSolver<M, N>, t: f64| {
         traj.time.push(t);
@@ -196,17 +259,21 @@ pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.energy.push(energy);
         traj.airborne.push(false);
     };
-    record(&mut traj, &solver, 0.0);
+    record(traj, &solver, 0.0);
     let every = (steps / 100).max(1);
     let mut grid_steps = GridSteps::new(road, opts.dt, steps);
     let mut k = 0;
     while let Some((t, t1, grid)) = grid_steps.next() {
         if !matches!(damper, DamperControl::Fixed) {
             let out = *traj.outputs.last().expect("recorded");
-            solver.set_damper(damper.value_at(nominal, t, &out))?;
+            solver
+                .set_damper(damper.value_at(nominal, t, &out))
+                .map_err(during)?;
         }
-        solver.advance_grid_step(road, t, t1, opts.dt, grid)?;
-        record(&mut traj, &solver, t1);
+        solver
+            .advance_grid_step(road, t, t1, opts.dt, grid)
+            .map_err(during)?;
+        record(traj, &solver, t1);
         k += 1;
         if let Some(p) = progress.as_deref_mut() {
             if k % every == 0 {
@@ -214,5 +281,5 @@ pub fn simulate<M: QuarterCarModel<N> + Clone, const N: usize>(
             }
         }
     }
-    Ok(traj)
+    Ok(())
 }
