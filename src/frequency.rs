@@ -1,8 +1,11 @@
 //! Analytic frequency response of a model: H(jω) of every output to the road, from the
 //! state-space matrices (no simulation).
 
+use crate::domain::Quantity;
 use crate::models::QuarterCarModel;
 use crate::outputs::OUTPUT_NAMES;
+use crate::params::ParamError;
+use crate::solver::SolverError;
 use nalgebra::{Complex, DMatrix, DVector, SVector};
 
 /// Complex gain of every output (in [`OUTPUT_NAMES`] order) to a road x = X·e^{jωt}.
@@ -39,10 +42,30 @@ impl FrequencyResponse {
 /// ([`QuarterCarModel::nominal_damper`]; for another, [`QuarterCarModel::with_damper`]).
 /// Outputs are linear in (s, x, ẋ), so their matrices are read off the model's own output
 /// function: the equations stay in one place.
+///
+/// `frequency_hz` must be finite, 0 (the static gain) or positive, and at most
+/// [`Quantity::Frequency`]'s 10⁴ Hz (a [`ParamError`] naming `frequency` otherwise; below that
+/// quantity's 10⁻⁶ Hz too, for the static limit); a
+/// frequency where jωI − A is singular (an undamped mode exactly there) or whose state response
+/// is not finite is [`SolverError::NonFinite`] with the frequency, never a panic or a NaN gain
+/// (the passive car's outputs it has no state for, z1 and the second spring, stay NaN).
 pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
     model: &M,
     frequency_hz: f64,
-) -> FrequencyResponse {
+) -> Result<FrequencyResponse, SolverError> {
+    let hi = Quantity::Frequency.bounds().1;
+    // False for NaN too.
+    if !(frequency_hz >= 0.0 && frequency_hz <= hi) {
+        return Err(ParamError::Invalid {
+            field: "frequency".into(),
+            reason: format!(
+                "must be a finite number in [0, {}] Hz, got {}",
+                crate::domain::short(hi),
+                crate::domain::short(frequency_hz)
+            ),
+        }
+        .into());
+    }
     let damper = model.nominal_damper();
     let lin = model.linear_model(damper);
     let w = 2.0 * std::f64::consts::PI * frequency_hz;
@@ -57,7 +80,8 @@ pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
     let s = m
         .lu()
         .solve(&rhs)
-        .expect("jωI − A is singular at this frequency");
+        .filter(|s| s.iter().all(|v| v.re.is_finite() && v.im.is_finite()))
+        .ok_or(SolverError::NonFinite(frequency_hz))?;
     let zero = SVector::<f64, N>::zeros();
     let d_x = model.outputs(damper, &zero, 1.0, 0.0).values();
     let d_xd = model.outputs(damper, &zero, 0.0, 1.0).values();
@@ -73,10 +97,10 @@ pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
     for k in 0..12 {
         gains[k] += Complex::new(d_x[k], 0.0) + jw * d_xd[k];
     }
-    FrequencyResponse {
+    Ok(FrequencyResponse {
         frequency: frequency_hz,
         gains,
-    }
+    })
 }
 
 /// Eigenvalues of the model's A matrix with its own damper [rad/s].

@@ -544,11 +544,12 @@ fn run_response(
                     Some(n) => c1_for_openings(n).map_err(|e| e.to_string())?,
                     None => c1.unwrap_or(m.nominal_damper()),
                 };
-                frequency_response(&m.with_damper(c), *f)
+                frequency_response(&m.with_damper(c), *f).map_err(|e| e.to_string())?
             }
             ModelKind::Passive => {
                 let m = PassiveModel::new(params.passive);
                 frequency_response(&m.with_damper(c1.unwrap_or(m.nominal_damper())), *f)
+                    .map_err(|e| e.to_string())?
             }
             ModelKind::FullCar => {
                 return Err("response is for the quarter cars (cs, passive)".into());

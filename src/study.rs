@@ -92,12 +92,12 @@ impl Configuration {
         }
     }
 
-    /// Analytic |Z/X| at `f` Hz.
-    pub fn transmissibility(&self, f: f64) -> f64 {
-        match self {
-            Self::ChangingStiffness { model, .. } => frequency_response(model, f).magnitude("z"),
-            Self::Passive { model, .. } => frequency_response(model, f).magnitude("z"),
-        }
+    /// Analytic |Z/X| at `f` Hz (the errors of [`frequency_response`]).
+    pub fn transmissibility(&self, f: f64) -> Result<f64, SolverError> {
+        Ok(match self {
+            Self::ChangingStiffness { model, .. } => frequency_response(model, f)?.magnitude("z"),
+            Self::Passive { model, .. } => frequency_response(model, f)?.magnitude("z"),
+        })
     }
 
     /// Static tyre load [N].
@@ -307,7 +307,7 @@ pub fn run_study_with(
                 label: c.label(),
                 frequency: f,
                 simulated_transmissibility: peak(&z) / AMPLITUDE,
-                analytic_transmissibility: c.transmissibility(f),
+                analytic_transmissibility: c.transmissibility(f)?,
                 peak_z_dot: peak(&steady_part(&traj, "z_dot", steady_from)),
                 peak_damper_force: peak(&steady_part(&traj, "damper_force", steady_from)),
                 wk_rms: rms(&weighted[first.min(weighted.len())..]),
@@ -431,7 +431,7 @@ fn write_figures(
     let gains: Vec<Vec<f64>> = configs
         .iter()
         .map(|c| freqs.iter().map(|f| c.transmissibility(*f)).collect())
-        .collect();
+        .collect::<Result<_, _>>()?;
     let series: Vec<Series> = gains
         .iter()
         .zip(configs)

@@ -47,7 +47,7 @@ fn steady_sine_matches_analytic_gain_and_phase_of_every_output() {
             None,
         )
         .unwrap();
-        let h = frequency_response(&model.with_damper(c1), f);
+        let h = frequency_response(&model.with_damper(c1), f).unwrap();
         let from = traj.time.iter().position(|t| *t >= 8.0).unwrap();
         let w = 2.0 * PI * f;
         for name in OUTPUT_NAMES {
@@ -82,7 +82,9 @@ fn transmissibility_matches_published_recomputation() {
         (5.0, 0.257),
         (10.0, 0.069),
     ] {
-        let got = frequency_response(&model.with_damper(2239.2128), f).magnitude("z");
+        let got = frequency_response(&model.with_damper(2239.2128), f)
+            .unwrap()
+            .magnitude("z");
         assert!((got - want).abs() < 6e-4, "{f} Hz: {got} vs {want}");
     }
 }
@@ -92,15 +94,21 @@ fn static_gain_is_one() {
     let cs = ChangingStiffnessModel::default();
     let passive = PassiveModel::default();
     for name in ["z", "y", "z1"] {
-        let g = frequency_response(&cs.with_damper(2239.2128), 1e-7).gain(name);
+        let g = frequency_response(&cs.with_damper(2239.2128), 1e-7)
+            .unwrap()
+            .gain(name);
         assert!((g.norm() - 1.0).abs() < 1e-9, "cs {name}: {g}");
     }
     for name in ["z", "y"] {
-        let g = frequency_response(&passive.with_damper(1697.0), 1e-7).gain(name);
+        let g = frequency_response(&passive.with_damper(1697.0), 1e-7)
+            .unwrap()
+            .gain(name);
         assert!((g.norm() - 1.0).abs() < 1e-9, "passive {name}: {g}");
     }
     // Travel and forces vanish at DC (the whole car rides up with the road).
-    let t = frequency_response(&cs.with_damper(2239.2128), 1e-7).magnitude("travel");
+    let t = frequency_response(&cs.with_damper(2239.2128), 1e-7)
+        .unwrap()
+        .magnitude("travel");
     assert!(t < 1e-9);
 }
 
@@ -173,11 +181,48 @@ fn cubic_hold_matches_analytic_response_at_1_ms() {
             None,
         )
         .unwrap();
-        let g = frequency_response(&model.with_damper(c1), f).gain("z");
+        let g = frequency_response(&model.with_damper(c1), f)
+            .unwrap()
+            .gain("z");
         let from = traj.time.iter().position(|t| *t >= 8.0).unwrap();
         let (a, b) = fit(&traj.time[from..], &traj.series("z")[from..], 2.0 * PI * f);
         let err = ((a - 0.01 * g.re).powi(2) + (b - 0.01 * g.im).powi(2)).sqrt();
         // O(dt⁴): (ωdt)⁴/720 ≈ 2e-8 relative at 10 Hz.
         assert!(err < 1e-7 * 0.01 * g.norm(), "{f} Hz: error {err:e}");
     }
+}
+
+/// The frequency's domain: NaN, ±∞, negative and beyond 10⁴ Hz are refused with an error naming
+/// `frequency` (they used to give NaN gains, or a panic where jωI − A is singular); 0 (the
+/// static gain) and 10⁴ Hz are accepted and finite.
+#[test]
+fn absurd_frequencies_are_refused() {
+    let model = suspension::ChangingStiffnessModel::default();
+    for f in [
+        f64::NAN,
+        f64::INFINITY,
+        -f64::INFINITY,
+        -1.0,
+        1e4 * (1.0 + 1e-15),
+        1e308,
+    ] {
+        match frequency_response(&model, f) {
+            Err(suspension::SolverError::Param(suspension::ParamError::Invalid {
+                field, ..
+            })) => {
+                assert_eq!(field, "frequency", "{f}")
+            }
+            other => panic!("{f}: {other:?}"),
+        }
+    }
+    for f in [0.0, 1e4] {
+        let h = frequency_response(&model, f).unwrap();
+        assert!(
+            h.gains.iter().all(|g| g.re.is_finite() && g.im.is_finite()),
+            "{f}"
+        );
+    }
+    // The static gain of z to the road is 1 (the car follows a constant road height).
+    let z0 = frequency_response(&model, 0.0).unwrap().magnitude("z");
+    assert!((z0 - 1.0).abs() < 1e-12, "{z0}");
 }

@@ -80,7 +80,7 @@ fn every_output_gain_is_the_steady_state_solution() {
         (M1, M2, M3, K1, K2, K3, C2)
     );
     for f in [0.3, 1.3, 4.0, 9.0, 25.0, 80.0] {
-        let h = frequency_response(&model.with_damper(DAMPER), f);
+        let h = frequency_response(&model.with_damper(DAMPER), f).unwrap();
         assert_eq!(h.frequency, f);
         let want = reference(f, DAMPER);
         for (k, name) in OUTPUT_NAMES.iter().enumerate() {
@@ -103,7 +103,8 @@ fn every_output_gain_is_the_steady_state_solution() {
 #[test]
 #[should_panic(expected = "no output named speed")]
 fn an_unknown_output_is_refused() {
-    let h = frequency_response(&ChangingStiffnessModel::default().with_damper(DAMPER), 1.0);
+    let h =
+        frequency_response(&ChangingStiffnessModel::default().with_damper(DAMPER), 1.0).unwrap();
     h.gain("speed");
 }
 
