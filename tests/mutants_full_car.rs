@@ -150,3 +150,504 @@ fn the_equilibrium_on_level_zero_roads_is_plus_zero() {
     let s = model.equilibrium(&[0.0; 4]).expect("an equilibrium");
     assert!(s.iter().all(|v| v.to_bits() == 0), "{s:?}");
 }
+
+// ---------------------------------------------------------------------------------------------
+// The rest of `src/full_car.rs`: layout, corners, validation edges, roads, the solver's
+// refusals and bound, the run's plumbing, the trajectory (second run, docs/mutants-rest.md)
+// ---------------------------------------------------------------------------------------------
+
+use suspension::full_car::{
+    simulate_full_car, state, Corner, FullCarDamper, FullCarModel, FullCarOutputs, FullCarRoads,
+    FullCarSolver, FullCarTrajectory, STATES,
+};
+use suspension::road::{Road, SampledRoad, Step};
+use suspension::{ParamError, RunOptions, SolverError, SolverKind, OUTPUT_NAMES};
+
+/// The state layout as documented in `state`: heave, ḣ, pitch, θ̇, roll, φ̇, then per corner
+/// (FL, FR, RL, RR) z1, ż1, y, ẏ: the 16 indices typed here.
+#[test]
+fn the_state_layout_is_the_documented_one() {
+    assert_eq!(STATES, 22);
+    let want = [
+        [6, 7, 8, 9],
+        [10, 11, 12, 13],
+        [14, 15, 16, 17],
+        [18, 19, 20, 21],
+    ];
+    for (i, w) in want.iter().enumerate() {
+        let got = [state::z1(i), state::z1_dot(i), state::y(i), state::y_dot(i)];
+        assert_eq!(&got, w, "corner {i}");
+    }
+}
+
+/// The corners' names, indices, axle, side and mirror, typed from the documented order FL, FR,
+/// RL, RR.
+#[test]
+fn corners_are_named_and_placed_as_documented() {
+    let want = [
+        (Corner::FrontLeft, "fl", 0, true, true, Corner::FrontRight),
+        (Corner::FrontRight, "fr", 1, true, false, Corner::FrontLeft),
+        (Corner::RearLeft, "rl", 2, false, true, Corner::RearRight),
+        (Corner::RearRight, "rr", 3, false, false, Corner::RearLeft),
+    ];
+    for (k, (c, name, index, front, left, mirror)) in want.into_iter().enumerate() {
+        assert_eq!(Corner::ALL[k], c);
+        assert_eq!(c.name(), name);
+        assert_eq!(c.index(), index);
+        assert_eq!(c.is_front(), front, "{name}");
+        assert_eq!(c.is_left(), left, "{name}");
+        assert_eq!(c.mirrored(), mirror, "{name}");
+    }
+}
+
+fn field_of(e: ParamError) -> String {
+    match e {
+        ParamError::Invalid { field, .. } => field,
+        other => panic!("not a field error: {other}"),
+    }
+}
+
+/// The documented ranges at their edges: 0 ≤ a ≤ L (both ends accepted, the next float beyond
+/// either refused, NaN refused), |e| ≤ half the narrower track (tracks 1.6 and 1.4 m: ±0.7 m
+/// accepted, the next float beyond and 0.75 m, inside the wider one, refused). Every refusal
+/// names its field.
+#[test]
+fn validation_accepts_the_range_edges_and_refuses_just_beyond() {
+    let base = FullCarParams {
+        front_track: 1.6,
+        rear_track: 1.4,
+        ..FullCarParams::default()
+    };
+    let l = base.wheelbase;
+    for a in [0.0, l] {
+        let p = FullCarParams {
+            cg_to_front_axle: a,
+            ..base
+        };
+        assert!(p.validate().is_ok(), "a = {a}");
+    }
+    for a in [-f64::MIN_POSITIVE, l.next_up(), f64::NAN, f64::INFINITY] {
+        let p = FullCarParams {
+            cg_to_front_axle: a,
+            ..base
+        };
+        assert_eq!(
+            field_of(p.validate().unwrap_err()),
+            "cg_to_front_axle",
+            "a = {a}"
+        );
+    }
+    for e in [0.7, -0.7, 0.0] {
+        let p = FullCarParams {
+            cg_lateral_offset: e,
+            ..base
+        };
+        assert!(p.validate().is_ok(), "e = {e}");
+    }
+    for e in [
+        0.7f64.next_up(),
+        -(0.7f64.next_up()),
+        0.75,
+        f64::NAN,
+        f64::INFINITY,
+    ] {
+        let p = FullCarParams {
+            cg_lateral_offset: e,
+            ..base
+        };
+        assert_eq!(
+            field_of(p.validate().unwrap_err()),
+            "cg_lateral_offset",
+            "e = {e}"
+        );
+    }
+    // The corners are validated under their own names.
+    let mut p = base;
+    p.corners[2].shock.k2 = f64::NAN;
+    assert_eq!(field_of(p.validate().unwrap_err()), "corners[2].shock.k2");
+    assert_eq!(
+        field_of(FullCarModel::new(p).unwrap_err()),
+        "corners[2].shock.k2"
+    );
+}
+
+/// `with_c1` sets each corner's c1 and nothing else; the model reports them as its nominal
+/// dampers; `params()` is what it was built from.
+#[test]
+fn with_c1_and_nominal_c1_are_the_corners_dampers() {
+    let base = FullCarParams {
+        sprung_mass: 900.0,
+        cg_lateral_offset: 0.02,
+        ..FullCarParams::default()
+    };
+    let c1 = [1100.0, 1200.0, 1300.0, 1400.0];
+    let p = base.with_c1(c1);
+    for (i, c) in c1.iter().enumerate() {
+        assert_eq!(p.corners[i].c1, *c);
+        let mut want = base.corners[i];
+        want.c1 = *c;
+        assert_eq!(p.corners[i], want);
+    }
+    assert_eq!(p.sprung_mass, 900.0);
+    assert_eq!(p.cg_lateral_offset, 0.02);
+    let model = FullCarModel::new(p).unwrap();
+    assert_eq!(model.nominal_c1(), c1);
+    assert_eq!(*model.params(), p);
+    let solver = FullCarSolver::new(model).unwrap();
+    assert_eq!(solver.c1(), c1);
+    assert_eq!(*solver.model().params(), p);
+}
+
+/// Two ramps, x = t on the left and x = −2·t on the right (from t = 0, flat before), and a
+/// step of 0.01 m at 0.3 s on the left: the four corners read left, right, left, right, the
+/// rear a wheelbase later (2.6 m at 13 m/s: 0.2 s). Values typed from those formulas.
+#[test]
+fn the_roads_under_the_corners_are_the_tracks_with_the_rear_delayed() {
+    let p = FullCarParams::default();
+    let left = SampledRoad::new(vec![0.0, 10.0], vec![0.0, 10.0], "left").unwrap();
+    let right = SampledRoad::new(vec![0.0, 10.0], vec![0.0, -20.0], "right").unwrap();
+    let roads = FullCarRoads::new(&p, &left, &right, 13.0).unwrap();
+    let d = 0.2;
+    assert!((p.rear_delay(13.0) - d).abs() < 1e-16);
+    assert_eq!(roads.lag(0), 0.0);
+    assert_eq!(roads.lag(1), 0.0);
+    assert_eq!(roads.lag(2), p.rear_delay(13.0));
+    assert_eq!(roads.lag(3), p.rear_delay(13.0));
+    let t = 0.75;
+    let close = |a: [f64; 4], b: [f64; 4]| {
+        a.iter()
+            .zip(&b)
+            .all(|(x, y)| (x - y).abs() <= 1e-15 * (1.0 + y.abs()))
+    };
+    let want_x = [t, -2.0 * t, t - d, -2.0 * (t - d)];
+    assert!(close(roads.x(t), want_x), "{:?}", roads.x(t));
+    assert!(close(roads.x_left(t), want_x), "{:?}", roads.x_left(t));
+    assert_eq!(roads.x_dot(t), [1.0, -2.0, 1.0, -2.0]);
+    // At 0.1 s the rear still sees the flat before the ramps.
+    assert_eq!(roads.x_dot(0.1), [1.0, -2.0, 0.0, 0.0]);
+    // The road under each corner is its track.
+    for i in 0..4 {
+        let track: &dyn Road = if i % 2 == 0 { &left } else { &right };
+        assert_eq!(roads.road(i).describe(), track.describe(), "corner {i}");
+    }
+    // A jump: left limits before it, right limits at it, at the front at 0.3 s and at the
+    // rear at 0.5 s.
+    let step = Step {
+        amplitude: 0.01,
+        time: 0.3,
+    };
+    let flat = Step {
+        amplitude: 0.0,
+        time: 0.0,
+    };
+    let roads = FullCarRoads::new(&p, &step, &flat, 13.0).unwrap();
+    assert_eq!(roads.x(0.3), [0.01, 0.0, 0.0, 0.0]);
+    assert_eq!(roads.x_left(0.3), [0.0; 4]);
+    let t_rear = 0.3 + p.rear_delay(13.0);
+    assert_eq!(roads.x(t_rear), [0.01, 0.0, 0.01, 0.0]);
+    assert_eq!(roads.x_left(t_rear), [0.01, 0.0, 0.0, 0.0]);
+    // The speed is validated.
+    for v in [0.0, -1.0, f64::NAN] {
+        assert!(FullCarRoads::new(&p, &step, &flat, v).is_err(), "speed {v}");
+    }
+}
+
+/// The solver's documented refusals leave it unchanged (its snapshot equal): a bad damper in
+/// `new`'s model or `set_c1`, bad road values in `set_roads`, `settle_on`, `advance`, a bad
+/// step, a grid step with t1 ≤ t0 or a non-finite end, and snapshots with a NaN or ∞ in the
+/// state, the time, the roads or the dampers.
+#[test]
+fn the_solver_refuses_bad_values_and_changes_nothing() {
+    let p = FullCarParams::default().with_c1([1500.0, 1600.0, 1700.0, 1800.0]);
+    let model = FullCarModel::new(p).unwrap();
+    let mut s = FullCarSolver::new(model).unwrap();
+    s.settle_on([0.01, -0.02, 0.005, 0.0]).unwrap();
+    s.advance(1e-3, [0.02, -0.01, 0.0, 0.003], [1.0, -1.0, 0.5, 0.2])
+        .unwrap();
+    let before = s.snapshot();
+    assert!(s.set_c1([1500.0, -1.0, 1700.0, 1800.0]).is_err());
+    assert!(s.set_c1([1500.0, 1600.0, f64::NAN, 1800.0]).is_err());
+    assert!(s.set_roads([0.0, 0.0, 0.0, f64::NAN], [0.0; 4]).is_err());
+    assert!(s
+        .set_roads([0.0; 4], [0.0, f64::INFINITY, 0.0, 0.0])
+        .is_err());
+    assert!(s.set_roads([0.0, 0.0, 2e4, 0.0], [0.0; 4]).is_err());
+    assert!(s.settle_on([0.0, f64::NAN, 0.0, 0.0]).is_err());
+    assert!(s
+        .advance(1e-3, [0.0, 0.0, f64::NAN, 0.0], [0.0; 4])
+        .is_err());
+    assert!(s
+        .advance(1e-3, [0.0; 4], [f64::NAN, 0.0, 0.0, 0.0])
+        .is_err());
+    for h in [0.0, -1e-3, f64::NAN, f64::INFINITY, 1e308] {
+        assert!(s.advance(h, [0.0; 4], [0.0; 4]).is_err(), "h = {h}");
+    }
+    let flat = Step {
+        amplitude: 0.0,
+        time: 0.0,
+    };
+    let roads = FullCarRoads::new(&p, &flat, &flat, 10.0).unwrap();
+    for (t0, t1) in [
+        (0.1, 0.1),
+        (0.1, 0.09),
+        (f64::NAN, 0.1),
+        (0.1, f64::INFINITY),
+    ] {
+        assert!(s.advance_grid(&roads, t0, t1, 1e-3).is_err(), "{t0} {t1}");
+    }
+    assert!(s.advance_grid(&roads, 0.0, 1e-3, f64::NAN).is_err());
+    assert!(s.advance_on(&roads, -1e-3).is_err());
+    assert_eq!(s.snapshot(), before);
+    let bad = |f: &dyn Fn(&mut suspension::full_car::FullCarSnapshot)| {
+        let mut b = before;
+        f(&mut b);
+        b
+    };
+    let bads = [
+        bad(&|b| b.q[5] = f64::NAN),
+        bad(&|b| b.q[21] = f64::INFINITY),
+        bad(&|b| b.time = f64::NAN),
+        bad(&|b| b.time = f64::INFINITY),
+        bad(&|b| b.x[3] = f64::NAN),
+        bad(&|b| b.x_dot[1] = f64::NAN),
+        bad(&|b| b.c1[2] = -1.0),
+    ];
+    let mut other = FullCarSolver::new(model).unwrap();
+    let fresh = other.snapshot();
+    for b in &bads {
+        assert!(s.restore(b).is_err(), "{b:?}");
+        assert_eq!(s.snapshot(), before);
+        assert!(other.restore(b).is_err(), "{b:?}");
+        assert_eq!(other.snapshot(), fresh);
+    }
+    // A good snapshot is taken whole by another solver: the same snapshot, state, outputs.
+    other.restore(&before).unwrap();
+    assert_eq!(other.snapshot(), before);
+    assert_eq!(other.c1(), [1500.0, 1600.0, 1700.0, 1800.0]);
+    assert_eq!(other.roads(), [0.02, -0.01, 0.0, 0.003]);
+    assert_eq!(other.time(), 1e-3);
+    assert_eq!(other.outputs(), s.outputs());
+    assert_eq!(other.state(), s.state());
+    // An invalid damper in the parameters is refused by the model already.
+    assert!(FullCarModel::new(FullCarParams::default().with_c1([1.0, -1.0, 1.0, 1.0])).is_err());
+}
+
+/// Every number of a snapshot, as bits (so that a NaN equals itself).
+fn snapshot_bits(s: &suspension::full_car::FullCarSnapshot) -> Vec<u64> {
+    s.q.iter()
+        .chain(&s.x)
+        .chain(&s.x_dot)
+        .chain(&s.c1)
+        .chain([&s.time])
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+/// The state bound `advance` checks (documented with `suspension::solver::check_state`: finite
+/// and within 1e3 × the displacement domain of ±1e4 m, so 1e7): a car settled on roads of
+/// −9999 m that meets roads of +9999 m swings past 1.1e4 (measured peak 3.1e6 in the wheels' velocity [m/s] after the
+/// tyre-damping impulse c2·Δx/m2, all entries counted) and is
+/// accepted; a state of 3e7 m in one entry is refused with `NonFinite` at the step's end time
+/// and leaves the solver unchanged, as does a NaN. By linearity the big run is 9999 × the run
+/// over ±1 m roads (≤ 1e-12 of its peak; measured below 1e-15).
+#[test]
+fn huge_but_bounded_states_are_accepted_and_beyond_the_bound_refused() {
+    let model = FullCarModel::new(FullCarParams::default()).unwrap();
+    let run = |amp: f64| {
+        let mut s = FullCarSolver::new(model).unwrap();
+        s.settle_on([-amp; 4]).unwrap();
+        s.set_roads([amp, amp, -amp, -amp], [0.0; 4]).unwrap();
+        let mut states = Vec::new();
+        for _ in 0..200 {
+            s.advance(1e-3, [amp, amp, -amp, -amp], [0.0; 4]).unwrap();
+            states.push(s.state());
+        }
+        (s, states)
+    };
+    let (_, big) = run(9999.0);
+    let (_, unit) = run(1.0);
+    let peak = big
+        .iter()
+        .flat_map(|s| s.iter().copied())
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    eprintln!("peak of the ±9999 m run: {peak:e}");
+    assert!(peak > 1.1e4 && peak < 1e7, "{peak:e}");
+    for (b, u) in big.iter().zip(&unit) {
+        for (x, y) in b.iter().zip(u.iter()) {
+            assert!((x - 9999.0 * y).abs() <= 1e-12 * peak, "{x} vs 9999 × {y}");
+        }
+    }
+    // Beyond the bound, and NaN: refused at the end time of the step, nothing changed.
+    let mut s = FullCarSolver::new(model).unwrap();
+    s.advance(2e-3, [0.0; 4], [0.0; 4]).unwrap();
+    for bad in [3e7, -3e7, f64::NAN] {
+        let mut st = s.state();
+        st[state::HEAVE] = bad;
+        let mut t = s.clone();
+        t.set_state(&st);
+        let before = t.snapshot();
+        match t.advance(1e-3, [0.0; 4], [0.0; 4]) {
+            Err(SolverError::NonFinite(at)) => assert_eq!(at, 3e-3, "{bad}"),
+            other => panic!("{bad}: {other:?}"),
+        }
+        assert_eq!(snapshot_bits(&t.snapshot()), snapshot_bits(&before));
+    }
+    // 1e5 m (inside the bound) is accepted.
+    let mut st = s.state();
+    st[state::HEAVE] = 1e5;
+    s.set_state(&st);
+    s.advance(1e-3, [0.0; 4], [0.0; 4]).unwrap();
+}
+
+/// `simulate_full_car`'s plumbing: only the exact solver, samples at k·dt exactly, the
+/// controller called at every step start t = k·dt with the outputs of the sample there (the
+/// first with the outputs' default), its dampers recorded against the step they act over, and
+/// the roads recorded; bad options refused.
+#[test]
+fn the_run_calls_the_controller_on_the_grid_and_records_its_dampers() {
+    let p = FullCarParams::default();
+    let flat = Step {
+        amplitude: 0.0,
+        time: 0.0,
+    };
+    let bump = Step {
+        amplitude: 0.01,
+        time: 0.0105,
+    };
+    let opts = RunOptions {
+        t_end: 0.05,
+        dt: 1e-3,
+        solver: SolverKind::Exact,
+    };
+    for kind in [SolverKind::Rk4, SolverKind::ExactCubic] {
+        let o = RunOptions {
+            solver: kind,
+            ..opts
+        };
+        match simulate_full_car(&p, &bump, &flat, 10.0, &o, FullCarDamper::Fixed) {
+            Err(SolverError::Param(ParamError::Invalid { field, .. })) => {
+                assert_eq!(field, "solver")
+            }
+            other => panic!("{kind:?}: {other:?}"),
+        }
+    }
+    for o in [
+        RunOptions { dt: 0.0, ..opts },
+        RunOptions {
+            t_end: -1.0,
+            ..opts
+        },
+    ] {
+        assert!(simulate_full_car(&p, &bump, &flat, 10.0, &o, FullCarDamper::Fixed).is_err());
+    }
+    assert!(simulate_full_car(&p, &bump, &flat, f64::NAN, &opts, FullCarDamper::Fixed).is_err());
+    let calls = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = calls.clone();
+    let traj = simulate_full_car(
+        &p,
+        &bump,
+        &flat,
+        10.0,
+        &opts,
+        FullCarDamper::Callback(Box::new(move |t, o: &FullCarOutputs| {
+            log.lock().unwrap().push((t, *o));
+            let k = (t * 1e3).round();
+            [1000.0 + k, 1500.0 + k, 2000.0 + k, 2500.0 + k]
+        })),
+    )
+    .unwrap();
+    let calls = calls.lock().unwrap();
+    // 50 steps: the first call at t = 0 (before any sample) and one per step.
+    assert_eq!(traj.time.len(), 51);
+    assert_eq!(calls.len(), 51);
+    assert_eq!(calls[0].0, 0.0);
+    assert_eq!(calls[0].1, FullCarOutputs::default());
+    for k in 0..=50 {
+        assert_eq!(traj.time[k], k as f64 * 1e-3, "sample {k}");
+    }
+    for k in 0..50 {
+        let (t, o) = calls[k + 1];
+        assert_eq!(t, k as f64 * 1e-3, "call {k}");
+        assert_eq!(o, traj.outputs[k], "call {k}");
+    }
+    // The dampers of sample k are those set at the start of the step ending there (set at
+    // (k − 1)·dt, so 1000 + k − 1 …); sample 0 has the initial setting.
+    assert_eq!(traj.dampers[0], [1000.0, 1500.0, 2000.0, 2500.0]);
+    for k in 1..=50 {
+        let j = (k - 1) as f64;
+        assert_eq!(
+            traj.dampers[k],
+            [1000.0 + j, 1500.0 + j, 2000.0 + j, 2500.0 + j],
+            "sample {k}"
+        );
+    }
+    // The front-left road is the bump from 0.011 s (the first node after 0.0105 s), the rear
+    // left a wheelbase (0.26 s) later: not yet.
+    for k in 0..=50 {
+        let want = if k >= 11 { 0.01 } else { 0.0 };
+        assert_eq!(traj.roads[k], [want, 0.0, 0.0, 0.0], "sample {k}");
+    }
+    // The bump moved the front-left wheel; the run is at rest before it.
+    assert!(traj.outputs[10].corners[0].y == 0.0 && traj.outputs[20].corners[0].y > 0.0);
+}
+
+/// The trajectory's accessors are its fields, and its CSV prints −0 as 0 and every value
+/// back exactly.
+#[test]
+fn trajectory_series_and_csv_are_its_samples() {
+    let mut traj = FullCarTrajectory::default();
+    traj.reserve(3);
+    assert!(traj.time.capacity() >= 3 && traj.outputs.capacity() >= 3);
+    assert!(traj.roads.capacity() >= 3 && traj.dampers.capacity() >= 3);
+    for k in 0..3 {
+        let f = k as f64 + 1.0;
+        let mut o = FullCarOutputs {
+            heave: 0.1 * f,
+            pitch: -0.2 * f,
+            roll: 0.3 * f,
+            ..FullCarOutputs::default()
+        };
+        for (i, c) in o.corners.iter_mut().enumerate() {
+            c.z = f + 10.0 * i as f64;
+            c.tire_force = -f - 100.0 * i as f64;
+            c.travel = -0.0;
+        }
+        o.heave_dot = -0.0;
+        traj.time.push(k as f64 * 0.5);
+        traj.outputs.push(o);
+        traj.roads.push([0.0; 4]);
+        traj.dampers.push([0.0; 4]);
+    }
+    assert_eq!(traj.heave(), vec![0.1, 0.2, 0.1 * 3.0]);
+    assert_eq!(traj.pitch(), vec![-0.2, -0.4, -0.2 * 3.0]);
+    assert_eq!(traj.roll(), vec![0.3, 0.6, 0.3 * 3.0]);
+    assert_eq!(traj.series(Corner::RearLeft, "z"), vec![21.0, 22.0, 23.0]);
+    assert_eq!(
+        traj.series(Corner::FrontRight, "tire_force"),
+        vec![-101.0, -102.0, -103.0]
+    );
+    let header = FullCarTrajectory::csv_header();
+    assert_eq!(header.len(), 4 + 4 * OUTPUT_NAMES.len());
+    assert_eq!(&header[..4], &["time", "heave", "pitch", "roll"]);
+    assert_eq!(header[4], "fl_z");
+    assert_eq!(header[4 + OUTPUT_NAMES.len()], "fr_z");
+    let mut buf = Vec::new();
+    traj.write_csv(&mut buf).unwrap();
+    let text = String::from_utf8(buf).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), header.join(","));
+    let travel = OUTPUT_NAMES.iter().position(|n| *n == "travel").unwrap();
+    for (k, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), header.len());
+        assert!(!cells.iter().any(|c| c.starts_with("-0")), "{line}");
+        let v: Vec<f64> = cells.iter().map(|c| c.parse().unwrap()).collect();
+        assert_eq!(v[0], k as f64 * 0.5);
+        let o = &traj.outputs[k];
+        assert_eq!(&v[1..4], &[o.heave, o.pitch, o.roll]);
+        for (i, c) in o.corners.iter().enumerate() {
+            assert_eq!(&v[4 + 12 * i..4 + 12 * (i + 1)], &c.values()[..]);
+            assert_eq!(cells[4 + 12 * i + travel], "0e0");
+        }
+    }
+}
