@@ -651,3 +651,88 @@ fn trajectory_series_and_csv_are_its_samples() {
         }
     }
 }
+
+/// Breakpoints near a grid node, where `grid_cuts` merges or splits: a jump of 0.01 m under
+/// both tracks at 1e-4, 1e-7 and 5e-10 of a 1 ms step before and after node 11 (the last two
+/// within `GridStep::SNAP`·h = 1e-9 s, so taken at the node; the sample there reports the road
+/// after the jump) and mid-step, on grids starting at 0, 0.5 s and 100 s (a run's n-th step,
+/// t0 = n·h). The decoupled default car's front corners are then each the quarter car of
+/// `QuarterCarSolver` on the same grid (its own `GridStep`: another implementation of the same
+/// rule, checked in docs/mutants-core.md), every output ≤ 1.5e-12 of its peak (measured
+/// 9.7e-13, rounding: the 22-state against the 8-state exponential); the rear (a wheelbase
+/// behind, 0.25 s) is at rest to rounding (≤ 1e-10 of the front's peak, measured 2e-16). A
+/// jump moved by 1e-7 s changes the wheel by ≈ 1e-6 of its peak.
+#[test]
+fn breakpoints_near_nodes_act_at_their_time_as_in_the_quarter_car() {
+    use suspension::solver::QuarterCarSolver;
+    use suspension::ChangingStiffnessModel;
+    let p = FullCarParams::default();
+    let qc = ChangingStiffnessModel::default();
+    let h = 1e-3;
+    let mut worst: f64 = 0.0;
+    for n0 in [0u32, 500, 100_000] {
+        for f in [
+            0.9,
+            1.0 - 1e-4,
+            1.0 - 5e-7,
+            1.0,
+            1.0 + 5e-7,
+            1.0 + 1e-4,
+            0.5,
+            1.1,
+        ] {
+            let jump = Step {
+                amplitude: 0.01,
+                time: (f64::from(n0) + 10.0 + f) * h,
+            };
+            let roads = FullCarRoads::new(&p, &jump, &jump, 10.4).unwrap();
+            let mut car = FullCarSolver::new(FullCarModel::new(p).unwrap()).unwrap();
+            let mut quarter =
+                QuarterCarSolver::new(qc.with_damper(qc.params.c1), SolverKind::Exact).unwrap();
+            let mut series: Vec<([f64; 12], [f64; 12], [f64; 12], f64)> = Vec::new();
+            for k in 0..40 {
+                let t0 = f64::from(n0 + k) * h;
+                let t1 = f64::from(n0 + k + 1) * h;
+                car.advance_grid(&roads, t0, t1, h).unwrap();
+                quarter.advance_grid(&jump, t0, t1, h).unwrap();
+                assert_eq!(car.time(), t1);
+                let o = car.outputs();
+                series.push((
+                    o.corners[0].values(),
+                    quarter.outputs().values(),
+                    o.corners[2].values(),
+                    car.roads()[0],
+                ));
+                // The road reported at the node: after the jump from node 11 on when the jump
+                // is within 1e-9 s of it or before it.
+                let after = jump.time <= t1 + 1e-6 * h;
+                assert_eq!(
+                    car.roads()[0],
+                    if after { 0.01 } else { 0.0 },
+                    "{n0} {f} {k}"
+                );
+                assert_eq!(car.roads()[1], car.roads()[0]);
+                assert_eq!(car.roads()[2], 0.0);
+            }
+            for j in 0..12 {
+                let peak = series.iter().fold(0.0_f64, |m, s| m.max(s.1[j].abs()));
+                assert!(peak > 0.0, "{} never moves", OUTPUT_NAMES[j]);
+                for (k, s) in series.iter().enumerate() {
+                    let err = (s.0[j] - s.1[j]).abs() / peak;
+                    worst = worst.max(err);
+                    assert!(
+                        err <= 1.5e-12,
+                        "{n0} {f} step {k} {}: {} vs {} ({err:e} of peak)",
+                        OUTPUT_NAMES[j],
+                        s.0[j],
+                        s.1[j]
+                    );
+                    // The rear only by rounding through the coupled 22-state exponential
+                    // (measured 2e-18 m against a front peak of 1e-2 m: 2e-16).
+                    assert!(s.2[j].abs() <= 1e-10 * peak, "rear {}", OUTPUT_NAMES[j]);
+                }
+            }
+        }
+    }
+    eprintln!("worst front corner vs quarter car: {worst:e} of peak");
+}
