@@ -13,6 +13,8 @@
 //!
 //! - [`variables`]: each model's variable table, from which the model description, its GUID,
 //!   the ModelStructure and the value-reference dispatch are made;
+//! - [`car`]: [`car::LinearCar`], the linear quarter car as a model, written once over the
+//!   core's `QuarterCarModel` (the passive car is one; the changing-stiffness car keeps one);
 //! - [`model`]: the model layer, independent of the FMI version: a [`model::Model`] maps
 //!   variables onto the core's solver (configure, inputs, outputs, step, continuous states,
 //!   derivatives, Jacobian); [`model::Glued`] adds the glue every model needs, written once
@@ -30,6 +32,7 @@
 
 #![warn(missing_docs, clippy::undocumented_unsafe_blocks)]
 
+pub mod car;
 pub mod exports;
 pub mod fmi2;
 pub mod fmi3;

@@ -2,13 +2,10 @@
 //! out. The equations and the exact solver are the core's ([`suspension::PassiveModel`],
 //! [`suspension::QuarterCarSolver`]).
 
-use crate::model::Model;
+use crate::car::{CarSpec, LinearCar};
 use crate::variables::{ModelInfo, Quantity, Variable};
-use nalgebra::{DMatrix, SVector};
-use suspension::models::QuarterCarModel;
 use suspension::params::TABLE_1_PASSIVE;
-use suspension::solver::SolverSnapshot;
-use suspension::{PassiveModel, PassiveParams, QuarterCarSolver, SolverKind};
+use suspension::{PassiveModel, PassiveParams};
 
 /// Value reference of the road input `x`.
 pub const VR_X: u32 = 0;
@@ -129,223 +126,35 @@ pub static INFO: ModelInfo = ModelInfo {
     states: &STATES,
 };
 
-type Solver = QuarterCarSolver<PassiveModel, 4>;
-
-/// The passive car behind the FMU: the core solver, once configured.
+/// What the passive car adds to [`LinearCar`]: its table and its parameters.
 #[derive(Debug, Default)]
-pub struct PassiveFmu {
-    solver: Option<Solver>,
-}
+pub struct PassiveSpec;
 
-fn params_from(values: &[f64]) -> PassiveParams {
-    let p = |i: u32| values[(VR_FIRST_PARAMETER + i) as usize];
-    PassiveParams {
-        m1: p(0),
-        m4: p(1),
-        ks: p(2),
-        c4: p(3),
-        k5: p(4),
-        c_tire: p(5),
-    }
-}
-
-/// The solver for `params`, reusing `current` (and its cached discretisations) when they are
-/// the same (fmi2SetFMUstate reconfigures on every call).
-fn solver_for(current: &mut Option<Solver>, params: PassiveParams) -> Result<&mut Solver, String> {
-    params.validate().map_err(|e| e.to_string())?;
-    if current.as_ref().is_none_or(|s| s.model().params != params) {
-        let solver = QuarterCarSolver::new(PassiveModel::new(params), SolverKind::Exact)
-            .map_err(|e| e.to_string())?;
-        *current = Some(solver);
-    }
-    Ok(current.as_mut().expect("just set"))
-}
-
-impl PassiveFmu {
-    fn solver(&self) -> Result<&Solver, String> {
-        self.solver
-            .as_ref()
-            .ok_or_else(|| "model not configured".into())
-    }
-
-    fn solver_mut(&mut self) -> Result<&mut Solver, String> {
-        self.solver
-            .as_mut()
-            .ok_or_else(|| "model not configured".into())
-    }
-
-    /// q̇ = A·q + b̃·x, the core's shifted linear model.
-    fn q_dot(s: &Solver) -> SVector<f64, 4> {
-        let snap = s.snapshot();
-        let lin = s.model().linear_model(snap.damper);
-        lin.a * snap.q + lin.shifted_input() * snap.x
-    }
-}
-
-impl Model for PassiveFmu {
-    /// The parameters (a failed reconfiguration may have replaced the solver) and the solver's
-    /// snapshot.
-    type Snapshot = (PassiveParams, SolverSnapshot<4>);
+impl CarSpec<4> for PassiveSpec {
+    type Core = PassiveModel;
     const INFO: &'static ModelInfo = &INFO;
+    const VR_X: u32 = VR_X;
+    // The damper is the parameter c4.
+    const VR_DAMPER: Option<u32> = None;
+    const VR_FIRST_OUTPUT: u32 = VR_FIRST_OUTPUT;
+    const OUTPUTS: &'static [usize] = &CORE_INDEX;
+    const VR_Y_DOT_SHIFTED: u32 = VR_Y_DOT_SHIFTED;
+    const NAME: &'static str = "passive-car";
 
-    fn configure(&mut self, values: &[f64]) -> Result<(), String> {
-        let s = solver_for(&mut self.solver, params_from(values))?;
-        s.reset();
-        s.settle_on(values[VR_X as usize])
-            .map_err(|e| e.to_string())
-    }
-
-    fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
-        let solver = self.solver_mut()?;
-        match vr {
-            VR_X => solver
-                .set_road(value, derivative)
-                .map_err(|e| e.to_string()),
-            _ => Err(format!("value reference {vr} is not an input")),
-        }
-    }
-
-    fn output(&self, vr: u32) -> f64 {
-        let Some(s) = self.solver.as_ref() else {
-            return f64::NAN;
+    fn core(values: &[f64]) -> Result<PassiveModel, String> {
+        let p = |i: u32| values[(VR_FIRST_PARAMETER + i) as usize];
+        let params = PassiveParams {
+            m1: p(0),
+            m4: p(1),
+            ks: p(2),
+            c4: p(3),
+            k5: p(4),
+            c_tire: p(5),
         };
-        match vr.checked_sub(VR_FIRST_OUTPUT) {
-            Some(i) if i < 9 => s.outputs().values()[CORE_INDEX[i as usize]],
-            _ if vr == VR_Y_DOT_SHIFTED => s.snapshot().q[3],
-            _ => match vr.checked_sub(VR_Y_DOT_SHIFTED + 1) {
-                Some(i) if i < 4 => Self::q_dot(s)[i as usize],
-                _ => f64::NAN,
-            },
-        }
-    }
-
-    fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
-        // The core refuses a step whose state would not be finite (or would leave its bound)
-        // and leaves the solver unchanged.
-        self.solver_mut()?
-            .advance(h, end[VR_X as usize], derivatives[VR_X as usize])
-            .map_err(|e| e.to_string())
-    }
-
-    fn snapshot(&self) -> Option<Self::Snapshot> {
-        self.solver
-            .as_ref()
-            .map(|s| (s.model().params, s.snapshot()))
-    }
-
-    fn restore(&mut self, snapshot: Option<&Self::Snapshot>) {
-        match snapshot {
-            // Parameters and a snapshot the model had: they always rebuild and restore.
-            Some((params, snap)) => {
-                if let Ok(s) = solver_for(&mut self.solver, *params) {
-                    let _ = s.restore(snap);
-                }
-            }
-            None => self.solver = None,
-        }
-    }
-
-    fn save(&self) -> Vec<f64> {
-        match &self.solver {
-            None => Vec::new(),
-            Some(s) => {
-                let snap = s.snapshot();
-                let mut v: Vec<f64> = snap.q.iter().copied().collect();
-                v.extend([snap.x, snap.x_dot, snap.time]);
-                v
-            }
-        }
-    }
-
-    fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
-        if data.is_empty() {
-            self.solver = None;
-            return Ok(());
-        }
-        if data.len() != 7 {
-            return Err(format!(
-                "passive-car state has 7 numbers, got {}",
-                data.len()
-            ));
-        }
-        if !data.iter().all(|v| v.is_finite()) {
-            return Err("passive-car state is not finite".into());
-        }
-        let params = params_from(values);
-        let snap = SolverSnapshot {
-            q: SVector::<f64, 4>::from_column_slice(&data[0..4]),
-            x: data[4],
-            x_dot: data[5],
-            // The damper is the parameter c4 (its one home).
-            damper: params.c4,
-            time: data[6],
-        };
-        // The solver's input is the instance's x, bit for bit.
-        if snap.x.to_bits() != values[VR_X as usize].to_bits() {
-            return Err("passive-car state disagrees with the input x".into());
-        }
-        solver_for(&mut self.solver, params)?
-            .restore(&snap)
-            .map_err(|e| e.to_string())
-    }
-
-    fn states(&self, x: &mut [f64]) {
-        match &self.solver {
-            Some(s) => x.copy_from_slice(s.snapshot().q.as_slice()),
-            None => x.fill(0.0),
-        }
-    }
-
-    fn set_states(&mut self, x: &[f64]) -> Result<(), String> {
-        let s = self.solver_mut()?;
-        let mut snap = s.snapshot();
-        snap.q = SVector::<f64, 4>::from_column_slice(x);
-        suspension::solver::check_state(&snap.q, snap.time).map_err(|e| e.to_string())?;
-        s.restore(&snap).map_err(|e| e.to_string())
-    }
-
-    fn derivatives(&self, dx: &mut [f64]) {
-        match self.solver() {
-            Ok(s) => dx.copy_from_slice(Self::q_dot(s).as_slice()),
-            Err(_) => dx.fill(f64::NAN),
-        }
-    }
-
-    fn jacobian(&self) -> DMatrix<f64> {
-        let n_vars = INFO.variables.len();
-        // Columns: the four states, then x.
-        let mut j = DMatrix::<f64>::zeros(n_vars, 5);
-        let Ok(s) = self.solver() else {
-            return j.add_scalar(f64::NAN);
-        };
-        let (model, snap) = (s.model(), s.snapshot());
-        let c4 = snap.damper;
-        let lin = model.linear_model(c4);
-        let b_tilde = lin.shifted_input();
-        let first_der = (VR_Y_DOT_SHIFTED + 1) as usize;
-        for r in 0..4 {
-            for c in 0..4 {
-                j[(first_der + r, c)] = lin.a[(r, c)];
-            }
-            j[(first_der + r, 4)] = b_tilde[r];
-        }
-        j[(VR_Y_DOT_SHIFTED as usize, 3)] = 1.0;
-        // Outputs: the core's output map is linear in the physical state s = q + e·x and in
-        // x, ẋ; its columns are its values on unit vectors (exact: each is one coefficient).
-        let zero = SVector::<f64, 4>::zeros();
-        let out = |s: &SVector<f64, 4>, x: f64| model.outputs(c4, s, x, 0.0).values();
-        let mut d_dx: Vec<f64> = CORE_INDEX.iter().map(|&i| out(&zero, 1.0)[i]).collect();
-        for k in 0..4 {
-            let col = out(&SVector::<f64, 4>::from_fn(|i, _| f64::from(i == k)), 0.0);
-            for (o, &ci) in CORE_INDEX.iter().enumerate() {
-                j[(VR_FIRST_OUTPUT as usize + o, k)] = col[ci];
-                // s = q + e·x: x moves the physical state by e at fixed q.
-                d_dx[o] += col[ci] * lin.e[k];
-            }
-        }
-        for (o, d) in d_dx.iter().enumerate() {
-            j[(VR_FIRST_OUTPUT as usize + o, 4)] = *d;
-        }
-        j
+        params.validate().map_err(|e| e.to_string())?;
+        Ok(PassiveModel::new(params))
     }
 }
+
+/// The passive car behind the FMU: the core's exact solver, once configured.
+pub type PassiveFmu = LinearCar<PassiveSpec, 4>;

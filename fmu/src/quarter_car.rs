@@ -1,6 +1,7 @@
 //! `ChangingStiffnessQuarterCar`: the paper's whole quarter car, road in, body motion out.
 //! The equations and the exact solver are the core's ([`suspension::QuarterCarSolver`]).
 
+use crate::car::{CarSpec, LinearCar, Solver};
 use crate::model::Model;
 use crate::variables::{ModelInfo, Quantity, Variable};
 use nalgebra::{DMatrix, SVector};
@@ -10,7 +11,7 @@ use suspension::models::QuarterCarModel;
 use suspension::nonlinear::{NonlinearCar, StiffSettings};
 use suspension::road::Road;
 use suspension::solver::SolverSnapshot;
-use suspension::{ChangingStiffnessModel, ChangingStiffnessParams, QuarterCarSolver, SolverKind};
+use suspension::{ChangingStiffnessModel, ChangingStiffnessParams};
 
 /// Value reference of the road input `x`.
 pub const VR_X: u32 = 0;
@@ -407,7 +408,26 @@ pub static INFO: ModelInfo = ModelInfo {
 /// Model Exchange's continuous states: the core's state order `[z, ż, z1, ż1, y, ẏ − (c2/m2)·x]`.
 pub const STATES: [&str; 6] = ["z", "z_dot", "z1", "z1_dot", "y", "y_dot_shifted"];
 
-type Solver = QuarterCarSolver<ChangingStiffnessModel, 6>;
+/// What the changing-stiffness car adds to [`LinearCar`]: its table and its parameters.
+#[derive(Debug, Default)]
+pub struct CsSpec;
+
+impl CarSpec<6> for CsSpec {
+    type Core = ChangingStiffnessModel;
+    const INFO: &'static ModelInfo = &INFO;
+    const VR_X: u32 = VR_X;
+    const VR_DAMPER: Option<u32> = Some(VR_C1);
+    const VR_FIRST_OUTPUT: u32 = VR_FIRST_OUTPUT;
+    const OUTPUTS: &'static [usize] = &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
+    const VR_Y_DOT_SHIFTED: u32 = VR_Y_DOT_SHIFTED;
+    const NAME: &'static str = "quarter-car";
+
+    fn core(values: &[f64]) -> Result<ChangingStiffnessModel, String> {
+        let params = params_from(values)?;
+        params.validate().map_err(|e| e.to_string())?;
+        Ok(ChangingStiffnessModel::new(params))
+    }
+}
 
 /// The slack tyre of a configured model: the core's stepper and whether the wheel is in the air.
 #[derive(Debug, Clone)]
@@ -457,7 +477,9 @@ pub const VR_Y_DOT_SHIFTED: u32 = 21;
 /// `tire_contact` = 1.
 #[derive(Debug, Default)]
 pub struct QuarterCarFmu {
-    solver: Option<Solver>,
+    /// The linear car: the core's solver (with a slack tyre or a nonlinear car it carries the
+    /// state only).
+    car: LinearCar<CsSpec, 6>,
     slack: Option<Slack>,
     /// `openings` is set: the input `c1` is ignored.
     openings: bool,
@@ -574,43 +596,15 @@ fn stiff_settings() -> StiffSettings {
     }
 }
 
-/// Why the nonlinear car has no linear model.
-const NONLINEAR_IS_CS_ONLY: &str = "a damper table (damper_points > 0) or travel stops \
-     (stops = 1) run as Co-Simulation only: the car is nonlinear, so it has no linear model for \
-     Model Exchange or directional derivatives";
-
 /// The refusal of what the slack tyre cannot do.
 const SLACK_IS_CS_ONLY: &str = "tire_contact = 1 (slack tyre) runs as Co-Simulation only: its \
      contact switches are not events of this Model Exchange FMU, and its Jacobian changes at \
      them (use tire_contact = 0, or the Co-Simulation interface)";
 
-/// The solver for `params`, reusing `current` (and its cached discretisations) when only c1
-/// differs: fmi2SetFMUstate reconfigures on every call, and a fresh solver would redo the
-/// matrix exponential.
-fn solver_for(
-    current: &mut Option<Solver>,
-    params: ChangingStiffnessParams,
-) -> Result<&mut Solver, String> {
-    params.validate().map_err(|e| e.to_string())?;
-    let same = current.as_ref().is_some_and(|s| {
-        ChangingStiffnessParams {
-            c1: s.model().params.c1,
-            ..params
-        } == s.model().params
-    });
-    if !same {
-        // The solver's damper starts at the model's c1 (its one home).
-        let solver = QuarterCarSolver::new(ChangingStiffnessModel::new(params), SolverKind::Exact)
-            .map_err(|e| e.to_string())?;
-        *current = Some(solver);
-    }
-    Ok(current.as_mut().expect("just set"))
-}
-
 impl QuarterCarFmu {
     /// Builds (or keeps) the solver and the slack tyre for `config`; the slack tyre starts in
     /// contact.
-    fn build(&mut self, config: &Config) -> Result<&mut Solver, String> {
+    fn build(&mut self, config: &Config) -> Result<&mut Solver<CsSpec, 6>, String> {
         self.nonlinear = match &config.nonlinear {
             None => None,
             Some((law, stops)) => match self.nonlinear.take() {
@@ -627,7 +621,8 @@ impl QuarterCarFmu {
                 ),
             },
         };
-        let solver = solver_for(&mut self.solver, config.params)?;
+        config.params.validate().map_err(|e| e.to_string())?;
+        let solver = self.car.build(ChangingStiffnessModel::new(config.params))?;
         self.slack = match config.contact {
             TireContact::Bonded => None,
             TireContact::Slack => {
@@ -645,11 +640,11 @@ impl QuarterCarFmu {
                 }
             }
         };
-        Ok(self.solver.as_mut().expect("just built"))
+        self.car.solver_mut()
     }
 
     fn config(&self) -> Option<Config> {
-        self.solver.as_ref().map(|s| Config {
+        self.car.get().map(|s| Config {
             params: s.model().params,
             contact: if self.slack.is_some() {
                 TireContact::Slack
@@ -667,7 +662,7 @@ impl QuarterCarFmu {
     /// A nonlinear step of `h`, the road going linearly to `x_end` at `x_dot`: the core's stiff
     /// solver on the shifted state (the same shift as the linear solver's, which keeps it).
     fn step_nonlinear(&mut self, h: f64, x_end: f64, x_dot: f64) -> Result<(), String> {
-        let (Some(solver), Some(car)) = (self.solver.as_mut(), self.nonlinear.as_ref()) else {
+        let (Ok(solver), Some(car)) = (self.car.solver_mut(), self.nonlinear.as_ref()) else {
             return Err("model not configured".into());
         };
         suspension::solver::check_step(h).map_err(|e| e.to_string())?;
@@ -693,33 +688,10 @@ impl QuarterCarFmu {
         solver.restore(&snap).map_err(|e| e.to_string())
     }
 
-    fn solver(&self) -> Result<&Solver, String> {
-        self.solver
-            .as_ref()
-            .ok_or_else(|| "model not configured".into())
-    }
-
-    fn solver_mut(&mut self) -> Result<&mut Solver, String> {
-        self.solver
-            .as_mut()
-            .ok_or_else(|| "model not configured".into())
-    }
-
-    /// q̇ = A·q + b̃·x, the core's shifted linear model at damper `c1`.
-    fn q_dot(
-        model: &ChangingStiffnessModel,
-        c1: f64,
-        q: &SVector<f64, 6>,
-        x: f64,
-    ) -> SVector<f64, 6> {
-        let lin = model.linear_model(c1);
-        lin.a * q + lin.shifted_input() * x
-    }
-
     /// A slack-tyre step of `h`, the road going linearly to `x_end` at `x_dot`: the core's
     /// stepper on the physical state, which then goes back into the solver.
     fn step_slack(&mut self, h: f64, x_end: f64, x_dot: f64) -> Result<(), String> {
-        let (Some(solver), Some(slack)) = (self.solver.as_mut(), self.slack.as_mut()) else {
+        let (Ok(solver), Some(slack)) = (self.car.solver_mut(), self.slack.as_mut()) else {
             return Err("model not configured".into());
         };
         suspension::solver::check_step(h).map_err(|e| e.to_string())?;
@@ -748,6 +720,58 @@ impl QuarterCarFmu {
         slack.airborne = airborne;
         Ok(())
     }
+
+    /// The nonlinear car's q̇ = ṡ − e·ẋ now (it does not depend on ẋ: the shift takes the
+    /// tyre damping's ẋ out), with its physical state.
+    fn nonlinear_q_dot(car: &NonlinearCar, s: &Solver<CsSpec, 6>) -> SVector<f64, 6> {
+        let snap = s.snapshot();
+        let q: [f64; 6] = snap.q.into();
+        let s_dot = car.derivative(&car.physical_state(&q, snap.x), snap.x, snap.x_dot);
+        let e = s.model().linear_model(snap.damper).e;
+        SVector::<f64, 6>::from_column_slice(&s_dot) - e * snap.x_dot
+    }
+
+    /// The nonlinear car's Jacobian (see [`Model::jacobian`]), exact on each piece of the
+    /// damper table and the stops (the core's [`NonlinearCar::jacobian_times`]): the linear
+    /// car's, with the rows that the table and the stops enter (the derivatives, `z_ddot`,
+    /// `damper_force`) replaced.
+    fn nonlinear_jacobian(&self, car: &NonlinearCar) -> DMatrix<f64> {
+        let mut j = self.car.linear_jacobian();
+        let Ok(solver) = self.car.solver() else {
+            return j;
+        };
+        let snap = solver.snapshot();
+        let lin = solver.model().linear_model(snap.damper);
+        let q: [f64; 6] = snap.q.into();
+        let s = car.physical_state(&q, snap.x);
+        let unit = |k: usize| -> [f64; 6] { std::array::from_fn(|i| f64::from(i == k)) };
+        let e: [f64; 6] = lin.e.into();
+        // Columns 0..6 the states (∂s/∂q = I), 6 the road x at fixed q (s moves by e, and the
+        // tyre spring's k3·x enters through b).
+        let first_der = (VR_Y_DOT_SHIFTED + 1) as usize;
+        let z_ddot = (VR_FIRST_OUTPUT + 2) as usize;
+        let damper_force = (VR_FIRST_OUTPUT + 8) as usize;
+        let slope = car.law().slope(car.damper_velocity(&s));
+        for (col, v) in (0..6).map(unit).chain([e]).enumerate() {
+            let mut jv = car.jacobian_times(&s, &v);
+            if col == 6 {
+                for (d, b) in jv.iter_mut().zip(lin.b.iter()) {
+                    *d += b;
+                }
+            }
+            for r in 0..6 {
+                j[(first_der + r, col)] = jv[r];
+            }
+            // z̈ is ṡ[1]; the damper force is the law at the damper velocity.
+            j[(z_ddot, col)] = jv[1];
+            j[(damper_force, col)] = slope * car.damper_velocity(&v);
+        }
+        if matches!(car.law(), DamperLaw::Table { .. }) {
+            // The table rules: the input c1 is ignored.
+            j.column_mut(7).fill(0.0);
+        }
+        j
+    }
 }
 
 impl Model for QuarterCarFmu {
@@ -758,19 +782,17 @@ impl Model for QuarterCarFmu {
 
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
         let config = config_from(values)?;
-        let c1 = config.params.c1;
         self.openings = config.openings;
         let x0 = values[VR_X as usize];
-        let s = self.build(&config)?;
-        s.reset();
-        s.set_damper(c1).map_err(|e| e.to_string())?;
-        s.settle_on(x0).map_err(|e| e.to_string())?;
+        self.build(&config)?;
+        self.car
+            .settle(ChangingStiffnessModel::new(config.params), x0)?;
         if let Some(car) = &self.nonlinear {
             // The nonlinear car's own static equilibrium (a table's force at rest may be
             // nonzero: a gas force), as the core's nonlinear run starts.
             let s0 = car.static_equilibrium(x0).map_err(|e| e.to_string())?;
             let q0 = car.shifted_state(&s0, x0);
-            let solver = self.solver.as_mut().expect("built");
+            let solver = self.car.solver_mut()?;
             let mut snap = solver.snapshot();
             snap.q = SVector::<f64, 6>::from_column_slice(&q0);
             solver.restore(&snap).map_err(|e| e.to_string())?;
@@ -782,8 +804,10 @@ impl Model for QuarterCarFmu {
         if vr == VR_C1 && !self.openings {
             if let Some(car) = &self.nonlinear {
                 match car.law() {
-                    // A table rules: the input c1 is ignored.
-                    DamperLaw::Table { .. } => return Ok(()),
+                    // A table rules: the input c1 is ignored by the dynamics, but the
+                    // solver keeps it (its damper is the saved state's, checked against the
+                    // input on restore; the shifted state does not depend on it).
+                    DamperLaw::Table { .. } => {}
                     // Stops with the linear damper: the law follows c1.
                     DamperLaw::Linear { .. } => {
                         let car =
@@ -794,12 +818,11 @@ impl Model for QuarterCarFmu {
                 }
             }
         }
-        let openings = self.openings;
         let airborne = self.slack.as_ref().is_some_and(|s| s.airborne);
-        let solver = self.solver_mut()?;
         match vr {
             VR_X if airborne => {
                 // In the air a road jump does not reach the wheel.
+                let solver = self.car.solver_mut()?;
                 let s = solver.state();
                 solver
                     .set_road(value, derivative)
@@ -807,55 +830,41 @@ impl Model for QuarterCarFmu {
                 solver.set_state(&s);
                 Ok(())
             }
-            VR_X => solver
-                .set_road(value, derivative)
-                .map_err(|e| e.to_string()),
             // Table 2's c1 rules while openings is set.
-            VR_C1 if openings => Ok(()),
-            VR_C1 => solver.set_damper(value).map_err(|e| e.to_string()),
-            _ => Err(format!("value reference {vr} is not an input")),
+            VR_C1 if self.openings => self.car.solver().map(|_| ()),
+            _ => self.car.set_input(vr, value, derivative),
         }
     }
 
     fn output(&self, vr: u32) -> f64 {
-        let Some(s) = self.solver.as_ref() else {
+        let Some(s) = self.car.get() else {
             return f64::NAN;
         };
-        match vr.checked_sub(VR_FIRST_OUTPUT) {
-            Some(i) if i < 12 => match &self.slack {
-                None if self.nonlinear.is_some() => {
-                    let car = self.nonlinear.as_ref().expect("checked");
+        let first_der = VR_Y_DOT_SHIFTED + 1;
+        match (&self.slack, &self.nonlinear) {
+            (None, None) => self.car.linear_output(vr),
+            (None, Some(car)) => match vr.checked_sub(VR_FIRST_OUTPUT) {
+                Some(i) if i < 12 => {
                     let snap = s.snapshot();
                     let q: [f64; 6] = snap.q.into();
                     car.outputs(&car.physical_state(&q, snap.x), snap.x, snap.x_dot)
                         .values()[i as usize]
                 }
-                None => s.outputs().values()[i as usize],
-                Some(slack) => {
-                    let snap = s.snapshot();
-                    slack
+                _ => match vr.checked_sub(first_der) {
+                    Some(i) if i < 6 => Self::nonlinear_q_dot(car, s)[i as usize],
+                    _ => self.car.linear_output(vr),
+                },
+            },
+            (Some(slack), _) => {
+                let snap = s.snapshot();
+                match vr.checked_sub(VR_FIRST_OUTPUT) {
+                    Some(i) if i < 12 => slack
                         .tire
                         .outputs(slack.airborne, snap.damper, &s.state(), snap.x, snap.x_dot)
-                        .values()[i as usize]
-                }
-            },
-            _ if vr == VR_Y_DOT_SHIFTED => s.snapshot().q[5],
-            _ => match vr.checked_sub(VR_Y_DOT_SHIFTED + 1) {
-                Some(i) if i < 6 => {
-                    let snap = s.snapshot();
-                    match &self.slack {
-                        None if self.nonlinear.is_some() => {
-                            // The nonlinear car's: q̇ = ṡ − e·ẋ.
-                            let car = self.nonlinear.as_ref().expect("checked");
-                            let q: [f64; 6] = snap.q.into();
-                            let s_dot =
-                                car.derivative(&car.physical_state(&q, snap.x), snap.x, snap.x_dot);
-                            let e = s.model().linear_model(snap.damper).e;
-                            s_dot[i as usize] - e[i as usize] * snap.x_dot
-                        }
-                        None => Self::q_dot(s.model(), snap.damper, &snap.q, snap.x)[i as usize],
+                        .values()[i as usize],
+                    _ => match vr.checked_sub(first_der) {
                         // The current mode's: q̇ = ṡ − e·ẋ.
-                        Some(slack) => {
+                        Some(i) if i < 6 => {
                             let s_dot = slack.tire.derivative(
                                 slack.airborne,
                                 snap.damper,
@@ -866,10 +875,10 @@ impl Model for QuarterCarFmu {
                             let e = s.model().linear_model(snap.damper).e;
                             (s_dot - e * snap.x_dot)[i as usize]
                         }
-                    }
+                        _ => self.car.linear_output(vr),
+                    },
                 }
-                _ => f64::NAN,
-            },
+            }
         }
     }
 
@@ -881,17 +890,13 @@ impl Model for QuarterCarFmu {
         if self.nonlinear.is_some() {
             return self.step_nonlinear(h, x_end, x_dot);
         }
-        // The core refuses a step whose state would not be finite (or would leave its bound)
-        // and leaves the solver unchanged.
-        self.solver_mut()?
-            .advance(h, x_end, x_dot)
-            .map_err(|e| e.to_string())
+        self.car.step(h, end, derivatives)
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {
         let airborne = self.slack.as_ref().is_some_and(|s| s.airborne);
         self.config()
-            .zip(self.solver.as_ref())
+            .zip(self.car.get())
             .map(|(c, s)| (c, s.snapshot(), airborne))
     }
 
@@ -908,7 +913,7 @@ impl Model for QuarterCarFmu {
                 }
             }
             None => {
-                self.solver = None;
+                self.car.clear();
                 self.slack = None;
                 self.nonlinear = None;
             }
@@ -916,64 +921,40 @@ impl Model for QuarterCarFmu {
     }
 
     fn save(&self) -> Vec<f64> {
-        match &self.solver {
-            None => Vec::new(),
-            Some(s) => {
-                let snap = s.snapshot();
-                let mut v: Vec<f64> = snap.q.iter().copied().collect();
-                v.extend([snap.x, snap.x_dot, snap.damper, snap.time]);
-                // The slack tyre adds its contact: 0 on the road, 1 in the air.
-                if let Some(slack) = &self.slack {
-                    v.push(f64::from(u8::from(slack.airborne)));
-                }
-                v
-            }
+        let mut v = self.car.save();
+        // The slack tyre adds its contact: 0 on the road, 1 in the air.
+        if let (Some(slack), false) = (&self.slack, v.is_empty()) {
+            v.push(f64::from(u8::from(slack.airborne)));
         }
+        v
     }
 
     fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
         if data.is_empty() {
-            self.solver = None;
+            self.car.clear();
             self.slack = None;
             self.nonlinear = None;
             return Ok(());
         }
         let config = config_from(values)?;
-        let n = match config.contact {
-            TireContact::Bonded => 10,
-            TireContact::Slack => 11,
+        let n = LinearCar::<CsSpec, 6>::SAVED;
+        let (airborne, data) = match config.contact {
+            TireContact::Bonded => (false, data),
+            TireContact::Slack if data.len() == n + 1 => match data[n] {
+                v if v == 0.0 || v == 1.0 => (v == 1.0, &data[..n]),
+                v => return Err(format!("quarter-car tyre contact {v} is neither 0 nor 1")),
+            },
+            TireContact::Slack => {
+                return Err(format!(
+                    "quarter-car state has {} numbers, got {}",
+                    n + 1,
+                    data.len()
+                ))
+            }
         };
-        if data.len() != n {
-            return Err(format!(
-                "quarter-car state has {n} numbers, got {}",
-                data.len()
-            ));
-        }
-        if !data.iter().all(|v| v.is_finite()) {
-            return Err("quarter-car state is not finite".into());
-        }
-        let airborne = match data.get(10) {
-            None => false,
-            Some(&v) if v == 0.0 || v == 1.0 => v == 1.0,
-            Some(v) => return Err(format!("quarter-car tyre contact {v} is neither 0 nor 1")),
-        };
-        let snap = SolverSnapshot {
-            q: SVector::<f64, 6>::from_column_slice(&data[0..6]),
-            x: data[6],
-            x_dot: data[7],
-            damper: data[8],
-            time: data[9],
-        };
-        // The solver's inputs are the instance's x and damper, bit for bit.
-        if snap.x.to_bits() != values[VR_X as usize].to_bits()
-            || snap.damper.to_bits() != config.params.c1.to_bits()
-        {
-            return Err("quarter-car state disagrees with the inputs x, c1".into());
-        }
         self.openings = config.openings;
-        self.build(&config)?
-            .restore(&snap)
-            .map_err(|e| e.to_string())?;
+        self.build(&config)?;
+        self.car.load_saved(values, data)?;
         if let Some(slack) = self.slack.as_mut() {
             slack.airborne = airborne;
         }
@@ -981,26 +962,19 @@ impl Model for QuarterCarFmu {
     }
 
     fn states(&self, x: &mut [f64]) {
-        match &self.solver {
-            Some(s) => x.copy_from_slice(s.snapshot().q.as_slice()),
-            None => x.fill(0.0),
-        }
+        self.car.states(x)
     }
 
     fn set_states(&mut self, x: &[f64]) -> Result<(), String> {
-        let s = self.solver_mut()?;
-        let mut snap = s.snapshot();
-        snap.q = SVector::<f64, 6>::from_column_slice(x);
-        suspension::solver::check_state(&snap.q, snap.time).map_err(|e| e.to_string())?;
-        s.restore(&snap).map_err(|e| e.to_string())
+        self.car.set_states(x)
     }
 
     fn derivatives(&self, dx: &mut [f64]) {
-        match self.solver() {
-            Ok(s) if self.slack.is_none() => {
-                let snap = s.snapshot();
-                dx.copy_from_slice(Self::q_dot(s.model(), snap.damper, &snap.q, snap.x).as_slice());
+        match (&self.slack, &self.nonlinear, self.car.get()) {
+            (None, Some(car), Some(s)) => {
+                dx.copy_from_slice(Self::nonlinear_q_dot(car, s).as_slice())
             }
+            (None, None, _) => self.car.derivatives(dx),
             _ => dx.fill(f64::NAN),
         }
     }
@@ -1008,65 +982,16 @@ impl Model for QuarterCarFmu {
     fn linearizable(&self) -> Result<(), String> {
         if self.slack.is_some() {
             Err(SLACK_IS_CS_ONLY.into())
-        } else if self.nonlinear.is_some() {
-            Err(NONLINEAR_IS_CS_ONLY.into())
         } else {
             Ok(())
         }
     }
 
     fn jacobian(&self) -> DMatrix<f64> {
-        let n_vars = INFO.variables.len();
-        // Columns: the six states, then x, c1.
-        let mut j = DMatrix::<f64>::zeros(n_vars, 8);
-        let Ok(s) = self.solver() else {
-            return j.add_scalar(f64::NAN);
+        let mut j = match &self.nonlinear {
+            Some(car) => self.nonlinear_jacobian(car),
+            None => self.car.linear_jacobian(),
         };
-        let (model, snap) = (s.model(), s.snapshot());
-        let (c1, x) = (snap.damper, snap.x);
-        let lin = model.linear_model(c1);
-        // The core's model is affine in c1, so ∂/∂c1 is the difference of its values at 1 and 0.
-        let (lin1, lin0) = (model.linear_model(1.0), model.linear_model(0.0));
-        let dq_dc1 = (lin1.a - lin0.a) * snap.q + (lin1.shifted_input() - lin0.shifted_input()) * x;
-        let b_tilde = lin.shifted_input();
-        let first_der = (VR_Y_DOT_SHIFTED + 1) as usize;
-        for r in 0..6 {
-            for c in 0..6 {
-                j[(first_der + r, c)] = lin.a[(r, c)];
-            }
-            j[(first_der + r, 6)] = b_tilde[r];
-            j[(first_der + r, 7)] = dq_dc1[r];
-        }
-        j[(VR_Y_DOT_SHIFTED as usize, 5)] = 1.0;
-        // Outputs: the core's output map is linear in the physical state s = q + e·x and in
-        // x, ẋ; its columns are its values on unit vectors (exact: each is one coefficient).
-        let zero = SVector::<f64, 6>::zeros();
-        let out = |c1: f64, s: &SVector<f64, 6>, x: f64, x_dot: f64| {
-            model.outputs(c1, s, x, x_dot).values()
-        };
-        let mut d_dx = out(c1, &zero, 1.0, 0.0);
-        for k in 0..6 {
-            let col = out(
-                c1,
-                &SVector::<f64, 6>::from_fn(|i, _| f64::from(i == k)),
-                0.0,
-                0.0,
-            );
-            for (i, v) in col.iter().enumerate() {
-                j[(VR_FIRST_OUTPUT as usize + i, k)] = *v;
-                // s = q + e·x: x moves the physical state by e at fixed q.
-                d_dx[i] += v * lin.e[k];
-            }
-        }
-        let phys = lin.physical_state(&snap.q, x);
-        let (o1, o0) = (
-            out(1.0, &phys, x, snap.x_dot),
-            out(0.0, &phys, x, snap.x_dot),
-        );
-        for i in 0..12 {
-            j[(VR_FIRST_OUTPUT as usize + i, 6)] = d_dx[i];
-            j[(VR_FIRST_OUTPUT as usize + i, 7)] = o1[i] - o0[i];
-        }
         if self.openings {
             // The input c1 is ignored: nothing depends on it.
             j.column_mut(7).fill(0.0);

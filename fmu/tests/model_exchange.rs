@@ -5,38 +5,17 @@
 mod common;
 
 use common::{Fmi2, Fmu, ERR, OK};
+
+/// RK4 on the FMU's ODE with the inputs as they are.
+fn rk4_step(f: &Fmu, t: f64, x: &[f64], h: f64) -> Vec<f64> {
+    common::rk4_step(f, t, x, h, |_| {})
+}
 use suspension::params::TABLE_1_CS;
 use suspension::shock::{ChangingStiffnessShock, MountMotion, TABLE_1_SHOCK};
 use suspension::{ChangingStiffnessModel, QuarterCarSolver, SolverKind};
 use suspension_fmu::quarter_car::{self, VR_C1, VR_FIRST_OUTPUT, VR_X};
 use suspension_fmu::shock;
 use suspension_fmu::variables::{Causality, ModelInfo};
-
-/// One classic RK4 step of the FMU's ODE from (t, x) over h, through fmi2SetTime,
-/// fmi2SetContinuousStates and fmi2GetDerivatives; leaves the FMU on the new state.
-fn rk4_step(f: &Fmu, t: f64, x: &[f64], h: f64) -> Vec<f64> {
-    let n = x.len();
-    let deriv = |t: f64, x: &[f64]| {
-        assert_eq!(f.set_time(t), OK);
-        assert_eq!(f.set_states(x), OK);
-        let (s, dx) = f.derivatives(n);
-        assert_eq!(s, OK);
-        dx
-    };
-    let add = |x: &[f64], k: &[f64], a: f64| -> Vec<f64> {
-        x.iter().zip(k).map(|(x, k)| x + a * k).collect()
-    };
-    let k1 = deriv(t, x);
-    let k2 = deriv(t + h / 2.0, &add(x, &k1, h / 2.0));
-    let k3 = deriv(t + h / 2.0, &add(x, &k2, h / 2.0));
-    let k4 = deriv(t + h, &add(x, &k3, h));
-    let next: Vec<f64> = (0..n)
-        .map(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-        .collect();
-    assert_eq!(f.set_time(t + h), OK);
-    assert_eq!(f.set_states(&next), OK);
-    next
-}
 
 /// Largest |a − b| over the run relative to b's peak, per column.
 fn max_rel(a: &[Vec<f64>], b: &[Vec<f64>]) -> Vec<f64> {
@@ -255,7 +234,8 @@ fn the_model_exchange_state_machine_refuses_what_the_standard_refuses() {
 }
 
 /// A point with every state, input and c1 away from zero, in the given interface.
-fn generic_point<'a>(api: &'a Fmi2, info: &ModelInfo, me: bool) -> Fmu<'a> {
+/// `extra` parameters are set before initialisation.
+fn generic_point<'a>(api: &'a Fmi2, info: &ModelInfo, me: bool, extra: &[(&str, f64)]) -> Fmu<'a> {
     let guid = suspension_fmu::guid_of(info);
     let f = if me {
         Fmu::model_exchange(api, &guid, "dd")
@@ -266,6 +246,9 @@ fn generic_point<'a>(api: &'a Fmi2, info: &ModelInfo, me: bool) -> Fmu<'a> {
     // direct effect through it (declared in the ModelStructure) shows in the Jacobian.
     if let Some(vr) = info.vr("c_tire") {
         assert_eq!(f.set(&[vr], &[80.0]), OK);
+    }
+    for (name, v) in extra {
+        assert_eq!(f.set(&[info.vr(name).unwrap()], &[*v]), OK);
     }
     if me {
         f.init_me();
@@ -337,7 +320,7 @@ fn central(f: &Fmu, info: &ModelInfo, unknown: &[u32], known: u32, delta: f64) -
             assert_eq!(f.set(&[known], &[v[0] + d]), OK, "{:?}", f.errors());
         }
         let out = read(f, unknown);
-        assert_eq!(f.restore(&base), OK);
+        assert_eq!(f.restore(&base), OK, "{:?} known {known} d {d}", f.errors());
         out
     };
     let (plus, minus) = (side(delta), side(-delta));
@@ -353,10 +336,30 @@ fn directional_derivatives_are_the_central_differences_and_the_declared_structur
     // central difference has no truncation error, only rounding (≈ ε·|value|/δ). Every
     // (unknown, known) pair, in both interfaces, at a point where nothing is zero.
     let api = Fmi2::load();
+    //
+    // The quarter car with a damper table (kink at 0) and engaged travel stops as well: it is
+    // piecewise affine, and the point is far from every kink (damper velocity ≈ 0.03 m/s,
+    // travel ≈ −0.018 m, compression stop at 0.01 m), so the same holds there.
+    let nonlinear: &[(&str, f64)] = &[
+        ("damper_points", 3.0),
+        ("damper_velocity_1", -1.0),
+        ("damper_velocity_2", 0.0),
+        ("damper_velocity_3", 1.0),
+        ("damper_force_1", -900.0),
+        ("damper_force_2", 20.0),
+        ("damper_force_3", 1800.0),
+        ("stops", 1.0),
+        ("stop_compression", 0.01),
+        ("stop_rebound", 0.01),
+    ];
     let mut worst: f64 = 0.0;
-    for info in suspension_fmu::models() {
+    let configs = suspension_fmu::models()
+        .map(|info| (info, &[][..]))
+        .into_iter()
+        .chain([(&quarter_car::INFO, nonlinear)]);
+    for (info, extra) in configs {
         for me in [false, true] {
-            let f = generic_point(&api, info, me);
+            let f = generic_point(&api, info, me, extra);
             let before = f.serialize();
             let mut unknown = info.with_causality(Causality::Output);
             let mut known = info.with_causality(Causality::Input);
@@ -386,15 +389,17 @@ fn directional_derivatives_are_the_central_differences_and_the_declared_structur
                         info.variables[k as usize].name
                     );
                     // The declared ModelStructure is the Jacobian's sparsity (in Model
-                    // Exchange, where states are knowns).
+                    // Exchange, where states are knowns); with the table c1 is ignored, so
+                    // the structure is only an upper bound there.
                     if me {
                         let var = &info.variables[u as usize];
                         let kn = info.variables[k as usize].name;
                         let declared =
                             var.depends_on.contains(&kn) || var.depends_on_states.contains(&kn);
+                        let ignored = !extra.is_empty() && kn == "c1";
                         assert_eq!(
                             *d != 0.0,
-                            declared,
+                            declared && !ignored,
                             "{}: {} on {kn} declared {declared}, ∂ = {d}",
                             info.identifier,
                             var.name
@@ -438,7 +443,7 @@ fn directional_derivatives_refuse_what_the_standard_refuses() {
     assert_eq!(f.directional(&[z], &[VR_X], &[1.0]).0, ERR);
     f.assert_error("Illegal call sequence");
     for me in [false, true] {
-        let f = generic_point(&api, info, me);
+        let f = generic_point(&api, info, me, &[]);
         let before = f.serialize();
         // Unknowns: outputs, and state derivatives in ME only; knowns: inputs, and states in
         // ME only.

@@ -8,69 +8,24 @@
 //!   the FMU restarted at every communication step as the core restarts at every road sample;
 //! - a table of the 16 start points is the paper's linear damper: against the exact linear
 //!   solver (matrix exponential, an independent method) to the stiff solver's tolerance;
+//! - Model Exchange with the table and the stops: the FMU's derivatives integrated by RK4
+//!   (written here) against the core's stiff solver at rtol 1e-12;
 //! - what is refused (and changes nothing).
 
 mod common;
 
+use common::quarter_car::{outputs, vr, worst, OUTPUTS};
 use common::{Fmi2, Fmu, ERR, OK};
 use suspension::damper::{DamperLaw, TravelStops};
 use suspension::nonlinear::{simulate_nonlinear, StiffSettings};
 use suspension::road::{Bump, Road, SampledRoad};
 use suspension::{
-    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, Outputs, RunOptions,
+    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
     SolverKind,
 };
-use suspension_fmu::quarter_car::{VARIABLES, VR_X};
+use suspension_fmu::quarter_car::VR_X;
 
 const H: f64 = 1e-3;
-
-fn vr(name: &str) -> u32 {
-    VARIABLES
-        .iter()
-        .position(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}")) as u32
-}
-
-const OUTPUTS: [&str; 12] = [
-    "z",
-    "z_dot",
-    "z_ddot",
-    "y",
-    "y_dot",
-    "z1",
-    "z1_dot",
-    "travel",
-    "damper_force",
-    "spring1_force",
-    "spring2_force",
-    "tire_force",
-];
-
-fn outputs(f: &Fmu) -> Vec<f64> {
-    let vrs: Vec<u32> = OUTPUTS.iter().map(|n| vr(n)).collect();
-    let (s, v) = f.get(&vrs);
-    assert_eq!(s, OK, "{:?}", f.errors());
-    v
-}
-
-/// Largest |FMU − core| / peak |core| over all outputs and samples, and the output.
-fn worst(fmu: &[Vec<f64>], core: &[Outputs]) -> (f64, &'static str) {
-    assert_eq!(fmu.len(), core.len());
-    let mut worst = (0.0f64, "");
-    for (i, name) in OUTPUTS.iter().enumerate() {
-        let peak = core
-            .iter()
-            .fold(0.0f64, |m, o| m.max(o.values()[i].abs()))
-            .max(f64::MIN_POSITIVE);
-        for (a, b) in fmu.iter().zip(core) {
-            let e = (a[i] - b.values()[i]).abs() / peak;
-            if e > worst.0 {
-                worst = (e, name);
-            }
-        }
-    }
-    worst
-}
 
 /// A 4 cm bump over 40 ms sampled every 1 ms.
 fn samples(steps: usize) -> (Vec<f64>, Vec<f64>) {
@@ -109,6 +64,12 @@ fn opts(steps: usize) -> RunOptions {
 /// Sets the table `(velocity, force)` and the stops on a fresh instance.
 fn configure<'a>(api: &'a Fmi2, law: &[(f64, f64)], stops: Option<TravelStops>) -> Fmu<'a> {
     let f = Fmu::quarter_car(api);
+    set_law(&f, law, stops);
+    f
+}
+
+/// Sets the table `(velocity, force)` and the stops on `f` before initialisation.
+fn set_law(f: &Fmu, law: &[(f64, f64)], stops: Option<TravelStops>) {
     assert_eq!(f.set(&[vr("damper_points")], &[law.len() as f64]), OK);
     for (i, (v, force)) in law.iter().enumerate() {
         let n = i + 1;
@@ -127,15 +88,11 @@ fn configure<'a>(api: &'a Fmi2, law: &[(f64, f64)], stops: Option<TravelStops>) 
             assert_eq!(f.set(&[vr(n)], &[v]), OK);
         }
     }
-    f
 }
 
-#[test]
-fn a_table_with_stops_is_the_cores_nonlinear_run() {
-    let steps = 500;
-    let (t, x) = samples(steps);
-    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
-    // Digressive and asymmetric (rebound stronger), a gas force at rest; stops 1.5 cm off.
+/// A digressive and asymmetric table (rebound stronger, a gas force at rest) and stops 1.5 cm
+/// off, as points and as the core's law.
+fn table_and_stops() -> ([(f64, f64); 5], TravelStops, DamperLaw) {
     let table = [
         (-1.0, -900.0),
         (-0.1, -300.0),
@@ -152,6 +109,15 @@ fn a_table_with_stops_is_the_cores_nonlinear_run() {
         velocity: table.iter().map(|p| p.0).collect(),
         force: table.iter().map(|p| p.1).collect(),
     };
+    (table, stops, law)
+}
+
+#[test]
+fn a_table_with_stops_is_the_cores_nonlinear_run() {
+    let steps = 500;
+    let (t, x) = samples(steps);
+    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
+    let (table, stops, law) = table_and_stops();
     let core = simulate_nonlinear(
         &ChangingStiffnessParams::default(),
         &law,
@@ -243,10 +209,94 @@ fn refused_tables_and_stops_change_nothing() {
         assert_eq!(f.set(&[vr("damper_points")], &[v]), ERR, "{v}");
         assert_eq!(f.serialize(), before);
     }
-    // No linear model: Model Exchange and directional derivatives refuse with the reason.
-    let g = Fmu::model_exchange(&api, &suspension_fmu::guids().0, "me");
-    assert_eq!(g.set(&[vr("stops")], &[1.0]), OK);
-    g.init_me();
-    assert_eq!(g.derivatives(6).0, ERR);
-    g.assert_error("Co-Simulation only");
+}
+
+#[test]
+fn model_exchange_with_a_table_and_stops_integrated_by_rk4_is_the_cores_nonlinear_run() {
+    // The table and the stops make the right-hand side continuous with kinks (no events: see
+    // fmu/README.md): an independent integrator (RK4, written here) on the FMU's derivatives
+    // against the core's stiff solver at tight settings (rtol 1e-12) on the same smooth bump.
+    let steps = 300;
+    let bump = Bump {
+        height: 0.04,
+        length: 0.4,
+        speed: 10.0,
+        start: 0.05,
+    };
+    let (table, stops, law) = table_and_stops();
+    let tight = StiffSettings {
+        rtol: 1e-12,
+        atol: 1e-15,
+        ..StiffSettings::default()
+    };
+    let mut core = simulate_nonlinear(
+        &ChangingStiffnessParams::default(),
+        &law,
+        Some(&stops),
+        &bump,
+        &opts(steps),
+        &tight,
+    )
+    .unwrap();
+    // In Model Exchange the FMU has no road velocity: its tyre force lacks the core's −c2·ẋ.
+    let c2 = ChangingStiffnessParams::default().c2;
+    for (k, o) in core.outputs.iter_mut().enumerate() {
+        o.tire_force += c2 * bump.x_dot(k as f64 * H);
+    }
+    let api = Fmi2::load();
+    let run = |sub: usize| {
+        let f = Fmu::model_exchange(&api, &suspension_fmu::guids().0, "me");
+        set_law(&f, &table, Some(stops));
+        f.init_me();
+        let (s, mut q) = f.states(6);
+        assert_eq!(s, OK);
+        let h = H / sub as f64;
+        let mut rows = vec![outputs(&f)];
+        for k in 0..steps {
+            for j in 0..sub {
+                q = common::rk4_step(&f, (k * sub + j) as f64 * h, &q, h, |t| {
+                    assert_eq!(f.set(&[VR_X], &[bump.x(t)]), OK)
+                });
+            }
+            rows.push(outputs(&f));
+        }
+        let (e, name) = worst(&rows, &core.outputs);
+        eprintln!("ME + RK4 at {h:e} s vs core (rtol 1e-12): {e:e} of peak ({name})");
+        (e, rows)
+    };
+    let (coarse, _) = run(40);
+    let (fine, rows) = run(80);
+    // Measured (damper_force, the worst output): 2.7e-6 at 25 µs, 4.6e-7 at 12.5 µs (ratio
+    // 6.0: RK4's truncation, of lower order on the steps that cross a kink of the table or a
+    // stop); bound 1.5× the 12.5 µs figure, and the error must keep converging.
+    assert!(fine <= 1.5 * MEASURED_ME_RK4, "{fine:e}");
+    assert!(coarse / fine > 4.0, "{coarse:e} → {fine:e}");
+    // The stops engaged and the table's asymmetry shows (the run is not the linear one).
+    let i_travel = OUTPUTS.iter().position(|n| *n == "travel").unwrap();
+    assert!(rows.iter().any(|r| r[i_travel].abs() > stops.compression));
+}
+
+/// Worst relative error of RK4 at 12.5 µs against the core in the test above.
+const MEASURED_ME_RK4: f64 = 4.56e-7;
+
+#[test]
+fn with_a_table_a_changed_c1_is_ignored_and_the_state_still_restores() {
+    // The table rules the damper; c1 set between steps must change nothing in the run, and
+    // the state taken after it must restore (it did not: the solver kept the old c1 and the
+    // restore refused the state as disagreeing with the input).
+    let api = Fmi2::load();
+    let table = [(-1.0, -900.0), (0.0, 20.0), (1.0, 1800.0)];
+    let (t, x) = samples(60);
+    let run = |c1: Option<f64>| {
+        let f = configure(&api, &table, None);
+        f.init();
+        if let Some(c1) = c1 {
+            assert_eq!(f.set(&[vr("c1")], &[c1]), OK);
+        }
+        let saved = f.serialize();
+        assert_eq!(f.restore(&saved), OK, "{:?}", f.errors());
+        assert_eq!(f.serialize(), saved);
+        drive(&f, &t, &x, 60)
+    };
+    assert_eq!(run(Some(1500.0)), run(None));
 }

@@ -15,12 +15,13 @@
 
 mod common;
 
+use common::quarter_car::{outputs, vr, worst, OUTPUTS};
 use common::{Fmi2, Fmu, ERR, OK};
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::{Bump, Road, SampledRoad, Step};
 use suspension::{
-    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, Outputs,
-    QuarterCarModel, RunOptions, SolverKind, Trajectory,
+    simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, QuarterCarModel,
+    RunOptions, SolverKind, Trajectory,
 };
 use suspension_fmu::quarter_car::{VARIABLES, VR_C1, VR_X};
 
@@ -33,52 +34,6 @@ const TABLE_2: [(f64, f64); 5] = [
     (8.0, 550.0),
     (10.0, 330.0),
 ];
-
-fn vr(name: &str) -> u32 {
-    VARIABLES
-        .iter()
-        .position(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}")) as u32
-}
-
-/// The 12 outputs in the core's order.
-const OUTPUTS: [&str; 12] = [
-    "z",
-    "z_dot",
-    "z_ddot",
-    "y",
-    "y_dot",
-    "z1",
-    "z1_dot",
-    "travel",
-    "damper_force",
-    "spring1_force",
-    "spring2_force",
-    "tire_force",
-];
-
-fn outputs(f: &Fmu) -> Vec<f64> {
-    let vrs: Vec<u32> = OUTPUTS.iter().map(|n| vr(n)).collect();
-    let (s, v) = f.get(&vrs);
-    assert_eq!(s, OK);
-    v
-}
-
-/// Largest |FMU − core| / peak |core| over all outputs and samples.
-fn worst(fmu: &[Vec<f64>], core: &[Outputs]) -> f64 {
-    assert_eq!(fmu.len(), core.len());
-    let mut worst: f64 = 0.0;
-    for i in 0..12 {
-        let peak = core
-            .iter()
-            .fold(0.0f64, |m, o| m.max(o.values()[i].abs()))
-            .max(f64::MIN_POSITIVE);
-        for (a, b) in fmu.iter().zip(core) {
-            worst = worst.max((a[i] - b.values()[i]).abs() / peak);
-        }
-    }
-    worst
-}
 
 fn core_step(c1: f64, steps: usize) -> Trajectory {
     let opts = RunOptions {
@@ -118,13 +73,13 @@ fn openings_sets_table_2_c1_and_the_input_is_ignored() {
         assert_eq!(f.set(&[vr("openings")], &[n]), OK);
         f.init();
         let run = fmu_step(&f, 50.0, steps);
-        let e = worst(&run, &core_step(c1, steps).outputs);
+        let e = worst(&run, &core_step(c1, steps).outputs).0;
         eprintln!("openings {n}: {e:e}");
         assert!(e <= 1e-12, "openings {n}: {e:e}");
         // damper_force = c1·(ż1 − ẏ): Table 2's c1, not the input's.
         let core = core_step(50.0, steps);
         assert!(
-            worst(&run, &core.outputs) > 1e-2,
+            worst(&run, &core.outputs).0 > 1e-2,
             "the input c1 would differ"
         );
     }
@@ -153,7 +108,7 @@ fn openings_zero_is_the_input_c1() {
         None,
     )
     .unwrap();
-    let e = worst(&run, &core.outputs);
+    let e = worst(&run, &core.outputs).0;
     assert!(e <= 1e-12, "{e:e}");
 }
 
@@ -271,7 +226,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init();
     let slack = fmu_on_samples(&f, &t, &x, steps);
-    let e = worst(&slack, &core.outputs);
+    let e = worst(&slack, &core.outputs).0;
     eprintln!("slack FMU vs core: {e:e} of peak, {flying} samples airborne");
     // Measured 1.5e-14 of peak with 217 of 401 samples airborne (the same core stepper; the
     // FMU interpolates the road as x0 + Δx·τ/h, the sampled road its own way, so the
@@ -290,7 +245,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
     let bonded = fmu_on_samples(&g, &t, &x, steps);
     assert!(bonded.iter().any(|o| o[i_tire] > 1.2 * w), "bonded pulls");
     let core_bonded = simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap();
-    let e = worst(&bonded, &core_bonded.outputs);
+    let e = worst(&bonded, &core_bonded.outputs).0;
     assert!(e <= 1e-12, "bonded {e:e}");
 }
 

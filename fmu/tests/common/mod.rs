@@ -8,6 +8,7 @@ use std::sync::Mutex;
 use suspension_fmu::fmi2::{Fmi2CallbackFunctions, Fmi2Status};
 
 pub mod fmi3;
+pub mod quarter_car;
 
 pub type C = *mut c_void;
 type Vr = u32;
@@ -354,4 +355,33 @@ impl Drop for Fmu<'_> {
     fn drop(&mut self) {
         unsafe { (self.api.fmi2FreeInstance)(self.c) }
     }
+}
+
+/// One classic RK4 step of the FMU's ODE from (t, x) over h, through fmi2SetTime,
+/// fmi2SetContinuousStates and fmi2GetDerivatives, after `inputs(t)` has set the inputs at
+/// each stage's time; leaves the FMU on the new state at t + h.
+pub fn rk4_step(f: &Fmu, t: f64, x: &[f64], h: f64, inputs: impl Fn(f64)) -> Vec<f64> {
+    let n = x.len();
+    let deriv = |t: f64, x: &[f64]| {
+        assert_eq!(f.set_time(t), OK);
+        inputs(t);
+        assert_eq!(f.set_states(x), OK);
+        let (s, dx) = f.derivatives(n);
+        assert_eq!(s, OK, "{:?}", f.errors());
+        dx
+    };
+    let add = |x: &[f64], k: &[f64], a: f64| -> Vec<f64> {
+        x.iter().zip(k).map(|(x, k)| x + a * k).collect()
+    };
+    let k1 = deriv(t, x);
+    let k2 = deriv(t + h / 2.0, &add(x, &k1, h / 2.0));
+    let k3 = deriv(t + h / 2.0, &add(x, &k2, h / 2.0));
+    let k4 = deriv(t + h, &add(x, &k3, h));
+    let next: Vec<f64> = (0..n)
+        .map(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        .collect();
+    assert_eq!(f.set_time(t + h), OK);
+    inputs(t + h);
+    assert_eq!(f.set_states(&next), OK);
+    next
 }

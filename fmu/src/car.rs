@@ -1,0 +1,372 @@
+//! A linear quarter car behind an FMU, written once for every core car: [`LinearCar`] is a
+//! [`Model`] over any core [`QuarterCarModel`] and its exact [`QuarterCarSolver`]; what differs
+//! from car to car is a small [`CarSpec`] (the variable table, where the road, the damper, the
+//! outputs and the Model-Exchange local sit in it, and how the parameters make the core
+//! model). The passive car is a [`LinearCar`] as it stands; the changing-stiffness car keeps
+//! one inside for its linear path and its continuous states.
+
+use crate::model::Model;
+use crate::variables::ModelInfo;
+use nalgebra::{DMatrix, SVector};
+use std::fmt::Debug;
+use std::marker::PhantomData;
+use suspension::models::QuarterCarModel;
+use suspension::solver::SolverSnapshot;
+use suspension::{QuarterCarSolver, SolverKind};
+
+/// What one car's FMU adds to [`LinearCar`]: its table and how its values make the core model.
+pub trait CarSpec<const N: usize>: Send + 'static {
+    /// The core's model.
+    type Core: QuarterCarModel<N> + Copy + PartialEq + Debug + Send + 'static;
+    /// The static description (value reference = index into its variables).
+    const INFO: &'static ModelInfo;
+    /// Value reference of the road input `x`.
+    const VR_X: u32;
+    /// Value reference of the damper input, if the damper is an input (`c1`): it is then a
+    /// column of the Jacobian and part of the saved state. `None`: the damper is the core
+    /// model's parameter (`c4`).
+    const VR_DAMPER: Option<u32>;
+    /// Value reference of the first output; [`CarSpec::OUTPUTS`] follow.
+    const VR_FIRST_OUTPUT: u32;
+    /// For each output in value-reference order, its index in the core's
+    /// [`suspension::Outputs::values`].
+    const OUTPUTS: &'static [usize];
+    /// Value reference of the Model-Exchange local `y_dot_shifted` (the last state); the N
+    /// derivatives follow in state order.
+    const VR_Y_DOT_SHIFTED: u32;
+    /// The car's name in messages ("quarter-car").
+    const NAME: &'static str;
+    /// The core model the parameter and input `values` give, validated by the core.
+    fn core(values: &[f64]) -> Result<Self::Core, String>;
+}
+
+/// The core's solver of a [`CarSpec`].
+pub type Solver<S, const N: usize> = QuarterCarSolver<<S as CarSpec<N>>::Core, N>;
+
+/// A linear car: the core's exact solver once configured.
+pub struct LinearCar<S: CarSpec<N>, const N: usize> {
+    solver: Option<Solver<S, N>>,
+    spec: PhantomData<S>,
+}
+
+impl<S: CarSpec<N>, const N: usize> Default for LinearCar<S, N> {
+    fn default() -> Self {
+        Self {
+            solver: None,
+            spec: PhantomData,
+        }
+    }
+}
+
+impl<S: CarSpec<N>, const N: usize> Debug for LinearCar<S, N> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LinearCar")
+            .field("model", &self.solver.as_ref().map(|s| s.model()))
+            .finish()
+    }
+}
+
+/// q̇ = A·q + b̃·x, the core's shifted linear model of `model` at damper `damper`.
+pub fn q_dot<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    damper: f64,
+    q: &SVector<f64, N>,
+    x: f64,
+) -> SVector<f64, N> {
+    let lin = model.linear_model(damper);
+    lin.a * q + lin.shifted_input() * x
+}
+
+impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
+    /// The solver, if configured.
+    pub fn get(&self) -> Option<&Solver<S, N>> {
+        self.solver.as_ref()
+    }
+
+    /// The solver, or an error when not configured.
+    pub fn solver(&self) -> Result<&Solver<S, N>, String> {
+        self.solver
+            .as_ref()
+            .ok_or_else(|| "model not configured".into())
+    }
+
+    /// The solver, mutably, or an error when not configured.
+    pub fn solver_mut(&mut self) -> Result<&mut Solver<S, N>, String> {
+        self.solver
+            .as_mut()
+            .ok_or_else(|| "model not configured".into())
+    }
+
+    /// Drops the solver (not configured).
+    pub fn clear(&mut self) {
+        self.solver = None;
+    }
+
+    /// The solver for `core`, keeping the current one (and its cached discretisations) when
+    /// only the damper differs: fmi2SetFMUstate reconfigures on every call, and a fresh solver
+    /// would redo the matrix exponential. The damper is left as it was (set it).
+    pub fn build(&mut self, core: S::Core) -> Result<&mut Solver<S, N>, String> {
+        let same = self
+            .solver
+            .as_ref()
+            .is_some_and(|s| s.model().with_damper(core.nominal_damper()) == core);
+        if !same {
+            let solver =
+                QuarterCarSolver::new(core, SolverKind::Exact).map_err(|e| e.to_string())?;
+            self.solver = Some(solver);
+        }
+        Ok(self.solver.as_mut().expect("just set"))
+    }
+
+    /// Builds for `core` and puts the car at rest over a road at `x0`, damper at its nominal
+    /// value.
+    pub fn settle(&mut self, core: S::Core, x0: f64) -> Result<&mut Solver<S, N>, String> {
+        let s = self.build(core)?;
+        s.reset();
+        s.set_damper(core.nominal_damper())
+            .map_err(|e| e.to_string())?;
+        s.settle_on(x0).map_err(|e| e.to_string())?;
+        Ok(s)
+    }
+
+    /// The saved numbers of the solver (without a damper input: q, x, ẋ, t; with: q, x, ẋ,
+    /// damper, t).
+    fn save_into(&self, v: &mut Vec<f64>) {
+        if let Some(s) = &self.solver {
+            let snap = s.snapshot();
+            v.extend(snap.q.iter());
+            v.extend([snap.x, snap.x_dot]);
+            if S::VR_DAMPER.is_some() {
+                v.push(snap.damper);
+            }
+            v.push(snap.time);
+        }
+    }
+
+    /// How many numbers [`Self::save_into`] writes when configured.
+    pub const SAVED: usize = N + if S::VR_DAMPER.is_some() { 4 } else { 3 };
+
+    /// Restores what [`Self::save_into`] wrote (exactly [`Self::SAVED`] numbers) for the model
+    /// the parameters in `values` give; refused if not finite or if its inputs are not those of
+    /// `values`, bit for bit.
+    pub fn load_saved(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
+        if data.len() != Self::SAVED {
+            return Err(format!(
+                "{} state has {} numbers, got {}",
+                S::NAME,
+                Self::SAVED,
+                data.len()
+            ));
+        }
+        if !data.iter().all(|v| v.is_finite()) {
+            return Err(format!("{} state is not finite", S::NAME));
+        }
+        let core = S::core(values)?;
+        let damper = match S::VR_DAMPER {
+            Some(_) => data[N + 2],
+            // The damper is a parameter (its one home).
+            None => core.nominal_damper(),
+        };
+        let snap = SolverSnapshot {
+            q: SVector::<f64, N>::from_column_slice(&data[..N]),
+            x: data[N],
+            x_dot: data[N + 1],
+            damper,
+            time: data[Self::SAVED - 1],
+        };
+        if snap.x.to_bits() != values[S::VR_X as usize].to_bits()
+            || damper.to_bits() != core.nominal_damper().to_bits()
+        {
+            return Err(format!(
+                "{} state disagrees with the inputs ({})",
+                S::NAME,
+                if S::VR_DAMPER.is_some() { "x, c1" } else { "x" }
+            ));
+        }
+        self.build(core)?.restore(&snap).map_err(|e| e.to_string())
+    }
+
+    /// The value of output, state local or derivative `vr` from the linear model.
+    pub fn linear_output(&self, vr: u32) -> f64 {
+        let Some(s) = self.solver.as_ref() else {
+            return f64::NAN;
+        };
+        match vr.checked_sub(S::VR_FIRST_OUTPUT) {
+            Some(i) if (i as usize) < S::OUTPUTS.len() => {
+                s.outputs().values()[S::OUTPUTS[i as usize]]
+            }
+            _ if vr == S::VR_Y_DOT_SHIFTED => s.snapshot().q[N - 1],
+            _ => match vr.checked_sub(S::VR_Y_DOT_SHIFTED + 1) {
+                Some(i) if (i as usize) < N => {
+                    let snap = s.snapshot();
+                    q_dot(s.model(), snap.damper, &snap.q, snap.x)[i as usize]
+                }
+                _ => f64::NAN,
+            },
+        }
+    }
+
+    /// The Jacobian of the linear model now (see [`Model::jacobian`]): columns the N states,
+    /// x, then the damper input if there is one.
+    pub fn linear_jacobian(&self) -> DMatrix<f64> {
+        let n_vars = S::INFO.variables.len();
+        let damper_col = S::VR_DAMPER.map(|_| N + 1);
+        let mut j = DMatrix::<f64>::zeros(n_vars, N + 1 + usize::from(damper_col.is_some()));
+        let Some(s) = self.solver.as_ref() else {
+            return j.add_scalar(f64::NAN);
+        };
+        let (model, snap) = (s.model(), s.snapshot());
+        let (c, x) = (snap.damper, snap.x);
+        let lin = model.linear_model(c);
+        let b_tilde = lin.shifted_input();
+        let first_der = (S::VR_Y_DOT_SHIFTED + 1) as usize;
+        for r in 0..N {
+            for k in 0..N {
+                j[(first_der + r, k)] = lin.a[(r, k)];
+            }
+            j[(first_der + r, N)] = b_tilde[r];
+        }
+        j[(S::VR_Y_DOT_SHIFTED as usize, N - 1)] = 1.0;
+        // Outputs: the core's output map is linear in the physical state s = q + e·x and in
+        // x, ẋ; its columns are its values on unit vectors (exact: each is one coefficient).
+        let first_out = S::VR_FIRST_OUTPUT as usize;
+        let zero = SVector::<f64, N>::zeros();
+        let out = |c: f64, s: &SVector<f64, N>, x: f64, x_dot: f64| {
+            model.outputs(c, s, x, x_dot).values()
+        };
+        let at_x = out(c, &zero, 1.0, 0.0);
+        let mut d_dx: Vec<f64> = S::OUTPUTS.iter().map(|&i| at_x[i]).collect();
+        for k in 0..N {
+            let col = out(
+                c,
+                &SVector::<f64, N>::from_fn(|i, _| f64::from(i == k)),
+                0.0,
+                0.0,
+            );
+            for (o, &ci) in S::OUTPUTS.iter().enumerate() {
+                j[(first_out + o, k)] = col[ci];
+                // s = q + e·x: x moves the physical state by e at fixed q.
+                d_dx[o] += col[ci] * lin.e[k];
+            }
+        }
+        for (o, d) in d_dx.iter().enumerate() {
+            j[(first_out + o, N)] = *d;
+        }
+        if let Some(col) = damper_col {
+            // The core's model is affine in the damper, so ∂/∂c is the difference of its
+            // values at 1 and 0.
+            let (lin1, lin0) = (model.linear_model(1.0), model.linear_model(0.0));
+            let dq_dc =
+                (lin1.a - lin0.a) * snap.q + (lin1.shifted_input() - lin0.shifted_input()) * x;
+            for r in 0..N {
+                j[(first_der + r, col)] = dq_dc[r];
+            }
+            let phys = lin.physical_state(&snap.q, x);
+            let (o1, o0) = (
+                out(1.0, &phys, x, snap.x_dot),
+                out(0.0, &phys, x, snap.x_dot),
+            );
+            for (o, &ci) in S::OUTPUTS.iter().enumerate() {
+                j[(first_out + o, col)] = o1[ci] - o0[ci];
+            }
+        }
+        j
+    }
+}
+
+impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
+    /// The core model (a failed reconfiguration may have replaced the solver) and the solver's
+    /// snapshot.
+    type Snapshot = (S::Core, SolverSnapshot<N>);
+    const INFO: &'static ModelInfo = S::INFO;
+
+    fn configure(&mut self, values: &[f64]) -> Result<(), String> {
+        let core = S::core(values)?;
+        self.settle(core, values[S::VR_X as usize]).map(|_| ())
+    }
+
+    fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
+        let solver = self.solver_mut()?;
+        if vr == S::VR_X {
+            solver
+                .set_road(value, derivative)
+                .map_err(|e| e.to_string())
+        } else if Some(vr) == S::VR_DAMPER {
+            solver.set_damper(value).map_err(|e| e.to_string())
+        } else {
+            Err(format!("value reference {vr} is not an input"))
+        }
+    }
+
+    fn output(&self, vr: u32) -> f64 {
+        self.linear_output(vr)
+    }
+
+    fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
+        // The core refuses a step whose state would not be finite (or would leave its bound)
+        // and leaves the solver unchanged.
+        let i = S::VR_X as usize;
+        self.solver_mut()?
+            .advance(h, end[i], derivatives[i])
+            .map_err(|e| e.to_string())
+    }
+
+    fn snapshot(&self) -> Option<Self::Snapshot> {
+        self.solver.as_ref().map(|s| (*s.model(), s.snapshot()))
+    }
+
+    fn restore(&mut self, snapshot: Option<&Self::Snapshot>) {
+        match snapshot {
+            // A model and a snapshot the car had: they always rebuild and restore.
+            Some((core, snap)) => {
+                if let Ok(s) = self.build(*core) {
+                    let _ = s.restore(snap);
+                }
+            }
+            None => self.solver = None,
+        }
+    }
+
+    fn save(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(Self::SAVED);
+        self.save_into(&mut v);
+        v
+    }
+
+    fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
+        if data.is_empty() {
+            self.solver = None;
+            return Ok(());
+        }
+        self.load_saved(values, data)
+    }
+
+    fn states(&self, x: &mut [f64]) {
+        match &self.solver {
+            Some(s) => x.copy_from_slice(s.snapshot().q.as_slice()),
+            None => x.fill(0.0),
+        }
+    }
+
+    fn set_states(&mut self, x: &[f64]) -> Result<(), String> {
+        let s = self.solver_mut()?;
+        let mut snap = s.snapshot();
+        snap.q = SVector::<f64, N>::from_column_slice(x);
+        suspension::solver::check_state(&snap.q, snap.time).map_err(|e| e.to_string())?;
+        s.restore(&snap).map_err(|e| e.to_string())
+    }
+
+    fn derivatives(&self, dx: &mut [f64]) {
+        match &self.solver {
+            Some(s) => {
+                let snap = s.snapshot();
+                dx.copy_from_slice(q_dot(s.model(), snap.damper, &snap.q, snap.x).as_slice());
+            }
+            None => dx.fill(f64::NAN),
+        }
+    }
+
+    fn jacobian(&self) -> DMatrix<f64> {
+        self.linear_jacobian()
+    }
+}
