@@ -445,28 +445,38 @@ impl Instance {
         mask: u32,
         f: impl FnOnce(&mut Self) -> Res<()>,
     ) -> Fmi2Status {
-        if mask & self.interface.bit() == 0 {
-            return self.error(
-                function,
-                &format!(
-                    "not a function of the {:?} interface this instance was instantiated for",
-                    self.interface
-                ),
-            );
-        }
-        if mask & self.mode as u32 == 0 {
-            return self.error(
-                function,
-                &format!(
-                    "Illegal call sequence (instance is in {})",
-                    self.mode_name()
-                ),
-            );
+        if mask & self.interface.bit() == 0 || mask & self.mode as u32 == 0 {
+            return self.refuse_call(function, mask);
         }
         match f(self) {
             Ok(()) => Fmi2Status::Ok,
-            Err(e) => self.error(function, &e),
+            Err(e) => self.fail(function, e),
         }
+    }
+
+    /// Refuses `function` (not of this interface, or not in this mode): logs why.
+    #[cold]
+    #[inline(never)]
+    fn refuse_call(&self, function: &str, mask: u32) -> Fmi2Status {
+        let why = if mask & self.interface.bit() == 0 {
+            format!(
+                "not a function of the {:?} interface this instance was instantiated for",
+                self.interface
+            )
+        } else {
+            format!(
+                "Illegal call sequence (instance is in {})",
+                self.mode_name()
+            )
+        };
+        self.error(function, &why)
+    }
+
+    /// Logs the error `e` of `function` and returns fmi2Error (out of the calls' hot path).
+    #[cold]
+    #[inline(never)]
+    fn fail(&self, function: &str, e: String) -> Fmi2Status {
+        self.error(function, &e)
     }
 
     /// fmi2SetDebugLogging: `categories` empty sets every category to `on`.
@@ -681,56 +691,86 @@ impl Instance {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Res<()> {
-        if !Quantity::Step.contains(h) {
-            let (lo, hi) = Quantity::Step.bounds();
-            return Err(format!(
-                "communicationStepSize {h} is outside [{}, {}] s",
-                fmt_number(lo),
-                fmt_number(hi)
-            ));
+        // The common step in a few comparisons; every refusal is explained out of line.
+        let (lo, hi) = Quantity::Step.bounds();
+        let end = t + h;
+        let (t_lo, t_hi) = Quantity::Time.bounds();
+        let on_time = (t - self.time).abs() <= time_tolerance(self.time);
+        let before_stop = self
+            .stop_time
+            .is_none_or(|stop| end <= stop + time_tolerance(stop));
+        // NaN fails every comparison, so a NaN t or h (or an infinite one, via `end`) is
+        // refused here.
+        if !(h >= lo && h <= hi && on_time && before_stop && end >= t_lo && end <= t_hi) {
+            return Err(self.refused_step(t, h));
         }
-        if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
-            return Err(format!(
-                "currentCommunicationPoint {t} does not match the FMU's time {} (tolerance {:e})",
-                self.time,
-                time_tolerance(self.time)
-            ));
-        }
-        if let Some(stop) = self.stop_time {
-            if t + h > stop + time_tolerance(stop) {
-                return Err(format!("a step to {} would pass stopTime {stop}", t + h));
-            }
-        }
-        check_time("the step's end time", t + h)?;
         // An input moving with its derivative must stay in its domain over the step (it is
         // linear, so checking the end suffices).
         for &vr in &self.inputs {
-            let (i, var) = (vr as usize, &self.info.variables[vr as usize]);
-            let d = self.derivatives[i];
+            let (i, d) = (vr as usize, self.derivatives[vr as usize]);
             if d != 0.0 {
-                var.check(self.values[i] + d * h).map_err(|e| {
-                    format!("extrapolated with its derivative {d} over the step, {e}")
-                })?;
+                self.info.variables[i]
+                    .check(self.values[i] + d * h)
+                    .map_err(|e| {
+                        format!("extrapolated with its derivative {d} over the step, {e}")
+                    })?;
             }
         }
         self.model.do_step(h, &mut self.values, &self.derivatives)?;
-        self.time = t + h;
+        self.time = end;
         if self.logs(LogCategory::All) {
-            self.log(
-                Fmi2Status::Ok,
-                LogCategory::All,
-                &format!(
-                    "{} to t = {}",
-                    if self.is_fmi3() {
-                        "fmi3DoStep"
-                    } else {
-                        "fmi2DoStep"
-                    },
-                    self.time
-                ),
-            );
+            self.log_step();
         }
         Ok(())
+    }
+
+    /// Why fmi2DoStep refuses (t, h): the first check that fails.
+    #[cold]
+    #[inline(never)]
+    fn refused_step(&self, t: f64, h: f64) -> String {
+        if !Quantity::Step.contains(h) {
+            let (lo, hi) = Quantity::Step.bounds();
+            return format!(
+                "communicationStepSize {h} is outside [{}, {}] s",
+                fmt_number(lo),
+                fmt_number(hi)
+            );
+        }
+        if !t.is_finite() || (t - self.time).abs() > time_tolerance(self.time) {
+            return format!(
+                "currentCommunicationPoint {t} does not match the FMU's time {} (tolerance {:e})",
+                self.time,
+                time_tolerance(self.time)
+            );
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + time_tolerance(stop) {
+                return format!("a step to {} would pass stopTime {stop}", t + h);
+            }
+        }
+        match check_time("the step's end time", t + h) {
+            Err(e) => e,
+            Ok(()) => "the step is refused".into(),
+        }
+    }
+
+    /// Logs a step taken (category logAll).
+    #[cold]
+    #[inline(never)]
+    fn log_step(&self) {
+        self.log(
+            Fmi2Status::Ok,
+            LogCategory::All,
+            &format!(
+                "{} to t = {}",
+                if self.is_fmi3() {
+                    "fmi3DoStep"
+                } else {
+                    "fmi2DoStep"
+                },
+                self.time
+            ),
+        );
     }
 
     /// Past initialisation and not terminated: inputs go to the model at once, fixed

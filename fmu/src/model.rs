@@ -33,6 +33,11 @@ pub trait Model: Send + Default + 'static {
     /// Advances by `h`, each moving input going linearly from its current value to `end[vr]`
     /// with derivative `derivatives[vr]` (inputs of [`Quantity::Damping`] are held: the glue
     /// sets them around the step).
+    ///
+    /// A step is atomic: on error the model is exactly as it was, and a step never takes a
+    /// state that is not finite (the core's steppers check the new state before they take it).
+    /// The glue relies on it: the common step (every input held) runs without a rollback
+    /// snapshot.
     fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String>;
     /// The state to put back on error (`None`: not configured).
     fn snapshot(&self) -> Option<Self::Snapshot>;
@@ -179,33 +184,17 @@ impl<M: Model> Glued<M> {
     }
 }
 
-impl<M: Model> DynModel for Glued<M> {
-    fn info(&self) -> &'static ModelInfo {
-        M::INFO
-    }
-
-    fn configure(&mut self, values: &[f64]) -> Result<(), String> {
-        self.atomically(|m| m.configure(values))
-    }
-
-    fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
-        self.atomically(|m| m.set_input(vr, value, derivative))
-    }
-
-    fn output(&self, vr: u32) -> f64 {
-        self.model.output(vr)
-    }
-
-    fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
+impl<M: Model> Glued<M> {
+    /// [`DynModel::do_step`] with some input moving: each input's end value, the dampers
+    /// held at their mid-step value, all rolled back on error.
+    #[inline(never)]
+    fn step_moving(
+        &mut self,
+        h: f64,
+        values: &mut [f64],
+        derivatives: &[f64],
+    ) -> Result<(), String> {
         let info = M::INFO;
-        if self
-            .inputs
-            .iter()
-            .all(|&vr| derivatives[vr as usize] == 0.0)
-        {
-            // Every input held (the common step): they end where they are.
-            return self.atomically(|m| m.step(h, values, derivatives));
-        }
         // Each input's value at the end of the step; a damper is held over the step at its
         // mid-step value and ends on its final one.
         let mut end = std::mem::take(&mut self.end);
@@ -251,6 +240,38 @@ impl<M: Model> DynModel for Glued<M> {
         }
         self.end = end;
         result
+    }
+}
+
+impl<M: Model> DynModel for Glued<M> {
+    fn info(&self) -> &'static ModelInfo {
+        M::INFO
+    }
+
+    fn configure(&mut self, values: &[f64]) -> Result<(), String> {
+        self.atomically(|m| m.configure(values))
+    }
+
+    fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
+        self.atomically(|m| m.set_input(vr, value, derivative))
+    }
+
+    fn output(&self, vr: u32) -> f64 {
+        self.model.output(vr)
+    }
+
+    #[inline]
+    fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
+        if self
+            .inputs
+            .iter()
+            .all(|&vr| derivatives.get(vr as usize) == Some(&0.0))
+        {
+            // Every input held (the common step): they end where they are, and the step is
+            // atomic by itself (see [`Model::step`]): no snapshot, no second finiteness check.
+            return self.model.step(h, values, derivatives);
+        }
+        self.step_moving(h, values, derivatives)
     }
 
     fn save(&self) -> Vec<f64> {

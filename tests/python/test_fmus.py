@@ -406,6 +406,54 @@ def test_model_exchange_step_road_converges_to_the_core(tmp, rtol, bound):
     assert max(errs.values()) < bound, errs
 
 
+# A table and stops in Model Exchange (no event indicators: the right-hand side is continuous
+# with kinks). Measured max |err| / peak over the 12 outputs at rtol 1e-10: 1.8e-7 (travel;
+# the linear car's at the same tolerance: 2.2e-7, so the kinks cost CVode nothing visible);
+# the bound is 1.5× that.
+ME_NONLINEAR_BOUND = 2.7e-7
+
+
+def test_model_exchange_damper_table_and_stops(tmp):
+    # The README's table with stops 5 mm off (so that the 1 cm road step engages them) through
+    # `suspension simulate --params ... --road step` (the core's stiff solver, rtol 1e-9), and
+    # fmpy's CVode on the FMU's Model Exchange at rtol 1e-10 with the step at t = 0.1 s:
+    # FMU(t) = core(t − 0.1) as in the linear test above.
+    import fmpy
+    _need(QC)
+    _need(BIN)
+    params = tmp / "nonlinear-me.toml"
+    params.write_text(
+        "[changing_stiffness.damper]\n"
+        'law = "table"\n'
+        "velocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n"
+        "force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n\n"
+        "[changing_stiffness.stops]\n"
+        "compression = 0.005\nrebound = 0.005\nstiffness = 2e5\n")
+    t_end, shift = 0.5, 100
+    out = tmp / "core-nl-me.csv"
+    subprocess.run([str(BIN), "simulate", "--model", "cs", "--params", str(params), "--road",
+                    "step", "--t-end", repr(t_end), "--dt", repr(DT), "--out", str(out)],
+                   check=True, capture_output=True)
+    core = np.genfromtxt(out, delimiter=",", names=True)
+    start = {"damper_points": 5, "stops": 1, "stop_compression": 0.005,
+             "stop_rebound": 0.005, "stop_stiffness": 2e5}
+    for i, (v, f) in enumerate(zip([-1.5, -0.3, 0.0, 0.3, 1.5],
+                                   [-1900.0, -700.0, 0.0, 300.0, 1100.0])):
+        start[f"damper_velocity_{i + 1}"] = v
+        start[f"damper_force_{i + 1}"] = f
+    sig = np.array([(0.0, 0.0), (0.1, 0.0), (0.1, 0.01), (2.0, 0.01)],
+                   dtype=[("time", float), ("x", float)])
+    res = fmpy.simulate_fmu(str(QC), fmi_type="ModelExchange", stop_time=t_end + 0.1,
+                            output_interval=DT, input=sig, output=OUTPUTS,
+                            start_values=start, relative_tolerance=1e-10)
+    rows = on_grid(res, len(core) + shift)
+    fmu = rows[shift + 1:]
+    errs = max_rel(fmu, core[1:len(fmu) + 1], OUTPUTS)
+    print("ME table + stops", errs)
+    assert np.max(np.abs(core["travel"])) > 0.005, "a stop engages"
+    assert max(errs.values()) < ME_NONLINEAR_BOUND, errs
+
+
 def test_model_exchange_shock_matches_the_core_element(tmp):
     # fmpy 0.3.32 applies Model-Exchange inputs only at communication points and restarts
     # CVode only at input events (repeated times in the table): inputs that change at every

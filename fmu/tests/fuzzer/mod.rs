@@ -963,9 +963,10 @@ impl<'a> Fuzzer<'a> {
         }
     }
 
-    /// Whether instance `i` is configured with a slack tyre (`tire_contact` = 1), a damper
-    /// table (`damper_points` > 0) or travel stops (`stops` = 1), which have no linear model:
-    /// state derivatives and directional derivatives are refused.
+    /// Whether instance `i` is configured with a slack tyre (`tire_contact` = 1), whose
+    /// contact switches are not Model-Exchange events: state derivatives and directional
+    /// derivatives are refused. (A damper table or stops are continuous with kinks: both are
+    /// answered.)
     fn slack(&self, i: usize) -> Result<bool, String> {
         let desc = &self.descs[self.insts[i].model];
         let b = self.snapshot(i)?;
@@ -977,9 +978,7 @@ impl<'a> Fuzzer<'a> {
         }
         let is =
             |name: &str, on: fn(f64) -> bool| desc.vr(name).is_some_and(|vr| on(d.values()[vr]));
-        Ok(is("tire_contact", |v| v == 1.0)
-            || is("damper_points", |v| v > 0.0)
-            || is("stops", |v| v == 1.0))
+        Ok(is("tire_contact", |v| v == 1.0))
     }
 
     fn snapshots(&self, which: &[usize]) -> Result<Vec<(usize, Vec<u8>)>, String> {
@@ -2500,7 +2499,7 @@ impl<'a> Fuzzer<'a> {
             } else if name == "fmi2GetDerivatives" && self.insts[i].tainted {
                 Expect::Either
             } else if name == "fmi2GetDerivatives" && self.slack(i)? {
-                Expect::Error("a slack tyre, damper table or stops: no linear model")
+                Expect::Error("a slack tyre: its contact switches are not events")
             } else {
                 Expect::Ok
             };
@@ -2594,7 +2593,7 @@ impl<'a> Fuzzer<'a> {
             Some(_) if !(ok1 && ok2 && ok3 && ok4) => Expect::Error("bad arrays"),
             Some(i) if self.insts[i].tainted => Expect::Either,
             Some(i) if self.slack(i)? => {
-                Expect::Error("a slack tyre, damper table or stops: no linear model")
+                Expect::Error("a slack tyre: its contact switches are not events")
             }
             Some(_) => Expect::Ok,
         };
