@@ -77,6 +77,20 @@ pub fn q_dot<M: QuarterCarModel<N>, const N: usize>(
     lin.a * q + lin.shifted_input() * x
 }
 
+/// The error of a model used before it is configured.
+#[cold]
+#[inline(never)]
+fn not_configured() -> String {
+    "model not configured".into()
+}
+
+/// A core error as the FMU layer's message (out of the step's hot path).
+#[cold]
+#[inline(never)]
+pub fn message(e: suspension::solver::SolverError) -> String {
+    e.to_string()
+}
+
 impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
     /// The solver, if configured.
     pub fn get(&self) -> Option<&Solver<S, N>> {
@@ -91,10 +105,9 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
     }
 
     /// The solver, mutably, or an error when not configured.
+    #[inline]
     pub fn solver_mut(&mut self) -> Result<&mut Solver<S, N>, String> {
-        self.solver
-            .as_mut()
-            .ok_or_else(|| "model not configured".into())
+        self.solver.as_mut().ok_or_else(not_configured)
     }
 
     /// Drops the solver (not configured).
@@ -302,13 +315,15 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
         self.linear_output(vr)
     }
 
+    // The linear step is the hot path of fmi2DoStep: one function with the glue.
+    #[inline(always)]
     fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
         // The core refuses a step whose state would not be finite (or would leave its bound)
         // and leaves the solver unchanged.
         let i = S::VR_X as usize;
         self.solver_mut()?
             .advance(h, end[i], derivatives[i])
-            .map_err(|e| e.to_string())
+            .map_err(message)
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {

@@ -704,18 +704,7 @@ impl Instance {
         if !(h >= lo && h <= hi && on_time && before_stop && end >= t_lo && end <= t_hi) {
             return Err(self.refused_step(t, h));
         }
-        // An input moving with its derivative must stay in its domain over the step (it is
-        // linear, so checking the end suffices).
-        for &vr in &self.inputs {
-            let (i, d) = (vr as usize, self.derivatives[vr as usize]);
-            if d != 0.0 {
-                self.info.variables[i]
-                    .check(self.values[i] + d * h)
-                    .map_err(|e| {
-                        format!("extrapolated with its derivative {d} over the step, {e}")
-                    })?;
-            }
-        }
+        // The model checks that moving inputs stay in their domains (see DynModel::do_step).
         self.model.do_step(h, &mut self.values, &self.derivatives)?;
         self.time = end;
         if self.logs(LogCategory::All) {

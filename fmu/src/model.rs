@@ -79,8 +79,9 @@ pub trait DynModel: Send {
     /// A computed variable's value now.
     fn output(&self, vr: u32) -> f64;
     /// One co-simulation step of `h` with inputs `values` moving by `derivatives`; writes
-    /// the inputs' values at the end of the step back into `values`. On error nothing has
-    /// changed.
+    /// the inputs' values at the end of the step back into `values`. A moving input must end
+    /// the step inside its variable's domain (it is linear, so checking the end suffices). On
+    /// error nothing has changed.
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String>;
     /// See [`Model::save`].
     fn save(&self) -> Vec<f64>;
@@ -195,6 +196,15 @@ impl<M: Model> Glued<M> {
         derivatives: &[f64],
     ) -> Result<(), String> {
         let info = M::INFO;
+        // An input moving with its derivative must stay in its domain over the step.
+        for &vr in &self.inputs {
+            let (i, d) = (vr as usize, derivatives[vr as usize]);
+            if d != 0.0 {
+                info.variables[i].check(values[i] + d * h).map_err(|e| {
+                    format!("extrapolated with its derivative {d} over the step, {e}")
+                })?;
+            }
+        }
         // Each input's value at the end of the step; a damper is held over the step at its
         // mid-step value and ends on its final one.
         let mut end = std::mem::take(&mut self.end);
@@ -260,7 +270,6 @@ impl<M: Model> DynModel for Glued<M> {
         self.model.output(vr)
     }
 
-    #[inline]
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String> {
         if self
             .inputs

@@ -721,6 +721,17 @@ impl QuarterCarFmu {
         Ok(())
     }
 
+    /// A step of the slack tyre or the nonlinear car (out of the linear step's path).
+    #[inline(never)]
+    fn step_other(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
+        let (x_end, x_dot) = (end[VR_X as usize], derivatives[VR_X as usize]);
+        if self.slack.is_some() {
+            self.step_slack(h, x_end, x_dot)
+        } else {
+            self.step_nonlinear(h, x_end, x_dot)
+        }
+    }
+
     /// The nonlinear car's q̇ = ṡ − e·ẋ now (it does not depend on ẋ: the shift takes the
     /// tyre damping's ẋ out), with its physical state.
     fn nonlinear_q_dot(car: &NonlinearCar, s: &Solver<CsSpec, 6>) -> SVector<f64, 6> {
@@ -882,13 +893,11 @@ impl Model for QuarterCarFmu {
         }
     }
 
+    // The linear step is the hot path of fmi2DoStep: one function with the glue.
+    #[inline(always)]
     fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
-        let (x_end, x_dot) = (end[VR_X as usize], derivatives[VR_X as usize]);
-        if self.slack.is_some() {
-            return self.step_slack(h, x_end, x_dot);
-        }
-        if self.nonlinear.is_some() {
-            return self.step_nonlinear(h, x_end, x_dot);
+        if self.slack.is_some() || self.nonlinear.is_some() {
+            return self.step_other(h, end, derivatives);
         }
         self.car.step(h, end, derivatives)
     }

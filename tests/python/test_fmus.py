@@ -406,6 +406,30 @@ def test_model_exchange_step_road_converges_to_the_core(tmp, rtol, bound):
     assert max(errs.values()) < bound, errs
 
 
+# The README's 5-point damper table.
+TABLE_V = [-1.5, -0.3, 0.0, 0.3, 1.5]
+TABLE_F = [-1900.0, -700.0, 0.0, 300.0, 1100.0]
+
+
+def table_and_stops(tmp, name, compression, rebound):
+    """The README's table with stops at `compression` / `rebound` (stiffness 2e5): a parameter
+    file for `suspension simulate --params` and the FMU's start values for the same."""
+    params = tmp / name
+    params.write_text(
+        "[changing_stiffness.damper]\n"
+        'law = "table"\n'
+        f"velocity = {TABLE_V!r}\n"
+        f"force = {TABLE_F!r}\n\n"
+        "[changing_stiffness.stops]\n"
+        f"compression = {compression!r}\nrebound = {rebound!r}\nstiffness = 2e5\n")
+    start = {"damper_points": len(TABLE_V), "stops": 1, "stop_compression": compression,
+             "stop_rebound": rebound, "stop_stiffness": 2e5}
+    for i, (v, f) in enumerate(zip(TABLE_V, TABLE_F)):
+        start[f"damper_velocity_{i + 1}"] = v
+        start[f"damper_force_{i + 1}"] = f
+    return params, start
+
+
 # A table and stops in Model Exchange (no event indicators: the right-hand side is continuous
 # with kinks). Measured max |err| / peak over the 12 outputs at rtol 1e-10: 1.8e-7 (travel;
 # the linear car's at the same tolerance: 2.2e-7, so the kinks cost CVode nothing visible);
@@ -421,26 +445,13 @@ def test_model_exchange_damper_table_and_stops(tmp):
     import fmpy
     _need(QC)
     _need(BIN)
-    params = tmp / "nonlinear-me.toml"
-    params.write_text(
-        "[changing_stiffness.damper]\n"
-        'law = "table"\n'
-        "velocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n"
-        "force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n\n"
-        "[changing_stiffness.stops]\n"
-        "compression = 0.005\nrebound = 0.005\nstiffness = 2e5\n")
+    params, start = table_and_stops(tmp, "nonlinear-me.toml", 0.005, 0.005)
     t_end, shift = 0.5, 100
     out = tmp / "core-nl-me.csv"
     subprocess.run([str(BIN), "simulate", "--model", "cs", "--params", str(params), "--road",
                     "step", "--t-end", repr(t_end), "--dt", repr(DT), "--out", str(out)],
                    check=True, capture_output=True)
     core = np.genfromtxt(out, delimiter=",", names=True)
-    start = {"damper_points": 5, "stops": 1, "stop_compression": 0.005,
-             "stop_rebound": 0.005, "stop_stiffness": 2e5}
-    for i, (v, f) in enumerate(zip([-1.5, -0.3, 0.0, 0.3, 1.5],
-                                   [-1900.0, -700.0, 0.0, 300.0, 1100.0])):
-        start[f"damper_velocity_{i + 1}"] = v
-        start[f"damper_force_{i + 1}"] = f
     sig = np.array([(0.0, 0.0), (0.1, 0.0), (0.1, 0.01), (2.0, 0.01)],
                    dtype=[("time", float), ("x", float)])
     res = fmpy.simulate_fmu(str(QC), fmi_type="ModelExchange", stop_time=t_end + 0.1,
@@ -657,14 +668,7 @@ def test_damper_table_and_stops_match_the_cli_parameter_file(tmp):
     # 2 ms), and the FMU with the same table and stops as parameters, input derivatives on (the
     # same piecewise-linear road). Both run the core's stiff solver (rtol 1e-9); tire_force is
     # compared inside segments (at a sample the FMU's ẋ is the segment just taken).
-    params = tmp / "nonlinear.toml"
-    params.write_text(
-        "[changing_stiffness.damper]\n"
-        'law = "table"\n'
-        "velocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n"
-        "force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n\n"
-        "[changing_stiffness.stops]\n"
-        "compression = 0.03\nrebound = 0.04\nstiffness = 2e5\n")
+    params, start = table_and_stops(tmp, "nonlinear.toml", 0.03, 0.04)
     t_end = 0.6
     times = np.round(np.arange(0.0, t_end + 0.1, 0.002), 12)
     tau = (times - 0.1) / 0.04
@@ -681,12 +685,6 @@ def test_damper_table_and_stops_match_the_cli_parameter_file(tmp):
                     f"csv:{road}", "--t-end", repr(t_end), "--dt", repr(DT), "--out", str(out)],
                    check=True, capture_output=True)
     core = np.genfromtxt(out, delimiter=",", names=True)
-    start = {"damper_points": 5, "stops": 1, "stop_compression": 0.03, "stop_rebound": 0.04,
-             "stop_stiffness": 2e5}
-    for i, (v, f) in enumerate(zip([-1.5, -0.3, 0.0, 0.3, 1.5],
-                                   [-1900.0, -700.0, 0.0, 300.0, 1100.0])):
-        start[f"damper_velocity_{i + 1}"] = v
-        start[f"damper_force_{i + 1}"] = f
     sig = kinked_signal(times, {"x": xs})
     fmu = on_grid(simulate_qc(sig, t_end, True, start_values=start), len(core))
     names = [o for o in OUTPUTS if o != "tire_force"]
