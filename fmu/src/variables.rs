@@ -265,6 +265,23 @@ impl Variable {
         self
     }
 
+    /// The `initial` attribute (with its leading space; none for an input).
+    pub(crate) fn initial_attribute(&self) -> &'static str {
+        match self.causality {
+            Causality::Parameter => " initial=\"exact\"",
+            Causality::Input => "",
+            Causality::Output | Causality::Local => " initial=\"calculated\"",
+        }
+    }
+
+    /// ` min="…" max="…"`: the core's interval, both ends inclusive as FMI's min and max are
+    /// (empty for a computed variable).
+    pub(crate) fn range_attributes(&self) -> String {
+        self.bounds()
+            .map(|(lo, hi)| format!(" min=\"{lo:?}\" max=\"{hi:?}\""))
+            .unwrap_or_default()
+    }
+
     /// The declared interval `(min, max)` of a parameter or input.
     pub fn bounds(&self) -> Option<(f64, f64)> {
         self.quantity.map(Quantity::bounds)
@@ -399,19 +416,107 @@ impl ModelInfo {
             .collect()
     }
 
-    /// The model description with `guid` in it.
-    fn xml_with_guid(&self, guid: &str) -> String {
-        let mut s = String::new();
-        s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        s.push_str(&format!(
-            "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{id}\" guid=\"{guid}\" \
-             description=\"{desc}\" author=\"suspension project\" version=\"{ver}\" \
-             generationTool=\"suspension-fmu {ver}\" variableNamingConvention=\"flat\" \
-             numberOfEventIndicators=\"0\">\n",
-            id = self.identifier,
+    /// The opening `<fmiModelDescription …>` tag of FMI version `fmi_version`, with the
+    /// model's identity in attribute `id_attr` (`guid`, `instantiationToken`) and `extra`
+    /// attributes at its end.
+    pub(crate) fn root_element(
+        &self,
+        fmi_version: &str,
+        id_attr: &str,
+        id: &str,
+        extra: &str,
+    ) -> String {
+        format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+             <fmiModelDescription fmiVersion=\"{fmi_version}\" modelName=\"{name}\" \
+             {id_attr}=\"{id}\" description=\"{desc}\" author=\"suspension project\" \
+             version=\"{ver}\" generationTool=\"suspension-fmu {ver}\" \
+             variableNamingConvention=\"flat\"{extra}>\n",
+            name = self.identifier,
             desc = escape(self.description),
             ver = env!("CARGO_PKG_VERSION"),
+        )
+    }
+
+    /// `<UnitDefinitions>` of the units the variables use, and of `also`.
+    pub(crate) fn unit_definitions(&self, also: &[&str]) -> String {
+        let mut s = String::from("  <UnitDefinitions>\n");
+        for u in UNITS
+            .iter()
+            .filter(|u| also.contains(&u.name) || self.variables.iter().any(|v| v.unit == u.name))
+        {
+            let mut base = String::new();
+            for (n, e) in [("kg", u.base.0), ("m", u.base.1), ("s", u.base.2)] {
+                if e != 0 {
+                    base.push_str(&format!(" {n}=\"{e}\""));
+                }
+            }
+            s.push_str(&format!(
+                "    <Unit name=\"{}\">\n      <BaseUnit{}/>\n      \
+                 <DisplayUnit name=\"{}\" factor=\"{:?}\"/>\n    </Unit>\n",
+                u.name, base, u.display, u.display_factor
+            ));
+        }
+        s.push_str("  </UnitDefinitions>\n");
+        s
+    }
+
+    /// `<LogCategories>` and `<DefaultExperiment>`, with each category's description passed
+    /// through `describe` (FMI 3.0 renames the functions and statuses it names).
+    pub(crate) fn log_categories_and_experiment(
+        &self,
+        describe: impl Fn(&str) -> String,
+    ) -> String {
+        let mut s = String::from("  <LogCategories>\n");
+        for (name, desc) in crate::instance::LOG_CATEGORIES {
+            s.push_str(&format!(
+                "    <Category name=\"{name}\" description=\"{}\"/>\n",
+                escape(&describe(desc))
+            ));
+        }
+        s.push_str("  </LogCategories>\n");
+        let (t0, t1, dt) = self.default_experiment;
+        s.push_str(&format!(
+            "  <DefaultExperiment startTime=\"{t0:?}\" stopTime=\"{t1:?}\" \
+             tolerance=\"{DEFAULT_TOLERANCE:?}\" stepSize=\"{dt:?}\"/>\n"
         ));
+        s
+    }
+
+    /// The value references an output or derivative `vr` depends on (states and inputs),
+    /// sorted.
+    pub(crate) fn dependencies(&self, vr: u32) -> Vec<u32> {
+        let v = &self.variables[vr as usize];
+        let mut deps: Vec<u32> = v
+            .depends_on_states
+            .iter()
+            .chain(v.depends_on)
+            .map(|n| {
+                self.vr(n)
+                    .expect("dependency names a variable of the model")
+            })
+            .collect();
+        deps.sort_unstable();
+        deps
+    }
+
+    /// The initial unknowns, sorted: outputs, states and derivatives (all calculated at
+    /// initialisation).
+    pub(crate) fn initial_unknowns(&self) -> Vec<u32> {
+        let mut initial: Vec<u32> = self
+            .with_causality(Causality::Output)
+            .into_iter()
+            .chain(self.state_vrs())
+            .chain(self.derivative_vrs())
+            .collect();
+        initial.sort_unstable();
+        initial.dedup();
+        initial
+    }
+
+    /// The model description with `guid` in it.
+    fn xml_with_guid(&self, guid: &str) -> String {
+        let mut s = self.root_element("2.0", "guid", guid, " numberOfEventIndicators=\"0\"");
         s.push_str(&format!(
             "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
              canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"true\" \
@@ -430,64 +535,21 @@ impl ModelInfo {
              canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>\n",
             self.identifier
         ));
-        let used: Vec<&Unit> = UNITS
-            .iter()
-            .filter(|u| self.variables.iter().any(|v| v.unit == u.name))
-            .collect();
-        s.push_str("  <UnitDefinitions>\n");
-        for u in used {
-            let mut base = String::new();
-            for (n, e) in [("kg", u.base.0), ("m", u.base.1), ("s", u.base.2)] {
-                if e != 0 {
-                    base.push_str(&format!(" {n}=\"{e}\""));
-                }
-            }
-            s.push_str(&format!(
-                "    <Unit name=\"{}\">\n      <BaseUnit{}/>\n      \
-                 <DisplayUnit name=\"{}\" factor=\"{:?}\"/>\n    </Unit>\n",
-                u.name, base, u.display, u.display_factor
-            ));
-        }
-        s.push_str("  </UnitDefinitions>\n");
-        s.push_str("  <LogCategories>\n");
-        for (name, desc) in crate::instance::LOG_CATEGORIES {
-            s.push_str(&format!(
-                "    <Category name=\"{name}\" description=\"{}\"/>\n",
-                escape(desc)
-            ));
-        }
-        s.push_str("  </LogCategories>\n");
-        let (t0, t1, dt) = self.default_experiment;
-        s.push_str(&format!(
-            "  <DefaultExperiment startTime=\"{t0:?}\" stopTime=\"{t1:?}\" \
-             tolerance=\"{DEFAULT_TOLERANCE:?}\" stepSize=\"{dt:?}\"/>\n"
-        ));
+        s.push_str(&self.unit_definitions(&[]));
+        s.push_str(&self.log_categories_and_experiment(str::to_string));
         s.push_str("  <ModelVariables>\n");
         for (vr, v) in self.variables.iter().enumerate() {
             let u = unit(v.unit).expect("every variable's unit is in UNITS");
-            let initial = match v.causality {
-                Causality::Parameter => " initial=\"exact\"",
-                Causality::Input => "",
-                Causality::Output | Causality::Local => " initial=\"calculated\"",
-            };
             s.push_str(&format!(
                 "    <!-- index {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" \
-                 description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>\n",
+                 description=\"{}\" causality=\"{}\" variability=\"{}\"{}>\n",
                 vr + 1,
                 v.name,
                 escape(v.description),
                 v.causality.as_str(),
-                v.causality.variability()
+                v.causality.variability(),
+                v.initial_attribute()
             ));
-            // The core's interval, both ends inclusive as FMI's min and max are.
-            let min = v
-                .bounds()
-                .map(|(lo, hi)| format!(" min=\"{lo:?}\" max=\"{hi:?}\""))
-                .unwrap_or_default();
-            let start = v
-                .start
-                .map(|x| format!(" start=\"{x:?}\""))
-                .unwrap_or_default();
             let derivative = v
                 .derivative_of
                 .map(|n| {
@@ -496,32 +558,25 @@ impl ModelInfo {
                 })
                 .unwrap_or_default();
             s.push_str(&format!(
-                "      <Real unit=\"{}\" displayUnit=\"{}\"{min}{start}{derivative}/>\n    </ScalarVariable>\n",
-                u.name, u.display
+                "      <Real unit=\"{}\" displayUnit=\"{}\"{}{}{derivative}/>\n    </ScalarVariable>\n",
+                u.name,
+                u.display,
+                v.range_attributes(),
+                start_attribute(v.start.as_slice())
             ));
         }
         s.push_str("  </ModelVariables>\n");
         s.push_str("  <ModelStructure>\n    <Outputs>\n");
-        let outputs = self.with_causality(Causality::Output);
-        for &vr in &outputs {
+        for vr in self.with_causality(Causality::Output) {
             s.push_str(&self.unknown(vr));
         }
         s.push_str("    </Outputs>\n    <Derivatives>\n");
-        let derivatives = self.derivative_vrs();
-        for &vr in &derivatives {
+        for vr in self.derivative_vrs() {
             s.push_str(&self.unknown(vr));
         }
         s.push_str("    </Derivatives>\n    <InitialUnknowns>\n");
-        // Outputs, states and derivatives: all calculated at initialisation, by index.
-        let mut initial: Vec<u32> = outputs
-            .iter()
-            .chain(&self.state_vrs())
-            .chain(&derivatives)
-            .copied()
-            .collect();
-        initial.sort_unstable();
-        initial.dedup();
-        for vr in initial {
+        // By index.
+        for vr in self.initial_unknowns() {
             s.push_str(&format!("      <Unknown index=\"{}\"/>\n", vr + 1));
         }
         s.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
@@ -531,19 +586,11 @@ impl ModelInfo {
     /// `<Unknown index dependencies>` of output or derivative `vr`: the states and inputs it
     /// depends on, by index.
     fn unknown(&self, vr: u32) -> String {
-        let v = &self.variables[vr as usize];
-        let mut deps: Vec<u32> = v
-            .depends_on_states
+        let deps: Vec<String> = self
+            .dependencies(vr)
             .iter()
-            .chain(v.depends_on)
-            .map(|n| {
-                self.vr(n)
-                    .expect("dependency names a variable of the model")
-                    + 1
-            })
+            .map(|d| (d + 1).to_string())
             .collect();
-        deps.sort_unstable();
-        let deps: Vec<String> = deps.iter().map(u32::to_string).collect();
         format!(
             "      <Unknown index=\"{}\" dependencies=\"{}\"/>\n",
             vr + 1,
@@ -561,6 +608,16 @@ impl ModelInfo {
     pub fn model_description(&self) -> String {
         self.xml_with_guid(&self.guid())
     }
+}
+
+/// ` start="…"` of `values` (space-separated, as FMI 3.0 writes an array's start values;
+/// empty for none).
+pub(crate) fn start_attribute(values: &[f64]) -> String {
+    if values.is_empty() {
+        return String::new();
+    }
+    let list: Vec<String> = values.iter().map(|x| format!("{x:?}")).collect();
+    format!(" start=\"{}\"", list.join(" "))
 }
 
 /// `s` with `&`, `<`, `>` and `"` escaped for an XML attribute (also used by the FMI 3.0 writer).

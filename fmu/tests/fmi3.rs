@@ -1,7 +1,8 @@
 //! The FMI 3.0 functions of the shared library, through the C ABI as an importer calls them:
 //! the same results as the FMI 2.0 functions (bit for bit), directional and adjoint
 //! derivatives against finite differences, the state machine, the input domain, FMU states
-//! (forged, foreign, truncated) and the separation of the two versions' instances.
+//! (forged, foreign, truncated), the separation of the two versions' instances and the damper
+//! table's arrays.
 
 mod common;
 
@@ -9,7 +10,9 @@ use common::fmi3::{tokens, Fmi3, Fmu3, ERR3, OK3};
 use common::{Fmi2, Fmu, OK};
 use std::ffi::{c_void, CString};
 use suspension_fmu::fmi3::TIME_VR;
-use suspension_fmu::quarter_car::{VR_C1, VR_X};
+use suspension_fmu::quarter_car::{
+    TABLE_POINTS, VR_C1, VR_DAMPER_FORCE_1, VR_DAMPER_POINTS, VR_DAMPER_VELOCITY_1, VR_X,
+};
 use suspension_fmu::variables::{Causality, ModelInfo};
 
 fn info(qc: bool) -> &'static ModelInfo {
@@ -596,4 +599,163 @@ fn fmi3_strings_and_unsupported_functions() {
     f.logs.take();
     assert_eq!(f.step(0.0, 1e-3).0, OK3);
     assert!(f.logs.any("fmi3DoStep to t = 0.001"), "{:?}", f.logs.take());
+}
+
+/// A 5-point asymmetric table (velocities strictly increasing), then the start values of the
+/// 11 points it does not use: (count, velocities, forces).
+fn table5() -> (f64, Vec<f64>, Vec<f64>) {
+    let start = |vr: u32| info(true).variables[vr as usize].start.unwrap();
+    let mut v = vec![-1.0, -0.2, 0.0, 0.3, 1.5];
+    let mut f = vec![-2500.0, -700.0, 0.0, 1500.0, 5200.0];
+    for i in 5..TABLE_POINTS as u32 {
+        v.push(start(VR_DAMPER_VELOCITY_1 + i));
+        f.push(start(VR_DAMPER_FORCE_1 + i));
+    }
+    (5.0, v, f)
+}
+
+/// `[count, velocities…, forces…]`: the values of the FMI 3.0 list
+/// `[damper_points, damper_table_velocity, damper_table_force]`.
+fn table_values((n, v, f): &(f64, Vec<f64>, Vec<f64>)) -> Vec<f64> {
+    std::iter::once(*n)
+        .chain(v.iter().copied())
+        .chain(f.iter().copied())
+        .collect()
+}
+
+#[test]
+fn the_damper_table_is_two_arrays_and_wrong_n_values_change_nothing() {
+    let api = Fmi3::load();
+    let f = Fmu3::new(&api, &token(true), false);
+    let (va, fa) = (VR_DAMPER_VELOCITY_1, VR_DAMPER_FORCE_1);
+    let n = TABLE_POINTS;
+    // The FMI 3.0 variables: the arrays in place of their 32 scalars.
+    let vars = suspension_fmu::fmi3::variables(info(true));
+    let names: Vec<&str> = vars.iter().map(|v| v.name()).collect();
+    assert!(names.contains(&"damper_table_velocity") && names.contains(&"damper_table_force"));
+    assert!(!names.iter().any(|n| n.starts_with("damper_velocity_")));
+    assert_eq!(
+        vars.iter().map(|v| v.size()).sum::<usize>(),
+        info(true).variables.len()
+    );
+    // Getting before initialisation is refused (FMI 3.0: not in Instantiated)...
+    assert_eq!(f.get_n(&[va, fa], 2 * n).0, ERR3);
+    f.logs.take();
+    let table = table5();
+    let vals = table_values(&table);
+    assert_eq!(vals.len(), 1 + 2 * n);
+    // ...setting is fine: count and both arrays in one call, nValues = 1 + 16 + 16.
+    let vrs = [VR_DAMPER_POINTS, va, fa];
+    // SAFETY: arrays of the stated lengths.
+    let set = |vrs: &[u32], vals: &[f64], n_values: usize| unsafe {
+        (api.fmi3SetFloat64)(f.c, vrs.as_ptr(), vrs.len(), vals.as_ptr(), n_values)
+    };
+    let before = f.serialize();
+    // nValues that is not the sum of the sizes: the number of references, one short, one
+    // over (the array is longer than stated), and an element reference other than the first.
+    let mut longer = vals.clone();
+    longer.push(0.0);
+    for (vrs, vals, n_values) in [
+        (&vrs[..], &vals[..], 3),
+        (&vrs[..], &vals[..], vals.len() - 1),
+        (&vrs[..], &longer[..], longer.len()),
+        (&[va + 1][..], &vals[..1], 1),
+        (&[fa + 15][..], &vals[..1], 1),
+        (&[va][..], &vals[1..2], 1),
+    ] {
+        assert_eq!(
+            set(vrs, vals, n_values),
+            ERR3,
+            "{vrs:?}, nValues {n_values}"
+        );
+        assert_eq!(f.serialize(), before, "{vrs:?}, nValues {n_values}");
+    }
+    f.assert_error("nValues = 3");
+    // One element outside its domain refuses the whole call.
+    let mut bad = vals.clone();
+    bad[1 + 3] = f64::NAN;
+    assert_eq!(set(&vrs, &bad, bad.len()), ERR3);
+    assert_eq!(f.serialize(), before);
+    f.logs.take();
+    assert_eq!(set(&vrs, &vals, vals.len()), OK3, "{:?}", f.logs.take());
+    assert_ne!(f.serialize(), before);
+    f.init();
+    // Read back bit for bit, in any order of the list, and each array alone.
+    let (s, got) = f.get_n(&[fa, VR_DAMPER_POINTS, va], 1 + 2 * n);
+    assert_eq!(s, OK3, "{:?}", f.logs.take());
+    let expect: Vec<f64> = table
+        .2
+        .iter()
+        .chain([&table.0])
+        .chain(&table.1)
+        .copied()
+        .collect();
+    assert!(got
+        .iter()
+        .zip(&expect)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert_eq!(f.get_n(&[va], n), (OK3, table.1.clone()));
+    // Getters refuse a wrong nValues (and element references) too.
+    for (vrs, n_values) in [(&[va][..], 1), (&[va][..], n + 1), (&[va + 2][..], 1)] {
+        assert_eq!(
+            f.get_n(vrs, n_values).0,
+            ERR3,
+            "{vrs:?}, nValues {n_values}"
+        );
+    }
+    // A fixed parameter array cannot be set once initialised.
+    assert_eq!(set(&[va], &table.1, n), ERR3);
+    f.assert_error("fixed parameter");
+}
+
+#[test]
+fn a_table_through_the_arrays_runs_as_the_fmi2_scalars_bit_for_bit() {
+    let (api2, api3) = (Fmi2::load(), Fmi3::load());
+    let f2 = Fmu::quarter_car(&api2);
+    let f3 = Fmu3::new(&api3, &token(true), false);
+    let table = table5();
+    // FMI 2.0: 33 scalars.
+    let vrs2: Vec<u32> = std::iter::once(VR_DAMPER_POINTS)
+        .chain(VR_DAMPER_VELOCITY_1..VR_DAMPER_VELOCITY_1 + TABLE_POINTS as u32)
+        .chain(VR_DAMPER_FORCE_1..VR_DAMPER_FORCE_1 + TABLE_POINTS as u32)
+        .collect();
+    assert_eq!(f2.set(&vrs2, &table_values(&table)), OK);
+    // FMI 3.0: a scalar and two arrays.
+    let vrs3 = [VR_DAMPER_POINTS, VR_DAMPER_VELOCITY_1, VR_DAMPER_FORCE_1];
+    let vals = table_values(&table);
+    // SAFETY: arrays of the stated lengths.
+    let s = unsafe { (api3.fmi3SetFloat64)(f3.c, vrs3.as_ptr(), 3, vals.as_ptr(), vals.len()) };
+    assert_eq!(s, OK3, "{:?}", f3.logs.take());
+    f2.init();
+    f3.init();
+    let h = 1e-3;
+    for k in 0..200 {
+        // A 2 cm road bump from 10 ms to 60 ms: the damper runs through the table.
+        let x = if (10..60).contains(&k) { 0.02 } else { 0.0 };
+        assert_eq!(f2.set(&[VR_X], &[x]), OK);
+        assert_eq!(f3.set(&[VR_X], &[x]), OK3);
+        let t = k as f64 * h;
+        assert_eq!(f2.step(t, h), OK);
+        assert_eq!(f3.step(t, h).0, OK3, "{:?}", f3.logs.take());
+        // Tolerance 0: the arrays are the same scalars of the same model layer.
+        let (a, b) = (f2.all(), f3.all());
+        assert!(
+            a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "step {k}: {a:?} != {b:?}"
+        );
+    }
+    // The table is in use: the damper force at the end differs from the linear c1 run's.
+    let lin = Fmu3::new(&api3, &token(true), false);
+    lin.init();
+    for k in 0..200 {
+        let x = if (10..60).contains(&k) { 0.02 } else { 0.0 };
+        assert_eq!(lin.set(&[VR_X], &[x]), OK3);
+        assert_eq!(lin.step(k as f64 * h, h).0, OK3);
+    }
+    let z = info(true).vr("z").unwrap() as usize;
+    let (a, b) = (f3.all()[z], lin.all()[z]);
+    assert!(
+        (a - b).abs() > 1e-6 * b.abs().max(1e-6),
+        "table {a} vs linear {b}"
+    );
 }

@@ -16,8 +16,8 @@
 //! stated number of elements or is NULL when that number is 0, a string is NUL-terminated,
 //! an output pointer may be written, the logger is callable as declared, an `fmi3Boolean` is
 //! a C `bool`): those are the preconditions of every `unsafe extern "C"` function here, and
-//! the only thing the SAFETY comments rely on. The models' variables are scalars, so `nValues`
-//! must equal the number of value references.
+//! the only thing the SAFETY comments rely on. `nValues` must equal the sum of the variables'
+//! sizes (an array counts its elements, [`super::scalar_vrs`]).
 
 #![allow(non_snake_case)]
 #![deny(unsafe_op_in_unsafe_fn)]
@@ -374,15 +374,15 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     n_values: usize,
 ) -> Fmi3Status {
     call3(c, "fmi3GetFloat64", mask::GET, |inst| {
-        scalars(n_vr, n_values)?;
         // SAFETY: arrays of the stated lengths by the caller's contract.
         let vrs = unsafe { slice(vr, n_vr) }?;
+        let vrs = super::scalar_vrs(inst.info(), vrs, n_values)?;
         // SAFETY: as above, writable.
         let out = unsafe { slice_mut(values, n_values) }?;
         if !vrs.contains(&super::TIME_VR) {
-            return inst.get_real(vrs, out);
+            return inst.get_real(&vrs, out);
         }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
+        for (o, &vr) in out.iter_mut().zip(vrs.iter()) {
             if vr == super::TIME_VR {
                 *o = inst.time();
             } else {
@@ -408,15 +408,15 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     n_values: usize,
 ) -> Fmi3Status {
     call3(c, "fmi3SetFloat64", mask::SET, |inst| {
-        scalars(n_vr, n_values)?;
         // SAFETY: arrays of the stated lengths by the caller's contract.
         let (vrs, vals) = unsafe { (slice(vr, n_vr)?, slice(values, n_values)?) };
+        let vrs = super::scalar_vrs(inst.info(), vrs, n_values)?;
         if vrs.contains(&super::TIME_VR) {
             return Err(
                 "`time` is the independent variable: it cannot be set; nothing was set".into(),
             );
         }
-        inst.set_real(vrs, vals)
+        inst.set_real(&vrs, vals)
     })
 }
 

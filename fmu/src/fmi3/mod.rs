@@ -20,9 +20,15 @@
 //! What is not provided (declared so in the description, refused with fmi3Error when called):
 //! Scheduled Execution, Event Mode in Co-Simulation (`hasEventMode = false`: an
 //! `eventModeUsed = true` instantiation is refused, as the standard requires), intermediate
-//! update, early return, output derivatives, configuration mode (no structural parameters),
-//! clocks, per-element dependencies. The models have Float64 variables only: the other
-//! types' getters and setters accept only empty lists.
+//! update, early return, output derivatives, configuration mode (no structural parameters:
+//! see [`ArrayGroup`]), clocks, per-element dependencies. The models have Float64 variables
+//! only: the other types' getters and setters accept only empty lists.
+//!
+//! **Arrays.** The model layer and FMI 2.0 have scalars only; FMI 3.0 declares the quarter
+//! car's damper table as two arrays (`damper_table_velocity`, `damper_table_force`, 16
+//! values each, the count in the scalar `damper_points`; `damper_force` is the output). The mapping lives here, once ([`ArrayGroup`],
+//! [`scalar_vrs`]): an array is the run of consecutive scalars of the variable table that
+//! starts at its value reference.
 
 pub mod description;
 pub mod exports;
@@ -126,6 +132,162 @@ pub mod mask {
 /// 0..n), fixed so that it does not move when a table grows. fmi3GetFloat64 gives the FMU's
 /// time; it cannot be set.
 pub const TIME_VR: u32 = 1000;
+
+/// An FMI 3.0 array variable made of `len` consecutive scalar variables of a model's table:
+/// value reference `first` (that of its first element, so the array has the first scalar's
+/// value reference) to `first + len - 1`, whose number of used elements is the scalar
+/// `count` (a parameter). The element scalars other than the first are not FMI 3.0 variables.
+///
+/// The size is fixed (`<Dimension start="16"/>`), not a structural parameter: fmpy 0.3.32's
+/// `simulate_fmu` never enters Configuration Mode and sizes an array from its structural
+/// parameter's start value (`model_description.py`, "resolve dimension variables"), so a
+/// structural `damper_points` of 5 would make it refuse a 5-point table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ArrayGroup {
+    /// The array's FMI 3.0 name.
+    pub name: &'static str,
+    /// Value reference of the first element scalar, and so of the array.
+    pub first: u32,
+    /// Number of elements (the array's fixed dimension).
+    pub len: usize,
+    /// Value reference of the scalar parameter that says how many elements are used.
+    pub count: u32,
+    /// The array's description.
+    pub description: &'static str,
+}
+
+impl ArrayGroup {
+    /// The element scalars' value references.
+    pub fn elements(&self) -> std::ops::Range<u32> {
+        self.first..self.first + self.len as u32
+    }
+}
+
+/// The quarter car's damper table as FMI 3.0 arrays `damper_table_velocity` and
+/// `damper_table_force` (FMI 2.0: `damper_velocity_1…16`, `damper_force_1…16`; the name
+/// `damper_force` is the output's).
+pub const QUARTER_CAR_ARRAYS: [ArrayGroup; 2] = {
+    use crate::quarter_car::{
+        TABLE_POINTS, VR_DAMPER_FORCE_1, VR_DAMPER_POINTS, VR_DAMPER_VELOCITY_1,
+    };
+    [
+        ArrayGroup {
+            name: "damper_table_velocity",
+            first: VR_DAMPER_VELOCITY_1,
+            len: TABLE_POINTS,
+            count: VR_DAMPER_POINTS,
+            description: "Damper table: velocities z1_dot - y_dot of the points (the first \
+                          damper_points are used, strictly increasing)",
+        },
+        ArrayGroup {
+            name: "damper_table_force",
+            first: VR_DAMPER_FORCE_1,
+            len: TABLE_POINTS,
+            count: VR_DAMPER_POINTS,
+            description: "Damper table: forces at damper_table_velocity (tension positive, as \
+                          damper_force)",
+        },
+    ]
+};
+
+/// The FMI 3.0 arrays of `info` (none but the quarter car's damper table).
+pub fn arrays(info: &ModelInfo) -> &'static [ArrayGroup] {
+    if info.identifier == crate::quarter_car::INFO.identifier {
+        &QUARTER_CAR_ARRAYS
+    } else {
+        &[]
+    }
+}
+
+/// One FMI 3.0 variable of a model: a scalar of its table, or an [`ArrayGroup`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable3 {
+    /// Its value reference (an array's is its first element's).
+    pub vr: u32,
+    /// The (first) scalar of the variable table: causality, quantity, unit.
+    pub scalar: &'static crate::variables::Variable,
+    /// The array it is, if it is one.
+    pub array: Option<&'static ArrayGroup>,
+}
+
+impl Variable3 {
+    /// The FMI 3.0 name.
+    pub fn name(&self) -> &'static str {
+        self.array.map_or(self.scalar.name, |a| a.name)
+    }
+
+    /// Number of values (1 for a scalar).
+    pub fn size(&self) -> usize {
+        self.array.map_or(1, |a| a.len)
+    }
+}
+
+/// The FMI 3.0 variables of `info` in value-reference order (without `time`): the table's
+/// scalars, with each array's element scalars replaced by the array.
+pub fn variables(info: &ModelInfo) -> Vec<Variable3> {
+    let groups = arrays(info);
+    let table = info.variables;
+    (0..table.len() as u32)
+        .filter_map(|vr| {
+            let array = groups.iter().find(|a| a.elements().contains(&vr));
+            match array {
+                Some(a) if a.first != vr => None,
+                _ => Some(Variable3 {
+                    vr,
+                    scalar: &table[vr as usize],
+                    array,
+                }),
+            }
+        })
+        .collect()
+}
+
+/// The model's scalar value references behind FMI 3.0 value references `vrs` (an array
+/// stands for its elements, [`TIME_VR`] for itself) when `n_values` is the sum of their
+/// sizes, as the standard requires; an element of an array other than the first is not an FMI
+/// 3.0 variable and is refused. Borrows `vrs` when the model has no array among them.
+pub fn scalar_vrs<'a>(
+    info: &ModelInfo,
+    vrs: &'a [u32],
+    n_values: usize,
+) -> Result<std::borrow::Cow<'a, [u32]>, String> {
+    let groups = arrays(info);
+    let group = |vr: u32| groups.iter().find(|a| a.elements().contains(&vr));
+    if !vrs.iter().any(|&vr| group(vr).is_some()) {
+        return if vrs.len() == n_values {
+            Ok(vrs.into())
+        } else {
+            Err(format!(
+                "nValues = {n_values} for {} scalar variables: it must be the sum of the \
+                 variables' sizes ({})",
+                vrs.len(),
+                vrs.len()
+            ))
+        };
+    }
+    let mut out = Vec::new();
+    for &vr in vrs {
+        match group(vr) {
+            None => out.push(vr),
+            Some(a) if a.first == vr => out.extend(a.elements()),
+            Some(a) => {
+                return Err(format!(
+                    "unknown value reference {vr}: FMI 3.0 declares these values as the array \
+                     `{}` (value reference {}, {} values); nothing was done",
+                    a.name, a.first, a.len
+                ))
+            }
+        }
+    }
+    if out.len() != n_values {
+        return Err(format!(
+            "nValues = {n_values}: it must be the sum of the variables' sizes ({}, arrays \
+             counted by their elements); nothing was done",
+            out.len()
+        ));
+    }
+    Ok(out.into())
+}
 
 /// The FMI 3.0 instantiation tokens of this library's models, in the order of
 /// [`crate::models`], computed once.

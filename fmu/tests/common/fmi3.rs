@@ -87,7 +87,7 @@ pub struct Fmu3<'a> {
     pub api: &'a Fmi3,
     pub c: I,
     pub logs: Box<Logs3>,
-    pub n_vars: usize,
+    pub info: &'static suspension_fmu::variables::ModelInfo,
     pub me: bool,
 }
 
@@ -138,7 +138,7 @@ impl<'a> Fmu3<'a> {
             api,
             c,
             logs,
-            n_vars: info.variables.len(),
+            info,
             me,
         }
     }
@@ -192,7 +192,12 @@ impl<'a> Fmu3<'a> {
     }
 
     pub fn get(&self, vrs: &[u32]) -> (Fmi3Status, Vec<f64>) {
-        let mut v = vec![f64::NAN; vrs.len()];
+        self.get_n(vrs, vrs.len())
+    }
+
+    /// fmi3GetFloat64 of `vrs` with `n_values` values (arrays count their elements).
+    pub fn get_n(&self, vrs: &[u32], n_values: usize) -> (Fmi3Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; n_values];
         // SAFETY: arrays of the stated lengths.
         let s = unsafe {
             (self.api.fmi3GetFloat64)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len())
@@ -200,10 +205,14 @@ impl<'a> Fmu3<'a> {
         (s, v)
     }
 
-    /// Every variable's value (value references 0..n).
+    /// Every variable's value, in the order of the FMI 2.0 scalars (value references 0..n):
+    /// FMI 3.0 reads an array's elements through the array's value reference, its first.
     pub fn all(&self) -> Vec<f64> {
-        let vrs: Vec<u32> = (0..self.n_vars as u32).collect();
-        let (s, v) = self.get(&vrs);
+        let vrs: Vec<u32> = suspension_fmu::fmi3::variables(self.info)
+            .iter()
+            .map(|v| v.vr)
+            .collect();
+        let (s, v) = self.get_n(&vrs, self.info.variables.len());
         assert_eq!(s, OK3, "{:?}", self.logs.take());
         v
     }
