@@ -53,6 +53,12 @@ def test_fmpy_reads_an_fmi3_archive_with_both_interfaces_and_validates_it(path):
     assert validate_fmu(str(path)) == [], path
 
 
+# The quarter car's damper table: two FMI 3.0 arrays of 16 values in place of FMI 2.0's
+# scalars damper_velocity_1..16 and damper_force_1..16 (the array has its first scalar's value
+# reference; `damper_force` is the output's name).
+ARRAYS = {"damper_table_velocity": "damper_velocity_", "damper_table_force": "damper_force_"}
+
+
 def test_fmi3_and_fmi2_descriptions_declare_the_same_variables():
     from fmpy import read_model_description
     for path in (QC3, SHOCK3):
@@ -61,8 +67,19 @@ def test_fmi3_and_fmi2_descriptions_declare_the_same_variables():
         md2 = read_model_description(str(FMU_DIR / path.name))
         v2 = [(v.name, v.valueReference, v.causality, v.min, v.max, v.start)
               for v in md2.modelVariables]
-        v3 = [(v.name, v.valueReference, v.causality, v.min, v.max, v.start)
-              for v in md3.modelVariables if v.causality != "independent"]
+        v3 = []
+        for v in md3.modelVariables:
+            if v.causality == "independent":
+                continue
+            if v.name not in ARRAYS:
+                v3.append((v.name, v.valueReference, v.causality, v.min, v.max, v.start))
+                continue
+            # An array: its elements, as the FMI 2.0 scalars they are.
+            assert v.shape == (16,)
+            starts = v.start.split()
+            assert len(starts) == 16
+            v3 += [(f"{ARRAYS[v.name]}{i + 1}", v.valueReference + i, v.causality, v.min, v.max,
+                    s) for i, s in enumerate(starts)]
         assert v3 == v2
         assert md3.instantiationToken != md2.guid
 
@@ -115,6 +132,58 @@ def test_model_exchange_step_road_converges_to_the_core(tmp, rtol, bound):
     errs = max_rel(fmu, core[1:len(fmu) + 1], OUTPUTS)
     print("FMI 3.0 ME step", rtol, errs)
     assert max(errs.values()) < bound, errs
+
+
+# The FMU restarts the stiff solver at every 1 ms communication step, the core at the road's
+# breakpoints (stopping on the 1 ms output times): two paths of one error-controlled solver
+# (rtol 1e-9). Measured 5.1e-8 of peak (z1_dot); bound 1.5× that.
+TABLE3_BOUND = 8e-8
+
+
+def test_a_damper_table_as_fmi3_arrays_matches_the_cli_parameter_file(tmp):
+    # The README's 5-point table and stops through `suspension simulate --params` on a 4 cm
+    # road step, and the FMI 3.0 archive with the table as its two arrays (16 values each, the
+    # first damper_points used; fmpy checks each array's length) and the stops as start values.
+    # A held road is exact for a step: FMU(t) = core(t − DT), as for the linear step above.
+    vel, force = [-1.5, -0.3, 0.0, 0.3, 1.5], [-1900.0, -700.0, 0.0, 300.0, 1100.0]
+    params = tmp / "table3.toml"
+    params.write_text(
+        "[changing_stiffness.damper]\n"
+        'law = "table"\n'
+        f"velocity = {vel}\nforce = {force}\n\n"
+        "[changing_stiffness.stops]\n"
+        "compression = 0.03\nrebound = 0.04\nstiffness = 2e5\n")
+    t_end = 0.6
+    _need(BIN)
+    out = tmp / "core-table3.csv"
+    subprocess.run([str(BIN), "simulate", "--model", "cs", "--params", str(params), "--road",
+                    "step:0.04", "--t-end", repr(t_end), "--dt", repr(DT), "--out", str(out)],
+                   check=True, capture_output=True)
+    core = np.genfromtxt(out, delimiter=",", names=True)
+    # The 11 points the table does not use keep their start values (still increasing).
+    from fmpy import read_model_description
+    md = read_model_description(str(QC3))
+    starts = {v.name: [float(x) for x in v.start.split()] for v in md.modelVariables
+              if v.name in ARRAYS}
+    start = {"damper_points": 5, "stops": 1, "stop_compression": 0.03, "stop_rebound": 0.04,
+             "stop_stiffness": 2e5,
+             "damper_table_velocity": vel + starts["damper_table_velocity"][5:],
+             "damper_table_force": force + starts["damper_table_force"][5:]}
+    sig = np.array([(0.0, 0.0), (0.0, 0.04), (2.0, 0.04)], dtype=[("time", float), ("x", float)])
+    fmu = on_grid(simulate3(QC3, "CoSimulation", t_end, sig, OUTPUTS, start_values=start),
+                  len(core))
+    errs = max_rel(fmu[2:], core[1:-1], OUTPUTS)
+    print("FMI 3.0 table + stops", errs)
+    assert np.max(np.abs(core["travel"])) > 0.03, "a stop engages"
+    assert max(errs.values()) < TABLE3_BOUND, errs
+    # The table is in use: the linear damper's run differs.
+    lin = on_grid(simulate3(QC3, "CoSimulation", t_end, sig, ["damper_force"]), len(core))
+    assert np.max(np.abs(lin["damper_force"][2:] - core["damper_force"][1:-1])) > 10.0
+    # A wrong array length is refused by fmpy before the FMU is called; the FMU refuses a
+    # wrong nValues itself (fmu/tests/fmi3.rs).
+    with pytest.raises(Exception, match="16 elements"):
+        simulate3(QC3, "CoSimulation", 0.01, sig, ["z"],
+                  start_values={"damper_points": 5, "damper_table_velocity": vel})
 
 
 def _mounts(tmp, name, cols, t):
