@@ -5,7 +5,9 @@
 //!
 //! - never fmi3OK where an error is required (wrong state, unknown or computed value
 //!   references, values outside the declared [min, max], NaN/inf/1e308, bad or huge steps,
-//!   communication points off the FMU's time, NULL arrays or out pointers, nValues ≠ nvr,
+//!   communication points off the FMU's time, NULL arrays or out pointers, nValues that is not
+//!   the sum of the variables' sizes (the quarter car's damper table is two arrays of 16, read
+//!   from `modelDescription/fmi3/`'s `<Dimension>`), an array element's scalar value reference,
 //!   truncated, corrupted, forged, foreign or FMI 2.0 states, unsupported functions);
 //!   calls that cannot legitimately fail must succeed;
 //! - no non-finite value with fmi3OK (fmi3GetFloat64, derivatives, states, directional and
@@ -86,6 +88,72 @@ fn load_token(id: &str) -> String {
             _ => {}
         }
     }
+}
+
+/// The arrays of `modelDescription/fmi3/<id>.xml`: (value reference, `<Dimension start>`).
+fn load_arrays(id: &str) -> Vec<(Vr, usize)> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../modelDescription/fmi3/{id}.xml"));
+    let xml = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = quick_xml::Reader::from_str(&xml);
+    let attr = |e: &quick_xml::events::BytesStart, name: &str| -> Option<String> {
+        e.try_get_attribute(name)
+            .unwrap()
+            .map(|a| a.unescape_value().unwrap().into_owned())
+    };
+    let (mut open, mut arrays) = (None, Vec::new());
+    loop {
+        match reader.read_event().expect("well-formed XML") {
+            Event::Start(e) if e.name().as_ref() == b"Float64" => {
+                open = attr(&e, "valueReference").map(|v| v.parse::<Vr>().unwrap());
+            }
+            Event::Empty(e) if e.name().as_ref() == b"Dimension" => {
+                let n = attr(&e, "start")
+                    .expect("a fixed dimension")
+                    .parse()
+                    .unwrap();
+                arrays.push((open.expect("a Dimension inside a Float64"), n));
+            }
+            Event::Eof => return arrays,
+            _ => {}
+        }
+    }
+}
+
+/// The FMI 3.0 arrays of each model (value reference, size), from its FMI 3.0 description.
+pub fn arrays() -> &'static [Vec<(Vr, usize)>; N_MODELS] {
+    static A: OnceLock<[Vec<(Vr, usize)>; N_MODELS]> = OnceLock::new();
+    A.get_or_init(|| {
+        [
+            load_arrays("ChangingStiffnessQuarterCar"),
+            load_arrays("ChangingStiffnessShock"),
+            load_arrays("PassiveQuarterCar"),
+        ]
+    })
+}
+
+/// What FMI 3.0 value reference `vr` of `model` stands for: the scalar value references of
+/// the FMI 2.0 table (an array's elements, which are the scalars from its own on), or `None`
+/// for the scalar of an array element other than the first (not an FMI 3.0 variable).
+fn expand(model: usize, vr: Vr) -> Option<Vec<Vr>> {
+    for &(first, n) in &arrays()[model] {
+        if vr == first {
+            return Some((first..first + n as Vr).collect());
+        }
+        if (first..first + n as Vr).contains(&vr) {
+            return None;
+        }
+    }
+    Some(vec![vr])
+}
+
+/// The scalars behind `vrs`, or `None` if one is an element's scalar.
+fn expand_all(model: usize, vrs: &[Vr]) -> Option<Vec<Vr>> {
+    let mut out = Vec::with_capacity(vrs.len());
+    for &vr in vrs {
+        out.extend(expand(model, vr)?);
+    }
+    Some(out)
 }
 
 pub fn tokens() -> &'static [String; N_MODELS] {
@@ -360,7 +428,30 @@ impl<'a> Fuzzer3<'a> {
                     self.rng.below(n_vars) as Vr
                 }
             })
+            .collect::<Vec<Vr>>()
+            .into_iter()
+            .map(|vr| {
+                // An element's scalar: mostly its array instead (else it is refused).
+                match arrays()[model]
+                    .iter()
+                    .find(|(f, n)| (*f..*f + *n as Vr).contains(&vr))
+                {
+                    Some(&(first, _)) if self.rng.chance(0.9) => first,
+                    _ => vr,
+                }
+            })
             .collect()
+    }
+
+    /// nValues for `n_refs` value references standing for `n_scalars` values: mostly right,
+    /// sometimes one off or the number of references.
+    fn n_values(&mut self, n_refs: usize, n_scalars: usize) -> usize {
+        match self.rng.below(40) {
+            0 => n_scalars + 1,
+            1 => n_scalars.saturating_sub(1),
+            2 => n_refs,
+            _ => n_scalars,
+        }
     }
 
     /// (pointer, length, valid) of an array: itself, NULL, or an implausible length.
@@ -1042,42 +1133,54 @@ impl<'a> Fuzzer3<'a> {
         let model = t.map_or(0, |i| self.insts[i].model);
         let settable_only = self.rng.chance(0.3);
         let vrs = self.vrs(model, settable_only);
-        let mut out = vec![f64::NAN; vrs.len() + 1];
         let (p, n, valid) = self.array(&vrs);
+        // What the FMU sees (the first n: all or none, when the arrays are valid).
+        let eff = &vrs[..if valid { n } else { vrs.len() }];
+        let scalars = expand_all(model, eff);
+        let n_scalars = scalars.as_ref().map_or(eff.len(), Vec::len);
         let n_values = if self.rng.chance(0.03) {
             n.wrapping_add(1)
+        } else if valid {
+            self.n_values(n, n_scalars)
         } else {
             n
         };
+        let mut out = vec![f64::NAN; n_scalars.max(n_values.min(1 << 16)) + 1];
         let (op, _) = self.out_ptr(out.as_mut_ptr());
         let op_ok = !op.is_null() || n_values == 0;
         let desc = &self.descs[model];
         let known = |v: &Vr| *v == TIME_VR || (*v as usize) < desc.vars.len();
-        // What the FMU sees (the first n: all or none, when the arrays are valid).
-        let eff = &vrs[..if valid { n } else { vrs.len() }];
-        let reads_stored = eff
-            .iter()
-            .all(|&v| v == TIME_VR || desc.settable(v as usize));
-        let e = match t {
-            Some(i) if !Self::get_modes(self.insts[i].mode) => {
+        let e = match (&scalars, t) {
+            (_, Some(i)) if !Self::get_modes(self.insts[i].mode) => {
                 Expect::Error("not readable in Instantiated")
             }
-            _ if !valid || !op_ok || n_values != n => Expect::Error("bad arrays"),
-            _ if !eff.iter().all(known) => Expect::Error("unknown value reference"),
-            _ if reads_stored => Expect::Ok,
+            _ if !valid || !op_ok => Expect::Error("bad arrays"),
+            (None, _) => Expect::Error("an array element's scalar value reference"),
+            (Some(_), _) if n_values != n_scalars => {
+                Expect::Error("nValues is not the sum of the sizes")
+            }
+            (Some(sc), _) if !sc.iter().all(known) => Expect::Error("unknown value reference"),
+            (Some(sc), _)
+                if sc
+                    .iter()
+                    .all(|&v| v == TIME_VR || desc.settable(v as usize)) =>
+            {
+                Expect::Ok
+            }
             _ => Expect::Either,
         };
-        // SAFETY: arrays at least as long as stated, or refused before being read.
+        // SAFETY: arrays at least as long as stated (out has room for nValues), or refused
+        // before being read.
         let (s, _) = self.call(
             "fmi3GetFloat64",
-            format!("{vrs:?}"),
+            format!("{vrs:?}, nValues {n_values}"),
             t,
             e,
             false,
             || unsafe { (self.api.fmi3GetFloat64)(c, p, n, op, n_values) },
         )?;
-        if let (Some(i), OK3) = (t, s) {
-            for (k, &vr) in vrs[..n].iter().enumerate() {
+        if let (Some(i), OK3, Some(sc)) = (t, s, &scalars) {
+            for (k, &vr) in sc.iter().enumerate() {
                 let v = out[k];
                 if !v.is_finite() {
                     return Err(self.fail("fmi3GetFloat64", format!("vr {vr} = {v} with fmi3OK")));
@@ -1101,11 +1204,18 @@ impl<'a> Fuzzer3<'a> {
     fn set_float64(&mut self, c: C, t: Option<usize>) -> Res {
         let model = t.map_or(0, |i| self.insts[i].model);
         let vrs = self.vrs(model, true);
-        let vals: Vec<f64> = vrs
+        let (p, n, valid) = self.array(&vrs);
+        let eff = &vrs[..if valid { n } else { vrs.len() }];
+        // One value per scalar (an array's elements are the table's scalars from its own on);
+        // an element's scalar reference stands for itself here (and is refused).
+        let scalars = expand_all(model, eff);
+        let flat: Vec<Vr> = scalars.clone().unwrap_or_else(|| eff.to_vec());
+        let mut vals: Vec<f64> = flat
             .iter()
             .map(|&v| self.value_for(model, v as usize))
             .collect();
-        let (p, n, valid) = self.array(&vrs);
+        // One more, so that an nValues one over points into the array (and must be refused).
+        vals.push(0.0);
         let vp = if self.rng.chance(0.03) {
             std::ptr::null()
         } else {
@@ -1113,9 +1223,12 @@ impl<'a> Fuzzer3<'a> {
         };
         let n_values = if self.rng.chance(0.03) {
             n.saturating_sub(1)
+        } else if valid {
+            self.n_values(n, flat.len())
         } else {
             n
         };
+        let n_values = n_values.min(vals.len());
         let vvalid = !vp.is_null() || n_values == 0;
         let desc = &self.descs[model];
         let mode = t.map_or(Mode::Instantiated, |i| self.insts[i].mode);
@@ -1123,10 +1236,14 @@ impl<'a> Fuzzer3<'a> {
         let mut why = None;
         if !mode.set() {
             why = Some("not settable in Terminated");
-        } else if !valid || !vvalid || n_values != n {
+        } else if !valid || !vvalid {
             why = Some("bad arrays");
+        } else if scalars.is_none() {
+            why = Some("an array element's scalar value reference");
+        } else if n_values != flat.len() {
+            why = Some("nValues is not the sum of the sizes");
         } else {
-            for (&vr, &v) in vrs[..n].iter().zip(&vals) {
+            for (&vr, &v) in flat.iter().zip(&vals) {
                 let Some(var) = desc.vars.get(vr as usize) else {
                     why = Some("unknown value reference or time");
                     break;
