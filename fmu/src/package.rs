@@ -104,24 +104,39 @@ pub fn write_fmu(
     so: &Path,
     out_dir: &Path,
 ) -> std::io::Result<std::path::PathBuf> {
-    let binary = std::fs::read(so)?;
+    write_archive(
+        info,
+        out_dir,
+        [
+            (
+                "modelDescription.xml".into(),
+                info.model_description().into_bytes(),
+            ),
+            (
+                format!("binaries/linux64/{}.so", info.identifier),
+                std::fs::read(so)?,
+            ),
+            (
+                "documentation/index.html".into(),
+                documentation(info).into_bytes(),
+            ),
+        ],
+    )
+}
+
+/// Writes `<out_dir>/<id>.fmu`, a deflated zip of `entries` (archive path, bytes): the one
+/// archive writer of both FMI versions.
+pub(crate) fn write_archive(
+    info: &ModelInfo,
+    out_dir: &Path,
+    entries: [(String, Vec<u8>); 3],
+) -> std::io::Result<std::path::PathBuf> {
     std::fs::create_dir_all(out_dir)?;
     let path = out_dir.join(format!("{}.fmu", info.identifier));
     let file = std::fs::File::create(&path)?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(String, Vec<u8>); 3] = [
-        (
-            "modelDescription.xml".into(),
-            info.model_description().into_bytes(),
-        ),
-        (format!("binaries/linux64/{}.so", info.identifier), binary),
-        (
-            "documentation/index.html".into(),
-            documentation(info).into_bytes(),
-        ),
-    ];
     for (name, data) in entries {
         zip.start_file(name, opts).map_err(std::io::Error::other)?;
         zip.write_all(&data)?;

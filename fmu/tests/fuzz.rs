@@ -271,6 +271,12 @@ fn exported_functions(src: &str) -> Vec<String> {
                 // A macro's template (`fn $get(`): its names are in the invocation.
                 Some(r) if r.starts_with('$') => Vec::new(),
                 Some(r) => vec![r.split('(').next().unwrap_or_default().to_string()],
+                // An invocation line of `no_variables!`: `fmi3GetX, GET, "what": (…`.
+                None if l.starts_with("fmi3")
+                    && (l.contains(", GET, ") || l.contains(", SET, ")) =>
+                {
+                    vec![l.split(',').next().unwrap_or_default().to_string()]
+                }
                 // An invocation line of the typed getters and setters: `fmi3GetX, fmi3SetX: T;`
                 None if l.starts_with("fmi3") && l.ends_with(';') && l.contains(": ") => l
                     .split(':')

@@ -177,18 +177,24 @@ fn fmi3_descriptions_agree_with_the_tables_and_the_fmi2_ones() {
             info.identifier
         )));
         // The independent variable first, then the same variables, value references,
-        // causalities and core ranges as FMI 2.0.
+        // causalities and core ranges as FMI 2.0, but for the arrays that stand for runs of
+        // scalars (the quarter car's damper table: fmu/tests/fmi3.rs checks the mapping).
         let (time, vars) = vars.split_first().unwrap();
         assert_eq!(
             (time.0.as_str(), time.1, time.2.as_str()),
             ("time", suspension_fmu::fmi3::TIME_VR, "independent")
         );
-        assert_eq!(vars.len(), info.variables.len());
-        for (vr, (v, (name, r, causality, min, max, der))) in
-            info.variables.iter().zip(vars).enumerate()
-        {
+        let vars3 = suspension_fmu::fmi3::variables(info);
+        let n_arrays = suspension_fmu::fmi3::arrays(info).len();
+        assert_eq!(vars.len(), vars3.len());
+        assert_eq!(
+            vars3.len() + n_arrays * (suspension_fmu::quarter_car::TABLE_POINTS - 1),
+            info.variables.len()
+        );
+        for (v3, (name, r, causality, min, max, der)) in vars3.iter().zip(vars) {
+            let v = v3.scalar;
             assert_eq!(
-                (v.name, vr as u32, v.causality.as_str()),
+                (v3.name(), v3.vr, v.causality.as_str()),
                 (name.as_str(), *r, causality.as_str())
             );
             assert_eq!(v.bounds(), min.zip(*max), "{}", v.name);

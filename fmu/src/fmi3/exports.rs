@@ -450,45 +450,49 @@ unsafe fn no_variables<T>(
     })
 }
 
+/// The getters and setters of the types the models have no variable of, each a
+/// [`no_variables`] call: `name, mask, what: (parameters after vr and nvr) => (the value
+/// array, an array checked beside it, its length)`.
 macro_rules! no_variables {
-    ($($get:ident, $set:ident: $t:ty;)*) => {$(
-        #[doc = concat!("`", stringify!($get), "`: the models have no variable of this type.")]
+    ($($name:ident, $mask:ident, $what:literal:
+        ($c:ident, $vr:ident, $n_vr:ident $(, $arg:ident: $ty:ty)*)
+        => ($values:expr, $also:expr, $n_values:expr);)*) => {$(
+        #[doc = concat!("`", stringify!($name), "`: the models have no ", $what, ".")]
         ///
         /// # Safety
         ///
         /// `vr` is NULL or `n_vr` value references.
         #[no_mangle]
-        pub unsafe extern "C" fn $get(
-            c: Fmi3Instance,
-            vr: *const Fmi3ValueReference,
-            n_vr: usize,
-            values: *mut $t,
-            n_values: usize,
+        pub unsafe extern "C" fn $name(
+            $c: Fmi3Instance,
+            $vr: *const Fmi3ValueReference,
+            $n_vr: usize,
+            $($arg: $ty,)*
         ) -> Fmi3Status {
+            if let Err(e) = check_array($also, $n_values) {
+                return call3($c, stringify!($name), mask::$mask, |_| Err(e));
+            }
             // SAFETY: forwarded contract.
-            unsafe { no_variables(c, stringify!($get), mask::GET, vr, n_vr, values, n_values) }
-        }
-
-        #[doc = concat!("`", stringify!($set), "`: the models have no variable of this type.")]
-        ///
-        /// # Safety
-        ///
-        /// `vr` is NULL or `n_vr` value references.
-        #[no_mangle]
-        pub unsafe extern "C" fn $set(
-            c: Fmi3Instance,
-            vr: *const Fmi3ValueReference,
-            n_vr: usize,
-            values: *const $t,
-            n_values: usize,
-        ) -> Fmi3Status {
-            // SAFETY: forwarded contract.
-            unsafe { no_variables(c, stringify!($set), mask::SET, vr, n_vr, values, n_values) }
+            unsafe {
+                no_variables($c, stringify!($name), mask::$mask, $vr, $n_vr, $values, $n_values)
+            }
         }
     )*};
 }
 
-no_variables! {
+/// [`no_variables!`] for the types with a value array of `nValues` elements.
+macro_rules! no_scalar_variables {
+    ($($get:ident, $set:ident: $t:ty;)*) => {
+        no_variables! {$(
+            $get, GET, "variable of this type":
+                (c, vr, n_vr, values: *mut $t, n_values: usize) => (values, values, n_values);
+            $set, SET, "variable of this type":
+                (c, vr, n_vr, values: *const $t, n_values: usize) => (values, values, n_values);
+        )*}
+    };
+}
+
+no_scalar_variables! {
     fmi3GetFloat32, fmi3SetFloat32: Fmi3Float32;
     fmi3GetInt8, fmi3SetInt8: Fmi3Int8;
     fmi3GetUInt8, fmi3SetUInt8: Fmi3UInt8;
@@ -502,78 +506,16 @@ no_variables! {
     fmi3GetString, fmi3SetString: Fmi3String;
 }
 
-/// `fmi3GetBinary`: the models have no Binary variable.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBinary(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    value_sizes: *mut usize,
-    values: *mut Fmi3Binary,
-    n_values: usize,
-) -> Fmi3Status {
-    if let Err(e) = check_array(value_sizes, n_values) {
-        return call3(c, "fmi3GetBinary", mask::GET, |_| Err(e));
-    }
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3GetBinary", mask::GET, vr, n_vr, values, n_values) }
-}
-
-/// `fmi3SetBinary`: the models have no Binary variable.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBinary(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    value_sizes: *const usize,
-    values: *const Fmi3Binary,
-    n_values: usize,
-) -> Fmi3Status {
-    if let Err(e) = check_array(value_sizes, n_values) {
-        return call3(c, "fmi3SetBinary", mask::SET, |_| Err(e));
-    }
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3SetBinary", mask::SET, vr, n_vr, values, n_values) }
-}
-
-/// `fmi3GetClock`: the models have no clocks.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetClock(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    values: *mut Fmi3Clock,
-) -> Fmi3Status {
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3GetClock", mask::GET, vr, n_vr, values, n_vr) }
-}
-
-/// `fmi3SetClock`: the models have no clocks.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetClock(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    values: *const Fmi3Clock,
-) -> Fmi3Status {
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3SetClock", mask::SET, vr, n_vr, values, n_vr) }
+no_variables! {
+    fmi3GetBinary, GET, "Binary variable":
+        (c, vr, n_vr, value_sizes: *mut usize, values: *mut Fmi3Binary, n_values: usize)
+        => (values, value_sizes, n_values);
+    fmi3SetBinary, SET, "Binary variable":
+        (c, vr, n_vr, value_sizes: *const usize, values: *const Fmi3Binary, n_values: usize)
+        => (values, value_sizes, n_values);
+    // A clock's value array has one element per value reference.
+    fmi3GetClock, GET, "clocks": (c, vr, n_vr, values: *mut Fmi3Clock) => (values, values, n_vr);
+    fmi3SetClock, SET, "clocks": (c, vr, n_vr, values: *const Fmi3Clock) => (values, values, n_vr);
 }
 
 /// `fmi3GetNumberOfVariableDependencies`: not provided (`providesPerElementDependencies =

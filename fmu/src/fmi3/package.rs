@@ -2,7 +2,6 @@
 //! `binaries/x86_64-linux/<id>.so` (FMI 3.0's platform tuple) and `documentation/index.html`.
 
 use crate::variables::ModelInfo;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The archive's path of the shared library of `info`.
@@ -25,32 +24,54 @@ pub fn documentation(info: &ModelInfo) -> String {
         )
         .replace("fmi2ExitInitializationMode", "fmi3ExitInitializationMode")
         .replace("fmi2Error", "fmi3Error")
+        .replace(
+            "<h2>Variables</h2>\n",
+            &format!("<h2>Variables</h2>\n{}", arrays_note(info)),
+        )
+}
+
+/// The FMI 3.0 page's note on the arrays that stand for the table's scalars.
+fn arrays_note(info: &ModelInfo) -> String {
+    let arrays = super::arrays(info);
+    if arrays.is_empty() {
+        return String::new();
+    }
+    let list: Vec<String> = arrays
+        .iter()
+        .map(|a| {
+            let scalars = a.elements();
+            format!(
+                "{} (value reference {}, {} values: the rows {}…{} below)",
+                a.name,
+                a.first,
+                a.len,
+                info.variables[scalars.start as usize].name,
+                info.variables[scalars.end as usize - 1].name
+            )
+        })
+        .collect();
+    format!(
+        "<p>FMI 3.0 declares arrays in place of scalars of this table: {}. An array is set and \
+         read through its value reference with all its values.</p>\n",
+        list.join("; ")
+    )
 }
 
 /// Writes `<out_dir>/<id>.fmu` (FMI 3.0) with the shared library `so`.
 pub fn write_fmu(info: &ModelInfo, so: &Path, out_dir: &Path) -> std::io::Result<PathBuf> {
-    let binary = std::fs::read(so)?;
-    std::fs::create_dir_all(out_dir)?;
-    let path = out_dir.join(format!("{}.fmu", info.identifier));
-    let file = std::fs::File::create(&path)?;
-    let mut zip = zip::ZipWriter::new(file);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(String, Vec<u8>); 3] = [
-        (
-            "modelDescription.xml".into(),
-            super::description::model_description(info).into_bytes(),
-        ),
-        (binary_entry(info), binary),
-        (
-            "documentation/index.html".into(),
-            documentation(info).into_bytes(),
-        ),
-    ];
-    for (name, data) in entries {
-        zip.start_file(name, opts).map_err(std::io::Error::other)?;
-        zip.write_all(&data)?;
-    }
-    zip.finish().map_err(std::io::Error::other)?;
-    Ok(path)
+    crate::package::write_archive(
+        info,
+        out_dir,
+        [
+            (
+                "modelDescription.xml".into(),
+                super::description::model_description(info).into_bytes(),
+            ),
+            (binary_entry(info), std::fs::read(so)?),
+            (
+                "documentation/index.html".into(),
+                documentation(info).into_bytes(),
+            ),
+        ],
+    )
 }
