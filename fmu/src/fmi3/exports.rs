@@ -652,32 +652,51 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     })
 }
 
-/// The arrays of a directional or adjoint derivative: (unknowns, knowns, seed, sensitivity).
+/// A directional (`adjoint` false: `sensitivity = J·seed`, `nSeed = nKnowns`,
+/// `nSensitivity = nUnknowns`) or adjoint derivative (`Jᵀ·seed`, the lengths swapped); the
+/// unknowns and knowns are scalars.
 ///
 /// # Safety
 ///
 /// Each pointer is NULL or an array of its stated length (`sensitivity` writable, aliasing
 /// none of the others).
-#[allow(clippy::type_complexity, clippy::too_many_arguments)] // the C function's arrays
-unsafe fn derivative_arrays<'a>(
-    unknowns: *const Fmi3ValueReference,
-    n_unknowns: usize,
-    knowns: *const Fmi3ValueReference,
-    n_knowns: usize,
-    seed: *const Fmi3Float64,
-    n_seed: usize,
-    sensitivity: *mut Fmi3Float64,
-    n_sensitivity: usize,
-) -> Result<(&'a [u32], &'a [u32], &'a [f64], &'a mut [f64]), String> {
-    // SAFETY: arrays of the stated lengths by the caller's contract.
-    unsafe {
-        Ok((
-            slice(unknowns, n_unknowns)?,
-            slice(knowns, n_knowns)?,
-            slice(seed, n_seed)?,
-            slice_mut(sensitivity, n_sensitivity)?,
-        ))
-    }
+unsafe fn derivative(
+    c: Fmi3Instance,
+    function: &str,
+    adjoint: bool,
+    (unknowns, n_unknowns): (*const Fmi3ValueReference, usize),
+    (knowns, n_knowns): (*const Fmi3ValueReference, usize),
+    (seed, n_seed): (*const Fmi3Float64, usize),
+    (sensitivity, n_sensitivity): (*mut Fmi3Float64, usize),
+) -> Fmi3Status {
+    call3(c, function, mask::GET_DERIVATIVE, |inst| {
+        let (n_in, n_out) = if adjoint {
+            (n_unknowns, n_knowns)
+        } else {
+            (n_knowns, n_unknowns)
+        };
+        if n_seed != n_in || n_sensitivity != n_out {
+            return Err(format!(
+                "nSeed = {n_seed} and nSensitivity = {n_sensitivity} for {n_knowns} knowns and \
+                 {n_unknowns} unknowns (they are scalars: nSeed must be {n_in}, nSensitivity \
+                 {n_out})"
+            ));
+        }
+        // SAFETY: arrays of the stated lengths by the caller's contract.
+        let (u, k, s, out) = unsafe {
+            (
+                slice(unknowns, n_unknowns)?,
+                slice(knowns, n_knowns)?,
+                slice(seed, n_seed)?,
+                slice_mut(sensitivity, n_sensitivity)?,
+            )
+        };
+        if adjoint {
+            inst.get_adjoint_derivative(u, k, s, out)
+        } else {
+            inst.get_directional_derivative(u, k, s, out)
+        }
+    })
 }
 
 /// `fmi3GetDirectionalDerivative`: `sensitivity = J·seed`, exact from the model's linear
@@ -700,33 +719,18 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     sensitivity: *mut Fmi3Float64,
     n_sensitivity: usize,
 ) -> Fmi3Status {
-    call3(
-        c,
-        "fmi3GetDirectionalDerivative",
-        mask::GET_DERIVATIVE,
-        |inst| {
-            if n_seed != n_knowns || n_sensitivity != n_unknowns {
-                return Err(format!(
-                    "nSeed = {n_seed} and nSensitivity = {n_sensitivity} for {n_knowns} knowns \
-                     and {n_unknowns} unknowns (the variables are scalars)"
-                ));
-            }
-            // SAFETY: forwarded contract.
-            let (u, k, s, out) = unsafe {
-                derivative_arrays(
-                    unknowns,
-                    n_unknowns,
-                    knowns,
-                    n_knowns,
-                    seed,
-                    n_seed,
-                    sensitivity,
-                    n_sensitivity,
-                )
-            }?;
-            inst.get_directional_derivative(u, k, s, out)
-        },
-    )
+    // SAFETY: forwarded contract.
+    unsafe {
+        derivative(
+            c,
+            "fmi3GetDirectionalDerivative",
+            false,
+            (unknowns, n_unknowns),
+            (knowns, n_knowns),
+            (seed, n_seed),
+            (sensitivity, n_sensitivity),
+        )
+    }
 }
 
 /// `fmi3GetAdjointDerivative`: `sensitivity = Jᵀ·seed` (see
@@ -747,33 +751,18 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     sensitivity: *mut Fmi3Float64,
     n_sensitivity: usize,
 ) -> Fmi3Status {
-    call3(
-        c,
-        "fmi3GetAdjointDerivative",
-        mask::GET_DERIVATIVE,
-        |inst| {
-            if n_seed != n_unknowns || n_sensitivity != n_knowns {
-                return Err(format!(
-                    "nSeed = {n_seed} and nSensitivity = {n_sensitivity} for {n_unknowns} \
-                     unknowns and {n_knowns} knowns (the variables are scalars)"
-                ));
-            }
-            // SAFETY: forwarded contract.
-            let (u, k, s, out) = unsafe {
-                derivative_arrays(
-                    unknowns,
-                    n_unknowns,
-                    knowns,
-                    n_knowns,
-                    seed,
-                    n_seed,
-                    sensitivity,
-                    n_sensitivity,
-                )
-            }?;
-            inst.get_adjoint_derivative(u, k, s, out)
-        },
-    )
+    // SAFETY: forwarded contract.
+    unsafe {
+        derivative(
+            c,
+            "fmi3GetAdjointDerivative",
+            true,
+            (unknowns, n_unknowns),
+            (knowns, n_knowns),
+            (seed, n_seed),
+            (sensitivity, n_sensitivity),
+        )
+    }
 }
 
 /// `fmi3EnterConfigurationMode`: the models have no structural parameters.
