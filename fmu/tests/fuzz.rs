@@ -558,17 +558,27 @@ fn memory_child() {
     let Ok(cycles) = std::env::var("FMU_FUZZ_MEMORY_CYCLES") else {
         return;
     };
-    let cycles: u64 = cycles.parse().unwrap();
     let api = fuzzer::Api::load(&common::library_path());
     let sink = fuzzer::Sink::default();
+    measure_memory(
+        &cycles,
+        |k| memory_cycle(&api, k, &sink),
+        || sink.messages.load(std::sync::atomic::Ordering::Relaxed),
+    );
+}
+
+/// The memory child's measurement (both versions): `cycles` cycles after 2,000 warm-up
+/// ones, printing the `FUZZ-MEMORY` line [`check_memory`] reads.
+fn measure_memory(cycles: &str, mut cycle: impl FnMut(u64), messages: impl Fn() -> u64) {
+    let cycles: u64 = cycles.parse().unwrap();
     let warm = 2_000;
     for k in 0..warm {
-        memory_cycle(&api, k, &sink);
+        cycle(k);
     }
     let (heap0, rss0) = (fuzzer::heap_in_use(), fuzzer::rss());
     let t = Instant::now();
     for k in warm..warm + cycles {
-        memory_cycle(&api, k, &sink);
+        cycle(k);
     }
     let (heap1, rss1) = (fuzzer::heap_in_use(), fuzzer::rss());
     println!(
@@ -576,7 +586,7 @@ fn memory_child() {
         heap0.map_or(-1, |h| h as i64),
         heap1.map_or(-1, |h| h as i64),
         t.elapsed().as_secs_f64(),
-        sink.messages.load(std::sync::atomic::Ordering::Relaxed)
+        messages()
     );
 }
 
@@ -741,25 +751,12 @@ fn memory3_child() {
     let Ok(cycles) = std::env::var("FMU_FUZZ_MEMORY_CYCLES") else {
         return;
     };
-    let cycles: u64 = cycles.parse().unwrap();
     let api = fuzzer::fmi3::Api3::load(&common::library_path());
     let sink = fuzzer::fmi3::Sink3::default();
-    let warm = 2_000;
-    for k in 0..warm {
-        memory3_cycle(&api, k, &sink);
-    }
-    let (heap0, rss0) = (fuzzer::heap_in_use(), fuzzer::rss());
-    let t = Instant::now();
-    for k in warm..warm + cycles {
-        memory3_cycle(&api, k, &sink);
-    }
-    let (heap1, rss1) = (fuzzer::heap_in_use(), fuzzer::rss());
-    println!(
-        "FUZZ-MEMORY {cycles} {} {} {rss0} {rss1} {:.3} {}",
-        heap0.map_or(-1, |h| h as i64),
-        heap1.map_or(-1, |h| h as i64),
-        t.elapsed().as_secs_f64(),
-        sink.messages.load(std::sync::atomic::Ordering::Relaxed)
+    measure_memory(
+        &cycles,
+        |k| memory3_cycle(&api, k, &sink),
+        || sink.messages.load(std::sync::atomic::Ordering::Relaxed),
     );
 }
 

@@ -364,74 +364,18 @@ impl<'a> Fuzzer3<'a> {
 
     // ---- arguments -----------------------------------------------------------------------
 
-    fn real(&mut self) -> f64 {
-        match self.rng.below(6) {
-            0 | 1 => *self.rng.pick(&SPECIAL),
-            2 => f64::from_bits(self.rng.u64()),
-            3 => (self.rng.unit() - 0.5) * 0.1,
-            4 => {
-                let m = self.rng.log_uniform(1e-12, 1e12);
-                if self.rng.chance(0.5) {
-                    m
-                } else {
-                    -m
-                }
-            }
-            _ => self.rng.unit() * 1e4,
-        }
-    }
-
-    fn value_for(&mut self, model: usize, vr: usize) -> f64 {
-        let Some(v) = self.descs[model].vars.get(vr) else {
-            return self.real();
-        };
-        let (lo, hi, start) = (v.min, v.max, v.start);
-        if !lo.is_finite() {
-            return self.real();
-        }
-        match self.rng.below(10) {
-            0 => lo,
-            1 => hi,
-            2 => next_down(lo),
-            3 => next_up(hi),
-            4 | 5 => self.real(),
-            6 if lo > 0.0 => self.rng.log_uniform(lo, hi),
-            6 => lo + (hi - lo) * self.rng.unit(),
-            _ => {
-                let s = if start == 0.0 { 0.01 } else { start };
-                (s * (0.5 + self.rng.unit())).clamp(lo, hi)
-            }
-        }
-    }
-
-    /// Value references: mostly of the model, sometimes time or nonsense.
+    /// Value references: mostly of the model, sometimes time or nonsense; an array element's
+    /// scalar mostly its array instead (else it is refused).
     fn vrs(&mut self, model: usize, settable: bool) -> Vec<Vr> {
-        let n_vars = self.descs[model].vars.len();
-        let n = match self.rng.below(8) {
-            0 => 0,
-            1..=4 => 1,
-            5 | 6 => 1 + self.rng.below(4),
-            _ => 1 + self.rng.below(2 * n_vars),
-        };
-        (0..n)
-            .map(|_| {
-                if self.rng.chance(0.05) {
-                    *self
-                        .rng
-                        .pick(&[n_vars as u32, TIME_VR, 99, u32::MAX, TIME_VR + 1])
-                } else if settable && self.rng.chance(0.9) {
-                    let s: Vec<usize> = (0..n_vars)
-                        .filter(|&i| self.descs[model].settable(i))
-                        .collect();
-                    *self.rng.pick(&s) as Vr
-                } else {
-                    self.rng.below(n_vars) as Vr
-                }
-            })
-            .collect::<Vec<Vr>>()
+        self.rng
+            .vrs(
+                &self.descs[model],
+                settable,
+                &[TIME_VR, 99, u32::MAX, TIME_VR + 1],
+                0.05,
+            )
             .into_iter()
             .map(|vr| {
-                // An element's scalar: mostly its array instead (else it is refused).
                 match arrays()[model]
                     .iter()
                     .find(|(f, n)| (*f..*f + *n as Vr).contains(&vr))
@@ -451,17 +395,6 @@ impl<'a> Fuzzer3<'a> {
             1 => n_scalars.saturating_sub(1),
             2 => n_refs,
             _ => n_scalars,
-        }
-    }
-
-    /// (pointer, length, valid) of an array: itself, NULL, or an implausible length.
-    fn array<T>(&mut self, v: &[T]) -> (*const T, usize, bool) {
-        match self.rng.below(40) {
-            0 => (std::ptr::null(), v.len(), v.is_empty()),
-            1 => (v.as_ptr(), usize::MAX, false),
-            2 => (v.as_ptr(), (1 << 24) + 1, false),
-            3 if !v.is_empty() => (std::ptr::null(), 0, true),
-            _ => (v.as_ptr(), v.len(), true),
         }
     }
 
@@ -566,78 +499,27 @@ impl<'a> Fuzzer3<'a> {
         before: &[(usize, Vec<u8>)],
     ) -> Result<Option<Vec<u8>>, String> {
         self.stats.count(f, s);
-        if !allows(expect, s) {
-            return Err(self.fail(
-                f,
-                match expect {
-                    Expect::Error(why) => {
-                        format!("returned {s} where fmi3Error is required: {why}")
-                    }
-                    _ => format!("returned {s}, expected {expect:?}"),
-                },
-            ));
-        }
-        let mut target_after = None;
-        for (i, b) in before {
-            let after = self.snapshot(*i)?;
-            let may_change = Some(*i) == target && s == OK3 && mutating;
-            if !may_change && after != *b {
-                return Err(self.fail(
-                    f,
-                    format!(
-                        "instance {i} changed although the call {}",
-                        if Some(*i) != target {
-                            "was not on it"
-                        } else if s == OK3 {
-                            "only reads"
-                        } else {
-                            "was refused"
-                        }
-                    ),
-                ));
-            }
-            if Some(*i) == target {
-                target_after = Some(after);
-            }
-        }
-        Ok(target_after)
+        let call = Called {
+            status: s.to_string(),
+            allowed: allows(expect, s),
+            ok: s == OK3,
+            error: "fmi3Error",
+        };
+        judge(&call, expect, target, mutating, before, |i| {
+            self.snapshot(i)
+        })
+        .map_err(|e| e.map_or_else(|snapshot| snapshot, |violation| self.fail(f, violation)))
     }
 
     /// The instance's serialized state agrees with its shadow and the declared ranges.
     fn check_state(&self, f: &str, i: usize, bytes: &[u8]) -> Res {
-        let desc = &self.descs[self.insts[i].model];
-        let d = Decoded::parse(bytes, desc.vars.len())
-            .ok_or_else(|| self.fail(f, "the instance's own state does not parse"))?;
         let s = &self.insts[i];
-        if Mode::from_code(d.mode()) != Some(s.mode)
-            || d.time().to_bits() != s.time.to_bits()
-            || d.start().to_bits() != s.start.to_bits()
-            || d.stop().map(f64::to_bits) != s.stop.map(f64::to_bits)
-        {
-            return Err(self.fail(
-                f,
-                format!(
-                    "state (mode {}, t {}, start {}, stop {:?}) differs from the shadow {:?} t {} start {} stop {:?}",
-                    d.mode(), d.time(), d.start(), d.stop(), s.mode, s.time, s.start, s.stop
-                ),
-            ));
-        }
-        for (vr, v) in d.values().iter().enumerate() {
-            if desc.settable(vr) && !desc.in_range(vr, *v) {
-                return Err(self.fail(
-                    f,
-                    format!("`{}` = {v} is outside its range", desc.vars[vr].name),
-                ));
-            }
-        }
-        if !d
-            .derivatives()
-            .iter()
-            .chain(d.model())
-            .all(|x| x.is_finite())
-        {
-            return Err(self.fail(f, "the instance's state is not finite"));
-        }
+        let d = check_decoded(
+            &self.descs[s.model],
+            bytes,
+            (s.mode, s.time, s.start, s.stop),
+        )
+        .map_err(|e| self.fail(f, e))?;
         if d.derivatives().iter().any(|&x| x != 0.0) {
             return Err(self.fail(f, "FMI 3.0 has no input derivatives, yet one is set"));
         }
@@ -1014,7 +896,7 @@ impl<'a> Fuzzer3<'a> {
             ptrs[0] = std::ptr::null();
             bad = true;
         }
-        let (p, len, valid) = self.array(&ptrs);
+        let (p, len, valid) = self.rng.array_arg(&ptrs);
         let on = self.rng.chance(0.3);
         let e = if !valid || (bad && len > 0) {
             Expect::Error("bad categories")
@@ -1037,13 +919,13 @@ impl<'a> Fuzzer3<'a> {
         let start = if self.rng.chance(0.8) {
             self.rng.pick(&[0.0, 0.0, 1.0, 12.5]).to_owned()
         } else {
-            self.real()
+            self.rng.real()
         };
         let stop_defined = self.rng.chance(0.5);
         let stop = if self.rng.chance(0.8) {
             start + self.rng.log_uniform(1e-3, 100.0)
         } else {
-            self.real()
+            self.rng.real()
         };
         let ok_mode = t.is_some_and(|i| self.insts[i].mode == Mode::Instantiated);
         let e = if !ok_mode {
@@ -1133,7 +1015,7 @@ impl<'a> Fuzzer3<'a> {
         let model = t.map_or(0, |i| self.insts[i].model);
         let settable_only = self.rng.chance(0.3);
         let vrs = self.vrs(model, settable_only);
-        let (p, n, valid) = self.array(&vrs);
+        let (p, n, valid) = self.rng.array_arg(&vrs);
         // What the FMU sees (the first n: all or none, when the arrays are valid).
         let eff = &vrs[..if valid { n } else { vrs.len() }];
         let scalars = expand_all(model, eff);
@@ -1204,7 +1086,7 @@ impl<'a> Fuzzer3<'a> {
     fn set_float64(&mut self, c: C, t: Option<usize>) -> Res {
         let model = t.map_or(0, |i| self.insts[i].model);
         let vrs = self.vrs(model, true);
-        let (p, n, valid) = self.array(&vrs);
+        let (p, n, valid) = self.rng.array_arg(&vrs);
         let eff = &vrs[..if valid { n } else { vrs.len() }];
         // One value per scalar (an array's elements are the table's scalars from its own on);
         // an element's scalar reference stands for itself here (and is refused).
@@ -1212,7 +1094,7 @@ impl<'a> Fuzzer3<'a> {
         let flat: Vec<Vr> = scalars.clone().unwrap_or_else(|| eff.to_vec());
         let mut vals: Vec<f64> = flat
             .iter()
-            .map(|&v| self.value_for(model, v as usize))
+            .map(|&v| self.rng.value_for(&self.descs[model], v as usize))
             .collect();
         // One more, so that an nValues one over points into the array (and must be refused).
         vals.push(0.0);
@@ -1504,7 +1386,7 @@ impl<'a> Fuzzer3<'a> {
                     // Anything forged anywhere, checksum recomputed: may be accepted.
                     let n = (b.len() - 48) / 8;
                     let i = self.rng.below(n.max(1));
-                    let v = self.real();
+                    let v = self.rng.real();
                     (forge(&b, i, v), None, true)
                 }
                 (Some(mut b), 4) if b.len() >= 48 => {
@@ -1540,7 +1422,7 @@ impl<'a> Fuzzer3<'a> {
         };
         let mut h: C = reuse.map_or(std::ptr::null_mut(), |k| self.states[k].h);
         let (hp, hvalid) = self.out_ptr(&mut h as *mut C);
-        let (bp, n, bvalid) = self.array(&bytes);
+        let (bp, n, bvalid) = self.rng.array_arg(&bytes);
         let e = if let Some(w) = why {
             Expect::Error(w)
         } else if !hvalid || !bvalid {
@@ -1619,7 +1501,7 @@ impl<'a> Fuzzer3<'a> {
         let seed: Vec<f64> = (0..n_seed)
             .map(|_| {
                 if self.rng.chance(0.1) {
-                    self.real()
+                    self.rng.real()
                 } else {
                     self.rng.unit() - 0.5
                 }
@@ -1628,7 +1510,7 @@ impl<'a> Fuzzer3<'a> {
         let mut sens = vec![f64::NAN; n_sens + 1];
         let mismatch = self.rng.chance(0.03);
         let n_seed_arg = if mismatch { n_seed + 1 } else { n_seed };
-        let (up, un, uvalid) = self.array(&unknowns);
+        let (up, un, uvalid) = self.rng.array_arg(&unknowns);
         let (kp, kn, kvalid) = (knowns.as_ptr(), knowns.len(), true);
         let e = if !Self::get_modes(mode) {
             Expect::Error("not readable in Instantiated")
@@ -1748,7 +1630,7 @@ impl<'a> Fuzzer3<'a> {
     fn set_time(&mut self, c: C, t: Option<usize>) -> Res {
         let now = t.map_or(0.0, |i| self.insts[i].time);
         let time = match self.rng.below(4) {
-            0 => self.real(),
+            0 => self.rng.real(),
             _ => now + self.rng.log_uniform(1e-6, 1e-2),
         };
         let ok = t.is_some_and(|i| {
@@ -1783,13 +1665,13 @@ impl<'a> Fuzzer3<'a> {
         let x: Vec<f64> = (0..nx)
             .map(|_| {
                 if self.rng.chance(0.1) {
-                    self.real()
+                    self.rng.real()
                 } else {
                     (self.rng.unit() - 0.5) * 0.02
                 }
             })
             .collect();
-        let (p, len, valid) = self.array(&x);
+        let (p, len, valid) = self.rng.array_arg(&x);
         let ok = t.is_some_and(|i| self.insts[i].me && self.insts[i].mode == Mode::Continuous);
         let e = if !ok {
             Expect::Error("not in Continuous-Time Mode")
@@ -1903,12 +1785,12 @@ impl<'a> Fuzzer3<'a> {
     fn do_step(&mut self, c: C, t: Option<usize>) -> Res {
         let (now, stop) = t.map_or((0.0, None), |i| (self.insts[i].time, self.insts[i].stop));
         let tc = match self.rng.below(12) {
-            0 => self.real(),
+            0 => self.rng.real(),
             1 => now + tol(now) * (self.rng.unit() * 4.0 - 2.0),
             _ => now,
         };
         let h = match self.rng.below(10) {
-            0 | 1 => self.real(),
+            0 | 1 => self.rng.real(),
             2 => *self.rng.pick(&[
                 1e-7,
                 10.0,
@@ -1980,7 +1862,7 @@ impl<'a> Fuzzer3<'a> {
             1 + self.rng.below(3)
         };
         let vrs: Vec<Vr> = (0..nvr).map(|_| self.rng.below(30) as Vr).collect();
-        let (vp, n, valid) = self.array(&vrs);
+        let (vp, n, valid) = self.rng.array_arg(&vrs);
         let mut buf = [0u64; 8];
         let bp = buf.as_mut_ptr() as *mut c_void;
         let typed = (name.starts_with("fmi3Get") || name.starts_with("fmi3Set"))

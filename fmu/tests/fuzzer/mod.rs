@@ -118,6 +118,107 @@ impl Rng {
     }
 }
 
+/// The odd value references the FMI 2.0 engine mixes in: unknown, huge.
+const VRS_ODD: [Vr; 4] = [99, 1000, u32::MAX, u32::MAX - 1];
+
+// ---------------------------------------------------------------------------------------------
+// Argument generators of both engines (FMI 2.0 here, FMI 3.0 in `fmi3`).
+
+impl Rng {
+    /// Any number: special values, random bits, small, log-uniform of either sign, large.
+    pub fn real(&mut self) -> f64 {
+        match self.below(6) {
+            0 | 1 => *self.pick(&SPECIAL),
+            2 => f64::from_bits(self.u64()),
+            3 => (self.unit() - 0.5) * 0.1,
+            4 => {
+                let m = self.log_uniform(1e-12, 1e12);
+                if self.chance(0.5) {
+                    m
+                } else {
+                    -m
+                }
+            }
+            _ => self.unit() * 1e4,
+        }
+    }
+
+    /// A value for variable `vr` of `desc`: mostly inside its declared range, sometimes at or
+    /// just beyond an end, sometimes anything.
+    pub fn value_for(&mut self, desc: &Desc, vr: usize) -> f64 {
+        let Some(v) = desc.vars.get(vr) else {
+            return self.real();
+        };
+        let (lo, hi, start) = (v.min, v.max, v.start);
+        if !lo.is_finite() {
+            return self.real();
+        }
+        if let Some(a) = &v.allowed {
+            if self.chance(0.7) {
+                return *self.pick(a);
+            }
+        }
+        match self.below(10) {
+            0 => lo,
+            1 => hi,
+            2 => next_down(lo),
+            3 => next_up(hi),
+            4 | 5 => self.real(),
+            6 => {
+                if lo > 0.0 {
+                    self.log_uniform(lo, hi)
+                } else {
+                    lo + (hi - lo) * self.unit()
+                }
+            }
+            _ => {
+                // Near the start value (a sensible run), clamped into the range.
+                let s = if start == 0.0 { 0.01 } else { start };
+                (s * (0.5 + self.unit()) * if self.chance(0.1) { -1.0 } else { 1.0 }).clamp(lo, hi)
+            }
+        }
+    }
+
+    /// Value references of `desc`: none, one, a few or many; mostly settable ones when
+    /// `only_settable`, with chance `p_odd` one of `odd` (unknown, time, …) or the first value
+    /// reference past the table.
+    pub fn vrs(&mut self, desc: &Desc, only_settable: bool, odd: &[Vr], p_odd: f64) -> Vec<Vr> {
+        let n_vars = desc.vars.len();
+        let n = match self.below(8) {
+            0 => 0,
+            1..=4 => 1,
+            5 | 6 => 1 + self.below(4),
+            _ => 1 + self.below(2 * n_vars),
+        };
+        let settable: Vec<usize> = (0..n_vars).filter(|&i| desc.settable(i)).collect();
+        (0..n)
+            .map(|_| {
+                if self.chance(p_odd) {
+                    odd.get(self.below(odd.len() + 1))
+                        .copied()
+                        .unwrap_or(n_vars as Vr)
+                } else if only_settable && self.chance(0.9) {
+                    *self.pick(&settable) as Vr
+                } else {
+                    self.below(n_vars) as Vr
+                }
+            })
+            .collect()
+    }
+
+    /// (pointer, length, valid) for an array argument: the array, NULL, or an implausible
+    /// length (only lengths the FMU refuses before reading are ever larger than the array).
+    pub fn array_arg<T>(&mut self, v: &[T]) -> (*const T, usize, bool) {
+        match self.below(40) {
+            0 => (std::ptr::null(), v.len(), v.is_empty()),
+            1 => (v.as_ptr(), usize::MAX, false),
+            2 => (v.as_ptr(), (1 << 24) + 1, false),
+            3 if !v.is_empty() => (std::ptr::null(), 0, true),
+            _ => (v.as_ptr(), v.len(), true),
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The models, as their checked-in model descriptions declare them.
 
@@ -498,6 +599,111 @@ impl Expect {
     }
 }
 
+/// A call's status as [`judge`] reads it.
+struct Called {
+    /// As logged (`fmi2OK`, `fmi3Error`, …).
+    status: String,
+    /// Whether the expectation allows it.
+    allowed: bool,
+    /// Whether it is OK.
+    ok: bool,
+    /// The version's name of the error status.
+    error: &'static str,
+}
+
+/// The checks after a call that both engines make: the status is one the expectation
+/// allows, and every instance of `before` (index, serialized state) is bit-identical after the
+/// call unless it is the `target` of a successful `mutating` call. Returns the target's
+/// state after the call. An error is `Err(Ok(message))` for a violation, `Err(Err(…))` as
+/// `snapshot` gave it.
+fn judge(
+    call: &Called,
+    expect: Expect,
+    target: Option<usize>,
+    mutating: bool,
+    before: &[(usize, Vec<u8>)],
+    mut snapshot: impl FnMut(usize) -> Result<Vec<u8>, String>,
+) -> Result<Option<Vec<u8>>, Result<String, String>> {
+    if !call.allowed {
+        return Err(Ok(match expect {
+            Expect::Error(why) => {
+                format!(
+                    "returned {} where {} is required: {why}",
+                    call.status, call.error
+                )
+            }
+            _ => format!("returned {}, expected {expect:?}", call.status),
+        }));
+    }
+    let mut target_after = None;
+    for (i, b) in before {
+        let after = snapshot(*i).map_err(Err)?;
+        let may_change = Some(*i) == target && call.ok && mutating;
+        if !may_change && after != *b {
+            return Err(Ok(format!(
+                "instance {i} changed although the call {} ({} → {} bytes)",
+                if Some(*i) != target {
+                    "was not on it"
+                } else if call.ok {
+                    "only reads"
+                } else {
+                    "was refused"
+                },
+                b.len(),
+                after.len()
+            )));
+        }
+        if Some(*i) == target {
+            target_after = Some(after);
+        }
+    }
+    Ok(target_after)
+}
+
+/// The checks of an instance's serialized state that both engines make: it parses, agrees
+/// with the shadow `(mode, time, start, stop)`, every settable value lies in its declared range
+/// and the derivatives and model data are finite. Returns the decoded state for the
+/// engine's own checks.
+fn check_decoded(
+    desc: &Desc,
+    bytes: &[u8],
+    (mode, time, start, stop): (Mode, f64, f64, Option<f64>),
+) -> Result<Decoded, String> {
+    let d =
+        Decoded::parse(bytes, desc.vars.len()).ok_or("the instance's own state does not parse")?;
+    if Mode::from_code(d.mode()) != Some(mode)
+        || d.time().to_bits() != time.to_bits()
+        || d.start().to_bits() != start.to_bits()
+        || d.stop().map(f64::to_bits) != stop.map(f64::to_bits)
+    {
+        return Err(format!(
+            "state (mode {}, t {}, start {}, stop {:?}) differs from the shadow {mode:?} t \
+             {time} start {start} stop {stop:?}",
+            d.mode(),
+            d.time(),
+            d.start(),
+            d.stop()
+        ));
+    }
+    for (vr, v) in d.values().iter().enumerate() {
+        if desc.settable(vr) && !desc.in_range(vr, *v) {
+            return Err(format!(
+                "`{}` = {v} is outside its declared range",
+                desc.vars[vr].name
+            ));
+        }
+    }
+    if !d
+        .derivatives()
+        .iter()
+        .chain(d.model())
+        .all(|x| x.is_finite())
+    {
+        return Err("the instance's state is not finite".into());
+    }
+    Ok(d)
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Mode {
     Instantiated,
@@ -777,103 +983,6 @@ impl<'a> Fuzzer<'a> {
 
     // ---- argument generators -----------------------------------------------------------------
 
-    fn real(&mut self) -> f64 {
-        match self.rng.below(6) {
-            0 | 1 => *self.rng.pick(&SPECIAL),
-            2 => f64::from_bits(self.rng.u64()),
-            3 => (self.rng.unit() - 0.5) * 0.1,
-            4 => {
-                let m = self.rng.log_uniform(1e-12, 1e12);
-                if self.rng.chance(0.5) {
-                    m
-                } else {
-                    -m
-                }
-            }
-            _ => self.rng.unit() * 1e4,
-        }
-    }
-
-    /// A value for variable `vr`: mostly inside its declared range, sometimes at or just
-    /// beyond an end, sometimes anything.
-    fn value_for(&mut self, model: usize, vr: usize) -> f64 {
-        let Some(v) = self.descs[model].vars.get(vr) else {
-            return self.real();
-        };
-        let (lo, hi, start) = (v.min, v.max, v.start);
-        if !lo.is_finite() {
-            return self.real();
-        }
-        if let Some(a) = &v.allowed {
-            if self.rng.chance(0.7) {
-                let a = a.clone();
-                return *self.rng.pick(&a);
-            }
-        }
-        match self.rng.below(10) {
-            0 => lo,
-            1 => hi,
-            2 => next_down(lo),
-            3 => next_up(hi),
-            4 | 5 => self.real(),
-            6 => {
-                if lo > 0.0 {
-                    self.rng.log_uniform(lo, hi)
-                } else {
-                    lo + (hi - lo) * self.rng.unit()
-                }
-            }
-            _ => {
-                // Near the start value (a sensible run), clamped into the range.
-                let s = if start == 0.0 { 0.01 } else { start };
-                (s * (0.5 + self.rng.unit()) * if self.rng.chance(0.1) { -1.0 } else { 1.0 })
-                    .clamp(lo, hi)
-            }
-        }
-    }
-
-    fn vrs(&mut self, model: usize, only_settable: bool) -> Vec<Vr> {
-        let n_vars = self.descs[model].vars.len();
-        let n = match self.rng.below(8) {
-            0 => 0,
-            1..=4 => 1,
-            5 | 6 => 1 + self.rng.below(4),
-            _ => 1 + self.rng.below(2 * n_vars),
-        };
-        (0..n)
-            .map(|_| {
-                if self.rng.chance(0.04) {
-                    *self
-                        .rng
-                        .pick(&[n_vars as u32, 99, 1000, u32::MAX, u32::MAX - 1])
-                } else if only_settable {
-                    let settable: Vec<usize> = (0..n_vars)
-                        .filter(|&i| self.descs[model].settable(i))
-                        .collect();
-                    if self.rng.chance(0.9) {
-                        *self.rng.pick(&settable) as Vr
-                    } else {
-                        self.rng.below(n_vars) as Vr
-                    }
-                } else {
-                    self.rng.below(n_vars) as Vr
-                }
-            })
-            .collect()
-    }
-
-    /// (pointer, length) for an array argument: the array, NULL, or an implausible length
-    /// (only lengths the FMU refuses before reading are ever larger than the array).
-    fn array_arg<T>(&mut self, v: &[T]) -> (*const T, usize, bool) {
-        match self.rng.below(40) {
-            0 => (std::ptr::null(), v.len(), v.is_empty()),
-            1 => (v.as_ptr(), usize::MAX, false),
-            2 => (v.as_ptr(), (1 << 24) + 1, false),
-            3 if !v.is_empty() => (std::ptr::null(), 0, true),
-            _ => (v.as_ptr(), v.len(), true),
-        }
-    }
-
     /// (pointer, valid) for a second array of a call whose length is `n`: the array, or NULL
     /// (valid only when `n` is 0).
     fn second_arg<T>(&mut self, v: &[T], n: usize) -> (*const T, bool) {
@@ -998,45 +1107,16 @@ impl<'a> Fuzzer<'a> {
         before: &[(usize, Vec<u8>)],
     ) -> Result<Option<Vec<u8>>, String> {
         self.stats.count(f, status);
-        if !expect.allows(status) {
-            return Err(self.fail(
-                f,
-                match expect {
-                    Expect::Error(why) => {
-                        format!("returned {status} where fmi2Error is required: {why}")
-                    }
-                    _ => format!("returned {status}, expected {expect:?}"),
-                },
-            ));
-        }
-        let mut target_after = None;
-        for (i, b) in before {
-            let after = self.snapshot(*i)?;
-            let may_change = Some(*i) == target && status == OK && mutating;
-            if !may_change && after != *b {
-                return Err(self.fail(
-                    f,
-                    format!(
-                        "instance {} changed although the call {} ({} → {} bytes)",
-                        i,
-                        if Some(*i) == target {
-                            if status == OK {
-                                "only reads"
-                            } else {
-                                "was refused"
-                            }
-                        } else {
-                            "was not on it"
-                        },
-                        b.len(),
-                        after.len()
-                    ),
-                ));
-            }
-            if Some(*i) == target {
-                target_after = Some(after);
-            }
-        }
+        let call = Called {
+            status: status.to_string(),
+            allowed: expect.allows(status),
+            ok: status == OK,
+            error: "fmi2Error",
+        };
+        let target_after = judge(&call, expect, target, mutating, before, |i| {
+            self.snapshot(i)
+        })
+        .map_err(|e| e.map_or_else(|snapshot| snapshot, |violation| self.fail(f, violation)))?;
         if let (Some(t), Some(after)) = (target, &target_after) {
             self.check_state(f, t, after)?;
         }
@@ -1045,42 +1125,13 @@ impl<'a> Fuzzer<'a> {
 
     /// The instance's serialized state agrees with its shadow and the declared ranges.
     fn check_state(&mut self, f: usize, i: usize, bytes: &[u8]) -> Res {
-        let desc = &self.descs[self.insts[i].model];
-        let d = Decoded::parse(bytes, desc.vars.len())
-            .ok_or_else(|| self.fail(f, "the instance's own state does not parse"))?;
         let s = &self.insts[i];
-        if Mode::from_code(d.mode()) != Some(s.mode)
-            || d.time().to_bits() != s.time.to_bits()
-            || d.start().to_bits() != s.start.to_bits()
-            || d.stop().map(f64::to_bits) != s.stop.map(f64::to_bits)
-        {
-            return Err(self.fail(
-                f,
-                format!(
-                    "state (mode {}, t {}, start {}, stop {:?}) differs from the shadow {:?} t {} start {} stop {:?}",
-                    d.mode(), d.time(), d.start(), d.stop(), s.mode, s.time, s.start, s.stop
-                ),
-            ));
-        }
-        for (vr, v) in d.values().iter().enumerate() {
-            if desc.settable(vr) && !desc.in_range(vr, *v) {
-                return Err(self.fail(
-                    f,
-                    format!(
-                        "`{}` = {v} is outside its declared range",
-                        desc.vars[vr].name
-                    ),
-                ));
-            }
-        }
-        if !d
-            .derivatives()
-            .iter()
-            .chain(d.model())
-            .all(|x| x.is_finite())
-        {
-            return Err(self.fail(f, "the instance's state is not finite"));
-        }
+        let d = check_decoded(
+            &self.descs[s.model],
+            bytes,
+            (s.mode, s.time, s.start, s.stop),
+        )
+        .map_err(|e| self.fail(f, e))?;
         if (s.mode == Mode::Instantiated) != d.model().is_empty() {
             return Err(self.fail(f, "model data present exactly when not instantiated"));
         }
@@ -1498,7 +1549,7 @@ impl<'a> Fuzzer<'a> {
         if null_entry {
             ptrs[0] = std::ptr::null();
         }
-        let (p, n, array_ok) = self.array_arg(&ptrs);
+        let (p, n, array_ok) = self.rng.array_arg(&ptrs);
         let mut on = self.rng.below(3) as c_int;
         if self.trace {
             // Tracing keeps every message on (the same calls otherwise: the draw is made).
@@ -1530,15 +1581,15 @@ impl<'a> Fuzzer<'a> {
         let start = if sensible {
             *self.rng.pick(&[0.0, 0.0, 1.0, -5.0, 1e6])
         } else {
-            self.real()
+            self.rng.real()
         };
         let stop_defined = self.rng.chance(0.4) as c_int;
         let stop = if sensible {
             start + self.rng.log_uniform(1e-3, 1e3)
         } else {
-            self.real()
+            self.rng.real()
         };
-        let tol = self.real();
+        let tol = self.rng.real();
         let time_ok = |t: f64| Quantity::Time.contains(t);
         let expect = match target {
             None => Expect::Error("not a live instance"),
@@ -1652,9 +1703,9 @@ impl<'a> Fuzzer<'a> {
         let f = fn_index("fmi2GetReal");
         let (c, target) = self.component();
         let model = target.map_or(self.rng.below(N_MODELS), |i| self.insts[i].model);
-        let vrs = self.vrs(model, false);
+        let vrs = self.rng.vrs(&self.descs[model], false, &VRS_ODD, 0.04);
         let mut out = vec![f64::NAN; vrs.len()];
-        let (p, n, ok1) = self.array_arg(&vrs);
+        let (p, n, ok1) = self.rng.array_arg(&vrs);
         let (q, ok2) = self.second_arg(&out, n);
         let n_vars = self.descs[model].vars.len();
         let expect = match target {
@@ -1707,12 +1758,12 @@ impl<'a> Fuzzer<'a> {
         let f = fn_index("fmi2SetReal");
         let (c, target) = self.component();
         let model = target.map_or(self.rng.below(N_MODELS), |i| self.insts[i].model);
-        let vrs = self.vrs(model, true);
+        let vrs = self.rng.vrs(&self.descs[model], true, &VRS_ODD, 0.04);
         let vals: Vec<f64> = vrs
             .iter()
-            .map(|&vr| self.value_for(model, vr as usize))
+            .map(|&vr| self.rng.value_for(&self.descs[model], vr as usize))
             .collect();
-        let (p, n, ok1) = self.array_arg(&vrs);
+        let (p, n, ok1) = self.rng.array_arg(&vrs);
         let (q, ok2) = self.second_arg(&vals, n);
         let desc = &self.descs[model];
         let mode = target.map(|i| self.insts[i].mode);
@@ -1780,9 +1831,9 @@ impl<'a> Fuzzer<'a> {
         let f = fn_index(name);
         let (c, target) = self.component();
         let model = target.map_or(0, |i| self.insts[i].model);
-        let vrs = self.vrs(model, false);
+        let vrs = self.rng.vrs(&self.descs[model], false, &VRS_ODD, 0.04);
         let mut buf = vec![0u64; vrs.len()];
-        let (p, n, ok1) = self.array_arg(&vrs);
+        let (p, n, ok1) = self.rng.array_arg(&vrs);
         let (q, ok2) = self.second_arg(&buf, n);
         let q = if q.is_null() {
             std::ptr::null_mut()
@@ -2268,7 +2319,8 @@ impl<'a> Fuzzer<'a> {
     fn not_provided(&mut self, name: &str) -> Res {
         let f = fn_index(name);
         let (c, target) = self.component();
-        let vrs = self.vrs(target.map_or(0, |i| self.insts[i].model), false);
+        let model = target.map_or(0, |i| self.insts[i].model);
+        let vrs = self.rng.vrs(&self.descs[model], false, &VRS_ODD, 0.04);
         let mut out = vec![0.0f64; vrs.len()];
         let ones = vec![1 as c_int; vrs.len()];
         let expect = match target {
@@ -2385,7 +2437,7 @@ impl<'a> Fuzzer<'a> {
         let (c, target) = self.component();
         let time = target.map_or(0.0, |i| self.insts[i].time);
         let t = match self.rng.below(6) {
-            0 => self.real(),
+            0 => self.rng.real(),
             1 => *self
                 .rng
                 .pick(&[1e9, -1e9, next_up(1e9), next_down(-1e9), -1.0]),
@@ -2427,11 +2479,11 @@ impl<'a> Fuzzer<'a> {
                 if self.rng.chance(0.8) {
                     (self.rng.unit() - 0.5) * 0.02
                 } else {
-                    self.real()
+                    self.rng.real()
                 }
             })
             .collect();
-        let (p, len, ok) = self.array_arg(&x);
+        let (p, len, ok) = self.rng.array_arg(&x);
         let mut expect = self.me_expect(target, &[Mode::Continuous]);
         if matches!(expect, Expect::Ok) {
             expect = if !ok {
@@ -2480,7 +2532,7 @@ impl<'a> Fuzzer<'a> {
             nx
         };
         let mut buf = vec![f64::NAN; n];
-        let (p, len, ok) = self.array_arg(&buf);
+        let (p, len, ok) = self.rng.array_arg(&buf);
         let modes: &[Mode] = match name {
             "fmi2GetDerivatives" => &[Mode::Event, Mode::Continuous, Mode::Terminated],
             "fmi2GetNominalsOfContinuousStates" => &[
@@ -2571,13 +2623,13 @@ impl<'a> Fuzzer<'a> {
                 if self.rng.chance(0.9) {
                     self.rng.unit() - 0.5
                 } else {
-                    self.real()
+                    self.rng.real()
                 }
             })
             .collect();
         let mut out = vec![f64::NAN; unknown.len()];
-        let (pu, nu, ok1) = self.array_arg(&unknown);
-        let (pk, nk, ok2) = self.array_arg(&known);
+        let (pu, nu, ok1) = self.rng.array_arg(&unknown);
+        let (pk, nk, ok2) = self.rng.array_arg(&known);
         let (ps, ok3) = self.second_arg(&seeds, nk);
         let (po, ok4) = self.second_arg(&out, nu);
         let po = if po.is_null() {
@@ -2647,7 +2699,7 @@ impl<'a> Fuzzer<'a> {
         let f = fn_index("fmi2SetRealInputDerivatives");
         let (c, target) = self.component();
         let model = target.map_or(self.rng.below(N_MODELS), |i| self.insts[i].model);
-        let vrs = self.vrs(model, true);
+        let vrs = self.rng.vrs(&self.descs[model], true, &VRS_ODD, 0.04);
         let orders: Vec<c_int> = vrs
             .iter()
             .map(|_| {
@@ -2664,11 +2716,11 @@ impl<'a> Fuzzer<'a> {
                 if self.rng.chance(0.7) {
                     (self.rng.unit() - 0.5) * 0.2
                 } else {
-                    self.real()
+                    self.rng.real()
                 }
             })
             .collect();
-        let (p, n, ok1) = self.array_arg(&vrs);
+        let (p, n, ok1) = self.rng.array_arg(&vrs);
         let (o, ok2) = self.second_arg(&orders, n);
         let (q, ok3) = self.second_arg(&vals, n);
         let desc = &self.descs[model];
@@ -2730,7 +2782,7 @@ impl<'a> Fuzzer<'a> {
         let time = target.map_or(0.0, |i| self.insts[i].time);
         let tol = 1e-9 * time.abs().max(1.0);
         let t = match self.rng.below(12) {
-            0 => self.real(),
+            0 => self.rng.real(),
             1 => time + tol * 0.5 * (self.rng.unit() - 0.5),
             2 => {
                 time + tol * (3.0 + self.rng.unit()) * if self.rng.chance(0.5) { 1.0 } else { -1.0 }
@@ -2738,7 +2790,7 @@ impl<'a> Fuzzer<'a> {
             _ => time,
         };
         let h = match self.rng.below(12) {
-            0 => self.real(),
+            0 => self.rng.real(),
             1 => *self.rng.pick(&[
                 1e-7,
                 10.0,
