@@ -383,6 +383,23 @@ fn drive(engine: Engine) {
 #[test]
 #[ignore = "run in a child process by fmi3_call_sequences_never_crash_hang_or_lie"]
 fn fuzz3_child() {
+    if std::env::var("FMU_FUZZ_CHILD_SEEDS").is_err() {
+        return;
+    }
+    let api = fuzzer::fmi3::Api3::load(&common::library_path());
+    run_child_seeds(|seed, calls, trace| {
+        let mut f = fuzzer::fmi3::Fuzzer3::new(&api, seed, trace);
+        let result = f.run(calls);
+        (result, f.stats.calls, f.stats.encode())
+    });
+}
+
+/// A child's loop over the seeds of `FMU_FUZZ_CHILD_SEEDS` (nothing without it), both
+/// engines: `run(seed, calls, trace)` gives (result, calls made, encoded statistics), and the
+/// `FUZZ-SEED-…` lines the parent reads are printed.
+fn run_child_seeds<S: std::fmt::Display>(
+    mut run: impl FnMut(u64, u64, bool) -> (Result<(), String>, u64, S),
+) {
     let Ok(seeds) = std::env::var("FMU_FUZZ_CHILD_SEEDS") else {
         return;
     };
@@ -392,7 +409,6 @@ fn fuzz3_child() {
         "FMU_FUZZ_TIMEOUT_MS",
         10_000,
     )));
-    let api = fuzzer::fmi3::Api3::load(&common::library_path());
     let mut stdout = std::io::stdout();
     for seed in seeds
         .split(',')
@@ -400,16 +416,14 @@ fn fuzz3_child() {
     {
         writeln!(stdout, "FUZZ-SEED-START {seed}").unwrap();
         stdout.flush().unwrap();
-        let mut f = fuzzer::fmi3::Fuzzer3::new(&api, seed, trace);
-        let result = f.run(calls);
+        let (result, done, stats) = run(seed, calls, trace);
         if let Err(e) = &result {
             writeln!(stdout, "FUZZ-VIOLATION {}", e.replace('\n', " ⏎ ")).unwrap();
         }
         writeln!(
             stdout,
-            "FUZZ-SEED-DONE {seed} {} {}",
-            if result.is_ok() { calls } else { f.stats.calls },
-            f.stats.encode()
+            "FUZZ-SEED-DONE {seed} {} {stats}",
+            if result.is_ok() { calls } else { done }
         )
         .unwrap();
         stdout.flush().unwrap();
@@ -420,37 +434,15 @@ fn fuzz3_child() {
 #[test]
 #[ignore = "run in a child process by call_sequences_never_crash_hang_or_lie"]
 fn fuzz_child() {
-    let Ok(seeds) = std::env::var("FMU_FUZZ_CHILD_SEEDS") else {
+    if std::env::var("FMU_FUZZ_CHILD_SEEDS").is_err() {
         return;
-    };
-    let calls = env_u64("FMU_FUZZ_CALLS", 12_000);
-    let trace = std::env::var_os("FMU_FUZZ_TRACE").is_some();
-    fuzzer::start_watchdog(Duration::from_millis(env_u64(
-        "FMU_FUZZ_TIMEOUT_MS",
-        10_000,
-    )));
+    }
     let api = fuzzer::Api::load(&common::library_path());
-    let mut stdout = std::io::stdout();
-    for seed in seeds
-        .split(',')
-        .filter_map(|s| s.trim().parse::<u64>().ok())
-    {
-        writeln!(stdout, "FUZZ-SEED-START {seed}").unwrap();
-        stdout.flush().unwrap();
+    run_child_seeds(|seed, calls, trace| {
         let mut f = fuzzer::Fuzzer::new(&api, seed, trace);
         let result = f.run(calls);
-        if let Err(e) = &result {
-            writeln!(stdout, "FUZZ-VIOLATION {}", e.replace('\n', " ⏎ ")).unwrap();
-        }
-        writeln!(
-            stdout,
-            "FUZZ-SEED-DONE {seed} {} {}",
-            if result.is_ok() { calls } else { f.stats.calls },
-            f.stats.encode()
-        )
-        .unwrap();
-        stdout.flush().unwrap();
-    }
+        (result, f.stats.calls, f.stats.encode())
+    });
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -26,25 +26,8 @@ use fmi_types::fmi3::{Fmi3Status, Fmi3ValueReference};
 use suspension_fmu::fmi3::TIME_VR;
 
 macro_rules! api3 {
-    ($($name:ident : $ty:ty),* $(,)?) => {
-        /// Every exported FMI 3.0 function.
-        pub struct Api3 {
-            _lib: libloading::Library,
-            $(pub $name: $ty,)*
-        }
-        /// The names of every FMI 3.0 function the fuzzer drives.
-        pub const FUNCTIONS3: &[&str] = &[$(stringify!($name)),*];
-        impl Api3 {
-            pub fn load(path: &std::path::Path) -> Self {
-                // SAFETY: loading the FMU's library runs no initialisers; the symbol types are
-                // the FMI 3.0 signatures of `fmi-types`.
-                unsafe {
-                    let lib = libloading::Library::new(path).expect("dlopen");
-                    $(let $name: $ty = *lib.get::<$ty>(concat!(stringify!($name), "\0").as_bytes()).expect(stringify!($name));)*
-                    Self { _lib: lib, $($name,)* }
-                }
-            }
-        }
+    ($($t:tt)*) => {
+        library_api!(Api3, FUNCTIONS3, "FMI 3.0"; $($t)*);
     };
 }
 

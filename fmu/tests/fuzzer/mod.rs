@@ -44,20 +44,22 @@ pub const ERROR: St = Fmi2Status::Error;
 /// Exit code of a child whose watchdog saw a call that did not return.
 pub const HANG_EXIT: i32 = 86;
 
-macro_rules! api {
-    ($($name:ident : $ty:ty),* $(,)?) => {
-        /// Every exported function (statuses are transparent `int`s: an out-of-range status
-        /// must be seen, not be undefined behaviour of a Rust enum).
-        pub struct Api {
+/// A struct `$api` of the library's functions `$name: $ty` loaded with libloading, and
+/// `$names`, their names (both engines; statuses are transparent `int`s: an out-of-range
+/// status must be seen, not be undefined behaviour of a Rust enum).
+macro_rules! library_api {
+    ($api:ident, $names:ident, $what:literal; $($name:ident : $ty:ty),* $(,)?) => {
+        #[doc = concat!("Every exported ", $what, " function.")]
+        pub struct $api {
             _lib: libloading::Library,
             $(pub $name: $ty,)*
         }
-        /// The names of every function the fuzzer drives.
-        pub const FUNCTIONS: &[&str] = &[$(stringify!($name)),*];
-        impl Api {
+        #[doc = concat!("The names of every ", $what, " function the fuzzer drives.")]
+        pub const $names: &[&str] = &[$(stringify!($name)),*];
+        impl $api {
             pub fn load(path: &std::path::Path) -> Self {
                 // SAFETY: loading the FMU's library runs its initialisers (none); the symbol
-                // types are the FMI 2.0 signatures.
+                // types are the signatures of `fmi-types`.
                 unsafe {
                     let lib = libloading::Library::new(path).expect("dlopen");
                     $(let $name: $ty = *lib.get::<$ty>(concat!(stringify!($name), "\0").as_bytes()).expect(stringify!($name));)*
@@ -65,6 +67,14 @@ macro_rules! api {
                 }
             }
         }
+    };
+}
+
+pub(crate) use library_api;
+
+macro_rules! api {
+    ($($t:tt)*) => {
+        library_api!(Api, FUNCTIONS, "FMI 2.0"; $($t)*);
     };
 }
 
