@@ -271,6 +271,12 @@ fn exported_functions(src: &str) -> Vec<String> {
                 // A macro's template (`fn $get(`): its names are in the invocation.
                 Some(r) if r.starts_with('$') => Vec::new(),
                 Some(r) => vec![r.split('(').next().unwrap_or_default().to_string()],
+                // An invocation line of `no_variables!`: `fmi3GetX, GET, "what": (…`.
+                None if l.starts_with("fmi3")
+                    && (l.contains(", GET, ") || l.contains(", SET, ")) =>
+                {
+                    vec![l.split(',').next().unwrap_or_default().to_string()]
+                }
                 // An invocation line of the typed getters and setters: `fmi3GetX, fmi3SetX: T;`
                 None if l.starts_with("fmi3") && l.ends_with(';') && l.contains(": ") => l
                     .split(':')
@@ -377,6 +383,23 @@ fn drive(engine: Engine) {
 #[test]
 #[ignore = "run in a child process by fmi3_call_sequences_never_crash_hang_or_lie"]
 fn fuzz3_child() {
+    if std::env::var("FMU_FUZZ_CHILD_SEEDS").is_err() {
+        return;
+    }
+    let api = fuzzer::fmi3::Api3::load(&common::library_path());
+    run_child_seeds(|seed, calls, trace| {
+        let mut f = fuzzer::fmi3::Fuzzer3::new(&api, seed, trace);
+        let result = f.run(calls);
+        (result, f.stats.calls, f.stats.encode())
+    });
+}
+
+/// A child's loop over the seeds of `FMU_FUZZ_CHILD_SEEDS` (nothing without it), both
+/// engines: `run(seed, calls, trace)` gives (result, calls made, encoded statistics), and the
+/// `FUZZ-SEED-…` lines the parent reads are printed.
+fn run_child_seeds<S: std::fmt::Display>(
+    mut run: impl FnMut(u64, u64, bool) -> (Result<(), String>, u64, S),
+) {
     let Ok(seeds) = std::env::var("FMU_FUZZ_CHILD_SEEDS") else {
         return;
     };
@@ -386,7 +409,6 @@ fn fuzz3_child() {
         "FMU_FUZZ_TIMEOUT_MS",
         10_000,
     )));
-    let api = fuzzer::fmi3::Api3::load(&common::library_path());
     let mut stdout = std::io::stdout();
     for seed in seeds
         .split(',')
@@ -394,16 +416,14 @@ fn fuzz3_child() {
     {
         writeln!(stdout, "FUZZ-SEED-START {seed}").unwrap();
         stdout.flush().unwrap();
-        let mut f = fuzzer::fmi3::Fuzzer3::new(&api, seed, trace);
-        let result = f.run(calls);
+        let (result, done, stats) = run(seed, calls, trace);
         if let Err(e) = &result {
             writeln!(stdout, "FUZZ-VIOLATION {}", e.replace('\n', " ⏎ ")).unwrap();
         }
         writeln!(
             stdout,
-            "FUZZ-SEED-DONE {seed} {} {}",
-            if result.is_ok() { calls } else { f.stats.calls },
-            f.stats.encode()
+            "FUZZ-SEED-DONE {seed} {} {stats}",
+            if result.is_ok() { calls } else { done }
         )
         .unwrap();
         stdout.flush().unwrap();
@@ -414,37 +434,15 @@ fn fuzz3_child() {
 #[test]
 #[ignore = "run in a child process by call_sequences_never_crash_hang_or_lie"]
 fn fuzz_child() {
-    let Ok(seeds) = std::env::var("FMU_FUZZ_CHILD_SEEDS") else {
+    if std::env::var("FMU_FUZZ_CHILD_SEEDS").is_err() {
         return;
-    };
-    let calls = env_u64("FMU_FUZZ_CALLS", 12_000);
-    let trace = std::env::var_os("FMU_FUZZ_TRACE").is_some();
-    fuzzer::start_watchdog(Duration::from_millis(env_u64(
-        "FMU_FUZZ_TIMEOUT_MS",
-        10_000,
-    )));
+    }
     let api = fuzzer::Api::load(&common::library_path());
-    let mut stdout = std::io::stdout();
-    for seed in seeds
-        .split(',')
-        .filter_map(|s| s.trim().parse::<u64>().ok())
-    {
-        writeln!(stdout, "FUZZ-SEED-START {seed}").unwrap();
-        stdout.flush().unwrap();
+    run_child_seeds(|seed, calls, trace| {
         let mut f = fuzzer::Fuzzer::new(&api, seed, trace);
         let result = f.run(calls);
-        if let Err(e) = &result {
-            writeln!(stdout, "FUZZ-VIOLATION {}", e.replace('\n', " ⏎ ")).unwrap();
-        }
-        writeln!(
-            stdout,
-            "FUZZ-SEED-DONE {seed} {} {}",
-            if result.is_ok() { calls } else { f.stats.calls },
-            f.stats.encode()
-        )
-        .unwrap();
-        stdout.flush().unwrap();
-    }
+        (result, f.stats.calls, f.stats.encode())
+    });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -552,17 +550,27 @@ fn memory_child() {
     let Ok(cycles) = std::env::var("FMU_FUZZ_MEMORY_CYCLES") else {
         return;
     };
-    let cycles: u64 = cycles.parse().unwrap();
     let api = fuzzer::Api::load(&common::library_path());
     let sink = fuzzer::Sink::default();
+    measure_memory(
+        &cycles,
+        |k| memory_cycle(&api, k, &sink),
+        || sink.messages.load(std::sync::atomic::Ordering::Relaxed),
+    );
+}
+
+/// The memory child's measurement (both versions): `cycles` cycles after 2,000 warm-up
+/// ones, printing the `FUZZ-MEMORY` line [`check_memory`] reads.
+fn measure_memory(cycles: &str, mut cycle: impl FnMut(u64), messages: impl Fn() -> u64) {
+    let cycles: u64 = cycles.parse().unwrap();
     let warm = 2_000;
     for k in 0..warm {
-        memory_cycle(&api, k, &sink);
+        cycle(k);
     }
     let (heap0, rss0) = (fuzzer::heap_in_use(), fuzzer::rss());
     let t = Instant::now();
     for k in warm..warm + cycles {
-        memory_cycle(&api, k, &sink);
+        cycle(k);
     }
     let (heap1, rss1) = (fuzzer::heap_in_use(), fuzzer::rss());
     println!(
@@ -570,7 +578,7 @@ fn memory_child() {
         heap0.map_or(-1, |h| h as i64),
         heap1.map_or(-1, |h| h as i64),
         t.elapsed().as_secs_f64(),
-        sink.messages.load(std::sync::atomic::Ordering::Relaxed)
+        messages()
     );
 }
 
@@ -735,25 +743,12 @@ fn memory3_child() {
     let Ok(cycles) = std::env::var("FMU_FUZZ_MEMORY_CYCLES") else {
         return;
     };
-    let cycles: u64 = cycles.parse().unwrap();
     let api = fuzzer::fmi3::Api3::load(&common::library_path());
     let sink = fuzzer::fmi3::Sink3::default();
-    let warm = 2_000;
-    for k in 0..warm {
-        memory3_cycle(&api, k, &sink);
-    }
-    let (heap0, rss0) = (fuzzer::heap_in_use(), fuzzer::rss());
-    let t = Instant::now();
-    for k in warm..warm + cycles {
-        memory3_cycle(&api, k, &sink);
-    }
-    let (heap1, rss1) = (fuzzer::heap_in_use(), fuzzer::rss());
-    println!(
-        "FUZZ-MEMORY {cycles} {} {} {rss0} {rss1} {:.3} {}",
-        heap0.map_or(-1, |h| h as i64),
-        heap1.map_or(-1, |h| h as i64),
-        t.elapsed().as_secs_f64(),
-        sink.messages.load(std::sync::atomic::Ordering::Relaxed)
+    measure_memory(
+        &cycles,
+        |k| memory3_cycle(&api, k, &sink),
+        || sink.messages.load(std::sync::atomic::Ordering::Relaxed),
     );
 }
 

@@ -16,8 +16,8 @@
 //! stated number of elements or is NULL when that number is 0, a string is NUL-terminated,
 //! an output pointer may be written, the logger is callable as declared, an `fmi3Boolean` is
 //! a C `bool`): those are the preconditions of every `unsafe extern "C"` function here, and
-//! the only thing the SAFETY comments rely on. The models' variables are scalars, so `nValues`
-//! must equal the number of value references.
+//! the only thing the SAFETY comments rely on. `nValues` must equal the sum of the variables'
+//! sizes (an array counts its elements, [`super::scalar_vrs`]).
 
 #![allow(non_snake_case)]
 #![deny(unsafe_op_in_unsafe_fn)]
@@ -374,15 +374,15 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     n_values: usize,
 ) -> Fmi3Status {
     call3(c, "fmi3GetFloat64", mask::GET, |inst| {
-        scalars(n_vr, n_values)?;
         // SAFETY: arrays of the stated lengths by the caller's contract.
         let vrs = unsafe { slice(vr, n_vr) }?;
+        let vrs = super::scalar_vrs(inst.info(), vrs, n_values)?;
         // SAFETY: as above, writable.
         let out = unsafe { slice_mut(values, n_values) }?;
         if !vrs.contains(&super::TIME_VR) {
-            return inst.get_real(vrs, out);
+            return inst.get_real(&vrs, out);
         }
-        for (o, &vr) in out.iter_mut().zip(vrs) {
+        for (o, &vr) in out.iter_mut().zip(vrs.iter()) {
             if vr == super::TIME_VR {
                 *o = inst.time();
             } else {
@@ -408,15 +408,15 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     n_values: usize,
 ) -> Fmi3Status {
     call3(c, "fmi3SetFloat64", mask::SET, |inst| {
-        scalars(n_vr, n_values)?;
         // SAFETY: arrays of the stated lengths by the caller's contract.
         let (vrs, vals) = unsafe { (slice(vr, n_vr)?, slice(values, n_values)?) };
+        let vrs = super::scalar_vrs(inst.info(), vrs, n_values)?;
         if vrs.contains(&super::TIME_VR) {
             return Err(
                 "`time` is the independent variable: it cannot be set; nothing was set".into(),
             );
         }
-        inst.set_real(vrs, vals)
+        inst.set_real(&vrs, vals)
     })
 }
 
@@ -450,45 +450,49 @@ unsafe fn no_variables<T>(
     })
 }
 
+/// The getters and setters of the types the models have no variable of, each a
+/// [`no_variables`] call: `name, mask, what: (parameters after vr and nvr) => (the value
+/// array, an array checked beside it, its length)`.
 macro_rules! no_variables {
-    ($($get:ident, $set:ident: $t:ty;)*) => {$(
-        #[doc = concat!("`", stringify!($get), "`: the models have no variable of this type.")]
+    ($($name:ident, $mask:ident, $what:literal:
+        ($c:ident, $vr:ident, $n_vr:ident $(, $arg:ident: $ty:ty)*)
+        => ($values:expr, $also:expr, $n_values:expr);)*) => {$(
+        #[doc = concat!("`", stringify!($name), "`: the models have no ", $what, ".")]
         ///
         /// # Safety
         ///
         /// `vr` is NULL or `n_vr` value references.
         #[no_mangle]
-        pub unsafe extern "C" fn $get(
-            c: Fmi3Instance,
-            vr: *const Fmi3ValueReference,
-            n_vr: usize,
-            values: *mut $t,
-            n_values: usize,
+        pub unsafe extern "C" fn $name(
+            $c: Fmi3Instance,
+            $vr: *const Fmi3ValueReference,
+            $n_vr: usize,
+            $($arg: $ty,)*
         ) -> Fmi3Status {
+            if let Err(e) = check_array($also, $n_values) {
+                return call3($c, stringify!($name), mask::$mask, |_| Err(e));
+            }
             // SAFETY: forwarded contract.
-            unsafe { no_variables(c, stringify!($get), mask::GET, vr, n_vr, values, n_values) }
-        }
-
-        #[doc = concat!("`", stringify!($set), "`: the models have no variable of this type.")]
-        ///
-        /// # Safety
-        ///
-        /// `vr` is NULL or `n_vr` value references.
-        #[no_mangle]
-        pub unsafe extern "C" fn $set(
-            c: Fmi3Instance,
-            vr: *const Fmi3ValueReference,
-            n_vr: usize,
-            values: *const $t,
-            n_values: usize,
-        ) -> Fmi3Status {
-            // SAFETY: forwarded contract.
-            unsafe { no_variables(c, stringify!($set), mask::SET, vr, n_vr, values, n_values) }
+            unsafe {
+                no_variables($c, stringify!($name), mask::$mask, $vr, $n_vr, $values, $n_values)
+            }
         }
     )*};
 }
 
-no_variables! {
+/// [`no_variables!`] for the types with a value array of `nValues` elements.
+macro_rules! no_scalar_variables {
+    ($($get:ident, $set:ident: $t:ty;)*) => {
+        no_variables! {$(
+            $get, GET, "variable of this type":
+                (c, vr, n_vr, values: *mut $t, n_values: usize) => (values, values, n_values);
+            $set, SET, "variable of this type":
+                (c, vr, n_vr, values: *const $t, n_values: usize) => (values, values, n_values);
+        )*}
+    };
+}
+
+no_scalar_variables! {
     fmi3GetFloat32, fmi3SetFloat32: Fmi3Float32;
     fmi3GetInt8, fmi3SetInt8: Fmi3Int8;
     fmi3GetUInt8, fmi3SetUInt8: Fmi3UInt8;
@@ -502,78 +506,16 @@ no_variables! {
     fmi3GetString, fmi3SetString: Fmi3String;
 }
 
-/// `fmi3GetBinary`: the models have no Binary variable.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBinary(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    value_sizes: *mut usize,
-    values: *mut Fmi3Binary,
-    n_values: usize,
-) -> Fmi3Status {
-    if let Err(e) = check_array(value_sizes, n_values) {
-        return call3(c, "fmi3GetBinary", mask::GET, |_| Err(e));
-    }
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3GetBinary", mask::GET, vr, n_vr, values, n_values) }
-}
-
-/// `fmi3SetBinary`: the models have no Binary variable.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBinary(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    value_sizes: *const usize,
-    values: *const Fmi3Binary,
-    n_values: usize,
-) -> Fmi3Status {
-    if let Err(e) = check_array(value_sizes, n_values) {
-        return call3(c, "fmi3SetBinary", mask::SET, |_| Err(e));
-    }
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3SetBinary", mask::SET, vr, n_vr, values, n_values) }
-}
-
-/// `fmi3GetClock`: the models have no clocks.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetClock(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    values: *mut Fmi3Clock,
-) -> Fmi3Status {
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3GetClock", mask::GET, vr, n_vr, values, n_vr) }
-}
-
-/// `fmi3SetClock`: the models have no clocks.
-///
-/// # Safety
-///
-/// `vr` is NULL or `n_vr` value references.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetClock(
-    c: Fmi3Instance,
-    vr: *const Fmi3ValueReference,
-    n_vr: usize,
-    values: *const Fmi3Clock,
-) -> Fmi3Status {
-    // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi3SetClock", mask::SET, vr, n_vr, values, n_vr) }
+no_variables! {
+    fmi3GetBinary, GET, "Binary variable":
+        (c, vr, n_vr, value_sizes: *mut usize, values: *mut Fmi3Binary, n_values: usize)
+        => (values, value_sizes, n_values);
+    fmi3SetBinary, SET, "Binary variable":
+        (c, vr, n_vr, value_sizes: *const usize, values: *const Fmi3Binary, n_values: usize)
+        => (values, value_sizes, n_values);
+    // A clock's value array has one element per value reference.
+    fmi3GetClock, GET, "clocks": (c, vr, n_vr, values: *mut Fmi3Clock) => (values, values, n_vr);
+    fmi3SetClock, SET, "clocks": (c, vr, n_vr, values: *const Fmi3Clock) => (values, values, n_vr);
 }
 
 /// `fmi3GetNumberOfVariableDependencies`: not provided (`providesPerElementDependencies =
@@ -710,32 +652,51 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     })
 }
 
-/// The arrays of a directional or adjoint derivative: (unknowns, knowns, seed, sensitivity).
+/// A directional (`adjoint` false: `sensitivity = J·seed`, `nSeed = nKnowns`,
+/// `nSensitivity = nUnknowns`) or adjoint derivative (`Jᵀ·seed`, the lengths swapped); the
+/// unknowns and knowns are scalars.
 ///
 /// # Safety
 ///
 /// Each pointer is NULL or an array of its stated length (`sensitivity` writable, aliasing
 /// none of the others).
-#[allow(clippy::type_complexity, clippy::too_many_arguments)] // the C function's arrays
-unsafe fn derivative_arrays<'a>(
-    unknowns: *const Fmi3ValueReference,
-    n_unknowns: usize,
-    knowns: *const Fmi3ValueReference,
-    n_knowns: usize,
-    seed: *const Fmi3Float64,
-    n_seed: usize,
-    sensitivity: *mut Fmi3Float64,
-    n_sensitivity: usize,
-) -> Result<(&'a [u32], &'a [u32], &'a [f64], &'a mut [f64]), String> {
-    // SAFETY: arrays of the stated lengths by the caller's contract.
-    unsafe {
-        Ok((
-            slice(unknowns, n_unknowns)?,
-            slice(knowns, n_knowns)?,
-            slice(seed, n_seed)?,
-            slice_mut(sensitivity, n_sensitivity)?,
-        ))
-    }
+unsafe fn derivative(
+    c: Fmi3Instance,
+    function: &str,
+    adjoint: bool,
+    (unknowns, n_unknowns): (*const Fmi3ValueReference, usize),
+    (knowns, n_knowns): (*const Fmi3ValueReference, usize),
+    (seed, n_seed): (*const Fmi3Float64, usize),
+    (sensitivity, n_sensitivity): (*mut Fmi3Float64, usize),
+) -> Fmi3Status {
+    call3(c, function, mask::GET_DERIVATIVE, |inst| {
+        let (n_in, n_out) = if adjoint {
+            (n_unknowns, n_knowns)
+        } else {
+            (n_knowns, n_unknowns)
+        };
+        if n_seed != n_in || n_sensitivity != n_out {
+            return Err(format!(
+                "nSeed = {n_seed} and nSensitivity = {n_sensitivity} for {n_knowns} knowns and \
+                 {n_unknowns} unknowns (they are scalars: nSeed must be {n_in}, nSensitivity \
+                 {n_out})"
+            ));
+        }
+        // SAFETY: arrays of the stated lengths by the caller's contract.
+        let (u, k, s, out) = unsafe {
+            (
+                slice(unknowns, n_unknowns)?,
+                slice(knowns, n_knowns)?,
+                slice(seed, n_seed)?,
+                slice_mut(sensitivity, n_sensitivity)?,
+            )
+        };
+        if adjoint {
+            inst.get_adjoint_derivative(u, k, s, out)
+        } else {
+            inst.get_directional_derivative(u, k, s, out)
+        }
+    })
 }
 
 /// `fmi3GetDirectionalDerivative`: `sensitivity = J·seed`, exact from the model's linear
@@ -758,33 +719,18 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     sensitivity: *mut Fmi3Float64,
     n_sensitivity: usize,
 ) -> Fmi3Status {
-    call3(
-        c,
-        "fmi3GetDirectionalDerivative",
-        mask::GET_DERIVATIVE,
-        |inst| {
-            if n_seed != n_knowns || n_sensitivity != n_unknowns {
-                return Err(format!(
-                    "nSeed = {n_seed} and nSensitivity = {n_sensitivity} for {n_knowns} knowns \
-                     and {n_unknowns} unknowns (the variables are scalars)"
-                ));
-            }
-            // SAFETY: forwarded contract.
-            let (u, k, s, out) = unsafe {
-                derivative_arrays(
-                    unknowns,
-                    n_unknowns,
-                    knowns,
-                    n_knowns,
-                    seed,
-                    n_seed,
-                    sensitivity,
-                    n_sensitivity,
-                )
-            }?;
-            inst.get_directional_derivative(u, k, s, out)
-        },
-    )
+    // SAFETY: forwarded contract.
+    unsafe {
+        derivative(
+            c,
+            "fmi3GetDirectionalDerivative",
+            false,
+            (unknowns, n_unknowns),
+            (knowns, n_knowns),
+            (seed, n_seed),
+            (sensitivity, n_sensitivity),
+        )
+    }
 }
 
 /// `fmi3GetAdjointDerivative`: `sensitivity = Jᵀ·seed` (see
@@ -805,33 +751,18 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     sensitivity: *mut Fmi3Float64,
     n_sensitivity: usize,
 ) -> Fmi3Status {
-    call3(
-        c,
-        "fmi3GetAdjointDerivative",
-        mask::GET_DERIVATIVE,
-        |inst| {
-            if n_seed != n_unknowns || n_sensitivity != n_knowns {
-                return Err(format!(
-                    "nSeed = {n_seed} and nSensitivity = {n_sensitivity} for {n_unknowns} \
-                     unknowns and {n_knowns} knowns (the variables are scalars)"
-                ));
-            }
-            // SAFETY: forwarded contract.
-            let (u, k, s, out) = unsafe {
-                derivative_arrays(
-                    unknowns,
-                    n_unknowns,
-                    knowns,
-                    n_knowns,
-                    seed,
-                    n_seed,
-                    sensitivity,
-                    n_sensitivity,
-                )
-            }?;
-            inst.get_adjoint_derivative(u, k, s, out)
-        },
-    )
+    // SAFETY: forwarded contract.
+    unsafe {
+        derivative(
+            c,
+            "fmi3GetAdjointDerivative",
+            true,
+            (unknowns, n_unknowns),
+            (knowns, n_knowns),
+            (seed, n_seed),
+            (sensitivity, n_sensitivity),
+        )
+    }
 }
 
 /// `fmi3EnterConfigurationMode`: the models have no structural parameters.
