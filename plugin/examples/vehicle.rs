@@ -209,7 +209,7 @@ mod tests {
     fn the_car_clears_the_bump_and_changes_lane() {
         let s = super::run(false).unwrap();
         println!("{s:?}");
-        // Measured: heave 6.7 mm, offset 3.50 m (overshoot 0.18 m), roll 5.40 deg (the
+        // Measured: heave 6.7 mm, offset 3.50 m (overshoot 0.18 m), roll 5.43 deg (the
         // paper's soft k1: 2.4 m/s² at 0.6 m over 12.5 kN·m/rad), min load 0 N (a wheel flies
         // off the 5 cm bump at 15 m/s), final speed 15.00 m/s. Bounds: the car must feel the
         // bump, end in its lane within 5 cm, roll, keep its speed within 1 %, no NaN.

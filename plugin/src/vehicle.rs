@@ -37,6 +37,13 @@
 //!   shock's preload (m1 + m3)·g and the tyre's static load (m1 + m2 + m3)·g. Gravity is
 //!   [`crate::GRAVITY`] along −up, or the world's in [`Vehicle::update_world`], or
 //!   [`Vehicle::set_gravity`].
+//! - **m3's inertia.** Along the strut m3's inertia is the element's; across it the vehicle
+//!   applies −m3·a⊥ at the chassis mount, a⊥ the mount's acceleration across the axis over the
+//!   last step (explicit, a step late: a feedback gain of m3 over the chassis' mass). So the
+//!   car resists braking, driving and cornering with M + Σm2 + Σm3 (without it Table 1's
+//!   4 × 1 kg were missing: accelerations from drive or brake forces and rolling downhill
+//!   0.45 % high, locked-wheel braking 0.42 %, the steady-cornering yaw rate 0.05 %). A
+//!   velocity set on the chassis by hand is felt by m3 as one step's acceleration.
 
 use crate::backend::ShockBackend;
 use crate::grip::{GripParams, SlipState, WheelInputs};
@@ -177,8 +184,12 @@ struct VehicleCorner {
     wheel: RigidBodyHandle,
     /// The strut's chassis mount (chassis frame).
     hard_point: Vector,
-    /// The shock's m3 [kg] (its weight acts at the chassis mount).
+    /// The shock's m3 [kg] (its weight and its inertia across the strut act at the chassis
+    /// mount).
     m3: f64,
+    /// The chassis mount's world velocity at the last update and the step then taken
+    /// (m3's inertia across the strut, see [`Vehicle::update`]).
+    mount_velocity: Option<(Vector, f64)>,
     strut: StrutHandle,
     tyre: TyreHandle,
     collider: Option<ColliderHandle>,
@@ -347,6 +358,7 @@ impl Vehicle {
             wheel,
             hard_point: corner.hard_point,
             m3,
+            mount_velocity: None,
             strut,
             tyre,
             collider,
@@ -596,14 +608,24 @@ impl Vehicle {
             .ok_or_else(|| PluginError::InvalidHandle("chassis body removed".into()))?;
         let pose = *chassis.position();
         let rotation = pose.rotation;
-        // Each shock's m3 weight at its chassis mount (module docs), the lever from the centre
-        // of mass of the current pose.
+        // Each shock's m3 weight and its inertia across the strut at its chassis mount (module
+        // docs), the lever from the centre of mass of the current pose. The inertia is
+        // −m3·a⊥, a⊥ the mount's acceleration across the axis over the last step (explicit,
+        // one step late: its feedback gain is m3 over the chassis' mass, 1/800 a corner).
         let com = pose.transform_point(chassis.local_center_of_mass());
+        let axis = rotation * Vector::Y;
         let (mut weight, mut torque) = (Vector::ZERO, Vector::ZERO);
-        for c in &self.corners {
-            let w = self.gravity * c.m3;
+        for c in &mut self.corners {
+            let mount = pose.transform_point(c.hard_point);
+            let v = chassis.velocity_at_point(mount);
+            let mut w = self.gravity * c.m3;
+            if let Some((last, last_h)) = c.mount_velocity {
+                let a = (v - last) / last_h;
+                w -= (a - axis * a.dot(axis)) * c.m3;
+            }
+            c.mount_velocity = Some((v, h));
             weight += w;
-            torque += (pose.transform_point(c.hard_point) - com).cross(w);
+            torque += (mount - com).cross(w);
         }
         if weight != Vector::ZERO {
             chassis.add_force(weight, true);

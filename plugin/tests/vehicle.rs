@@ -414,21 +414,17 @@ fn straight_line_braking_decelerates_at_the_sliding_friction() {
     let (b, cc, d, e) = (10.0f64, 1.9f64, 1.0f64, 0.97f64);
     let phi = -b - e * (-b - (-b).atan());
     let mu = (d * (cc * phi.atan()).sin()).abs();
-    // The normal loads carry m3's weight, which has no inertia across the strut (the element's
-    // m3 moves along it only): μ·g·(m + Σm3)/m, m = M + 4·m2.
-    let p = ChangingStiffnessParams::default();
-    let m = SPRUNG + 4.0 * p.m2;
-    let expected = mu * GRAVITY * (m + 4.0 * p.m3) / m;
+    // The normal loads carry m3's weight and m3 resists across the strut too (the vehicle
+    // applies its inertia at the chassis mounts): the whole car's μ·g.
+    let expected = mu * GRAVITY;
     let omega = c.vehicle.outputs(c.corners[0]).unwrap().slip.omega;
-    println!(
-        "braking: {decel:.4} m/s² vs μ·g·(m + Σm3)/m = {expected:.4} (μ = {mu:.4}); wheel spin \
-         {omega}"
-    );
+    println!("braking: {decel:.4} m/s² vs μ·g = {expected:.4} (μ = {mu:.4}); wheel spin {omega}");
     assert_eq!(omega, 0.0, "the brake must lock the wheels");
-    // Measured 8.9944 m/s², 0.18 % below μ·g·(m + Σm3)/m (the pitch transient of the brake's
-    // onset; with m3 weightless, before, 8.9522 m/s², 0.18 % below μ·g); bound 0.3 %.
+    // Measured 8.9564 m/s², 0.13 % below μ·g (the pitch transient of the brake's onset; without
+    // m3's inertia across the strut, before, 8.9943 m/s², +0.29 % above μ·g and 0.18 % below
+    // μ·g·(m + Σm3)/m, m = M + 4·m2); bound 0.2 %, so the old figure fails.
     assert!(
-        (decel / expected - 1.0).abs() < 3e-3,
+        (decel / expected - 1.0).abs() < 2e-3,
         "deceleration {decel} vs {expected}"
     );
 }
@@ -475,8 +471,8 @@ fn steady_cornering_follows_the_bicycle_models_understeer() {
     println!(
         "cornering: yaw rate {r:.5} rad/s vs bicycle {expected:.5} (neutral steer {neutral:.5})"
     );
-    // Measured 0.14923 rad/s, 0.45 % below the bicycle model (the neutral-steer figure is
-    // 11 % above it); bound 0.75 %.
+    // Measured 0.14916 rad/s, 0.50 % below the bicycle model (the neutral-steer figure is
+    // 11 % above it; without m3's inertia across the strut 0.14923, −0.45 %); bound 0.75 %.
     assert!(
         (r / expected - 1.0).abs() < 7.5e-3,
         "yaw rate {r} vs {expected}"
@@ -589,8 +585,9 @@ fn acceleration(speed: f64, setup: impl Fn(&mut Car)) -> f64 {
 #[test]
 fn engine_and_brake_forces_accelerate_the_car_and_spin_the_wheels() {
     let p = ChangingStiffnessParams::default();
-    // The whole car, m = M + 4·m2, plus each wheel's spin inertia seen at the road, I/R².
-    let m = SPRUNG + 4.0 * p.m2 + 4.0 * 1.0 / (RADIUS * RADIUS);
+    // The whole car, m = M + 4·m2 + 4·m3 (m3's inertia across the strut acts at the chassis
+    // mounts), plus each wheel's spin inertia seen at the road, I/R².
+    let m = SPRUNG + 4.0 * p.m2 + 4.0 * p.m3 + 4.0 * 1.0 / (RADIUS * RADIUS);
     let drive = acceleration(0.0, |c| {
         for &k in &c.corners[2..] {
             c.vehicle.set_engine_force(k, 500.0).unwrap();
@@ -603,8 +600,9 @@ fn engine_and_brake_forces_accelerate_the_car_and_spin_the_wheels() {
     });
     let (drive_ref, brake_ref) = (2.0 * 500.0 / m, -4.0 * 300.0 / m);
     println!("drive {drive:.5} m/s² vs {drive_ref:.5}; brake {brake:.5} m/s² vs {brake_ref:.5}");
-    // Measured −0.024 % (drive) and +0.042 % (brake): the spin's inertia is in (without it
-    // both would be 1.3 % off); bound 0.065 %.
+    // Measured −0.024 % (drive) and +0.041 % (brake): the spin's inertia is in (without it
+    // both would be 1.3 % off; without m3's inertia across the strut, before, +0.42 % and
+    // +0.49 %); bound 0.065 %.
     assert!(
         (drive / drive_ref - 1.0).abs() < 6.5e-4,
         "drive {drive} vs {drive_ref}"
@@ -664,16 +662,14 @@ fn a_car_rolls_down_a_slope_and_holds_on_its_brakes() {
     let (t1, v1) = *window.last().unwrap();
     let a = (v1 - v0) / (t1 - t0);
     let sin = grade / (1.0 + grade * grade).sqrt();
-    // m3 weighs (its weight acts at the chassis mounts) but has inertia only along the strut
-    // (the element's): the weight is (m + Σm3)·g, the inertia down the slope m + 4I/R².
-    let m = SPRUNG + 4.0 * p.m2;
-    let expected = GRAVITY * sin * (m + 4.0 * p.m3) / (m + 4.0 * 1.0 / (RADIUS * RADIUS));
-    println!(
-        "downhill: {a:.5} m/s² along the slope vs g·sinθ·(m + Σm3)/(m + 4I/R²) = {expected:.5}"
-    );
-    // Measured 0.93159 vs 0.93157 m/s² (+0.002 %; without the normal's downhill part the car
-    // would not roll at all; m3 weightless, before, 0.92721 vs g·sinθ·m/(m + 4I/R²) = 0.92720);
-    // bound 0.01 %.
+    // m3 weighs and resists at the chassis mounts (its weight and its inertia across the
+    // strut): the weight is m·g, the inertia down the slope m + 4I/R², m = M + Σm2 + Σm3.
+    let m = SPRUNG + 4.0 * p.m2 + 4.0 * p.m3;
+    let expected = GRAVITY * sin * m / (m + 4.0 * 1.0 / (RADIUS * RADIUS));
+    println!("downhill: {a:.5} m/s² along the slope vs g·sinθ·m/(m + 4I/R²) = {expected:.5}");
+    // Measured 0.92743 vs 0.92742 m/s² (+0.001 %; without the normal's downhill part the car would not roll at
+    // all; without m3's inertia across the strut, before, 0.93159 m/s², +0.45 %; m3 weightless
+    // before that, 0.92721 vs 0.92720); bound 0.01 %.
     assert!((a / expected - 1.0).abs() < 1e-4, "{a} vs {expected}");
     // Brakes on: the car stops and stays.
     for &k in &c.corners {

@@ -202,7 +202,8 @@ fn reference(dt: f64, scale: f64) -> Vec<[f64; 4]> {
     // car horizontally, so chassis and wheels turn about their common centre of mass: the
     // wheels' swing adds μ·H² with μ = M·Σm2/(M + Σm2), the reduced mass of chassis and wheels
     // (Σm2·H², the chassis' centre of mass held, left a floor of 0.0094 % of peak on the roads
-    // × 0.01 that did not shrink with dt; the vehicle's m3 has no horizontal inertia).
+    // × 0.01 that did not shrink with dt). m3's inertia across the strut acts at the chassis
+    // mounts, level with the centre of mass: pitch and roll move them along the axis only.
     let wheels = 4.0 * p.m2;
     let locked = 4.0 * WHEEL_INERTIA + wheels * SPRUNG / (SPRUNG + wheels) * H * H;
     let corner = |m1: f64| FullCarCorner {
