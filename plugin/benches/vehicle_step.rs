@@ -6,7 +6,7 @@
 //! dynamic body every step (rapier's cost of touching a body). Read the ratios to the bare
 //! lines of the same run.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use std::sync::Arc;
 use std::time::Duration;
 use suspension_rapier::rapier3d_f64::control::{DynamicRayCastVehicleController, WheelTuning};
@@ -145,6 +145,82 @@ fn bare_step(w: &mut PhysicsWorld) {
     w.step();
 }
 
+/// One step of the bare world with a force set on each body of `dynamic` (see [`car_step`]).
+#[inline(never)]
+fn bare_forces_step(w: &mut PhysicsWorld, dynamic: &[RigidBodyHandle]) {
+    for &h in dynamic {
+        let body = &mut w.bodies[h];
+        body.reset_forces(false);
+        body.add_force(Vector::new(0.0, 1.0, 0.0), true);
+    }
+    w.step()
+}
+
+/// One step of the bare world with each joint's motor target velocity set anew (what the
+/// tyres' and implicit struts' motors cost, see [`car_step`]); `k` makes the value change.
+#[inline(never)]
+fn bare_joints_step(w: &mut PhysicsWorld, joints: &[ImpulseJointHandle], k: usize) {
+    let v = 1e-9 * (k % 2) as f64;
+    for &j in joints {
+        let joint = w.impulse_joints.get_mut(j, true).unwrap();
+        let m = joint.data.motors[0];
+        joint
+            .data
+            .set_motor(JointAxis::LinX, m.target_pos, v, m.stiffness, m.damping);
+    }
+    w.step()
+}
+
+/// `VEHICLE_STEP_ONLY=name[,steps]`: runs that one configuration at 1/60 s (`car-colliders`,
+/// `car-terrain`, `bare`, `bare-forces`, `bare-joints`) for `steps` steps (default 3000) and
+/// no criterion, for `valgrind --tool=callgrind --toggle-collect='*_step*'` (instructions per
+/// step: the step function's inclusive count over its calls).
+fn only(spec: &str) {
+    let mut parts = spec.split(',');
+    let name = parts.next().unwrap_or_default();
+    let steps: usize = parts.next().map_or(3000, |s| s.parse().expect("steps"));
+    let dt = 1.0 / 60.0;
+    match name {
+        "car-colliders" | "car-terrain" => {
+            let ground = if name == "car-colliders" {
+                Ground::Colliders
+            } else {
+                Ground::Terrain(Arc::new(Flat))
+            };
+            let (mut w, mut car) = vehicle(dt, ground);
+            for _ in 0..steps {
+                car_step(&mut w, &mut car);
+            }
+        }
+        "bare" => {
+            let mut w = bare(dt);
+            for _ in 0..steps {
+                bare_step(&mut w);
+            }
+        }
+        "bare-forces" => {
+            let mut w = bare(dt);
+            let dynamic: Vec<RigidBodyHandle> = w
+                .bodies
+                .iter()
+                .filter(|(_, b)| b.is_dynamic())
+                .map(|(h, _)| h)
+                .collect();
+            for _ in 0..steps {
+                bare_forces_step(&mut w, &dynamic);
+            }
+        }
+        "bare-joints" => {
+            let mut w = bare(dt);
+            let joints: Vec<ImpulseJointHandle> = w.impulse_joints.iter().map(|(h, _)| h).collect();
+            for k in 0..steps {
+                bare_joints_step(&mut w, &joints, k);
+            }
+        }
+        other => panic!("unknown configuration {other}"),
+    }
+}
+
 fn bench(c: &mut Criterion) {
     for (label, dt) in [("1/60 s", 1.0 / 60.0), ("1 ms", 1e-3)] {
         let mut group = c.benchmark_group(format!("car step ({label})"));
@@ -175,14 +251,7 @@ fn bench(c: &mut Criterion) {
             .map(|(h, _)| h)
             .collect();
         group.bench_function("bare rapier + a force on each dynamic body", |b| {
-            b.iter(|| {
-                for &h in &dynamic {
-                    let body = &mut w.bodies[h];
-                    body.reset_forces(false);
-                    body.add_force(Vector::new(0.0, 1.0, 0.0), true);
-                }
-                w.step()
-            })
+            b.iter(|| bare_forces_step(&mut w, &dynamic))
         });
         let (mut w, mut car) = raycast(dt);
         group.bench_function("rapier DynamicRayCastVehicleController", |b| {
@@ -210,4 +279,11 @@ criterion_group! {
         .sample_size(20);
     targets = bench
 }
-criterion_main!(benches);
+fn main() {
+    if let Ok(spec) = std::env::var("VEHICLE_STEP_ONLY") {
+        only(&spec);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
