@@ -1,6 +1,8 @@
 //! Shared helpers of the validation tests.
 #![allow(dead_code)]
 
+pub mod reference;
+
 use std::sync::Arc;
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::road::Road;
