@@ -138,6 +138,12 @@ impl Scene {
         [b[self.chassis].user_force().y, b[self.wheel].user_force().y]
     }
 
+    /// The bodies' velocities along Y (chassis, wheel).
+    fn velocities(&self) -> [f64; 2] {
+        let b = &self.world.bodies;
+        [b[self.chassis].linvel().y, b[self.wheel].linvel().y]
+    }
+
     /// The strut joint's motor (target velocity, damping, max force).
     fn motor(&self) -> (f64, f64, f64) {
         let m = self
@@ -191,7 +197,10 @@ fn stored_energy_is_the_springs_and_m3s_kinetic_energy() {
 fn the_travel_fed_to_the_shock_is_the_bodies_relative_displacement() {
     for dt in [1e-3, 1.0 / 60.0] {
         let mut sc = Scene::new(dt);
-        sc.run(25);
+        sc.run(24);
+        let v_before = sc.velocities();
+        sc.run(1);
+        let v_after = sc.velocities();
         let b = &sc.world.bodies;
         // Displacements from the design position (chassis 0.6 m, wheel 0.3 m).
         let (z, y) = (
@@ -205,6 +214,28 @@ fn the_travel_fed_to_the_shock_is_the_bodies_relative_displacement() {
         // Rounding of positions near 0.5 m: 1e-13 m.
         assert!((o.travel - (z - y)).abs() < 1e-13);
         assert!((m.x_chassis - m.x_wheel - (z - y)).abs() < 1e-13);
+        // The end velocities fed: where the step resolves the element (1 ms) extrapolated to
+        // the step's end, (3·v' − v)/2, else rapier's v'; both less the same drift frame's
+        // velocity (measured 4.3e-4 m/s at 1 ms, 8.8e-3 m/s at 1/60 s, where the pair has
+        // drifted longer; bound 0.013): the offsets agree to rounding, and a lost or flipped
+        // term moves a velocity by 0.1 m/s or more.
+        let want = |i: usize| {
+            if dt < 2e-3 {
+                1.5 * v_after[i] - 0.5 * v_before[i]
+            } else {
+                v_after[i]
+            }
+        };
+        println!(
+            "dt {dt}: fed ({}, {}) vs ({}, {})",
+            m.v_chassis,
+            m.v_wheel,
+            want(0),
+            want(1)
+        );
+        let offset = [want(0) - m.v_chassis, want(1) - m.v_wheel];
+        assert!(offset[0].abs() < 0.013, "{offset:?}");
+        assert!((offset[0] - offset[1]).abs() < 1e-12, "{offset:?}");
     }
 }
 
