@@ -358,3 +358,43 @@ fn an_unresolved_step_mixes_start_and_end_forces_and_drives_the_motor() {
     assert_eq!(target, r.predicted[1] - r.predicted[0]);
     assert_eq!(max_force, f64::INFINITY);
 }
+
+#[test]
+fn the_drift_frame_follows_its_semi_implicit_filter() {
+    // Ġ = (2ω·u + ω²·(ξ + h·u))/(1 + 2ω·h + ω²·h²) of the fed chassis velocity u and
+    // displacement ξ, G += h·Ġ; re-typed with ω = 0.03 rad/s. G is visible as the bodies'
+    // velocity less the predicted one (the axis does not turn here), Ġ in the chassis force.
+    let omega = 0.03;
+    assert_eq!(suspension_rapier::strut::DRIFT_OMEGA, omega);
+    for (dt, m2) in [(1e-3, M2), (1.0 / 60.0, LIGHT_M2)] {
+        let mut sc = Scene::with_wheel(dt, m2);
+        let h = dt;
+        let (mut g, mut g_dot) = (0.0, 0.0);
+        let mut largest = 0.0f64;
+        for k in 0..120 {
+            let start = sc.reference().forces();
+            sc.prepare();
+            let s = sc.set.strut(sc.strut).unwrap();
+            let (r, theta) = (*s.step_response(), s.implicitness());
+            let v_c = sc.velocities()[0];
+            let seen = v_c - r.predicted[0];
+            // Both sides computed alike from the same numbers: rounding of v_c ≈ 0.3 m/s.
+            assert!((seen - g).abs() < 1e-15, "step {k}: G {seen} vs {g}");
+            let want = (1.0 - theta) * start[0] + theta * r.force[0] - params().m3 * g_dot;
+            let f = sc.forces()[0];
+            assert!((f - want).abs() < 1e-10, "step {k}: chassis {f} vs {want}");
+            sc.world.step();
+            sc.set
+                .sync(&sc.world.bodies, &sc.world.impulse_joints)
+                .unwrap();
+            let m = sc.set.strut(sc.strut).unwrap().mounts();
+            let (u, xi) = (m.v_chassis, m.x_chassis);
+            g_dot = (2.0 * omega * u + omega * omega * (xi + h * u))
+                / (1.0 + 2.0 * omega * h + omega * omega * h * h);
+            g += h * g_dot;
+            largest = largest.max(g_dot.abs());
+        }
+        println!("dt {dt}: G {g:.3e} m/s, largest Ġ {largest:.3e} m/s²");
+        assert!(g.abs() > 1e-4, "the frame must have moved: {g}");
+    }
+}
