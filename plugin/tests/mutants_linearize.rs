@@ -181,3 +181,74 @@ fn implicitness_has_its_closed_form_and_edges() {
     assert_eq!(implicitness(f64::NEG_INFINITY), 0.5);
     assert_eq!(implicitness(f64::INFINITY), 0.5);
 }
+
+#[test]
+fn the_native_backend_reports_sets_and_restores_what_it_was_given() {
+    // Not Table 1 (whose values are the defaults): every field distinct.
+    let p = ShockParams {
+        m3: 1.7,
+        k1: 6100.0,
+        k2: 30_500.0,
+        preload: 845.0,
+    };
+    let mut shock = NativeShock::new(p, 1500.0).unwrap();
+    assert_eq!(shock.params(), p);
+    assert_eq!(*shock.shock().params(), p);
+    assert_eq!(shock.c1(), 1500.0);
+    shock.set_c1(700.0).unwrap();
+    assert_eq!((shock.c1(), shock.shock().c1()), (700.0, 700.0));
+    let start = MountMotion {
+        x_chassis: 0.01,
+        v_chassis: 0.2,
+        x_wheel: -0.03,
+        v_wheel: -0.5,
+    };
+    shock.set_mounts(start).unwrap();
+    assert_eq!(shock.mounts(), start);
+    // At rest with m3 at 0: the forces from the mounts alone, re-typed (the damper's relative
+    // velocity is −ẏ): f_c = −k1(z − y) − k2·z + P, f_w = k1(z − y) − c1·ẏ − P.
+    let o = shock.outputs();
+    let want_c = -p.k1 * 0.04 - p.k2 * 0.01 + p.preload;
+    let want_w = p.k1 * 0.04 + 700.0 * 0.5 - p.preload;
+    assert!((o.f_chassis - want_c).abs() < 1e-12 * p.k2 && (o.f_wheel - want_w).abs() < 1e-9);
+    assert_eq!(o.travel, 0.04);
+    // A step moves time, mounts and m3 (as the re-typed reference does).
+    let end = end_mounts(&start, 2e-3, 0.1, 0.3);
+    let mut r = Reference {
+        p,
+        c1: 700.0,
+        z1: 0.0,
+        z1_dot: 0.0,
+        m: start,
+    };
+    shock.save().unwrap();
+    shock.advance(2e-3, end).unwrap();
+    r.advance(2e-3, end, 4000);
+    assert_eq!((shock.time(), shock.mounts()), (2e-3, end));
+    let o = shock.outputs();
+    // m3 moved by ~1e-4 m; the reference's RK4 to 1e-15 m.
+    assert!((o.z1 - r.z1).abs() < 1e-14 && (o.z1_dot - r.z1_dot).abs() < 1e-11);
+    assert!(o.z1.abs() > 1e-6, "m3 must have moved");
+    // Restore goes back to the saved state exactly; without a save it is refused.
+    shock.restore().unwrap();
+    assert_eq!(
+        (shock.time(), shock.mounts(), shock.outputs().z1),
+        (0.0, start, 0.0)
+    );
+    assert!(NativeShock::new(p, 1.0).unwrap().restore().is_err());
+    // Refusals: a bad c1 or mounts or step changes nothing.
+    assert!(shock.set_c1(-1.0).is_err());
+    let bad = MountMotion {
+        x_chassis: f64::NAN,
+        ..start
+    };
+    assert!(shock.set_mounts(bad).is_err());
+    assert!(shock.advance(-1e-3, end).is_err());
+    assert!(shock.advance(1e-3, bad).is_err());
+    assert_eq!(
+        (shock.c1(), shock.mounts(), shock.time()),
+        (700.0, start, 0.0)
+    );
+    // The trait's default has no response of its own (the probes step the backend).
+    assert_eq!(shock.end_response(1e-3, [0.0, 0.0]).unwrap(), None);
+}
