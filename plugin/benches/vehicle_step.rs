@@ -145,6 +145,15 @@ fn bare_step(w: &mut PhysicsWorld) {
     w.step();
 }
 
+/// The world's dynamic bodies.
+fn dynamic_bodies(w: &PhysicsWorld) -> Vec<RigidBodyHandle> {
+    w.bodies
+        .iter()
+        .filter(|(_, b)| b.is_dynamic())
+        .map(|(h, _)| h)
+        .collect()
+}
+
 /// One step of the bare world with a force set on each body of `dynamic` (see [`car_step`]).
 #[inline(never)]
 fn bare_forces_step(w: &mut PhysicsWorld, dynamic: &[RigidBodyHandle]) {
@@ -200,12 +209,7 @@ fn only(spec: &str) {
         }
         "bare-forces" => {
             let mut w = bare(dt);
-            let dynamic: Vec<RigidBodyHandle> = w
-                .bodies
-                .iter()
-                .filter(|(_, b)| b.is_dynamic())
-                .map(|(h, _)| h)
-                .collect();
+            let dynamic = dynamic_bodies(&w);
             for _ in 0..steps {
                 bare_forces_step(&mut w, &dynamic);
             }
@@ -244,12 +248,7 @@ fn bench(c: &mut Criterion) {
         // What any force element pays in rapier 0.36: `RigidBodySet::get_mut` marks a body
         // modified and the pipeline then redoes part of its island and solver set-up.
         let mut w = bare(dt);
-        let dynamic: Vec<RigidBodyHandle> = w
-            .bodies
-            .iter()
-            .filter(|(_, b)| b.is_dynamic())
-            .map(|(h, _)| h)
-            .collect();
+        let dynamic = dynamic_bodies(&w);
         group.bench_function("bare rapier + a force on each dynamic body", |b| {
             b.iter(|| bare_forces_step(&mut w, &dynamic))
         });
