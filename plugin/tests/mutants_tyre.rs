@@ -13,7 +13,11 @@ const M: f64 = 12.0;
 const G: f64 = 9.81;
 const K: f64 = 365_600.0;
 const C: f64 = 100.0;
-const DESIGN: f64 = 0.3;
+/// The ground body's origin (the tyre measures heights from it) and the wheel's world height:
+/// the design height above the road is their difference.
+const GROUND: [f64; 3] = [0.4, -0.25, -0.7];
+const WHEEL_Y: f64 = 0.3;
+const DESIGN: f64 = WHEEL_Y - GROUND[1];
 /// The floor of θ (`suspension_rapier::tyre::MIN_IMPLICITNESS`), re-typed.
 const MIN_THETA: f64 = 0.005;
 
@@ -54,13 +58,15 @@ fn run(dt: f64, steps: usize, road: Wave) -> Seen {
         num_internal_pgs_iterations: 8,
         ..IntegrationParameters::default()
     };
-    let ground = world.insert_body(RigidBodyBuilder::fixed());
+    let ground = world.insert_body(
+        RigidBodyBuilder::fixed().translation(Vector::new(GROUND[0], GROUND[1], GROUND[2])),
+    );
     let wheel = world.insert_body(
         RigidBodyBuilder::dynamic()
             .enabled_translations(false, true, false)
             .lock_rotations()
             .can_sleep(false)
-            .translation(Vector::new(0.0, DESIGN, 0.0))
+            .translation(Vector::new(0.0, WHEEL_Y, 0.0))
             .additional_mass_properties(MassProperties::new(Vector::ZERO, M, Vector::splat(M))),
     );
     world.bodies[wheel].recompute_mass_properties_from_colliders(&world.colliders);
@@ -93,11 +99,28 @@ fn run(dt: f64, steps: usize, road: Wave) -> Seen {
     };
     let mut seen = Seen::default();
     let h = dt;
+    let mut load = M * G;
     for k in 0..steps {
+        if k == steps / 2 {
+            // A new static load from the next step on (a bad one is refused, nothing changed).
+            load *= 1.05;
+            let t = set.tyre_mut(tyre).unwrap();
+            let new = TyreParams {
+                static_load: load,
+                ..params
+            };
+            let bad = TyreParams {
+                stiffness: -1.0,
+                ..params
+            };
+            t.set_params(new).unwrap();
+            assert!(t.set_params(bad).is_err());
+            assert_eq!(*t.params(), new);
+        }
         let t = k as f64 * h;
         let (s, s_dot) = {
             let b = &world.bodies[wheel];
-            (b.translation().y, b.linvel().y)
+            (b.translation().y - GROUND[1], b.linvel().y)
         };
         // The tyre law re-typed: F_up = L + k3·δ + c2·(ẋ − ṡ), δ = x + y_d − s.
         let v_free = match mem.last_velocity {
@@ -113,7 +136,6 @@ fn run(dt: f64, steps: usize, road: Wave) -> Seen {
             (Some(v), Some(r)) if resolved => (1.5 * s_dot - 0.5 * v, (road_end - r) / (2.0 * h)),
             _ => (s_dot, x_dot),
         };
-        let load = M * G;
         let f_start = load + K * (mem.road_start + DESIGN - s) + C * (x_dot_c - s_dot_c);
         let f_end_part = load + K * (road_end + DESIGN - s) + C * x_dot;
         let a = (1.0 - theta) * f_start + theta * f_end_part;
@@ -158,7 +180,7 @@ fn run(dt: f64, steps: usize, road: Wave) -> Seen {
         set.sync(&world.bodies, &world.impulse_joints).unwrap();
         let (s1, s1_dot) = {
             let b = &world.bodies[wheel];
-            (b.translation().y, b.linvel().y)
+            (b.translation().y - GROUND[1], b.linvel().y)
         };
         let out = set.tyre(tyre).unwrap().outputs();
         // What the road did to the wheel over the step, from its momentum.
