@@ -397,9 +397,16 @@ fn straight_line_braking_decelerates_at_the_sliding_friction() {
     }
     let (mut t18, mut t6) = (None, None);
     let mut t = 0.0;
+    let h = c.world.integration_parameters.dt;
+    // Over 18 → 6 m/s: the reported road forces' impulse against the car's momentum change,
+    // and their vertical part against its weight.
+    let (mut impulse, mut momentum, mut f_z, mut steps) = (0.0, 0.0, 0.0, 0);
+    let p = ChangingStiffnessParams::default();
+    let mass = SPRUNG + 4.0 * (p.m2 + p.m3);
     while t6.is_none() && t < 10.0 {
+        let v0 = c.chassis().linvel().x;
         c.step();
-        t += c.world.integration_parameters.dt;
+        t += h;
         let v = c.chassis().linvel().x;
         if v < 18.0 && t18.is_none() {
             t18 = Some((t, v));
@@ -407,7 +414,29 @@ fn straight_line_braking_decelerates_at_the_sliding_friction() {
         if v < 6.0 {
             t6 = Some((t, v));
         }
+        if t18.is_some() && t6.is_none() {
+            let out = c.corners.iter().map(|&k| c.vehicle.outputs(k).unwrap());
+            let (fx, fz) = out.fold((0.0, 0.0), |(x, z), o| (x + o.f_x, z + o.f_z));
+            impulse += h * fx;
+            f_z += fz;
+            momentum += mass * (v - v0);
+            steps += 1;
+        }
     }
+    let weight = mass * GRAVITY;
+    println!(
+        "braking: road impulse {impulse:.3} N·s vs (M + Σm2 + Σm3)·Δv {momentum:.3} N·s; mean \
+         Σf_z {:.2} N vs the weight {weight:.2} N",
+        f_z / steps as f64
+    );
+    // Measured −10174.5 vs −10177.5 N·s (−2.9e-4: m3's inertia acts a step late) and 8344.1 vs
+    // 8355.3 N (−0.13 %: the car dives over the window); bounds 4.5e-4 and 0.2 %. A reported
+    // force lost, doubled or of the wrong sign fails both.
+    assert!(
+        (impulse / momentum - 1.0).abs() < 4.5e-4,
+        "{impulse} vs {momentum}"
+    );
+    assert!((f_z / steps as f64 / weight - 1.0).abs() < 2e-3);
     let ((ta, va), (tb, vb)) = (t18.unwrap(), t6.unwrap());
     let decel = (va - vb) / (tb - ta);
     // Locked wheels slide at κ = −1: μ = |μ_x(−1)| of the dry-tarmac formula, re-typed here.
