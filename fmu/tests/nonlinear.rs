@@ -92,7 +92,7 @@ fn set_law(f: &Fmu, law: &[(f64, f64)], stops: Option<TravelStops>) {
 
 /// A digressive and asymmetric table (rebound stronger, a gas force at rest) and stops 1.5 cm
 /// off, as points and as the core's law.
-fn table_and_stops() -> ([(f64, f64); 5], TravelStops, DamperLaw) {
+fn table_and_stops() -> ([(f64, f64); 5], TravelStops, DamperTable) {
     let table = [
         (-1.0, -900.0),
         (-0.1, -300.0),
@@ -231,7 +231,7 @@ fn model_exchange_with_a_table_and_stops_integrated_by_rk4_is_the_cores_nonlinea
     };
     let mut core = simulate_nonlinear(
         &ChangingStiffnessParams::default(),
-        &law,
+        Some(&law),
         Some(&stops),
         &bump,
         &opts(steps),
