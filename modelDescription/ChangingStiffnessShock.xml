@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessShock" guid="{29670b94-1294-0af0-216d-612aefc748b8}" description="Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessShock" guid="{274fef9b-1153-2087-4e3b-34ce5352e433}" description="Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChangingStiffnessShock" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <ModelExchange modelIdentifier="ChangingStiffnessShock" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -31,6 +31,10 @@
       <BaseUnit kg="1" s="-1"/>
       <DisplayUnit name="kN.s/m" factor="0.001"/>
     </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+      <DisplayUnit name="1" factor="1.0"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Mode changes: instantiation, initialisation, termination, reset, FMU state"/>
@@ -43,7 +47,7 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" tolerance="1e-8" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="c1" valueReference="0" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)" causality="input" variability="continuous">
+    <ScalarVariable name="c1" valueReference="0" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings); ignored while the parameter openings is not 0" causality="input" variability="continuous">
       <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="2239.2128"/>
     </ScalarVariable>
     <!-- index 2 -->
@@ -109,6 +113,10 @@
     <!-- index 17 -->
     <ScalarVariable name="der(z1_dot)" valueReference="16" description="Derivative of z1_dot" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" displayUnit="g_n" derivative="9"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="openings" valueReference="17" description="Orifice openings (Table 2): 0 = the damper is the input c1; 2, 4, 6, 8 or 10 = the damper is Table 2's c1 for that count for the whole run (the input c1 is then ignored)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" displayUnit="1" min="0.0" max="10.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -378,3 +378,14 @@ pub fn damper_ramp(name: &str, c1: f64, dc1: f64, h: f64) -> Result<(f64, f64), 
     }
     Ok((c_mid, c_end))
 }
+
+/// The damper a model runs with for parameter `openings` and input `c1`: Table 2's c1 for
+/// that count if it is set (the core's mapping), else the input (the quarter car's and the
+/// shock's `openings`).
+pub fn damper_for_openings(openings: f64, c1: f64) -> Result<f64, String> {
+    match openings {
+        0.0 => Ok(c1),
+        // The FMI layer has checked it against Quantity::Openings: a Table 2 count.
+        n => suspension::c1_for_openings(n as u32).map_err(|e| e.to_string()),
+    }
+}

@@ -491,11 +491,7 @@ pub struct QuarterCarFmu {
 /// The damper the model runs with: Table 2's c1 for `openings` if set (the core's mapping),
 /// else the input `c1`.
 fn damper_from(values: &[f64]) -> Result<f64, String> {
-    match values[VR_OPENINGS as usize] {
-        0.0 => Ok(values[VR_C1 as usize]),
-        // The FMI layer has checked it against Quantity::Openings: a Table 2 count.
-        n => suspension::c1_for_openings(n as u32).map_err(|e| e.to_string()),
-    }
+    crate::model::damper_for_openings(values[VR_OPENINGS as usize], values[VR_C1 as usize])
 }
 
 /// Whether `openings` is set (the input `c1` is then ignored).

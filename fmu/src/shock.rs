@@ -17,13 +17,15 @@ pub const VR_X_CHASSIS: u32 = 1;
 pub const VR_FIRST_OUTPUT: u32 = 5;
 /// Value reference of the first parameter (`m3`); `k1`, `k2`, `preload` follow.
 pub const VR_FIRST_PARAMETER: u32 = 11;
+/// Value reference of the parameter `openings` (Table 2; 0: the `c1` input is used).
+pub const VR_OPENINGS: u32 = 17;
 
 /// The outputs in value-reference order (the core element's names).
 pub const OUTPUT_NAMES: [&str; 6] = suspension::shock::OUTPUT_NAMES;
 
 /// The variable table (value reference = index).
-pub const VARIABLES: [Variable; 17] = [
-    Variable::input("c1", TABLE_1_CS.c1, Quantity::Damping, "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)"),
+pub const VARIABLES: [Variable; 18] = [
+    Variable::input("c1", TABLE_1_CS.c1, Quantity::Damping, "Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings); ignored while the parameter openings is not 0"),
     Variable::input("x_chassis", 0.0, Quantity::Displacement, "Chassis mount displacement along the strut axis from the design position, up positive"),
     Variable::input("v_chassis", 0.0, Quantity::Velocity, "Chassis mount velocity along the strut axis"),
     Variable::input("x_wheel", 0.0, Quantity::Displacement, "Wheel mount displacement along the strut axis from the design position, up positive"),
@@ -40,6 +42,7 @@ pub const VARIABLES: [Variable; 17] = [
     Variable::parameter("preload", TABLE_1_SHOCK.preload, Quantity::Force, "Main-spring force at the design position, compression positive (the static load it carries under gravity)"),
     Variable::derivative("der(z1)", "z1", "m/s", "Derivative of z1").on(&["z1_dot"], &[]),
     Variable::derivative("der(z1_dot)", "z1_dot", "m/s2", "Derivative of z1_dot").on(&["z1", "z1_dot"], &["c1", "x_chassis", "v_wheel"]),
+    Variable::parameter("openings", 0.0, Quantity::Openings, "Orifice openings (Table 2): 0 = the damper is the input c1; 2, 4, 6, 8 or 10 = the damper is Table 2's c1 for that count for the whole run (the input c1 is then ignored)"),
 ];
 
 /// The model's description.
@@ -60,6 +63,14 @@ pub const VR_STATES: [u32; 2] = [7, 8];
 #[derive(Debug, Default)]
 pub struct ShockFmu {
     shock: Option<ChangingStiffnessShock>,
+    /// `openings` is set: the input `c1` is ignored.
+    openings: bool,
+}
+
+/// The damper the element runs with: Table 2's c1 for `openings` if set (the core's
+/// mapping), else the input `c1`.
+fn c1_from(values: &[f64]) -> Result<f64, String> {
+    crate::model::damper_for_openings(values[VR_OPENINGS as usize], values[VR_C1 as usize])
 }
 
 fn params_from(values: &[f64]) -> ShockParams {
@@ -137,13 +148,14 @@ impl ShockFmu {
 }
 
 impl Model for ShockFmu {
-    /// The parameters (a failed reconfiguration may have replaced the element) and the
-    /// element's snapshot.
-    type Snapshot = (ShockParams, ShockSnapshot);
+    /// The parameters (a failed reconfiguration may have replaced the element), the
+    /// element's snapshot and whether `openings` is set.
+    type Snapshot = (ShockParams, ShockSnapshot, bool);
     const INFO: &'static ModelInfo = &INFO;
 
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
-        let c1 = values[VR_C1 as usize];
+        let c1 = c1_from(values)?;
+        self.openings = values[VR_OPENINGS as usize] != 0.0;
         let s = shock_for(&mut self.shock, params_from(values), c1)?;
         s.reset();
         s.set_c1(c1).map_err(|e| e.to_string())?;
@@ -154,9 +166,12 @@ impl Model for ShockFmu {
     }
 
     fn set_input(&mut self, vr: u32, value: f64, _derivative: f64) -> Result<(), String> {
+        let openings = self.openings;
         let shock = self.shock_mut()?;
         let mut m = shock.mounts();
         match vr {
+            // Table 2's c1 rules while openings is set.
+            VR_C1 if openings => return Ok(()),
             VR_C1 => return shock.set_c1(value).map_err(|e| e.to_string()),
             1 => m.x_chassis = value,
             2 => m.v_chassis = value,
@@ -190,13 +205,16 @@ impl Model for ShockFmu {
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {
-        self.shock.as_ref().map(|s| (*s.params(), s.snapshot()))
+        self.shock
+            .as_ref()
+            .map(|s| (*s.params(), s.snapshot(), self.openings))
     }
 
     fn restore(&mut self, snapshot: Option<&Self::Snapshot>) {
         match snapshot {
             // Parameters and a snapshot the model had: they always rebuild and restore.
-            Some((params, snap)) => {
+            Some((params, snap, openings)) => {
+                self.openings = *openings;
                 if let Ok(s) = shock_for(&mut self.shock, *params, snap.c1) {
                     let _ = s.restore(snap);
                 }
@@ -250,7 +268,7 @@ impl Model for ShockFmu {
         // The element's inputs are the instance's c1 and mount motion, bit for bit.
         let (m, now) = (snap.mounts, mounts_from(values));
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
-        if !(same(snap.c1, values[VR_C1 as usize])
+        if !(same(snap.c1, c1_from(values)?)
             && same(m.x_chassis, now.x_chassis)
             && same(m.v_chassis, now.v_chassis)
             && same(m.x_wheel, now.x_wheel)
@@ -260,7 +278,9 @@ impl Model for ShockFmu {
         }
         shock_for(&mut self.shock, params_from(values), snap.c1)?
             .restore(&snap)
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        self.openings = values[VR_OPENINGS as usize] != 0.0;
+        Ok(())
     }
 
     fn states(&self, x: &mut [f64]) {
@@ -342,8 +362,10 @@ impl Model for ShockFmu {
             [snap.state[0], snap.state[1]],
             [m.x_chassis, m.v_chassis, m.x_wheel, m.v_wheel],
         );
-        for ((r, a), b) in rows.iter().zip(at(1.0, st, mo)).zip(at(0.0, st, mo)) {
-            j[(*r, 2)] = a - b;
+        if !self.openings {
+            for ((r, a), b) in rows.iter().zip(at(1.0, st, mo)).zip(at(0.0, st, mo)) {
+                j[(*r, 2)] = a - b;
+            }
         }
         j
     }

@@ -298,3 +298,103 @@ fn slack_model_exchange_is_refused_with_a_reason() {
     assert_eq!(s, ERR);
     f.assert_error("Co-Simulation only");
 }
+
+/// The shock FMU on 3 Hz / 6 Hz mount motion (values and input derivatives) for 200 steps,
+/// with the input c1 at `c1_input` (changed to 275 half-way), against the core element with
+/// damper `c1` the whole run: the largest |FMU − core| over the six outputs relative to each
+/// one's peak.
+fn shock_against_core(f: &Fmu, c1_input: f64, c1: f64) -> f64 {
+    use suspension::shock::{ChangingStiffnessShock, MountMotion, ShockParams};
+    use suspension_fmu::shock::{VR_C1 as SHOCK_C1, VR_FIRST_OUTPUT};
+    assert_eq!(f.set(&[SHOCK_C1], &[c1_input]), OK);
+    let mut core = ChangingStiffnessShock::new(ShockParams::default(), c1).unwrap();
+    core.settle();
+    let (mut fmu, mut reference) = (Vec::new(), Vec::new());
+    let w = 2.0 * std::f64::consts::PI * 3.0;
+    for k in 0..200 {
+        if k == 100 {
+            assert_eq!(f.set(&[SHOCK_C1], &[275.0]), OK);
+        }
+        let t = k as f64 * H;
+        let m = MountMotion {
+            x_chassis: 0.01 * (w * t).sin(),
+            v_chassis: 0.01 * w * (w * t).cos(),
+            x_wheel: 0.02 * (2.0 * w * t).sin(),
+            v_wheel: 0.04 * w * (2.0 * w * t).cos(),
+        };
+        let vrs = [1, 2, 3, 4];
+        assert_eq!(
+            f.set(&vrs, &[m.x_chassis, m.v_chassis, m.x_wheel, m.v_wheel]),
+            OK
+        );
+        core.set_mounts(m).unwrap();
+        assert_eq!(f.step(t, H), OK, "{:?}", f.errors());
+        core.advance(H, m).unwrap();
+        let (s, o) = f.get(&(VR_FIRST_OUTPUT..VR_FIRST_OUTPUT + 6).collect::<Vec<_>>());
+        assert_eq!(s, OK);
+        fmu.push(o);
+        let c = core.outputs();
+        reference.push([
+            c.f_chassis,
+            c.f_wheel,
+            c.z1,
+            c.z1_dot,
+            c.damper_force,
+            c.travel,
+        ]);
+    }
+    (0..6)
+        .map(|j| {
+            let peak = reference.iter().fold(0.0f64, |p, r| p.max(r[j].abs()));
+            fmu.iter()
+                .zip(&reference)
+                .fold(0.0f64, |e, (a, b)| e.max((a[j] - b[j]).abs()))
+                / peak.max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn shock_openings_sets_table_2_c1_and_the_input_is_ignored() {
+    // The Shock FMU's `openings` as the quarter car's: Table 2's c1 (typed from the paper)
+    // for the whole run, whatever the input c1 says; 0 (the default) is the input. The FMU
+    // steps the core element itself: tolerance 1e-12 of each output's peak (measured 0).
+    let api = Fmi2::load();
+    let vr_openings = suspension_fmu::shock::VR_OPENINGS;
+    for (n, c1) in TABLE_2 {
+        let f = Fmu::shock(&api);
+        assert_eq!(f.set(&[vr_openings], &[n]), OK);
+        f.init();
+        let e = shock_against_core(&f, 50.0, c1);
+        assert!(e <= 1e-12, "openings {n}: {e:e}");
+        // And the input's c1 would differ: the comparison can fail.
+        let g = Fmu::shock(&api);
+        g.init();
+        assert!(shock_against_core(&g, 50.0, c1) > 1e-3, "openings {n}");
+        // Nothing depends on the ignored input: its directional derivatives are 0 (and not
+        // without openings).
+        use suspension_fmu::shock::{VR_C1 as SHOCK_C1, VR_FIRST_OUTPUT};
+        let outs: Vec<u32> = (VR_FIRST_OUTPUT..VR_FIRST_OUTPUT + 6).collect();
+        let (s, d) = f.directional(&outs, &[SHOCK_C1], &[1.0]);
+        assert_eq!(s, OK);
+        assert!(d.iter().all(|v| *v == 0.0), "{d:?}");
+        let (s, d) = g.directional(&outs, &[SHOCK_C1], &[1.0]);
+        assert_eq!(s, OK);
+        assert!(d.iter().any(|v| *v != 0.0), "{d:?}");
+        // A state taken with openings restores to the same run.
+        let saved = f.serialize();
+        assert_eq!(f.restore(&saved), OK, "{:?}", f.errors());
+        assert_eq!(f.serialize(), saved);
+    }
+    // Not a Table 2 count, or after initialisation: refused, nothing changed.
+    let f = Fmu::shock(&api);
+    let before = f.serialize();
+    for v in [3.0, 2.5, 12.0, f64::NAN] {
+        assert_eq!(f.set(&[vr_openings], &[v]), ERR, "{v}");
+        assert_eq!(f.serialize(), before);
+    }
+    f.init();
+    let before = f.serialize();
+    assert_eq!(f.set(&[vr_openings], &[4.0]), ERR);
+    assert_eq!(f.serialize(), before);
+}

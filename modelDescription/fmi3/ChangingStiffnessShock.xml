@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="ChangingStiffnessShock" instantiationToken="{551f0e8c-47b7-33fb-7351-bfef18dc4f65}" description="Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="ChangingStiffnessShock" instantiationToken="{e820bddd-227d-92a5-4ec5-e3387d8f24b3}" description="Changing-stiffness shock absorber element (spring k1 in parallel with spring k2 - mass m3 - variable damper c1) between a chassis and a wheel mount, exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="ChangingStiffnessShock" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="ChangingStiffnessShock" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
@@ -35,6 +35,10 @@
       <BaseUnit s="1"/>
       <DisplayUnit name="ms" factor="1000.0"/>
     </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+      <DisplayUnit name="1" factor="1.0"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Mode changes: instantiation, initialisation, termination, reset, FMU state"/>
@@ -47,7 +51,7 @@
   <DefaultExperiment startTime="0.0" stopTime="1.0" tolerance="1e-8" stepSize="0.001"/>
   <ModelVariables>
     <Float64 name="time" valueReference="1000" description="Simulation time" causality="independent" variability="continuous" unit="s" displayUnit="ms"/>
-    <Float64 name="c1" valueReference="0" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings)" causality="input" variability="continuous" unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="2239.2128"/>
+    <Float64 name="c1" valueReference="0" description="Variable damper coefficient c1 (Table 2: 2239.2128 at 2 orifice openings); ignored while the parameter openings is not 0" causality="input" variability="continuous" unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="2239.2128"/>
     <Float64 name="x_chassis" valueReference="1" description="Chassis mount displacement along the strut axis from the design position, up positive" causality="input" variability="continuous" unit="m" displayUnit="mm" min="-10000.0" max="10000.0" start="0.0"/>
     <Float64 name="v_chassis" valueReference="2" description="Chassis mount velocity along the strut axis" causality="input" variability="continuous" unit="m/s" displayUnit="mm/s" min="-10000.0" max="10000.0" start="0.0"/>
     <Float64 name="x_wheel" valueReference="3" description="Wheel mount displacement along the strut axis from the design position, up positive" causality="input" variability="continuous" unit="m" displayUnit="mm" min="-10000.0" max="10000.0" start="0.0"/>
@@ -64,6 +68,7 @@
     <Float64 name="preload" valueReference="14" description="Main-spring force at the design position, compression positive (the static load it carries under gravity)" causality="parameter" variability="fixed" initial="exact" unit="N" displayUnit="kN" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     <Float64 name="der(z1)" valueReference="15" description="Derivative of z1" causality="local" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s" derivative="7"/>
     <Float64 name="der(z1_dot)" valueReference="16" description="Derivative of z1_dot" causality="local" variability="continuous" initial="calculated" unit="m/s2" displayUnit="g_n" derivative="8"/>
+    <Float64 name="openings" valueReference="17" description="Orifice openings (Table 2): 0 = the damper is the input c1; 2, 4, 6, 8 or 10 = the damper is Table 2's c1 for that count for the whole run (the input c1 is then ignored)" causality="parameter" variability="fixed" initial="exact" unit="1" displayUnit="1" min="0.0" max="10.0" start="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="5" dependencies="1 3 7"/>
