@@ -635,10 +635,10 @@ fn bad_steps_and_communication_points_are_refused_jitter_is_accepted() {
     assert_eq!(f.step(t, H), ERR, "past stopTime");
 }
 
-#[test]
-fn input_derivatives_make_the_road_exact_and_match_the_core() {
-    let api = Fmi2::load();
-    let f = Fmu::quarter_car(&api);
+/// An initialised quarter-car instance and the core's solver at Table 2's c1 for 2 openings
+/// (the input's start value), both at rest over x = 0.
+fn initialised_with_core(api: &Fmi2) -> (Fmu<'_>, QuarterCarSolver<ChangingStiffnessModel, 6>) {
+    let f = Fmu::quarter_car(api);
     f.init();
     let mut core = QuarterCarSolver::new(
         ChangingStiffnessModel::new(ChangingStiffnessParams::default()).with_damper(2239.2128),
@@ -646,6 +646,13 @@ fn input_derivatives_make_the_road_exact_and_match_the_core() {
     )
     .unwrap();
     core.settle_on(0.0).unwrap();
+    (f, core)
+}
+
+#[test]
+fn input_derivatives_make_the_road_exact_and_match_the_core() {
+    let api = Fmi2::load();
+    let (f, mut core) = initialised_with_core(&api);
     let mut t = 0.0;
     let mut x = 0.0;
     for k in 0..200 {
@@ -1001,14 +1008,7 @@ fn shock_fmu_is_the_core_element() {
 #[test]
 fn a_damper_derivative_uses_the_mid_step_value() {
     let api = Fmi2::load();
-    let f = Fmu::quarter_car(&api);
-    f.init();
-    let mut core = QuarterCarSolver::new(
-        ChangingStiffnessModel::new(ChangingStiffnessParams::default()).with_damper(2239.2128),
-        SolverKind::Exact,
-    )
-    .unwrap();
-    core.settle_on(0.0).unwrap();
+    let (f, mut core) = initialised_with_core(&api);
     assert_eq!(f.set(&[VR_X], &[0.01]), OK);
     core.set_road(0.01, 0.0).unwrap();
     assert_eq!(f.der(&[VR_C1], &[-50_000.0]), OK);
