@@ -229,6 +229,9 @@ pub struct Instance {
     inputs: Vec<u32>,
     values: Vec<f64>,
     derivatives: Vec<f64>,
+    /// Whether an input's derivative is not 0 (kept with `derivatives`, see
+    /// [`Instance::derivatives_changed`]): a step with every input held skips the glue's scan.
+    moving: bool,
     mode: Mode,
     time: f64,
     start_time: f64,
@@ -291,6 +294,7 @@ impl Instance {
             inputs: info.with_causality(Causality::Input),
             values: Vec::new(),
             derivatives: Vec::new(),
+            moving: false,
             mode: Mode::Instantiated,
             time: 0.0,
             start_time: 0.0,
@@ -310,6 +314,7 @@ impl Instance {
             .map(|v| v.start.unwrap_or(0.0))
             .collect();
         self.derivatives = vec![0.0; self.values.len()];
+        self.derivatives_changed();
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
@@ -337,6 +342,7 @@ impl Instance {
     fn put_back(&mut self, s: Saved) {
         self.values = s.values;
         self.derivatives = s.derivatives;
+        self.derivatives_changed();
         self.mode = s.mode;
         self.time = s.time;
         self.start_time = s.start_time;
@@ -646,6 +652,7 @@ impl Instance {
         for (&vr, &v) in vrs.iter().zip(vals) {
             self.values[vr as usize] = v;
             self.derivatives[vr as usize] = 0.0;
+            self.derivatives_changed();
             if self.stepping(self.mode) {
                 self.model.set_input(vr, v, 0.0)?;
             }
@@ -681,6 +688,7 @@ impl Instance {
         self.transaction(|s| {
             for (&vr, &v) in vrs.iter().zip(vals) {
                 s.derivatives[vr as usize] = v;
+                s.derivatives_changed();
                 if s.mode != Mode::Instantiated {
                     s.model.set_input(vr, s.values[vr as usize], v)?;
                 }
@@ -705,12 +713,25 @@ impl Instance {
             return Err(self.refused_step(t, h));
         }
         // The model checks that moving inputs stay in their domains (see DynModel::do_step).
-        self.model.do_step(h, &mut self.values, &self.derivatives)?;
+        if self.moving {
+            self.model.do_step(h, &mut self.values, &self.derivatives)?;
+        } else {
+            self.model
+                .do_held_step(h, &self.values, &self.derivatives)?;
+        }
         self.time = end;
         if self.logs(LogCategory::All) {
             self.log_step();
         }
         Ok(())
+    }
+
+    /// Recomputes [`Instance::moving`] after `derivatives` changed.
+    fn derivatives_changed(&mut self) {
+        self.moving = self
+            .inputs
+            .iter()
+            .any(|&vr| self.derivatives.get(vr as usize).is_some_and(|&d| d != 0.0));
     }
 
     /// Why fmi2DoStep refuses (t, h): the first check that fails.
@@ -1051,6 +1072,7 @@ impl Instance {
         self.transaction(|s| {
             s.values = values;
             s.derivatives = derivatives;
+            s.derivatives_changed();
             s.model.load(&s.values, model)?;
             if !model.is_empty() {
                 // A restored state answers fmi2GetReal: its outputs must be numbers.

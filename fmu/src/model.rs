@@ -83,6 +83,9 @@ pub trait DynModel: Send {
     /// the step inside its variable's domain (it is linear, so checking the end suffices). On
     /// error nothing has changed.
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String>;
+    /// [`DynModel::do_step`] when every input's derivative is 0 (the caller knows): the
+    /// inputs end where they are. On error nothing has changed.
+    fn do_held_step(&mut self, h: f64, values: &[f64], derivatives: &[f64]) -> Result<(), String>;
     /// See [`Model::save`].
     fn save(&self) -> Vec<f64>;
     /// See [`Model::load`]; on error the model is as it was.
@@ -281,6 +284,11 @@ impl<M: Model> DynModel for Glued<M> {
             return self.model.step(h, values, derivatives);
         }
         self.step_moving(h, values, derivatives)
+    }
+
+    fn do_held_step(&mut self, h: f64, values: &[f64], derivatives: &[f64]) -> Result<(), String> {
+        // Atomic by itself (see [`Model::step`]).
+        self.model.step(h, values, derivatives)
     }
 
     fn save(&self) -> Vec<f64> {
