@@ -83,6 +83,9 @@ pub trait DynModel: Send {
     /// the step inside its variable's domain (it is linear, so checking the end suffices). On
     /// error nothing has changed.
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String>;
+    /// [`DynModel::do_step`] when every input's derivative is 0 (the caller knows): the
+    /// inputs end where they are. On error nothing has changed.
+    fn do_held_step(&mut self, h: f64, values: &[f64], derivatives: &[f64]) -> Result<(), String>;
     /// See [`Model::save`].
     fn save(&self) -> Vec<f64>;
     /// See [`Model::load`]; on error the model is as it was.
@@ -283,6 +286,11 @@ impl<M: Model> DynModel for Glued<M> {
         self.step_moving(h, values, derivatives)
     }
 
+    fn do_held_step(&mut self, h: f64, values: &[f64], derivatives: &[f64]) -> Result<(), String> {
+        // Atomic by itself (see [`Model::step`]).
+        self.model.step(h, values, derivatives)
+    }
+
     fn save(&self) -> Vec<f64> {
         self.model.save()
     }
@@ -377,4 +385,15 @@ pub fn damper_ramp(name: &str, c1: f64, dc1: f64, h: f64) -> Result<(f64, f64), 
             .map_err(|e| format!("{name} extrapolated over the step: {e}"))?;
     }
     Ok((c_mid, c_end))
+}
+
+/// The damper a model runs with for parameter `openings` and input `c1`: Table 2's c1 for
+/// that count if it is set (the core's mapping), else the input (the quarter car's and the
+/// shock's `openings`).
+pub fn damper_for_openings(openings: f64, c1: f64) -> Result<f64, String> {
+    match openings {
+        0.0 => Ok(c1),
+        // The FMI layer has checked it against Quantity::Openings: a Table 2 count.
+        n => suspension::c1_for_openings(n as u32).map_err(|e| e.to_string()),
+    }
 }
