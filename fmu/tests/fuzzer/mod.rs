@@ -1328,6 +1328,23 @@ impl<'a> Fuzzer<'a> {
     }
 
     /// Target and snapshots for a call on component `c` (`Some(i)`: live instance i).
+    /// Runs the call `run` (given the library) on `target` under the watchdog, between
+    /// [`Self::prepare`] and [`Self::finish`]: its status and the target's state after it.
+    fn run_call(
+        &mut self,
+        f: usize,
+        target: Option<usize>,
+        expect: Expect,
+        mutating: bool,
+        run: impl FnOnce(&Api) -> St,
+    ) -> Result<(St, Option<Vec<u8>>), String> {
+        let before = self.prepare(target)?;
+        let api = self.api;
+        let s = watched(f, || run(api));
+        let after = self.finish(f, s, expect, target, mutating, &before)?;
+        Ok((s, after))
+    }
+
     fn prepare(&self, target: Option<usize>) -> Result<Vec<(usize, Vec<u8>)>, String> {
         match target {
             Some(i) => self.snapshots(&[i]),
@@ -1576,11 +1593,10 @@ impl<'a> Fuzzer<'a> {
             Expect::Ok
         };
         self.note(f, format!("{c:?}, on {on}, {n} categories {cats:?}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays valid for n or refused by length.
-        let s = watched(f, || unsafe { (api.fmi2SetDebugLogging)(c, on, n, p) });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (_, _) = self.run_call(f, target, expect, false, |api| unsafe {
+            (api.fmi2SetDebugLogging)(c, on, n, p)
+        })?;
         Ok(())
     }
 
@@ -1736,11 +1752,10 @@ impl<'a> Fuzzer<'a> {
             out.as_mut_ptr()
         };
         self.note(f, format!("{c:?}, vrs {vrs:?} n {n}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays valid for n or refused by length.
-        let s = watched(f, || unsafe { (api.fmi2GetReal)(c, p, n, q) });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _) = self.run_call(f, target, expect, false, |api| unsafe {
+            (api.fmi2GetReal)(c, p, n, q)
+        })?;
         if s == OK && n > 0 {
             let desc = &self.descs[model];
             for (&vr, &v) in vrs.iter().zip(&out) {
@@ -1806,11 +1821,10 @@ impl<'a> Fuzzer<'a> {
             }
         }
         self.note(f, format!("{c:?}, vrs {vrs:?} = {vals:?}, n {n}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays valid for n or refused by length.
-        let s = watched(f, || unsafe { (api.fmi2SetReal)(c, p, n, q) });
-        let after = self.finish(f, s, expect, target, true, &before)?;
+        let (s, after) = self.run_call(f, target, expect, true, |api| unsafe {
+            (api.fmi2SetReal)(c, p, n, q)
+        })?;
         if let (Some(after), true) = (after, s == OK) {
             let d = Decoded::parse(&after, desc.vars.len()).unwrap();
             for (&vr, &v) in vrs.iter().zip(&vals).take(n) {
@@ -1860,11 +1874,9 @@ impl<'a> Fuzzer<'a> {
             Some(_) => Expect::Ok,
         };
         self.note(f, format!("{c:?}, vrs {vrs:?} n {n}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays valid for n or refused by length; buffers of 8-byte elements are large
         // enough for every element type.
-        let s = watched(f, || unsafe {
+        let (_, _) = self.run_call(f, target, expect, false, |api| unsafe {
             match name {
                 "fmi2GetInteger" => (api.fmi2GetInteger)(c, p, n, q as *mut c_int),
                 "fmi2GetBoolean" => (api.fmi2GetBoolean)(c, p, n, q as *mut c_int),
@@ -1873,8 +1885,7 @@ impl<'a> Fuzzer<'a> {
                 "fmi2SetBoolean" => (api.fmi2SetBoolean)(c, p, n, q as *const c_int),
                 _ => (api.fmi2SetString)(c, p, n, q as *const *const c_char),
             }
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        })?;
         Ok(())
     }
 
@@ -2092,10 +2103,8 @@ impl<'a> Fuzzer<'a> {
             f,
             format!("{c:?}, state {st:?} (live {rec:?}), size {size} of {len}, null {null_out}"),
         );
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: buffers of the stated sizes or NULL.
-        let s = watched(f, || unsafe {
+        let (s, _) = self.run_call(f, target, expect, false, |api| unsafe {
             if name == "fmi2SerializedFMUstateSize" {
                 (api.fmi2SerializedFMUstateSize)(
                     c,
@@ -2114,8 +2123,7 @@ impl<'a> Fuzzer<'a> {
                 };
                 (api.fmi2SerializeFMUstate)(c, st, p, size)
             }
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        })?;
         if s == OK {
             let want = &self.states[rec.unwrap()].bytes;
             let good = if name == "fmi2SerializedFMUstateSize" {
@@ -2339,10 +2347,8 @@ impl<'a> Fuzzer<'a> {
         };
         self.note(f, format!("{c:?}, vrs {vrs:?}"));
         let _ = name;
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays of the stated lengths.
-        let s = watched(f, || unsafe {
+        let (_, _) = self.run_call(f, target, expect, false, |api| unsafe {
             (api.fmi2GetRealOutputDerivatives)(
                 c,
                 vrs.as_ptr(),
@@ -2350,8 +2356,7 @@ impl<'a> Fuzzer<'a> {
                 ones.as_ptr(),
                 out.as_mut_ptr(),
             )
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        })?;
         Ok(())
     }
 
@@ -2508,14 +2513,14 @@ impl<'a> Fuzzer<'a> {
             };
         }
         self.note(f, format!("{c:?}, x {x:?}, n {len}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: an array of `len` elements, or a length the FMU refuses before reading.
-        let s = watched(f, || unsafe { (api.fmi2SetContinuousStates)(c, p, len) });
-        self.finish(f, s, expect, target, true, &before)?;
+        let (s, _) = self.run_call(f, target, expect, true, |api| unsafe {
+            (api.fmi2SetContinuousStates)(c, p, len)
+        })?;
         if s == OK {
             // The states read back are the ones set, bit for bit.
             let mut back = vec![f64::NAN; nx];
+            let api = self.api;
             // SAFETY: live instance, an array of nx elements.
             let r = watched(fn_index("fmi2GetContinuousStates"), || unsafe {
                 (api.fmi2GetContinuousStates)(c, back.as_mut_ptr(), nx)
@@ -2573,18 +2578,15 @@ impl<'a> Fuzzer<'a> {
             buf.as_mut_ptr()
         };
         self.note(f, format!("{c:?}, n {len}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: an array of `len` elements, or a length the FMU refuses before writing.
-        let s = watched(f, || unsafe {
+        let (s, _) = self.run_call(f, target, expect, false, |api| unsafe {
             match name {
                 "fmi2GetDerivatives" => (api.fmi2GetDerivatives)(c, q, len),
                 "fmi2GetEventIndicators" => (api.fmi2GetEventIndicators)(c, q, len),
                 "fmi2GetContinuousStates" => (api.fmi2GetContinuousStates)(c, q, len),
                 _ => (api.fmi2GetNominalsOfContinuousStates)(c, q, len),
             }
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        })?;
         if s == OK {
             let bad = match name {
                 "fmi2GetNominalsOfContinuousStates" => {
@@ -2692,13 +2694,10 @@ impl<'a> Fuzzer<'a> {
             f,
             format!("{c:?}, unknown {unknown:?} known {known:?} = {seeds:?}, me {me}"),
         );
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays of the stated lengths, or lengths the FMU refuses before reading.
-        let s = watched(f, || unsafe {
+        let (s, _) = self.run_call(f, target, expect, false, |api| unsafe {
             (api.fmi2GetDirectionalDerivative)(c, pu, nu, pk, nk, ps, po)
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        })?;
         if s == OK && out.iter().take(nu).any(|v| !v.is_finite()) {
             return Err(self.fail(f, format!("fmi2OK with {out:?}")));
         }
@@ -2760,13 +2759,10 @@ impl<'a> Fuzzer<'a> {
             f,
             format!("{c:?}, vrs {vrs:?} orders {orders:?} = {vals:?}, n {n}"),
         );
-        let before = self.prepare(target)?;
-        let api = self.api;
         // SAFETY: arrays valid for n or refused by length.
-        let s = watched(f, || unsafe {
+        let (s, after) = self.run_call(f, target, expect, true, |api| unsafe {
             (api.fmi2SetRealInputDerivatives)(c, p, n, o, q)
-        });
-        let after = self.finish(f, s, expect, target, true, &before)?;
+        })?;
         if let (Some(after), true) = (after, s == OK) {
             let d = Decoded::parse(&after, desc.vars.len()).unwrap();
             for &vr in vrs.iter().take(n) {
