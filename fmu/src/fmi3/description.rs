@@ -8,6 +8,7 @@
 //! InitialUnknowns whose dependencies are value references.
 
 use crate::variables::{escape, start_attribute, unit, Causality, ModelInfo};
+use std::borrow::Cow;
 
 /// The description with `token` as its instantiation token.
 fn xml_with_token(info: &ModelInfo, token: &str) -> String {
@@ -50,7 +51,11 @@ fn xml_with_token(info: &ModelInfo, token: &str) -> String {
         let v = v3.scalar;
         let u = unit(v.unit).expect("every variable's unit is in UNITS");
         let (description, start, dimension) = match v3.array {
-            None => (v.description, start_attribute(v.start.as_slice()), None),
+            None => (
+                counted_description(info, v3.vr, v.description),
+                start_attribute(v.start.as_slice()),
+                None,
+            ),
             Some(a) => {
                 let starts: Vec<f64> = a
                     .elements()
@@ -64,7 +69,7 @@ fn xml_with_token(info: &ModelInfo, token: &str) -> String {
                         el.start.expect("an array's elements are parameters")
                     })
                     .collect();
-                (a.description, start_attribute(&starts), Some(a.len))
+                (a.description.into(), start_attribute(&starts), Some(a.len))
             }
         };
         let derivative = v
@@ -80,7 +85,7 @@ fn xml_with_token(info: &ModelInfo, token: &str) -> String {
              displayUnit=\"{}\"{}{start}{derivative}",
             v3.name(),
             v3.vr,
-            escape(description),
+            escape(&description),
             v.causality.as_str(),
             v.causality.variability(),
             v.initial_attribute(),
@@ -108,6 +113,25 @@ fn xml_with_token(info: &ModelInfo, token: &str) -> String {
     }
     s.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
     s
+}
+
+/// The description of scalar `vr`; a count of arrays' used elements names the arrays (its
+/// table description names the FMI 2.0 scalars they stand for).
+fn counted_description(info: &ModelInfo, vr: u32, description: &'static str) -> Cow<'static, str> {
+    let counted: Vec<&str> = super::arrays(info)
+        .iter()
+        .filter(|a| a.count == vr)
+        .map(|a| a.name)
+        .collect();
+    if counted.is_empty() {
+        description.into()
+    } else {
+        format!(
+            "{description}. FMI 3.0: the points are the arrays {}",
+            counted.join(" and ")
+        )
+        .into()
+    }
 }
 
 /// `<{element} valueReference dependencies>` of output or derivative `vr`: the states and
