@@ -396,17 +396,24 @@ fn run_nonlinear(
     road: &dyn Road,
     opts: &RunOptions,
 ) -> Result<(), String> {
+    let mut params = *file.changing_stiffness();
     if args.c1.is_some() || args.openings.is_some() || args.c1_schedule.is_some() {
-        if !file.damper().is_linear() {
+        if file.damper_table().is_some() {
             return Err(
                 "the parameter file's damper is a table: --c1, --openings and \
                         --c1-schedule do not apply"
                     .into(),
             );
         }
-        return Err("runs with travel stops take c1 from the parameter file \
-                    ([changing_stiffness] c1)"
-            .into());
+        if args.c1_schedule.is_some() {
+            return Err("--c1-schedule is not available with travel stops: \
+                        give --c1 or --openings"
+                .into());
+        }
+        // Stops with the linear damper: --c1 or --openings set its c1 (c1's one home, the
+        // parameters, as for the linear runs).
+        let (model, _) = damper_setting(args, ChangingStiffnessModel::new(params))?;
+        params.c1 = model.params.c1;
     }
     if args.tire == TireArg::Slack {
         return Err("--tire slack is not available with a damper table or stops".into());
@@ -417,7 +424,7 @@ fn run_nonlinear(
         );
     }
     let traj = suspension::nonlinear::simulate_nonlinear(
-        file.changing_stiffness(),
+        &params,
         file.damper_table(),
         file.stops(),
         road,

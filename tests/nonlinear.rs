@@ -999,3 +999,65 @@ fn the_nonlinear_api_refuses_absurd_inputs_before_work() {
     ));
     assert_eq!(car, before);
 }
+
+/// With travel stops and the linear damper, `--c1` and `--openings` set that damper's c1 (its
+/// one home, the parameters) and the CLI writes what `simulate_nonlinear` computes with it, bit
+/// for bit; `--c1-schedule` is refused with one line, and so is `--c1` beside a table.
+#[test]
+fn cli_c1_and_openings_set_the_stopped_cars_linear_damper() {
+    use suspension::road::Bump;
+    use suspension::ParameterFile;
+    let text = "[changing_stiffness.stops]\ncompression = 0.03\nrebound = 0.04\nstiffness = 2e5\n";
+    let file = ParameterFile::from_toml_str(text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("p.toml");
+    std::fs::write(&params, text).unwrap();
+    let road = Bump {
+        height: 0.1,
+        length: 1.0,
+        speed: 10.0,
+        ..Bump::default()
+    };
+    let run_cli = |extra: &[&str]| {
+        let out = dir.path().join("run.csv");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_suspension"))
+            .args(["simulate", "--params", params.to_str().unwrap()])
+            .args(["--road", "bump:0.1:1:10", "--t-end", "1", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            std::fs::read(&out).unwrap_or_default(),
+            o.stderr,
+        )
+    };
+    let c1_of_4 = suspension::c1_for_openings(4).unwrap();
+    for (extra, c1) in [
+        (&["--c1", "600"][..], 600.0),
+        (&["--openings", "4"][..], c1_of_4),
+    ] {
+        let (ok, csv, err) = run_cli(extra);
+        assert!(ok, "{extra:?}: {}", String::from_utf8_lossy(&err));
+        let p = ChangingStiffnessParams {
+            c1,
+            ..*file.changing_stiffness()
+        };
+        let traj = simulate_nonlinear(
+            &p,
+            None,
+            file.stops(),
+            &road,
+            &opts(1.0),
+            &StiffSettings::default(),
+        )
+        .unwrap();
+        let mut expected = Vec::new();
+        traj.write_csv(&mut expected).unwrap();
+        assert!(csv == expected, "{extra:?}");
+    }
+    let (ok, _, err) = run_cli(&["--c1-schedule", "0:500,0.5:900"]);
+    let err = String::from_utf8_lossy(&err);
+    assert!(!ok && err.contains("--c1-schedule"), "{err}");
+}
