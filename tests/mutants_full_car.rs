@@ -736,3 +736,97 @@ fn breakpoints_near_nodes_act_at_their_time_as_in_the_quarter_car() {
     }
     eprintln!("worst front corner vs quarter car: {worst:e} of peak");
 }
+
+/// Everything of a solver's snapshot and outputs, as bits.
+fn solver_bits(s: &FullCarSolver) -> Vec<u64> {
+    let o = s.outputs();
+    let mut v = snapshot_bits(&s.snapshot());
+    v.extend(o.corners.iter().flat_map(|c| c.values()).map(f64::to_bits));
+    v
+}
+
+/// The documented snapping, bit for bit: "a breakpoint within `GridStep::SNAP`·h of another or
+/// of a node is taken at that instant … an unsplit step uses h itself". A jump 5e-10 s before
+/// node 11, on it, and 5e-10 s after it gives the same bits at every node (grids from 0, 0.5 s
+/// and 100 s, where (n + 1)·h − n·h is not h to the bit); on the first step a jump exactly
+/// SNAP·h after t = 0 (the tolerance is inclusive) gives the bits of one at half that, and one
+/// exactly SNAP·h before node 11 the bits of one on it.
+#[test]
+fn snapped_breakpoints_give_the_bits_of_the_node() {
+    let p = FullCarParams::default();
+    let h = 1e-3;
+    let tol = 1e-6 * h;
+    let run = |n0: u32, at: f64| {
+        let jump = Step {
+            amplitude: 0.01,
+            time: at,
+        };
+        let roads = FullCarRoads::new(&p, &jump, &jump, 10.4).unwrap();
+        let mut car = FullCarSolver::new(FullCarModel::new(p).unwrap()).unwrap();
+        let mut bits = Vec::new();
+        for k in 0..20 {
+            let t0 = f64::from(n0 + k) * h;
+            let t1 = f64::from(n0 + k + 1) * h;
+            car.advance_grid(&roads, t0, t1, h).unwrap();
+            bits.push(solver_bits(&car));
+        }
+        bits
+    };
+    for n0 in [0u32, 500, 100_000] {
+        let node = f64::from(n0 + 11) * h;
+        let on = run(n0, node);
+        for at in [node - 0.5 * tol, node + 0.5 * tol] {
+            assert!(run(n0, at) == on, "{n0}: jump at {at} vs {node}");
+        }
+        // The jump moved the car.
+        assert!(on[19] != run(n0, 1.0)[19]);
+    }
+    // Inclusive at exactly the tolerance, as `GridStep` (tol computed as the code documents it:
+    // SNAP·(t1 − t0) = SNAP·h on the first step).
+    assert!(run(0, tol) == run(0, 0.5 * tol));
+    let node = 11.0 * h;
+    let t0 = 10.0 * h;
+    let tol11 = 1e-6 * (node - t0);
+    assert!(node - (node - tol11) <= tol11);
+    assert!(run(0, node - tol11) == run(0, node));
+}
+
+/// An unsplit step takes h itself: over a smooth road (a ramp, no breakpoint near), a grid
+/// step from 100 s ((n + 1)·h − n·h ≠ h to the bit) is `advance(h, x(t1), ẋ(t1))` from the same
+/// solver bit for bit; `advance_on` from time t is `advance_grid(t, t + h, h)` bit for bit, and
+/// a refused grid step reports its length t1 − t0.
+#[test]
+fn an_unsplit_step_is_one_step_of_h() {
+    let p = FullCarParams::default();
+    let h: f64 = 1e-3;
+    let ramp = SampledRoad::new(vec![0.0, 1000.0], vec![0.0, 1.0], "ramp").unwrap();
+    let roads = FullCarRoads::new(&p, &ramp, &ramp, 10.4).unwrap();
+    let (t0, t1) = (100_000.0 * h, 100_001.0 * h);
+    assert_ne!((t1 - t0).to_bits(), h.to_bits());
+    let mut a = FullCarSolver::new(FullCarModel::new(p).unwrap()).unwrap();
+    a.settle_on(roads.x(t0)).unwrap();
+    a.set_roads(roads.x(t0), roads.x_dot(t0)).unwrap();
+    let mut b = a.clone();
+    a.advance_grid(&roads, t0, t1, h).unwrap();
+    b.advance(h, roads.x(t1), roads.x_dot(t1)).unwrap();
+    assert_eq!(a.state(), b.state());
+    assert_eq!(a.roads(), b.roads());
+    assert_eq!(a.time(), t1);
+    // advance_on: from time 0 and from the time reached.
+    let mut c = FullCarSolver::new(FullCarModel::new(p).unwrap()).unwrap();
+    let mut d = c.clone();
+    for _ in 0..3 {
+        let t = c.time();
+        c.advance_on(&roads, h).unwrap();
+        d.advance_grid(&roads, t, t + h, h).unwrap();
+        assert_eq!(solver_bits(&c), solver_bits(&d));
+        assert_eq!(c.time(), t + h);
+    }
+    assert!(c.state()[state::y(0)] != 0.0);
+    for (t0, t1) in [(0.1, 0.09), (0.25, 0.25), (3.0, 1.0)] {
+        match c.advance_grid(&roads, t0, t1, h) {
+            Err(SolverError::InvalidStep(len)) => assert_eq!(len, t1 - t0),
+            other => panic!("{t0} {t1}: {other:?}"),
+        }
+    }
+}
