@@ -683,6 +683,38 @@ impl<'a> FullCarRoads<'a> {
     }
 }
 
+/// The inputs (x, ẋ) of the four corners at cut `c`: their left limits, which end the piece
+/// before it, and their right limits, which start the next. Where `c` is not a breakpoint of
+/// an input's road the two limits are one value, read once with [`Road::x_and_x_dot`]
+/// (bit for bit `x` and `x_dot`), and corners reading the same road at the same road time
+/// (the left and right track of one profile) share the read: an ISO 8608 road is 2,000
+/// sinusoids, and reading each limit of each corner apart cost 16 sums a step instead of 2.
+fn cut_inputs(roads: &FullCarRoads, c: &Cut) -> (([f64; 4], [f64; 4]), ([f64; 4], [f64; 4])) {
+    let mut left = ([0.0; 4], [0.0; 4]);
+    let mut right = ([0.0; 4], [0.0; 4]);
+    for i in 0..INPUTS {
+        let road = roads.road(i);
+        let t = c.at[i].unwrap_or(c.car - roads.lag(i));
+        if c.at[i].is_some() {
+            left.0[i] = road.x_left(t);
+            left.1[i] = road.x_dot_left(t);
+            (right.0[i], right.1[i]) = (road.x(t), road.x_dot(t));
+            continue;
+        }
+        let same = (0..i).find(|&j| {
+            c.at[j].is_none()
+                && std::ptr::addr_eq(roads.road(j), road)
+                && (c.car - roads.lag(j)).to_bits() == t.to_bits()
+        });
+        let (x, x_dot) = match same {
+            Some(j) => (right.0[j], right.1[j]),
+            None => road.x_and_x_dot(t),
+        };
+        (left.0[i], left.1[i], right.0[i], right.1[i]) = (x, x_dot, x, x_dot);
+    }
+    (left, right)
+}
+
 /// A breakpoint of the roads inside a step: the car time and, for the inputs whose road has
 /// the breakpoint, the exact road time (so that a jump is never moved across by rounding
 /// t − delay).
@@ -961,15 +993,12 @@ impl FullCarSolver {
             .count();
         let mut now = t0;
         for c in cuts {
-            let at: [f64; 4] = std::array::from_fn(|i| c.at[i].unwrap_or(c.car - roads.lag(i)));
-            let read = |f: fn(&dyn Road, f64) -> f64| -> [f64; 4] {
-                std::array::from_fn(|i| f(roads.road(i), at[i]))
-            };
+            let (left, right) = cut_inputs(roads, c);
             if c.car - now > tol {
                 let hh = if pieces == 1 { h } else { c.car - now };
-                self.advance(hh, read(|w, t| w.x_left(t)), read(|w, t| w.x_dot_left(t)))?;
+                self.advance(hh, left.0, left.1)?;
             }
-            self.set_roads(read(|w, t| w.x(t)), read(|w, t| w.x_dot(t)))?;
+            self.set_roads(right.0, right.1)?;
             now = c.car;
         }
         self.time = t1;
