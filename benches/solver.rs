@@ -110,7 +110,7 @@ fn kernel_vs_library(c: &mut Criterion) {
             s.advance(black_box(1e-3), black_box(x), 0.0).unwrap();
         })
     });
-    let road = IsoRoad::new(IsoClass::C, 20.0, 1);
+    let road = IsoRoad::new(IsoClass::C, 20.0, 1).unwrap();
     let mut g = QuarterCarSolver::new(model.with_damper(C1), SolverKind::Exact).unwrap();
     let mut k = 0u64;
     group.bench_function("solver_advance_grid_iso", |b| {
@@ -137,7 +137,7 @@ fn kernel_vs_library(c: &mut Criterion) {
 /// run.
 fn iso_road_evaluation(c: &mut Criterion) {
     use suspension::road::{IsoClass, IsoRoad};
-    let road = IsoRoad::new(IsoClass::C, 20.0, 1);
+    let road = IsoRoad::new(IsoClass::C, 20.0, 1).unwrap();
     let comps: Vec<_> = road.components().collect();
     let mut group = c.benchmark_group("iso_road_x_and_x_dot");
     let mut k = 0u64;

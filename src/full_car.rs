@@ -683,13 +683,16 @@ impl<'a> FullCarRoads<'a> {
     }
 }
 
+/// Road heights and velocities (x, ẋ) under the four corners.
+type CornerInputs = ([f64; 4], [f64; 4]);
+
 /// The inputs (x, ẋ) of the four corners at cut `c`: their left limits, which end the piece
 /// before it, and their right limits, which start the next. Where `c` is not a breakpoint of
 /// an input's road the two limits are one value, read once with [`Road::x_and_x_dot`]
 /// (bit for bit `x` and `x_dot`), and corners reading the same road at the same road time
 /// (the left and right track of one profile) share the read: an ISO 8608 road is 2,000
 /// sinusoids, and reading each limit of each corner apart cost 16 sums a step instead of 2.
-fn cut_inputs(roads: &FullCarRoads, c: &Cut) -> (([f64; 4], [f64; 4]), ([f64; 4], [f64; 4])) {
+fn cut_inputs(roads: &FullCarRoads, c: &Cut) -> (CornerInputs, CornerInputs) {
     let mut left = ([0.0; 4], [0.0; 4]);
     let mut right = ([0.0; 4], [0.0; 4]);
     for i in 0..INPUTS {

@@ -263,7 +263,7 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
                     .map_err(|_| format!("road: iso seed `{s}` is not a whole number"))?,
                 None => 1,
             };
-            Box::new(IsoRoad::new(class, speed, seed))
+            Box::new(IsoRoad::new(class, speed, seed).map_err(|e| e.to_string())?)
         }
         "csv" => {
             if rest.is_empty() {

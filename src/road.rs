@@ -460,14 +460,41 @@ impl IsoRoad {
     /// Number of sinusoids in the synthesis.
     pub const COMPONENTS: usize = 2000;
 
-    /// A road of `class` driven at `speed` m/s, phases drawn from `seed`.
-    pub fn new(class: IsoClass, speed: f64, seed: u64) -> Self {
+    /// Lowest spatial frequency of a band [cycles/m] (a 1,000 km wavelength: below it the
+    /// standard's 1/n² spectrum gives amplitudes of metres).
+    pub const MIN_BAND: f64 = 1e-6;
+    /// Highest spatial frequency of a band [cycles/m] (a millimetre's wavelength).
+    pub const MAX_BAND: f64 = 1e3;
+
+    /// A road of `class` driven at `speed` m/s ([`Quantity::Speed`]: 1e-3 … 200 m/s), phases
+    /// drawn from `seed`; any other speed is an error naming `speed`.
+    pub fn new(class: IsoClass, speed: f64, seed: u64) -> Result<Self, RoadError> {
         Self::with_band(class, speed, seed, Self::DEFAULT_BAND)
     }
 
-    /// As [`IsoRoad::new`] over the spatial band `band` [cycles/m].
-    pub fn with_band(class: IsoClass, speed: f64, seed: u64, band: (f64, f64)) -> Self {
+    /// As [`IsoRoad::new`] over the spatial band `band` = (lo, hi) [cycles/m],
+    /// [`Self::MIN_BAND`] ≤ lo < hi ≤ [`Self::MAX_BAND`]; checked before any work.
+    pub fn with_band(
+        class: IsoClass,
+        speed: f64,
+        seed: u64,
+        band: (f64, f64),
+    ) -> Result<Self, RoadError> {
+        let err = |reason: String| RoadError {
+            source_name: format!("ISO 8608 class {class:?}"),
+            reason,
+        };
+        Quantity::Speed
+            .check("speed", speed)
+            .map_err(|e| err(e.to_string()))?;
         let (lo, hi) = band;
+        if !(lo >= Self::MIN_BAND && lo < hi && hi <= Self::MAX_BAND) {
+            return Err(err(format!(
+                "band ({lo}, {hi}) cycles/m: needs {:e} ≤ lo < hi ≤ {:e}",
+                Self::MIN_BAND,
+                Self::MAX_BAND
+            )));
+        }
         let n = Self::COMPONENTS;
         let mut rng = SplitMix64(seed);
         let mut amplitudes = Vec::with_capacity(n);
@@ -485,7 +512,7 @@ impl IsoRoad {
             omegas.push(2.0 * PI * n_c * speed);
             phases.push(2.0 * PI * rng.next_f64());
         }
-        Self {
+        Ok(Self {
             class,
             speed,
             seed,
@@ -493,7 +520,7 @@ impl IsoRoad {
             amplitudes,
             omegas,
             phases,
-        }
+        })
     }
 
     /// The components (amplitude aᵢ [m], angular frequency ωᵢ [rad/s], phase φᵢ [rad]):

@@ -326,7 +326,7 @@ pub fn run_study_with(
         dt: 1e-3,
         ..Default::default()
     };
-    let iso = IsoRoad::new(IsoClass::C, 20.0, 1);
+    let iso = IsoRoad::new(IsoClass::C, 20.0, 1)?;
     // Evaluated once for all configurations (2,000 sinusoids a node); on the grid the runs see
     // the smooth road itself, bit for bit, as `simulate --road iso:C@20` does.
     let n = (iso_opts.t_end / iso_opts.dt).round() as usize;

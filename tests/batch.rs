@@ -29,7 +29,7 @@ fn roads() -> Vec<Box<dyn Road>> {
             amplitude: 0.03,
             time: 0.2501,
         }),
-        Box::new(IsoRoad::new(IsoClass::C, 20.0, 7)),
+        Box::new(IsoRoad::new(IsoClass::C, 20.0, 7).unwrap()),
     ]
 }
 

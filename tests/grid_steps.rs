@@ -41,7 +41,7 @@ fn roads() -> Vec<Box<dyn Road>> {
             frequency: 5.0,
         }),
         Box::new(Bump::default()),
-        Box::new(IsoRoad::new(IsoClass::C, 20.0, 3)),
+        Box::new(IsoRoad::new(IsoClass::C, 20.0, 3).unwrap()),
         Box::new(csv),
     ]
 }
@@ -200,7 +200,7 @@ fn discretization_cache_keeps_the_recently_used() {
 fn grid_sampled_road_is_the_road_on_the_grid() {
     use suspension::lift_off::{simulate_with_contact, TireContact};
     use suspension::road::GridSampled;
-    let iso = IsoRoad::new(IsoClass::C, 20.0, 1);
+    let iso = IsoRoad::new(IsoClass::C, 20.0, 1).unwrap();
     let h = 1e-3;
     let n = 4000;
     let tab = GridSampled::new(&iso, h, n + 2).expect("tabulated");

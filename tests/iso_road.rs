@@ -86,7 +86,7 @@ fn iso_road_matches_the_direct_sum() {
         (IsoClass::H, 120.0, 9),
         (IsoClass::A, 2.0, 4),
     ] {
-        let road = IsoRoad::new(class, speed, seed);
+        let road = IsoRoad::new(class, speed, seed).unwrap();
         let comps: Vec<_> = road.components().collect();
         assert_eq!(comps.len(), IsoRoad::COMPONENTS);
         let scale: f64 = comps.iter().map(|c| c.0.abs()).sum();
@@ -134,4 +134,39 @@ fn iso_road_matches_the_direct_sum() {
     eprintln!("x: {worst_x:e} of Σ|a|, ẋ: {worst_v:e} of Σ|aω|");
     assert!(worst_x <= 2.7e-16, "x {worst_x:e}");
     assert!(worst_v <= 1.3e-16, "ẋ {worst_v:e}");
+}
+
+/// The library's ISO road owns its domain: a speed outside 1e-3 … 200 m/s or a band outside
+/// 1e-6 ≤ lo < hi ≤ 1e3 cycles/m is refused naming what is wrong, before any sinusoid is
+/// drawn (a NaN speed used to give a road of NaN that failed only when a solver read it).
+#[test]
+fn speeds_and_bands_outside_the_domain_are_refused() {
+    for speed in [f64::NAN, f64::INFINITY, -1.0, 0.0, 1e-4, 200.5, 1e308] {
+        let e = IsoRoad::new(IsoClass::C, speed, 1).unwrap_err().to_string();
+        assert!(e.contains("speed"), "{speed}: {e}");
+    }
+    for speed in [1e-3, 200.0] {
+        let road = IsoRoad::new(IsoClass::H, speed, 7).unwrap();
+        assert!(road.x(3.0).is_finite() && road.x_dot(3.0).is_finite());
+    }
+    let bands = [
+        (f64::NAN, 2.83),
+        (0.011, f64::NAN),
+        (0.0, 2.83),
+        (-0.011, 2.83),
+        (1e-7, 2.83),
+        (2.83, 0.011),
+        (0.5, 0.5),
+        (0.011, 1e3 * 1.001),
+        (0.011, f64::INFINITY),
+    ];
+    for band in bands {
+        let e = IsoRoad::with_band(IsoClass::C, 20.0, 1, band)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("band"), "{band:?}: {e}");
+    }
+    // The edges of the band's domain give finite roads (class H, the largest amplitudes).
+    let wide = IsoRoad::with_band(IsoClass::H, 200.0, 3, (1e-6, 1e3)).unwrap();
+    assert!(wide.x(0.25).is_finite() && wide.x_dot(0.25).is_finite());
 }

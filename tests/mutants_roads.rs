@@ -405,7 +405,7 @@ fn iso_road_is_the_sum_of_sinusoids_of_its_definition() {
         (IsoClass::C, 256e-6, 20.0, 7, IsoRoad::DEFAULT_BAND),
         (IsoClass::F, 16384e-6, 3.5, 0xDEAD_BEEF, (0.05, 1.0)),
     ] {
-        let road = IsoRoad::with_band(class, speed, seed, band);
+        let road = IsoRoad::with_band(class, speed, seed, band).unwrap();
         assert_eq!(
             (road.class, road.speed, road.seed, road.band),
             (class, speed, seed, band)
@@ -446,8 +446,8 @@ fn iso_road_is_the_sum_of_sinusoids_of_its_definition() {
         assert!(road.breakpoints(-1.0, 1.0).is_empty());
     }
     assert_eq!(
-        IsoRoad::new(IsoClass::B, 9.0, 1),
-        IsoRoad::with_band(IsoClass::B, 9.0, 1, (0.011, 2.83))
+        IsoRoad::new(IsoClass::B, 9.0, 1).unwrap(),
+        IsoRoad::with_band(IsoClass::B, 9.0, 1, (0.011, 2.83)).unwrap()
     );
     assert_eq!(IsoRoad::COMPONENTS, 2000);
 }

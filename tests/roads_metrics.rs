@@ -74,7 +74,7 @@ fn vdv_of_a_sine() {
 #[test]
 fn iso_road_variance_is_the_standards_integral() {
     for class in [IsoClass::A, IsoClass::C, IsoClass::E] {
-        let road = IsoRoad::new(class, 20.0, 7);
+        let road = IsoRoad::new(class, 20.0, 7).unwrap();
         // The synthesis puts exactly ∫Gd dn of each sub-band into its component.
         let (lo, hi) = road.band;
         let integral = class.gd_n0() * 0.01 * (1.0 / lo - 1.0 / hi);
@@ -97,15 +97,21 @@ fn iso_road_variance_is_the_standards_integral() {
 
 #[test]
 fn iso_road_velocity_is_the_derivative_of_its_displacement() {
-    let road = IsoRoad::new(IsoClass::C, 15.0, 3);
+    let road = IsoRoad::new(IsoClass::C, 15.0, 3).unwrap();
     for t in [0.1, 1.3, 7.7] {
         let h = 1e-6;
         let fd = (road.x(t + h) - road.x(t - h)) / (2.0 * h);
         assert!((fd - road.x_dot(t)).abs() < 1e-5 * road.x_dot(t).abs().max(1e-3));
     }
     // Same seed, same road; another seed, another road.
-    assert_eq!(IsoRoad::new(IsoClass::C, 15.0, 3).x(2.0), road.x(2.0));
-    assert_ne!(IsoRoad::new(IsoClass::C, 15.0, 4).x(2.0), road.x(2.0));
+    assert_eq!(
+        IsoRoad::new(IsoClass::C, 15.0, 3).unwrap().x(2.0),
+        road.x(2.0)
+    );
+    assert_ne!(
+        IsoRoad::new(IsoClass::C, 15.0, 4).unwrap().x(2.0),
+        road.x(2.0)
+    );
 }
 
 #[test]

@@ -119,7 +119,7 @@ fn drive_car(world: &mut PhysicsWorld, car: &mut Vehicle, steps: usize) {
 }
 
 fn bench(c: &mut Criterion) {
-    let iso = IsoRoad::new(IsoClass::C, SPEED, 1);
+    let iso = IsoRoad::new(IsoClass::C, SPEED, 1).unwrap();
     let road = Arc::new(RoadProfile(
         GridSampled::new(&iso, 1e-3, (DURATION / 1e-3) as usize + 2).unwrap(),
     ));

@@ -204,17 +204,22 @@ impl ScenarioSpec {
             ScenarioKind::Iso => {
                 // Tabulated over the run (the rear wheels reach back one wheelbase).
                 let (t0, t1) = (-10.0 / v, self.duration + 1.0);
-                let track = |seed: u64| -> Arc<dyn Road> {
+                let track = |seed: u64| -> Result<Arc<dyn Road>, DemoError> {
                     let faded = FadeIn {
-                        inner: Arc::new(IsoRoad::new(self.iso_class, v, seed)),
+                        inner: Arc::new(IsoRoad::new(self.iso_class, v, seed)?),
                         start: 0.0,
                         duration: 1.0,
                     };
-                    Arc::new(Tabulated::new(&faded, t0, t1, Self::ISO_TABLE_STEP))
+                    Ok(Arc::new(Tabulated::new(
+                        &faded,
+                        t0,
+                        t1,
+                        Self::ISO_TABLE_STEP,
+                    )))
                 };
                 TwoTrackRoad {
-                    left: track(self.seed),
-                    right: track(self.seed.wrapping_add(1)),
+                    left: track(self.seed)?,
+                    right: track(self.seed.wrapping_add(1))?,
                     speed: v,
                 }
             }
