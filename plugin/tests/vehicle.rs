@@ -33,6 +33,8 @@ struct CarSpec {
     colliders_on_car: bool,
     front_grip: GripParams,
     rear_grip: GripParams,
+    /// Each shock's m3 [kg] (Table 1's 1 kg by default).
+    m3: f64,
 }
 
 impl Default for CarSpec {
@@ -45,6 +47,7 @@ impl Default for CarSpec {
             colliders_on_car: false,
             front_grip: GripParams::default(),
             rear_grip: GripParams::default(),
+            m3: ChangingStiffnessParams::default().m3,
         }
     }
 }
@@ -88,10 +91,10 @@ fn car(spec: CarSpec, scene: impl FnOnce(&mut PhysicsWorld)) -> Car {
         for z in [-t, t] {
             let shock = NativeShock::new(
                 ShockParams {
-                    m3: p.m3,
+                    m3: spec.m3,
                     k1: p.k1,
                     k2: p.k2,
-                    preload: (SPRUNG / 4.0 + p.m3) * GRAVITY,
+                    preload: (SPRUNG / 4.0 + spec.m3) * GRAVITY,
                 },
                 p.c1,
             )
@@ -99,7 +102,7 @@ fn car(spec: CarSpec, scene: impl FnOnce(&mut PhysicsWorld)) -> Car {
             let tyre = TyreParams {
                 stiffness: p.k3,
                 damping: p.c2,
-                static_load: (SPRUNG / 4.0 + p.m2 + p.m3) * GRAVITY,
+                static_load: (SPRUNG / 4.0 + p.m2 + spec.m3) * GRAVITY,
             };
             let mut corner = CornerBuilder::new(Vector::new(x, 0.0, z), Box::new(shock), tyre)
                 .rest_length(CG_HEIGHT - RADIUS)
@@ -882,4 +885,68 @@ fn absurd_gravity_is_refused_and_changes_nothing() {
     car.vehicle
         .set_gravity(Vector::new(0.0, -9.81, 0.0))
         .unwrap();
+}
+
+#[test]
+fn a_heavier_m3_weighs_and_resists_and_the_accessors_answer() {
+    // m3 = 2.5 kg (Table 1's 1 kg hides a weight or inertia multiplied or divided by m3).
+    let m3 = 2.5;
+    let p = ChangingStiffnessParams::default();
+    let mut c = car(
+        CarSpec {
+            speed: 5.0,
+            m3,
+            ..CarSpec::default()
+        },
+        |w| {
+            ground_slab(w, 0.0);
+        },
+    );
+    assert_eq!(c.vehicle.corners().collect::<Vec<_>>(), c.corners);
+    assert_eq!(c.vehicle.suspension().struts().count(), 4);
+    assert_eq!(c.vehicle.up(), Vector::Y);
+    assert_eq!(c.vehicle.gravity(), Vector::new(0.0, -GRAVITY, 0.0));
+    // Refused brake torques change nothing.
+    for bad in [-1.0, f64::INFINITY, f64::NAN] {
+        assert!(c.vehicle.set_brake_torque(c.corners[0], bad).is_err());
+    }
+    let h = c.world.integration_parameters.dt;
+    let y0 = c.chassis().translation().y;
+    for _ in 0..60 {
+        c.step();
+    }
+    c.vehicle
+        .sync(&c.world.bodies, &c.world.impulse_joints)
+        .unwrap();
+    assert!((c.vehicle.time() - 60.0 * h).abs() < 1e-12);
+    // At its design height: the preload (m1 + m3)·g holds only if m3's weight is m3·g.
+    let dy = c.chassis().translation().y - y0;
+    // The wheels were made rolling with the chassis (ω = V/R): no slip, no loss of speed.
+    let (v, omega) = (
+        c.chassis().linvel().x,
+        c.vehicle.outputs(c.corners[0]).unwrap().slip.omega,
+    );
+    // Rear drive 2 × 500 N: F/(M + 4·m2 + 4·m3 + 4·I/R²).
+    for &k in &c.corners[2..] {
+        c.vehicle.set_engine_force(k, 500.0).unwrap();
+    }
+    for _ in 0..60 {
+        c.step();
+    }
+    let v1 = c.chassis().linvel().x;
+    for _ in 0..120 {
+        c.step();
+    }
+    let a = (c.chassis().linvel().x - v1) / 2.0;
+    let want = 1000.0 / (SPRUNG + 4.0 * (p.m2 + m3) + 4.0 / (RADIUS * RADIUS));
+    println!(
+        "m3 = {m3} kg: height {dy:.3e} m; coasting {v:.6} m/s, ω·R {:.6}; drive {a:.5} vs \
+         {want:.5} m/s²",
+        omega * RADIUS
+    );
+    // Measured: height 0 m, speed and ω·R 5.000000 m/s, drive −0.023 %; bounds 1e-9 m, 1e-3 m/s
+    // (a wheel made without its spin slides at κ = −1 for its first steps), 0.065 %.
+    assert!((v - 5.0).abs() < 1e-3 && (omega * RADIUS - v).abs() < 1e-3);
+    assert!(dy.abs() < 1e-9, "height {dy}");
+    assert!((a / want - 1.0).abs() < 6.5e-4, "{a} vs {want}");
 }
