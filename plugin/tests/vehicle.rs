@@ -739,6 +739,25 @@ fn a_car_rolls_down_a_slope_and_holds_on_its_brakes() {
         last < 0.05 * first,
         "the rocking does not decay: {first} then {last} m"
     );
+    // Parked, the reported normal loads are the weight's part across the face, Σf_z = W·cos θ
+    // (the brakes' friction along the face carries W·sin θ), mean over one second.
+    let mut sum = 0.0;
+    for _ in 0..n {
+        c.step();
+        sum += c
+            .corners
+            .iter()
+            .map(|&k| c.vehicle.outputs(k).unwrap().f_z)
+            .sum::<f64>();
+    }
+    let p = ChangingStiffnessParams::default();
+    let cos = 1.0 / (1.0 + grade * grade).sqrt();
+    let want = (SPRUNG + 4.0 * (p.m2 + p.m3)) * GRAVITY * cos;
+    let got = sum / n as f64;
+    println!("parked: Σf_z {got:.3} N vs W·cos θ {want:.3} N");
+    // Measured 8313.788 vs 8313.800 N (−1.5e-6: the last rocking); bound 2.5e-6. A normal
+    // load taken as F_up·cos θ, or a downhill push with a vertical part, is 1 % off.
+    assert!((got / want - 1.0).abs() < 2.5e-6, "{got} vs {want}");
 }
 
 /// A plane across the car: the road rises by `grade` to the left (−Z), as a trimesh.
