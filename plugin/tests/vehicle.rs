@@ -929,15 +929,20 @@ fn a_heavier_m3_weighs_and_resists_and_the_accessors_answer() {
     for bad in [-1.0, f64::INFINITY, f64::NAN] {
         assert!(c.vehicle.set_brake_torque(c.corners[0], bad).is_err());
     }
+    assert!(c.vehicle.set_steering(c.corners[0], f64::NAN).is_err());
+    assert!(c
+        .vehicle
+        .set_engine_force(c.corners[0], f64::INFINITY)
+        .is_err());
     let h = c.world.integration_parameters.dt;
     let y0 = c.chassis().translation().y;
-    for _ in 0..60 {
+    for _ in 0..45 {
         c.step();
     }
     c.vehicle
         .sync(&c.world.bodies, &c.world.impulse_joints)
         .unwrap();
-    assert!((c.vehicle.time() - 60.0 * h).abs() < 1e-12);
+    assert!((c.vehicle.time() - 45.0 * h).abs() < 1e-12);
     // At its design height: the preload (m1 + m3)·g holds only if m3's weight is m3·g.
     let dy = c.chassis().translation().y - y0;
     // The wheels were made rolling with the chassis (ω = V/R): no slip, no loss of speed.
