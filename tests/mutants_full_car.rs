@@ -750,7 +750,8 @@ fn solver_bits(s: &FullCarSolver) -> Vec<u64> {
 /// node 11, on it, and 5e-10 s after it gives the same bits at every node (grids from 0, 0.5 s
 /// and 100 s, where (n + 1)·h − n·h is not h to the bit); on the first step a jump exactly
 /// SNAP·h after t = 0 (the tolerance is inclusive) gives the bits of one at half that, and one
-/// exactly SNAP·h before node 11 the bits of one on it.
+/// exactly SNAP·h before node 11 the bits of one on it. The car moves from the start (heave
+/// and wheel velocities), so a zero-length piece advanced by a whole step would show.
 #[test]
 fn snapped_breakpoints_give_the_bits_of_the_node() {
     let p = FullCarParams::default();
@@ -763,6 +764,11 @@ fn snapped_breakpoints_give_the_bits_of_the_node() {
         };
         let roads = FullCarRoads::new(&p, &jump, &jump, 10.4).unwrap();
         let mut car = FullCarSolver::new(FullCarModel::new(p).unwrap()).unwrap();
+        // Moving from the start, so that a piece wrongly advanced shows.
+        let mut s0 = car.state();
+        s0[state::HEAVE_DOT] = 0.05;
+        s0[state::y_dot(0)] = -0.1;
+        car.set_state(&s0);
         let mut bits = Vec::new();
         for k in 0..20 {
             let t0 = f64::from(n0 + k) * h;
