@@ -637,3 +637,56 @@ fn sampled_road_csv_refuses_what_it_cannot_read() {
         "1073741825 bytes is more than the 1073741824 a road file may have"
     );
 }
+
+/// The solvers' fast path (`GridStep::is_plain`: a step is taken whole, the road read at its end
+/// only) must not take a step with a jump inside or snapped onto its start. A quarter car
+/// (Table 1 CS model, exact solver) over a 0.01 m jump at 10.5 ms on a 1 ms grid matches the
+/// same run on a 0.5 ms grid (where the jump is a node) at every common sample, and a jump
+/// 5e-10 s after node 11 (snapped onto it: the next step starts at the breakpoint) matches the
+/// jump on the node: every output within 1.7e-13 of its peak on the two grids (rounding of other
+/// step lengths; measured 1.1e-13) and exactly for the snapped jump (the same instant; measured
+/// 0). Smeared over the step, the jump misses by ≈ 1e-2 of the wheel's peak.
+#[test]
+fn jumps_inside_or_snapped_onto_a_step_are_not_taken_by_the_fast_path() {
+    use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+    let model = ChangingStiffnessModel::default();
+    let run = |time: f64, dt: f64| {
+        let road = Step {
+            amplitude: 0.01,
+            time,
+        };
+        let opts = RunOptions {
+            t_end: 0.05,
+            dt,
+            solver: SolverKind::Exact,
+        };
+        simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap()
+    };
+    let mut worst = [0.0_f64; 2];
+    let bound = [1.7e-13, 0.0];
+    let cases = [
+        (run(0.0105, 1e-3), run(0.0105, 0.5e-3), 2),
+        (run(0.011 + 5e-10, 1e-3), run(0.011, 1e-3), 1),
+    ];
+    for (n, (a, b, every)) in cases.iter().enumerate() {
+        assert_eq!(a.time.len(), 51);
+        for name in ["z", "z_dot", "y", "y_dot", "z1", "tire_force"] {
+            let (sa, sb) = (a.series(name), b.series(name));
+            let peak = sb.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            assert!(peak > 0.0, "{name}");
+            for (k, v) in sa.iter().enumerate() {
+                let err = (v - sb[k * every]).abs() / peak;
+                worst[n] = worst[n].max(err);
+                assert!(
+                    err <= bound[n],
+                    "case {n} {name} sample {k}: {v} vs {}",
+                    sb[k * every]
+                );
+            }
+        }
+    }
+    eprintln!(
+        "worst of peak: mid-step {:e}, snapped {:e}",
+        worst[0], worst[1]
+    );
+}
