@@ -689,7 +689,8 @@ fn breakpoints_near_nodes_act_at_their_time_as_in_the_quarter_car() {
             let mut car = FullCarSolver::new(FullCarModel::new(p).unwrap()).unwrap();
             let mut quarter =
                 QuarterCarSolver::new(qc.with_damper(qc.params.c1), SolverKind::Exact).unwrap();
-            let mut series: Vec<([f64; 12], [f64; 12], [f64; 12], f64)> = Vec::new();
+            // (front left, quarter car, rear left) outputs at each node.
+            let mut series: Vec<[[f64; 12]; 3]> = Vec::new();
             for k in 0..40 {
                 let t0 = f64::from(n0 + k) * h;
                 let t1 = f64::from(n0 + k + 1) * h;
@@ -697,12 +698,11 @@ fn breakpoints_near_nodes_act_at_their_time_as_in_the_quarter_car() {
                 quarter.advance_grid(&jump, t0, t1, h).unwrap();
                 assert_eq!(car.time(), t1);
                 let o = car.outputs();
-                series.push((
+                series.push([
                     o.corners[0].values(),
                     quarter.outputs().values(),
                     o.corners[2].values(),
-                    car.roads()[0],
-                ));
+                ]);
                 // The road reported at the node: after the jump from node 11 on when the jump
                 // is within 1e-9 s of it or before it.
                 let after = jump.time <= t1 + 1e-6 * h;
@@ -714,22 +714,21 @@ fn breakpoints_near_nodes_act_at_their_time_as_in_the_quarter_car() {
                 assert_eq!(car.roads()[1], car.roads()[0]);
                 assert_eq!(car.roads()[2], 0.0);
             }
-            for j in 0..12 {
-                let peak = series.iter().fold(0.0_f64, |m, s| m.max(s.1[j].abs()));
-                assert!(peak > 0.0, "{} never moves", OUTPUT_NAMES[j]);
+            for (j, name) in OUTPUT_NAMES.iter().enumerate() {
+                let peak = series.iter().fold(0.0_f64, |m, s| m.max(s[1][j].abs()));
+                assert!(peak > 0.0, "{name} never moves");
                 for (k, s) in series.iter().enumerate() {
-                    let err = (s.0[j] - s.1[j]).abs() / peak;
+                    let err = (s[0][j] - s[1][j]).abs() / peak;
                     worst = worst.max(err);
                     assert!(
                         err <= 1.5e-12,
-                        "{n0} {f} step {k} {}: {} vs {} ({err:e} of peak)",
-                        OUTPUT_NAMES[j],
-                        s.0[j],
-                        s.1[j]
+                        "{n0} {f} step {k} {name}: {} vs {} ({err:e} of peak)",
+                        s[0][j],
+                        s[1][j]
                     );
                     // The rear only by rounding through the coupled 22-state exponential
                     // (measured 2e-18 m against a front peak of 1e-2 m: 2e-16).
-                    assert!(s.2[j].abs() <= 1e-10 * peak, "rear {}", OUTPUT_NAMES[j]);
+                    assert!(s[2][j].abs() <= 1e-10 * peak, "rear {name}");
                 }
             }
         }
