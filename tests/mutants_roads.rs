@@ -690,3 +690,83 @@ fn jumps_inside_or_snapped_onto_a_step_are_not_taken_by_the_fast_path() {
         worst[0], worst[1]
     );
 }
+
+/// Breakpoints at fixed times, reported only inside the open interval asked (the trait's
+/// contract), with a flat road.
+struct OpenKinks(Vec<f64>);
+
+impl Road for OpenKinks {
+    fn x(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn x_dot(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        self.0
+            .iter()
+            .copied()
+            .filter(|b| *b > t0 && *b < t1)
+            .collect()
+    }
+    fn describe(&self) -> String {
+        "open kinks".into()
+    }
+}
+
+/// `GridSteps` fetches breakpoints a block of 1024 steps at a time; at the block ends its steps
+/// must still be the documented ones. Breakpoints 0.5 and 1.5 tolerances (tol = SNAP·(t1 − t0))
+/// either side of nodes 1024 and 2048 and mid-step, at h = 1 ms and h = 4 s (the step domain
+/// reaches 10 s, where SNAP·h exceeds SNAP/h): every step's start, end, cuts and end flags equal
+/// the rule of `GridStep`'s doc typed here over the whole list (a breakpoint within tol of t0 is
+/// the start, within tol of t1 the end, strictly inside a cut), and t0, t1 are n·h, (n + 1)·h.
+#[test]
+fn grid_steps_at_block_ends_are_the_documented_steps() {
+    use suspension::road::GridSteps;
+    for h in [1e-3, 4.0] {
+        let tol0 = GridStep::SNAP * h;
+        let mut bps = Vec::new();
+        for node in [1024.0, 2048.0] {
+            for d in [-1.5, -0.5, 0.5, 1.5] {
+                bps.push(node * h + d * tol0);
+            }
+            bps.push((node - 0.5) * h);
+            bps.push((node + 0.5) * h);
+        }
+        bps.sort_by(f64::total_cmp);
+        let road = OpenKinks(bps.clone());
+        let steps = 2100;
+        let mut grid = GridSteps::new(&road, h, steps);
+        let mut n = 0usize;
+        let mut snapped = 0;
+        while let Some((t0, t1, step)) = grid.next() {
+            assert_eq!(t0, n as f64 * h);
+            assert_eq!(t1, (n + 1) as f64 * h);
+            let tol = GridStep::SNAP * (t1 - t0);
+            let (mut start, mut end, mut cuts, mut at_end, mut sample) =
+                (t0, t1, Vec::new(), false, t1);
+            for &b in &bps {
+                if (b - t0).abs() <= tol {
+                    start = b;
+                } else if (b - t1).abs() <= tol {
+                    end = end.min(b);
+                    at_end = true;
+                    sample = sample.max(b);
+                } else if b > t0 && b < t1 {
+                    cuts.push(b);
+                }
+            }
+            snapped += usize::from(start != t0) + usize::from(at_end);
+            assert_eq!(step.start, start, "h {h} step {n}");
+            assert_eq!(step.end, end, "h {h} step {n}");
+            assert_eq!(step.cuts, cuts, "h {h} step {n}");
+            assert_eq!(step.end_is_breakpoint, at_end, "h {h} step {n}");
+            assert_eq!(step.end_sample, sample, "h {h} step {n}");
+            n += 1;
+        }
+        assert_eq!(n, steps);
+        // At each of the two nodes the pair within tol ends the step before and starts the
+        // step after.
+        assert_eq!(snapped, 4, "h {h}");
+    }
+}
