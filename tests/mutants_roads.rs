@@ -717,9 +717,10 @@ impl Road for OpenKinks {
 /// `GridSteps` fetches breakpoints a block of 1024 steps at a time; at the block ends its steps
 /// must still be the documented ones. Breakpoints 0.5 and 1.5 tolerances (tol = SNAP·(t1 − t0))
 /// either side of nodes 1024 and 2048 and mid-step, at h = 1 ms and h = 4 s (the step domain
-/// reaches 10 s, where SNAP·h exceeds SNAP/h): every step's start, end, cuts and end flags equal
-/// the rule of `GridStep`'s doc typed here over the whole list (a breakpoint within tol of t0 is
-/// the start, within tol of t1 the end, strictly inside a cut), and t0, t1 are n·h, (n + 1)·h.
+/// reaches 10 s, where SNAP·h exceeds SNAP/h), and two exactly on the ends of a step's window
+/// (t0 − tol, t1 + tol): every step's start, end, cuts and end flags equal the rule of
+/// `GridStep`'s doc typed here over the breakpoints in that open window (within tol of t0 the
+/// start, within tol of t1 the end, strictly inside a cut), and t0, t1 are n·h, (n + 1)·h.
 #[test]
 fn grid_steps_at_block_ends_are_the_documented_steps() {
     use suspension::road::GridSteps;
@@ -733,6 +734,12 @@ fn grid_steps_at_block_ends_are_the_documented_steps() {
             bps.push((node - 0.5) * h);
             bps.push((node + 0.5) * h);
         }
+        // Exactly on the ends of step 100's open window (t0 − tol, t1 + tol), as the code
+        // computes them: outside it.
+        let (a0, a1) = (100.0 * h, 101.0 * h);
+        bps.push(a1 + GridStep::SNAP * (a1 - a0));
+        let (c0, c1) = (300.0 * h, 301.0 * h);
+        bps.push(c0 - GridStep::SNAP * (c1 - c0));
         bps.sort_by(f64::total_cmp);
         let road = OpenKinks(bps.clone());
         let steps = 2100;
@@ -745,7 +752,7 @@ fn grid_steps_at_block_ends_are_the_documented_steps() {
             let tol = GridStep::SNAP * (t1 - t0);
             let (mut start, mut end, mut cuts, mut at_end, mut sample) =
                 (t0, t1, Vec::new(), false, t1);
-            for &b in &bps {
+            for &b in bps.iter().filter(|b| **b > t0 - tol && **b < t1 + tol) {
                 if (b - t0).abs() <= tol {
                     start = b;
                 } else if (b - t1).abs() <= tol {
@@ -766,7 +773,43 @@ fn grid_steps_at_block_ends_are_the_documented_steps() {
         }
         assert_eq!(n, steps);
         // At each of the two nodes the pair within tol ends the step before and starts the
-        // step after.
-        assert_eq!(snapped, 4, "h {h}");
+        // step after (and the window-edge breakpoints snap in the neighbouring steps).
+        assert!(snapped >= 4, "h {h}: {snapped}");
+    }
+}
+
+/// `GridSampled` holds the last node beyond it and the first before t = 0, and returns the
+/// road's own values on the nodes (its doc): a smooth sine tabulated on 5 nodes of 0.1 s.
+#[test]
+fn grid_sampled_holds_its_ends() {
+    use suspension::road::GridSampled;
+    /// x = 0.02·sin(2t + 0.3), smooth everywhere.
+    struct Smooth;
+    impl Road for Smooth {
+        fn x(&self, t: f64) -> f64 {
+            0.02 * (2.0 * t + 0.3).sin()
+        }
+        fn x_dot(&self, t: f64) -> f64 {
+            0.04 * (2.0 * t + 0.3).cos()
+        }
+        fn describe(&self) -> String {
+            "smooth".into()
+        }
+    }
+    let sine = Smooth;
+    let h = 0.1;
+    let tab = GridSampled::new(&sine, h, 5).expect("tabulated");
+    let last = (sine.x(4.0 * h), sine.x_dot(4.0 * h));
+    for t in [4.0 * h, 4.5 * h, 5.0 * h, 6.0 * h, 100.0] {
+        assert_eq!(tab.x_and_x_dot(t), last, "t = {t}");
+        assert_eq!((tab.x(t), tab.x_dot(t)), last, "t = {t}");
+    }
+    let first = (sine.x(0.0), sine.x_dot(0.0));
+    for t in [0.0, -0.05, -3.0] {
+        assert_eq!(tab.x_and_x_dot(t), first, "t = {t}");
+    }
+    for k in 0..5 {
+        let t = k as f64 * h;
+        assert_eq!(tab.x_and_x_dot(t), (sine.x(t), sine.x_dot(t)), "node {k}");
     }
 }
