@@ -813,3 +813,30 @@ fn grid_sampled_holds_its_ends() {
         assert_eq!(tab.x_and_x_dot(t), (sine.x(t), sine.x_dot(t)), "node {k}");
     }
 }
+
+/// A solver that has not read the road where a step starts (fresh, or its road set by hand)
+/// must read it there: fresh at height 0 over a road already at 0.01 m, the first grid step
+/// meets the height as a jump at t = 0 (the tyre-damping impulse), exactly as a solver whose
+/// road was set to those values first (`set_road`'s jump, the documented rule), bit for bit;
+/// taken whole from the held height instead (the fast path), the road would ramp over the step.
+#[test]
+fn a_step_reads_the_road_at_its_start_unless_it_was_read_there() {
+    use suspension::solver::QuarterCarSolver;
+    use suspension::{ChangingStiffnessModel, SolverKind};
+    let road = Step {
+        amplitude: 0.01,
+        time: -1.0,
+    };
+    let model = ChangingStiffnessModel::default();
+    let mut a = QuarterCarSolver::new(model, SolverKind::Exact).unwrap();
+    let mut b = a.clone();
+    b.set_road(road.x(0.0), road.x_dot(0.0)).unwrap();
+    let h = 1e-3;
+    for k in 0..5 {
+        let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+        a.advance_grid(&road, t0, t1, h).unwrap();
+        b.advance_grid(&road, t0, t1, h).unwrap();
+        assert_eq!(a.state(), b.state(), "step {k}");
+    }
+    assert!(a.state().iter().any(|v| *v != 0.0));
+}
