@@ -637,3 +637,206 @@ fn sampled_road_csv_refuses_what_it_cannot_read() {
         "1073741825 bytes is more than the 1073741824 a road file may have"
     );
 }
+
+/// The solvers' fast path (`GridStep::is_plain`: a step is taken whole, the road read at its end
+/// only) must not take a step with a jump inside or snapped onto its start. A quarter car
+/// (Table 1 CS model, exact solver) over a 0.01 m jump at 10.5 ms on a 1 ms grid matches the
+/// same run on a 0.5 ms grid (where the jump is a node) at every common sample, and a jump
+/// 5e-10 s after node 11 (snapped onto it: the next step starts at the breakpoint) matches the
+/// jump on the node: every output within 1.7e-13 of its peak on the two grids (rounding of other
+/// step lengths; measured 1.1e-13) and exactly for the snapped jump (the same instant; measured
+/// 0). Smeared over the step, the jump misses by ≈ 1e-2 of the wheel's peak.
+#[test]
+fn jumps_inside_or_snapped_onto_a_step_are_not_taken_by_the_fast_path() {
+    use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+    let model = ChangingStiffnessModel::default();
+    let run = |time: f64, dt: f64| {
+        let road = Step {
+            amplitude: 0.01,
+            time,
+        };
+        let opts = RunOptions {
+            t_end: 0.05,
+            dt,
+            solver: SolverKind::Exact,
+        };
+        simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap()
+    };
+    let mut worst = [0.0_f64; 2];
+    let bound = [1.7e-13, 0.0];
+    let cases = [
+        (run(0.0105, 1e-3), run(0.0105, 0.5e-3), 2),
+        (run(0.011 + 5e-10, 1e-3), run(0.011, 1e-3), 1),
+    ];
+    for (n, (a, b, every)) in cases.iter().enumerate() {
+        assert_eq!(a.time.len(), 51);
+        for name in ["z", "z_dot", "y", "y_dot", "z1", "tire_force"] {
+            let (sa, sb) = (a.series(name), b.series(name));
+            let peak = sb.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            assert!(peak > 0.0, "{name}");
+            for (k, v) in sa.iter().enumerate() {
+                let err = (v - sb[k * every]).abs() / peak;
+                worst[n] = worst[n].max(err);
+                assert!(
+                    err <= bound[n],
+                    "case {n} {name} sample {k}: {v} vs {}",
+                    sb[k * every]
+                );
+            }
+        }
+    }
+    eprintln!(
+        "worst of peak: mid-step {:e}, snapped {:e}",
+        worst[0], worst[1]
+    );
+}
+
+/// Breakpoints at fixed times, reported only inside the open interval asked (the trait's
+/// contract), with a flat road.
+struct OpenKinks(Vec<f64>);
+
+impl Road for OpenKinks {
+    fn x(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn x_dot(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn breakpoints(&self, t0: f64, t1: f64) -> Vec<f64> {
+        self.0
+            .iter()
+            .copied()
+            .filter(|b| *b > t0 && *b < t1)
+            .collect()
+    }
+    fn describe(&self) -> String {
+        "open kinks".into()
+    }
+}
+
+/// `GridSteps` fetches breakpoints a block of 1024 steps at a time; at the block ends its steps
+/// must still be the documented ones. Breakpoints 0.5 and 1.5 tolerances (tol = SNAP·(t1 − t0))
+/// either side of nodes 1024 and 2048 and mid-step, at h = 1 ms and h = 4 s (the step domain
+/// reaches 10 s, where SNAP·h exceeds SNAP/h), and two exactly on the ends of a step's window
+/// (t0 − tol, t1 + tol): every step's start, end, cuts and end flags equal the rule of
+/// `GridStep`'s doc typed here over the breakpoints in that open window (within tol of t0 the
+/// start, within tol of t1 the end, strictly inside a cut), and t0, t1 are n·h, (n + 1)·h.
+#[test]
+fn grid_steps_at_block_ends_are_the_documented_steps() {
+    use suspension::road::GridSteps;
+    for h in [1e-3, 4.0] {
+        let tol0 = GridStep::SNAP * h;
+        let mut bps = Vec::new();
+        for node in [1024.0, 2048.0] {
+            for d in [-1.5, -0.5, 0.5, 1.5] {
+                bps.push(node * h + d * tol0);
+            }
+            bps.push((node - 0.5) * h);
+            bps.push((node + 0.5) * h);
+        }
+        // Exactly on the ends of step 100's open window (t0 − tol, t1 + tol), as the code
+        // computes them: outside it.
+        let (a0, a1) = (100.0 * h, 101.0 * h);
+        bps.push(a1 + GridStep::SNAP * (a1 - a0));
+        let (c0, c1) = (300.0 * h, 301.0 * h);
+        bps.push(c0 - GridStep::SNAP * (c1 - c0));
+        bps.sort_by(f64::total_cmp);
+        let road = OpenKinks(bps.clone());
+        let steps = 2100;
+        let mut grid = GridSteps::new(&road, h, steps);
+        let mut n = 0usize;
+        let mut snapped = 0;
+        while let Some((t0, t1, step)) = grid.next() {
+            assert_eq!(t0, n as f64 * h);
+            assert_eq!(t1, (n + 1) as f64 * h);
+            let tol = GridStep::SNAP * (t1 - t0);
+            let (mut start, mut end, mut cuts, mut at_end, mut sample) =
+                (t0, t1, Vec::new(), false, t1);
+            for &b in bps.iter().filter(|b| **b > t0 - tol && **b < t1 + tol) {
+                if (b - t0).abs() <= tol {
+                    start = b;
+                } else if (b - t1).abs() <= tol {
+                    end = end.min(b);
+                    at_end = true;
+                    sample = sample.max(b);
+                } else if b > t0 && b < t1 {
+                    cuts.push(b);
+                }
+            }
+            snapped += usize::from(start != t0) + usize::from(at_end);
+            assert_eq!(step.start, start, "h {h} step {n}");
+            assert_eq!(step.end, end, "h {h} step {n}");
+            assert_eq!(step.cuts, cuts, "h {h} step {n}");
+            assert_eq!(step.end_is_breakpoint, at_end, "h {h} step {n}");
+            assert_eq!(step.end_sample, sample, "h {h} step {n}");
+            n += 1;
+        }
+        assert_eq!(n, steps);
+        // At each of the two nodes the pair within tol ends the step before and starts the
+        // step after (and the window-edge breakpoints snap in the neighbouring steps).
+        assert!(snapped >= 4, "h {h}: {snapped}");
+    }
+}
+
+/// `GridSampled` holds the last node beyond it and the first before t = 0, and returns the
+/// road's own values on the nodes (its doc): a smooth sine tabulated on 5 nodes of 0.1 s.
+#[test]
+fn grid_sampled_holds_its_ends() {
+    use suspension::road::GridSampled;
+    /// x = 0.02·sin(2t + 0.3), smooth everywhere.
+    struct Smooth;
+    impl Road for Smooth {
+        fn x(&self, t: f64) -> f64 {
+            0.02 * (2.0 * t + 0.3).sin()
+        }
+        fn x_dot(&self, t: f64) -> f64 {
+            0.04 * (2.0 * t + 0.3).cos()
+        }
+        fn describe(&self) -> String {
+            "smooth".into()
+        }
+    }
+    let sine = Smooth;
+    let h = 0.1;
+    let tab = GridSampled::new(&sine, h, 5).expect("tabulated");
+    let last = (sine.x(4.0 * h), sine.x_dot(4.0 * h));
+    for t in [4.0 * h, 4.5 * h, 5.0 * h, 6.0 * h, 100.0] {
+        assert_eq!(tab.x_and_x_dot(t), last, "t = {t}");
+        assert_eq!((tab.x(t), tab.x_dot(t)), last, "t = {t}");
+    }
+    let first = (sine.x(0.0), sine.x_dot(0.0));
+    for t in [0.0, -0.05, -3.0] {
+        assert_eq!(tab.x_and_x_dot(t), first, "t = {t}");
+    }
+    for k in 0..5 {
+        let t = k as f64 * h;
+        assert_eq!(tab.x_and_x_dot(t), (sine.x(t), sine.x_dot(t)), "node {k}");
+    }
+}
+
+/// A solver that has not read the road where a step starts (fresh, or its road set by hand)
+/// must read it there: fresh at height 0 over a road already at 0.01 m, the first grid step
+/// meets the height as a jump at t = 0 (the tyre-damping impulse), exactly as a solver whose
+/// road was set to those values first (`set_road`'s jump, the documented rule), bit for bit;
+/// taken whole from the held height instead (the fast path), the road would ramp over the step.
+#[test]
+fn a_step_reads_the_road_at_its_start_unless_it_was_read_there() {
+    use suspension::solver::QuarterCarSolver;
+    use suspension::{ChangingStiffnessModel, SolverKind};
+    let road = Step {
+        amplitude: 0.01,
+        time: -1.0,
+    };
+    let model = ChangingStiffnessModel::default();
+    let mut a = QuarterCarSolver::new(model, SolverKind::Exact).unwrap();
+    let mut b = a.clone();
+    b.set_road(road.x(0.0), road.x_dot(0.0)).unwrap();
+    let h = 1e-3;
+    for k in 0..5 {
+        let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+        a.advance_grid(&road, t0, t1, h).unwrap();
+        b.advance_grid(&road, t0, t1, h).unwrap();
+        assert_eq!(a.state(), b.state(), "step {k}");
+    }
+    assert!(a.state().iter().any(|v| *v != 0.0));
+}
