@@ -927,11 +927,8 @@ impl FullCarSolver {
             .get_or_insert_with(key, || ExactDiscretization::new(a, b, h))?;
         let x_end_v = SVector::from(x_end);
         let q = d.step_inputs(&self.q, &self.x, &x_end_v);
-        let (lo, hi) = Quantity::Displacement.bounds();
-        let bound = hi.max(-lo) * 1e3;
-        if !q.iter().all(|v| v.is_finite() && v.abs() <= bound) {
-            return Err(SolverError::NonFinite(self.time + h));
-        }
+        // The quarter car's state bound, once.
+        crate::solver::check_state(&q, self.time + h)?;
         self.q = q;
         self.x = x_end_v;
         self.x_dot = x_dot_end;
