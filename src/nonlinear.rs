@@ -329,6 +329,15 @@ impl NonlinearCar {
             + self.stop_dir * self.stop_force(s)
     }
 
+    /// q̇ of the shifted state q = s − e·x ([`Self::shifted_state`]) at road `x`: the
+    /// right-hand side the stiff solver integrates, and the one a Model-Exchange importer
+    /// integrates (the road velocity does not enter it).
+    pub fn shifted_q_dot(&self, q: &State, x: f64) -> State {
+        let mut out = [0.0; 6];
+        self.shifted_derivative(q, x, &mut out);
+        out
+    }
+
     /// q̇ of the shifted state q = s − e·x at road `x` (no ẋ term).
     fn shifted_derivative(&self, q: &[f64], x: f64, out: &mut [f64]) {
         let qv = SVector::<f64, 6>::from_column_slice(q);

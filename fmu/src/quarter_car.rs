@@ -730,14 +730,13 @@ impl QuarterCarFmu {
         }
     }
 
-    /// The nonlinear car's q̇ = ṡ − e·ẋ now (it does not depend on ẋ: the shift takes the
-    /// tyre damping's ẋ out), with its physical state.
+    /// The nonlinear car's q̇ now, at the solver's shifted state and road height (ẋ does not
+    /// enter it: the shift takes the tyre damping's ẋ out).
     fn nonlinear_q_dot(car: &NonlinearCar, s: &Solver<CsSpec, 6>) -> SVector<f64, 6> {
         let snap = s.snapshot();
         let q: [f64; 6] = snap.q.into();
-        let s_dot = car.derivative(&car.physical_state(&q, snap.x), snap.x, snap.x_dot);
-        let e = s.model().linear_model(snap.damper).e;
-        SVector::<f64, 6>::from_column_slice(&s_dot) - e * snap.x_dot
+        // The core's shifted right-hand side, the one its stiff solver integrates.
+        SVector::<f64, 6>::from(car.shifted_q_dot(&q, snap.x))
     }
 
     /// The nonlinear car's Jacobian (see [`Model::jacobian`]), exact on each piece of the
