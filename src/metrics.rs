@@ -38,9 +38,22 @@ pub fn settling_time(time: &[f64], v: &[f64], final_value: f64, band: f64) -> Op
     }
 }
 
-/// Vibration dose value (∫a⁴dt)^¼ [m/s^1.75].
-pub fn vdv(a: &[f64], dt: f64) -> f64 {
-    (a.iter().map(|x| x.powi(4)).sum::<f64>() * dt).powf(0.25)
+/// Vibration dose value (∫a⁴dt)^¼ [m/s^1.75] of samples `a` taken every `dt` seconds.
+///
+/// `dt` must be a step of the input domain ([`crate::solver::check_step`]: positive, finite,
+/// at most 1 s), else [`SolverError::InvalidStep`]. A sample that is not finite, or so large
+/// that a⁴ overflows, is [`SolverError::NonFinite`] at its time k·dt: a NaN or infinite dose is
+/// never reported as a value.
+pub fn vdv(a: &[f64], dt: f64) -> Result<f64, SolverError> {
+    crate::solver::check_step(dt)?;
+    let mut sum = 0.0;
+    for (k, x) in a.iter().enumerate() {
+        sum += x.powi(4);
+        if !sum.is_finite() {
+            return Err(SolverError::NonFinite(k as f64 * dt));
+        }
+    }
+    Ok((sum * dt).powf(0.25))
 }
 
 /// The ride figures of one run.
@@ -88,7 +101,7 @@ pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> Result<RideMetrics, 
     }
     Ok(RideMetrics {
         wk_rms: rms(&weighted),
-        vdv: vdv(&weighted, dt),
+        vdv: vdv(&weighted, dt)?,
         travel_rms: rms(&travel),
         travel_peak: peak(&travel),
         tire_load_ratio: rms(&tire) / static_load,

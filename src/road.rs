@@ -779,7 +779,7 @@ impl GridSampled {
     /// written as k·h).
     fn locate(&self, t: f64) -> (usize, f64) {
         let last = self.x.len() - 1;
-        if t.is_nan() || t <= 0.0 {
+        if t <= 0.0 {
             return (0, 0.0);
         }
         let k = (t / self.h).round();
@@ -802,6 +802,11 @@ impl Road for GridSampled {
         self.x_and_x_dot(t).1
     }
     fn x_and_x_dot(&self, t: f64) -> (f64, f64) {
+        // No time, no road: NaN in, NaN out (a solver's road check then refuses it), not the
+        // first node's values.
+        if t.is_nan() {
+            return (f64::NAN, f64::NAN);
+        }
         let (k, s) = self.locate(t);
         if s == 0.0 {
             return (self.x[k], self.x_dot[k]);

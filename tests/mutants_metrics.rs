@@ -58,8 +58,27 @@ fn rms_peak_overshoot_settling_vdv_of_small_series() {
         Some(0.1)
     );
     // VDV = (Σ aᵢ⁴ Δt)^¼.
-    assert_eq!(vdv(&[1.0, -2.0], 0.5), 8.5f64.powf(0.25));
-    assert_eq!(vdv(&[2.0; 4], 0.25), 2.0);
+    assert_eq!(vdv(&[1.0, -2.0], 0.5), Ok(8.5f64.powf(0.25)));
+    assert_eq!(vdv(&[2.0; 4], 0.25), Ok(2.0));
+}
+
+#[test]
+fn vdv_refuses_a_step_outside_the_domain_and_a_dose_that_is_not_finite() {
+    use suspension::solver::SolverError;
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY, 1e308] {
+        assert!(
+            matches!(vdv(&[1.0, 2.0], dt), Err(SolverError::InvalidStep(_))),
+            "dt = {dt}"
+        );
+    }
+    // The first sample whose a⁴ makes the sum non-finite names its time k·dt.
+    assert_eq!(
+        vdv(&[1.0, 2.0, f64::NAN, 3.0], 0.5),
+        Err(SolverError::NonFinite(1.0))
+    );
+    assert_eq!(vdv(&[0.0, 1e78], 0.25), Err(SolverError::NonFinite(0.25)));
+    // 1e77⁴ = 1e308 is still finite: a dose, not an error.
+    assert!(vdv(&[1e77], 1e-3).unwrap().is_finite());
 }
 
 /// ISO 2631-1 (1997) eq. A.1–A.4 for Wk, with p = j2πf, typed in the standard's own form.

@@ -812,6 +812,11 @@ fn grid_sampled_holds_its_ends() {
         let t = k as f64 * h;
         assert_eq!(tab.x_and_x_dot(t), (sine.x(t), sine.x_dot(t)), "node {k}");
     }
+    // A NaN time is no time: NaN values (which a solver's road check refuses), as the sine
+    // itself gives, not the first node's.
+    let (x, x_dot) = tab.x_and_x_dot(f64::NAN);
+    assert!(x.is_nan() && x_dot.is_nan(), "{x}, {x_dot}");
+    assert!(tab.x(f64::NAN).is_nan() && tab.x_dot(f64::NAN).is_nan());
 }
 
 /// A solver that has not read the road where a step starts (fresh, or its road set by hand)

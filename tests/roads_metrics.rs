@@ -68,7 +68,7 @@ fn vdv_of_a_sine() {
     let n = 100_000;
     let a: Vec<f64> = (0..n).map(|k| (2.0 * PI * k as f64 * dt).sin()).collect();
     let want = (3.0 * (n as f64 * dt) / 8.0).powf(0.25);
-    assert!((vdv(&a, dt) - want).abs() < 1e-6);
+    assert!((vdv(&a, dt).unwrap() - want).abs() < 1e-6);
 }
 
 #[test]
