@@ -48,6 +48,7 @@
 use crate::backend::ShockBackend;
 use crate::grip::{GripParams, SlipState, WheelInputs};
 use crate::ground::{cast, Ground, GroundHit};
+use crate::m3_load::{apply_m3_loads, M3Load};
 use crate::set::{StrutHandle, SuspensionSet, TyreHandle};
 use crate::strut::Strut;
 use crate::terrain::Flat;
@@ -182,14 +183,9 @@ impl CornerBuilder {
 /// One corner of a vehicle.
 struct VehicleCorner {
     wheel: RigidBodyHandle,
-    /// The strut's chassis mount (chassis frame).
-    hard_point: Vector,
-    /// The shock's m3 [kg] (its weight and its inertia across the strut act at the chassis
-    /// mount).
-    m3: f64,
-    /// The chassis mount's world velocity at the last update and the step then taken
-    /// (m3's inertia across the strut, see [`Vehicle::update`]).
-    mount_velocity: Option<(Vector, f64)>,
+    /// The shock's m3 at the strut's chassis mount (its weight and its inertia across the
+    /// strut act there).
+    m3: M3Load,
     strut: StrutHandle,
     tyre: TyreHandle,
     collider: Option<ColliderHandle>,
@@ -356,9 +352,7 @@ impl Vehicle {
         self.own.push(wheel);
         self.corners.push(VehicleCorner {
             wheel,
-            hard_point: corner.hard_point,
-            m3,
-            mount_velocity: None,
+            m3: M3Load::new(corner.hard_point, m3),
             strut,
             tyre,
             collider,
@@ -606,31 +600,15 @@ impl Vehicle {
         let chassis = bodies
             .get_mut(self.chassis)
             .ok_or_else(|| PluginError::InvalidHandle("chassis body removed".into()))?;
-        let pose = *chassis.position();
-        let rotation = pose.rotation;
         // Each shock's m3 weight and its inertia across the strut at its chassis mount (module
-        // docs), the lever from the centre of mass of the current pose. The inertia is
-        // −m3·a⊥, a⊥ the mount's acceleration across the axis over the last step (explicit,
-        // one step late: its feedback gain is m3 over the chassis' mass, 1/800 a corner).
-        let com = pose.transform_point(chassis.local_center_of_mass());
-        let axis = rotation * Vector::Y;
-        let (mut weight, mut torque) = (Vector::ZERO, Vector::ZERO);
-        for c in &mut self.corners {
-            let mount = pose.transform_point(c.hard_point);
-            let v = chassis.velocity_at_point(mount);
-            let mut w = self.gravity * c.m3;
-            if let Some((last, last_h)) = c.mount_velocity {
-                let a = (v - last) / last_h;
-                w -= (a - axis * a.dot(axis)) * c.m3;
-            }
-            c.mount_velocity = Some((v, h));
-            weight += w;
-            torque += (mount - com).cross(w);
-        }
-        if weight != Vector::ZERO {
-            chassis.add_force(weight, true);
-            chassis.add_torque(torque, true);
-        }
+        // docs, [`crate::m3_load`]).
+        apply_m3_loads(
+            chassis,
+            self.corners.iter_mut().map(|c| &mut c.m3),
+            self.gravity,
+            h,
+        );
+        let rotation = chassis.position().rotation;
         let up = self.up;
         let time = self.set.time();
         for c in &mut self.corners {

@@ -19,8 +19,8 @@ use suspension::params::GRAVITY;
 use suspension::shock::{ShockOutputs, ShockParams};
 use suspension::Outputs;
 use suspension_rapier::{
-    FmuShock, FmuShockOptions, HeightField, NativeShock, ShockBackend, StrutHandle, SuspensionSet,
-    TyreHandle, TyreParams,
+    apply_m3_loads, FmuShock, FmuShockOptions, HeightField, M3Load, NativeShock, ShockBackend,
+    StrutHandle, SuspensionSet, TyreHandle, TyreParams,
 };
 
 /// Where the shock's equations are computed.
@@ -156,6 +156,8 @@ pub struct ShockCar {
     damper: DamperSetting,
     c1: f64,
     mounts: [MountTracker; 4],
+    /// Each shock's m3 at its chassis mount (its weight and its inertia across the strut).
+    m3: [M3Load; 4],
     design_wheel_height: [f64; 4],
     static_load: [f64; 4],
     preload: [f64; 4],
@@ -211,6 +213,7 @@ impl ShockCar {
         let mut struts = Vec::new();
         let mut tyres = Vec::new();
         let mut mounts = Vec::new();
+        let mut m3 = Vec::new();
         let mut design_wheel_height = [0.0; 4];
         let mut static_load = [0.0; 4];
         let mut preload = [0.0; 4];
@@ -268,6 +271,7 @@ impl ShockCar {
                 &world.bodies[chassis],
                 Vector::new(mx, my, mz),
             ));
+            m3.push(M3Load::new(Vector::new(mx, my, mz), car.corner.m3));
             design_wheel_height[corner.index()] = cg.y + y;
             preload[corner.index()] = params.preload;
             static_load[corner.index()] = load;
@@ -287,6 +291,7 @@ impl ShockCar {
             damper,
             c1,
             mounts: mounts.try_into().map_err(|_| four("mounts"))?,
+            m3: m3.try_into().map_err(|_| four("m3 loads"))?,
             design_wheel_height,
             static_load,
             preload,
@@ -321,27 +326,17 @@ impl CarSim for ShockCar {
                 &w.integration_parameters,
             )
             .map_err(plugin)?;
-        // The weight of each shock's m3, which the core's element leaves out (it has no gravity
-        // on m3): at the chassis mount, where the k2 branch carries it at rest (the shocks'
-        // preload and the tyres' static load include it). Added after the set's step, which
-        // clears the user forces of the bodies it drives.
-        // Levers from the body's current pose (its origin is its centre of mass), not from
-        // `add_force_at_point`'s cached world centre of mass.
-        let body = &mut w.bodies[self.chassis];
-        let weight = Vector::new(0.0, -self.car.corner.m3 * GRAVITY, 0.0);
-        let rotation = body.position().rotation;
-        let torque = self
-            .mounts
-            .iter()
-            .map(|m| (rotation * m.local).cross(weight))
-            .fold(Vector::ZERO, |a, b| a + b);
-        body.add_force(4.0 * weight, false);
-        body.add_torque(torque, false);
+        // Each shock's m3 weight and its inertia across the strut at its chassis mount, which
+        // the core's element leaves out (`suspension_rapier::m3_load`: the shocks' preload and
+        // the tyres' static load include the weight). Added after the set's step, which clears
+        // the user forces of the bodies it drives.
+        let gravity = Vector::new(0.0, -GRAVITY, 0.0);
+        let dt = w.integration_parameters.dt;
+        apply_m3_loads(&mut w.bodies[self.chassis], &mut self.m3, gravity, dt);
         w.step();
         self.set
             .sync(&w.bodies, &w.impulse_joints)
             .map_err(plugin)?;
-        let dt = w.integration_parameters.dt;
         let body = &w.bodies[self.chassis];
         for m in &mut self.mounts {
             m.after_step(body, dt);
