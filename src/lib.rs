@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+pub mod control;
 pub mod damper;
 pub mod discretization;
 pub mod domain;
@@ -39,6 +40,7 @@ pub mod trig;
 pub mod weighting;
 
 pub use batch::{run_batch, simulate_batch, BatchCase};
+pub use control::{Law, SemiActive, Sensors};
 pub use discretization::{DiscretizationCache, ExactDiscretization};
 pub use models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 pub use orifice::c1_for_openings;

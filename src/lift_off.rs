@@ -275,8 +275,8 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     // through the tyre damping as an impulse, exactly as in the bonded model.
     let x0 = road.x_left(0.0);
     let nominal = model.nominal_damper();
-    let mut c = damper.value_at(nominal, 0.0, &Outputs::default());
-    crate::solver::check_damper(c)?;
+    damper.restart();
+    let mut c = damper.coefficient_at(nominal, 0.0, &Outputs::default())?;
     let eq = -model
         .linear_model(c)
         .a
@@ -304,9 +304,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         let t0 = k as f64 * opts.dt;
         let t1 = (k + 1) as f64 * opts.dt;
         let out = *traj.outputs.last().expect("recorded");
-        let next = damper.value_at(nominal, t0, &out);
-        crate::solver::check_damper(next)?;
-        c = next;
+        c = damper.coefficient_at(nominal, t0, &out)?;
         let grid = GridStep::new(road, t0, t1);
         let unsplit = grid.cuts.is_empty();
         let mut a = grid.start;

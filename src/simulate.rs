@@ -1,5 +1,6 @@
 //! Runs a model over a road on a fixed output grid, with a constant, scheduled or controlled damper.
 
+use crate::control::SemiActive;
 use crate::models::QuarterCarModel;
 use crate::outputs::{Outputs, OUTPUT_NAMES};
 use crate::road::{GridSteps, Road};
@@ -23,16 +24,51 @@ pub enum DamperControl {
     Schedule(Vec<(f64, f64)>),
     /// A controller called at the start of every step with the time and the outputs then.
     Callback(DamperController),
+    /// A semi-active controller ([`crate::control`]), restarted at the start of a run
+    /// ([`SemiActive::reset`]) and updated at the start of every step with the outputs then
+    /// ([`SemiActive::update_at`]); its coefficient is held over the step.
+    Controller(SemiActive),
+}
+
+impl From<SemiActive> for DamperControl {
+    fn from(c: SemiActive) -> Self {
+        Self::Controller(c)
+    }
 }
 
 impl DamperControl {
     /// The coefficient to use from time `t`, given the outputs then and the model's own
-    /// coefficient `model_damper`.
+    /// coefficient `model_damper`, unchecked (a controller that refuses its readings gives
+    /// NaN; [`DamperControl::coefficient_at`] says why).
     pub fn value_at(&mut self, model_damper: f64, t: f64, out: &Outputs) -> f64 {
         match self {
             Self::Fixed => model_damper,
             Self::Schedule(table) => scheduled_damper(table, model_damper, t),
             Self::Callback(f) => f(t, out),
+            Self::Controller(c) => c.update_at(t, out).unwrap_or(f64::NAN),
+        }
+    }
+
+    /// [`DamperControl::value_at`], checked: the coefficient is in the damping domain
+    /// ([`crate::solver::check_damper`]), and a controller's refusal is its error.
+    pub fn coefficient_at(
+        &mut self,
+        model_damper: f64,
+        t: f64,
+        out: &Outputs,
+    ) -> Result<f64, SolverError> {
+        let c = match self {
+            Self::Controller(c) => c.update_at(t, out)?,
+            other => other.value_at(model_damper, t, out),
+        };
+        crate::solver::check_damper(c)?;
+        Ok(c)
+    }
+
+    /// Prepares for a new run: a controller forgets its last coefficient and time.
+    pub fn restart(&mut self) {
+        if let Self::Controller(c) = self {
+            c.reset();
         }
     }
 }
@@ -240,7 +276,10 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     let steps = opts.check().map_err(before)?;
     let nominal = model.nominal_damper();
     let mut solver = QuarterCarSolver::new(model.clone(), opts.solver).map_err(before)?;
-    let c0 = damper.value_at(nominal, 0.0, &Outputs::default());
+    damper.restart();
+    let c0 = damper
+        .coefficient_at(nominal, 0.0, &Outputs::default())
+        .map_err(before)?;
     solver.set_damper(c0).map_err(before)?;
     solver.settle_on(road.x_left(0.0)).map_err(before)?;
     // The road at t = 0⁺ (a step at 0 acts here, through the tyre damping).
@@ -266,9 +305,8 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     while let Some((t, t1, grid)) = grid_steps.next() {
         if !matches!(damper, DamperControl::Fixed) {
             let out = *traj.outputs.last().expect("recorded");
-            solver
-                .set_damper(damper.value_at(nominal, t, &out))
-                .map_err(during)?;
+            let c = damper.coefficient_at(nominal, t, &out).map_err(during)?;
+            solver.set_damper(c).map_err(during)?;
         }
         solver
             .advance_grid_step(road, t, t1, opts.dt, grid)

@@ -1,0 +1,443 @@
+//! Semi-active control of the damper coefficient c1: skyhook (on-off and continuous),
+//! groundhook, their hybrid and acceleration-driven damping (ADD).
+//!
+//! A semi-active damper cannot push: its force is always c·v with c ≥ 0 and v its own rate of
+//! extension. Each law below asks for a force (a "sky" damper on the body, a "ground" damper on
+//! the wheel, …) and sets c to the coefficient that delivers it when the damper can, its lower
+//! bound when it cannot. The output is clamped to `[c_min, c_max]` (by default Table 2's range,
+//! [`C1_MIN`] … [`C1_MAX`]) and optionally rate-limited.
+//!
+//! Shaped like rapier's controllers: a value with builder-style configuration
+//! ([`SemiActive::skyhook`]`(…)?.`[`with_bounds`](SemiActive::with_bounds)`(…)?.`
+//! [`with_rate_limit`](SemiActive::with_rate_limit)`(…)?`) and one call per step,
+//! [`SemiActive::update`]`(dt, &sensors) → c1`. A run of the core takes one as
+//! [`DamperControl::Controller`](crate::DamperControl::Controller): it is updated at the start
+//! of every step with the outputs then and its c1 is held over the step (zero-order hold).
+//!
+//! ## Sensors and sign conventions
+//! [`Sensors`] holds the sprung velocity ż, the unsprung velocity ẏ, the sprung acceleration z̈
+//! (all positive up) and the damper's own rate of extension v. In the CS car the damper sits
+//! between m3 and the wheel m2, so **v = ż1 − ẏ**, not the strut's ż − ẏ: the condition "can
+//! the damper give the asked-for force" is about the damper's own velocity (its force is
+//! c1·(ż1 − ẏ), whatever the strut does), and because m3 is small (Table 1: 1 kg against the
+//! body's 200 kg) the k2 spring passes that same force on to the body, up to m3·z̈1. Using ż − ẏ
+//! instead would mis-sign the law whenever k2's deflection rate ż − ż1 outweighs ż1 − ẏ, as near
+//! the wheel-hop frequency, where the k2–c1 branch is nearly locked. The passive car has no m3 (it reports `z1_dot` as NaN), and
+//! there v = ż − ẏ ([`Sensors::from_outputs`] picks it).
+//!
+//! The damper's force on the body (its upper end's side) is −c·v and on the wheel +c·v.
+
+use crate::domain::{short, Quantity};
+use crate::orifice::TABLE_2;
+use crate::outputs::Outputs;
+use crate::params::ParamError;
+
+/// The smallest c1 of Table 2 [N·s/m] (10 openings): the default lower bound of a controller.
+pub const C1_MIN: f64 = {
+    let mut m = TABLE_2[0].1;
+    let mut i = 1;
+    while i < TABLE_2.len() {
+        if TABLE_2[i].1 < m {
+            m = TABLE_2[i].1;
+        }
+        i += 1;
+    }
+    m
+};
+
+/// The largest c1 of Table 2 [N·s/m] (2 openings): the default upper bound of a controller.
+pub const C1_MAX: f64 = {
+    let mut m = TABLE_2[0].1;
+    let mut i = 1;
+    while i < TABLE_2.len() {
+        if TABLE_2[i].1 > m {
+            m = TABLE_2[i].1;
+        }
+        i += 1;
+    }
+    m
+};
+
+/// The fastest rate limit accepted [N·s/m per s]: 10⁹, Table 2's whole range in 2 µs (faster
+/// is the same as none: leave the limit out).
+pub const MAX_RATE_LIMIT: f64 = 1e9;
+
+/// What a controller measures at the start of a step (all velocities positive up).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sensors {
+    /// Sprung-mass velocity ż [m/s].
+    pub z_dot: f64,
+    /// Unsprung-mass (wheel) velocity ẏ [m/s].
+    pub y_dot: f64,
+    /// The damper's rate of extension v [m/s]: ż1 − ẏ in the CS car (the damper is between m3
+    /// and the wheel), ż − ẏ in the passive car.
+    pub damper_velocity: f64,
+    /// Sprung-mass acceleration z̈ [m/s²].
+    pub z_ddot: f64,
+}
+
+impl Sensors {
+    /// The sensors of a model's outputs: ż, ẏ, z̈ as reported, and the damper's velocity
+    /// ż1 − ẏ where the model has an m3 point, ż − ẏ where it does not (the passive car reports
+    /// `z1_dot` as NaN).
+    pub fn from_outputs(o: &Outputs) -> Self {
+        let upper = if o.z1_dot.is_nan() { o.z_dot } else { o.z1_dot };
+        Self {
+            z_dot: o.z_dot,
+            y_dot: o.y_dot,
+            damper_velocity: upper - o.y_dot,
+            z_ddot: o.z_ddot,
+        }
+    }
+
+    /// Checks every reading: velocities in [`Quantity::Velocity`] (|v| ≤ 10⁴ m/s), the
+    /// acceleration finite (only its sign is used). The error names the reading.
+    pub fn check(&self) -> Result<(), ParamError> {
+        Quantity::Velocity.check("sensors.z_dot", self.z_dot)?;
+        Quantity::Velocity.check("sensors.y_dot", self.y_dot)?;
+        Quantity::Velocity.check("sensors.damper_velocity", self.damper_velocity)?;
+        if !self.z_ddot.is_finite() {
+            return Err(invalid(
+                "sensors.z_ddot",
+                format!("must be a finite number, got {}", self.z_ddot),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A control law: the coefficient asked for from the sensors (before bounds and rate limit).
+///
+/// With v the damper's rate of extension (see [`Sensors`]):
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Law {
+    /// Skyhook on-off (Karnopp, Crosby & Harwood 1974, "Vibration control using semi-active
+    /// force generators", ASME J. Eng. Industry 96(2):619–626): c_max when the damper's force
+    /// on the body opposes its velocity (ż·v > 0), c_min otherwise.
+    SkyhookOnOff,
+    /// Continuous skyhook (Karnopp et al. 1974): the damper mimics a damper `c_sky` from the
+    /// body to the sky, c = c_sky·ż/v when ż·v > 0, c_min otherwise, clipped to the bounds.
+    Skyhook {
+        /// Sky damping c_sky [N·s/m], in [`Quantity::Damping`].
+        c_sky: f64,
+    },
+    /// Continuous groundhook (Valášek, Novák, Šika & Vaculín 1997, "Extended ground-hook — new
+    /// concept of semi-active control of truck's suspension", Vehicle System Dynamics 27(5–6):
+    /// 289–303): a damper `c_gnd` from the wheel to the ground, c = −c_gnd·ẏ/v when
+    /// −ẏ·v > 0 (the damper's force on the wheel opposes ẏ), c_min otherwise.
+    Groundhook {
+        /// Ground damping c_gnd [N·s/m], in [`Quantity::Damping`].
+        c_gnd: f64,
+    },
+    /// Hybrid skyhook–groundhook (Ahmadian & Pare 2000, "A quarter-car experimental analysis of
+    /// alternative semiactive control methods", J. Intelligent Material Systems and Structures
+    /// 11(8):604–612): force G·(α·σ_sky + (1 − α)·σ_gnd) with σ_sky = ż if ż·v > 0 else 0 and
+    /// σ_gnd = −ẏ if −ẏ·v > 0 else 0, so c = G·(α·σ_sky + (1 − α)·σ_gnd)/v (c_min when both
+    /// vanish). α = 1 is [`Law::Skyhook`] with c_sky = G, α = 0 [`Law::Groundhook`].
+    Hybrid {
+        /// Gain G [N·s/m], in [`Quantity::Damping`].
+        gain: f64,
+        /// Blend α [1], 0 (groundhook) ≤ α ≤ 1 (skyhook).
+        alpha: f64,
+    },
+    /// Acceleration-driven damping (Savaresi, Silani & Bittanti 2005, "Acceleration-Driven-
+    /// Damper (ADD): an optimal control algorithm for comfort-oriented semiactive
+    /// suspensions", ASME J. Dyn. Sys. Meas. Control 127(2):218–229): c_max when z̈·v > 0 (more
+    /// damping then lowers |z̈|: the body's ∂z̈/∂c = −v/m1), c_min otherwise.
+    Add,
+}
+
+impl Law {
+    /// Checks the law's parameters; the error names the field.
+    pub fn check(&self) -> Result<(), ParamError> {
+        match *self {
+            Law::SkyhookOnOff | Law::Add => Ok(()),
+            Law::Skyhook { c_sky } => Quantity::Damping.check("control.c_sky", c_sky),
+            Law::Groundhook { c_gnd } => Quantity::Damping.check("control.c_gnd", c_gnd),
+            Law::Hybrid { gain, alpha } => {
+                Quantity::Damping.check("control.gain", gain)?;
+                if alpha.is_finite() && (0.0..=1.0).contains(&alpha) {
+                    Ok(())
+                } else {
+                    Err(invalid(
+                        "control.alpha",
+                        format!("must be in [0, 1], got {}", short(alpha)),
+                    ))
+                }
+            }
+        }
+    }
+
+    /// The law's short name (the CLI's `--controller` value).
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Law::SkyhookOnOff => "skyhook-on-off",
+            Law::Skyhook { .. } => "skyhook",
+            Law::Groundhook { .. } => "groundhook",
+            Law::Hybrid { .. } => "hybrid",
+            Law::Add => "add",
+        }
+    }
+}
+
+/// A semi-active controller of the damper coefficient: a [`Law`], bounds and an optional rate
+/// limit, and the coefficient it gave last (the rate limit's memory).
+///
+/// ```
+/// use suspension::control::{SemiActive, Sensors, C1_MAX, C1_MIN};
+/// let mut sky = SemiActive::skyhook(2500.0)?.with_rate_limit(1e5)?;
+/// // Body rising at 0.1 m/s, damper extending at 0.2 m/s: c = 2500·0.1/0.2 = 1250 N·s/m.
+/// let s = Sensors { z_dot: 0.1, y_dot: -0.1, damper_velocity: 0.2, z_ddot: 0.0 };
+/// assert_eq!(sky.update(1e-3, &s)?, 1250.0);
+/// // Damper now compressing: skyhook asks for C1_MIN, the rate limit allows 100 N·s/m per ms.
+/// let s = Sensors { damper_velocity: -0.2, ..s };
+/// assert_eq!(sky.update(1e-3, &s)?, 1150.0);
+/// assert_eq!(sky.bounds(), (C1_MIN, C1_MAX));
+/// # Ok::<(), suspension::ParamError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SemiActive {
+    law: Law,
+    c_min: f64,
+    c_max: f64,
+    rate_limit: Option<f64>,
+    last: Option<f64>,
+    last_time: Option<f64>,
+}
+
+impl SemiActive {
+    /// A controller running `law` (checked) between Table 2's bounds, without a rate limit.
+    pub fn new(law: Law) -> Result<Self, ParamError> {
+        law.check()?;
+        Ok(Self {
+            law,
+            c_min: C1_MIN,
+            c_max: C1_MAX,
+            rate_limit: None,
+            last: None,
+            last_time: None,
+        })
+    }
+
+    /// [`Law::SkyhookOnOff`].
+    pub fn skyhook_on_off() -> Self {
+        Self::new(Law::SkyhookOnOff).expect("no parameters")
+    }
+
+    /// [`Law::Skyhook`] with sky damping `c_sky` [N·s/m].
+    pub fn skyhook(c_sky: f64) -> Result<Self, ParamError> {
+        Self::new(Law::Skyhook { c_sky })
+    }
+
+    /// [`Law::Groundhook`] with ground damping `c_gnd` [N·s/m].
+    pub fn groundhook(c_gnd: f64) -> Result<Self, ParamError> {
+        Self::new(Law::Groundhook { c_gnd })
+    }
+
+    /// [`Law::Hybrid`] with gain `gain` [N·s/m] and blend `alpha` (1 skyhook, 0 groundhook).
+    pub fn hybrid(gain: f64, alpha: f64) -> Result<Self, ParamError> {
+        Self::new(Law::Hybrid { gain, alpha })
+    }
+
+    /// [`Law::Add`].
+    pub fn add() -> Self {
+        Self::new(Law::Add).expect("no parameters")
+    }
+
+    /// The same controller clamping its output to `[c_min, c_max]` [N·s/m]: both in
+    /// [`Quantity::Damping`], c_min ≤ c_max. Forgets the last coefficient.
+    pub fn with_bounds(mut self, c_min: f64, c_max: f64) -> Result<Self, ParamError> {
+        Quantity::Damping.check("control.c_min", c_min)?;
+        Quantity::Damping.check("control.c_max", c_max)?;
+        if c_min > c_max {
+            return Err(invalid(
+                "control.c_min",
+                format!("{} is above c_max = {}", short(c_min), short(c_max)),
+            ));
+        }
+        self.c_min = c_min;
+        self.c_max = c_max;
+        self.reset();
+        Ok(self)
+    }
+
+    /// The same controller changing its output by at most `rate` [N·s/m per s] (0 < rate ≤
+    /// [`MAX_RATE_LIMIT`]) from the last coefficient it gave. The first update after
+    /// construction or [`reset`](Self::reset) is not limited (there is no last coefficient).
+    pub fn with_rate_limit(mut self, rate: f64) -> Result<Self, ParamError> {
+        if !(rate.is_finite() && rate > 0.0 && rate <= MAX_RATE_LIMIT) {
+            return Err(invalid(
+                "control.rate_limit",
+                format!(
+                    "must be positive and at most {} N.s/m per s, got {}",
+                    short(MAX_RATE_LIMIT),
+                    short(rate)
+                ),
+            ));
+        }
+        self.rate_limit = Some(rate);
+        Ok(self)
+    }
+
+    /// The law.
+    pub fn law(&self) -> Law {
+        self.law
+    }
+
+    /// The output bounds (c_min, c_max) [N·s/m].
+    pub fn bounds(&self) -> (f64, f64) {
+        (self.c_min, self.c_max)
+    }
+
+    /// The rate limit [N·s/m per s], if any.
+    pub fn rate_limit(&self) -> Option<f64> {
+        self.rate_limit
+    }
+
+    /// The coefficient the last update gave [N·s/m] (`None` before the first).
+    pub fn last(&self) -> Option<f64> {
+        self.last
+    }
+
+    /// Forgets the last coefficient (and the time of the last timed update): the next update
+    /// is not rate-limited.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.last_time = None;
+    }
+
+    /// The coefficient the law asks for from `s`, clamped to the bounds, without the rate limit
+    /// [N·s/m]. `s` must be finite (see [`Sensors::check`]; [`update`](Self::update) checks).
+    pub fn demand(&self, s: &Sensors) -> f64 {
+        let v = s.damper_velocity;
+        let (lo, hi) = (self.c_min, self.c_max);
+        // The coefficient that makes the damper's force c·v equal `force` (same sign as v, or
+        // zero: the caller only asks for forces the damper can give).
+        let ratio = |force: f64| (force / v).clamp(lo, hi);
+        match self.law {
+            Law::SkyhookOnOff => {
+                if s.z_dot * v > 0.0 {
+                    hi
+                } else {
+                    lo
+                }
+            }
+            Law::Skyhook { c_sky } => {
+                if s.z_dot * v > 0.0 {
+                    ratio(c_sky * s.z_dot)
+                } else {
+                    lo
+                }
+            }
+            Law::Groundhook { c_gnd } => {
+                if -s.y_dot * v > 0.0 {
+                    ratio(-c_gnd * s.y_dot)
+                } else {
+                    lo
+                }
+            }
+            Law::Hybrid { gain, alpha } => {
+                let sky = if s.z_dot * v > 0.0 { s.z_dot } else { 0.0 };
+                let gnd = if -s.y_dot * v > 0.0 { -s.y_dot } else { 0.0 };
+                if sky == 0.0 && gnd == 0.0 {
+                    lo
+                } else {
+                    ratio(gain * (alpha * sky + (1.0 - alpha) * gnd))
+                }
+            }
+            Law::Add => {
+                if s.z_ddot * v > 0.0 {
+                    hi
+                } else {
+                    lo
+                }
+            }
+        }
+    }
+
+    /// One step: the coefficient [N·s/m] to hold over the coming step from the sensors now,
+    /// `dt` [s] after the last update (0 ≤ dt ≤ 10, the largest [`Quantity::Step`]; 0 means
+    /// the same instant: the rate limit then allows no change). The law's
+    /// [`demand`](Self::demand), moved at most rate·dt from the last coefficient. A refused
+    /// call (a reading or `dt` out of range) changes nothing.
+    pub fn update(&mut self, dt: f64, s: &Sensors) -> Result<f64, ParamError> {
+        let (_, max_step) = Quantity::Step.bounds();
+        if !(dt.is_finite() && (0.0..=max_step).contains(&dt)) {
+            return Err(invalid(
+                "control.dt",
+                format!("must be in [0, {}] s, got {}", short(max_step), short(dt)),
+            ));
+        }
+        s.check()?;
+        let want = self.demand(s);
+        let c = match (self.rate_limit, self.last) {
+            (Some(rate), Some(last)) => {
+                let most = rate * dt;
+                if (want - last).abs() <= most {
+                    want
+                } else {
+                    last + (want - last).clamp(-most, most)
+                }
+            }
+            _ => want,
+        };
+        self.last = Some(c);
+        Ok(c)
+    }
+
+    /// [`update`](Self::update) at time `t` [s] from a model's outputs (dt from the last timed
+    /// update, 0 at the first): what a run of the core calls once per step. Time must not go
+    /// back.
+    pub fn update_at(&mut self, t: f64, out: &Outputs) -> Result<f64, ParamError> {
+        Quantity::Time.check("control.time", t)?;
+        let dt = self.last_time.map_or(0.0, |t0| t - t0);
+        if dt < 0.0 {
+            return Err(invalid(
+                "control.time",
+                format!("went back from {} s to {} s", short(t + 0.0 - dt), short(t)),
+            ));
+        }
+        let c = self.update(dt, &Sensors::from_outputs(out))?;
+        self.last_time = Some(t);
+        Ok(c)
+    }
+}
+
+fn invalid(field: &str, reason: String) -> ParamError {
+    ParamError::Invalid {
+        field: field.to_string(),
+        reason,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_are_table_2s_ends() {
+        assert_eq!(C1_MIN, 330.0);
+        assert_eq!(C1_MAX, 2239.2128);
+    }
+
+    #[test]
+    fn a_refused_update_changes_nothing() {
+        let mut c = SemiActive::add().with_rate_limit(1e4).unwrap();
+        let s = Sensors {
+            z_dot: 0.0,
+            y_dot: 0.0,
+            damper_velocity: 0.1,
+            z_ddot: 1.0,
+        };
+        assert_eq!(c.update(1e-3, &s).unwrap(), C1_MAX);
+        let before = c.clone();
+        let bad = Sensors {
+            z_ddot: f64::NAN,
+            ..s
+        };
+        assert!(c.update(1e-3, &bad).is_err());
+        assert!(c.update(-1e-3, &s).is_err());
+        assert!(c.update(f64::INFINITY, &s).is_err());
+        assert_eq!(c, before);
+    }
+}
