@@ -252,7 +252,7 @@ impl SemiActive {
         if c_min > c_max {
             return Err(invalid(
                 "control.c_min",
-                format!("{} is above c_max = {}", short(c_min), short(c_max)),
+                format!("{} is above the upper bound {}", short(c_min), short(c_max)),
             ));
         }
         self.c_min = c_min;

@@ -12,7 +12,7 @@ use suspension::road::{Bump, Chirp, IsoClass, IsoRoad, Road, SampledRoad, Sine, 
 use suspension::study::{run_study_with, StudyOptions};
 use suspension::{
     c1_for_openings, simulate, ChangingStiffnessModel, DamperControl, ParameterFile, ParameterSet,
-    PassiveModel, QuarterCarModel, RunOptions, SolverKind, Trajectory, OUTPUT_NAMES,
+    PassiveModel, QuarterCarModel, RunOptions, SemiActive, SolverKind, Trajectory, OUTPUT_NAMES,
 };
 
 /// Changing-stiffness shock absorber: quarter-car models, exact solver and the paper's study.
@@ -95,6 +95,55 @@ enum TireArg {
     Slack,
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ControllerArg {
+    /// Continuous skyhook (Karnopp 1974): c = c_sky·ż/v where the damper can, --c-sky.
+    Skyhook,
+    /// Skyhook on-off: c1-max when ż·v > 0, c1-min otherwise.
+    SkyhookOnOff,
+    /// Continuous groundhook (Valášek 1997): c = −c_gnd·ẏ/v where the damper can, --c-gnd.
+    Groundhook,
+    /// Hybrid skyhook/groundhook (Ahmadian): --gain and --alpha (1 skyhook, 0 groundhook).
+    Hybrid,
+    /// Acceleration-driven damping (Savaresi 2005): c1-max when z̈·v > 0, c1-min otherwise.
+    Add,
+}
+
+/// `simulate`'s semi-active controller and its parameters.
+#[derive(clap::Args)]
+struct ControllerArgs {
+    /// Semi-active controller of the damper coefficient (quarter cars; see README "Semi-active
+    /// control"). v is the damper's rate of extension (ż1 − ẏ in the CS car, ż − ẏ passive).
+    /// The CSV gains a last column `c1`, the coefficient in force over the step ending at each row.
+    #[arg(long, value_enum, conflicts_with_all = ["c1", "openings", "c1_schedule"])]
+    controller: Option<ControllerArg>,
+    /// Skyhook's sky damping c_sky [N·s/m], 0 … 1e6 (--controller skyhook).
+    #[arg(long, value_parser = control_damping)]
+    c_sky: Option<f64>,
+    /// Groundhook's ground damping c_gnd [N·s/m], 0 … 1e6 (--controller groundhook).
+    #[arg(long, value_parser = control_damping)]
+    c_gnd: Option<f64>,
+    /// Hybrid's gain G [N·s/m], 0 … 1e6 (--controller hybrid).
+    #[arg(long, value_parser = control_damping)]
+    gain: Option<f64>,
+    /// Hybrid's blend α, 0 (groundhook) … 1 (skyhook) (--controller hybrid; default 0.5).
+    #[arg(long, value_parser = suspension::domain::parse_number)]
+    alpha: Option<f64>,
+    /// The controller's lower bound [N·s/m] (default: Table 2's smallest c1, 330).
+    #[arg(long, value_parser = control_damping)]
+    c1_min: Option<f64>,
+    /// The controller's upper bound [N·s/m] (default: Table 2's largest c1, 2239.2128).
+    #[arg(long, value_parser = control_damping)]
+    c1_max: Option<f64>,
+    /// The controller's rate limit [N·s/m per s], 0 < r ≤ 1e9 (default: none).
+    #[arg(long, value_parser = suspension::domain::parse_number)]
+    rate_limit: Option<f64>,
+}
+
+/// Default gains of the CLI's controllers [N·s/m]: skyhook's c_sky, groundhook's c_gnd and the
+/// hybrid's G (the skyhook figure measured best for comfort on ISO class B, see the README).
+const DEFAULT_CONTROL_GAIN: f64 = 2000.0;
+
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct SimulateArgs {
@@ -143,6 +192,8 @@ struct SimulateArgs {
     /// Output CSV (default: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    control: ControllerArgs,
 }
 
 fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
@@ -173,6 +224,11 @@ fn seconds(s: &str) -> Result<f64, String> {
 /// A damper coefficient [N·s/m] inside the core's domain.
 fn damping(s: &str) -> Result<f64, String> {
     number_in(s, "c1", Quantity::Damping)
+}
+
+/// A controller's gain or bound [N·s/m] inside the core's damping domain.
+fn control_damping(s: &str) -> Result<f64, String> {
+    number_in(s, "value", Quantity::Damping)
 }
 
 /// A frequency [Hz] inside the core's domain.
@@ -298,11 +354,76 @@ fn damper_setting<M: QuarterCarModel<N>, const N: usize>(
         (None, None, None) => model.nominal_damper(),
     };
     suspension::solver::check_damper(c).map_err(|e| e.to_string())?;
-    let control = match schedule {
-        Some(table) => DamperControl::Schedule(table),
-        None => DamperControl::Fixed,
+    let control = match (schedule, controller(&args.control)?) {
+        (_, Some(ctl)) => DamperControl::Controller(ctl),
+        (Some(table), None) => DamperControl::Schedule(table),
+        (None, None) => DamperControl::Fixed,
     };
     Ok((model.with_damper(c), control))
+}
+
+/// `--controller` and its parameters as a core controller (`None` without one): every value
+/// checked by the core, a parameter the chosen law does not take refused.
+fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
+    let given = [
+        ("c-sky", args.c_sky.is_some()),
+        ("c-gnd", args.c_gnd.is_some()),
+        ("gain", args.gain.is_some()),
+        ("alpha", args.alpha.is_some()),
+        ("c1-min", args.c1_min.is_some()),
+        ("c1-max", args.c1_max.is_some()),
+        ("rate-limit", args.rate_limit.is_some()),
+    ];
+    let Some(kind) = args.controller else {
+        return match given.iter().find(|(_, g)| *g) {
+            Some((flag, _)) => Err(format!("--{flag} needs a --controller")),
+            None => Ok(None),
+        };
+    };
+    let takes = |flag: &str, given: bool, law_takes: bool| {
+        if given && !law_takes {
+            Err(format!("--{flag} does not apply to this --controller"))
+        } else {
+            Ok(())
+        }
+    };
+    use ControllerArg as C;
+    takes("c-sky", args.c_sky.is_some(), kind == C::Skyhook)?;
+    takes("c-gnd", args.c_gnd.is_some(), kind == C::Groundhook)?;
+    takes("gain", args.gain.is_some(), kind == C::Hybrid)?;
+    takes("alpha", args.alpha.is_some(), kind == C::Hybrid)?;
+    let gain = |g: Option<f64>| g.unwrap_or(DEFAULT_CONTROL_GAIN);
+    // The core's field names are the flags' (`control.c_sky` is --c-sky, …).
+    let flag = |e: suspension::ParamError| match e {
+        suspension::ParamError::Invalid { field, reason } => {
+            let name = field.trim_start_matches("control.");
+            let name = match name {
+                "c_min" => "c1_min",
+                "c_max" => "c1_max",
+                n => n,
+            };
+            format!("--{}: {reason}", name.replace('_', "-"))
+        }
+        other => other.to_string(),
+    };
+    let mut ctl = match kind {
+        C::Skyhook => SemiActive::skyhook(gain(args.c_sky)),
+        C::SkyhookOnOff => Ok(SemiActive::skyhook_on_off()),
+        C::Groundhook => SemiActive::groundhook(gain(args.c_gnd)),
+        C::Hybrid => SemiActive::hybrid(gain(args.gain), args.alpha.unwrap_or(0.5)),
+        C::Add => Ok(SemiActive::add()),
+    }
+    .map_err(flag)?;
+    if args.c1_min.is_some() || args.c1_max.is_some() {
+        let (lo, hi) = ctl.bounds();
+        ctl = ctl
+            .with_bounds(args.c1_min.unwrap_or(lo), args.c1_max.unwrap_or(hi))
+            .map_err(flag)?;
+    }
+    if let Some(r) = args.rate_limit {
+        ctl = ctl.with_rate_limit(r).map_err(flag)?;
+    }
+    Ok(Some(ctl))
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
@@ -330,6 +451,8 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
         }
         other => other.to_string(),
     })?;
+    // The controller's flags, checked before the road is built (every model).
+    controller(&args.control)?;
     let road = parse_road(&args.road)?;
     let opts = RunOptions {
         t_end: args.t_end,
@@ -385,6 +508,9 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
         }
     }
     .map_err(|e| e.to_string())?;
+    if args.control.controller.is_some() {
+        return write_to(args.out.as_deref(), |w| traj.write_csv_with_damper(w));
+    }
     write_trajectory(&traj, args.out.as_deref())
 }
 
@@ -397,6 +523,9 @@ fn run_nonlinear(
     opts: &RunOptions,
 ) -> Result<(), String> {
     let mut params = *file.changing_stiffness();
+    if args.control.controller.is_some() {
+        return Err("--controller is not available with a damper table or travel stops".into());
+    }
     if args.c1.is_some() || args.openings.is_some() || args.c1_schedule.is_some() {
         if file.damper_table().is_some() {
             return Err(
@@ -479,6 +608,9 @@ fn run_full_car(
 ) -> Result<(), String> {
     if args.tire == TireArg::Slack {
         return Err("--tire slack is not available for the full car (bonded tyres)".into());
+    }
+    if args.control.controller.is_some() {
+        return Err("--controller applies to the quarter cars (cs, passive)".into());
     }
     if args.c1_schedule.is_some() {
         return Err(

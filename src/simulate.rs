@@ -196,17 +196,34 @@ impl Trajectory {
     /// Writes `time` then every output, one row per sample (comma-separated, a header row; the
     /// values in shortest round-trip form, so every bit survives).
     pub fn write_csv<W: Write>(&self, w: W) -> std::io::Result<()> {
+        self.write_columns(w, false)
+    }
+
+    /// [`Trajectory::write_csv`] with a last column `c1`: the damper coefficient [N·s/m] in
+    /// force over the step that ended at the row's time (row 0: the one the run started with),
+    /// [`Trajectory::damper`]. For the passive car it is c4.
+    pub fn write_csv_with_damper<W: Write>(&self, w: W) -> std::io::Result<()> {
+        self.write_columns(w, true)
+    }
+
+    fn write_columns<W: Write>(&self, w: W, damper: bool) -> std::io::Result<()> {
         let mut w = std::io::BufWriter::new(w);
         write!(w, "time")?;
         for n in OUTPUT_NAMES {
             write!(w, ",{n}")?;
         }
+        if damper {
+            write!(w, ",c1")?;
+        }
         writeln!(w)?;
-        for (t, o) in self.time.iter().zip(&self.outputs) {
+        for (k, (t, o)) in self.time.iter().zip(&self.outputs).enumerate() {
             write!(w, "{t:.9}")?;
             // `+ 0.0` prints −0 as 0.
             for v in o.values() {
                 write!(w, ",{:e}", v + 0.0)?;
+            }
+            if damper {
+                write!(w, ",{:e}", self.damper[k] + 0.0)?;
             }
             writeln!(w)?;
         }

@@ -332,3 +332,141 @@ fn absurd_inputs_are_refused_before_any_work() {
     assert!(!dir.path().join(".run.csv.partial").exists());
     assert!(!text.contains("NaN"));
 }
+
+/// `simulate --controller`: every absurd parameter refused with one line naming its flag, no
+/// output file; a parameter the law does not take, or no controller, refused too; a good run
+/// writes the `c1` column inside its bounds.
+#[test]
+fn cli_controller_flags_are_checked_and_the_c1_column_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let out_s = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--controller", "skyhook", "--c-sky", "-5"], "--c-sky"),
+        (vec!["--controller", "skyhook", "--c-sky", "nan"], "--c-sky"),
+        (
+            vec!["--controller", "skyhook", "--c-sky", "1e308"],
+            "--c-sky",
+        ),
+        (
+            vec!["--controller", "groundhook", "--c-gnd", "inf"],
+            "--c-gnd",
+        ),
+        (vec!["--controller", "hybrid", "--gain", "1e80"], "--gain"),
+        (vec!["--controller", "hybrid", "--alpha", "1.5"], "--alpha"),
+        (vec!["--controller", "hybrid", "--alpha", "-0.1"], "--alpha"),
+        (
+            vec!["--controller", "add", "--rate-limit", "0"],
+            "--rate-limit",
+        ),
+        (
+            vec!["--controller", "add", "--rate-limit", "-1"],
+            "--rate-limit",
+        ),
+        (
+            vec!["--controller", "add", "--rate-limit", "1e308"],
+            "--rate-limit",
+        ),
+        (
+            vec!["--controller", "add", "--rate-limit", "nan"],
+            "--rate-limit",
+        ),
+        (vec!["--controller", "add", "--c1-min", "-1"], "--c1-min"),
+        (vec!["--controller", "add", "--c1-max", "1e300"], "--c1-max"),
+        (
+            vec!["--controller", "add", "--c1-min", "900", "--c1-max", "800"],
+            "--c1-min: 900 is above the upper bound 800",
+        ),
+        (
+            vec!["--controller", "add", "--c-sky", "100"],
+            "--c-sky does not apply",
+        ),
+        (
+            vec!["--controller", "skyhook", "--alpha", "0.5"],
+            "--alpha does not apply",
+        ),
+        (vec!["--c-sky", "100"], "--c-sky needs a --controller"),
+        (
+            vec!["--rate-limit", "1e4"],
+            "--rate-limit needs a --controller",
+        ),
+        (
+            vec!["--controller", "add", "--c1", "500"],
+            "cannot be used with",
+        ),
+        (
+            vec!["--controller", "add", "--c1-schedule", "0:500"],
+            "cannot be used with",
+        ),
+        (
+            vec!["--controller", "add", "--openings", "4"],
+            "cannot be used with",
+        ),
+        (
+            vec!["--controller", "add", "--model", "full-car"],
+            "--controller applies to the quarter cars",
+        ),
+        (vec!["--controller", "wave"], "invalid value 'wave'"),
+    ];
+    for (flags, needle) in cases {
+        let mut args = vec!["simulate", "--t-end", "0.05"];
+        args.extend(flags);
+        args.extend(["--out", out_s]);
+        let (code, _, err) = cli_within(&args, 20);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(
+            lines[0].starts_with("error: ") && lines[0].contains(needle),
+            "{args:?}: {err}"
+        );
+        assert!(!out.exists(), "{args:?} wrote {out_s}");
+    }
+    // A good run: the documented columns plus `c1`, inside the bounds given, rate-limited to
+    // 1e5 N·s/m per s (100 per 1 ms row; the CSV prints every bit, so the bound is exact
+    // up to the grid's dt rounding, 1e-9 relative).
+    let (code, _, err) = cli_within(
+        &[
+            "simulate",
+            "--road",
+            "iso:C@20",
+            "--t-end",
+            "2",
+            "--controller",
+            "skyhook",
+            "--c-sky",
+            "3000",
+            "--c1-min",
+            "400",
+            "--c1-max",
+            "2000",
+            "--rate-limit",
+            "1e5",
+            "--tire",
+            "slack",
+            "--out",
+            out_s,
+        ],
+        60,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time,z,z_dot,z_ddot,y,y_dot,z1,z1_dot,travel,damper_force,spring1_force,spring2_force,tire_force,c1"
+    );
+    let c1: Vec<f64> = lines
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(c1.len(), 2001);
+    assert!(c1.iter().all(|c| (400.0..=2000.0).contains(c)));
+    assert!(c1
+        .windows(2)
+        .all(|w| (w[1] - w[0]).abs() <= 100.0 * (1.0 + 1e-9)));
+    assert!(
+        c1.iter().any(|c| *c > 1000.0),
+        "skyhook stiffens on this road"
+    );
+    // Without --controller the columns are unchanged (tested above): no `c1`.
+}
