@@ -193,7 +193,7 @@ struct SimulateArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     #[command(flatten)]
-    control: ControllerArgs,
+    control: Box<ControllerArgs>,
 }
 
 fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
