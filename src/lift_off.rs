@@ -269,6 +269,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         return simulate(model, road, opts, damper, None);
     }
     let steps = opts.check()?;
+    damper.check()?;
     let mut st = SlackTire::new(model.clone());
     let w = st.static_load();
     // Static equilibrium over x(0⁻) is every body at that height; the step at 0 then acts

@@ -65,6 +65,21 @@ impl DamperControl {
         Ok(c)
     }
 
+    /// Checks what can be checked before a run: a schedule's entries ([`check_schedule`]), a
+    /// controller's settings having been checked when it was built. A callback's values are
+    /// checked as they come ([`DamperControl::coefficient_at`]).
+    pub fn check(&self) -> Result<(), SolverError> {
+        match self {
+            Self::Schedule(table) => check_schedule(table).map_err(|reason| {
+                SolverError::Param(crate::params::ParamError::Invalid {
+                    field: "c1_schedule".into(),
+                    reason,
+                })
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// Prepares for a new run: a controller forgets its last coefficient and time.
     pub fn restart(&mut self) {
         if let Self::Controller(c) = self {
@@ -87,32 +102,47 @@ pub fn scheduled_damper(table: &[(f64, f64)], before: f64, t: f64) -> f64 {
 }
 
 /// Parses a damper schedule `T:C,T:C,…` (from time T [s], a number or a fraction, use
-/// coefficient C [N·s/m]): times in [`Quantity::Time`](crate::domain::Quantity) and strictly
-/// increasing, coefficients in the damping domain, at least one entry. The error says which
-/// entry and why.
+/// coefficient C [N·s/m]) and checks it with [`check_schedule`]; at least one entry. The error
+/// says which entry and why.
 pub fn parse_schedule(text: &str) -> Result<Vec<(f64, f64)>, String> {
-    use crate::domain::Quantity;
+    use crate::domain::parse_number;
     let mut out: Vec<(f64, f64)> = Vec::new();
     for item in text.split(',').map(str::trim) {
         let (t, c) = item
             .split_once(':')
             .ok_or_else(|| format!("c1-schedule: `{item}` is not T:C"))?;
-        let t = Quantity::Time
-            .parse("time", t)
-            .map_err(|e| format!("c1-schedule: {e}"))?;
-        let c = Quantity::Damping
-            .parse("coefficient", c)
-            .map_err(|e| format!("c1-schedule: {e}"))?;
-        if let Some((last, _)) = out.last() {
-            if t <= *last {
-                return Err(format!(
-                    "c1-schedule: times must increase, {t} after {last}"
-                ));
-            }
-        }
-        out.push((t, c));
+        let number = |field: &str, v: &str| {
+            parse_number(v).map_err(|e| format!("c1-schedule: {field}: {e}"))
+        };
+        out.push((number("time", t)?, number("coefficient", c)?));
+        check_schedule(&out).map_err(|e| format!("c1-schedule: {e}"))?;
     }
     Ok(out)
+}
+
+/// Checks a damper schedule of (from time [s], coefficient [N·s/m]): times in
+/// [`Quantity::Time`](crate::domain::Quantity) and strictly increasing, coefficients in
+/// [`Quantity::Damping`](crate::domain::Quantity). The error names the value and why. Every run checks its schedule with it before any work
+/// ([`DamperControl::check`]).
+pub fn check_schedule(table: &[(f64, f64)]) -> Result<(), String> {
+    use crate::domain::Quantity;
+    use crate::params::ParamError;
+    let text = |e: ParamError| match e {
+        ParamError::Invalid { field, reason } => format!("{field}: {reason}"),
+        other => other.to_string(),
+    };
+    let mut last: Option<f64> = None;
+    for &(t, c) in table {
+        Quantity::Time.check("time", t).map_err(text)?;
+        Quantity::Damping.check("coefficient", c).map_err(text)?;
+        if let Some(last) = last {
+            if t <= last {
+                return Err(format!("times must increase, {t} after {last}"));
+            }
+        }
+        last = Some(t);
+    }
+    Ok(())
 }
 
 /// A run's settings.
@@ -292,6 +322,7 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     let before = RunError::Before;
     let steps = opts.check().map_err(before)?;
     let nominal = model.nominal_damper();
+    damper.check().map_err(before)?;
     let mut solver = QuarterCarSolver::new(model.clone(), opts.solver).map_err(before)?;
     damper.restart();
     let c0 = damper

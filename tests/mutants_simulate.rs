@@ -268,3 +268,61 @@ fn schedules_parse_to_their_pairs_and_bad_ones_are_refused() {
         );
     }
 }
+
+/// A schedule handed to the library (not parsed) is checked as the CLI's is, before any work:
+/// a NaN or negative coefficient, a time out of range, times that do not increase. A refused
+/// run leaves the caller's trajectory as it was; the slack-tyre run refuses the same.
+#[test]
+fn a_library_schedule_is_checked_before_any_work() {
+    use suspension::lift_off::{simulate_with_contact, TireContact};
+    use suspension::road::Step;
+    use suspension::simulate::simulate_into;
+    use suspension::{ChangingStiffnessModel, DamperControl, RunOptions, SolverError, SolverKind};
+    let model = ChangingStiffnessModel::default();
+    let opts = RunOptions {
+        t_end: 0.5,
+        dt: 1e-3,
+        solver: SolverKind::Exact,
+    };
+    let road = Step::default();
+    let mut traj = suspension::simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap();
+    let kept = traj.clone();
+    for (bad, why) in [
+        (vec![(0.0, f64::NAN)], "coefficient"),
+        (vec![(0.0, -5.0)], "coefficient"),
+        (vec![(0.0, 500.0), (f64::INFINITY, 600.0)], "time"),
+        (vec![(0.2, 500.0), (0.1, 600.0)], "times must increase"),
+        (vec![(0.2, 500.0), (0.2, 600.0)], "times must increase"),
+    ] {
+        for contact in [TireContact::Bonded, TireContact::Slack] {
+            let e = simulate_with_contact(
+                &model,
+                &road,
+                &opts,
+                DamperControl::Schedule(bad.clone()),
+                contact,
+            )
+            .unwrap_err();
+            assert!(
+                matches!(&e, SolverError::Param(_)) && e.to_string().contains(why),
+                "{bad:?}: {e}"
+            );
+        }
+        let e = simulate_into(
+            &model,
+            &road,
+            &opts,
+            DamperControl::Schedule(bad.clone()),
+            None,
+            &mut traj,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("c1_schedule"), "{e}");
+        assert_eq!(traj.time, kept.time, "{bad:?}");
+        assert_eq!(traj.outputs, kept.outputs, "{bad:?}");
+    }
+    // An empty schedule is the model's own coefficient, as documented.
+    let empty =
+        suspension::simulate(&model, &road, &opts, DamperControl::Schedule(vec![]), None).unwrap();
+    assert_eq!(empty.outputs, kept.outputs);
+}
