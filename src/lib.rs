@@ -11,6 +11,8 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+#[cfg(all(feature = "cli", feature = "parallel"))]
+pub mod control_study;
 pub mod damper;
 pub mod discretization;
 pub mod domain;

@@ -45,6 +45,10 @@ enum Command {
     /// z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force; the full car:
     /// `time, heave, pitch, roll`, then those per corner prefixed fl_, fr_, rl_, rr_).
     Simulate(SimulateArgs),
+    /// The control study: every fixed Table 2 setting, the passive car and every controller on
+    /// ISO 8608 roads (classes × speeds × seeds, slack tyre); writes runs.csv, aggregate.csv,
+    /// pareto_<speed>mps.svg and report.md under --out.
+    ControlStudy(ControlStudyArgs),
     /// Print the analytic frequency response of every output (gain |output/x| and phase in
     /// degrees) at given frequencies, as CSV.
     Response {
@@ -143,6 +147,69 @@ struct SimulateArgs {
     /// Output CSV (default: standard output).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct ControlStudyArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out/control-study")]
+    out: PathBuf,
+    /// Parameter file (.toml or .json); missing fields take Table 1 values.
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Comma-separated ISO 8608 classes (A–H).
+    #[arg(long, default_value = "A,B,C,D", value_delimiter = ',')]
+    classes: Vec<String>,
+    /// Comma-separated vehicle speeds [m/s], 1e-3 … 200.
+    #[arg(long, default_value = "10,20,30", value_delimiter = ',', value_parser = seconds)]
+    speeds: Vec<f64>,
+    /// Number of road seeds per class and speed (seeds 1 … N).
+    #[arg(long, default_value_t = 3)]
+    seeds: u64,
+    /// Length of each run [s] (default: see the README's "Control study").
+    #[arg(long, default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION, value_parser = seconds)]
+    duration: f64,
+    /// Time step [s] (also the sample interval of the metrics).
+    #[arg(long, default_value = "0.001", value_parser = seconds)]
+    dt: f64,
+}
+
+fn run_control_study(args: &ControlStudyArgs) -> Result<(), String> {
+    use suspension::control_study::{run_control_study, ControlStudyOptions};
+    let max = ControlStudyOptions::MAX_SEEDS as u64;
+    if !(1..=max).contains(&args.seeds) {
+        return Err(format!("--seeds: {} seeds, needs 1 … {max}", args.seeds));
+    }
+    let classes = args
+        .classes
+        .iter()
+        .map(|c| {
+            IsoClass::from_letter(c.trim())
+                .ok_or_else(|| format!("--classes: `{c}` is not an ISO 8608 class A–H"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let options = ControlStudyOptions {
+        classes,
+        speeds: args.speeds.clone(),
+        seeds: (1..=args.seeds).collect(),
+        duration: args.duration,
+        dt: args.dt,
+    };
+    let params = load_params(args.params.as_deref())?;
+    let started = std::time::Instant::now();
+    let r = run_control_study(&params, &options, &args.out)?;
+    println!("{}", suspension::control_study::report(&r));
+    eprintln!(
+        "wrote {} runs ({} candidates) in {:.1} s: runs.csv, aggregate.csv, {} Pareto figure(s) \
+         and report.md under {}/",
+        r.rows.len(),
+        r.candidates.len(),
+        started.elapsed().as_secs_f64(),
+        options.speeds.len(),
+        args.out.display()
+    );
+    Ok(())
 }
 
 fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
@@ -618,6 +685,7 @@ fn run() -> Result<(), String> {
             Ok(())
         }
         Command::Simulate(args) => run_simulate(&args),
+        Command::ControlStudy(args) => run_control_study(&args),
         Command::Response {
             model,
             openings,

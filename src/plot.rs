@@ -140,3 +140,236 @@ pub fn line_plot(
     root.present()?;
     Ok(())
 }
+
+/// One marker of a scatter panel.
+pub struct ScatterPoint {
+    /// Abscissa.
+    pub x: f64,
+    /// Ordinate.
+    pub y: f64,
+    /// Half-length of the horizontal error bar (0: none).
+    pub x_spread: f64,
+    /// Half-length of the vertical error bar (0: none).
+    pub y_spread: f64,
+    /// Marker size in [0, 1] (drawn with an area from small to large).
+    pub size: f64,
+    /// Index into the plot's groups (colour, shape and legend entry).
+    pub group: usize,
+}
+
+/// One panel of [`scatter_panels`]: its title, its points and the indices of the points on its
+/// front (joined by a line in increasing x).
+pub struct ScatterPanel {
+    /// Panel title.
+    pub title: String,
+    /// Markers.
+    pub points: Vec<ScatterPoint>,
+    /// Indices into `points` joined by a dashed grey line (e.g. the Pareto front).
+    pub front: Vec<usize>,
+}
+
+/// A legend entry of [`scatter_panels`]: label and marker shape (0 circle, 1 square,
+/// 2 triangle; others cycle).
+pub struct ScatterGroup {
+    /// Legend text.
+    pub label: String,
+    /// Marker shape.
+    pub shape: usize,
+}
+
+/// Distinct colours for up to 16 groups (then they repeat).
+const GROUP_COLOURS: [RGBColor; 16] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(0, 0, 0),
+    RGBColor(127, 127, 127),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 0, 0),
+    RGBColor(0, 128, 128),
+    RGBColor(255, 215, 0),
+    RGBColor(85, 107, 47),
+];
+
+/// A marker of `shape` centred on `c` with radius `r` pixels.
+fn marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    c: (i32, i32),
+    r: i32,
+    shape: usize,
+    colour: RGBColor,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let fill = colour.mix(0.55).filled();
+    let edge = colour.stroke_width(1);
+    match shape % 3 {
+        0 => {
+            area.draw(&Circle::new(c, r, fill))?;
+            area.draw(&Circle::new(c, r, edge))?;
+        }
+        1 => {
+            let rect = [(c.0 - r, c.1 - r), (c.0 + r, c.1 + r)];
+            area.draw(&Rectangle::new(rect, fill))?;
+            area.draw(&Rectangle::new(rect, edge))?;
+        }
+        _ => {
+            let h = (r as f64 * 1.2) as i32;
+            let tri = vec![(c.0, c.1 - h), (c.0 - h, c.1 + h), (c.0 + h, c.1 + h)];
+            area.draw(&Polygon::new(tri.clone(), fill))?;
+            let mut outline = tri.clone();
+            outline.push(tri[0]);
+            area.draw(&PathElement::new(outline, edge))?;
+        }
+    }
+    Ok(())
+}
+
+/// Draws scatter `panels` side by side in a grid (two columns from two panels on) into an SVG
+/// at `path`, one colour and shape per group, marker area growing with
+/// [`ScatterPoint::size`], ±spread error bars, each panel's front joined by a dashed line;
+/// the legend (every group, then `size_note`) sits in a column right of the panels.
+#[allow(clippy::too_many_arguments)]
+pub fn scatter_panels(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    panels: &[ScatterPanel],
+    groups: &[ScatterGroup],
+    size_note: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let cols = if panels.len() > 1 { 2 } else { 1 };
+    let rows = panels.len().div_ceil(cols).max(1);
+    let (w, h) = (560 * cols as u32 + 260, 440 * rows as u32 + 50);
+    let root = SVGBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (head, body) = root.split_vertically(50);
+    head.draw(&Text::new(
+        title.to_string(),
+        (12, 14),
+        ("sans-serif", 22).into_font(),
+    ))?;
+    let (plots, legend) = body.split_horizontally(560 * cols as u32);
+    let cells = plots.split_evenly((rows, cols));
+    let radius = |size: f64| (4.0 + 8.0 * size.clamp(0.0, 1.0).sqrt()) as i32;
+    for (panel, area) in panels.iter().zip(cells.iter()) {
+        let finite: Vec<&ScatterPoint> = panel
+            .points
+            .iter()
+            .filter(|p| p.x.is_finite() && p.y.is_finite())
+            .collect();
+        let span = |lo: f64, hi: f64| {
+            let pad = if hi > lo {
+                0.08 * (hi - lo)
+            } else {
+                0.1 * lo.abs().max(1e-9)
+            };
+            (lo - pad, hi + pad)
+        };
+        let (x0, x1) = span(
+            finite
+                .iter()
+                .map(|p| p.x - p.x_spread)
+                .fold(f64::INFINITY, f64::min),
+            finite
+                .iter()
+                .map(|p| p.x + p.x_spread)
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
+        let (y0, y1) = span(
+            finite
+                .iter()
+                .map(|p| p.y - p.y_spread)
+                .fold(f64::INFINITY, f64::min),
+            finite
+                .iter()
+                .map(|p| p.y + p.y_spread)
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
+        if finite.is_empty() {
+            continue;
+        }
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .light_line_style(RGBColor(238, 238, 238))
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        let mut front: Vec<&ScatterPoint> = panel
+            .front
+            .iter()
+            .filter_map(|i| panel.points.get(*i))
+            .collect();
+        front.sort_by(|a, b| a.x.total_cmp(&b.x));
+        let grey = RGBColor(90, 90, 90);
+        for pair in front.windows(2) {
+            // Dashed: short segments along the line.
+            let (a, b) = (pair[0], pair[1]);
+            for k in (0..20).step_by(2) {
+                let f0 = k as f64 / 20.0;
+                let f1 = (k + 1) as f64 / 20.0;
+                let at = |f: f64| (a.x + (b.x - a.x) * f, a.y + (b.y - a.y) * f);
+                chart.draw_series(LineSeries::new([at(f0), at(f1)], grey.stroke_width(2)))?;
+            }
+        }
+        for p in &finite {
+            let colour = GROUP_COLOURS[p.group % GROUP_COLOURS.len()];
+            let bar = colour.mix(0.8).stroke_width(1);
+            if p.x_spread > 0.0 {
+                chart.draw_series(LineSeries::new(
+                    [(p.x - p.x_spread, p.y), (p.x + p.x_spread, p.y)],
+                    bar,
+                ))?;
+            }
+            if p.y_spread > 0.0 {
+                chart.draw_series(LineSeries::new(
+                    [(p.x, p.y - p.y_spread), (p.x, p.y + p.y_spread)],
+                    bar,
+                ))?;
+            }
+        }
+        let plot_area = chart.plotting_area();
+        for p in &finite {
+            let g = p.group;
+            let colour = GROUP_COLOURS[g % GROUP_COLOURS.len()];
+            // In the backend's pixels, which are the root area's own coordinates.
+            let c = plot_area.map_coordinate(&(p.x, p.y));
+            let shape = groups.get(g).map_or(0, |s| s.shape);
+            marker(&root, c, radius(p.size), shape, colour)?;
+        }
+    }
+    let font = ("sans-serif", 14).into_font();
+    for (i, g) in groups.iter().enumerate() {
+        let y = 30 + 26 * i as i32;
+        let colour = GROUP_COLOURS[i % GROUP_COLOURS.len()];
+        marker(&legend, (18, y), 7, g.shape, colour)?;
+        legend.draw(&Text::new(g.label.clone(), (34, y - 8), font.clone()))?;
+    }
+    let y = 30 + 26 * groups.len() as i32 + 10;
+    for (k, line) in size_note.split("; ").enumerate() {
+        legend.draw(&Text::new(
+            line.to_string(),
+            (6, y + 20 * k as i32),
+            ("sans-serif", 12).into_font(),
+        ))?;
+    }
+    root.present()?;
+    Ok(())
+}

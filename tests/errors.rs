@@ -332,3 +332,46 @@ fn absurd_inputs_are_refused_before_any_work() {
     assert!(!dir.path().join(".run.csv.partial").exists());
     assert!(!text.contains("NaN"));
 }
+
+/// `control-study` checks every option before any run and before it creates its folder.
+#[test]
+fn control_study_refuses_absurd_options_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cs");
+    let out_s = out.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--speeds", "nan"], "finite"),
+        (vec!["--speeds", "1e9"], "--speeds"),
+        (vec!["--speeds", "0"], "--speeds"),
+        (vec!["--speeds", "-10"], "--speeds"),
+        (vec!["--speeds", "10,10"], "twice"),
+        (vec!["--duration", "1e308"], "--duration"),
+        (vec!["--duration", "-1"], "--duration"),
+        (vec!["--duration", "0"], "--duration"),
+        (vec!["--duration", "inf"], "finite"),
+        (vec!["--dt", "1e-9"], "--dt"),
+        (vec!["--dt", "100", "--duration", "1"], "--dt"),
+        (vec!["--seeds", "0"], "--seeds"),
+        (vec!["--seeds", "99999999999"], "--seeds"),
+        (vec!["--seeds", "-1"], "seeds"),
+        (vec!["--seeds", "1e9"], "seeds"),
+        (vec!["--classes", "Z"], "--classes"),
+        (vec!["--classes", "C,C"], "twice"),
+        (vec!["--classes", ""], "--classes"),
+        (vec!["--params", "/nonexistent.toml"], "nonexistent"),
+    ];
+    for (mut args, needle) in cases {
+        args.insert(0, "control-study");
+        args.extend(["--out", out_s]);
+        let (code, stdout, err) = cli_within(&args, 20);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(
+            lines[0].starts_with("error: ") && lines[0].contains(needle),
+            "{args:?}: {err}"
+        );
+        assert!(stdout.is_empty(), "{args:?} printed {stdout}");
+        assert!(!out.exists(), "{args:?} created {out_s}");
+    }
+}

@@ -1,0 +1,235 @@
+//! The control study end to end: its rows are the core's own runs, bit for bit, whatever the
+//! thread count; the Pareto front and the aggregates are right on hand-made numbers; the report
+//! names the winners the rows give.
+
+use suspension::control_study::{
+    aggregate, candidates, mean_std, pareto_front, run_control_study, run_rows, CandidateKind,
+    ControlStudyOptions, RunRow, RUN_COLUMNS,
+};
+use suspension::lift_off::{simulate_with_contact, TireContact};
+use suspension::metrics::ride_metrics;
+use suspension::road::{GridSampled, IsoClass, IsoRoad};
+use suspension::{
+    c1_for_openings, ChangingStiffnessModel, DamperControl, ParameterSet, PassiveModel,
+    QuarterCarModel, RunOptions,
+};
+
+fn small() -> ControlStudyOptions {
+    ControlStudyOptions {
+        classes: vec![IsoClass::C],
+        speeds: vec![20.0],
+        seeds: vec![7],
+        duration: 4.0,
+        dt: 1e-3,
+    }
+}
+
+/// Parses a `{:e}` field back to the same f64.
+fn num(s: &str) -> f64 {
+    s.parse()
+        .unwrap_or_else(|_| panic!("`{s}` is not a number"))
+}
+
+#[test]
+fn small_study_rows_equal_direct_runs_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let params = ParameterSet::default();
+    let opts = small();
+    let r = run_control_study(&params, &opts, dir.path()).unwrap();
+    for f in ["runs.csv", "aggregate.csv", "pareto_20mps.svg", "report.md"] {
+        let len = std::fs::metadata(dir.path().join(f)).map_or(0, |m| m.len());
+        assert!(len > 100, "{f}: {len} bytes");
+    }
+    let text = std::fs::read_to_string(dir.path().join("runs.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), RUN_COLUMNS.join(","));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // Every candidate once: 5 Table 2 settings, 2 passive cars, the controllers.
+    assert_eq!(rows.len(), candidates(&params).len());
+    assert_eq!(rows.len(), r.rows.len());
+
+    // The independent recomputation: the road, the cars and the runs built here from the
+    // public pieces, not through the study.
+    let iso = IsoRoad::new(IsoClass::C, 20.0, 7).unwrap();
+    let run = RunOptions {
+        t_end: 4.0,
+        dt: 1e-3,
+        ..Default::default()
+    };
+    let road = GridSampled::new(&iso, 1e-3, 4000 + 2).unwrap();
+    let cs = ChangingStiffnessModel::new(params.changing_stiffness);
+    let mut checked = 0;
+    for row in &rows {
+        let (label, kind) = (row[0], row[1]);
+        assert_eq!((row[2], row[3], row[4]), ("C", "20", "7"), "{row:?}");
+        let metrics = if let Some(n) = label.strip_prefix("cs-") {
+            assert_eq!(kind, "fixed");
+            let model = cs.with_damper(c1_for_openings(n.parse().unwrap()).unwrap());
+            let t = simulate_with_contact(
+                &model,
+                &road,
+                &run,
+                DamperControl::Fixed,
+                TireContact::Slack,
+            )
+            .unwrap();
+            ride_metrics(&t, model.static_tire_load()).unwrap()
+        } else if let Some(spring) = label.strip_prefix("passive-") {
+            assert_eq!(kind, "passive");
+            let mut p = params.passive;
+            p.ks = match spring {
+                "k1" => params.changing_stiffness.k1,
+                "k1+k2" => params.changing_stiffness.k1 + params.changing_stiffness.k2,
+                other => panic!("unknown passive car {other}"),
+            };
+            let model = PassiveModel::new(p);
+            let t = simulate_with_contact(
+                &model,
+                &road,
+                &run,
+                DamperControl::Fixed,
+                TireContact::Slack,
+            )
+            .unwrap();
+            ride_metrics(&t, model.static_tire_load()).unwrap()
+        } else {
+            assert_eq!(kind, "controller", "{label}");
+            continue;
+        };
+        let want = [
+            metrics.wk_rms,
+            metrics.vdv,
+            metrics.tire_load_ratio,
+            metrics.travel_rms,
+            metrics.travel_peak,
+            metrics.airborne_fraction,
+        ];
+        for (k, w) in want.iter().enumerate() {
+            let got = num(row[5 + k]);
+            assert_eq!(
+                got.to_bits(),
+                w.to_bits(),
+                "{label} {}: {got} vs {w}",
+                RUN_COLUMNS[5 + k]
+            );
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 7, "five Table 2 settings and two passive cars");
+    // Class C at 20 m/s lifts the CS wheel (FIELD-NOTES): the slack tyre is in use.
+    assert!(rows.iter().any(|r| num(r[10]) > 0.0));
+
+    // The report's comfort winner is the row with the least Wk RMS (one seed: mean = row).
+    let least = r
+        .rows
+        .iter()
+        .min_by(|a, b| a.wk_rms.total_cmp(&b.wk_rms))
+        .unwrap();
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let winners = report
+        .lines()
+        .find(|l| l.starts_with("| C | 20 |"))
+        .expect("winners row");
+    let comfort = winners.split('|').nth(3).unwrap();
+    assert!(
+        comfort.contains(&format!("`{}`", least.configuration)),
+        "{winners} / least {}",
+        least.configuration
+    );
+    let svg = std::fs::read_to_string(dir.path().join("pareto_20mps.svg")).unwrap();
+    assert!(svg.contains("class C") && svg.contains("cs-10") && svg.contains("passive-k1"));
+}
+
+#[test]
+fn rows_do_not_depend_on_the_thread_count() {
+    let params = ParameterSet::default();
+    let cands = candidates(&params);
+    let opts = ControlStudyOptions {
+        classes: vec![IsoClass::B, IsoClass::D],
+        speeds: vec![10.0, 30.0],
+        seeds: vec![1, 2],
+        duration: 1.5,
+        dt: 1e-3,
+    };
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| run_rows(&cands, &opts)).unwrap();
+    let many = pool(4).install(|| run_rows(&cands, &opts)).unwrap();
+    let default = run_rows(&cands, &opts).unwrap();
+    assert_eq!(one.len(), cands.len() * 8);
+    let bits = |rows: &[RunRow]| -> Vec<(String, u64, Vec<u64>)> {
+        rows.iter()
+            .map(|r| {
+                (
+                    r.configuration.clone(),
+                    r.seed,
+                    r.metrics().iter().map(|v| v.to_bits()).collect(),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(bits(&one), bits(&many));
+    assert_eq!(bits(&one), bits(&default));
+    // In the documented order: class, speed, seed, candidate.
+    assert_eq!(one[0].class, IsoClass::B);
+    assert_eq!(one[cands.len()].seed, 2);
+    assert_eq!(one.last().unwrap().class, IsoClass::D);
+    assert_eq!(one.last().unwrap().speed, 30.0);
+}
+
+#[test]
+fn pareto_front_on_hand_made_points() {
+    let pts = [
+        (1.0, 5.0),      // 0: front (least a)
+        (2.0, 3.0),      // 1: front
+        (3.0, 4.0),      // 2: dominated by 1
+        (4.0, 1.0),      // 3: front (least b)
+        (2.0, 3.0),      // 4: equal to 1, kept
+        (f64::NAN, 0.0), // 5: NaN: never on the front, dominates nothing
+        (5.0, 5.0),      // 6: dominated
+        (1.0, 6.0),      // 7: same a as 0, worse b: dominated
+        (4.5, 1.0),      // 8: same b as 3, worse a: dominated
+    ];
+    assert_eq!(pareto_front(&pts), vec![0, 1, 3, 4]);
+    assert_eq!(pareto_front(&[]), Vec::<usize>::new());
+    assert_eq!(pareto_front(&[(3.0, 3.0)]), vec![0]);
+    // A single point that beats all others is the whole front.
+    assert_eq!(pareto_front(&[(2.0, 2.0), (1.0, 1.0), (1.0, 3.0)]), vec![1]);
+}
+
+#[test]
+fn aggregates_are_mean_and_sample_spread_over_seeds() {
+    let (m, s) = mean_std(&[1.0, 2.0, 3.0, 6.0]);
+    assert_eq!(m, 3.0);
+    // Σ(x − 3)² = 4 + 1 + 0 + 9 = 14, over n − 1 = 3.
+    assert!((s - (14.0f64 / 3.0).sqrt()).abs() < 1e-15, "{s}");
+    assert_eq!(mean_std(&[4.0]), (4.0, 0.0));
+    let row = |seed: u64, wk: f64| RunRow {
+        configuration: "cs-2".into(),
+        kind: CandidateKind::Fixed,
+        class: IsoClass::A,
+        speed: 10.0,
+        seed,
+        wk_rms: wk,
+        vdv: 1.0,
+        tire_load_ratio: 0.5,
+        travel_rms: 0.01,
+        travel_peak: 0.02,
+        airborne_fraction: 0.0,
+    };
+    let mut other = row(1, 9.0);
+    other.speed = 20.0;
+    let aggs = aggregate(&[row(1, 1.0), other, row(2, 3.0)]);
+    assert_eq!(aggs.len(), 2);
+    assert_eq!((aggs[0].speed, aggs[0].seeds), (10.0, 2));
+    assert_eq!(aggs[0].mean[0], 2.0);
+    assert!((aggs[0].std[0] - 2f64.sqrt()).abs() < 1e-15);
+    assert_eq!(
+        (aggs[1].speed, aggs[1].seeds, aggs[1].std[0]),
+        (20.0, 1, 0.0)
+    );
+}
