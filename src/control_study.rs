@@ -14,6 +14,7 @@
 //! every candidate; the runs go on all cores (rayon), each computed by one thread, so the rows
 //! are the same bit for bit whatever the thread count.
 
+use crate::control::{Law, SemiActive};
 use crate::domain::{check_run, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
 use crate::metrics::{ride_metrics, RideMetrics};
@@ -27,11 +28,6 @@ use crate::study::{configurations, Configuration};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
-use std::sync::Arc;
-
-/// Makes a fresh damper control for one run of step `dt` [s] (a controller keeps state, so
-/// every run gets its own).
-pub type MakeControl = Arc<dyn Fn(f64) -> DamperControl + Send + Sync>;
 
 /// What kind of candidate a row belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -65,8 +61,8 @@ pub enum Candidate {
         label: String,
         /// The car (its c1 is the value before the controller's first call).
         model: ChangingStiffnessModel,
-        /// The controller, one fresh instance per run.
-        make: MakeControl,
+        /// The controller (each run starts from a copy, restarted).
+        controller: SemiActive,
     },
 }
 
@@ -101,9 +97,15 @@ impl Candidate {
     pub fn run(&self, road: &GridSampled, opts: &RunOptions) -> Result<RideMetrics, SolverError> {
         let traj = match self {
             Self::Paper(c) => c.run_with(road, opts, TireContact::Slack)?,
-            Self::Controlled { model, make, .. } => {
-                simulate_with_contact(model, road, opts, make(opts.dt), TireContact::Slack)?
-            }
+            Self::Controlled {
+                model, controller, ..
+            } => simulate_with_contact(
+                model,
+                road,
+                opts,
+                DamperControl::Controller(controller.clone()),
+                TireContact::Slack,
+            )?,
         };
         ride_metrics(&traj, self.static_tire_load())
     }
@@ -121,10 +123,37 @@ pub fn candidates(params: &ParameterSet) -> Vec<Candidate> {
     out
 }
 
-/// The CS car under each semi-active controller at its default tuning (none yet: the
-/// controllers' module has not landed on this branch).
-pub fn controllers(_params: &ParameterSet) -> Vec<Candidate> {
-    Vec::new()
+/// Gain of the controllers that take one [N·s/m]: skyhook's c_sky, groundhook's c_gnd and the
+/// hybrid's G; the same default as `suspension simulate --controller` (2000 N·s/m, measured
+/// best for comfort on ISO class B by the controllers' author).
+pub const DEFAULT_CONTROL_GAIN: f64 = 2000.0;
+
+/// The hybrid controller's default blend α (halfway between skyhook and groundhook).
+pub const DEFAULT_HYBRID_ALPHA: f64 = 0.5;
+
+/// The CS car under each semi-active controller of [`crate::control`] at its default tuning:
+/// skyhook on-off, continuous skyhook, groundhook and hybrid at [`DEFAULT_CONTROL_GAIN`]
+/// (hybrid α = [`DEFAULT_HYBRID_ALPHA`]), ADD; Table 2's range as bounds, no rate limit.
+pub fn controllers(params: &ParameterSet) -> Vec<Candidate> {
+    let model = ChangingStiffnessModel::new(params.changing_stiffness);
+    let g = DEFAULT_CONTROL_GAIN;
+    let laws = [
+        Law::SkyhookOnOff,
+        Law::Skyhook { c_sky: g },
+        Law::Groundhook { c_gnd: g },
+        Law::Hybrid {
+            gain: g,
+            alpha: DEFAULT_HYBRID_ALPHA,
+        },
+        Law::Add,
+    ];
+    laws.into_iter()
+        .map(|law| Candidate::Controlled {
+            label: law.name().to_string(),
+            model,
+            controller: SemiActive::new(law).expect("the default tunings are in range"),
+        })
+        .collect()
 }
 
 /// The study's grid: classes × speeds × seeds, each run `duration` long at step `dt`.
@@ -144,7 +173,7 @@ pub struct ControlStudyOptions {
 
 impl ControlStudyOptions {
     /// Default run length [s]: at 10 m/s (600 m of road) the seed-to-seed spread of the Wk RMS
-    /// is ≤ 2.5 % for every candidate and class (the mean moves < 1 % from 60 to 120 s; see the
+    /// is ≤ 2.5 % for every candidate and class (the mean moves ≤ 1.1 % from 60 to 120 s; see the
     /// README's "Control study" section for the measurement).
     pub const DEFAULT_DURATION: f64 = 60.0;
     /// Most seeds per (class, speed).

@@ -2,6 +2,7 @@
 //! thread count; the Pareto front and the aggregates are right on hand-made numbers; the report
 //! names the winners the rows give.
 
+use suspension::control::SemiActive;
 use suspension::control_study::{
     aggregate, candidates, mean_std, pareto_front, run_control_study, run_rows, CandidateKind,
     ControlStudyOptions, RunRow, RUN_COLUMNS,
@@ -94,7 +95,25 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
             ride_metrics(&t, model.static_tire_load()).unwrap()
         } else {
             assert_eq!(kind, "controller", "{label}");
-            continue;
+            // The documented default tuning: 2000 N·s/m gains, hybrid α = 0.5, Table 2 bounds.
+            let c = match label {
+                "skyhook-on-off" => SemiActive::skyhook_on_off(),
+                "skyhook" => SemiActive::skyhook(2000.0).unwrap(),
+                "groundhook" => SemiActive::groundhook(2000.0).unwrap(),
+                "hybrid" => SemiActive::hybrid(2000.0, 0.5).unwrap(),
+                "add" => SemiActive::add(),
+                other => panic!("unknown controller {other}"),
+            };
+            assert_eq!(c.bounds(), (330.0, 2239.2128));
+            let t = simulate_with_contact(
+                &cs,
+                &road,
+                &run,
+                DamperControl::Controller(c),
+                TireContact::Slack,
+            )
+            .unwrap();
+            ride_metrics(&t, cs.static_tire_load()).unwrap()
         };
         let want = [
             metrics.wk_rms,
@@ -115,7 +134,10 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
         }
         checked += 1;
     }
-    assert_eq!(checked, 7, "five Table 2 settings and two passive cars");
+    assert_eq!(
+        checked, 12,
+        "five Table 2 settings, two passive cars, five controllers"
+    );
     // Class C at 20 m/s lifts the CS wheel (FIELD-NOTES): the slack tyre is in use.
     assert!(rows.iter().any(|r| num(r[10]) > 0.0));
 
