@@ -283,20 +283,13 @@ pub struct RunRow {
     pub airborne_fraction: f64,
 }
 
-/// The columns of `runs.csv`, in order.
-pub const RUN_COLUMNS: [&str; 11] = [
-    "configuration",
-    "kind",
-    "class",
-    "speed",
-    "seed",
-    "wk_rms",
-    "vdv",
-    "tire_load_ratio",
-    "travel_rms",
-    "travel_peak",
-    "airborne_fraction",
-];
+/// The columns of `runs.csv` that say which run a row is, before its [`METRICS`].
+pub const KEY_COLUMNS: [&str; 5] = ["configuration", "kind", "class", "speed", "seed"];
+
+/// The columns of `runs.csv`, in order: [`KEY_COLUMNS`] then [`METRICS`].
+pub fn run_columns() -> Vec<&'static str> {
+    KEY_COLUMNS.iter().chain(&METRICS).copied().collect()
+}
 
 impl RunRow {
     /// The row's six figures in [`METRICS`] order.
@@ -311,7 +304,7 @@ impl RunRow {
         ]
     }
 
-    /// The row as a CSV line ([`RUN_COLUMNS`]; numbers in shortest round-trip form, so every
+    /// The row as a CSV line ([`run_columns`]; numbers in shortest round-trip form, so every
     /// bit survives).
     pub fn csv_line(&self) -> String {
         let mut s = format!(
@@ -567,9 +560,9 @@ pub fn run_control_study(
     Ok(results)
 }
 
-/// `runs.csv`: a header of [`RUN_COLUMNS`], then one line per row.
+/// `runs.csv`: a header of [`run_columns`], then one line per row.
 pub fn runs_csv(rows: &[RunRow]) -> String {
-    let mut s = RUN_COLUMNS.join(",");
+    let mut s = run_columns().join(",");
     s.push('\n');
     for r in rows {
         s.push_str(&r.csv_line());
@@ -581,7 +574,7 @@ pub fn runs_csv(rows: &[RunRow]) -> String {
 /// `aggregate.csv`: `configuration, kind, class, speed, seeds`, then `<metric>_mean` and
 /// `<metric>_std` for each of [`METRICS`].
 pub fn aggregate_csv(aggs: &[Aggregate]) -> String {
-    let mut s = "configuration,kind,class,speed,seeds".to_string();
+    let mut s = format!("{},seeds", KEY_COLUMNS[..4].join(","));
     for m in METRICS {
         let _ = write!(s, ",{m}_mean,{m}_std");
     }

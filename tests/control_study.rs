@@ -4,11 +4,11 @@
 
 use suspension::control::SemiActive;
 use suspension::control_study::{
-    aggregate, candidates, mean_std, pareto_front, run_control_study, run_rows, CandidateKind,
-    ControlStudyOptions, RunRow, RUN_COLUMNS,
+    aggregate, candidates, mean_std, pareto_front, run_columns, run_control_study, run_rows,
+    CandidateKind, ControlStudyOptions, RunRow,
 };
 use suspension::lift_off::{simulate_with_contact, TireContact};
-use suspension::metrics::ride_metrics;
+use suspension::metrics::{ride_metrics, RideMetrics};
 use suspension::road::{GridSampled, IsoClass, IsoRoad};
 use suspension::{
     c1_for_openings, ChangingStiffnessModel, DamperControl, ParameterSet, PassiveModel,
@@ -23,6 +23,17 @@ fn small() -> ControlStudyOptions {
         duration: 4.0,
         dt: 1e-3,
     }
+}
+
+/// The ride metrics of `model` over `road` on the slack tyre, straight from the core.
+fn slack_run<M: QuarterCarModel<N> + Clone, const N: usize>(
+    model: &M,
+    road: &GridSampled,
+    run: &RunOptions,
+    control: DamperControl,
+) -> RideMetrics {
+    let t = simulate_with_contact(model, road, run, control, TireContact::Slack).unwrap();
+    ride_metrics(&t, model.static_tire_load()).unwrap()
 }
 
 /// Parses a `{:e}` field back to the same f64.
@@ -43,7 +54,7 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
     }
     let text = std::fs::read_to_string(dir.path().join("runs.csv")).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next().unwrap(), RUN_COLUMNS.join(","));
+    assert_eq!(lines.next().unwrap(), run_columns().join(","));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // Every candidate once: 5 Table 2 settings, 2 passive cars, the controllers.
     assert_eq!(rows.len(), candidates(&params).len());
@@ -66,15 +77,7 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
         let metrics = if let Some(n) = label.strip_prefix("cs-") {
             assert_eq!(kind, "fixed");
             let model = cs.with_damper(c1_for_openings(n.parse().unwrap()).unwrap());
-            let t = simulate_with_contact(
-                &model,
-                &road,
-                &run,
-                DamperControl::Fixed,
-                TireContact::Slack,
-            )
-            .unwrap();
-            ride_metrics(&t, model.static_tire_load()).unwrap()
+            slack_run(&model, &road, &run, DamperControl::Fixed)
         } else if let Some(spring) = label.strip_prefix("passive-") {
             assert_eq!(kind, "passive");
             let mut p = params.passive;
@@ -84,15 +87,7 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
                 other => panic!("unknown passive car {other}"),
             };
             let model = PassiveModel::new(p);
-            let t = simulate_with_contact(
-                &model,
-                &road,
-                &run,
-                DamperControl::Fixed,
-                TireContact::Slack,
-            )
-            .unwrap();
-            ride_metrics(&t, model.static_tire_load()).unwrap()
+            slack_run(&model, &road, &run, DamperControl::Fixed)
         } else {
             assert_eq!(kind, "controller", "{label}");
             // The documented default tuning: 2000 N·s/m gains, hybrid α = 0.5, Table 2 bounds.
@@ -105,15 +100,7 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
                 other => panic!("unknown controller {other}"),
             };
             assert_eq!(c.bounds(), (330.0, 2239.2128));
-            let t = simulate_with_contact(
-                &cs,
-                &road,
-                &run,
-                DamperControl::Controller(c),
-                TireContact::Slack,
-            )
-            .unwrap();
-            ride_metrics(&t, cs.static_tire_load()).unwrap()
+            slack_run(&cs, &road, &run, DamperControl::Controller(c))
         };
         let want = [
             metrics.wk_rms,
@@ -129,7 +116,7 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
                 got.to_bits(),
                 w.to_bits(),
                 "{label} {}: {got} vs {w}",
-                RUN_COLUMNS[5 + k]
+                run_columns()[5 + k]
             );
         }
         checked += 1;
