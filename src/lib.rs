@@ -12,6 +12,8 @@
 
 pub mod batch;
 pub mod control;
+#[cfg(all(feature = "cli", feature = "parallel"))]
+pub mod control_study;
 pub mod damper;
 pub mod discretization;
 pub mod domain;
