@@ -64,6 +64,61 @@ enum Command {
         #[arg(long)]
         params: Option<PathBuf>,
     },
+    /// Run the CS car over a grid of parameters and ISO 8608 roads on all cores: one summary
+    /// row per run (ride figures and the case's parameters) to CSV, and to Parquet.
+    ///
+    /// Every axis takes a comma-separated list; numbers also as ranges `A..B:N` (N evenly
+    /// spaced values, both ends included), whole numbers and classes as `A..B`. The grid is
+    /// the cartesian product, k2 varying slowest and the seed fastest. At most 100,000 cases
+    /// and 1e9 steps in all.
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct SweepArgs {
+    /// Central spring k2 values [N/m] (default: the parameter file's).
+    #[arg(long)]
+    k2: Option<String>,
+    /// Inner mass m3 values [kg] (default: the parameter file's).
+    #[arg(long)]
+    m3: Option<String>,
+    /// Orifice openings (Table 2: 2, 4, 6, 8, 10), e.g. `2,6,10` (default: the file's c1).
+    #[arg(long, conflicts_with = "c1")]
+    openings: Option<String>,
+    /// Damper coefficients c1 [N·s/m], e.g. `330..2239.2128:5`.
+    #[arg(long)]
+    c1: Option<String>,
+    /// Factors on c1 (the damper force), ≥ 0.
+    #[arg(long, default_value = "1")]
+    damper_scale: String,
+    /// Vehicle speeds [m/s].
+    #[arg(long, default_value = "20")]
+    speed: String,
+    /// ISO 8608 classes, e.g. `A,B` or `A..D`.
+    #[arg(long, default_value = "C")]
+    class: String,
+    /// Road seeds, e.g. `1..4`.
+    #[arg(long, default_value = "1")]
+    seeds: String,
+    /// Length of every run [s].
+    #[arg(long, default_value = "20", value_parser = seconds)]
+    t_end: f64,
+    /// Step of every run [s].
+    #[arg(long, default_value = "0.001", value_parser = seconds)]
+    dt: f64,
+    /// Tyre contact: `slack` (the wheel may lift off: the airborne share) or `bonded`.
+    #[arg(long, value_enum, default_value_t = TireArg::Slack)]
+    tire: TireArg,
+    /// Parameter file (.toml or .json) for the other parameters (m1, m2, k1, k3, c2).
+    #[arg(long)]
+    params: Option<PathBuf>,
+    /// Output CSV (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write the rows as Parquet (the same columns).
+    #[arg(long)]
+    parquet: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -575,6 +630,208 @@ fn run_response(
     Ok(())
 }
 
+/// `suspension sweep`: parses every axis strictly, checks every case, then runs them all.
+fn run_sweep(args: &SweepArgs) -> Result<(), String> {
+    use suspension::sweep::{
+        parse_classes, parse_integers, parse_openings, parse_scales, parse_values, sweep_cases,
+        DamperSetting, SweepGrid,
+    };
+    use Quantity::{Damping, Mass, Speed, Stiffness};
+    let file = load_file(args.params.as_deref())?;
+    if file.is_nonlinear() {
+        return Err(
+            "sweep runs the linear car: the parameter file's damper table or \
+                    travel stops do not apply (use `simulate --model cs` for them)"
+                .into(),
+        );
+    }
+    #[cfg(not(feature = "parquet"))]
+    if args.parquet.is_some() {
+        return Err("--parquet: this build has no Parquet writer (feature `parquet`)".into());
+    }
+    let base = *file.changing_stiffness();
+    let list = |flag: &str, text: &Option<String>, q: Quantity, default: f64| match text {
+        Some(t) => parse_values(flag, t, q),
+        None => Ok(vec![default]),
+    };
+    let damper = match (&args.openings, &args.c1) {
+        (Some(t), _) => parse_openings("--openings", t)?,
+        (None, Some(t)) => parse_values("--c1", t, Damping)?
+            .into_iter()
+            .map(DamperSetting::C1)
+            .collect(),
+        (None, None) => vec![DamperSetting::C1(base.c1)],
+    };
+    let grid = SweepGrid {
+        base,
+        k2: list("--k2", &args.k2, Stiffness, base.k2)?,
+        m3: list("--m3", &args.m3, Mass, base.m3)?,
+        damper,
+        damper_scale: parse_scales("--damper-scale", &args.damper_scale)?,
+        class: parse_classes("--class", &args.class)?,
+        speed: parse_values("--speed", &args.speed, Speed)?,
+        seed: parse_integers("--seeds", &args.seeds)?,
+        t_end: args.t_end,
+        dt: args.dt,
+        slack_tire: args.tire == TireArg::Slack,
+    };
+    let flag = |m: String| {
+        // The grid's fields as the flags that set them.
+        m.replacen("t_end", "--t-end", 1)
+            .replacen("dt:", "--dt:", 1)
+    };
+    let cases = grid.cases().map_err(|e| flag(e.message))?;
+    // Every case checked before any work: a refused combination (c1 × scale beyond the
+    // damping domain) names its case.
+    for (i, c) in cases.iter().enumerate() {
+        c.validate()
+            .map_err(|e| format!("case {i} (of {}): {e}", cases.len()))?;
+    }
+    eprintln!(
+        "sweep: {} runs of {} s at dt = {} s on {} threads",
+        cases.len(),
+        args.t_end,
+        args.dt,
+        rayon::current_num_threads()
+    );
+    let rows = sweep_cases(&cases);
+    write_to(args.out.as_deref(), |w| {
+        suspension::sweep::write_csv(&cases, &rows, w)
+    })?;
+    #[cfg(feature = "parquet")]
+    if let Some(p) = &args.parquet {
+        write_parquet(p, &cases, &rows)?;
+    }
+    let failed: Vec<usize> = (0..rows.len()).filter(|i| rows[*i].is_err()).collect();
+    if let Some(&first) = failed.first() {
+        let e = rows[first].as_ref().err().map(|e| e.message.clone());
+        return Err(format!(
+            "{} of {} runs failed (their rows say why in `error`); case {first}: {}",
+            failed.len(),
+            rows.len(),
+            e.unwrap_or_default()
+        ));
+    }
+    Ok(())
+}
+
+/// The sweep's rows as Parquet: one row group, the columns of
+/// [`suspension::sweep::SWEEP_COLUMNS`] (doubles, unsigned 64-bit integers, UTF-8 strings,
+/// booleans; every column nullable, empty CSV cells are nulls). Written beside and renamed
+/// when complete, like the CSV.
+#[cfg(feature = "parquet")]
+fn write_parquet(
+    path: &Path,
+    cases: &[suspension::sweep::SweepCase],
+    rows: &[Result<suspension::sweep::SweepRow, suspension::sweep::SweepError>],
+) -> Result<(), String> {
+    use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+    use parquet::file::properties::WriterProperties;
+    use parquet::file::writer::SerializedFileWriter;
+    use std::sync::Arc;
+    use suspension::sweep::{row_cells, Cell, ColumnKind, SWEEP_COLUMNS};
+    let fields: Vec<String> = SWEEP_COLUMNS
+        .iter()
+        .map(|(name, kind)| match kind {
+            ColumnKind::Float => format!("OPTIONAL DOUBLE {name};"),
+            ColumnKind::Int => format!("OPTIONAL INT64 {name} (INTEGER(64,false));"),
+            ColumnKind::Text => format!("OPTIONAL BYTE_ARRAY {name} (UTF8);"),
+            ColumnKind::Bool => format!("OPTIONAL BOOLEAN {name};"),
+        })
+        .collect();
+    let schema = parquet::schema::parser::parse_message_type(&format!(
+        "message sweep {{ {} }}",
+        fields.join(" ")
+    ))
+    .map_err(|e| format!("parquet schema: {e}"))?;
+    let table: Vec<Vec<Cell>> = cases
+        .iter()
+        .zip(rows)
+        .enumerate()
+        .map(|(i, (c, r))| row_cells(i, c, r))
+        .collect();
+    let err = |e: parquet::errors::ParquetError| format!("writing Parquet: {e}");
+    let write = |f: std::fs::File| -> Result<(), String> {
+        let props = Arc::new(WriterProperties::builder().build());
+        let mut w = SerializedFileWriter::new(f, Arc::new(schema), props).map_err(err)?;
+        let mut group = w.next_row_group().map_err(err)?;
+        let mut col = 0;
+        while let Some(mut cw) = group.next_column().map_err(err)? {
+            let cells = table.iter().map(|row| &row[col]);
+            let def: Vec<i16> = cells
+                .clone()
+                .map(|c| {
+                    i16::from(!matches!(
+                        c,
+                        Cell::Float(None) | Cell::Int(None) | Cell::Text(None) | Cell::Bool(None)
+                    ))
+                })
+                .collect();
+            match SWEEP_COLUMNS[col].1 {
+                ColumnKind::Float => {
+                    let v: Vec<f64> = cells
+                        .filter_map(|c| match c {
+                            Cell::Float(v) => *v,
+                            _ => None,
+                        })
+                        .collect();
+                    cw.typed::<DoubleType>().write_batch(&v, Some(&def), None)
+                }
+                ColumnKind::Int => {
+                    // Unsigned 64-bit values in Parquet's INT64 (same bits).
+                    let v: Vec<i64> = cells
+                        .filter_map(|c| match c {
+                            Cell::Int(v) => v.map(|v| v as i64),
+                            _ => None,
+                        })
+                        .collect();
+                    cw.typed::<Int64Type>().write_batch(&v, Some(&def), None)
+                }
+                ColumnKind::Text => {
+                    let v: Vec<ByteArray> = cells
+                        .filter_map(|c| match c {
+                            Cell::Text(v) => v.as_deref().map(ByteArray::from),
+                            _ => None,
+                        })
+                        .collect();
+                    cw.typed::<ByteArrayType>()
+                        .write_batch(&v, Some(&def), None)
+                }
+                ColumnKind::Bool => {
+                    let v: Vec<bool> = cells
+                        .filter_map(|c| match c {
+                            Cell::Bool(v) => *v,
+                            _ => None,
+                        })
+                        .collect();
+                    cw.typed::<BoolType>().write_batch(&v, Some(&def), None)
+                }
+            }
+            .map_err(err)?;
+            cw.close().map_err(err)?;
+            col += 1;
+        }
+        group.close().map_err(err)?;
+        w.close().map_err(err)?;
+        Ok(())
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| format!("--parquet {} is not a file name", path.display()))?;
+    let partial = path.with_file_name(format!(".{}.partial", name.to_string_lossy()));
+    let result = std::fs::File::create(&partial)
+        .map_err(|e| format!("cannot create {}: {e}", path.display()))
+        .and_then(write)
+        .and_then(|()| {
+            std::fs::rename(&partial, path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))
+        });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    result
+}
+
 fn run() -> Result<(), String> {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -625,6 +882,7 @@ fn run() -> Result<(), String> {
             freq,
             params,
         } => run_response(model, openings, c1, &freq, params.as_deref()),
+        Command::Sweep(args) => run_sweep(&args),
     }
 }
 

@@ -1,0 +1,540 @@
+//! Design sweeps (`suspension::sweep`): grid expansion order, rows against independent single
+//! runs (`simulate_with_contact` + `ride_metrics` on the same road), bit for bit, whatever the
+//! thread count; refused cases in their own rows; the CSV and the command line.
+//!
+//! Tolerance: none. A sweep row is the single run's figures computed by the same sequential
+//! code on one thread, so every figure must have the same bits (measured: 0 differences).
+
+use std::process::Command;
+use suspension::lift_off::{simulate_with_contact, TireContact};
+use suspension::metrics::ride_metrics;
+use suspension::road::{GridSampled, IsoClass, IsoRoad};
+use suspension::sweep::{
+    parse_classes, parse_integers, parse_openings, parse_values, run_case, sweep_cases, write_csv,
+    DamperSetting, SweepCase, SweepError, SweepGrid, SweepRow, MAX_SWEEP_CASES, SWEEP_COLUMNS,
+};
+use suspension::{
+    c1_for_openings, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
+    SolverKind,
+};
+
+/// A short case (2 s) so that a test runs many.
+fn short_case() -> SweepCase {
+    SweepCase {
+        t_end: 2.0,
+        ..SweepCase::table_1()
+    }
+}
+
+/// The cases the bit-for-bit tests run: different k2, m3, openings and c1, scales, classes,
+/// speeds, seeds and both tyres; two of them share a road.
+fn varied_cases() -> Vec<SweepCase> {
+    let c = short_case();
+    vec![
+        c.clone(),
+        SweepCase {
+            k2: 20_000.0,
+            m3: 0.5,
+            damper: DamperSetting::Openings(10),
+            ..c.clone()
+        },
+        SweepCase {
+            damper: DamperSetting::C1(800.0),
+            damper_scale: 1.7,
+            class: IsoClass::D,
+            speed: 12.5,
+            seed: 9,
+            ..c.clone()
+        },
+        SweepCase {
+            class: IsoClass::A,
+            speed: 30.0,
+            seed: 3,
+            slack_tire: false,
+            dt: 5e-4,
+            t_end: 1.0,
+            ..c.clone()
+        },
+        SweepCase {
+            k2: 80_000.0,
+            damper: DamperSetting::Openings(6),
+            damper_scale: 0.0,
+            slack_tire: false,
+            ..c
+        },
+    ]
+}
+
+/// The figures of `case` computed here from the library's single-run API, without the sweep.
+fn independent(case: &SweepCase) -> (f64, [u64; 6], bool) {
+    let mut p: ChangingStiffnessParams = case.base;
+    p.k2 = case.k2;
+    p.m3 = case.m3;
+    p.c1 = match case.damper {
+        DamperSetting::Openings(n) => c1_for_openings(n).unwrap(),
+        DamperSetting::C1(c) => c,
+    } * case.damper_scale;
+    let n = (case.t_end / case.dt).round() as usize;
+    let iso = IsoRoad::new(case.class, case.speed, case.seed).unwrap();
+    let road = GridSampled::new(&iso, case.dt, n + 2).unwrap();
+    let opts = RunOptions {
+        t_end: case.t_end,
+        dt: case.dt,
+        solver: SolverKind::Exact,
+    };
+    let contact = if case.slack_tire {
+        TireContact::Slack
+    } else {
+        TireContact::Bonded
+    };
+    let model = ChangingStiffnessModel::new(p);
+    let traj = simulate_with_contact(&model, &road, &opts, DamperControl::Fixed, contact).unwrap();
+    let m = ride_metrics(&traj, p.static_tire_load()).unwrap();
+    (
+        p.c1,
+        [
+            m.wk_rms,
+            m.vdv,
+            m.tire_load_ratio,
+            m.travel_rms,
+            m.travel_peak,
+            m.airborne_fraction,
+        ]
+        .map(f64::to_bits),
+        m.lift_off,
+    )
+}
+
+fn bits(r: &SweepRow) -> (u64, [u64; 6], bool) {
+    let m = &r.metrics;
+    (
+        r.c1.to_bits(),
+        [
+            m.wk_rms,
+            m.vdv,
+            m.tire_load_ratio,
+            m.travel_rms,
+            m.travel_peak,
+            m.airborne_fraction,
+        ]
+        .map(f64::to_bits),
+        m.lift_off,
+    )
+}
+
+fn all_bits(rows: &[Result<SweepRow, SweepError>]) -> Vec<Result<(u64, [u64; 6], bool), String>> {
+    rows.iter()
+        .map(|r| r.as_ref().map(bits).map_err(|e| e.message.clone()))
+        .collect()
+}
+
+#[test]
+fn cases_and_rows_are_plain_data() {
+    fn plain<T: Clone + Send + Sync + serde::Serialize + serde::de::DeserializeOwned>() {}
+    plain::<SweepCase>();
+    plain::<SweepRow>();
+    plain::<SweepError>();
+    plain::<SweepGrid>();
+    // A case survives a trip through JSON (what another process receives), class as a letter.
+    for c in varied_cases() {
+        let text = serde_json::to_string(&c).unwrap();
+        assert!(
+            text.contains(&format!("\"class\":\"{:?}\"", c.class)),
+            "{text}"
+        );
+        let back: SweepCase = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, c);
+    }
+    let e = serde_json::from_str::<SweepCase>(
+        &serde_json::to_string(&short_case())
+            .unwrap()
+            .replace("\"C\"", "\"Q\""),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("class `Q`"), "{e}");
+}
+
+#[test]
+fn rows_equal_independent_single_runs_bit_for_bit() {
+    let cases = varied_cases();
+    let rows = sweep_cases(&cases);
+    assert_eq!(rows.len(), cases.len());
+    for (case, row) in cases.iter().zip(&rows) {
+        let row = row.as_ref().unwrap();
+        assert_eq!(&row.case, case);
+        let (c1, figures, lift_off) = independent(case);
+        assert_eq!(bits(row), (c1.to_bits(), figures, lift_off), "{case:?}");
+        assert_eq!(
+            bits(&run_case(case).unwrap()),
+            bits(row),
+            "run_case {case:?}"
+        );
+    }
+    // The compared figures are not all alike: the cases really differ (and the slack ones fly).
+    let wk: Vec<f64> = rows
+        .iter()
+        .map(|r| r.as_ref().unwrap().metrics.wk_rms)
+        .collect();
+    for (i, a) in wk.iter().enumerate() {
+        for b in &wk[i + 1..] {
+            assert_ne!(a, b);
+        }
+    }
+    let first = rows[0].as_ref().unwrap();
+    assert!(first.metrics.airborne_fraction > 0.0, "{first:?}");
+    assert_eq!(rows[3].as_ref().unwrap().metrics.airborne_fraction, 0.0);
+}
+
+#[test]
+fn rows_do_not_depend_on_the_thread_count() {
+    // Eleven cases, some sharing roads, so that two threads interleave their runs.
+    let mut cases = varied_cases();
+    for seed in 1..=6 {
+        cases.push(SweepCase {
+            seed: seed % 3,
+            damper: DamperSetting::Openings(2 * (seed as u32 % 5) + 2),
+            t_end: 1.0,
+            ..short_case()
+        });
+    }
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| sweep_cases(&cases));
+    let two = pool(2).install(|| sweep_cases(&cases));
+    let default = sweep_cases(&cases);
+    assert!(one.iter().all(Result::is_ok));
+    assert_eq!(all_bits(&one), all_bits(&two));
+    assert_eq!(all_bits(&one), all_bits(&default));
+    assert_eq!(one, default);
+}
+
+#[test]
+fn grid_expands_in_the_documented_order() {
+    let k2 = [30_000.0, 49_050.0];
+    let m3 = [0.5, 1.0, 2.0];
+    let damper = [DamperSetting::Openings(2), DamperSetting::C1(700.0)];
+    let scale = [1.0, 0.5];
+    let class = [IsoClass::B, IsoClass::C];
+    let speed = [10.0, 20.0, 25.0];
+    let seed = [7, 1];
+    let grid = SweepGrid {
+        k2: k2.to_vec(),
+        m3: m3.to_vec(),
+        damper: damper.to_vec(),
+        damper_scale: scale.to_vec(),
+        class: class.to_vec(),
+        speed: speed.to_vec(),
+        seed: seed.to_vec(),
+        ..SweepGrid::of(&short_case())
+    };
+    let cases = grid.cases().unwrap();
+    let n = 2 * 3 * 2 * 2 * 2 * 3 * 2;
+    assert_eq!(grid.len().unwrap(), n);
+    assert_eq!(cases.len(), n);
+    // Mixed radix, the seed the fastest digit, k2 the slowest.
+    for (i, c) in cases.iter().enumerate() {
+        let mut r = i;
+        let mut digit = |len: usize| {
+            let d = r % len;
+            r /= len;
+            d
+        };
+        let (i_seed, i_speed, i_class, i_scale, i_damper, i_m3, i_k2) = (
+            digit(2),
+            digit(3),
+            digit(2),
+            digit(2),
+            digit(2),
+            digit(3),
+            digit(2),
+        );
+        let want = SweepCase {
+            k2: k2[i_k2],
+            m3: m3[i_m3],
+            damper: damper[i_damper],
+            damper_scale: scale[i_scale],
+            class: class[i_class],
+            speed: speed[i_speed],
+            seed: seed[i_seed],
+            ..short_case()
+        };
+        assert_eq!(c, &want, "case {i}");
+    }
+}
+
+#[test]
+fn refused_cases_get_their_error_and_the_others_run() {
+    let ok = short_case();
+    let bad = [
+        (
+            SweepCase {
+                k2: f64::NAN,
+                ..ok.clone()
+            },
+            "k2: must be a finite number",
+        ),
+        (
+            SweepCase {
+                m3: 0.0,
+                ..ok.clone()
+            },
+            "m3: must be positive",
+        ),
+        (
+            SweepCase {
+                damper: DamperSetting::Openings(3),
+                ..ok.clone()
+            },
+            "openings: 3 orifice openings is not in Table 2",
+        ),
+        (
+            SweepCase {
+                damper_scale: -1.0,
+                ..ok.clone()
+            },
+            "damper_scale: must be a finite number ≥ 0, got -1",
+        ),
+        (
+            SweepCase {
+                damper: DamperSetting::C1(1e6),
+                damper_scale: 1.5,
+                ..ok.clone()
+            },
+            "c1: 1.5e6 is outside [0, 1e6] N.s/m (damper_scale 1.5",
+        ),
+        (
+            SweepCase {
+                speed: 1e308,
+                ..ok.clone()
+            },
+            "speed: 1e308 is outside",
+        ),
+        (
+            SweepCase {
+                t_end: 0.0,
+                ..ok.clone()
+            },
+            "t_end: must be positive",
+        ),
+        (
+            SweepCase {
+                dt: f64::INFINITY,
+                ..ok.clone()
+            },
+            "dt: must be a finite number",
+        ),
+        (
+            SweepCase {
+                t_end: 1e5,
+                dt: 1e-3,
+                ..ok.clone()
+            },
+            "more than the 1e7 a run may take",
+        ),
+    ];
+    let mut cases = vec![ok.clone()];
+    for (c, _) in &bad {
+        cases.push(c.clone());
+    }
+    cases.push(SweepCase { seed: 5, ..ok });
+    let rows = sweep_cases(&cases);
+    for (i, (_, want)) in bad.iter().enumerate() {
+        let e = rows[i + 1].as_ref().unwrap_err();
+        assert!(
+            e.message.contains(want),
+            "case {}: {e} (wanted {want})",
+            i + 1
+        );
+        assert_eq!(&run_case(&cases[i + 1]).unwrap_err(), e);
+    }
+    for i in [0, cases.len() - 1] {
+        assert_eq!(
+            bits(rows[i].as_ref().unwrap()),
+            bits(&run_case(&cases[i]).unwrap())
+        );
+    }
+}
+
+#[test]
+fn oversized_sweeps_are_refused_before_any_work() {
+    let grid = SweepGrid {
+        seed: (0..MAX_SWEEP_CASES as u64 + 1).collect(),
+        ..SweepGrid::of(&short_case())
+    };
+    let e = grid.cases().unwrap_err();
+    assert!(
+        e.message.contains("100001 cases, more than the 100000"),
+        "{e}"
+    );
+    // 1,000 runs of 2,000,000 steps: 2e9 steps.
+    let grid = SweepGrid {
+        seed: (0..1000).collect(),
+        t_end: 2000.0,
+        ..SweepGrid::of(&short_case())
+    };
+    let e = grid.len().unwrap_err();
+    assert!(e.message.contains("2.000e9 steps in all"), "{e}");
+    let cases = vec![
+        SweepCase {
+            t_end: 10_000.0,
+            ..short_case()
+        };
+        101
+    ];
+    // Refused as a whole, at once (101 runs of 10⁷ steps would take hours).
+    let start = std::time::Instant::now();
+    let rows = sweep_cases(&cases);
+    assert!(start.elapsed().as_secs() < 60);
+    assert!(rows
+        .iter()
+        .all(|r| r.as_ref().unwrap_err().message.contains("steps in all")));
+    let e = SweepGrid {
+        class: vec![],
+        ..SweepGrid::of(&short_case())
+    }
+    .cases()
+    .unwrap_err();
+    assert_eq!(e.message, "class: the axis has no values");
+}
+
+#[test]
+fn value_lists_and_ranges_parse_strictly() {
+    use suspension::domain::Quantity;
+    assert_eq!(
+        parse_values("--k2", "1000, 2e3,3000..5000:3", Quantity::Stiffness).unwrap(),
+        [1000.0, 2000.0, 3000.0, 4000.0, 5000.0]
+    );
+    // The range's last value is its end, exactly.
+    let v = parse_values("--c1", "330..2239.2128:7", Quantity::Damping).unwrap();
+    assert_eq!(v.len(), 7);
+    assert_eq!((v[0], v[6]), (330.0, 2239.2128));
+    assert_eq!(
+        parse_integers("--seeds", "1..4,9").unwrap(),
+        [1, 2, 3, 4, 9]
+    );
+    assert_eq!(
+        parse_classes("--class", "a,C..E").unwrap(),
+        [IsoClass::A, IsoClass::C, IsoClass::D, IsoClass::E]
+    );
+    assert_eq!(
+        parse_openings("--openings", "2,10").unwrap(),
+        [DamperSetting::Openings(2), DamperSetting::Openings(10)]
+    );
+    let errors = [
+        parse_values("--k2", "1,,2", Quantity::Stiffness).unwrap_err(),
+        parse_values("--k2", "-1", Quantity::Stiffness).unwrap_err(),
+        parse_values("--k2", "nan", Quantity::Stiffness).unwrap_err(),
+        parse_values("--m3", "1..2", Quantity::Mass).unwrap_err(),
+        parse_values("--m3", "1..2:1", Quantity::Mass).unwrap_err(),
+        parse_values("--m3", "0..2:3", Quantity::Mass).unwrap_err(),
+        parse_values("--speed", "10..1e9:2", Quantity::Speed).unwrap_err(),
+        parse_integers("--seeds", "4..1").unwrap_err(),
+        parse_integers("--seeds", "-1").unwrap_err(),
+        parse_integers("--seeds", "0..18446744073709551615").unwrap_err(),
+        parse_classes("--class", "C..A").unwrap_err(),
+        parse_classes("--class", "I").unwrap_err(),
+        parse_openings("--openings", "5").unwrap_err(),
+        parse_openings("--openings", "4294967298").unwrap_err(),
+    ];
+    for e in &errors {
+        assert!(e.starts_with("--") && !e.contains('\n'), "{e}");
+    }
+    assert_eq!(errors[1], "--k2: must not be negative, got -1");
+    assert_eq!(errors[4], "--m3: `1..2:1` asks for 1 values, 2 … 100000");
+}
+
+#[test]
+fn the_csv_has_the_documented_columns_and_every_bit() {
+    let mut cases = varied_cases()[..2].to_vec();
+    cases.push(SweepCase {
+        m3: -1.0,
+        ..short_case()
+    });
+    let rows = sweep_cases(&cases);
+    let mut out = Vec::new();
+    write_csv(&cases, &rows, &mut out).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let names: Vec<&str> = SWEEP_COLUMNS.iter().map(|c| c.0).collect();
+    assert_eq!(lines[0], names.join(","));
+    assert_eq!(lines.len(), 4);
+    let col = |line: &str, name: &str| -> String {
+        let i = names.iter().position(|n| *n == name).unwrap();
+        line.split(',').nth(i).unwrap().to_string()
+    };
+    for (i, r) in rows[..2].iter().enumerate() {
+        let r = r.as_ref().unwrap();
+        let line = lines[i + 1];
+        assert_eq!(col(line, "case"), i.to_string());
+        let read = |name: &str| col(line, name).parse::<f64>().unwrap().to_bits();
+        assert_eq!(read("wk_rms"), r.metrics.wk_rms.to_bits());
+        assert_eq!(read("vdv"), r.metrics.vdv.to_bits());
+        assert_eq!(read("travel_peak"), r.metrics.travel_peak.to_bits());
+        assert_eq!(read("k2"), r.case.k2.to_bits());
+        assert_eq!(read("c1"), r.c1.to_bits());
+        assert_eq!(col(line, "class"), "C");
+        assert_eq!(col(line, "error"), "");
+    }
+    assert_eq!(col(lines[1], "openings"), "2");
+    // The refused row: its parameters, empty figures, the error.
+    let bad = lines[3];
+    assert_eq!(col(bad, "m3"), "-1");
+    assert_eq!(col(bad, "wk_rms"), "");
+    assert_eq!(col(bad, "lift_off"), "");
+    // Quoted: the message holds a comma.
+    assert!(bad.ends_with(",\"m3: must be positive, got -1\""), "{bad}");
+}
+
+fn cli(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args(args)
+        .output()
+        .expect("run the CLI");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_command_writes_the_library_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rows.csv");
+    let (ok, _, err) = cli(&[
+        "sweep",
+        "--k2",
+        "30000,49050",
+        "--openings",
+        "2,10",
+        "--class",
+        "B..C",
+        "--seeds",
+        "1..2",
+        "--t-end",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let grid = SweepGrid {
+        k2: vec![30_000.0, 49_050.0],
+        damper: vec![DamperSetting::Openings(2), DamperSetting::Openings(10)],
+        class: vec![IsoClass::B, IsoClass::C],
+        seed: vec![1, 2],
+        ..SweepGrid::of(&SweepCase {
+            t_end: 0.5,
+            ..SweepCase::table_1()
+        })
+    };
+    let cases = grid.cases().unwrap();
+    let mut want = Vec::new();
+    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
+    assert_eq!(text, String::from_utf8(want).unwrap());
+    assert_eq!(text.lines().count(), 17);
+}
