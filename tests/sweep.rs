@@ -66,7 +66,7 @@ fn varied_cases() -> Vec<SweepCase> {
 }
 
 /// The figures of `case` computed here from the library's single-run API, without the sweep.
-fn independent(case: &SweepCase) -> (f64, [u64; 6], bool) {
+fn independent(case: &SweepCase) -> RowBits {
     let mut p: ChangingStiffnessParams = case.base;
     p.k2 = case.k2;
     p.m3 = case.m3;
@@ -91,7 +91,7 @@ fn independent(case: &SweepCase) -> (f64, [u64; 6], bool) {
     let traj = simulate_with_contact(&model, &road, &opts, DamperControl::Fixed, contact).unwrap();
     let m = ride_metrics(&traj, p.static_tire_load()).unwrap();
     (
-        p.c1,
+        p.c1.to_bits(),
         [
             m.wk_rms,
             m.vdv,
@@ -105,7 +105,10 @@ fn independent(case: &SweepCase) -> (f64, [u64; 6], bool) {
     )
 }
 
-fn bits(r: &SweepRow) -> (u64, [u64; 6], bool) {
+/// A row's c1, its six figures and lift-off, as bits.
+type RowBits = (u64, [u64; 6], bool);
+
+fn bits(r: &SweepRow) -> RowBits {
     let m = &r.metrics;
     (
         r.c1.to_bits(),
@@ -122,7 +125,7 @@ fn bits(r: &SweepRow) -> (u64, [u64; 6], bool) {
     )
 }
 
-fn all_bits(rows: &[Result<SweepRow, SweepError>]) -> Vec<Result<(u64, [u64; 6], bool), String>> {
+fn all_bits(rows: &[Result<SweepRow, SweepError>]) -> Vec<Result<RowBits, String>> {
     rows.iter()
         .map(|r| r.as_ref().map(bits).map_err(|e| e.message.clone()))
         .collect()
@@ -163,7 +166,7 @@ fn rows_equal_independent_single_runs_bit_for_bit() {
         let row = row.as_ref().unwrap();
         assert_eq!(&row.case, case);
         let (c1, figures, lift_off) = independent(case);
-        assert_eq!(bits(row), (c1.to_bits(), figures, lift_off), "{case:?}");
+        assert_eq!(bits(row), (c1, figures, lift_off), "{case:?}");
         assert_eq!(
             bits(&run_case(case).unwrap()),
             bits(row),
