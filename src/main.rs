@@ -504,17 +504,27 @@ fn write_to(
     let Some(p) = out else {
         return write(&mut std::io::stdout().lock()).map_err(|e| format!("writing CSV: {e}"));
     };
+    write_file(p, "--out", |f| {
+        write(f)
+            .and_then(|()| f.sync_all())
+            .map_err(|e| format!("writing CSV: {e}"))
+    })
+}
+
+/// Runs `write` on a new file at `p` (named by option `flag` in errors), which appears only
+/// complete: it is written beside as `.NAME.partial` and renamed when done (removed on error).
+fn write_file(
+    p: &Path,
+    flag: &str,
+    write: impl FnOnce(&mut std::fs::File) -> Result<(), String>,
+) -> Result<(), String> {
     let name = p
         .file_name()
-        .ok_or_else(|| format!("--out {} is not a file name", p.display()))?;
+        .ok_or_else(|| format!("{flag} {} is not a file name", p.display()))?;
     let partial = p.with_file_name(format!(".{}.partial", name.to_string_lossy()));
     let result = std::fs::File::create(&partial)
         .map_err(|e| format!("cannot create {}: {e}", p.display()))
-        .and_then(|mut f| {
-            write(&mut f)
-                .and_then(|()| f.sync_all())
-                .map_err(|e| format!("writing CSV: {e}"))
-        })
+        .and_then(|mut f| write(&mut f))
         .and_then(|()| {
             std::fs::rename(&partial, p).map_err(|e| format!("cannot create {}: {e}", p.display()))
         });
@@ -751,60 +761,34 @@ fn write_parquet(
         .map(|(i, (c, r))| row_cells(i, c, r))
         .collect();
     let err = |e: parquet::errors::ParquetError| format!("writing Parquet: {e}");
-    let write = |f: std::fs::File| -> Result<(), String> {
+    write_file(path, "--parquet", |f| {
         let props = Arc::new(WriterProperties::builder().build());
-        let mut w = SerializedFileWriter::new(f, Arc::new(schema), props).map_err(err)?;
+        let mut w = SerializedFileWriter::new(&mut *f, Arc::new(schema), props).map_err(err)?;
         let mut group = w.next_row_group().map_err(err)?;
         let mut col = 0;
         while let Some(mut cw) = group.next_column().map_err(err)? {
-            let cells = table.iter().map(|row| &row[col]);
-            let def: Vec<i16> = cells
-                .clone()
-                .map(|c| {
-                    i16::from(!matches!(
-                        c,
-                        Cell::Float(None) | Cell::Int(None) | Cell::Text(None) | Cell::Bool(None)
-                    ))
-                })
-                .collect();
+            let cells = || table.iter().map(|row| &row[col]);
+            let def: Vec<i16> = cells().map(|c| i16::from(!c.is_null())).collect();
+            let def = Some(&def[..]);
             match SWEEP_COLUMNS[col].1 {
                 ColumnKind::Float => {
-                    let v: Vec<f64> = cells
-                        .filter_map(|c| match c {
-                            Cell::Float(v) => *v,
-                            _ => None,
-                        })
-                        .collect();
-                    cw.typed::<DoubleType>().write_batch(&v, Some(&def), None)
+                    let v: Vec<f64> = cells().filter_map(Cell::float).collect();
+                    cw.typed::<DoubleType>().write_batch(&v, def, None)
                 }
                 ColumnKind::Int => {
-                    // Unsigned 64-bit values in Parquet's INT64 (same bits).
-                    let v: Vec<i64> = cells
-                        .filter_map(|c| match c {
-                            Cell::Int(v) => v.map(|v| v as i64),
-                            _ => None,
-                        })
-                        .collect();
-                    cw.typed::<Int64Type>().write_batch(&v, Some(&def), None)
+                    // Unsigned 64-bit values in Parquet's INT64 (the same bits).
+                    let v: Vec<i64> = cells().filter_map(|c| c.int().map(|v| v as i64)).collect();
+                    cw.typed::<Int64Type>().write_batch(&v, def, None)
                 }
                 ColumnKind::Text => {
-                    let v: Vec<ByteArray> = cells
-                        .filter_map(|c| match c {
-                            Cell::Text(v) => v.as_deref().map(ByteArray::from),
-                            _ => None,
-                        })
+                    let v: Vec<ByteArray> = cells()
+                        .filter_map(|c| c.text().map(ByteArray::from))
                         .collect();
-                    cw.typed::<ByteArrayType>()
-                        .write_batch(&v, Some(&def), None)
+                    cw.typed::<ByteArrayType>().write_batch(&v, def, None)
                 }
                 ColumnKind::Bool => {
-                    let v: Vec<bool> = cells
-                        .filter_map(|c| match c {
-                            Cell::Bool(v) => *v,
-                            _ => None,
-                        })
-                        .collect();
-                    cw.typed::<BoolType>().write_batch(&v, Some(&def), None)
+                    let v: Vec<bool> = cells().filter_map(Cell::bool).collect();
+                    cw.typed::<BoolType>().write_batch(&v, def, None)
                 }
             }
             .map_err(err)?;
@@ -813,23 +797,8 @@ fn write_parquet(
         }
         group.close().map_err(err)?;
         w.close().map_err(err)?;
-        Ok(())
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| format!("--parquet {} is not a file name", path.display()))?;
-    let partial = path.with_file_name(format!(".{}.partial", name.to_string_lossy()));
-    let result = std::fs::File::create(&partial)
-        .map_err(|e| format!("cannot create {}: {e}", path.display()))
-        .and_then(write)
-        .and_then(|()| {
-            std::fs::rename(&partial, path)
-                .map_err(|e| format!("cannot create {}: {e}", path.display()))
-        });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    result
+        f.sync_all().map_err(|e| format!("writing Parquet: {e}"))
+    })
 }
 
 fn run() -> Result<(), String> {

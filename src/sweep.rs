@@ -630,6 +630,48 @@ pub enum Cell {
     Bool(Option<bool>),
 }
 
+impl Cell {
+    /// Whether the cell is empty (null).
+    pub fn is_null(&self) -> bool {
+        matches!(
+            self,
+            Cell::Float(None) | Cell::Int(None) | Cell::Text(None) | Cell::Bool(None)
+        )
+    }
+
+    /// The value of a float cell.
+    pub fn float(&self) -> Option<f64> {
+        match self {
+            Cell::Float(v) => *v,
+            _ => None,
+        }
+    }
+
+    /// The value of a whole-number cell.
+    pub fn int(&self) -> Option<u64> {
+        match self {
+            Cell::Int(v) => *v,
+            _ => None,
+        }
+    }
+
+    /// The value of a text cell.
+    pub fn text(&self) -> Option<&str> {
+        match self {
+            Cell::Text(v) => v.as_deref(),
+            _ => None,
+        }
+    }
+
+    /// The value of a boolean cell.
+    pub fn bool(&self) -> Option<bool> {
+        match self {
+            Cell::Bool(v) => *v,
+            _ => None,
+        }
+    }
+}
+
 /// Row `index` of the summary table, [`SWEEP_COLUMNS`]' values for `case` and its result.
 pub fn row_cells(
     index: usize,

@@ -11,7 +11,8 @@ use suspension::metrics::ride_metrics;
 use suspension::road::{GridSampled, IsoClass, IsoRoad};
 use suspension::sweep::{
     parse_classes, parse_integers, parse_openings, parse_values, run_case, sweep_cases, write_csv,
-    DamperSetting, SweepCase, SweepError, SweepGrid, SweepRow, MAX_SWEEP_CASES, SWEEP_COLUMNS,
+    DamperSetting, SweepCase, SweepError, SweepGrid, SweepMetrics, SweepRow, MAX_SWEEP_CASES,
+    SWEEP_COLUMNS,
 };
 use suspension::{
     c1_for_openings, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
@@ -90,19 +91,19 @@ fn independent(case: &SweepCase) -> RowBits {
     let model = ChangingStiffnessModel::new(p);
     let traj = simulate_with_contact(&model, &road, &opts, DamperControl::Fixed, contact).unwrap();
     let m = ride_metrics(&traj, p.static_tire_load()).unwrap();
-    (
-        p.c1.to_bits(),
-        [
-            m.wk_rms,
-            m.vdv,
-            m.tire_load_ratio,
-            m.travel_rms,
-            m.travel_peak,
-            m.airborne_fraction,
-        ]
-        .map(f64::to_bits),
-        m.lift_off,
-    )
+    bits(&SweepRow {
+        case: case.clone(),
+        c1: p.c1,
+        metrics: SweepMetrics {
+            wk_rms: m.wk_rms,
+            vdv: m.vdv,
+            tire_load_ratio: m.tire_load_ratio,
+            travel_rms: m.travel_rms,
+            travel_peak: m.travel_peak,
+            airborne_fraction: m.airborne_fraction,
+            lift_off: m.lift_off,
+        },
+    })
 }
 
 /// A row's c1, its six figures and lift-off, as bits.
