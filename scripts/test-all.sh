@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the project: the Rust workspace (core, FMUs through their C ABI, rapier
-# plugin, full car) and the cross-tool Python tests (fmpy, libcosim). Installs what it needs:
+# plugin, full car), the cross-tool Python tests (fmpy, libcosim) and the Python package's
+# tests (pip install ./python). Installs what it needs:
 # a Python venv at .venv with the pinned importers, and Chromium for the replay-page test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,6 +32,9 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+
+step "Python package: pip install ./python (maturin builds the PyO3 extension in release, ~1-2 min)"
+.venv/bin/pip install --quiet --disable-pip-version-check ./python
 
 step "Python cross-tool tests"
 export SUSPENSION_BIN="$root/target/release/suspension"

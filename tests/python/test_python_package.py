@@ -15,6 +15,7 @@ built (`cargo build --release`); SUSPENSION_BIN defaults to target/release/suspe
 import math
 import os
 import subprocess
+import sys
 import threading
 import time as clock
 from pathlib import Path
@@ -276,3 +277,13 @@ def test_the_gil_is_released_during_a_run():
     assert done and len(done[0]["time"]) == 2_000_001
     assert length > 0.2, length
     assert gap < 0.5 * length, (gap, length)
+
+
+def test_the_readme_snippet_prints_what_the_readme_says():
+    # The README's "Python" section: its python block, run, prints its text block exactly.
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("\n## Python\n", 1)[1].split("\n## ", 1)[0]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    shown = section.split("```text\n", 1)[1].split("```", 1)[0]
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    assert out.stdout == shown
