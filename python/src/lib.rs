@@ -53,6 +53,21 @@ impl Model {
         })
     }
 
+    /// The damper `c1` / `openings` ask for on this model: openings are the CS damper's
+    /// (Table 2), so the passive car refuses them, as the CLI does.
+    fn damper(
+        &self,
+        c1: Option<&Bound<'_, PyAny>>,
+        openings: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Option<Damper>> {
+        if matches!(self, Self::Passive(_)) && openings.is_some() {
+            return Err(PyValueError::new_err(
+                "openings applies to the cs model only (use c1 for c4)",
+            ));
+        }
+        Damper::from_args(c1, openings)
+    }
+
     /// The model's own coefficient (Table 1's c1, or the passive car's c4).
     fn nominal_damper(&self) -> f64 {
         match self {
@@ -211,7 +226,7 @@ fn simulate<'py>(
         solver: SolverKind::Exact,
     };
     opts.check().map_err(value_error)?;
-    let (model, schedule) = match Damper::from_args(c1, openings)? {
+    let (model, schedule) = match model.damper(c1, openings)? {
         None => (model, None),
         Some(Damper::Fixed(c)) => (model.with_damper(c)?, None),
         // Before the schedule's first time its first value applies (as the CLI does).
@@ -268,7 +283,7 @@ fn response<'py>(
     openings: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = Model::parse(model)?;
-    let model = match Damper::from_args(c1, openings)? {
+    let model = match model.damper(c1, openings)? {
         Some(Damper::Fixed(c)) => model.with_damper(c)?,
         Some(Damper::Schedule(_)) => {
             return Err(PyValueError::new_err(

@@ -247,6 +247,7 @@ def test_response_figures_of_the_field_notes():
     (lambda: suspension.simulate([0, 1], [0, 0], openings=-2), "openings"),
     (lambda: suspension.simulate([0, 1], [0, 0], openings=2, c1=100.0), "not both"),
     (lambda: suspension.simulate([0, 1], [0, 0], model="full-car"), "model"),
+    (lambda: suspension.simulate([0, 1], [0, 0], model="passive", openings=4), "cs model only"),
     (lambda: suspension.response([1.0, math.nan]), "frequency"),
     (lambda: suspension.response([-1.0]), "frequency"),
     (lambda: suspension.response([1e308]), "frequency"),
