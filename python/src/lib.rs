@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use suspension::frequency::frequency_response;
 use suspension::road::SampledRoad;
+use suspension::sweep::{row_cells, sweep_cases, Cell, SweepCase, SWEEP_COLUMNS};
 use suspension::{
     c1_for_openings, simulate as core_simulate, ChangingStiffnessModel, DamperControl,
     ParameterSet, PassiveModel, QuarterCarModel, RunOptions, SolverKind, OUTPUT_NAMES,
@@ -318,11 +319,101 @@ fn response<'py>(
     Ok(out)
 }
 
-/// The native module: `simulate`, `response` and `OUTPUT_NAMES`.
+/// Reads a JSON list of cases, each an object of [`SweepCase`] fields given over
+/// [`SweepCase::table_1`] (`base` merged field by field), and checks every case and the sweep's
+/// size before any work: the core's `validate` and `check_size`, errors naming the case.
+fn sweep_cases_from_json(cases: &str) -> PyResult<Vec<SweepCase>> {
+    let list: Vec<serde_json::Value> = serde_json::from_str(cases)
+        .map_err(|e| PyValueError::new_err(format!("cases: not a list of dicts ({e})")))?;
+    let defaults = serde_json::to_value(SweepCase::table_1()).map_err(value_error)?;
+    let mut out = Vec::with_capacity(list.len());
+    let mut steps: u64 = 0;
+    for (i, given) in list.into_iter().enumerate() {
+        let err = |e: &dyn std::fmt::Display| PyValueError::new_err(format!("case {i}: {e}"));
+        let serde_json::Value::Object(given) = given else {
+            return Err(err(&"must be a dict of SweepCase fields"));
+        };
+        let mut case = defaults.clone();
+        for (key, value) in given {
+            match (case.get_mut(&key), value) {
+                (Some(serde_json::Value::Object(base)), serde_json::Value::Object(v))
+                    if key == "base" =>
+                {
+                    base.extend(v);
+                }
+                (_, value) => {
+                    case[key] = value;
+                }
+            }
+        }
+        let case: SweepCase = serde_json::from_value(case).map_err(|e| err(&e))?;
+        let (_, n) = case.validate().map_err(|e| err(&e))?;
+        steps = steps.saturating_add(n as u64);
+        out.push(case);
+    }
+    suspension::sweep::check_size(out.len(), steps).map_err(value_error)?;
+    Ok(out)
+}
+
+/// Row `index` of a sweep as a dict of [`SWEEP_COLUMNS`] (`None` for an empty cell).
+fn row_dict<'py>(
+    py: Python<'py>,
+    index: usize,
+    case: &SweepCase,
+    result: &Result<suspension::sweep::SweepRow, suspension::sweep::SweepError>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let row = PyDict::new(py);
+    for ((name, _), cell) in SWEEP_COLUMNS.iter().zip(row_cells(index, case, result)) {
+        match cell {
+            Cell::Float(v) => row.set_item(*name, v)?,
+            Cell::Int(v) => row.set_item(*name, v)?,
+            Cell::Text(v) => row.set_item(*name, v)?,
+            Cell::Bool(v) => row.set_item(*name, v)?,
+        }
+    }
+    Ok(row)
+}
+
+/// The core's sweep of `cases` (JSON, see `suspension.sweep`), rows numbered from `first`.
+#[pyfunction]
+#[pyo3(signature = (cases, first=0))]
+fn sweep_json<'py>(
+    py: Python<'py>,
+    cases: &str,
+    first: usize,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let cases = sweep_cases_from_json(cases)?;
+    let (cases, results) = py.detach(move || {
+        let results = sweep_cases(&cases);
+        (cases, results)
+    });
+    cases
+        .iter()
+        .zip(&results)
+        .enumerate()
+        .map(|(i, (case, r))| row_dict(py, first + i, case, r))
+        .collect()
+}
+
+/// The cases of `cases` (JSON) checked and completed with Table 1's defaults, as JSON (every
+/// field given): what a worker of a distributed sweep is sent.
+#[pyfunction]
+fn check_cases_json(cases: &str) -> PyResult<String> {
+    serde_json::to_string(&sweep_cases_from_json(cases)?).map_err(value_error)
+}
+
+/// The native module: `simulate`, `response`, the sweep's JSON entry points and
+/// `OUTPUT_NAMES`, `SWEEP_COLUMNS`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(response, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
+    m.add_function(wrap_pyfunction!(check_cases_json, m)?)?;
+    m.add(
+        "SWEEP_COLUMNS",
+        SWEEP_COLUMNS.iter().map(|c| c.0).collect::<Vec<_>>(),
+    )?;
     m.add("OUTPUT_NAMES", OUTPUT_NAMES.to_vec())?;
     Ok(())
 }

@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 OUTPUT_NAMES: list[str]
+SWEEP_COLUMNS: list[str]
 
 _Schedule = Tuple[npt.ArrayLike, npt.ArrayLike]
 
@@ -24,3 +25,5 @@ def response(
     model: str = "cs",
     openings: Optional[int] = None,
 ) -> dict[str, npt.NDArray[np.complex128] | npt.NDArray[np.float64]]: ...
+def sweep_json(cases: str, first: int = 0) -> list[dict[str, object]]: ...
+def check_cases_json(cases: str) -> str: ...

@@ -1,0 +1,142 @@
+"""`suspension.sweep` and `suspension.dask.sweep` (the Python package's sweeps).
+
+- The serial sweep equals the CLI's `suspension sweep` CSV cell by cell (the CLI writes every
+  double in shortest round-trip form): tolerance none, the same core computes both.
+- `suspension.dask.sweep` on a LocalCluster of two worker processes (started here) returns the
+  serial sweep's rows bit for bit (every float compared by its bits): each row is computed by
+  one thread exactly as the serial sweep computes it, whichever worker and piece it lands in.
+- Refused cases raise ValueError before any work (nothing is sent to the cluster).
+
+Needs the package installed (`pip install ./python`), `distributed`, and the CLI built
+(`cargo build --release`); SUSPENSION_BIN defaults to target/release/suspension.
+"""
+
+import csv
+import math
+import os
+import subprocess
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import suspension
+import suspension.dask
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("SUSPENSION_BIN", ROOT / "target" / "release" / "suspension"))
+INT_COLUMNS = {"case", "openings", "seed"}
+TEXT_COLUMNS = {"class", "tire", "error"}
+
+# The grid of the CLI call below, in its documented order (k2, m3, damper, damper_scale,
+# class, speed, seed; the last fastest). 2 s runs keep the test short.
+K2S, OPENINGS, SEEDS = [30000.0, 49050.0], [2, 10], [1, 2]
+CASES = [{"k2": k2, "damper": {"openings": n}, "seed": s, "t_end": 2.0}
+         for k2 in K2S for n in OPENINGS for s in SEEDS]
+
+
+def _bits(row):
+    # Every float by its bits (so −0.0 ≠ 0.0 and NaN = NaN of the same bits), the rest as is.
+    return {k: ("f", struct.pack("<d", v)) if isinstance(v, float) else v for k, v in row.items()}
+
+
+def test_serial_sweep_equals_the_cli_csv(tmp_path):
+    # Tolerance: none (shortest round-trip CSV of the same core computation).
+    if not BIN.exists():
+        pytest.fail(f"{BIN} missing: cargo build --release first")
+    out = tmp_path / "rows.csv"
+    subprocess.run([str(BIN), "sweep", "--k2", "30000,49050", "--openings", "2,10",
+                    "--seeds", "1,2", "--t-end", "2", "--out", str(out)],
+                   check=True, capture_output=True)
+    with open(out, newline="") as f:
+        table = list(csv.DictReader(f))
+    rows = suspension.sweep(CASES)
+    assert len(rows) == len(table) == 8
+    assert all(list(r) == suspension.SWEEP_COLUMNS for r in rows)
+    for row, cli in zip(rows, table):
+        assert list(cli) == suspension.SWEEP_COLUMNS
+        for name, cell in cli.items():
+            v = row[name]
+            if cell == "":
+                assert v is None, name
+            elif name in INT_COLUMNS:
+                assert v == int(cell), name
+            elif name in TEXT_COLUMNS:
+                assert v == cell, name
+            elif name == "lift_off":
+                assert v is (cell == "true"), name
+            else:
+                assert struct.pack("<d", v) == struct.pack("<d", float(cell)), (name, v, cell)
+    # The cases really differ (a binding that dropped k2, the damper or the seed would fail).
+    assert len({r["wk_rms"] for r in rows}) == 8
+
+
+@pytest.mark.parametrize("cases, message", [
+    ([{"k2": math.nan}], "not JSON compliant"),
+    ([{"speed": math.inf}], "not JSON compliant"),
+    ([{"k2": 1e308}], "case 0: k2"),
+    ([{}, {"dt": -1e-3}], "case 1: dt"),
+    ([{"t_end": 1e308}], "case 0: t_end"),
+    ([{"damper": {"openings": 3}}], "case 0: openings"),
+    ([{"damper": {"c1": -5.0}}], "case 0: c1"),
+    ([{"damper_scale": -1.0}], "damper_scale"),
+    ([{"class": "Z"}], "class `Z`"),
+    ([{"stiffness": 1.0}], "unknown field `stiffness`"),
+    ([{"base": {"m1": 0.0}}], "m1"),
+    ([{"seed": "one"}], "case 0"),
+    ([5], "case 0: must be a dict"),
+    ([{"k2": object()}], "cases: object is not a number"),
+    ([{"t_end": 1e4, "dt": 1e-4}], "case 0: t_end: .* more than"),
+    ([{"t_end": 1e3, "dt": 1e-4}] * 101, "steps in all, more than"),
+])
+def test_refused_cases_raise_value_error(cases, message):
+    with pytest.raises(ValueError, match=message):
+        suspension.sweep(cases)
+    with pytest.raises(ValueError, match=message):
+        suspension.check_cases(cases)
+
+
+def test_numpy_values_and_defaults():
+    # numpy scalars are plain numbers; left-out fields take SweepCase::table_1()'s values.
+    (full,) = suspension.check_cases([{"k2": np.float64(3e4), "seed": np.int64(7)}])
+    assert full["k2"] == 3e4 and full["seed"] == 7
+    assert full["damper"] == {"openings": 2} and full["class"] == "C" and full["speed"] == 20.0
+    assert full["base"]["m1"] == 200.0 and full["slack_tire"] is True
+
+
+@pytest.fixture(scope="module")
+def client():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.mark.parametrize("pieces", [None, 1, 3, 8])
+def test_dask_sweep_equals_the_serial_sweep_bit_for_bit(client, pieces):
+    # Tolerance: none (every float compared by its bits).
+    assert len(client.scheduler_info()["workers"]) == 2
+    serial = suspension.sweep(CASES)
+    rows = suspension.dask.sweep(client, CASES, pieces=pieces)
+    assert [_bits(r) for r in rows] == [_bits(r) for r in serial]
+
+
+class _NoClient:
+    """Stands in for a Client and fails on any use: a refusal must come before any."""
+
+    def __getattr__(self, name):
+        raise AssertionError(f"client.{name} used before the cases were checked")
+
+
+def test_dask_sweep_refuses_before_sending_work():
+    with pytest.raises(ValueError, match="case 1: dt"):
+        suspension.dask.sweep(_NoClient(), [{}, {"dt": -1.0}])
+    with pytest.raises(ValueError, match="not JSON compliant"):
+        suspension.dask.sweep(_NoClient(), [{"k2": math.nan}])
+    with pytest.raises(ValueError, match="pieces"):
+        suspension.dask.sweep(_NoClient(), CASES, pieces=0)
+    assert suspension.dask.sweep(_NoClient(), []) == []
