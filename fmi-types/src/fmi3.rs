@@ -87,6 +87,7 @@ impl Fmi3Status {
 impl From<crate::Fmi2Status> for Fmi3Status {
     /// The same outcome: fmi2OK … fmi2Fatal have fmi3's values (fmi2Pending has no
     /// counterpart and becomes fmi3Error).
+    #[inline]
     fn from(s: crate::Fmi2Status) -> Self {
         if (0..=4).contains(&s.0) {
             Self(s.0)

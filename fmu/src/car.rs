@@ -5,7 +5,7 @@
 //! model). The passive car is a [`LinearCar`] as it stands; the changing-stiffness car keeps
 //! one inside for its linear path and its continuous states.
 
-use crate::model::Model;
+use crate::model::{boxed, core_error, HeldStep, Model};
 use crate::variables::ModelInfo;
 use nalgebra::{DMatrix, SVector};
 use std::fmt::Debug;
@@ -324,6 +324,15 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
         self.solver_mut()?
             .advance(h, end[i], derivatives[i])
             .map_err(message)
+    }
+
+    #[inline(always)]
+    fn held_step(&mut self, h: f64) -> HeldStep {
+        match self.solver.as_mut() {
+            // The road held where set_input or configure put it (end = its value, ẋ = 0).
+            Some(s) => s.advance(h, s.road(), 0.0).map_err(core_error),
+            None => Err(boxed(not_configured())),
+        }
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {

@@ -60,8 +60,12 @@ pub(crate) mod handles {
     const MAX_CHUNKS: usize = 4096;
     /// High 16 bits of every component handle ("SU").
     const TAG: u64 = 0x5355 << 48;
-    const TAG_MASK: u64 = 0xffff << 48;
-    const INDEX_BITS: u32 = 24;
+    /// The tag and the unused bits between the generation and the tag (0 in every handle).
+    const TAG_MASK: u64 = !((1 << (INDEX_BITS + 24)) - 1);
+    /// Exactly the bits of a slot index: a decoded index is always inside the table, so the
+    /// lookup needs no bound check.
+    const INDEX_BITS: u32 = 18;
+    const _: () = assert!(CHUNK * MAX_CHUNKS == 1 << INDEX_BITS);
     const INDEX_MASK: u64 = (1 << INDEX_BITS) - 1;
     const GEN_MASK: u64 = (1 << 24) - 1;
 
@@ -281,6 +285,8 @@ fn with(c: Fmi2Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2St
 
 /// [`with`] for the instances of one FMI version: an instance made by the other version's
 /// functions is refused like a handle that is not one (its state machine is the other's).
+/// Inlined into each export (the handle lookup, guard and call are one function).
+#[inline(always)]
 pub(crate) fn with_version(
     c: Fmi2Component,
     fmi3: bool,
@@ -361,15 +367,24 @@ pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T]
 /// # Safety
 ///
 /// A non-NULL `p` may be written for `'a`.
+#[inline]
 pub(crate) unsafe fn out<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, String> {
-    if p.is_null() {
-        return Err(format!("{what} pointer is NULL"));
-    }
-    if !p.is_aligned() {
-        return Err(format!("{what} pointer is misaligned"));
+    if p.is_null() || !p.is_aligned() {
+        return Err(refused_out(p.is_null(), what));
     }
     // SAFETY: non-NULL, aligned, writable by the caller's contract.
     Ok(unsafe { &mut *p })
+}
+
+/// Why [`out`] refuses a pointer (out of the calls' hot path).
+#[cold]
+#[inline(never)]
+fn refused_out(null: bool, what: &str) -> String {
+    if null {
+        format!("{what} pointer is NULL")
+    } else {
+        format!("{what} pointer is misaligned")
+    }
 }
 
 /// `fmi2GetTypesPlatform`.
@@ -1108,7 +1123,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_set_fmu_state_prior_to_current_point: Fmi2Boolean,
 ) -> Fmi2Status {
     with(c, |inst| {
-        inst.call("fmi2DoStep", mask::DO_STEP, |inst| {
+        inst.call_with("fmi2DoStep", mask::DO_STEP, |inst| {
             inst.do_step(current_communication_point, communication_step_size)
         })
     })

@@ -16,7 +16,7 @@
 //! failed path.
 
 use crate::fmi2::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Fmi2Status};
-use crate::model::DynModel;
+use crate::model::{boxed, DynModel, HeldStep};
 use crate::variables::{fmt_number, fnv1a_128, Causality, ModelInfo};
 use fmi_types::fmi3::{Fmi3InstanceEnvironment, Fmi3LogMessageCallback, Fmi3Status};
 use std::ffi::CString;
@@ -236,6 +236,10 @@ pub struct Instance {
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
+    /// The latest end a step may have: `stopTime` plus its tolerance, and at most the end of
+    /// the time domain ([`Quantity::Time`]) (kept
+    /// with `stop_time` by [`Instance::set_stop_time`]: the step checks one number).
+    step_limit: f64,
     log_enabled: [bool; 6],
     logger: Logger,
 }
@@ -299,6 +303,7 @@ impl Instance {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            step_limit: Quantity::Time.bounds().1,
             log_enabled,
             logger,
         };
@@ -317,7 +322,7 @@ impl Instance {
         self.derivatives_changed();
         self.time = 0.0;
         self.start_time = 0.0;
-        self.stop_time = None;
+        self.set_stop_time(None);
         self.mode = Mode::Instantiated;
         // An unconfigured model holds no state: loading nothing drops it.
         let _ = self.model.load(&self.values, &[]);
@@ -346,7 +351,7 @@ impl Instance {
         self.mode = s.mode;
         self.time = s.time;
         self.start_time = s.start_time;
-        self.stop_time = s.stop_time;
+        self.set_stop_time(s.stop_time);
         let restored = self.model.load(&self.values, &s.model);
         if let Err(e) = restored {
             self.set_defaults();
@@ -444,19 +449,31 @@ impl Instance {
     }
 
     /// Runs `f` if the instance is in one of the modes of `mask`; turns its error into a logged
-    /// fmi2Error.
+    /// fmi2Error. Inlined into each export: the check and the call are one function.
+    #[inline(always)]
     pub fn call(
         &mut self,
         function: &str,
         mask: u32,
         f: impl FnOnce(&mut Self) -> Res<()>,
     ) -> Fmi2Status {
+        self.call_with(function, mask, f)
+    }
+
+    /// [`Instance::call`] for an `f` of any error type (the steps' [`HeldStep`]).
+    #[inline(always)]
+    pub fn call_with<E: Into<String>>(
+        &mut self,
+        function: &str,
+        mask: u32,
+        f: impl FnOnce(&mut Self) -> Result<(), E>,
+    ) -> Fmi2Status {
         if mask & self.interface.bit() == 0 || mask & self.mode as u32 == 0 {
             return self.refuse_call(function, mask);
         }
         match f(self) {
             Ok(()) => Fmi2Status::Ok,
-            Err(e) => self.fail(function, e),
+            Err(e) => self.fail(function, e.into()),
         }
     }
 
@@ -504,6 +521,13 @@ impl Instance {
         Ok(())
     }
 
+    /// Sets `stopTime` (`None`: not defined) and the step limit that follows from it.
+    fn set_stop_time(&mut self, stop: Option<f64>) {
+        self.stop_time = stop;
+        let t_hi = Quantity::Time.bounds().1;
+        self.step_limit = stop.map_or(t_hi, |stop| (stop + time_tolerance(stop)).min(t_hi));
+    }
+
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Res<()> {
         check_time("startTime", start)?;
@@ -515,7 +539,7 @@ impl Instance {
         }
         self.start_time = start;
         self.time = start;
-        self.stop_time = stop;
+        self.set_stop_time(stop);
         Ok(())
     }
 
@@ -697,33 +721,45 @@ impl Instance {
         })
     }
 
-    /// fmi2DoStep.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Res<()> {
+    /// fmi2DoStep and fmi3DoStep (after the state mask): the step's domain, then the model's
+    /// step. Inlined into both exports, so that a call is one state-mask check and one dynamic
+    /// call (to the model's step).
+    #[inline(always)]
+    pub fn do_step(&mut self, t: f64, h: f64) -> HeldStep {
         // The common step in a few comparisons; every refusal is explained out of line.
         let (lo, hi) = Quantity::Step.bounds();
         let end = t + h;
-        let (t_lo, t_hi) = Quantity::Time.bounds();
         let on_time = (t - self.time).abs() <= time_tolerance(self.time);
-        let before_stop = self
-            .stop_time
-            .is_none_or(|stop| end <= stop + time_tolerance(stop));
         // NaN fails every comparison, so a NaN t or h (or an infinite one, via `end`) is
-        // refused here.
-        if !(h >= lo && h <= hi && on_time && before_stop && end >= t_lo && end <= t_hi) {
+        // refused here; the step limit is at most the end of the time domain. (One branch per
+        // test: as one condition the compiler evaluates them all, branch-free, every step.)
+        if !(h >= lo && h <= hi) {
             return Err(self.refused_step(t, h));
         }
-        // The model checks that moving inputs stay in their domains (see DynModel::do_step).
+        if !on_time {
+            return Err(self.refused_step(t, h));
+        }
+        if !(end <= self.step_limit && end >= Quantity::Time.bounds().0) {
+            return Err(self.refused_step(t, h));
+        }
         if self.moving {
-            self.model.do_step(h, &mut self.values, &self.derivatives)?;
+            self.moving_step(h).map_err(boxed)?;
         } else {
-            self.model
-                .do_held_step(h, &self.values, &self.derivatives)?;
+            // Every input held where the model has it: the one dynamic call of the step.
+            self.model.do_held_step(h)?;
         }
         self.time = end;
         if self.logs(LogCategory::All) {
             self.log_step();
         }
         Ok(())
+    }
+
+    /// A step with some input moving (out of the held step's path): the model checks that the
+    /// moving inputs stay in their domains (see [`DynModel::do_step`]).
+    #[inline(never)]
+    fn moving_step(&mut self, h: f64) -> Res<()> {
+        self.model.do_step(h, &mut self.values, &self.derivatives)
     }
 
     /// Recomputes [`Instance::moving`] after `derivatives` changed.
@@ -737,7 +773,12 @@ impl Instance {
     /// Why fmi2DoStep refuses (t, h): the first check that fails.
     #[cold]
     #[inline(never)]
-    fn refused_step(&self, t: f64, h: f64) -> String {
+    fn refused_step(&self, t: f64, h: f64) -> Box<str> {
+        self.step_refusal(t, h).into_boxed_str()
+    }
+
+    /// The message of [`Instance::refused_step`].
+    fn step_refusal(&self, t: f64, h: f64) -> String {
         if !Quantity::Step.contains(h) {
             let (lo, hi) = Quantity::Step.bounds();
             return format!(
@@ -753,14 +794,14 @@ impl Instance {
                 time_tolerance(self.time)
             );
         }
-        if let Some(stop) = self.stop_time {
-            if t + h > stop + time_tolerance(stop) {
-                return format!("a step to {} would pass stopTime {stop}", t + h);
-            }
+        if let Err(e) = check_time("the step's end time", t + h) {
+            return e;
         }
-        match check_time("the step's end time", t + h) {
-            Err(e) => e,
-            Ok(()) => "the step is refused".into(),
+        match self.stop_time {
+            Some(stop) if t + h > self.step_limit => {
+                format!("a step to {} would pass stopTime {stop}", t + h)
+            }
+            _ => "the step is refused".into(),
         }
     }
 
@@ -1089,7 +1130,7 @@ impl Instance {
             s.mode = mode;
             s.time = time;
             s.start_time = start;
-            s.stop_time = stop;
+            s.set_stop_time(stop);
             Ok(())
         })
         .map_err(|e| format!("serialized state refused: {e}"))?;
@@ -1219,6 +1260,9 @@ mod tests {
             self.state.unwrap_or(f64::NAN)
         }
         fn step(&mut self, _: f64, _: &[f64], _: &[f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn held_step(&mut self, _: f64) -> crate::model::HeldStep {
             Ok(())
         }
         fn snapshot(&self) -> Option<Option<f64>> {

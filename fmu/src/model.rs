@@ -39,6 +39,11 @@ pub trait Model: Send + Default + 'static {
     /// The glue relies on it: the common step (every input held) runs without a rollback
     /// snapshot.
     fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String>;
+    /// [`Model::step`] with every input held where the model has it (the values
+    /// [`Model::configure`], [`Model::set_input`] or [`Model::load`] last gave it, derivatives
+    /// 0): the common co-simulation step, bit for bit the same as `step(h, values, zeros)`.
+    /// Atomic as [`Model::step`] is. The message is boxed ([`HeldStep`]).
+    fn held_step(&mut self, h: f64) -> HeldStep;
     /// The state to put back on error (`None`: not configured).
     fn snapshot(&self) -> Option<Self::Snapshot>;
     /// Puts back what [`Model::snapshot`] gave.
@@ -84,8 +89,9 @@ pub trait DynModel: Send {
     /// error nothing has changed.
     fn do_step(&mut self, h: f64, values: &mut [f64], derivatives: &[f64]) -> Result<(), String>;
     /// [`DynModel::do_step`] when every input's derivative is 0 (the caller knows): the
-    /// inputs end where they are. On error nothing has changed.
-    fn do_held_step(&mut self, h: f64, values: &[f64], derivatives: &[f64]) -> Result<(), String>;
+    /// inputs end where they are, which the model knows ([`Model::held_step`]). On error
+    /// nothing has changed.
+    fn do_held_step(&mut self, h: f64) -> HeldStep;
     /// See [`Model::save`].
     fn save(&self) -> Vec<f64>;
     /// See [`Model::load`]; on error the model is as it was.
@@ -139,6 +145,24 @@ impl<M: Model> Default for Glued<M> {
     fn default() -> Self {
         Self::new(M::default())
     }
+}
+
+/// The result of a held step: the message boxed, so that the result fits in two registers all
+/// the way up to the export (the hot path of fmi2DoStep and fmi3DoStep).
+pub type HeldStep = Result<(), Box<str>>;
+
+/// A message boxed (out of the step's hot path).
+#[cold]
+#[inline(never)]
+pub fn boxed(e: String) -> Box<str> {
+    e.into_boxed_str()
+}
+
+/// A core error as a boxed message (out of the step's hot path).
+#[cold]
+#[inline(never)]
+pub fn core_error(e: suspension::solver::SolverError) -> Box<str> {
+    e.to_string().into_boxed_str()
 }
 
 /// Most inputs of a model held over a step (dampers) at once.
@@ -286,9 +310,9 @@ impl<M: Model> DynModel for Glued<M> {
         self.step_moving(h, values, derivatives)
     }
 
-    fn do_held_step(&mut self, h: f64, values: &[f64], derivatives: &[f64]) -> Result<(), String> {
+    fn do_held_step(&mut self, h: f64) -> HeldStep {
         // Atomic by itself (see [`Model::step`]).
-        self.model.step(h, values, derivatives)
+        self.model.held_step(h)
     }
 
     fn save(&self) -> Vec<f64> {

@@ -730,6 +730,17 @@ impl QuarterCarFmu {
         }
     }
 
+    /// [`Self::step_other`] with the road held where it is.
+    #[inline(never)]
+    fn held_other(&mut self, h: f64) -> Result<(), String> {
+        let x = self.car.solver()?.road();
+        if self.slack.is_some() {
+            self.step_slack(h, x, 0.0)
+        } else {
+            self.step_nonlinear(h, x, 0.0)
+        }
+    }
+
     /// The nonlinear car's q̇ now, at the solver's shifted state and road height (ẋ does not
     /// enter it: the shift takes the tyre damping's ẋ out).
     fn nonlinear_q_dot(car: &NonlinearCar, s: &Solver<CsSpec, 6>) -> SVector<f64, 6> {
@@ -892,6 +903,14 @@ impl Model for QuarterCarFmu {
             return self.step_other(h, end, derivatives);
         }
         self.car.step(h, end, derivatives)
+    }
+
+    #[inline(always)]
+    fn held_step(&mut self, h: f64) -> crate::model::HeldStep {
+        if self.slack.is_some() || self.nonlinear.is_some() {
+            return self.held_other(h).map_err(crate::model::boxed);
+        }
+        self.car.held_step(h)
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {

@@ -204,6 +204,12 @@ impl Model for ShockFmu {
             .map_err(|e| e.to_string())
     }
 
+    fn held_step(&mut self, h: f64) -> crate::model::HeldStep {
+        // The mounts held where set_input or configure put them.
+        let s = self.shock_mut().map_err(crate::model::boxed)?;
+        s.advance(h, s.mounts()).map_err(crate::model::core_error)
+    }
+
     fn snapshot(&self) -> Option<Self::Snapshot> {
         self.shock
             .as_ref()

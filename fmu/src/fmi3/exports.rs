@@ -26,6 +26,7 @@ use super::mask;
 use crate::exports::{c_str, handles, with_version};
 use crate::exports::{check_array, fmu_state, free_instance, guard, out, slice, slice_mut};
 use crate::instance::{log3_to, Instance, Interface, LogCategory, Logger, Mode};
+use crate::model::boxed;
 use fmi_types::fmi3::*;
 use fmi_types::Fmi2Status;
 use std::os::raw::c_char;
@@ -33,6 +34,7 @@ use std::os::raw::c_char;
 type Res = Result<(), String>;
 
 /// Runs `f` on the FMI 3.0 instance behind `c` (panic guard; anything else is fmi3Error).
+#[inline(always)]
 fn with3(c: Fmi3Instance, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi3Status {
     with_version(c, true, f).into()
 }
@@ -1297,22 +1299,24 @@ pub unsafe extern "C" fn fmi3DoStep(
     early_return: *mut Fmi3Boolean,
     last_successful_time: *mut Fmi3Float64,
 ) -> Fmi3Status {
-    call3(c, "fmi3DoStep", mask::DO_STEP, |inst| {
-        // SAFETY: writable by the caller's contract.
-        let (e, t, r, last) = unsafe {
-            (
-                out(event_handling_needed, "eventHandlingNeeded")?,
-                out(terminate_simulation, "terminateSimulation")?,
-                out(early_return, "earlyReturn")?,
-                out(last_successful_time, "lastSuccessfulTime")?,
-            )
-        };
-        let result = inst.do_step(current_communication_point, communication_step_size);
-        *e = false;
-        *t = false;
-        *r = false;
-        *last = inst.time();
-        result
+    with3(c, |inst| {
+        inst.call_with("fmi3DoStep", mask::DO_STEP, |inst| {
+            // SAFETY: writable by the caller's contract.
+            let (e, t, r, last) = unsafe {
+                (
+                    out(event_handling_needed, "eventHandlingNeeded").map_err(boxed)?,
+                    out(terminate_simulation, "terminateSimulation").map_err(boxed)?,
+                    out(early_return, "earlyReturn").map_err(boxed)?,
+                    out(last_successful_time, "lastSuccessfulTime").map_err(boxed)?,
+                )
+            };
+            let result = inst.do_step(current_communication_point, communication_step_size);
+            *e = false;
+            *t = false;
+            *r = false;
+            *last = inst.time();
+            result
+        })
     })
 }
 
