@@ -413,84 +413,6 @@ fn cli_controller_flags_are_checked_and_the_c1_column_is_written() {
         args.extend(flags);
         args.extend(["--out", out_s]);
         let (code, _, err) = cli_within(&args, 20);
-/// `suspension sweep`: every bad axis, combination or size is refused with one `error:` line
-/// naming the flag, exit code 1, before any run (within seconds) and without an output file.
-#[test]
-fn sweep_refuses_bad_grids_before_any_work() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("rows.csv");
-    let parquet = dir.path().join("rows.parquet");
-    let table = dir.path().join("table.toml");
-    std::fs::write(
-        &table,
-        "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.0, 1.0]\nforce = [-900.0, 900.0]\n",
-    )
-    .unwrap();
-    let params = format!("--params={}", table.display());
-    let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["--k2", "abc"], "--k2: `abc` is not a number"),
-        (vec!["--k2", "1,,2"], "--k2: `1,,2` has an empty item"),
-        (vec!["--k2", "1e100"], "--k2: 1e100 is outside [0, 1e8] N/m"),
-        (vec!["--m3", "0"], "--m3: must be positive, got 0"),
-        (vec!["--m3", "nan"], "--m3: `nan` is not a finite number"),
-        (
-            vec!["--m3", "1..2"],
-            "--m3: `1..2` is not a number or a range A..B:N",
-        ),
-        (
-            vec!["--openings", "3"],
-            "--openings: 3 orifice openings is not in Table 2",
-        ),
-        (
-            vec!["--openings", "2", "--c1", "500"],
-            "cannot be used with",
-        ),
-        (vec!["--c1", "-5"], "--c1: must not be negative, got -5"),
-        (
-            vec!["--class", "Z"],
-            "--class: ISO 8608 class `Z` is not one of A–H",
-        ),
-        (
-            vec!["--seeds", "4..1"],
-            "--seeds: range `4..1` runs backwards",
-        ),
-        (
-            vec!["--seeds", "1.5"],
-            "--seeds: `1.5` is not a whole number",
-        ),
-        (
-            vec!["--speed", "300"],
-            "--speed: 300 is outside [0.001, 200] m/s",
-        ),
-        (
-            vec!["--damper-scale", "-1"],
-            "--damper-scale: must not be negative",
-        ),
-        (
-            vec!["--damper-scale", "inf"],
-            "--damper-scale: `inf` is not a finite number",
-        ),
-        (
-            vec!["--c1", "900000", "--damper-scale", "1,2"],
-            "case 1 (of 2): c1: 1.8e6 is outside [0, 1e6] N.s/m (damper_scale 2",
-        ),
-        (vec!["--t-end", "0"], "--t-end: must be positive"),
-        (vec!["--dt", "1e308"], "--dt: 1e308 is outside"),
-        (
-            vec!["--seeds", "1..200001"],
-            "--seeds: more than 100000 values",
-        ),
-        (
-            vec!["--seeds", "1..1000", "--t-end", "10000"],
-            "1.000e10 steps in all, more than the 1e9 one sweep may take",
-        ),
-        (vec![&params], "sweep runs the linear car"),
-    ];
-    for (args, needle) in cases {
-        let mut all = vec!["sweep", "--out", out.to_str().unwrap()];
-        all.extend(["--parquet", parquet.to_str().unwrap()]);
-        all.extend(&args);
-        let (code, _, err) = cli_within(&all, 10);
         assert_eq!(code, Some(1), "{args:?}: {err}");
         let lines: Vec<&str> = err.lines().collect();
         assert_eq!(lines.len(), 1, "{args:?}: {err}");
@@ -589,6 +511,92 @@ fn control_study_refuses_absurd_options_with_one_line() {
         );
         assert!(stdout.is_empty(), "{args:?} printed {stdout}");
         assert!(!out.exists(), "{args:?} created {out_s}");
+    }
+}
+
+/// `suspension sweep`: every bad axis, combination or size is refused with one `error:` line
+/// naming the flag, exit code 1, before any run (within seconds) and without an output file.
+#[test]
+fn sweep_refuses_bad_grids_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rows.csv");
+    let parquet = dir.path().join("rows.parquet");
+    let table = dir.path().join("table.toml");
+    std::fs::write(
+        &table,
+        "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.0, 1.0]\nforce = [-900.0, 900.0]\n",
+    )
+    .unwrap();
+    let params = format!("--params={}", table.display());
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--k2", "abc"], "--k2: `abc` is not a number"),
+        (vec!["--k2", "1,,2"], "--k2: `1,,2` has an empty item"),
+        (vec!["--k2", "1e100"], "--k2: 1e100 is outside [0, 1e8] N/m"),
+        (vec!["--m3", "0"], "--m3: must be positive, got 0"),
+        (vec!["--m3", "nan"], "--m3: `nan` is not a finite number"),
+        (
+            vec!["--m3", "1..2"],
+            "--m3: `1..2` is not a number or a range A..B:N",
+        ),
+        (
+            vec!["--openings", "3"],
+            "--openings: 3 orifice openings is not in Table 2",
+        ),
+        (
+            vec!["--openings", "2", "--c1", "500"],
+            "cannot be used with",
+        ),
+        (vec!["--c1", "-5"], "--c1: must not be negative, got -5"),
+        (
+            vec!["--class", "Z"],
+            "--class: ISO 8608 class `Z` is not one of A–H",
+        ),
+        (
+            vec!["--seeds", "4..1"],
+            "--seeds: range `4..1` runs backwards",
+        ),
+        (
+            vec!["--seeds", "1.5"],
+            "--seeds: `1.5` is not a whole number",
+        ),
+        (
+            vec!["--speed", "300"],
+            "--speed: 300 is outside [0.001, 200] m/s",
+        ),
+        (
+            vec!["--damper-scale", "-1"],
+            "--damper-scale: must not be negative",
+        ),
+        (
+            vec!["--damper-scale", "inf"],
+            "--damper-scale: `inf` is not a finite number",
+        ),
+        (
+            vec!["--c1", "900000", "--damper-scale", "1,2"],
+            "case 1 (of 2): c1: 1.8e6 is outside [0, 1e6] N.s/m (damper_scale 2",
+        ),
+        (vec!["--t-end", "0"], "--t-end: must be positive"),
+        (vec!["--dt", "1e308"], "--dt: 1e308 is outside"),
+        (
+            vec!["--seeds", "1..200001"],
+            "--seeds: more than 100000 values",
+        ),
+        (
+            vec!["--seeds", "1..1000", "--t-end", "10000"],
+            "1.000e10 steps in all, more than the 1e9 one sweep may take",
+        ),
+        (vec![&params], "sweep runs the linear car"),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["sweep", "--out", out.to_str().unwrap()];
+        all.extend(["--parquet", parquet.to_str().unwrap()]);
+        all.extend(&args);
+        let (code, _, err) = cli_within(&all, 10);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(
+            lines[0].starts_with("error: ") && lines[0].contains(needle),
             "{args:?}: {err} (wanted {needle})"
         );
         assert!(
