@@ -497,7 +497,7 @@ impl SweepGrid {
 
     /// The number of cases, refused if an axis is empty or the grid holds more than
     /// [`MAX_SWEEP_CASES`] cases or [`MAX_SWEEP_STEPS`] steps (checked before expanding).
-    pub fn len(&self) -> Result<usize, SweepError> {
+    pub fn case_count(&self) -> Result<usize, SweepError> {
         let axes = [
             ("k2", self.k2.len()),
             ("m3", self.m3.len()),
@@ -519,15 +519,10 @@ impl SweepGrid {
         Ok(n)
     }
 
-    /// Whether the grid has no cases (never: an empty axis is an error of [`Self::len`]).
-    pub fn is_empty(&self) -> bool {
-        self.len().is_err()
-    }
-
     /// Every case, in the documented order. The grid's size is checked first; the cases'
     /// values are checked by [`sweep_cases`] (each in its own row).
     pub fn cases(&self) -> Result<Vec<SweepCase>, SweepError> {
-        let mut out = Vec::with_capacity(self.len()?);
+        let mut out = Vec::with_capacity(self.case_count()?);
         for &k2 in &self.k2 {
             for &m3 in &self.m3 {
                 for &damper in &self.damper {

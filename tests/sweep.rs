@@ -237,7 +237,7 @@ fn grid_expands_in_the_documented_order() {
     };
     let cases = grid.cases().unwrap();
     let n = 2 * 3 * 2 * 2 * 2 * 3 * 2;
-    assert_eq!(grid.len().unwrap(), n);
+    assert_eq!(grid.case_count().unwrap(), n);
     assert_eq!(cases.len(), n);
     // Mixed radix, the seed the fastest digit, k2 the slowest.
     for (i, c) in cases.iter().enumerate() {
@@ -380,7 +380,7 @@ fn oversized_sweeps_are_refused_before_any_work() {
         t_end: 2000.0,
         ..SweepGrid::of(&short_case())
     };
-    let e = grid.len().unwrap_err();
+    let e = grid.case_count().unwrap_err();
     assert!(e.message.contains("2.000e9 steps in all"), "{e}");
     let cases = vec![
         SweepCase {
