@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PassiveQuarterCar" guid="{52325666-79d5-809c-ad68-05189ec5c93d}" description="Passive 2-DOF quarter car, the paper's comparison (spring ks and damper c4 between m1 and m4; tyre k5, c_tire), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PassiveQuarterCar" guid="{fcc067c9-5afd-55cf-a4d3-e66bc6d72b8d}" description="Passive 2-DOF quarter car, the paper's comparison (spring ks and damper c4 between m1 and m4; tyre k5, c_tire), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="PassiveQuarterCar" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <ModelExchange modelIdentifier="PassiveQuarterCar" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -30,6 +30,10 @@
     <Unit name="N.s/m">
       <BaseUnit kg="1" s="-1"/>
       <DisplayUnit name="kN.s/m" factor="0.001"/>
+    </Unit>
+    <Unit name="1">
+      <BaseUnit/>
+      <DisplayUnit name="1" factor="1.0"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -125,6 +129,10 @@
     <!-- index 21 -->
     <ScalarVariable name="der(y_dot_shifted)" valueReference="20" description="Derivative of y_dot_shifted" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" displayUnit="g_n" derivative="17"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="tire_contact" valueReference="21" description="Tyre contact: 0 = bonded (the linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load, and the FMU runs as Co-Simulation only)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" displayUnit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -4,13 +4,19 @@
 //! outputs and the Model-Exchange local sit in it, and how the parameters make the core
 //! model). The passive car is a [`LinearCar`] as it stands; the changing-stiffness car keeps
 //! one inside for its linear path and its continuous states.
+//!
+//! Every car has the tyre contact parameter (`tire_contact`, [`CarSpec::VR_TIRE_CONTACT`]):
+//! bonded (the linear tyre, which pulls) or slack (the core's [`SlackTire`]: the wheel leaves
+//! the road instead of pulling), written once here for every car.
 
 use crate::model::{boxed, core_error, HeldStep, Model};
 use crate::variables::ModelInfo;
 use nalgebra::{DMatrix, SVector};
 use std::fmt::Debug;
 use std::marker::PhantomData;
+use suspension::lift_off::{SlackTire, TireContact};
 use suspension::models::QuarterCarModel;
+use suspension::road::Road;
 use suspension::solver::SolverSnapshot;
 use suspension::{QuarterCarSolver, SolverKind};
 
@@ -34,6 +40,8 @@ pub trait CarSpec<const N: usize>: Send + 'static {
     /// Value reference of the Model-Exchange local `y_dot_shifted` (the last state); the N
     /// derivatives follow in state order.
     const VR_Y_DOT_SHIFTED: u32;
+    /// Value reference of the parameter `tire_contact` (0 bonded, 1 slack).
+    const VR_TIRE_CONTACT: u32;
     /// The car's name in messages ("quarter-car").
     const NAME: &'static str;
     /// The core model the parameter and input `values` give, validated by the core.
@@ -43,9 +51,60 @@ pub trait CarSpec<const N: usize>: Send + 'static {
 /// The core's solver of a [`CarSpec`].
 pub type Solver<S, const N: usize> = QuarterCarSolver<<S as CarSpec<N>>::Core, N>;
 
-/// A linear car: the core's exact solver once configured.
+/// The slack tyre of a configured car: the core's stepper and whether the wheel is in the air.
+#[derive(Debug, Clone)]
+struct Slack<M, const N: usize> {
+    tire: SlackTire<M, N>,
+    airborne: bool,
+}
+
+/// The road over one communication step of length `h`: linear from `x0` to `x1` (the FMU's
+/// first-order hold), moving at the input derivative `x_dot` (what the outputs and the
+/// contact test see, as the core's slack run sees its road's ẋ).
+pub struct StepRoad {
+    /// The step's start time.
+    pub t0: f64,
+    /// The road at the start.
+    pub x0: f64,
+    /// The road at the end.
+    pub x1: f64,
+    /// The road's derivative over the step.
+    pub x_dot: f64,
+    /// The step.
+    pub h: f64,
+}
+
+impl Road for StepRoad {
+    fn x(&self, t: f64) -> f64 {
+        let tau = t - self.t0;
+        if tau >= self.h {
+            self.x1
+        } else if tau <= 0.0 {
+            self.x0
+        } else {
+            self.x0 + (self.x1 - self.x0) * (tau / self.h)
+        }
+    }
+
+    fn x_dot(&self, _t: f64) -> f64 {
+        self.x_dot
+    }
+
+    fn describe(&self) -> String {
+        "one communication step".into()
+    }
+}
+
+/// The refusal of what the slack tyre cannot do.
+pub const SLACK_IS_CS_ONLY: &str = "tire_contact = 1 (slack tyre) runs as Co-Simulation only: \
+     its contact switches are not events of this Model Exchange FMU, and its Jacobian changes \
+     at them (use tire_contact = 0, or the Co-Simulation interface)";
+
+/// A linear car: the core's exact solver once configured, and the slack tyre if
+/// `tire_contact` = 1.
 pub struct LinearCar<S: CarSpec<N>, const N: usize> {
     solver: Option<Solver<S, N>>,
+    slack: Option<Slack<S::Core, N>>,
     spec: PhantomData<S>,
 }
 
@@ -53,6 +112,7 @@ impl<S: CarSpec<N>, const N: usize> Default for LinearCar<S, N> {
     fn default() -> Self {
         Self {
             solver: None,
+            slack: None,
             spec: PhantomData,
         }
     }
@@ -113,6 +173,128 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
     /// Drops the solver (not configured).
     pub fn clear(&mut self) {
         self.solver = None;
+        self.slack = None;
+    }
+
+    /// The tyre contact of `values` (the parameter `tire_contact`).
+    pub fn contact_from(values: &[f64]) -> Result<TireContact, String> {
+        let v = values[S::VR_TIRE_CONTACT as usize];
+        TireContact::from_code(v).ok_or_else(|| format!("tire_contact = {v} is neither 0 nor 1"))
+    }
+
+    /// The tyre contact it runs with.
+    pub fn contact(&self) -> TireContact {
+        if self.slack.is_some() {
+            TireContact::Slack
+        } else {
+            TireContact::Bonded
+        }
+    }
+
+    /// Whether the slack tyre's wheel is in the air (never with the bonded tyre).
+    pub fn airborne(&self) -> bool {
+        self.slack.as_ref().is_some_and(|s| s.airborne)
+    }
+
+    /// [`Self::build`] with tyre contact `contact`; a slack tyre starts in contact (its stepper
+    /// and cached exponentials kept when the model is the same).
+    pub fn build_with(
+        &mut self,
+        core: S::Core,
+        contact: TireContact,
+    ) -> Result<&mut Solver<S, N>, String> {
+        self.build(core)?;
+        self.set_contact(contact);
+        self.solver_mut()
+    }
+
+    /// Sets the tyre contact for the configured model (the slack tyre's wheel on the road).
+    fn set_contact(&mut self, contact: TireContact) {
+        let Some(model) = self.solver.as_ref().map(|s| *s.model()) else {
+            self.slack = None;
+            return;
+        };
+        self.slack = match contact {
+            TireContact::Bonded => None,
+            TireContact::Slack => match self.slack.take() {
+                Some(s) if *s.tire.model() == model => Some(Slack {
+                    airborne: false,
+                    ..s
+                }),
+                _ => Some(Slack {
+                    tire: SlackTire::new(model),
+                    airborne: false,
+                }),
+            },
+        };
+    }
+
+    /// A slack-tyre step of `h`, the road going linearly to `x_end` at `x_dot`: the core's
+    /// stepper on the physical state, which then goes back into the solver. Atomic.
+    #[inline(never)]
+    fn step_slack(&mut self, h: f64, x_end: f64, x_dot: f64) -> Result<(), String> {
+        let (Some(solver), Some(slack)) = (self.solver.as_mut(), self.slack.as_mut()) else {
+            return Err(not_configured());
+        };
+        suspension::solver::check_step(h).map_err(|e| e.to_string())?;
+        suspension::solver::check_road(x_end, x_dot).map_err(|e| e.to_string())?;
+        let mut snap = solver.snapshot();
+        let road = StepRoad {
+            t0: 0.0,
+            x0: snap.x,
+            x1: x_end,
+            x_dot,
+            h,
+        };
+        let mut s = solver.state();
+        let mut airborne = slack.airborne;
+        slack
+            .tire
+            .advance_piece(&road, &mut airborne, snap.damper, &mut s, 0.0, h, Some(h))
+            .map_err(|e| e.to_string())?;
+        let lin = solver.model().linear_model(snap.damper);
+        snap.q = lin.shifted_state(&s, x_end);
+        snap.x = x_end;
+        snap.x_dot = x_dot;
+        snap.time += h;
+        suspension::solver::check_state(&snap.q, snap.time).map_err(|e| e.to_string())?;
+        solver.restore(&snap).map_err(|e| e.to_string())?;
+        slack.airborne = airborne;
+        Ok(())
+    }
+
+    /// [`Self::step_slack`] with the road held where it is.
+    #[cold]
+    #[inline(never)]
+    fn held_slack(&mut self, h: f64) -> HeldStep {
+        let x = self.solver().map_err(boxed)?.road();
+        self.step_slack(h, x, 0.0).map_err(boxed)
+    }
+
+    /// The value of output or derivative `vr` with the slack tyre (the current mode's).
+    fn slack_output(&self, s: &Solver<S, N>, slack: &Slack<S::Core, N>, vr: u32) -> f64 {
+        let snap = s.snapshot();
+        match vr.checked_sub(S::VR_FIRST_OUTPUT) {
+            Some(i) if (i as usize) < S::OUTPUTS.len() => slack
+                .tire
+                .outputs(slack.airborne, snap.damper, &s.state(), snap.x, snap.x_dot)
+                .values()[S::OUTPUTS[i as usize]],
+            _ => match vr.checked_sub(S::VR_Y_DOT_SHIFTED + 1) {
+                // The current mode's: q̇ = ṡ − e·ẋ.
+                Some(i) if (i as usize) < N => {
+                    let s_dot = slack.tire.derivative(
+                        slack.airborne,
+                        snap.damper,
+                        &s.state(),
+                        snap.x,
+                        snap.x_dot,
+                    );
+                    let e = s.model().linear_model(snap.damper).e;
+                    (s_dot - e * snap.x_dot)[i as usize]
+                }
+                _ => self.linear_output(vr),
+            },
+        }
     }
 
     /// The solver for `core`, keeping the current one (and its cached discretisations) when
@@ -143,7 +325,7 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
     }
 
     /// The saved numbers of the solver (without a damper input: q, x, ẋ, t; with: q, x, ẋ,
-    /// damper, t).
+    /// damper, t), then with the slack tyre its contact (0 on the road, 1 in the air).
     fn save_into(&self, v: &mut Vec<f64>) {
         if let Some(s) = &self.solver {
             let snap = s.snapshot();
@@ -153,24 +335,37 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
                 v.push(snap.damper);
             }
             v.push(snap.time);
+            if let Some(slack) = &self.slack {
+                v.push(f64::from(u8::from(slack.airborne)));
+            }
         }
     }
 
-    /// How many numbers [`Self::save_into`] writes when configured.
+    /// How many numbers of the solver [`Self::save_into`] writes when configured (one more
+    /// with the slack tyre).
     pub const SAVED: usize = N + if S::VR_DAMPER.is_some() { 4 } else { 3 };
 
-    /// Restores what [`Self::save_into`] wrote (exactly [`Self::SAVED`] numbers) for the model
-    /// the parameters in `values` give; refused if not finite or if its inputs are not those of
-    /// `values`, bit for bit.
+    /// Restores what [`Self::save_into`] wrote (exactly [`Self::SAVED`] numbers, and the
+    /// contact with the slack tyre) for the model and tyre contact the parameters in `values`
+    /// give; refused if not finite or if its inputs are not those of `values`, bit for bit.
     pub fn load_saved(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
-        if data.len() != Self::SAVED {
+        let contact = Self::contact_from(values)?;
+        let n = Self::SAVED + usize::from(contact == TireContact::Slack);
+        if data.len() != n {
             return Err(format!(
                 "{} state has {} numbers, got {}",
                 S::NAME,
-                Self::SAVED,
+                n,
                 data.len()
             ));
         }
+        let (data, airborne) = match contact {
+            TireContact::Bonded => (data, false),
+            TireContact::Slack => match data[Self::SAVED] {
+                v if v == 0.0 || v == 1.0 => (&data[..Self::SAVED], v == 1.0),
+                v => return Err(format!("{} tyre contact {v} is neither 0 nor 1", S::NAME)),
+            },
+        };
         if !data.iter().all(|v| v.is_finite()) {
             return Err(format!("{} state is not finite", S::NAME));
         }
@@ -196,7 +391,13 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
                 if S::VR_DAMPER.is_some() { "x, c1" } else { "x" }
             ));
         }
-        self.build(core)?.restore(&snap).map_err(|e| e.to_string())
+        self.build_with(core, contact)?
+            .restore(&snap)
+            .map_err(|e| e.to_string())?;
+        if let Some(slack) = self.slack.as_mut() {
+            slack.airborne = airborne;
+        }
+        Ok(())
     }
 
     /// The value of output, state local or derivative `vr` from the linear model.
@@ -288,19 +489,31 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
 }
 
 impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
-    /// The core model (a failed reconfiguration may have replaced the solver) and the solver's
-    /// snapshot.
-    type Snapshot = (S::Core, SolverSnapshot<N>);
+    /// The core model (a failed reconfiguration may have replaced the solver), the solver's
+    /// snapshot and the tyre contact (`None`: bonded; `Some(airborne)`: slack).
+    type Snapshot = (S::Core, SolverSnapshot<N>, Option<bool>);
     const INFO: &'static ModelInfo = S::INFO;
 
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
         let core = S::core(values)?;
-        self.settle(core, values[S::VR_X as usize]).map(|_| ())
+        let contact = Self::contact_from(values)?;
+        self.settle(core, values[S::VR_X as usize])?;
+        self.set_contact(contact);
+        Ok(())
     }
 
     fn set_input(&mut self, vr: u32, value: f64, derivative: f64) -> Result<(), String> {
+        let airborne = self.airborne();
         let solver = self.solver_mut()?;
-        if vr == S::VR_X {
+        if vr == S::VR_X && airborne {
+            // In the air a road jump does not reach the wheel.
+            let s = solver.state();
+            solver
+                .set_road(value, derivative)
+                .map_err(|e| e.to_string())?;
+            solver.set_state(&s);
+            Ok(())
+        } else if vr == S::VR_X {
             solver
                 .set_road(value, derivative)
                 .map_err(|e| e.to_string())
@@ -312,7 +525,10 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
     }
 
     fn output(&self, vr: u32) -> f64 {
-        self.linear_output(vr)
+        match (&self.solver, &self.slack) {
+            (Some(s), Some(slack)) => self.slack_output(s, slack, vr),
+            _ => self.linear_output(vr),
+        }
     }
 
     // The linear step is the hot path of fmi2DoStep: one function with the glue.
@@ -321,6 +537,9 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
         // The core refuses a step whose state would not be finite (or would leave its bound)
         // and leaves the solver unchanged.
         let i = S::VR_X as usize;
+        if self.slack.is_some() {
+            return self.step_slack(h, end[i], derivatives[i]);
+        }
         self.solver_mut()?
             .advance(h, end[i], derivatives[i])
             .map_err(message)
@@ -328,6 +547,9 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
 
     #[inline(always)]
     fn held_step(&mut self, h: f64) -> HeldStep {
+        if self.slack.is_some() {
+            return self.held_slack(h);
+        }
         match self.solver.as_mut() {
             // The road held where set_input or configure put it (end = its value, ẋ = 0).
             Some(s) => s.advance(h, s.road(), 0.0).map_err(core_error),
@@ -336,18 +558,28 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {
-        self.solver.as_ref().map(|s| (*s.model(), s.snapshot()))
+        let slack = self.slack.as_ref().map(|s| s.airborne);
+        self.solver
+            .as_ref()
+            .map(|s| (*s.model(), s.snapshot(), slack))
     }
 
     fn restore(&mut self, snapshot: Option<&Self::Snapshot>) {
         match snapshot {
             // A model and a snapshot the car had: they always rebuild and restore.
-            Some((core, snap)) => {
-                if let Ok(s) = self.build(*core) {
+            Some((core, snap, slack)) => {
+                let contact = match slack {
+                    Some(_) => TireContact::Slack,
+                    None => TireContact::Bonded,
+                };
+                if let Ok(s) = self.build_with(*core, contact) {
                     let _ = s.restore(snap);
                 }
+                if let (Some(s), Some(airborne)) = (self.slack.as_mut(), slack) {
+                    s.airborne = *airborne;
+                }
             }
-            None => self.solver = None,
+            None => self.clear(),
         }
     }
 
@@ -359,7 +591,7 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
 
     fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
         if data.is_empty() {
-            self.solver = None;
+            self.clear();
             return Ok(());
         }
         self.load_saved(values, data)
@@ -382,6 +614,8 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
 
     fn derivatives(&self, dx: &mut [f64]) {
         match &self.solver {
+            // The slack tyre's dynamics switch (see `linearizable`).
+            Some(_) if self.slack.is_some() => dx.fill(f64::NAN),
             Some(s) => {
                 let snap = s.snapshot();
                 dx.copy_from_slice(q_dot(s.model(), snap.damper, &snap.q, snap.x).as_slice());
@@ -392,5 +626,12 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
 
     fn jacobian(&self) -> DMatrix<f64> {
         self.linear_jacobian()
+    }
+
+    fn linearizable(&self) -> Result<(), String> {
+        match self.slack {
+            Some(_) => Err(SLACK_IS_CS_ONLY.into()),
+            None => Ok(()),
+        }
     }
 }

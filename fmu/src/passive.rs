@@ -16,6 +16,8 @@ pub const VR_FIRST_PARAMETER: u32 = 10;
 /// Value reference of the Model-Exchange local `y_dot_shifted`; the four derivatives
 /// `der(z)` … `der(y_dot_shifted)` follow in state order.
 pub const VR_Y_DOT_SHIFTED: u32 = 16;
+/// Value reference of the parameter `tire_contact` (0 bonded, 1 slack), after the derivatives.
+pub const VR_TIRE_CONTACT: u32 = 21;
 
 /// The outputs in value-reference order (the core's names; the passive car has no m3 point).
 pub const OUTPUT_NAMES: [&str; 9] = [
@@ -37,7 +39,7 @@ const CORE_INDEX: [usize; 9] = [0, 1, 2, 3, 4, 7, 8, 9, 11];
 const P: PassiveParams = TABLE_1_PASSIVE;
 
 /// The variable table (value reference = index).
-pub const VARIABLES: [Variable; 21] = [
+pub const VARIABLES: [Variable; 22] = [
     Variable::input(
         "x",
         0.0,
@@ -112,6 +114,12 @@ pub const VARIABLES: [Variable; 21] = [
         "Derivative of y_dot_shifted",
     )
     .on(&["z", "z_dot", "y", "y_dot_shifted"], &["x"]),
+    Variable::parameter(
+        "tire_contact",
+        0.0,
+        Quantity::Switch,
+        "Tyre contact: 0 = bonded (the linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load, and the FMU runs as Co-Simulation only)",
+    ),
 ];
 
 /// Model Exchange's continuous states: the core's state order `[z, ż, y, ẏ − (c_tire/m4)·x]`.
@@ -139,6 +147,7 @@ impl CarSpec<4> for PassiveSpec {
     const VR_FIRST_OUTPUT: u32 = VR_FIRST_OUTPUT;
     const OUTPUTS: &'static [usize] = &CORE_INDEX;
     const VR_Y_DOT_SHIFTED: u32 = VR_Y_DOT_SHIFTED;
+    const VR_TIRE_CONTACT: u32 = VR_TIRE_CONTACT;
     const NAME: &'static str = "passive-car";
 
     fn core(values: &[f64]) -> Result<PassiveModel, String> {

@@ -1,16 +1,14 @@
 //! `ChangingStiffnessQuarterCar`: the paper's whole quarter car, road in, body motion out.
 //! The equations and the exact solver are the core's ([`suspension::QuarterCarSolver`]).
 
-use crate::car::{CarSpec, LinearCar, Solver};
+use crate::car::{CarSpec, LinearCar, Solver, StepRoad};
 use crate::model::Model;
 use crate::variables::{ModelInfo, Quantity, Variable};
 use nalgebra::{DMatrix, SVector};
 use suspension::damper::{DamperTable, TravelStops};
-use suspension::lift_off::{SlackTire, TireContact};
+use suspension::lift_off::TireContact;
 use suspension::models::QuarterCarModel;
 use suspension::nonlinear::{NonlinearCar, StiffSettings};
-use suspension::road::Road;
-use suspension::solver::SolverSnapshot;
 use suspension::{ChangingStiffnessModel, ChangingStiffnessParams};
 
 /// Value reference of the road input `x`.
@@ -419,6 +417,7 @@ impl CarSpec<6> for CsSpec {
     const VR_DAMPER: Option<u32> = Some(VR_C1);
     const VR_FIRST_OUTPUT: u32 = VR_FIRST_OUTPUT;
     const OUTPUTS: &'static [usize] = &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
+    const VR_TIRE_CONTACT: u32 = VR_TIRE_CONTACT;
     const VR_Y_DOT_SHIFTED: u32 = VR_Y_DOT_SHIFTED;
     const NAME: &'static str = "quarter-car";
 
@@ -429,58 +428,17 @@ impl CarSpec<6> for CsSpec {
     }
 }
 
-/// The slack tyre of a configured model: the core's stepper and whether the wheel is in the air.
-#[derive(Debug, Clone)]
-struct Slack {
-    tire: SlackTire<ChangingStiffnessModel, 6>,
-    airborne: bool,
-}
-
-/// The road over one communication step of length `h`: linear from `x0` to `x1` (the FMU's
-/// first-order hold), moving at the input derivative `x_dot` (what the outputs and the
-/// contact test see, as the core's slack run sees its road's ẋ).
-struct StepRoad {
-    /// The step's start time.
-    t0: f64,
-    x0: f64,
-    x1: f64,
-    x_dot: f64,
-    h: f64,
-}
-
-impl Road for StepRoad {
-    fn x(&self, t: f64) -> f64 {
-        let tau = t - self.t0;
-        if tau >= self.h {
-            self.x1
-        } else if tau <= 0.0 {
-            self.x0
-        } else {
-            self.x0 + (self.x1 - self.x0) * (tau / self.h)
-        }
-    }
-
-    fn x_dot(&self, _t: f64) -> f64 {
-        self.x_dot
-    }
-
-    fn describe(&self) -> String {
-        "one communication step".into()
-    }
-}
-
 /// Value reference of the first Model-Exchange local (`y_dot_shifted`); the six derivatives
 /// `der(z)` … `der(y_dot_shifted)` follow in state order.
 pub const VR_Y_DOT_SHIFTED: u32 = 21;
 
-/// The quarter car behind the FMU: the core solver, once configured, and the slack tyre if
-/// `tire_contact` = 1.
+/// The quarter car behind the FMU: the linear car (the core solver, once configured, and the
+/// slack tyre if `tire_contact` = 1), and the core's nonlinear car with a table or stops.
 #[derive(Debug, Default)]
 pub struct QuarterCarFmu {
-    /// The linear car: the core's solver (with a slack tyre or a nonlinear car it carries the
-    /// state only).
+    /// The linear car: the core's solver and the tyre contact (with a nonlinear car it carries
+    /// the state only).
     car: LinearCar<CsSpec, 6>,
-    slack: Option<Slack>,
     /// `openings` is set: the input `c1` is ignored.
     openings: bool,
     /// The core's nonlinear car when a damper table or stops are configured (the solver then
@@ -497,11 +455,6 @@ fn damper_from(values: &[f64]) -> Result<f64, String> {
 /// Whether `openings` is set (the input `c1` is then ignored).
 fn openings_set(values: &[f64]) -> bool {
     values[VR_OPENINGS as usize] != 0.0
-}
-
-fn contact_from(values: &[f64]) -> Result<TireContact, String> {
-    let v = values[VR_TIRE_CONTACT as usize];
-    TireContact::from_code(v).ok_or_else(|| format!("tire_contact = {v} is neither 0 nor 1"))
 }
 
 fn params_from(values: &[f64]) -> Result<ChangingStiffnessParams, String> {
@@ -555,7 +508,7 @@ fn stops_from(values: &[f64]) -> Option<TravelStops> {
 
 fn config_from(values: &[f64]) -> Result<Config, String> {
     let params = params_from(values)?;
-    let contact = contact_from(values)?;
+    let contact = LinearCar::<CsSpec, 6>::contact_from(values)?;
     let table = table_from(values);
     let stops = stops_from(values);
     if table.is_some() && openings_set(values) {
@@ -593,11 +546,6 @@ fn stiff_settings() -> StiffSettings {
     }
 }
 
-/// The refusal of what the slack tyre cannot do.
-const SLACK_IS_CS_ONLY: &str = "tire_contact = 1 (slack tyre) runs as Co-Simulation only: its \
-     contact switches are not events of this Model Exchange FMU, and its Jacobian changes at \
-     them (use tire_contact = 0, or the Co-Simulation interface)";
-
 impl QuarterCarFmu {
     /// Builds (or keeps) the solver and the slack tyre for `config`; the slack tyre starts in
     /// contact.
@@ -619,36 +567,15 @@ impl QuarterCarFmu {
             },
         };
         config.params.validate().map_err(|e| e.to_string())?;
-        let solver = self.car.build(ChangingStiffnessModel::new(config.params))?;
-        self.slack = match config.contact {
-            TireContact::Bonded => None,
-            TireContact::Slack => {
-                // Reuse the stepper (and its cached exponentials) of the same model.
-                let model = solver.model();
-                match self.slack.take() {
-                    Some(s) if s.tire.model().params == model.params => Some(Slack {
-                        airborne: false,
-                        ..s
-                    }),
-                    _ => Some(Slack {
-                        tire: SlackTire::new(*model),
-                        airborne: false,
-                    }),
-                }
-            }
-        };
-        self.car.solver_mut()
+        self.car
+            .build_with(ChangingStiffnessModel::new(config.params), config.contact)
     }
 
     fn config(&self) -> Option<Config> {
         // The nonlinear car's c1 follows the input c1 as the solver's does (a table ignores it).
         self.car.get().map(|s| Config {
             params: s.model().params,
-            contact: if self.slack.is_some() {
-                TireContact::Slack
-            } else {
-                TireContact::Bonded
-            },
+            contact: self.car.contact(),
             openings: self.openings,
             nonlinear: self
                 .nonlinear
@@ -686,59 +613,17 @@ impl QuarterCarFmu {
         solver.restore(&snap).map_err(|e| e.to_string())
     }
 
-    /// A slack-tyre step of `h`, the road going linearly to `x_end` at `x_dot`: the core's
-    /// stepper on the physical state, which then goes back into the solver.
-    fn step_slack(&mut self, h: f64, x_end: f64, x_dot: f64) -> Result<(), String> {
-        let (Ok(solver), Some(slack)) = (self.car.solver_mut(), self.slack.as_mut()) else {
-            return Err("model not configured".into());
-        };
-        suspension::solver::check_step(h).map_err(|e| e.to_string())?;
-        suspension::solver::check_road(x_end, x_dot).map_err(|e| e.to_string())?;
-        let mut snap = solver.snapshot();
-        let road = StepRoad {
-            t0: 0.0,
-            x0: snap.x,
-            x1: x_end,
-            x_dot,
-            h,
-        };
-        let mut s = solver.state();
-        let mut airborne = slack.airborne;
-        slack
-            .tire
-            .advance_piece(&road, &mut airborne, snap.damper, &mut s, 0.0, h, Some(h))
-            .map_err(|e| e.to_string())?;
-        let lin = solver.model().linear_model(snap.damper);
-        snap.q = lin.shifted_state(&s, x_end);
-        snap.x = x_end;
-        snap.x_dot = x_dot;
-        snap.time += h;
-        suspension::solver::check_state(&snap.q, snap.time).map_err(|e| e.to_string())?;
-        solver.restore(&snap).map_err(|e| e.to_string())?;
-        slack.airborne = airborne;
-        Ok(())
-    }
-
-    /// A step of the slack tyre or the nonlinear car (out of the linear step's path).
+    /// A step of the nonlinear car (out of the linear step's path).
     #[inline(never)]
     fn step_other(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
-        let (x_end, x_dot) = (end[VR_X as usize], derivatives[VR_X as usize]);
-        if self.slack.is_some() {
-            self.step_slack(h, x_end, x_dot)
-        } else {
-            self.step_nonlinear(h, x_end, x_dot)
-        }
+        self.step_nonlinear(h, end[VR_X as usize], derivatives[VR_X as usize])
     }
 
     /// [`Self::step_other`] with the road held where it is.
     #[inline(never)]
     fn held_other(&mut self, h: f64) -> Result<(), String> {
         let x = self.car.solver()?.road();
-        if self.slack.is_some() {
-            self.step_slack(h, x, 0.0)
-        } else {
-            self.step_nonlinear(h, x, 0.0)
-        }
+        self.step_nonlinear(h, x, 0.0)
     }
 
     /// The nonlinear car's q̇ now, at the solver's shifted state and road height (ẋ does not
@@ -796,9 +681,9 @@ impl QuarterCarFmu {
 }
 
 impl Model for QuarterCarFmu {
-    /// The configuration (a failed reconfiguration may have replaced the solver), the solver's
-    /// snapshot and whether the slack tyre's wheel is in the air.
-    type Snapshot = (Config, SolverSnapshot<6>, bool);
+    /// The configuration (a failed reconfiguration may have replaced the solver) and the
+    /// linear car's snapshot (the solver's, and whether the slack tyre's wheel is in the air).
+    type Snapshot = (Config, <LinearCar<CsSpec, 6> as Model>::Snapshot);
     const INFO: &'static ModelInfo = &INFO;
 
     fn configure(&mut self, values: &[f64]) -> Result<(), String> {
@@ -832,18 +717,7 @@ impl Model for QuarterCarFmu {
                 return Ok(());
             }
         }
-        let airborne = self.slack.as_ref().is_some_and(|s| s.airborne);
         match vr {
-            VR_X if airborne => {
-                // In the air a road jump does not reach the wheel.
-                let solver = self.car.solver_mut()?;
-                let s = solver.state();
-                solver
-                    .set_road(value, derivative)
-                    .map_err(|e| e.to_string())?;
-                solver.set_state(&s);
-                Ok(())
-            }
             // Table 2's c1 rules while openings is set.
             VR_C1 if self.openings => self.car.solver().map(|_| ()),
             _ => self.car.set_input(vr, value, derivative),
@@ -855,9 +729,10 @@ impl Model for QuarterCarFmu {
             return f64::NAN;
         };
         let first_der = VR_Y_DOT_SHIFTED + 1;
-        match (&self.slack, &self.nonlinear) {
-            (None, None) => self.car.linear_output(vr),
-            (None, Some(car)) => match vr.checked_sub(VR_FIRST_OUTPUT) {
+        match &self.nonlinear {
+            // The linear car, with its tyre contact.
+            None => self.car.output(vr),
+            Some(car) => match vr.checked_sub(VR_FIRST_OUTPUT) {
                 Some(i) if i < 12 => {
                     let snap = s.snapshot();
                     let q: [f64; 6] = snap.q.into();
@@ -869,37 +744,13 @@ impl Model for QuarterCarFmu {
                     _ => self.car.linear_output(vr),
                 },
             },
-            (Some(slack), _) => {
-                let snap = s.snapshot();
-                match vr.checked_sub(VR_FIRST_OUTPUT) {
-                    Some(i) if i < 12 => slack
-                        .tire
-                        .outputs(slack.airborne, snap.damper, &s.state(), snap.x, snap.x_dot)
-                        .values()[i as usize],
-                    _ => match vr.checked_sub(first_der) {
-                        // The current mode's: q̇ = ṡ − e·ẋ.
-                        Some(i) if i < 6 => {
-                            let s_dot = slack.tire.derivative(
-                                slack.airborne,
-                                snap.damper,
-                                &s.state(),
-                                snap.x,
-                                snap.x_dot,
-                            );
-                            let e = s.model().linear_model(snap.damper).e;
-                            (s_dot - e * snap.x_dot)[i as usize]
-                        }
-                        _ => self.car.linear_output(vr),
-                    },
-                }
-            }
         }
     }
 
     // The linear step is the hot path of fmi2DoStep: one function with the glue.
     #[inline(always)]
     fn step(&mut self, h: f64, end: &[f64], derivatives: &[f64]) -> Result<(), String> {
-        if self.slack.is_some() || self.nonlinear.is_some() {
+        if self.nonlinear.is_some() {
             return self.step_other(h, end, derivatives);
         }
         self.car.step(h, end, derivatives)
@@ -907,78 +758,46 @@ impl Model for QuarterCarFmu {
 
     #[inline(always)]
     fn held_step(&mut self, h: f64) -> crate::model::HeldStep {
-        if self.slack.is_some() || self.nonlinear.is_some() {
+        if self.nonlinear.is_some() {
             return self.held_other(h).map_err(crate::model::boxed);
         }
         self.car.held_step(h)
     }
 
     fn snapshot(&self) -> Option<Self::Snapshot> {
-        let airborne = self.slack.as_ref().is_some_and(|s| s.airborne);
-        self.config()
-            .zip(self.car.get())
-            .map(|(c, s)| (c, s.snapshot(), airborne))
+        self.config().zip(self.car.snapshot())
     }
 
     fn restore(&mut self, snapshot: Option<&Self::Snapshot>) {
         match snapshot {
             // A configuration and a snapshot the model had: they always rebuild and restore.
-            Some((config, snap, airborne)) => {
+            Some((config, car)) => {
                 self.openings = config.openings;
-                if let Ok(s) = self.build(config) {
-                    let _ = s.restore(snap);
-                }
-                if let Some(slack) = self.slack.as_mut() {
-                    slack.airborne = *airborne;
-                }
+                let _ = self.build(config);
+                self.car.restore(Some(car));
             }
             None => {
                 self.car.clear();
-                self.slack = None;
                 self.nonlinear = None;
             }
         }
     }
 
     fn save(&self) -> Vec<f64> {
-        let mut v = self.car.save();
-        // The slack tyre adds its contact: 0 on the road, 1 in the air.
-        if let (Some(slack), false) = (&self.slack, v.is_empty()) {
-            v.push(f64::from(u8::from(slack.airborne)));
-        }
-        v
+        // The slack tyre's contact is the linear car's last number.
+        self.car.save()
     }
 
     fn load(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {
         if data.is_empty() {
             self.car.clear();
-            self.slack = None;
             self.nonlinear = None;
             return Ok(());
         }
         let config = config_from(values)?;
-        let n = LinearCar::<CsSpec, 6>::SAVED;
-        let (airborne, data) = match config.contact {
-            TireContact::Bonded => (false, data),
-            TireContact::Slack if data.len() == n + 1 => match data[n] {
-                v if v == 0.0 || v == 1.0 => (v == 1.0, &data[..n]),
-                v => return Err(format!("quarter-car tyre contact {v} is neither 0 nor 1")),
-            },
-            TireContact::Slack => {
-                return Err(format!(
-                    "quarter-car state has {} numbers, got {}",
-                    n + 1,
-                    data.len()
-                ))
-            }
-        };
         self.openings = config.openings;
         self.build(&config)?;
-        self.car.load_saved(values, data)?;
-        if let Some(slack) = self.slack.as_mut() {
-            slack.airborne = airborne;
-        }
-        Ok(())
+        self.car.load_saved(values, data)
     }
 
     fn states(&self, x: &mut [f64]) {
@@ -990,21 +809,15 @@ impl Model for QuarterCarFmu {
     }
 
     fn derivatives(&self, dx: &mut [f64]) {
-        match (&self.slack, &self.nonlinear, self.car.get()) {
-            (None, Some(car), Some(s)) => {
-                dx.copy_from_slice(Self::nonlinear_q_dot(car, s).as_slice())
-            }
-            (None, None, _) => self.car.derivatives(dx),
+        match (&self.nonlinear, self.car.get()) {
+            (Some(car), Some(s)) => dx.copy_from_slice(Self::nonlinear_q_dot(car, s).as_slice()),
+            (None, _) => self.car.derivatives(dx),
             _ => dx.fill(f64::NAN),
         }
     }
 
     fn linearizable(&self) -> Result<(), String> {
-        if self.slack.is_some() {
-            Err(SLACK_IS_CS_ONLY.into())
-        } else {
-            Ok(())
-        }
+        self.car.linearizable()
     }
 
     fn jacobian(&self) -> DMatrix<f64> {

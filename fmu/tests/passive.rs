@@ -160,3 +160,124 @@ fn refused_values_change_nothing_and_the_damper_is_a_parameter() {
     assert_eq!(f.restore(&other.serialize()), ERR);
     assert_eq!(f.serialize(), before);
 }
+
+/// A 6 cm, 20 ms bump at 15 m/s sampled every 1 ms (t and x, one sample past the end): enough
+/// to throw the passive car's wheel off the road.
+fn bump_samples(steps: usize) -> (Vec<f64>, Vec<f64>) {
+    use suspension::road::{Bump, Road};
+    let bump = Bump {
+        height: 0.06,
+        length: 0.3,
+        speed: 15.0,
+        start: 0.1,
+    };
+    let t: Vec<f64> = (0..=steps + 1).map(|k| k as f64 * H).collect();
+    let x = t.iter().map(|&t| bump.x(t)).collect();
+    (t, x)
+}
+
+/// The FMU over the sampled road with input derivatives (the same piecewise-linear road),
+/// outputs read after the next segment's derivative is set (the core reports the right
+/// derivative at a sample).
+fn on_samples(f: &Fmu, t: &[f64], x: &[f64], steps: usize) -> Vec<Vec<f64>> {
+    let mut rows = Vec::new();
+    for k in 0..=steps {
+        assert_eq!(f.set(&[VR_X], &[x[k]]), OK);
+        assert_eq!(f.der(&[VR_X], &[(x[k + 1] - x[k]) / H]), OK);
+        rows.push(outputs(f));
+        if k < steps {
+            assert_eq!(f.step(t[k], H), OK, "step {k}: {:?}", f.errors());
+        }
+    }
+    rows
+}
+
+/// `tire_contact` = 1 on the passive FMU (the slack tyre of the shared `LinearCar`) against the
+/// core's `simulate_with_contact(.., TireContact::Slack)` of `PassiveModel` on the same samples,
+/// to the tolerance of the CS FMU's slack test (1e-9 of each output's peak); the bonded default
+/// pulls on the same road; a saved state in the air restores bit for bit; Model Exchange refuses
+/// the slack tyre with a reason.
+#[test]
+fn the_slack_tyre_lifts_off_as_the_core_does() {
+    use suspension::lift_off::{simulate_with_contact, TireContact};
+    use suspension::QuarterCarModel;
+    let steps = 400;
+    let (t, x) = bump_samples(steps);
+    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
+    let model = PassiveModel::new(PassiveParams::default());
+    let w = model.static_tire_load();
+    let core = simulate_with_contact(
+        &model,
+        &road,
+        &opts(steps),
+        DamperControl::Fixed,
+        TireContact::Slack,
+    )
+    .unwrap();
+    let flying = core.airborne.iter().filter(|a| **a).count();
+    assert!(flying > 5, "the road must lift the wheel off ({flying})");
+
+    let api = Fmi2::load();
+    let f = Fmu::passive(&api);
+    assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
+    f.init();
+    let slack = on_samples(&f, &t, &x, steps);
+    let e = worst(&slack, &core.outputs);
+    eprintln!("passive slack FMU vs core: {e:e} of peak, {flying} samples airborne");
+    // Measured 3.6e-15 of peak, 78 of 401 samples airborne (the same core stepper; the FMU's road is x0 + Δx·τ/h, the
+    // sampled road's its own, so bisections round differently); 1e-9 as for the CS FMU.
+    assert!(e <= 1e-9, "{e:e}");
+    let i_tire = OUTPUT_NAMES
+        .iter()
+        .position(|n| *n == "tire_force")
+        .unwrap();
+    assert!(
+        slack.iter().all(|o| o[i_tire] <= w * (1.0 + 1e-12)),
+        "the slack tyre never pulls"
+    );
+    // The bonded default on the same road pulls and is the core's bonded run.
+    let g = Fmu::passive(&api);
+    g.init();
+    let bonded = on_samples(&g, &t, &x, steps);
+    assert!(bonded.iter().any(|o| o[i_tire] > 1.2 * w), "bonded pulls");
+    let core_bonded = simulate(&model, &road, &opts(steps), DamperControl::Fixed, None).unwrap();
+    let e = worst(&bonded, &core_bonded.outputs);
+    assert!(e <= 1e-12, "bonded {e:e}");
+
+    // In the air: save, run on, restore, run on again: the same rows, bit for bit.
+    let h = Fmu::passive(&api);
+    assert_eq!(h.set(&[vr("tire_contact")], &[1.0]), OK);
+    h.init();
+    let mut k = 0;
+    loop {
+        assert_eq!(h.set(&[VR_X], &[x[k]]), OK);
+        assert_eq!(h.der(&[VR_X], &[(x[k + 1] - x[k]) / H]), OK);
+        if outputs(&h)[i_tire] == w && k > 0 {
+            break;
+        }
+        assert_eq!(h.step(t[k], H), OK);
+        k += 1;
+        assert!(k < steps, "never airborne");
+    }
+    let saved = h.serialize();
+    let run = |f: &Fmu| {
+        (k..k + 50)
+            .map(|j| {
+                assert_eq!(f.step(t[j], H), OK);
+                assert_eq!(f.set(&[VR_X], &[x[j + 1]]), OK);
+                assert_eq!(f.der(&[VR_X], &[(x[j + 2] - x[j + 1]) / H]), OK);
+                outputs(f)
+            })
+            .collect::<Vec<_>>()
+    };
+    let first = run(&h);
+    assert_eq!(h.restore(&saved), OK, "{:?}", h.errors());
+    let again = run(&h);
+    assert_eq!(first, again);
+
+    let me = Fmu::model_exchange(&api, &suspension_fmu::guids().2, "me");
+    assert_eq!(me.set(&[vr("tire_contact")], &[1.0]), OK);
+    me.init_me();
+    assert_eq!(me.derivatives(4).0, ERR);
+    me.assert_error("Co-Simulation only");
+}
