@@ -1337,11 +1337,29 @@ impl<'a> Fuzzer<'a> {
         mutating: bool,
         run: impl FnOnce(&Api) -> St,
     ) -> Result<(St, Option<Vec<u8>>), String> {
+        let (s, after, _) = self.run_call_with(f, target, expect, mutating, run, |_, _| Ok(()))?;
+        Ok((s, after))
+    }
+
+    /// [`Self::run_call`] with `shadow`, run between the call and the verdict with its status
+    /// (it updates the shadow model the verdict checks the state against); also gives the
+    /// snapshots taken before the call.
+    #[allow(clippy::type_complexity)]
+    fn run_call_with(
+        &mut self,
+        f: usize,
+        target: Option<usize>,
+        expect: Expect,
+        mutating: bool,
+        run: impl FnOnce(&Api) -> St,
+        shadow: impl FnOnce(&mut Self, St) -> Res,
+    ) -> Result<(St, Option<Vec<u8>>, Vec<(usize, Vec<u8>)>), String> {
         let before = self.prepare(target)?;
         let api = self.api;
         let s = watched(f, || run(api));
+        shadow(self, s)?;
         let after = self.finish(f, s, expect, target, mutating, &before)?;
-        Ok((s, after))
+        Ok((s, after, before))
     }
 
     fn prepare(&self, target: Option<usize>) -> Result<Vec<(usize, Vec<u8>)>, String> {
@@ -1631,22 +1649,28 @@ impl<'a> Fuzzer<'a> {
             f,
             format!("{c:?}, start {start:e}, stop {stop_defined} {stop:e}"),
         );
-        let before = self.prepare(target)?;
-        let api = self.api;
         let tol_defined = self.rng.below(2) as c_int;
-        // SAFETY: scalar arguments.
-        let s = watched(f, || unsafe {
-            (api.fmi2SetupExperiment)(c, tol_defined, tol, start, stop_defined, stop)
-        });
-        if s == OK {
-            if let Some(i) = target {
-                let inst = &mut self.insts[i];
-                inst.start = start;
-                inst.time = start;
-                inst.stop = (stop_defined != 0).then_some(stop);
-            }
-        }
-        self.finish(f, s, expect, target, true, &before)?;
+        self.run_call_with(
+            f,
+            target,
+            expect,
+            true,
+            // SAFETY: scalar arguments.
+            |api| unsafe {
+                (api.fmi2SetupExperiment)(c, tol_defined, tol, start, stop_defined, stop)
+            },
+            |this, s| {
+                if s == OK {
+                    if let Some(i) = target {
+                        let inst = &mut this.insts[i];
+                        inst.start = start;
+                        inst.time = start;
+                        inst.stop = (stop_defined != 0).then_some(stop);
+                    }
+                }
+                Ok(())
+            },
+        )?;
         Ok(())
     }
 
@@ -1666,50 +1690,56 @@ impl<'a> Fuzzer<'a> {
             _ => Expect::Error("illegal call sequence"),
         };
         self.note(f, format!("{c:?} in {mode:?}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
-        // SAFETY: handle only.
-        let s = watched(f, || unsafe {
-            match name {
-                "fmi2EnterInitializationMode" => (api.fmi2EnterInitializationMode)(c),
-                "fmi2ExitInitializationMode" => (api.fmi2ExitInitializationMode)(c),
-                "fmi2Terminate" => (api.fmi2Terminate)(c),
-                "fmi2Reset" => (api.fmi2Reset)(c),
-                "fmi2EnterEventMode" => (api.fmi2EnterEventMode)(c),
-                "fmi2EnterContinuousTimeMode" => (api.fmi2EnterContinuousTimeMode)(c),
-                _ => (api.fmi2CancelStep)(c),
-            }
-        });
-        if s == OK {
-            if let Some(i) = target {
-                let inst = &mut self.insts[i];
+        let (s, after, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            true,
+            // SAFETY: handle only.
+            |api| unsafe {
                 match name {
-                    "fmi2EnterInitializationMode" => {
-                        inst.mode = Mode::Init;
-                        inst.time = inst.start;
-                    }
-                    "fmi2ExitInitializationMode" => {
-                        inst.mode = if inst.me {
-                            Mode::Event
-                        } else {
-                            Mode::StepComplete
+                    "fmi2EnterInitializationMode" => (api.fmi2EnterInitializationMode)(c),
+                    "fmi2ExitInitializationMode" => (api.fmi2ExitInitializationMode)(c),
+                    "fmi2Terminate" => (api.fmi2Terminate)(c),
+                    "fmi2Reset" => (api.fmi2Reset)(c),
+                    "fmi2EnterEventMode" => (api.fmi2EnterEventMode)(c),
+                    "fmi2EnterContinuousTimeMode" => (api.fmi2EnterContinuousTimeMode)(c),
+                    _ => (api.fmi2CancelStep)(c),
+                }
+            },
+            |this, s| {
+                if s == OK {
+                    if let Some(i) = target {
+                        let inst = &mut this.insts[i];
+                        match name {
+                            "fmi2EnterInitializationMode" => {
+                                inst.mode = Mode::Init;
+                                inst.time = inst.start;
+                            }
+                            "fmi2ExitInitializationMode" => {
+                                inst.mode = if inst.me {
+                                    Mode::Event
+                                } else {
+                                    Mode::StepComplete
+                                }
+                            }
+                            "fmi2EnterEventMode" => inst.mode = Mode::Event,
+                            "fmi2EnterContinuousTimeMode" => inst.mode = Mode::Continuous,
+                            "fmi2Terminate" => inst.mode = Mode::Terminated,
+                            "fmi2Reset" => {
+                                inst.mode = Mode::Instantiated;
+                                inst.time = 0.0;
+                                inst.start = 0.0;
+                                inst.stop = None;
+                                inst.tainted = false;
+                            }
+                            _ => {}
                         }
                     }
-                    "fmi2EnterEventMode" => inst.mode = Mode::Event,
-                    "fmi2EnterContinuousTimeMode" => inst.mode = Mode::Continuous,
-                    "fmi2Terminate" => inst.mode = Mode::Terminated,
-                    "fmi2Reset" => {
-                        inst.mode = Mode::Instantiated;
-                        inst.time = 0.0;
-                        inst.start = 0.0;
-                        inst.stop = None;
-                        inst.tainted = false;
-                    }
-                    _ => {}
                 }
-            }
-        }
-        let after = self.finish(f, s, expect, target, true, &before)?;
+                Ok(())
+            },
+        )?;
         if let (Some(i), Some(after), true) = (target, after, s == OK && name == "fmi2Reset") {
             let model = self.insts[i].model;
             let d = Decoded::parse(&after, self.descs[model].vars.len()).unwrap();
@@ -1934,16 +1964,20 @@ impl<'a> Fuzzer<'a> {
             Some(_) => Expect::Error("*FMUstate is not a live state"),
         };
         self.note(f, format!("{c:?}, *state {st:?}, null ptr {null_ptr}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         let ptr: *mut C = if null_ptr {
             std::ptr::null_mut()
         } else {
             &mut st
         };
-        // SAFETY: NULL or a valid out pointer.
-        let s = watched(f, || unsafe { (api.fmi2GetFMUstate)(c, ptr) });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _, before) = self.run_call_with(
+            f,
+            target,
+            expect,
+            false,
+            // SAFETY: NULL or a valid out pointer.
+            |api| unsafe { (api.fmi2GetFMUstate)(c, ptr) },
+            |_, _| Ok(()),
+        )?;
         if s == OK {
             let i = target.unwrap();
             let bytes = before.iter().find(|(k, _)| *k == i).unwrap().1.clone();
@@ -2003,16 +2037,22 @@ impl<'a> Fuzzer<'a> {
             (Some(_), Some(_)) => Expect::Ok,
         };
         self.note(f, format!("{c:?}, state {st:?} (live {rec:?})"));
-        let before = self.prepare(target)?;
-        let api = self.api;
-        // SAFETY: handles only.
-        let s = watched(f, || unsafe { (api.fmi2SetFMUstate)(c, st) });
-        if s == OK {
-            let (i, k) = (target.unwrap(), rec.unwrap());
-            self.adopt(i, &self.states[k].bytes.clone())?;
-            self.insts[i].tainted = self.states[k].tainted;
-        }
-        let after = self.finish(f, s, expect, target, true, &before)?;
+        let (s, after, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            true,
+            // SAFETY: handles only.
+            |api| unsafe { (api.fmi2SetFMUstate)(c, st) },
+            |this, s| {
+                if s == OK {
+                    let (i, k) = (target.unwrap(), rec.unwrap());
+                    this.adopt(i, &this.states[k].bytes.clone())?;
+                    this.insts[i].tainted = this.states[k].tainted;
+                }
+                Ok(())
+            },
+        )?;
         if s == OK && after.as_deref() != Some(&self.states[rec.unwrap()].bytes[..]) {
             return Err(self.fail(
                 f,
@@ -2053,16 +2093,20 @@ impl<'a> Fuzzer<'a> {
             f,
             format!("{c:?}, *state {st:?} (live {rec:?}), null ptr {null_ptr}"),
         );
-        let before = self.prepare(target)?;
-        let api = self.api;
         let ptr: *mut C = if null_ptr {
             std::ptr::null_mut()
         } else {
             &mut st
         };
-        // SAFETY: NULL or a valid pointer.
-        let s = watched(f, || unsafe { (api.fmi2FreeFMUstate)(c, ptr) });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            false,
+            // SAFETY: NULL or a valid pointer.
+            |api| unsafe { (api.fmi2FreeFMUstate)(c, ptr) },
+            |_, _| Ok(()),
+        )?;
         if s == OK && !null_ptr {
             if !st.is_null() {
                 return Err(self.fail(f, "fmi2FreeFMUstate did not set *FMUstate to NULL"));
@@ -2288,8 +2332,6 @@ impl<'a> Fuzzer<'a> {
             f,
             format!("{c:?}, {kind} {} bytes, *state {st:?}", bytes.len()),
         );
-        let before = self.prepare(target)?;
-        let api = self.api;
         let p = if null_bytes {
             std::ptr::null()
         } else {
@@ -2300,11 +2342,15 @@ impl<'a> Fuzzer<'a> {
         } else {
             &mut st
         };
-        // SAFETY: `size` readable bytes (or a size the FMU refuses before reading).
-        let s = watched(f, || unsafe {
-            (api.fmi2DeSerializeFMUstate)(c, p, size, ptr)
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            false,
+            // SAFETY: `size` readable bytes (or a size the FMU refuses before reading).
+            |api| unsafe { (api.fmi2DeSerializeFMUstate)(c, p, size, ptr) },
+            |_, _| Ok(()),
+        )?;
         if s == OK {
             match overwrite {
                 Some(k) => {
@@ -2382,8 +2428,6 @@ impl<'a> Fuzzer<'a> {
             expect = Expect::Error("NULL eventInfo");
         }
         self.note(f, format!("{c:?}, null {null}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         let mut info = suspension_fmu::fmi2::Fmi2EventInfo {
             new_discrete_states_needed: 7,
             terminate_simulation: 7,
@@ -2397,9 +2441,15 @@ impl<'a> Fuzzer<'a> {
         } else {
             &mut info as *mut _
         };
-        // SAFETY: NULL or a valid out pointer.
-        let s = watched(f, || unsafe { (api.fmi2NewDiscreteStates)(c, p) });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            false,
+            // SAFETY: NULL or a valid out pointer.
+            |api| unsafe { (api.fmi2NewDiscreteStates)(c, p) },
+            |_, _| Ok(()),
+        )?;
         if s == OK
             && (info.new_discrete_states_needed != 0
                 || info.terminate_simulation != 0
@@ -2421,8 +2471,6 @@ impl<'a> Fuzzer<'a> {
             expect = Expect::Error("NULL out pointer");
         }
         self.note(f, format!("{c:?}, nulls {null_a} {null_b}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         let (mut a, mut b): (c_int, c_int) = (7, 7);
         let pa = if null_a {
             std::ptr::null_mut()
@@ -2435,11 +2483,15 @@ impl<'a> Fuzzer<'a> {
             &mut b as *mut c_int
         };
         let no_prior = self.rng.below(2) as c_int;
-        // SAFETY: NULL or valid out pointers.
-        let s = watched(f, || unsafe {
-            (api.fmi2CompletedIntegratorStep)(c, no_prior, pa, pb)
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            false,
+            // SAFETY: NULL or valid out pointers.
+            |api| unsafe { (api.fmi2CompletedIntegratorStep)(c, no_prior, pa, pb) },
+            |_, _| Ok(()),
+        )?;
         if s == OK && (a != 0 || b != 0) {
             return Err(self.fail(f, "asks for an event or to terminate"));
         }
@@ -2467,14 +2519,20 @@ impl<'a> Fuzzer<'a> {
             };
         }
         self.note(f, format!("{c:?}, t {t:e} (FMU {time:e})"));
-        let before = self.prepare(target)?;
-        let api = self.api;
-        // SAFETY: scalar arguments.
-        let s = watched(f, || unsafe { (api.fmi2SetTime)(c, t) });
-        if s == OK {
-            self.insts[target.unwrap()].time = t;
-        }
-        self.finish(f, s, expect, target, true, &before)?;
+        self.run_call_with(
+            f,
+            target,
+            expect,
+            true,
+            // SAFETY: scalar arguments.
+            |api| unsafe { (api.fmi2SetTime)(c, t) },
+            |this, s| {
+                if s == OK {
+                    this.insts[target.unwrap()].time = t;
+                }
+                Ok(())
+            },
+        )?;
         Ok(())
     }
 
@@ -2850,15 +2908,21 @@ impl<'a> Fuzzer<'a> {
             }
         }
         self.note(f, format!("{c:?}, t {t:e} (FMU {time:e}), h {h:e}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         let no_prior = self.rng.below(2) as c_int;
-        // SAFETY: scalar arguments.
-        let s = watched(f, || unsafe { (api.fmi2DoStep)(c, t, h, no_prior) });
-        if s == OK {
-            self.insts[target.unwrap()].time = t + h;
-        }
-        let after = self.finish(f, s, expect, target, true, &before)?;
+        let (s, after, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            true,
+            // SAFETY: scalar arguments.
+            |api| unsafe { (api.fmi2DoStep)(c, t, h, no_prior) },
+            |this, s| {
+                if s == OK {
+                    this.insts[target.unwrap()].time = t + h;
+                }
+                Ok(())
+            },
+        )?;
         if let (Some(after), true) = (after, s == OK) {
             let model = self.insts[target.unwrap()].model;
             let d = Decoded::parse(&after, self.descs[model].vars.len()).unwrap();
@@ -2896,24 +2960,28 @@ impl<'a> Fuzzer<'a> {
             Some(_) => Expect::OkDiscardError,
         };
         self.note(f, format!("{c:?}, kind {kind}, null {null}"));
-        let before = self.prepare(target)?;
-        let api = self.api;
         let p = if null {
             std::ptr::null_mut()
         } else {
             buf.as_mut_ptr() as *mut c_void
         };
-        // SAFETY: NULL or an 8-byte buffer, large enough for every value type.
-        let s = watched(f, || unsafe {
-            match name {
-                "fmi2GetStatus" => (api.fmi2GetStatus)(c, kind, p as *mut Fmi2Status),
-                "fmi2GetRealStatus" => (api.fmi2GetRealStatus)(c, kind, p as *mut f64),
-                "fmi2GetIntegerStatus" => (api.fmi2GetIntegerStatus)(c, kind, p as *mut c_int),
-                "fmi2GetBooleanStatus" => (api.fmi2GetBooleanStatus)(c, kind, p as *mut c_int),
-                _ => (api.fmi2GetStringStatus)(c, kind, p as *mut *const c_char),
-            }
-        });
-        self.finish(f, s, expect, target, false, &before)?;
+        let (s, _, _) = self.run_call_with(
+            f,
+            target,
+            expect,
+            false,
+            // SAFETY: NULL or an 8-byte buffer, large enough for every value type.
+            |api| unsafe {
+                match name {
+                    "fmi2GetStatus" => (api.fmi2GetStatus)(c, kind, p as *mut Fmi2Status),
+                    "fmi2GetRealStatus" => (api.fmi2GetRealStatus)(c, kind, p as *mut f64),
+                    "fmi2GetIntegerStatus" => (api.fmi2GetIntegerStatus)(c, kind, p as *mut c_int),
+                    "fmi2GetBooleanStatus" => (api.fmi2GetBooleanStatus)(c, kind, p as *mut c_int),
+                    _ => (api.fmi2GetStringStatus)(c, kind, p as *mut *const c_char),
+                }
+            },
+            |_, _| Ok(()),
+        )?;
         if s == OK && answered {
             let i = target.unwrap();
             let good = if name == "fmi2GetRealStatus" {
