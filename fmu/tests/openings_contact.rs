@@ -18,7 +18,7 @@ mod common;
 use common::quarter_car::{outputs, vr, worst, OUTPUTS};
 use common::{Fmi2, Fmu, ERR, OK};
 use suspension::lift_off::{simulate_with_contact, TireContact};
-use suspension::road::{Bump, Road, SampledRoad, Step};
+use suspension::road::{SampledRoad, Step};
 use suspension::{
     simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, QuarterCarModel,
     RunOptions, SolverKind, Trajectory,
@@ -165,40 +165,10 @@ fn refused_openings_and_contact_change_nothing() {
     }
 }
 
-/// A 6 cm bump over 20 ms sampled every 1 ms (piecewise linear between samples).
-fn bump_samples(steps: usize) -> (Vec<f64>, Vec<f64>) {
-    let bump = Bump {
-        height: 0.06,
-        length: 0.3,
-        speed: 15.0,
-        start: 0.1,
-    };
-    let t: Vec<f64> = (0..=steps + 1).map(|k| k as f64 * H).collect();
-    let x = t.iter().map(|&t| bump.x(t)).collect();
-    (t, x)
-}
-
-/// The FMU over the sampled road with input derivatives (the same piecewise-linear road);
-/// outputs read after the derivative of the next segment is set (the core reports the right
-/// derivative at a sample).
-fn fmu_on_samples(f: &Fmu, t: &[f64], x: &[f64], steps: usize) -> Vec<Vec<f64>> {
-    let mut rows = Vec::new();
-    for k in 0..=steps {
-        assert_eq!(f.set(&[VR_X], &[x[k]]), OK);
-        let slope = (x[k + 1] - x[k]) / (t[k + 1] - t[k]);
-        assert_eq!(f.der(&[VR_X], &[slope]), OK);
-        rows.push(outputs(f));
-        if k < steps {
-            assert_eq!(f.step(t[k], H), OK, "step {k}: {:?}", f.errors());
-        }
-    }
-    rows
-}
-
 #[test]
 fn slack_tyre_lifts_off_as_the_core_does() {
     let steps = 400;
-    let (t, x) = bump_samples(steps);
+    let (t, x) = common::bump_samples(steps, H);
     let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
     let opts = RunOptions {
         t_end: steps as f64 * H,
@@ -225,7 +195,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
     let f = Fmu::quarter_car(&api);
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init();
-    let slack = fmu_on_samples(&f, &t, &x, steps);
+    let slack = common::on_samples(&f, VR_X, (&t, &x), steps, outputs);
     let e = worst(&slack, &core.outputs).0;
     eprintln!("slack FMU vs core: {e:e} of peak, {flying} samples airborne");
     // Measured 1.5e-14 of peak with 217 of 401 samples airborne (the same core stepper; the
@@ -242,7 +212,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
     // and is the core's bonded run.
     let g = Fmu::quarter_car(&api);
     g.init();
-    let bonded = fmu_on_samples(&g, &t, &x, steps);
+    let bonded = common::on_samples(&g, VR_X, (&t, &x), steps, outputs);
     assert!(bonded.iter().any(|o| o[i_tire] > 1.2 * w), "bonded pulls");
     let core_bonded = simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap();
     let e = worst(&bonded, &core_bonded.outputs).0;
@@ -252,7 +222,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
 #[test]
 fn a_slack_state_in_the_air_restores_bit_for_bit() {
     let steps = 400;
-    let (t, x) = bump_samples(steps);
+    let (t, x) = common::bump_samples(steps, H);
     let api = Fmi2::load();
     let f = Fmu::quarter_car(&api);
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);

@@ -161,37 +161,6 @@ fn refused_values_change_nothing_and_the_damper_is_a_parameter() {
     assert_eq!(f.serialize(), before);
 }
 
-/// A 6 cm, 20 ms bump at 15 m/s sampled every 1 ms (t and x, one sample past the end): enough
-/// to throw the passive car's wheel off the road.
-fn bump_samples(steps: usize) -> (Vec<f64>, Vec<f64>) {
-    use suspension::road::{Bump, Road};
-    let bump = Bump {
-        height: 0.06,
-        length: 0.3,
-        speed: 15.0,
-        start: 0.1,
-    };
-    let t: Vec<f64> = (0..=steps + 1).map(|k| k as f64 * H).collect();
-    let x = t.iter().map(|&t| bump.x(t)).collect();
-    (t, x)
-}
-
-/// The FMU over the sampled road with input derivatives (the same piecewise-linear road),
-/// outputs read after the next segment's derivative is set (the core reports the right
-/// derivative at a sample).
-fn on_samples(f: &Fmu, t: &[f64], x: &[f64], steps: usize) -> Vec<Vec<f64>> {
-    let mut rows = Vec::new();
-    for k in 0..=steps {
-        assert_eq!(f.set(&[VR_X], &[x[k]]), OK);
-        assert_eq!(f.der(&[VR_X], &[(x[k + 1] - x[k]) / H]), OK);
-        rows.push(outputs(f));
-        if k < steps {
-            assert_eq!(f.step(t[k], H), OK, "step {k}: {:?}", f.errors());
-        }
-    }
-    rows
-}
-
 /// `tire_contact` = 1 on the passive FMU (the slack tyre of the shared `LinearCar`) against the
 /// core's `simulate_with_contact(.., TireContact::Slack)` of `PassiveModel` on the same samples,
 /// to the tolerance of the CS FMU's slack test (1e-9 of each output's peak); the bonded default
@@ -202,7 +171,7 @@ fn the_slack_tyre_lifts_off_as_the_core_does() {
     use suspension::lift_off::{simulate_with_contact, TireContact};
     use suspension::QuarterCarModel;
     let steps = 400;
-    let (t, x) = bump_samples(steps);
+    let (t, x) = common::bump_samples(steps, H);
     let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
     let model = PassiveModel::new(PassiveParams::default());
     let w = model.static_tire_load();
@@ -221,7 +190,7 @@ fn the_slack_tyre_lifts_off_as_the_core_does() {
     let f = Fmu::passive(&api);
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init();
-    let slack = on_samples(&f, &t, &x, steps);
+    let slack = common::on_samples(&f, VR_X, (&t, &x), steps, outputs);
     let e = worst(&slack, &core.outputs);
     eprintln!("passive slack FMU vs core: {e:e} of peak, {flying} samples airborne");
     // Measured 3.6e-15 of peak, 78 of 401 samples airborne (the same core stepper; the FMU's road is x0 + Δx·τ/h, the
@@ -238,7 +207,7 @@ fn the_slack_tyre_lifts_off_as_the_core_does() {
     // The bonded default on the same road pulls and is the core's bonded run.
     let g = Fmu::passive(&api);
     g.init();
-    let bonded = on_samples(&g, &t, &x, steps);
+    let bonded = common::on_samples(&g, VR_X, (&t, &x), steps, outputs);
     assert!(bonded.iter().any(|o| o[i_tire] > 1.2 * w), "bonded pulls");
     let core_bonded = simulate(&model, &road, &opts(steps), DamperControl::Fixed, None).unwrap();
     let e = worst(&bonded, &core_bonded.outputs);

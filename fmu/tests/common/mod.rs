@@ -385,3 +385,48 @@ pub fn rk4_step(f: &Fmu, t: f64, x: &[f64], h: f64, inputs: impl Fn(f64)) -> Vec
     assert_eq!(f.set_states(&next), OK);
     next
 }
+
+/// A 6 cm, 20 ms bump at 15 m/s sampled every `h` (t and x, one sample past `steps`): enough to
+/// throw either car's wheel off the road.
+pub fn bump_samples(steps: usize, h: f64) -> (Vec<f64>, Vec<f64>) {
+    use suspension::road::{Bump, Road};
+    let bump = Bump {
+        height: 0.06,
+        length: 0.3,
+        speed: 15.0,
+        start: 0.1,
+    };
+    let t: Vec<f64> = (0..=steps + 1).map(|k| k as f64 * h).collect();
+    let x = t.iter().map(|&t| bump.x(t)).collect();
+    (t, x)
+}
+
+/// `f` over the sampled road `(t, x)` through its input `vr_x` with input derivatives (the same
+/// piecewise-linear road; `t` evenly spaced), `outputs` read after the next segment's derivative is set (the core
+/// reports the right derivative at a sample).
+pub fn on_samples(
+    f: &Fmu,
+    vr_x: u32,
+    (t, x): (&[f64], &[f64]),
+    steps: usize,
+    outputs: impl Fn(&Fmu) -> Vec<f64>,
+) -> Vec<Vec<f64>> {
+    let mut rows = Vec::new();
+    for k in 0..=steps {
+        assert_eq!(f.set(&[vr_x], &[x[k]]), Fmi2Status::Ok);
+        let slope = (x[k + 1] - x[k]) / (t[k + 1] - t[k]);
+        assert_eq!(f.der(&[vr_x], &[slope]), Fmi2Status::Ok);
+        rows.push(outputs(f));
+        if k < steps {
+            // One step length for all (the samples' own differences round differently).
+            let h = t[1] - t[0];
+            assert_eq!(
+                f.step(t[k], h),
+                Fmi2Status::Ok,
+                "step {k}: {:?}",
+                f.errors()
+            );
+        }
+    }
+    rows
+}
