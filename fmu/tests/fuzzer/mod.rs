@@ -2098,14 +2098,13 @@ impl<'a> Fuzzer<'a> {
         } else {
             &mut st
         };
-        let (s, _, _) = self.run_call_with(
+        let (s, _) = self.run_call(
             f,
             target,
             expect,
             false,
             // SAFETY: NULL or a valid pointer.
             |api| unsafe { (api.fmi2FreeFMUstate)(c, ptr) },
-            |_, _| Ok(()),
         )?;
         if s == OK && !null_ptr {
             if !st.is_null() {
@@ -2342,14 +2341,13 @@ impl<'a> Fuzzer<'a> {
         } else {
             &mut st
         };
-        let (s, _, _) = self.run_call_with(
+        let (s, _) = self.run_call(
             f,
             target,
             expect,
             false,
             // SAFETY: `size` readable bytes (or a size the FMU refuses before reading).
             |api| unsafe { (api.fmi2DeSerializeFMUstate)(c, p, size, ptr) },
-            |_, _| Ok(()),
         )?;
         if s == OK {
             match overwrite {
@@ -2441,14 +2439,13 @@ impl<'a> Fuzzer<'a> {
         } else {
             &mut info as *mut _
         };
-        let (s, _, _) = self.run_call_with(
+        let (s, _) = self.run_call(
             f,
             target,
             expect,
             false,
             // SAFETY: NULL or a valid out pointer.
             |api| unsafe { (api.fmi2NewDiscreteStates)(c, p) },
-            |_, _| Ok(()),
         )?;
         if s == OK
             && (info.new_discrete_states_needed != 0
@@ -2483,14 +2480,13 @@ impl<'a> Fuzzer<'a> {
             &mut b as *mut c_int
         };
         let no_prior = self.rng.below(2) as c_int;
-        let (s, _, _) = self.run_call_with(
+        let (s, _) = self.run_call(
             f,
             target,
             expect,
             false,
             // SAFETY: NULL or valid out pointers.
             |api| unsafe { (api.fmi2CompletedIntegratorStep)(c, no_prior, pa, pb) },
-            |_, _| Ok(()),
         )?;
         if s == OK && (a != 0 || b != 0) {
             return Err(self.fail(f, "asks for an event or to terminate"));
