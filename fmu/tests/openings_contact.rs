@@ -227,35 +227,27 @@ fn a_slack_state_in_the_air_restores_bit_for_bit() {
     let f = Fmu::quarter_car(&api);
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init();
-    let w = ChangingStiffnessModel::default().static_tire_load();
+    let model = ChangingStiffnessModel::default();
+    let w = model.static_tire_load();
     let i_tire = OUTPUTS.iter().position(|n| *n == "tire_force").unwrap();
-    // Run until the wheel is in the air, save, run on, restore, run on again: the same rows.
-    let mut k = 0;
-    loop {
-        assert_eq!(f.set(&[VR_X], &[x[k]]), OK);
-        assert_eq!(f.der(&[VR_X], &[(x[k + 1] - x[k]) / H]), OK);
-        if outputs(&f)[i_tire] == w {
-            break;
-        }
-        assert_eq!(f.step(t[k], H), OK);
-        k += 1;
-        assert!(k < steps, "never airborne");
-    }
-    let saved = f.serialize();
-    let run = |f: &Fmu| {
-        (k..k + 50)
-            .map(|j| {
-                assert_eq!(f.step(t[j], H), OK);
-                assert_eq!(f.set(&[VR_X], &[x[j + 1]]), OK);
-                assert_eq!(f.der(&[VR_X], &[(x[j + 2] - x[j + 1]) / H]), OK);
-                outputs(f)
-            })
-            .collect::<Vec<_>>()
+    // A few samples after the core's wheel left the road (before, the test saved at rest,
+    // where tire_force is the static load too).
+    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
+    let opts = RunOptions {
+        t_end: steps as f64 * H,
+        dt: H,
+        solver: SolverKind::Exact,
     };
-    let first = run(&f);
-    assert_eq!(f.restore(&saved), OK);
-    assert_eq!(f.serialize(), saved);
-    assert_eq!(run(&f), first);
+    let core = simulate_with_contact(
+        &model,
+        &road,
+        &opts,
+        DamperControl::Fixed,
+        TireContact::Slack,
+    )
+    .unwrap();
+    let up = core.airborne.iter().position(|a| *a).unwrap() + 3;
+    common::assert_restores_in_the_air(&f, VR_X, (&t, &x), up, outputs, (i_tire, w));
 }
 
 #[test]

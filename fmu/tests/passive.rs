@@ -213,36 +213,13 @@ fn the_slack_tyre_lifts_off_as_the_core_does() {
     let e = worst(&bonded, &core_bonded.outputs);
     assert!(e <= 1e-12, "bonded {e:e}");
 
-    // In the air: save, run on, restore, run on again: the same rows, bit for bit.
+    // In the air (a few samples after the core's wheel left the road): save, run on,
+    // restore, run on again: the same rows, bit for bit.
+    let up = core.airborne.iter().position(|a| *a).unwrap() + 3;
     let h = Fmu::passive(&api);
     assert_eq!(h.set(&[vr("tire_contact")], &[1.0]), OK);
     h.init();
-    let mut k = 0;
-    loop {
-        assert_eq!(h.set(&[VR_X], &[x[k]]), OK);
-        assert_eq!(h.der(&[VR_X], &[(x[k + 1] - x[k]) / H]), OK);
-        if outputs(&h)[i_tire] == w && k > 0 {
-            break;
-        }
-        assert_eq!(h.step(t[k], H), OK);
-        k += 1;
-        assert!(k < steps, "never airborne");
-    }
-    let saved = h.serialize();
-    let run = |f: &Fmu| {
-        (k..k + 50)
-            .map(|j| {
-                assert_eq!(f.step(t[j], H), OK);
-                assert_eq!(f.set(&[VR_X], &[x[j + 1]]), OK);
-                assert_eq!(f.der(&[VR_X], &[(x[j + 2] - x[j + 1]) / H]), OK);
-                outputs(f)
-            })
-            .collect::<Vec<_>>()
-    };
-    let first = run(&h);
-    assert_eq!(h.restore(&saved), OK, "{:?}", h.errors());
-    let again = run(&h);
-    assert_eq!(first, again);
+    common::assert_restores_in_the_air(&h, VR_X, (&t, &x), up, outputs, (i_tire, w));
 
     let me = Fmu::model_exchange(&api, &suspension_fmu::guids().2, "me");
     assert_eq!(me.set(&[vr("tire_contact")], &[1.0]), OK);

@@ -430,3 +430,46 @@ pub fn on_samples(
     }
     rows
 }
+
+/// `f` over the sampled road `(t, x)` (as [`on_samples`]) up to sample `k`, where its wheel is
+/// in the air (`tire_force` = the static load `w`, checked); then its state is saved, it runs
+/// 50 samples on, is restored (the state bit for bit the saved one) and runs them again: the
+/// same rows bit for bit.
+pub fn assert_restores_in_the_air(
+    f: &Fmu,
+    vr_x: u32,
+    (t, x): (&[f64], &[f64]),
+    k: usize,
+    outputs: impl Fn(&Fmu) -> Vec<f64>,
+    (i_tire, w): (usize, f64),
+) {
+    let h = t[1] - t[0];
+    let set = |f: &Fmu, j: usize| {
+        assert_eq!(f.set(&[vr_x], &[x[j]]), Fmi2Status::Ok);
+        assert_eq!(f.der(&[vr_x], &[(x[j + 1] - x[j]) / h]), Fmi2Status::Ok);
+    };
+    for (j, &tj) in t.iter().enumerate().take(k) {
+        set(f, j);
+        assert_eq!(f.step(tj, h), Fmi2Status::Ok);
+    }
+    set(f, k);
+    assert_eq!(
+        outputs(f)[i_tire],
+        w,
+        "the wheel is in the air at sample {k}"
+    );
+    let saved = f.serialize();
+    let run = |f: &Fmu| {
+        (k..k + 50)
+            .map(|j| {
+                assert_eq!(f.step(t[j], h), Fmi2Status::Ok);
+                set(f, j + 1);
+                outputs(f)
+            })
+            .collect::<Vec<_>>()
+    };
+    let first = run(f);
+    assert_eq!(f.restore(&saved), Fmi2Status::Ok, "{:?}", f.errors());
+    assert_eq!(f.serialize(), saved);
+    assert_eq!(run(f), first);
+}
