@@ -165,16 +165,25 @@ fn refused_openings_and_contact_change_nothing() {
     }
 }
 
+/// The bump samples as the core's sampled road.
+fn bump_road(t: &[f64], x: &[f64]) -> SampledRoad {
+    SampledRoad::new(t.to_vec(), x.to_vec(), "bump samples").unwrap()
+}
+
+/// The core's exact run over `steps` samples.
+fn bump_opts(steps: usize) -> RunOptions {
+    RunOptions {
+        t_end: steps as f64 * H,
+        dt: H,
+        solver: SolverKind::Exact,
+    }
+}
+
 #[test]
 fn slack_tyre_lifts_off_as_the_core_does() {
     let steps = 400;
     let (t, x) = common::bump_samples(steps, H);
-    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
-    let opts = RunOptions {
-        t_end: steps as f64 * H,
-        dt: H,
-        solver: SolverKind::Exact,
-    };
+    let (road, opts) = (bump_road(&t, &x), bump_opts(steps));
     let model = ChangingStiffnessModel::default();
     let w = model.static_tire_load();
     let core = simulate_with_contact(
@@ -232,12 +241,7 @@ fn a_slack_state_in_the_air_restores_bit_for_bit() {
     let i_tire = OUTPUTS.iter().position(|n| *n == "tire_force").unwrap();
     // A few samples after the core's wheel left the road (before, the test saved at rest,
     // where tire_force is the static load too).
-    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
-    let opts = RunOptions {
-        t_end: steps as f64 * H,
-        dt: H,
-        solver: SolverKind::Exact,
-    };
+    let (road, opts) = (bump_road(&t, &x), bump_opts(steps));
     let core = simulate_with_contact(
         &model,
         &road,
