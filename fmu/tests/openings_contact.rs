@@ -18,7 +18,7 @@ mod common;
 use common::quarter_car::{outputs, vr, worst, OUTPUTS};
 use common::{Fmi2, Fmu, ERR, OK};
 use suspension::lift_off::{simulate_with_contact, TireContact};
-use suspension::road::{Bump, Road, SampledRoad, Step};
+use suspension::road::{SampledRoad, Step};
 use suspension::{
     simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, QuarterCarModel,
     RunOptions, SolverKind, Trajectory,
@@ -165,46 +165,25 @@ fn refused_openings_and_contact_change_nothing() {
     }
 }
 
-/// A 6 cm bump over 20 ms sampled every 1 ms (piecewise linear between samples).
-fn bump_samples(steps: usize) -> (Vec<f64>, Vec<f64>) {
-    let bump = Bump {
-        height: 0.06,
-        length: 0.3,
-        speed: 15.0,
-        start: 0.1,
-    };
-    let t: Vec<f64> = (0..=steps + 1).map(|k| k as f64 * H).collect();
-    let x = t.iter().map(|&t| bump.x(t)).collect();
-    (t, x)
+/// The bump samples as the core's sampled road.
+fn bump_road(t: &[f64], x: &[f64]) -> SampledRoad {
+    SampledRoad::new(t.to_vec(), x.to_vec(), "bump samples").unwrap()
 }
 
-/// The FMU over the sampled road with input derivatives (the same piecewise-linear road);
-/// outputs read after the derivative of the next segment is set (the core reports the right
-/// derivative at a sample).
-fn fmu_on_samples(f: &Fmu, t: &[f64], x: &[f64], steps: usize) -> Vec<Vec<f64>> {
-    let mut rows = Vec::new();
-    for k in 0..=steps {
-        assert_eq!(f.set(&[VR_X], &[x[k]]), OK);
-        let slope = (x[k + 1] - x[k]) / (t[k + 1] - t[k]);
-        assert_eq!(f.der(&[VR_X], &[slope]), OK);
-        rows.push(outputs(f));
-        if k < steps {
-            assert_eq!(f.step(t[k], H), OK, "step {k}: {:?}", f.errors());
-        }
+/// The core's exact run over `steps` samples.
+fn bump_opts(steps: usize) -> RunOptions {
+    RunOptions {
+        t_end: steps as f64 * H,
+        dt: H,
+        solver: SolverKind::Exact,
     }
-    rows
 }
 
 #[test]
 fn slack_tyre_lifts_off_as_the_core_does() {
     let steps = 400;
-    let (t, x) = bump_samples(steps);
-    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
-    let opts = RunOptions {
-        t_end: steps as f64 * H,
-        dt: H,
-        solver: SolverKind::Exact,
-    };
+    let (t, x) = common::bump_samples(steps, H);
+    let (road, opts) = (bump_road(&t, &x), bump_opts(steps));
     let model = ChangingStiffnessModel::default();
     let w = model.static_tire_load();
     let core = simulate_with_contact(
@@ -225,7 +204,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
     let f = Fmu::quarter_car(&api);
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init();
-    let slack = fmu_on_samples(&f, &t, &x, steps);
+    let slack = common::on_samples(&f, VR_X, (&t, &x), steps, outputs);
     let e = worst(&slack, &core.outputs).0;
     eprintln!("slack FMU vs core: {e:e} of peak, {flying} samples airborne");
     // Measured 1.5e-14 of peak with 217 of 401 samples airborne (the same core stepper; the
@@ -242,7 +221,7 @@ fn slack_tyre_lifts_off_as_the_core_does() {
     // and is the core's bonded run.
     let g = Fmu::quarter_car(&api);
     g.init();
-    let bonded = fmu_on_samples(&g, &t, &x, steps);
+    let bonded = common::on_samples(&g, VR_X, (&t, &x), steps, outputs);
     assert!(bonded.iter().any(|o| o[i_tire] > 1.2 * w), "bonded pulls");
     let core_bonded = simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap();
     let e = worst(&bonded, &core_bonded.outputs).0;
@@ -252,40 +231,27 @@ fn slack_tyre_lifts_off_as_the_core_does() {
 #[test]
 fn a_slack_state_in_the_air_restores_bit_for_bit() {
     let steps = 400;
-    let (t, x) = bump_samples(steps);
+    let (t, x) = common::bump_samples(steps, H);
     let api = Fmi2::load();
     let f = Fmu::quarter_car(&api);
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init();
-    let w = ChangingStiffnessModel::default().static_tire_load();
+    let model = ChangingStiffnessModel::default();
+    let w = model.static_tire_load();
     let i_tire = OUTPUTS.iter().position(|n| *n == "tire_force").unwrap();
-    // Run until the wheel is in the air, save, run on, restore, run on again: the same rows.
-    let mut k = 0;
-    loop {
-        assert_eq!(f.set(&[VR_X], &[x[k]]), OK);
-        assert_eq!(f.der(&[VR_X], &[(x[k + 1] - x[k]) / H]), OK);
-        if outputs(&f)[i_tire] == w {
-            break;
-        }
-        assert_eq!(f.step(t[k], H), OK);
-        k += 1;
-        assert!(k < steps, "never airborne");
-    }
-    let saved = f.serialize();
-    let run = |f: &Fmu| {
-        (k..k + 50)
-            .map(|j| {
-                assert_eq!(f.step(t[j], H), OK);
-                assert_eq!(f.set(&[VR_X], &[x[j + 1]]), OK);
-                assert_eq!(f.der(&[VR_X], &[(x[j + 2] - x[j + 1]) / H]), OK);
-                outputs(f)
-            })
-            .collect::<Vec<_>>()
-    };
-    let first = run(&f);
-    assert_eq!(f.restore(&saved), OK);
-    assert_eq!(f.serialize(), saved);
-    assert_eq!(run(&f), first);
+    // A few samples after the core's wheel left the road (before, the test saved at rest,
+    // where tire_force is the static load too).
+    let (road, opts) = (bump_road(&t, &x), bump_opts(steps));
+    let core = simulate_with_contact(
+        &model,
+        &road,
+        &opts,
+        DamperControl::Fixed,
+        TireContact::Slack,
+    )
+    .unwrap();
+    let up = core.airborne.iter().position(|a| *a).unwrap() + 3;
+    common::assert_restores_in_the_air(&f, VR_X, (&t, &x), up, outputs, (i_tire, w));
 }
 
 #[test]

@@ -160,3 +160,70 @@ fn refused_values_change_nothing_and_the_damper_is_a_parameter() {
     assert_eq!(f.restore(&other.serialize()), ERR);
     assert_eq!(f.serialize(), before);
 }
+
+/// `tire_contact` = 1 on the passive FMU (the slack tyre of the shared `LinearCar`) against the
+/// core's `simulate_with_contact(.., TireContact::Slack)` of `PassiveModel` on the same samples,
+/// to the tolerance of the CS FMU's slack test (1e-9 of each output's peak); the bonded default
+/// pulls on the same road; a saved state in the air restores bit for bit; Model Exchange refuses
+/// the slack tyre with a reason.
+#[test]
+fn the_slack_tyre_lifts_off_as_the_core_does() {
+    use suspension::lift_off::{simulate_with_contact, TireContact};
+    use suspension::QuarterCarModel;
+    let steps = 400;
+    let (t, x) = common::bump_samples(steps, H);
+    let road = SampledRoad::new(t.clone(), x.clone(), "bump samples").unwrap();
+    let model = PassiveModel::new(PassiveParams::default());
+    let w = model.static_tire_load();
+    let core = simulate_with_contact(
+        &model,
+        &road,
+        &opts(steps),
+        DamperControl::Fixed,
+        TireContact::Slack,
+    )
+    .unwrap();
+    let flying = core.airborne.iter().filter(|a| **a).count();
+    assert!(flying > 5, "the road must lift the wheel off ({flying})");
+
+    let api = Fmi2::load();
+    let f = Fmu::passive(&api);
+    assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
+    f.init();
+    let slack = common::on_samples(&f, VR_X, (&t, &x), steps, outputs);
+    let e = worst(&slack, &core.outputs);
+    eprintln!("passive slack FMU vs core: {e:e} of peak, {flying} samples airborne");
+    // Measured 3.6e-15 of peak, 78 of 401 samples airborne (the same core stepper; the FMU's road is x0 + Δx·τ/h, the
+    // sampled road's its own, so bisections round differently); 1e-9 as for the CS FMU.
+    assert!(e <= 1e-9, "{e:e}");
+    let i_tire = OUTPUT_NAMES
+        .iter()
+        .position(|n| *n == "tire_force")
+        .unwrap();
+    assert!(
+        slack.iter().all(|o| o[i_tire] <= w * (1.0 + 1e-12)),
+        "the slack tyre never pulls"
+    );
+    // The bonded default on the same road pulls and is the core's bonded run.
+    let g = Fmu::passive(&api);
+    g.init();
+    let bonded = common::on_samples(&g, VR_X, (&t, &x), steps, outputs);
+    assert!(bonded.iter().any(|o| o[i_tire] > 1.2 * w), "bonded pulls");
+    let core_bonded = simulate(&model, &road, &opts(steps), DamperControl::Fixed, None).unwrap();
+    let e = worst(&bonded, &core_bonded.outputs);
+    assert!(e <= 1e-12, "bonded {e:e}");
+
+    // In the air (a few samples after the core's wheel left the road): save, run on,
+    // restore, run on again: the same rows, bit for bit.
+    let up = core.airborne.iter().position(|a| *a).unwrap() + 3;
+    let h = Fmu::passive(&api);
+    assert_eq!(h.set(&[vr("tire_contact")], &[1.0]), OK);
+    h.init();
+    common::assert_restores_in_the_air(&h, VR_X, (&t, &x), up, outputs, (i_tire, w));
+
+    let me = Fmu::model_exchange(&api, &suspension_fmu::guids().2, "me");
+    assert_eq!(me.set(&[vr("tire_contact")], &[1.0]), OK);
+    me.init_me();
+    assert_eq!(me.derivatives(4).0, ERR);
+    me.assert_error("Co-Simulation only");
+}
