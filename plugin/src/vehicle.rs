@@ -55,6 +55,8 @@ use crate::tyre::{Tyre, TyreOutputs, TyreParams};
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use std::sync::Arc;
+/// The core's semi-active controllers, for [`semi_active`] and [`CornerBuilder::semi_active`].
+pub use suspension::control::{Law, SemiActive, Sensors};
 use suspension::shock::{MountMotion, ShockOutputs};
 
 /// The least n·up of a ground normal n the tyre acts along (a steeper face, e.g. a kerb's
@@ -82,8 +84,48 @@ pub struct CornerState {
     pub c1: f64,
 }
 
+impl CornerState {
+    /// The corner's semi-active sensors ([`suspension::control::Sensors`]): ż and ẏ the chassis
+    /// and wheel mounts' velocities along the strut, the damper's rate of extension ż1 − ẏ (it
+    /// sits between m3 and the wheel, as in the core's quarter car), and the given chassis-mount
+    /// acceleration `z_ddot` [m/s²] (the state carries none; [`semi_active`] differences ż).
+    pub fn sensors(&self, z_ddot: f64) -> Sensors {
+        Sensors {
+            z_dot: self.mounts.v_chassis,
+            y_dot: self.mounts.v_wheel,
+            damper_velocity: self.shock.z1_dot - self.mounts.v_wheel,
+            z_ddot,
+        }
+    }
+}
+
 /// A damper controller: the corner's c1 [N·s/m] for the coming step from its state.
 pub type DamperController = Box<dyn FnMut(&CornerState) -> f64 + Send>;
+
+/// A corner's damper controller running the core's semi-active law `controller` (skyhook,
+/// groundhook, hybrid, ADD; its bounds and rate limit): one [`SemiActive::update`] per step,
+/// with dt the time since the last call (0 at the first) and [`CornerState::sensors`]. The
+/// chassis-mount acceleration, which only ADD reads, is the backward difference of ż over the
+/// last step (0 at the first call): an accelerometer half a step late. A reading the law
+/// refuses (non-finite) gives NaN, which [`Vehicle::update`] refuses with an error.
+pub fn semi_active(mut controller: SemiActive) -> DamperController {
+    let mut last: Option<(f64, f64)> = None;
+    Box::new(move |s: &CornerState| {
+        let (dt, z_ddot) = match last {
+            Some((t0, v0)) if s.time > t0 => {
+                (s.time - t0, (s.mounts.v_chassis - v0) / (s.time - t0))
+            }
+            _ => (0.0, 0.0),
+        };
+        match controller.update(dt, &s.sensors(z_ddot)) {
+            Ok(c1) => {
+                last = Some((s.time, s.mounts.v_chassis));
+                c1
+            }
+            Err(_) => f64::NAN,
+        }
+    })
+}
 
 /// What a corner's road-plane tyre did over the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -169,6 +211,12 @@ impl CornerBuilder {
         controller: impl FnMut(&CornerState) -> f64 + Send + 'static,
     ) -> Self {
         self.controller = Some(Box::new(controller));
+        self
+    }
+
+    /// A semi-active damper controller (see [`semi_active`]) called before every step.
+    pub fn semi_active(mut self, controller: SemiActive) -> Self {
+        self.controller = Some(semi_active(controller));
         self
     }
 

@@ -974,3 +974,81 @@ fn a_heavier_m3_weighs_and_resists_and_the_accessors_answer() {
     assert!(dy.abs() < 1e-9, "height {dy}");
     assert!((a / want - 1.0).abs() < 6.5e-4, "{a} vs {want}");
 }
+
+/// Per-corner semi-active control: each corner of the decoupled car (a quarter car of Table 1
+/// in heave: 800 kg on four equal corners, dynamic index 1, the same road under every wheel)
+/// runs continuous skyhook through [`suspension_rapier::vehicle::semi_active`], one update per
+/// step. The core's quarter car under the same law ([`suspension::DamperControl::Controller`],
+/// the exact solver) is the reference: the two differ by rapier's integration only, as they do
+/// with c1 fixed, and by how the law sees rapier's velocities.
+#[test]
+fn per_corner_skyhook_follows_the_cores_quarter_car_under_the_same_law() {
+    use suspension::control::{SemiActive, C1_MAX, C1_MIN};
+    use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+    use suspension_rapier::vehicle::semi_active;
+    let sky = || SemiActive::skyhook(2000.0).unwrap();
+    let calls = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = calls.clone();
+    let fixed = bump_run(|_| {});
+    let controlled = bump_run(move |c| {
+        for &k in &c.corners {
+            let mut law = semi_active(sky());
+            let log = log.clone();
+            c.vehicle
+                .set_controller(
+                    k,
+                    Some(Box::new(move |s: &suspension_rapier::CornerState| {
+                        let c1 = law(s);
+                        log.lock().unwrap().push(c1);
+                        c1
+                    })),
+                )
+                .unwrap();
+        }
+    });
+    let road = suspension_rapier::road::Bump {
+        height: 0.02,
+        length: 2.0,
+        speed: 10.0,
+        start: 0.05,
+    };
+    let opts = RunOptions {
+        t_end: 0.6,
+        dt: 1e-3,
+        solver: SolverKind::Exact,
+    };
+    let model = ChangingStiffnessModel::default();
+    let core_fixed = simulate(&model, &road, &opts, DamperControl::Fixed, None).unwrap();
+    let core_sky = simulate(&model, &road, &opts, sky().into(), None).unwrap();
+    // bump_run's sample k is the chassis height after step k + 1.
+    let error = |car: &[f64], core: &suspension::Trajectory| {
+        car.iter()
+            .enumerate()
+            .map(|(k, y)| (y - CG_HEIGHT - core.outputs[k + 1].z).abs())
+            .fold(0.0, f64::max)
+    };
+    let peak = core_sky
+        .series("z")
+        .iter()
+        .fold(0.0f64, |m, z| m.max(z.abs()));
+    let (e_fixed, e_sky) = (error(&fixed, &core_fixed), error(&controlled, &core_sky));
+    let effect = error(&controlled, &core_fixed);
+    println!(
+        "per-corner skyhook: car vs core {e_sky:.3e} m ({:.3} % of peak {peak:.4} m); \
+         c1 fixed {e_fixed:.3e} m; skyhook vs fixed core {effect:.3e} m",
+        100.0 * e_sky / peak
+    );
+    let calls = calls.lock().unwrap();
+    assert_eq!(calls.len(), 4 * 600, "one update per corner and step");
+    assert!(calls.iter().all(|c| (C1_MIN..=C1_MAX).contains(c)));
+    assert!(calls.iter().any(|c| *c > C1_MIN) && calls.iter().any(|c| *c < C1_MAX));
+    // Measured: 3.05e-5 m (0.42 % of the 7.2 mm peak) under skyhook, 1.4e-6 m with c1 fixed,
+    // and the skyhook car 8.4e-3 m from the fixed core run. The controlled car is further from
+    // its reference than the fixed one because the law reads velocities, and rapier's differ
+    // from the exact solution's by O(dt) (its first-order step: with c1 fixed, at 0.25 s the
+    // wheel mount read ẏ = −0.0073 m/s against the core's −0.0054, the chassis −0.0236
+    // against −0.0227, while the chassis heights agree to 1.4e-6 m), and skyhook's c_sky·ż/v
+    // magnifies them where v is small. Bound ≈ 1.5× the measured error; the law's effect must dwarf it.
+    assert!(e_sky < 4.5e-5, "{e_sky:e}");
+    assert!(effect > 100.0 * e_sky, "{effect:e} vs {e_sky:e}");
+}
