@@ -1048,7 +1048,8 @@ fn per_corner_skyhook_follows_the_cores_quarter_car_under_the_same_law() {
     // from the exact solution's by O(dt) (its first-order step: with c1 fixed, at 0.25 s the
     // wheel mount read ẏ = −0.0073 m/s against the core's −0.0054, the chassis −0.0236
     // against −0.0227, while the chassis heights agree to 1.4e-6 m), and skyhook's c_sky·ż/v
-    // magnifies them where v is small. Bound ≈ 1.5× the measured error; the law's effect must dwarf it.
+    // magnifies them where v is small. Bound ≈ 1.5× the measured error; the law's effect
+    // must dwarf it.
     assert!(e_sky < 4.5e-5, "{e_sky:e}");
     assert!(effect > 100.0 * e_sky, "{effect:e} vs {e_sky:e}");
 }
