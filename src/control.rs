@@ -22,10 +22,10 @@
 //! c1·(ż1 − ẏ), whatever the strut does), and because m3 is small (Table 1: 1 kg against the
 //! body's 200 kg) the k2 spring passes that same force on to the body, up to m3·z̈1. Using ż − ẏ
 //! instead would mis-sign the law whenever k2's deflection rate ż − ż1 outweighs ż1 − ẏ, as near
-//! the wheel-hop frequency, where the k2–c1 branch is nearly locked. The passive car has no m3 (it reports `z1_dot` as NaN), and
-//! there v = ż − ẏ ([`Sensors::from_outputs`] picks it).
+//! the wheel-hop frequency, where the k2–c1 branch is nearly locked. The passive car has no m3
+//! (it reports `z1_dot` as NaN), and there v = ż − ẏ ([`Sensors::from_outputs`] picks it).
 //!
-//! The damper's force on the body (its upper end's side) is −c·v and on the wheel +c·v.
+//! The damper's force on its upper end (m3, and through k2 the body) is −c·v, on the wheel +c·v.
 
 use crate::domain::{short, Quantity};
 use crate::orifice::TABLE_2;
