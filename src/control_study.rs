@@ -856,14 +856,23 @@ pub fn report(r: &ControlStudyResults) -> String {
                 pct(gh),
                 if dominating.is_empty() { "none".into() } else { dominating.join(", ") }
             );
+            let verdict = |what: &str, g: (f64, f64, f64), ctl: &str, fixed: &str| {
+                if g.0 > 0.0 {
+                    format!(
+                        "{what}: controller `{ctl}` wins, {:.1} % better than `{fixed}`",
+                        100.0 * g.0
+                    )
+                } else {
+                    format!(
+                        "{what}: fixed `{fixed}` wins, the best controller (`{ctl}`) is {:.1} % worse",
+                        -100.0 * g.0
+                    )
+                }
+            };
             summary.push(format!(
-                "class {class:?} at {speed} m/s: comfort `{}` ({:+.1} % vs `{}`), road holding `{}` ({:+.1} % vs `{}`)",
-                cc.configuration,
-                100.0 * gc.0,
-                fc.configuration,
-                ch.configuration,
-                100.0 * gh.0,
-                fh.configuration
+                "class {class:?} at {speed} m/s: {}; {}",
+                verdict("comfort", gc, &cc.configuration, &fc.configuration),
+                verdict("road holding", gh, &ch.configuration, &fh.configuration)
             ));
         }
     }
