@@ -173,7 +173,7 @@ pub struct ControlStudyOptions {
 
 impl ControlStudyOptions {
     /// Default run length [s]: at 10 m/s (600 m of road) the seed-to-seed spread of the Wk RMS
-    /// is ≤ 2.5 % for every candidate and class (the mean moves ≤ 1.1 % from 60 to 120 s; see the
+    /// is ≤ 2.5 % for every fixed setting, passive car and class (the mean moves ≤ 1.1 % from 60 to 120 s; see the
     /// README's "Control study" section for the measurement).
     pub const DEFAULT_DURATION: f64 = 60.0;
     /// Most seeds per (class, speed).
