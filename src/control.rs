@@ -58,6 +58,14 @@ pub const C1_MAX: f64 = {
     m
 };
 
+/// The default gain of the laws that take one [N·s/m]: skyhook's c_sky, groundhook's c_gnd and
+/// the hybrid's G (the CLI's and the control study's default; the skyhook figure measured best
+/// for comfort on ISO class B, see the README's "Semi-active control").
+pub const DEFAULT_GAIN: f64 = 2000.0;
+
+/// The hybrid law's default blend α (halfway between skyhook and groundhook).
+pub const DEFAULT_HYBRID_ALPHA: f64 = 0.5;
+
 /// The fastest rate limit accepted [N·s/m per s]: 10⁹, Table 2's whole range in 2 µs (faster
 /// is the same as none: leave the limit out).
 pub const MAX_RATE_LIMIT: f64 = 1e9;

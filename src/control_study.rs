@@ -123,27 +123,19 @@ pub fn candidates(params: &ParameterSet) -> Vec<Candidate> {
     out
 }
 
-/// Gain of the controllers that take one [N·s/m]: skyhook's c_sky, groundhook's c_gnd and the
-/// hybrid's G; the same default as `suspension simulate --controller` (2000 N·s/m, measured
-/// best for comfort on ISO class B by the controllers' author).
-pub const DEFAULT_CONTROL_GAIN: f64 = 2000.0;
-
-/// The hybrid controller's default blend α (halfway between skyhook and groundhook).
-pub const DEFAULT_HYBRID_ALPHA: f64 = 0.5;
-
 /// The CS car under each semi-active controller of [`crate::control`] at its default tuning:
-/// skyhook on-off, continuous skyhook, groundhook and hybrid at [`DEFAULT_CONTROL_GAIN`]
-/// (hybrid α = [`DEFAULT_HYBRID_ALPHA`]), ADD; Table 2's range as bounds, no rate limit.
+/// skyhook on-off, continuous skyhook, groundhook and hybrid at
+/// [`crate::control::DEFAULT_GAIN`] (hybrid α = [`crate::control::DEFAULT_HYBRID_ALPHA`]), ADD; Table 2's range as bounds, no rate limit.
 pub fn controllers(params: &ParameterSet) -> Vec<Candidate> {
     let model = ChangingStiffnessModel::new(params.changing_stiffness);
-    let g = DEFAULT_CONTROL_GAIN;
+    let g = crate::control::DEFAULT_GAIN;
     let laws = [
         Law::SkyhookOnOff,
         Law::Skyhook { c_sky: g },
         Law::Groundhook { c_gnd: g },
         Law::Hybrid {
             gain: g,
-            alpha: DEFAULT_HYBRID_ALPHA,
+            alpha: crate::control::DEFAULT_HYBRID_ALPHA,
         },
         Law::Add,
     ];

@@ -199,10 +199,6 @@ struct ControllerArgs {
     rate_limit: Option<f64>,
 }
 
-/// Default gains of the CLI's controllers [N·s/m]: skyhook's c_sky, groundhook's c_gnd and the
-/// hybrid's G (the skyhook figure measured best for comfort on ISO class B, see the README).
-const DEFAULT_CONTROL_GAIN: f64 = 2000.0;
-
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct SimulateArgs {
@@ -514,7 +510,7 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
     takes("c-gnd", args.c_gnd.is_some(), kind == C::Groundhook)?;
     takes("gain", args.gain.is_some(), kind == C::Hybrid)?;
     takes("alpha", args.alpha.is_some(), kind == C::Hybrid)?;
-    let gain = |g: Option<f64>| g.unwrap_or(DEFAULT_CONTROL_GAIN);
+    let gain = |g: Option<f64>| g.unwrap_or(suspension::control::DEFAULT_GAIN);
     // The core's field names are the flags' (`control.c_sky` is --c-sky, …).
     let flag = |e: suspension::ParamError| match e {
         suspension::ParamError::Invalid { field, reason } => {
@@ -532,7 +528,7 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
         C::Skyhook => SemiActive::skyhook(gain(args.c_sky)),
         C::SkyhookOnOff => Ok(SemiActive::skyhook_on_off()),
         C::Groundhook => SemiActive::groundhook(gain(args.c_gnd)),
-        C::Hybrid => SemiActive::hybrid(gain(args.gain), args.alpha.unwrap_or(0.5)),
+        C::Hybrid => SemiActive::hybrid(gain(args.gain), args.alpha.unwrap_or(suspension::control::DEFAULT_HYBRID_ALPHA)),
         C::Add => Ok(SemiActive::add()),
     }
     .map_err(flag)?;
