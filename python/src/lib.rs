@@ -100,7 +100,7 @@ impl Damper {
             (None, Some(n)) => {
                 let n: u32 = n.extract().map_err(|_| {
                     PyValueError::new_err(format!(
-                        "openings: `{n}` is not a whole number of Table 2 (2, 4, 6, 8, 10)"
+                        "openings: `{n}` is not a whole number (Table 2's openings)"
                     ))
                 })?;
                 Ok(Some(Self::Fixed(c1_for_openings(n).map_err(value_error)?)))
