@@ -528,7 +528,11 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
         C::Skyhook => SemiActive::skyhook(gain(args.c_sky)),
         C::SkyhookOnOff => Ok(SemiActive::skyhook_on_off()),
         C::Groundhook => SemiActive::groundhook(gain(args.c_gnd)),
-        C::Hybrid => SemiActive::hybrid(gain(args.gain), args.alpha.unwrap_or(suspension::control::DEFAULT_HYBRID_ALPHA)),
+        C::Hybrid => SemiActive::hybrid(
+            gain(args.gain),
+            args.alpha
+                .unwrap_or(suspension::control::DEFAULT_HYBRID_ALPHA),
+        ),
         C::Add => Ok(SemiActive::add()),
     }
     .map_err(flag)?;

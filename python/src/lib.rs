@@ -122,16 +122,16 @@ impl Damper {
                         values.len()
                     )));
                 }
+                if times.is_empty() {
+                    return Err(PyValueError::new_err(
+                        "c1 schedule: no entries (give c1 as a number for a fixed one)",
+                    ));
+                }
+                let table: Vec<(f64, f64)> = times.into_iter().zip(values).collect();
                 // The core's one schedule check (times in range and increasing, values in the
-                // damping domain) is its parser: hand it the numbers in Rust's shortest
-                // round-trip form, which parses back to the same bits.
-                let text: Vec<String> = times
-                    .iter()
-                    .zip(&values)
-                    .map(|(t, v)| format!("{t}:{v}"))
-                    .collect();
-                let table =
-                    suspension::simulate::parse_schedule(&text.join(",")).map_err(value_error)?;
+                // damping domain), which every run also makes before any work.
+                suspension::simulate::check_schedule(&table)
+                    .map_err(|e| value_error(format!("c1 schedule: {e}")))?;
                 Ok(Some(Self::Schedule(table)))
             }
         }
