@@ -17,7 +17,7 @@
 use crate::control::{Law, SemiActive};
 use crate::domain::{check_run, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
-use crate::metrics::{ride_metrics, RideMetrics};
+use crate::metrics::{ride_metrics, RideMetrics, RideSummary};
 use crate::models::{ChangingStiffnessModel, QuarterCarModel};
 use crate::params::ParameterSet;
 use crate::plot::{scatter_panels, ScatterGroup, ScatterPanel, ScatterPoint};
@@ -172,13 +172,11 @@ impl ControlStudyOptions {
     pub const MAX_SEEDS: usize = 1000;
     /// Most speeds.
     pub const MAX_SPEEDS: usize = 100;
-    /// Most runs of one study (candidates × classes × speeds × seeds).
-    pub const MAX_RUNS: usize = 1_000_000;
 
     /// Checks every field before any work: at least one class, speed and seed, no repeats,
     /// speeds in [`Quantity::Speed`], the run in [`check_run`]'s domain, at most
-    /// [`Self::MAX_SEEDS`] seeds, [`Self::MAX_SPEEDS`] speeds and [`Self::MAX_RUNS`] runs of
-    /// `candidates` candidates. The error names the option (`--speeds`, `--duration`, …).
+    /// [`Self::MAX_SEEDS`] seeds, [`Self::MAX_SPEEDS`] speeds, and `candidates` candidates'
+    /// runs within the sweep's bounds ([`crate::sweep::check_size`]: cases and total steps). The error names the option (`--speeds`, `--duration`, …).
     pub fn check(&self, candidates: usize) -> Result<usize, String> {
         let steps = check_run(self.duration, self.dt).map_err(|e| match e {
             crate::ParamError::Invalid { field, reason } => {
@@ -220,17 +218,21 @@ impl ControlStudyOptions {
                 Self::MAX_SEEDS
             ));
         }
+        // A study is a sweep: the sweep's one bound on cases and total work (each run holds
+        // its trajectory while it is summarised).
         let runs = candidates * self.classes.len() * self.speeds.len() * self.seeds.len();
-        if runs > Self::MAX_RUNS {
-            return Err(format!(
-                "{runs} runs ({candidates} candidates × {} classes × {} speeds × {} seeds), at \
-                 most {}",
-                self.classes.len(),
-                self.speeds.len(),
-                self.seeds.len(),
-                Self::MAX_RUNS
-            ));
-        }
+        crate::sweep::check_size(runs, (runs as u64).saturating_mul(steps as u64)).map_err(
+            |e| {
+                format!(
+                    "{runs} runs ({candidates} candidates × {} classes × {} speeds × {} seeds) of \
+                 {steps} steps: {}",
+                    self.classes.len(),
+                    self.speeds.len(),
+                    self.seeds.len(),
+                    e.message
+                )
+            },
+        )?;
         Ok(steps)
     }
 }
@@ -261,18 +263,8 @@ pub struct RunRow {
     pub speed: f64,
     /// Road seed.
     pub seed: u64,
-    /// Wk-weighted RMS sprung acceleration [m/s²].
-    pub wk_rms: f64,
-    /// Wk-weighted vibration dose value [m/s^1.75].
-    pub vdv: f64,
-    /// RMS dynamic tyre load over the static load.
-    pub tire_load_ratio: f64,
-    /// RMS suspension travel [m].
-    pub travel_rms: f64,
-    /// Peak suspension travel [m].
-    pub travel_peak: f64,
-    /// Share of the samples with the wheel in the air.
-    pub airborne_fraction: f64,
+    /// The run's ride figures ([`METRICS`] and lift-off).
+    pub figures: RideSummary,
 }
 
 /// The columns of `runs.csv` that say which run a row is, before its [`METRICS`].
@@ -286,14 +278,7 @@ pub fn run_columns() -> Vec<&'static str> {
 impl RunRow {
     /// The row's six figures in [`METRICS`] order.
     pub fn metrics(&self) -> [f64; 6] {
-        [
-            self.wk_rms,
-            self.vdv,
-            self.tire_load_ratio,
-            self.travel_rms,
-            self.travel_peak,
-            self.airborne_fraction,
-        ]
+        self.figures.values()
     }
 
     /// The row as a CSV line ([`run_columns`]; numbers in shortest round-trip form, so every
@@ -314,15 +299,9 @@ impl RunRow {
     }
 }
 
-/// The six figures of a run, as named in the CSV columns.
-pub const METRICS: [&str; 6] = [
-    "wk_rms",
-    "vdv",
-    "tire_load_ratio",
-    "travel_rms",
-    "travel_peak",
-    "airborne_fraction",
-];
+/// The six figures of a run, as named in the CSV columns (the core's one list,
+/// [`RideSummary::NAMES`]).
+pub const METRICS: [&str; 6] = RideSummary::NAMES;
 
 /// The road of `class` at `speed` with `seed`, tabulated on a run of `steps` steps of `dt`
 /// (the road every candidate of that cell sees).
@@ -388,12 +367,7 @@ pub fn run_rows(
                         class,
                         speed,
                         seed,
-                        wk_rms: m.wk_rms,
-                        vdv: m.vdv,
-                        tire_load_ratio: m.tire_load_ratio,
-                        travel_rms: m.travel_rms,
-                        travel_peak: m.travel_peak,
-                        airborne_fraction: m.airborne_fraction,
+                        figures: m.summary(),
                     })
                 })
                 .collect()

@@ -278,6 +278,9 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     let nominal = model.nominal_damper();
     damper.restart();
     let mut c = damper.coefficient_at(nominal, 0.0, &Outputs::default())?;
+    // The coefficient at rest only: the first step's update reads the real outputs afresh
+    // (see `simulate`).
+    damper.restart();
     let eq = -model
         .linear_model(c)
         .a

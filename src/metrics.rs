@@ -41,7 +41,7 @@ pub fn settling_time(time: &[f64], v: &[f64], final_value: f64, band: f64) -> Op
 /// Vibration dose value (∫a⁴dt)^¼ [m/s^1.75] of samples `a` taken every `dt` seconds.
 ///
 /// `dt` must be a step of the input domain ([`crate::solver::check_step`]: positive, finite,
-/// at most 1 s), else [`SolverError::InvalidStep`]. A sample that is not finite, or so large
+/// at most 10 s), else [`SolverError::InvalidStep`]. A sample that is not finite, or so large
 /// that a⁴ overflows, is [`SolverError::NonFinite`] at its time k·dt: a NaN or infinite dose is
 /// never reported as a value.
 pub fn vdv(a: &[f64], dt: f64) -> Result<f64, SolverError> {
@@ -78,6 +78,75 @@ pub struct RideMetrics {
     pub peak: BTreeMap<String, f64>,
     /// RMS of every output.
     pub rms: BTreeMap<String, f64>,
+}
+
+/// The scalar ride figures of one run (of [`RideMetrics`]), as the sweep's rows and the control
+/// study's tables report them: their one list of names is [`RideSummary::NAMES`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct RideSummary {
+    /// Wk-weighted RMS sprung acceleration [m/s²] (ISO 2631-1).
+    pub wk_rms: f64,
+    /// Wk-weighted vibration dose value [m/s^1.75].
+    pub vdv: f64,
+    /// RMS dynamic tyre load over the static load.
+    pub tire_load_ratio: f64,
+    /// RMS suspension travel (working space) [m].
+    pub travel_rms: f64,
+    /// Peak suspension travel [m].
+    pub travel_peak: f64,
+    /// Share of the samples with the wheel in the air (0 for the bonded tyre).
+    pub airborne_fraction: f64,
+    /// Whether the wheel left the road (or the bonded tyre would have had to pull).
+    pub lift_off: bool,
+}
+
+impl RideSummary {
+    /// The names of the numeric figures, in [`RideSummary::values`] order (the column names of
+    /// every summary table).
+    pub const NAMES: [&'static str; 6] = [
+        "wk_rms",
+        "vdv",
+        "tire_load_ratio",
+        "travel_rms",
+        "travel_peak",
+        "airborne_fraction",
+    ];
+
+    /// The numeric figures in [`RideSummary::NAMES`] order.
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.wk_rms,
+            self.vdv,
+            self.tire_load_ratio,
+            self.travel_rms,
+            self.travel_peak,
+            self.airborne_fraction,
+        ]
+    }
+
+    /// The name of the first figure that is not finite, if any (a run with one is an error,
+    /// never a row).
+    pub fn first_non_finite(&self) -> Option<&'static str> {
+        self.values()
+            .iter()
+            .position(|v| !v.is_finite())
+            .map(|i| Self::NAMES[i])
+    }
+}
+
+impl RideMetrics {
+    /// The scalar figures ([`RideSummary`]).
+    pub fn summary(&self) -> RideSummary {
+        RideSummary {
+            wk_rms: self.wk_rms,
+            vdv: self.vdv,
+            tire_load_ratio: self.tire_load_ratio,
+            travel_rms: self.travel_rms,
+            travel_peak: self.travel_peak,
+            airborne_fraction: self.airborne_fraction,
+            lift_off: self.lift_off,
+        }
+    }
 }
 
 /// Ride metrics of `traj` for a tyre that carries `static_load` [N] at rest (an error if its

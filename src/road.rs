@@ -755,11 +755,15 @@ pub struct GridSampled {
 }
 
 impl GridSampled {
+    /// The most nodes a table holds: a run of the most steps a run may take
+    /// ([`crate::domain::MAX_STEPS`]) tabulated with a node beyond its end (n + 2 nodes, as
+    /// the sweep and the control study do), 160 MB.
+    pub const MAX_NODES: usize = crate::domain::MAX_STEPS as usize + 2;
     /// Samples `road` at t = k·`h` for k = 0…`nodes` − 1; `None` if `h` is not a step of the
-    /// input domain, `nodes` is below 2 or above [`crate::domain::MAX_POINTS`], or `road` has a
+    /// input domain, `nodes` is below 2 or above [`Self::MAX_NODES`], or `road` has a
     /// breakpoint in the span (it is not smooth there).
     pub fn new(road: &dyn Road, h: f64, nodes: usize) -> Option<Self> {
-        if !Quantity::Step.contains(h) || !(2..=crate::domain::MAX_POINTS).contains(&nodes) {
+        if !Quantity::Step.contains(h) || !(2..=Self::MAX_NODES).contains(&nodes) {
             return None;
         }
         let end = (nodes - 1) as f64 * h;

@@ -328,6 +328,10 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     let c0 = damper
         .coefficient_at(nominal, 0.0, &Outputs::default())
         .map_err(before)?;
+    // c0 is the coefficient at rest, before the run (the t = 0 sample reports it); the first
+    // step's update, also at t = 0, reads the real outputs and must not see this probe as a
+    // last value of its rate limit (dt = 0 would hold it).
+    damper.restart();
     solver.set_damper(c0).map_err(before)?;
     solver.settle_on(road.x_left(0.0)).map_err(before)?;
     // The road at t = 0⁺ (a step at 0 acts here, through the tyre damping).

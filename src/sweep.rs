@@ -44,7 +44,7 @@ where
 
 use crate::domain::{check_run, short, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
-use crate::metrics::ride_metrics;
+use crate::metrics::{ride_metrics, RideSummary};
 use crate::models::ChangingStiffnessModel;
 use crate::orifice::c1_for_openings;
 use crate::params::{ChangingStiffnessParams, ParamError};
@@ -273,16 +273,10 @@ impl SweepCase {
         let traj = simulate_with_contact(&model, road, &opts, DamperControl::Fixed, self.tire())
             .map_err(SweepError::new)?;
         let m = ride_metrics(&traj, params.static_tire_load()).map_err(SweepError::new)?;
-        let metrics = SweepMetrics {
-            wk_rms: m.wk_rms,
-            vdv: m.vdv,
-            tire_load_ratio: m.tire_load_ratio,
-            travel_rms: m.travel_rms,
-            travel_peak: m.travel_peak,
-            airborne_fraction: m.airborne_fraction,
-            lift_off: m.lift_off,
-        };
-        metrics.check()?;
+        let metrics = m.summary();
+        if let Some(name) = metrics.first_non_finite() {
+            return Err(SweepError::new(format!("the run's {name} is not finite")));
+        }
         Ok(SweepRow {
             case: self.clone(),
             c1: params.c1,
@@ -291,49 +285,9 @@ impl SweepCase {
     }
 }
 
-/// The ride figures of one run (see [`crate::metrics::RideMetrics`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SweepMetrics {
-    /// Wk-weighted RMS sprung acceleration [m/s²] (ISO 2631-1).
-    pub wk_rms: f64,
-    /// Wk-weighted vibration dose value [m/s^1.75].
-    pub vdv: f64,
-    /// RMS tyre load over the static load.
-    pub tire_load_ratio: f64,
-    /// RMS suspension travel [m].
-    pub travel_rms: f64,
-    /// Peak suspension travel [m].
-    pub travel_peak: f64,
-    /// Share of the samples with the wheel in the air (0 for the bonded tyre).
-    pub airborne_fraction: f64,
-    /// Whether the wheel left the road (or the bonded tyre would have had to pull).
-    pub lift_off: bool,
-}
-
-impl SweepMetrics {
-    /// The figures in [`SWEEP_COLUMNS`]' order (after the case's columns).
-    fn values(&self) -> [f64; 6] {
-        [
-            self.wk_rms,
-            self.vdv,
-            self.tire_load_ratio,
-            self.travel_rms,
-            self.travel_peak,
-            self.airborne_fraction,
-        ]
-    }
-
-    /// A run whose figures are not all finite is an error, never a row.
-    fn check(&self) -> Result<(), SweepError> {
-        match self.values().iter().position(|v| !v.is_finite()) {
-            None => Ok(()),
-            Some(i) => Err(SweepError::new(format!(
-                "the run's {} is not finite",
-                METRIC_COLUMNS[i]
-            ))),
-        }
-    }
-}
+/// The ride figures of one sweep row (the core's one summary of a run's
+/// [`crate::metrics::RideMetrics`]).
+pub type SweepMetrics = RideSummary;
 
 /// One summary row: the case, the c1 it ran with, and its ride figures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -602,16 +556,6 @@ pub const SWEEP_COLUMNS: [(&str, ColumnKind); 25] = {
     ]
 };
 
-/// The ride-figure columns, in [`SWEEP_COLUMNS`]' order.
-const METRIC_COLUMNS: [&str; 6] = [
-    "wk_rms",
-    "vdv",
-    "tire_load_ratio",
-    "travel_rms",
-    "travel_peak",
-    "airborne_fraction",
-];
-
 /// One value of the summary table (`None`: empty / null).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Cell {
@@ -848,16 +792,37 @@ pub fn parse_integers(field: &str, text: &str) -> Result<Vec<u64>, String> {
     Ok(out)
 }
 
-/// Parses orifice openings (see [`parse_integers`]), each one of Table 2's counts.
+/// Parses orifice openings: comma-separated counts, each one of Table 2's, or ranges `A..B`
+/// (inclusive), which stand for Table 2's counts from A to B (`2..10`: 2, 4, 6, 8, 10).
 pub fn parse_openings(field: &str, text: &str) -> Result<Vec<DamperSetting>, String> {
-    parse_integers(field, text)?
-        .into_iter()
-        .map(|n| {
-            let n = u32::try_from(n).map_err(|_| format!("{field}: {n} is not in Table 2"))?;
-            c1_for_openings(n).map_err(|e| format!("{field}: {e}"))?;
-            Ok(DamperSetting::Openings(n))
-        })
-        .collect()
+    let mut out = Vec::new();
+    for item in items(field, text)? {
+        let Some((a, b)) = item.split_once("..") else {
+            for n in parse_integers(field, item)? {
+                let n = u32::try_from(n).map_err(|_| format!("{field}: {n} is not in Table 2"))?;
+                c1_for_openings(n).map_err(|e| format!("{field}: {e}"))?;
+                out.push(DamperSetting::Openings(n));
+            }
+            continue;
+        };
+        let (a, b) = (parse_integers(field, a)?, parse_integers(field, b)?);
+        let (a, b) = (a[0], b[0]);
+        if b < a {
+            return Err(format!("{field}: range `{item}` runs backwards"));
+        }
+        let counts: Vec<u32> = crate::orifice::TABLE_2
+            .iter()
+            .map(|(n, _)| *n)
+            .filter(|n| (a..=b).contains(&u64::from(*n)))
+            .collect();
+        if counts.is_empty() {
+            return Err(format!(
+                "{field}: range `{item}` holds none of Table 2's counts (2, 4, 6, 8, 10)"
+            ));
+        }
+        out.extend(counts.into_iter().map(DamperSetting::Openings));
+    }
+    Ok(out)
 }
 
 /// Parses ISO 8608 classes: comma-separated letters A–H or ranges `A..D` (either case).

@@ -446,3 +446,38 @@ fn skyhook_on_an_iso_road_is_as_comfortable_as_the_softest_setting_with_less_tra
         assert!(travel_soft < 0.85, "{travel_soft}");
     }
 }
+
+/// The run's first step reads the real outputs with no memory of the coefficient at rest: a
+/// rate limit too fast to bind (1e9 N·s/m per s: Table 2's range in 2 µs, a step is 1 ms)
+/// gives the run without a limit, bit for bit, bonded and slack. Before, the probe at rest
+/// (also at t = 0) held the first step at c_min (dt = 0 allowed no change).
+#[test]
+fn a_rate_limit_that_cannot_bind_changes_nothing_from_the_first_step() {
+    use suspension::road::Step;
+    let model = suspension::ChangingStiffnessModel::default();
+    let opts = suspension::RunOptions {
+        t_end: 0.05,
+        dt: 1e-3,
+        solver: suspension::SolverKind::Exact,
+    };
+    let road = Step::default();
+    for contact in [TireContact::Bonded, TireContact::Slack] {
+        let run = |c: SemiActive| {
+            simulate_with_contact(&model, &road, &opts, DamperControl::Controller(c), contact)
+                .unwrap()
+        };
+        let free = run(SemiActive::groundhook(2000.0).unwrap());
+        let limited = run(SemiActive::groundhook(2000.0)
+            .unwrap()
+            .with_rate_limit(1e9)
+            .unwrap());
+        assert_eq!(free.damper, limited.damper, "{contact:?}");
+        assert_eq!(free.outputs, limited.outputs, "{contact:?}");
+        // Bonded, the t = 0 sample is taken after the step's impulse at 0⁺ (the wheel moves):
+        // the law acts on the first step, not held at the bound it started from. (The slack
+        // tyre's t = 0 sample is before the impulse, at rest: c_min there.)
+        if contact == TireContact::Bonded {
+            assert_ne!(free.damper[1], free.damper[0], "{:?}", &free.damper[..3]);
+        }
+    }
+}

@@ -8,7 +8,7 @@ use suspension::control_study::{
     CandidateKind, ControlStudyOptions, RunRow,
 };
 use suspension::lift_off::{simulate_with_contact, TireContact};
-use suspension::metrics::{ride_metrics, RideMetrics};
+use suspension::metrics::{ride_metrics, RideMetrics, RideSummary};
 use suspension::road::{GridSampled, IsoClass, IsoRoad};
 use suspension::{
     c1_for_openings, ChangingStiffnessModel, DamperControl, ParameterSet, PassiveModel,
@@ -132,7 +132,7 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
     let least = r
         .rows
         .iter()
-        .min_by(|a, b| a.wk_rms.total_cmp(&b.wk_rms))
+        .min_by(|a, b| a.figures.wk_rms.total_cmp(&b.figures.wk_rms))
         .unwrap();
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     let winners = report
@@ -223,12 +223,15 @@ fn aggregates_are_mean_and_sample_spread_over_seeds() {
         class: IsoClass::A,
         speed: 10.0,
         seed,
-        wk_rms: wk,
-        vdv: 1.0,
-        tire_load_ratio: 0.5,
-        travel_rms: 0.01,
-        travel_peak: 0.02,
-        airborne_fraction: 0.0,
+        figures: RideSummary {
+            wk_rms: wk,
+            vdv: 1.0,
+            tire_load_ratio: 0.5,
+            travel_rms: 0.01,
+            travel_peak: 0.02,
+            airborne_fraction: 0.0,
+            lift_off: false,
+        },
     };
     let mut other = row(1, 9.0);
     other.speed = 20.0;

@@ -7,12 +7,11 @@
 
 use std::process::Command;
 use suspension::lift_off::{simulate_with_contact, TireContact};
-use suspension::metrics::ride_metrics;
+use suspension::metrics::{ride_metrics, RideSummary};
 use suspension::road::{GridSampled, IsoClass, IsoRoad};
 use suspension::sweep::{
     parse_classes, parse_integers, parse_openings, parse_values, run_case, sweep_cases, write_csv,
-    DamperSetting, SweepCase, SweepError, SweepGrid, SweepMetrics, SweepRow, MAX_SWEEP_CASES,
-    SWEEP_COLUMNS,
+    DamperSetting, SweepCase, SweepError, SweepGrid, SweepRow, MAX_SWEEP_CASES, SWEEP_COLUMNS,
 };
 use suspension::{
     c1_for_openings, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, RunOptions,
@@ -94,7 +93,7 @@ fn independent(case: &SweepCase) -> RowBits {
     bits(&SweepRow {
         case: case.clone(),
         c1: p.c1,
-        metrics: SweepMetrics {
+        metrics: RideSummary {
             wk_rms: m.wk_rms,
             vdv: m.vdv,
             tire_load_ratio: m.tire_load_ratio,
@@ -541,4 +540,31 @@ fn the_command_writes_the_library_rows() {
     write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
     assert_eq!(text, String::from_utf8(want).unwrap());
     assert_eq!(text.lines().count(), 17);
+}
+
+/// `--openings A..B` stands for Table 2's counts from A to B (a range of whole numbers would
+/// hold counts Table 2 does not list); a range with none of them is refused.
+#[test]
+fn an_openings_range_is_table_2s_counts_in_it() {
+    use suspension::sweep::parse_openings;
+    let counts = |text: &str| -> Vec<u32> {
+        parse_openings("--openings", text)
+            .unwrap()
+            .into_iter()
+            .map(|d| d.openings().unwrap())
+            .collect()
+    };
+    assert_eq!(counts("2..10"), vec![2, 4, 6, 8, 10]);
+    assert_eq!(counts("3..7"), vec![4, 6]);
+    assert_eq!(counts("10,2..4"), vec![10, 2, 4]);
+    for (bad, why) in [
+        ("3..3", "none of Table 2"),
+        ("11..40", "none of Table 2"),
+        ("8..4", "backwards"),
+        ("3", "not in Table 2"),
+        ("..4", "empty item"),
+    ] {
+        let e = parse_openings("--openings", bad).unwrap_err();
+        assert!(e.starts_with("--openings") && e.contains(why), "{bad}: {e}");
+    }
 }

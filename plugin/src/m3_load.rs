@@ -15,7 +15,9 @@
 //! [`crate::SuspensionSet::step`] (which clears the user forces of the bodies it drives) and
 //! before the pipeline's step.
 
+use crate::PluginError;
 use rapier3d_f64::prelude::*;
+use suspension::solver::check_step;
 
 /// One shock's m3 at its chassis mount (module docs). The strut's axis is the chassis' Y axis,
 /// as every strut of this crate is mounted.
@@ -28,14 +30,28 @@ pub struct M3Load {
 }
 
 impl M3Load {
-    /// The m3 of a shock mounted on the chassis at `hard_point` (chassis frame), `m3` [kg] from
-    /// its parameters (already checked by the backend: finite, positive).
-    pub fn new(hard_point: Vector, m3: f64) -> Self {
-        Self {
+    /// The m3 of a shock mounted on the chassis at `hard_point` (chassis frame, finite), `m3`
+    /// [kg] (finite, ≥ 0: a shock's parameters, see [`suspension::shock::ShockParams`]).
+    pub fn new(hard_point: Vector, m3: f64) -> Result<Self, PluginError> {
+        let invalid =
+            |field: &'static str, reason: String| PluginError::InvalidParameter { field, reason };
+        if !(m3.is_finite() && m3 >= 0.0) {
+            return Err(invalid(
+                "m3",
+                format!("must be finite and ≥ 0 kg, got {m3}"),
+            ));
+        }
+        if !hard_point.is_finite() {
+            return Err(invalid(
+                "hard_point",
+                format!("must be finite, got {hard_point:?}"),
+            ));
+        }
+        Ok(Self {
             hard_point,
             m3,
             last: None,
-        }
+        })
     }
 
     /// The mount in the chassis frame.
@@ -46,14 +62,22 @@ impl M3Load {
     /// The force on the chassis at the mount for the step `h` about to be taken from `pose`
     /// (the chassis' velocity `velocity_at` its points), under gravity `gravity` [m/s²]:
     /// (the mount's world point, m3·g − m3·a⊥). Remembers the mount's velocity for the next
-    /// step's a⊥ (none on the first call: weight only).
+    /// step's a⊥ (none on the first call: weight only). `h` must be a step of the core's
+    /// domain ([`check_step`]) and `gravity` finite; a refused call changes nothing.
     pub fn force(
         &mut self,
         pose: &Pose,
         velocity_at: impl Fn(Vector) -> Vector,
         gravity: Vector,
         h: f64,
-    ) -> (Vector, Vector) {
+    ) -> Result<(Vector, Vector), PluginError> {
+        check_step(h)?;
+        if !gravity.is_finite() {
+            return Err(PluginError::InvalidParameter {
+                field: "gravity",
+                reason: format!("must be finite, got {gravity:?}"),
+            });
+        }
         let mount = pose.transform_point(self.hard_point);
         let v = velocity_at(mount);
         let axis = pose.rotation * Vector::Y;
@@ -63,24 +87,32 @@ impl M3Load {
             w -= (a - axis * a.dot(axis)) * self.m3;
         }
         self.last = Some((v, h));
-        (mount, w)
+        Ok((mount, w))
     }
 }
 
 /// Adds the m3 loads of `loads` to `chassis` for the step `h` about to be taken (module docs):
 /// their sum at the centre of mass and its moment about it, levers from the current pose. Does
-/// nothing (and does not wake the body) when they sum to zero (no m3 and no motion).
+/// nothing (and does not wake the body) when they sum to zero (no m3 and no motion). A step
+/// or gravity [`M3Load::force`] refuses is refused before any load is touched.
 pub fn apply_m3_loads<'a>(
     chassis: &mut RigidBody,
     loads: impl IntoIterator<Item = &'a mut M3Load>,
     gravity: Vector,
     h: f64,
-) {
+) -> Result<(), PluginError> {
+    check_step(h)?;
+    if !gravity.is_finite() {
+        return Err(PluginError::InvalidParameter {
+            field: "gravity",
+            reason: format!("must be finite, got {gravity:?}"),
+        });
+    }
     let pose = *chassis.position();
     let com = pose.transform_point(chassis.local_center_of_mass());
     let (mut force, mut torque) = (Vector::ZERO, Vector::ZERO);
     for load in loads {
-        let (mount, w) = load.force(&pose, |p| chassis.velocity_at_point(p), gravity, h);
+        let (mount, w) = load.force(&pose, |p| chassis.velocity_at_point(p), gravity, h)?;
         force += w;
         torque += (mount - com).cross(w);
     }
@@ -88,4 +120,5 @@ pub fn apply_m3_loads<'a>(
         chassis.add_force(force, true);
         chassis.add_torque(torque, true);
     }
+    Ok(())
 }

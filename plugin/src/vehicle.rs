@@ -400,7 +400,7 @@ impl Vehicle {
         self.own.push(wheel);
         self.corners.push(VehicleCorner {
             wheel,
-            m3: M3Load::new(corner.hard_point, m3),
+            m3: M3Load::new(corner.hard_point, m3)?,
             strut,
             tyre,
             collider,
@@ -655,7 +655,7 @@ impl Vehicle {
             self.corners.iter_mut().map(|c| &mut c.m3),
             self.gravity,
             h,
-        );
+        )?;
         let rotation = chassis.position().rotation;
         let up = self.up;
         let time = self.set.time();

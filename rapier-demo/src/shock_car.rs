@@ -271,7 +271,7 @@ impl ShockCar {
                 &world.bodies[chassis],
                 Vector::new(mx, my, mz),
             ));
-            m3.push(M3Load::new(Vector::new(mx, my, mz), car.corner.m3));
+            m3.push(M3Load::new(Vector::new(mx, my, mz), car.corner.m3).map_err(plugin)?);
             design_wheel_height[corner.index()] = cg.y + y;
             preload[corner.index()] = params.preload;
             static_load[corner.index()] = load;
@@ -332,7 +332,7 @@ impl CarSim for ShockCar {
         // the user forces of the bodies it drives.
         let gravity = Vector::new(0.0, -GRAVITY, 0.0);
         let dt = w.integration_parameters.dt;
-        apply_m3_loads(&mut w.bodies[self.chassis], &mut self.m3, gravity, dt);
+        apply_m3_loads(&mut w.bodies[self.chassis], &mut self.m3, gravity, dt).map_err(plugin)?;
         w.step();
         self.set
             .sync(&w.bodies, &w.impulse_joints)
