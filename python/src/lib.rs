@@ -339,15 +339,6 @@ fn sweep_cases_from_json(cases: &str) -> PyResult<Vec<SweepCase>> {
                 (Some(serde_json::Value::Object(base)), serde_json::Value::Object(v))
                     if key == "base" =>
                 {
-                    // The case's own k2, m3 and damper replace the base's (SweepCase::params):
-                    // given in `base` they would be ignored, silently.
-                    if let Some(own) = ["k2", "m3", "c1"].iter().find(|k| v.contains_key(**k)) {
-                        return Err(err(&format!(
-                            "base.{own}: set it on the case (`{}`), not in base, where the \
-                             case's own value replaces it",
-                            if *own == "c1" { "c1 or openings" } else { own }
-                        )));
-                    }
                     base.extend(v);
                 }
                 (_, value) => {
