@@ -31,6 +31,7 @@ use crate::domain::{short, Quantity};
 use crate::orifice::TABLE_2;
 use crate::outputs::Outputs;
 use crate::params::ParamError;
+use serde::{Deserialize, Serialize};
 
 /// The smallest c1 of Table 2 [N·s/m] (10 openings): the default lower bound of a controller.
 pub const C1_MIN: f64 = {
@@ -176,15 +177,218 @@ impl Law {
         }
     }
 
-    /// The law's short name (the CLI's `--controller` value).
+    /// The law's short name (the CLI's `--controller` value): its [`LawKind::name`].
     pub const fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+
+    /// The law's kind, without its parameters.
+    pub const fn kind(&self) -> LawKind {
         match self {
-            Law::SkyhookOnOff => "skyhook-on-off",
-            Law::Skyhook { .. } => "skyhook",
-            Law::Groundhook { .. } => "groundhook",
-            Law::Hybrid { .. } => "hybrid",
-            Law::Add => "add",
+            Law::SkyhookOnOff => LawKind::SkyhookOnOff,
+            Law::Skyhook { .. } => LawKind::Skyhook,
+            Law::Groundhook { .. } => LawKind::Groundhook,
+            Law::Hybrid { .. } => LawKind::Hybrid,
+            Law::Add => LawKind::Add,
         }
+    }
+}
+
+/// The kind of a [`Law`] without its parameters, named as the CLI's `--controller`, Python's
+/// `Controller(law)` and a sweep case's `controller.law` spell it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    /// [`Law::SkyhookOnOff`]: `skyhook-on-off`.
+    SkyhookOnOff,
+    /// [`Law::Skyhook`]: `skyhook`.
+    Skyhook,
+    /// [`Law::Groundhook`]: `groundhook`.
+    Groundhook,
+    /// [`Law::Hybrid`]: `hybrid`.
+    Hybrid,
+    /// [`Law::Add`]: `add`.
+    Add,
+}
+
+impl LawKind {
+    /// Every kind, in the order the documentation lists them.
+    pub const ALL: [LawKind; 5] = [
+        LawKind::SkyhookOnOff,
+        LawKind::Skyhook,
+        LawKind::Groundhook,
+        LawKind::Hybrid,
+        LawKind::Add,
+    ];
+
+    /// The kind's name (`skyhook-on-off`, `skyhook`, `groundhook`, `hybrid`, `add`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            LawKind::SkyhookOnOff => "skyhook-on-off",
+            LawKind::Skyhook => "skyhook",
+            LawKind::Groundhook => "groundhook",
+            LawKind::Hybrid => "hybrid",
+            LawKind::Add => "add",
+        }
+    }
+
+    /// Which of [`ControllerSpec`]'s law parameters (`c_sky`, `c_gnd`, `gain`, `alpha`) this
+    /// kind takes.
+    pub const fn parameters(self) -> &'static [&'static str] {
+        match self {
+            LawKind::SkyhookOnOff | LawKind::Add => &[],
+            LawKind::Skyhook => &["c_sky"],
+            LawKind::Groundhook => &["c_gnd"],
+            LawKind::Hybrid => &["gain", "alpha"],
+        }
+    }
+}
+
+impl std::str::FromStr for LawKind {
+    type Err = ParamError;
+
+    /// A kind from its [`name`](LawKind::name); the error lists the names.
+    fn from_str(s: &str) -> Result<Self, ParamError> {
+        LawKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = LawKind::ALL.iter().map(|k| k.name()).collect();
+                invalid(
+                    "control.law",
+                    format!("`{s}` is not one of {}", names.join(", ")),
+                )
+            })
+    }
+}
+
+impl std::fmt::Display for LawKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A controller as plain data: its law's kind and parameters, bounds and rate limit, each
+/// optional with the documented default. The one mapping from names and numbers to a
+/// [`SemiActive`], shared by the CLI's `--controller` flags, the Python package and sweep
+/// cases (serde: unknown fields are refused by name, absent ones take their defaults).
+///
+/// ```
+/// use suspension::control::{ControllerSpec, LawKind, C1_MAX, DEFAULT_GAIN};
+/// let spec: ControllerSpec = serde_json::from_str(r#"{"law": "skyhook", "c1_min": 500}"#).unwrap();
+/// let ctl = spec.build()?;
+/// assert_eq!(ctl.bounds(), (500.0, C1_MAX));
+/// assert_eq!(ctl.law(), suspension::control::Law::Skyhook { c_sky: DEFAULT_GAIN });
+/// // A parameter the law does not take is refused by name.
+/// let bad = ControllerSpec { c_gnd: Some(1e3), ..ControllerSpec::new(LawKind::Skyhook) };
+/// assert!(bad.build().unwrap_err().to_string().contains("c_gnd"));
+/// # Ok::<(), suspension::ParamError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// The law.
+    pub law: LawKind,
+    /// Skyhook's sky damping [N·s/m] (default [`DEFAULT_GAIN`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_sky: Option<f64>,
+    /// Groundhook's ground damping [N·s/m] (default [`DEFAULT_GAIN`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_gnd: Option<f64>,
+    /// Hybrid's gain G [N·s/m] (default [`DEFAULT_GAIN`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain: Option<f64>,
+    /// Hybrid's blend α (default [`DEFAULT_HYBRID_ALPHA`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// Lower bound on c1 [N·s/m] (default [`C1_MIN`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c1_min: Option<f64>,
+    /// Upper bound on c1 [N·s/m] (default [`C1_MAX`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c1_max: Option<f64>,
+    /// Rate limit [N·s/m per s] (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_limit: Option<f64>,
+}
+
+impl ControllerSpec {
+    /// `law` with every parameter at its default.
+    pub const fn new(law: LawKind) -> Self {
+        Self {
+            law,
+            c_sky: None,
+            c_gnd: None,
+            gain: None,
+            alpha: None,
+            c1_min: None,
+            c1_max: None,
+            rate_limit: None,
+        }
+    }
+
+    /// The controller: every value checked by [`Law::check`], [`SemiActive::with_bounds`] and
+    /// [`SemiActive::with_rate_limit`]; a law parameter the law does not take is refused
+    /// (`control.<field>: does not apply to the <law> law`). Error fields are `control.`
+    /// and this struct's field names.
+    pub fn build(&self) -> Result<SemiActive, ParamError> {
+        let takes = self.law.parameters();
+        for (field, given) in [
+            ("c_sky", self.c_sky.is_some()),
+            ("c_gnd", self.c_gnd.is_some()),
+            ("gain", self.gain.is_some()),
+            ("alpha", self.alpha.is_some()),
+        ] {
+            if given && !takes.contains(&field) {
+                return Err(invalid(
+                    &format!("control.{field}"),
+                    format!("does not apply to the {} law", self.law),
+                ));
+            }
+        }
+        let gain = |g: Option<f64>| g.unwrap_or(DEFAULT_GAIN);
+        let law = match self.law {
+            LawKind::SkyhookOnOff => Law::SkyhookOnOff,
+            LawKind::Skyhook => Law::Skyhook {
+                c_sky: gain(self.c_sky),
+            },
+            LawKind::Groundhook => Law::Groundhook {
+                c_gnd: gain(self.c_gnd),
+            },
+            LawKind::Hybrid => Law::Hybrid {
+                gain: gain(self.gain),
+                alpha: self.alpha.unwrap_or(DEFAULT_HYBRID_ALPHA),
+            },
+            LawKind::Add => Law::Add,
+        };
+        let mut ctl = SemiActive::new(law)?;
+        if self.c1_min.is_some() || self.c1_max.is_some() {
+            ctl = ctl.with_bounds(self.c1_min.unwrap_or(C1_MIN), self.c1_max.unwrap_or(C1_MAX))?;
+        }
+        if let Some(rate) = self.rate_limit {
+            ctl = ctl.with_rate_limit(rate)?;
+        }
+        Ok(ctl)
+    }
+
+    /// The spec of `ctl` (every value explicit): `ControllerSpec::of(&c).build()` equals `c`
+    /// before its first update.
+    pub fn of(ctl: &SemiActive) -> Self {
+        let mut spec = Self::new(ctl.law().kind());
+        match ctl.law() {
+            Law::SkyhookOnOff | Law::Add => {}
+            Law::Skyhook { c_sky } => spec.c_sky = Some(c_sky),
+            Law::Groundhook { c_gnd } => spec.c_gnd = Some(c_gnd),
+            Law::Hybrid { gain, alpha } => {
+                spec.gain = Some(gain);
+                spec.alpha = Some(alpha);
+            }
+        }
+        let (lo, hi) = ctl.bounds();
+        spec.c1_min = Some(lo);
+        spec.c1_max = Some(hi);
+        spec.rate_limit = ctl.rate_limit();
+        spec
     }
 }
 
@@ -255,11 +459,11 @@ impl SemiActive {
     /// The same controller clamping its output to `[c_min, c_max]` [N·s/m]: both in
     /// [`Quantity::Damping`], c_min ≤ c_max. Forgets the last coefficient.
     pub fn with_bounds(mut self, c_min: f64, c_max: f64) -> Result<Self, ParamError> {
-        Quantity::Damping.check("control.c_min", c_min)?;
-        Quantity::Damping.check("control.c_max", c_max)?;
+        Quantity::Damping.check("control.c1_min", c_min)?;
+        Quantity::Damping.check("control.c1_max", c_max)?;
         if c_min > c_max {
             return Err(invalid(
-                "control.c_min",
+                "control.c1_min",
                 format!("{} is above the upper bound {}", short(c_min), short(c_max)),
             ));
         }
@@ -447,5 +651,117 @@ mod tests {
         assert!(c.update(-1e-3, &s).is_err());
         assert!(c.update(f64::INFINITY, &s).is_err());
         assert_eq!(c, before);
+    }
+
+    #[test]
+    fn a_spec_builds_each_law_with_its_defaults_and_round_trips() {
+        let expected = [
+            Law::SkyhookOnOff,
+            Law::Skyhook { c_sky: 2000.0 },
+            Law::Groundhook { c_gnd: 2000.0 },
+            Law::Hybrid {
+                gain: 2000.0,
+                alpha: 0.5,
+            },
+            Law::Add,
+        ];
+        for (kind, law) in LawKind::ALL.into_iter().zip(expected) {
+            assert_eq!(kind.name().parse::<LawKind>().unwrap(), kind);
+            let ctl = ControllerSpec::new(kind).build().unwrap();
+            assert_eq!(ctl.law(), law);
+            assert_eq!(ctl.law().kind(), kind);
+            assert_eq!(ctl.bounds(), (330.0, 2239.2128));
+            assert_eq!(ctl.rate_limit(), None);
+            let spec = ControllerSpec {
+                c1_min: Some(400.0),
+                c1_max: Some(1500.0),
+                rate_limit: Some(5e4),
+                ..ControllerSpec::of(&ctl)
+            };
+            let again = spec.build().unwrap();
+            assert_eq!(ControllerSpec::of(&again), spec);
+            assert_eq!(again.bounds(), (400.0, 1500.0));
+            assert_eq!(again.rate_limit(), Some(5e4));
+        }
+        assert!("sky"
+            .parse::<LawKind>()
+            .unwrap_err()
+            .to_string()
+            .contains("skyhook-on-off"));
+    }
+
+    #[test]
+    fn a_spec_refuses_what_its_law_does_not_take_and_bad_values_by_name() {
+        let refused = |spec: ControllerSpec, field: &str| {
+            let e = spec.build().unwrap_err().to_string();
+            assert!(e.contains(field), "{e} should name {field}");
+        };
+        let sky = ControllerSpec::new(LawKind::Skyhook);
+        refused(
+            ControllerSpec {
+                c_gnd: Some(1.0),
+                ..sky.clone()
+            },
+            "control.c_gnd",
+        );
+        refused(
+            ControllerSpec {
+                alpha: Some(0.5),
+                ..sky.clone()
+            },
+            "control.alpha",
+        );
+        let add = ControllerSpec::new(LawKind::Add);
+        refused(
+            ControllerSpec {
+                c_sky: Some(1.0),
+                ..add.clone()
+            },
+            "control.c_sky",
+        );
+        refused(
+            ControllerSpec {
+                c_sky: Some(f64::NAN),
+                ..sky.clone()
+            },
+            "control.c_sky",
+        );
+        refused(
+            ControllerSpec {
+                c1_min: Some(-1.0),
+                ..add.clone()
+            },
+            "control.c1_min",
+        );
+        refused(
+            ControllerSpec {
+                c1_max: Some(1e308),
+                ..add.clone()
+            },
+            "control.c1_max",
+        );
+        refused(
+            ControllerSpec {
+                c1_min: Some(900.0),
+                c1_max: Some(800.0),
+                ..add.clone()
+            },
+            "control.c1_min",
+        );
+        refused(
+            ControllerSpec {
+                rate_limit: Some(0.0),
+                ..add.clone()
+            },
+            "control.rate_limit",
+        );
+        let hybrid = ControllerSpec::new(LawKind::Hybrid);
+        refused(
+            ControllerSpec {
+                alpha: Some(1.5),
+                ..hybrid
+            },
+            "control.alpha",
+        );
     }
 }

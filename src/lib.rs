@@ -42,7 +42,7 @@ pub mod trig;
 pub mod weighting;
 
 pub use batch::{run_batch, simulate_batch, BatchCase};
-pub use control::{Law, SemiActive, Sensors};
+pub use control::{ControllerSpec, Law, LawKind, SemiActive, Sensors};
 pub use discretization::{DiscretizationCache, ExactDiscretization};
 pub use models::{ChangingStiffnessModel, PassiveModel, QuarterCarModel};
 pub use orifice::c1_for_openings;

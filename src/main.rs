@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use suspension::control::{ControllerSpec, LawKind};
 use suspension::domain::Quantity;
 use suspension::frequency::frequency_response;
 use suspension::full_car::{simulate_full_car, FullCarDamper};
@@ -480,8 +481,9 @@ fn damper_setting<M: QuarterCarModel<N>, const N: usize>(
     Ok((model.with_damper(c), control))
 }
 
-/// `--controller` and its parameters as a core controller (`None` without one): every value
-/// checked by the core, a parameter the chosen law does not take refused.
+/// `--controller` and its parameters as a core controller (`None` without one), through the
+/// core's [`ControllerSpec`] (the one mapping from names to laws): every value checked by the
+/// core, a parameter the chosen law does not take refused; errors name the flag.
 fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
     let given = [
         ("c-sky", args.c_sky.is_some()),
@@ -498,54 +500,35 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
             None => Ok(None),
         };
     };
-    let takes = |flag: &str, given: bool, law_takes: bool| {
-        if given && !law_takes {
-            Err(format!("--{flag} does not apply to this --controller"))
-        } else {
-            Ok(())
-        }
-    };
     use ControllerArg as C;
-    takes("c-sky", args.c_sky.is_some(), kind == C::Skyhook)?;
-    takes("c-gnd", args.c_gnd.is_some(), kind == C::Groundhook)?;
-    takes("gain", args.gain.is_some(), kind == C::Hybrid)?;
-    takes("alpha", args.alpha.is_some(), kind == C::Hybrid)?;
-    let gain = |g: Option<f64>| g.unwrap_or(suspension::control::DEFAULT_GAIN);
-    // The core's field names are the flags' (`control.c_sky` is --c-sky, …).
-    let flag = |e: suspension::ParamError| match e {
+    let spec = ControllerSpec {
+        c_sky: args.c_sky,
+        c_gnd: args.c_gnd,
+        gain: args.gain,
+        alpha: args.alpha,
+        c1_min: args.c1_min,
+        c1_max: args.c1_max,
+        rate_limit: args.rate_limit,
+        ..ControllerSpec::new(match kind {
+            C::Skyhook => LawKind::Skyhook,
+            C::SkyhookOnOff => LawKind::SkyhookOnOff,
+            C::Groundhook => LawKind::Groundhook,
+            C::Hybrid => LawKind::Hybrid,
+            C::Add => LawKind::Add,
+        })
+    };
+    // The spec's field names are the flags' (`control.c_sky` is --c-sky, …).
+    spec.build().map(Some).map_err(|e| match e {
         suspension::ParamError::Invalid { field, reason } => {
-            let name = field.trim_start_matches("control.");
-            let name = match name {
-                "c_min" => "c1_min",
-                "c_max" => "c1_max",
-                n => n,
-            };
-            format!("--{}: {reason}", name.replace('_', "-"))
+            let flag = field.trim_start_matches("control.").replace('_', "-");
+            if reason.starts_with("does not apply") {
+                format!("--{flag} {reason}")
+            } else {
+                format!("--{flag}: {reason}")
+            }
         }
         other => other.to_string(),
-    };
-    let mut ctl = match kind {
-        C::Skyhook => SemiActive::skyhook(gain(args.c_sky)),
-        C::SkyhookOnOff => Ok(SemiActive::skyhook_on_off()),
-        C::Groundhook => SemiActive::groundhook(gain(args.c_gnd)),
-        C::Hybrid => SemiActive::hybrid(
-            gain(args.gain),
-            args.alpha
-                .unwrap_or(suspension::control::DEFAULT_HYBRID_ALPHA),
-        ),
-        C::Add => Ok(SemiActive::add()),
-    }
-    .map_err(flag)?;
-    if args.c1_min.is_some() || args.c1_max.is_some() {
-        let (lo, hi) = ctl.bounds();
-        ctl = ctl
-            .with_bounds(args.c1_min.unwrap_or(lo), args.c1_max.unwrap_or(hi))
-            .map_err(flag)?;
-    }
-    if let Some(r) = args.rate_limit {
-        ctl = ctl.with_rate_limit(r).map_err(flag)?;
-    }
-    Ok(Some(ctl))
+    })
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
