@@ -175,10 +175,10 @@ fn parameters_and_readings_out_of_range_are_refused_by_name() {
             ("gain", SemiActive::hybrid(v, 0.5).map(|_| ())),
             ("alpha", SemiActive::hybrid(1000.0, v).map(|_| ())),
             (
-                "c_min",
+                "c1_min",
                 SemiActive::add().with_bounds(v, 1000.0).map(|_| ()),
             ),
-            ("c_max", SemiActive::add().with_bounds(0.0, v).map(|_| ())),
+            ("c1_max", SemiActive::add().with_bounds(0.0, v).map(|_| ())),
             (
                 "rate_limit",
                 SemiActive::add().with_rate_limit(v).map(|_| ()),
@@ -191,7 +191,7 @@ fn parameters_and_readings_out_of_range_are_refused_by_name() {
     for (what, r) in [
         ("alpha", SemiActive::hybrid(1000.0, 1.5).map(|_| ())),
         (
-            "c_min",
+            "c1_min",
             SemiActive::add().with_bounds(900.0, 800.0).map(|_| ()),
         ),
         (
