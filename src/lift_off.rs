@@ -5,7 +5,7 @@
 //! static load (as it does for the CS car on an ISO class C road at 20 m/s). Here the run
 //! switches between the model's bonded dynamics and its airborne dynamics (no tyre terms, the
 //! static load no longer supported), each advanced exactly, with the switching instants located
-//! by bisection to within 1e-12 of the step.
+//! by regula falsi (Illinois) to within 1e-12 of the step.
 
 use crate::discretization::{DiscretizationCache, ExactDiscretization};
 use crate::models::QuarterCarModel;
@@ -63,16 +63,84 @@ impl Mode {
     }
 }
 
+/// The road read once per instant: an ISO road's read is a sum of 2,000 sinusoids, and a slack
+/// step reads the road at its two ends several times (jump, piece, switch test, sample). Keeps
+/// (x, ẋ) at the last two instants, from one [`Road::x_and_x_dot`] each (the same bits as
+/// [`Road::x`] and [`Road::x_dot`]). A left limit is the value itself where the road has no
+/// breakpoint within a few ulps (the [`Road`] contract: they differ only at a jump or kink),
+/// the road's own left read otherwise.
+struct Reads<'a> {
+    road: &'a dyn Road,
+    last: [Option<(u64, f64, f64)>; 2],
+    older: usize,
+}
+
+impl<'a> Reads<'a> {
+    fn new(road: &'a dyn Road) -> Self {
+        Self {
+            road,
+            last: [None; 2],
+            older: 0,
+        }
+    }
+
+    fn at(&mut self, t: f64) -> (f64, f64) {
+        let key = t.to_bits();
+        for (i, slot) in self.last.iter().enumerate() {
+            if let Some((k, x, x_dot)) = *slot {
+                if k == key {
+                    self.older = 1 - i;
+                    return (x, x_dot);
+                }
+            }
+        }
+        let (x, x_dot) = self.road.x_and_x_dot(t);
+        self.last[self.older] = Some((key, x, x_dot));
+        self.older = 1 - self.older;
+        (x, x_dot)
+    }
+
+    fn x(&mut self, t: f64) -> f64 {
+        self.at(t).0
+    }
+
+    fn x_dot(&mut self, t: f64) -> f64 {
+        self.at(t).1
+    }
+
+    /// No breakpoint of the road within a few ulps of `t` (false for a NaN time).
+    fn smooth_at(&self, t: f64) -> bool {
+        let d = 4.0 * f64::EPSILON * t.abs() + f64::MIN_POSITIVE;
+        t.is_finite() && self.road.breakpoints(t - d, t + d).is_empty()
+    }
+
+    fn x_left(&mut self, t: f64) -> f64 {
+        if self.smooth_at(t) {
+            self.x(t)
+        } else {
+            self.road.x_left(t)
+        }
+    }
+
+    fn x_dot_left(&mut self, t: f64) -> f64 {
+        if self.smooth_at(t) {
+            self.x_dot(t)
+        } else {
+            self.road.x_dot_left(t)
+        }
+    }
+}
+
 /// The slack tyre's stepper: advances a model's physical state over a piece of road, switching
 /// between the bonded dynamics and the airborne dynamics (no tyre terms, the static load no
 /// longer supported) where the tyre would pull or the wheel lands, each advanced exactly, the
-/// switching instants located by bisection to within 1e-12 of the piece. Used by
+/// switching instants located by regula falsi (Illinois) to within 1e-12 of the piece. Used by
 /// [`simulate_with_contact`] and, one communication step at a time, by the FMUs.
 #[derive(Debug, Clone)]
 pub struct SlackTire<M, const N: usize> {
     model: M,
     static_load: f64,
-    /// Full-step discretisations in contact and in the air (bisection pieces are not cached).
+    /// Full-step discretisations in contact and in the air (the root finder's sub-steps are not cached).
     cache: [DiscretizationCache<N>; 2],
 }
 
@@ -202,6 +270,22 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         airborne: &mut bool,
         c: f64,
         s: &mut SVector<f64, N>,
+        a: f64,
+        b: f64,
+        full: Option<f64>,
+    ) -> Result<(), SolverError> {
+        self.advance_piece_reading(&mut Reads::new(road), airborne, c, s, a, b, full)
+    }
+
+    /// [`Self::advance_piece`] reading the road through `road` (shared with the caller's
+    /// reads at the same instants).
+    #[allow(clippy::too_many_arguments)]
+    fn advance_piece_reading(
+        &mut self,
+        road: &mut Reads<'_>,
+        airborne: &mut bool,
+        c: f64,
+        s: &mut SVector<f64, N>,
         mut a: f64,
         b: f64,
         full: Option<f64>,
@@ -222,23 +306,52 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
             let s_b = self.advance(mode, c, s, h, (xa, xb), first)?;
             // After a few switches inside one step (grazing contact) finish it in the
             // current mode rather than chatter.
-            if guard >= 8 || self.margin(mode, c, &s_b, xb, road.x_dot_left(b)) >= 0.0 {
+            let m_b = self.margin(mode, c, &s_b, xb, road.x_dot_left(b));
+            if guard >= 8 || m_b >= 0.0 {
                 *s = s_b;
                 break;
             }
-            // Locate the switch: the margin is positive at a and negative at b.
+            // Locate the switch: the margin is positive at a and negative at b. Regula falsi
+            // with the Illinois modification (Dowell & Jarratt 1971, BIT 11:168–174): the
+            // margin is smooth over the piece, so the bracket shrinks superlinearly to the same width
+            // as bisection's in fewer exact sub-steps (measured in the README's slack figures).
             let (mut lo, mut hi) = (0.0, h);
+            let m_a = self.margin(mode, c, s, xa, road.x_dot(a));
+            let (mut m_lo, mut m_hi) = (m_a.max(0.0), m_b);
+            let mut stale = 0i8; // n > 0: hi moved n times in a row (lo kept), n < 0: lo moved.
+            let width = 1e-12 * h;
             for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi || hi - lo < 1e-12 * h {
+                if hi - lo < width {
+                    break;
+                }
+                // The secant estimate, kept half the width from either end: once it is that
+                // close to the switch, the next sub-step lands beyond it and closes the bracket.
+                let secant = lo + (hi - lo) * (m_lo / (m_lo - m_hi));
+                let mid = if secant > lo && secant < hi {
+                    secant.clamp(lo + 0.5 * width, hi - 0.5 * width)
+                } else {
+                    0.5 * (lo + hi)
+                };
+                if mid <= lo || mid >= hi {
                     break;
                 }
                 let xm = xa + (xb - xa) * mid / h;
                 let sm = self.advance(mode, c, s, mid, (xa, xm), false)?;
-                if self.margin(mode, c, &sm, xm, road.x_dot(a + mid)) >= 0.0 {
+                let m = self.margin(mode, c, &sm, xm, road.x_dot(a + mid));
+                if m >= 0.0 {
                     lo = mid;
+                    m_lo = m;
+                    stale = if stale < 0 { stale - 1 } else { -1 };
+                    if stale <= -2 {
+                        m_hi *= 0.5;
+                    }
                 } else {
                     hi = mid;
+                    m_hi = m;
+                    stale = if stale > 0 { stale + 1 } else { 1 };
+                    if stale >= 2 {
+                        m_lo *= 0.5;
+                    }
                 }
             }
             let xs = xa + (xb - xa) * hi / h;
@@ -289,9 +402,15 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     let mut s = eq.map(|v| v + 0.0); // −0 → +0 in the CSV of a run from rest
     let mut airborne = false;
     let mut traj = Trajectory::default();
-    let record = |traj: &mut Trajectory, s: &SVector<f64, N>, airborne: bool, c: f64, t: f64| {
-        let x = road.x(t);
-        let mut o = model.outputs(c, s, x, road.x_dot(t));
+    let mut reads = Reads::new(road);
+    let record = |traj: &mut Trajectory,
+                  reads: &mut Reads<'_>,
+                  s: &SVector<f64, N>,
+                  airborne: bool,
+                  c: f64,
+                  t: f64| {
+        let (x, x_dot) = reads.at(t);
+        let mut o = model.outputs(c, s, x, x_dot);
         if airborne {
             o.tire_force = w;
         }
@@ -303,7 +422,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.airborne.push(airborne);
     };
     traj.reserve(steps + 1);
-    record(&mut traj, &s, airborne, c, 0.0);
+    record(&mut traj, &mut reads, &s, airborne, c, 0.0);
     for k in 0..steps {
         let t0 = k as f64 * opts.dt;
         let t1 = (k + 1) as f64 * opts.dt;
@@ -314,12 +433,12 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         let mut a = grid.start;
         for b in grid.cuts.iter().copied().chain(std::iter::once(grid.end)) {
             // A road jump at `a` acts through the tyre damping (shifted state).
-            st.jump(airborne, c, &mut s, road.x_left(a), road.x(a));
+            st.jump(airborne, c, &mut s, reads.x_left(a), reads.x(a));
             let full = (unsplit && a == grid.start).then_some(opts.dt);
-            st.advance_piece(road, &mut airborne, c, &mut s, a, b, full)?;
+            st.advance_piece_reading(&mut reads, &mut airborne, c, &mut s, a, b, full)?;
             a = b;
         }
-        record(&mut traj, &s, airborne, c, t1);
+        record(&mut traj, &mut reads, &s, airborne, c, t1);
     }
     Ok(traj)
 }
