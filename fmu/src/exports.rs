@@ -455,13 +455,20 @@ pub unsafe extern "C" fn fmi2Instantiate(
         };
         let Some(model) = crate::model::model_for_guid(&guid) else {
             return fail(&format!(
-                "GUID {guid} is not {} (ChangingStiffnessQuarterCar), {} (ChangingStiffnessShock) \
-                 nor {} (PassiveQuarterCar)",
+                "GUID {guid} is not {} (ChangingStiffnessQuarterCar), {} (ChangingStiffnessShock), \
+                 {} (PassiveQuarterCar) nor {} (SemiActiveController)",
                 crate::guids().0,
                 crate::guids().1,
-                crate::guids().2
+                crate::guids().2,
+                crate::guids().3
             ));
         };
+        if interface == Interface::ModelExchange && model.info().co_simulation_only {
+            return fail(&format!(
+                "{} is Co-Simulation only (a sampled controller has no Model Exchange form)",
+                model.info().identifier
+            ));
+        }
         let inst = Instance::new(
             &name,
             interface,
@@ -658,7 +665,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     })
 }
 
-/// The models have no Integer, Boolean or String variables: any value reference is unknown.
+/// The models have no Boolean or String variables: any value reference is unknown.
 /// The value array is only checked (NULL, length), never read or written.
 ///
 /// # Safety
@@ -700,7 +707,15 @@ pub unsafe extern "C" fn fmi2GetInteger(
     value: *mut Fmi2Integer,
 ) -> Fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi2GetInteger", mask::GET, vr, nvr, value) }
+    with(c, |inst| {
+        inst.call("fmi2GetInteger", mask::GET, |inst| {
+            // SAFETY: arrays of `nvr` elements by the caller's contract.
+            let vrs = unsafe { slice(vr, nvr) }?;
+            // SAFETY: as above, writable.
+            let out = unsafe { slice_mut(value, nvr) }?;
+            inst.get_integer(vrs, out)
+        })
+    })
 }
 
 /// `fmi2GetBoolean`.
@@ -748,7 +763,15 @@ pub unsafe extern "C" fn fmi2SetInteger(
     value: *const Fmi2Integer,
 ) -> Fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { no_variables(c, "fmi2SetInteger", mask::SET, vr, nvr, value) }
+    with(c, |inst| {
+        inst.call("fmi2SetInteger", mask::SET, |inst| {
+            // SAFETY: arrays of `nvr` elements by the caller's contract.
+            let vrs = unsafe { slice(vr, nvr) }?;
+            // SAFETY: as above.
+            let vals = unsafe { slice(value, nvr) }?;
+            inst.set_integer(vrs, vals)
+        })
+    })
 }
 
 /// `fmi2SetBoolean`.

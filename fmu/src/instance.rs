@@ -618,11 +618,42 @@ impl Instance {
         })
     }
 
+    /// Refuses a value reference that is not a variable of the type asked for (`integer`:
+    /// fmi2Get/SetInteger, else fmi2Get/SetReal and FMI 3.0's Float64).
+    fn check_type(&self, vrs: &[u32], integer: bool) -> Res<()> {
+        for &vr in vrs {
+            let var = self.variable_for(vr)?;
+            if var.integer != integer {
+                return Err(format!(
+                    "`{}` is {}, not {}",
+                    var.name,
+                    if var.integer { "an Integer" } else { "a Real" },
+                    if integer { "an Integer" } else { "a Real" }
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// fmi2GetInteger: the Integer variables (parameters), held as whole numbers.
+    pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Res<()> {
+        self.check_type(vrs, true)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.values[vr as usize] as i32;
+        }
+        Ok(())
+    }
+
+    /// fmi2SetInteger: checked and applied as [`Instance::set_real`] does.
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Res<()> {
+        self.check_type(vrs, true)?;
+        let vals: Vec<f64> = vals.iter().map(|&v| f64::from(v)).collect();
+        self.set_values(vrs, &vals)
+    }
+
     /// fmi2GetReal.
     pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Res<()> {
-        for &vr in vrs {
-            self.variable_for(vr)?;
-        }
+        self.check_type(vrs, false)?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = if self.info.variables[vr as usize].causality.is_computed() {
                 self.model.output(vr)
@@ -645,6 +676,12 @@ impl Instance {
     /// fmi2SetReal: all values are checked before any is applied; setting an input resets its
     /// derivative to 0 (held until fmi2SetRealInputDerivatives gives a new one).
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Res<()> {
+        self.check_type(vrs, false)?;
+        self.set_values(vrs, vals)
+    }
+
+    /// [`Instance::set_real`] after the type check (of either type).
+    fn set_values(&mut self, vrs: &[u32], vals: &[f64]) -> Res<()> {
         for (&vr, &v) in vrs.iter().zip(vals) {
             let var = self.variable_for(vr)?;
             match (var.causality, self.mode) {
@@ -1232,6 +1269,7 @@ mod tests {
         variables: &VARIABLES,
         default_experiment: (0.0, 1.0, 0.1),
         states: &[],
+        co_simulation_only: false,
     };
 
     /// Configured state: one number; `configure` and `load` fail while told to.

@@ -7,7 +7,10 @@
 //! - `ChangingStiffnessQuarterCar` ([`quarter_car`]): the paper's whole quarter car, road in,
 //!   body motion out;
 //! - `ChangingStiffnessShock` ([`shock`]): the suspension element alone between two mounts;
-//! - `PassiveQuarterCar` ([`passive`]): the paper's passive 2-DOF comparison car.
+//! - `PassiveQuarterCar` ([`passive`]): the paper's passive 2-DOF comparison car;
+//! - `SemiActiveController` ([`controller`]): the core's semi-active damper controller, sensors
+//!   in, c1 out, FMI 2.0 Co-Simulation only (a sampled controller), to close the loop with a
+//!   car FMU in a co-simulation master.
 //!
 //! The physics is the core crate's (`suspension`). Layers, Reference-FMUs style:
 //!
@@ -33,6 +36,7 @@
 #![warn(missing_docs, clippy::undocumented_unsafe_blocks)]
 
 pub mod car;
+pub mod controller;
 pub mod exports;
 pub mod fmi2;
 pub mod fmi3;
@@ -47,32 +51,46 @@ pub mod variables;
 use std::sync::OnceLock;
 use variables::ModelInfo;
 
-/// The models' descriptions: quarter car, shock, passive car.
+/// The models of every interface (FMI 2.0 and 3.0, Co-Simulation and Model Exchange): quarter
+/// car, shock, passive car.
 pub fn models() -> [&'static ModelInfo; 3] {
     [&quarter_car::INFO, &shock::INFO, &passive::INFO]
 }
 
-/// The GUIDs of (quarter car, shock, passive car), computed once.
-pub fn guids() -> &'static (String, String, String) {
-    static GUIDS: OnceLock<(String, String, String)> = OnceLock::new();
+/// Every FMI 2.0 model: [`models`] and the controller (FMI 2.0 Co-Simulation only).
+pub fn fmi2_models() -> [&'static ModelInfo; 4] {
+    [
+        &quarter_car::INFO,
+        &shock::INFO,
+        &passive::INFO,
+        &controller::INFO,
+    ]
+}
+
+/// The GUIDs of (quarter car, shock, passive car, controller), computed once.
+pub fn guids() -> &'static (String, String, String, String) {
+    static GUIDS: OnceLock<(String, String, String, String)> = OnceLock::new();
     GUIDS.get_or_init(|| {
         (
             quarter_car::INFO.guid(),
             shock::INFO.guid(),
             passive::INFO.guid(),
+            controller::INFO.guid(),
         )
     })
 }
 
 /// The GUID of `info` (cached for this library's models).
 pub fn guid_of(info: &ModelInfo) -> std::borrow::Cow<'static, str> {
-    let (qc, shock, passive) = guids();
+    let (qc, shock, passive, controller) = guids();
     if *info == quarter_car::INFO {
         qc.as_str().into()
     } else if *info == shock::INFO {
         shock.as_str().into()
     } else if *info == passive::INFO {
         passive.as_str().into()
+    } else if *info == controller::INFO {
+        controller.as_str().into()
     } else {
         info.guid().into()
     }

@@ -393,6 +393,8 @@ pub fn model_for_guid(guid: &str) -> Option<Box<dyn DynModel>> {
         Some(Box::<Glued<crate::shock::ShockFmu>>::default())
     } else if guid == crate::guids().2 {
         Some(Box::<Glued<crate::passive::PassiveFmu>>::default())
+    } else if guid == crate::guids().3 {
+        Some(Box::<Glued<crate::controller::ControllerFmu>>::default())
     } else {
         None
     }

@@ -63,6 +63,20 @@ pub fn documentation(info: &ModelInfo) -> String {
          Model Exchange: the continuous states are z, z_dot, y and y_dot_shifted = ẏ −\n\
          (c_tire/m4)·x; der(…) come from the core's linear model. Directional derivatives are\n\
          exact."
+    } else if info.identifier == crate::controller::INFO.identifier {
+        "v  = z1_dot − y_dot          (the damper's own velocity; passive car: connect z_dot to z1_dot)\n\
+         c* = law(z_dot, y_dot, v, z_ddot), clamped to [c1_min, c1_max]\n\
+         c1 = c1_last + clamp(c* − c1_last, ±rate_limit·h)   (rate_limit 0: c1 = c*)\n\n\
+         The core's SemiActive controller (suspension::control). law: 0 skyhook-on-off (c1_max\n\
+         when z_dot·v > 0), 1 skyhook (c_sky·z_dot/v when z_dot·v > 0), 2 groundhook\n\
+         (−c_gnd·y_dot/v when −y_dot·v > 0), 3 hybrid (gain·(α·sky + (1 − α)·gnd)/v), 4 add\n\
+         (c1_max when z_ddot·v > 0); c1_min otherwise. Sampled: fmi2DoStep(t, h) computes c1\n\
+         from the inputs at t and holds it until the next step (before the first step, c1 is\n\
+         the demand at the initial inputs). c1 does not depend on the inputs at the same\n\
+         communication point: a master that exchanges values after each step feeds the car\n\
+         over step k the c1 of its outputs at the start of step k − 1 (one-step delay).\n\
+         FMI 2.0 Co-Simulation only: no Model Exchange (nothing continuous to integrate), no\n\
+         input interpolation, no directional derivatives."
     } else {
         "m3·z̈1     = −c1(ż1 − v_wheel) + k2(x_chassis − z1)\n\
          f_chassis = −k1(x_chassis − x_wheel) − k2(x_chassis − z1) + preload\n\
@@ -76,7 +90,7 @@ pub fn documentation(info: &ModelInfo) -> String {
     };
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\
-         <h1>{id}</h1>\n<p>{desc}. FMI 2.0 Co-Simulation and Model Exchange, linux64.</p>\n\
+         <h1>{id}</h1>\n<p>{desc}. FMI 2.0 {interfaces}, linux64.</p>\n\
          <h2>Equations</h2>\n<pre>{equations}</pre>\n\
          <h2>Variables</h2>\n<table border=\"1\"><tr><th>vr</th><th>name</th><th>causality</th>\
          <th>unit</th><th>start</th><th>[min, max]</th><th>direct dependencies</th><th>description</th></tr>\n{rows}</table>\n\
@@ -95,6 +109,11 @@ pub fn documentation(info: &ModelInfo) -> String {
          </body></html>\n",
         id = info.identifier,
         desc = info.description,
+        interfaces = if info.co_simulation_only {
+            "Co-Simulation"
+        } else {
+            "Co-Simulation and Model Exchange"
+        },
     )
 }
 

@@ -132,6 +132,7 @@ pub static INFO: ModelInfo = ModelInfo {
     variables: &VARIABLES,
     default_experiment: (0.0, 2.0, 0.001),
     states: &STATES,
+    co_simulation_only: false,
 };
 
 /// What the passive car adds to [`LinearCar`]: its table and its parameters.

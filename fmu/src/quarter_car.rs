@@ -401,6 +401,7 @@ pub static INFO: ModelInfo = ModelInfo {
     variables: &VARIABLES,
     default_experiment: (0.0, 2.0, 0.001),
     states: &STATES,
+    co_simulation_only: false,
 };
 
 /// Model Exchange's continuous states: the core's state order `[z, ż, z1, ż1, y, ẏ − (c2/m2)·x]`.

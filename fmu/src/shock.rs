@@ -52,6 +52,7 @@ pub static INFO: ModelInfo = ModelInfo {
     variables: &VARIABLES,
     default_experiment: (0.0, 1.0, 0.001),
     states: &["z1", "z1_dot"],
+    co_simulation_only: false,
 };
 
 /// Value reference of `der(z1)`; `der(z1_dot)` follows.

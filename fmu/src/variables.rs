@@ -67,7 +67,7 @@ pub struct Unit {
 }
 
 /// Every unit the two models use.
-pub const UNITS: [Unit; 9] = [
+pub const UNITS: [Unit; 10] = [
     Unit {
         name: "m",
         base: (0, 1, 0),
@@ -116,6 +116,13 @@ pub const UNITS: [Unit; 9] = [
         display: "ms",
         display_factor: 1000.0,
     },
+    // A rate of change of a damping coefficient (the controller's rate limit).
+    Unit {
+        name: "N.s/m/s",
+        base: (1, 0, -2),
+        display: "kN.s/m/s",
+        display_factor: 0.001,
+    },
     // Counts and switches (orifice openings, tyre contact).
     Unit {
         name: "1",
@@ -153,6 +160,13 @@ pub struct Variable {
     pub depends_on_states: &'static [&'static str],
     /// For a state derivative `der(s)`: the name of the state `s`.
     pub derivative_of: Option<&'static str>,
+    /// The accepted interval `(min, max)` of a settable variable that has no core
+    /// [`Quantity`] (`quantity` is then `None`): e.g. the controller's acceleration input
+    /// (any finite number, as the core's `Sensors::check` takes it) or its blend α.
+    pub range: Option<(f64, f64)>,
+    /// An FMI `Integer` (its values whole numbers in [`Variable::range`], read and written
+    /// with fmi2GetInteger/fmi2SetInteger) rather than a `Real`.
+    pub integer: bool,
 }
 
 impl Variable {
@@ -173,6 +187,8 @@ impl Variable {
             depends_on: &[],
             depends_on_states: &[],
             derivative_of: None,
+            range: None,
+            integer: false,
         }
     }
 
@@ -193,6 +209,8 @@ impl Variable {
             depends_on: &[],
             depends_on_states: &[],
             derivative_of: None,
+            range: None,
+            integer: false,
         }
     }
 
@@ -213,6 +231,8 @@ impl Variable {
             depends_on,
             depends_on_states: &[],
             derivative_of: None,
+            range: None,
+            integer: false,
         }
     }
 
@@ -228,6 +248,8 @@ impl Variable {
             depends_on: &[],
             depends_on_states: &[],
             derivative_of: None,
+            range: None,
+            integer: false,
         }
     }
 
@@ -248,7 +270,51 @@ impl Variable {
             depends_on: &[],
             depends_on_states: &[],
             derivative_of: Some(state),
+            range: None,
+            integer: false,
         }
+    }
+
+    /// A fixed `Real` parameter of no core quantity, accepted in `[lo, hi]` (finite ends) in
+    /// `unit`.
+    pub const fn parameter_in(
+        name: &'static str,
+        start: f64,
+        (lo, hi): (f64, f64),
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::local(name, unit, description);
+        v.causality = Causality::Parameter;
+        v.start = Some(start);
+        v.range = Some((lo, hi));
+        v
+    }
+
+    /// A continuous `Real` input of no core quantity, accepted in `[lo, hi]` in `unit`.
+    pub const fn input_in(
+        name: &'static str,
+        start: f64,
+        (lo, hi): (f64, f64),
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        let mut v = Self::parameter_in(name, start, (lo, hi), unit, description);
+        v.causality = Causality::Input;
+        v
+    }
+
+    /// A fixed `Integer` parameter accepted in `lo..=hi` (unit `1`).
+    pub const fn integer_parameter(
+        name: &'static str,
+        start: i32,
+        (lo, hi): (i32, i32),
+        description: &'static str,
+    ) -> Self {
+        let mut v =
+            Self::parameter_in(name, start as f64, (lo as f64, hi as f64), "1", description);
+        v.integer = true;
+        v
     }
 
     /// The same variable depending on continuous `states` (Model Exchange) and, for a
@@ -284,7 +350,7 @@ impl Variable {
 
     /// The declared interval `(min, max)` of a parameter or input.
     pub fn bounds(&self) -> Option<(f64, f64)> {
-        self.quantity.map(Quantity::bounds)
+        self.quantity.map(Quantity::bounds).or(self.range)
     }
 
     /// The quantity of the variable's time derivative, where the core has one: a displacement
@@ -319,10 +385,7 @@ impl Variable {
     /// the interval. Outputs accept nothing (they are not set).
     pub fn check(&self, v: f64) -> Result<(), String> {
         let Some(q) = self.quantity else {
-            return Err(format!(
-                "`{}` is computed (an output or a local)",
-                self.name
-            ));
+            return self.check_in_range(v);
         };
         if q.contains(v) {
             return Ok(());
@@ -353,6 +416,63 @@ impl Variable {
     }
 }
 
+impl Variable {
+    /// [`Variable::check`] of a variable without a quantity: in its [`Variable::range`] (a
+    /// whole number if it is an Integer); nothing if it has none (it is computed).
+    fn check_in_range(&self, v: f64) -> Result<(), String> {
+        let Some((lo, hi)) = self.range.filter(|_| !self.causality.is_computed()) else {
+            return Err(format!(
+                "`{}` is computed (an output or a local)",
+                self.name
+            ));
+        };
+        if !v.is_finite() {
+            return Err(format!("`{}` = {v} is not a finite number", self.name));
+        }
+        if self.integer && v.fract() != 0.0 {
+            return Err(format!(
+                "`{}` = {} is not a whole number",
+                self.name,
+                fmt_number(v)
+            ));
+        }
+        if v < lo || v > hi {
+            return Err(format!(
+                "`{}` = {} is outside [{}, {}] {}",
+                self.name,
+                fmt_number(v),
+                fmt_number(lo),
+                fmt_number(hi),
+                self.unit
+            ));
+        }
+        Ok(())
+    }
+
+    /// The `<Real …/>` or `<Integer …/>` element of the FMI 2.0 description.
+    fn type_element(&self, derivative: &str) -> String {
+        if self.integer {
+            let (lo, hi) = self.range.expect("an Integer has a range");
+            let start = self
+                .start
+                .map(|s| format!(" start=\"{}\"", s as i64))
+                .unwrap_or_default();
+            return format!(
+                "      <Integer min=\"{}\" max=\"{}\"{start}/>\n",
+                lo as i64, hi as i64
+            );
+        }
+        let u = unit(self.unit).expect("every variable's unit is in UNITS");
+        format!(
+            "      <Real unit=\"{}\" displayUnit=\"{}\"{}{}{derivative}/>\n",
+            u.name,
+            u.display,
+            self.range_attributes(),
+            start_attribute(self.start.as_slice())
+        )
+    }
+}
+
 /// The DefaultExperiment's tolerance: what a Model-Exchange importer's integrator uses unless
 /// told otherwise (fmpy's CVode: relative, and absolute too since the states' nominals are 1;
 /// fmpy's own default, 1e-5, leaves errors of 2.0e-3 of the peak on a road step).
@@ -372,6 +492,9 @@ pub struct ModelInfo {
     /// Model Exchange's continuous states, by name, in state-vector order (each has a
     /// `der(…)` variable).
     pub states: &'static [&'static str],
+    /// A sampled model for FMI 2.0 Co-Simulation only (the controller): no Model Exchange, no
+    /// input interpolation, no directional derivatives, not in the FMI 3.0 archives.
+    pub co_simulation_only: bool,
 }
 
 impl ModelInfo {
@@ -517,29 +640,32 @@ impl ModelInfo {
     /// The model description with `guid` in it.
     fn xml_with_guid(&self, guid: &str) -> String {
         let mut s = self.root_element("2.0", "guid", guid, " numberOfEventIndicators=\"0\"");
+        // A sampled (Co-Simulation only) model interpolates no input and has no derivatives.
+        let capable = !self.co_simulation_only;
         s.push_str(&format!(
             "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
-             canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"true\" \
+             canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"{capable}\" \
              maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
              canBeInstantiatedOnlyOncePerProcess=\"false\" \
              canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
-             canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>\n",
+             canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"{capable}\"/>\n",
             self.identifier
         ));
-        // One binary, the same identifier: fmi2Instantiate's fmuType picks the interface.
-        s.push_str(&format!(
-            "  <ModelExchange modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
-             completedIntegratorStepNotNeeded=\"true\" \
-             canBeInstantiatedOnlyOncePerProcess=\"false\" \
-             canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
-             canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>\n",
-            self.identifier
-        ));
+        if capable {
+            // One binary, the same identifier: fmi2Instantiate's fmuType picks the interface.
+            s.push_str(&format!(
+                "  <ModelExchange modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
+                 completedIntegratorStepNotNeeded=\"true\" \
+                 canBeInstantiatedOnlyOncePerProcess=\"false\" \
+                 canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
+                 canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"true\"/>\n",
+                self.identifier
+            ));
+        }
         s.push_str(&self.unit_definitions(&[]));
         s.push_str(&self.log_categories_and_experiment(str::to_string));
         s.push_str("  <ModelVariables>\n");
         for (vr, v) in self.variables.iter().enumerate() {
-            let u = unit(v.unit).expect("every variable's unit is in UNITS");
             s.push_str(&format!(
                 "    <!-- index {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{vr}\" \
                  description=\"{}\" causality=\"{}\" variability=\"{}\"{}>\n",
@@ -557,24 +683,24 @@ impl ModelInfo {
                     format!(" derivative=\"{}\"", i + 1)
                 })
                 .unwrap_or_default();
-            s.push_str(&format!(
-                "      <Real unit=\"{}\" displayUnit=\"{}\"{}{}{derivative}/>\n    </ScalarVariable>\n",
-                u.name,
-                u.display,
-                v.range_attributes(),
-                start_attribute(v.start.as_slice())
-            ));
+            s.push_str(&v.type_element(&derivative));
+            s.push_str("    </ScalarVariable>\n");
         }
         s.push_str("  </ModelVariables>\n");
         s.push_str("  <ModelStructure>\n    <Outputs>\n");
         for vr in self.with_causality(Causality::Output) {
             s.push_str(&self.unknown(vr));
         }
-        s.push_str("    </Outputs>\n    <Derivatives>\n");
-        for vr in self.derivative_vrs() {
-            s.push_str(&self.unknown(vr));
+        s.push_str("    </Outputs>\n");
+        // The schema wants at least one Unknown in a Derivatives element: none without states.
+        if !self.states.is_empty() {
+            s.push_str("    <Derivatives>\n");
+            for vr in self.derivative_vrs() {
+                s.push_str(&self.unknown(vr));
+            }
+            s.push_str("    </Derivatives>\n");
         }
-        s.push_str("    </Derivatives>\n    <InitialUnknowns>\n");
+        s.push_str("    <InitialUnknowns>\n");
         // By index.
         for vr in self.initial_unknowns() {
             s.push_str(&format!("      <Unknown index=\"{}\"/>\n", vr + 1));

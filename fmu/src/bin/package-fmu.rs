@@ -57,18 +57,19 @@ fn run() -> Result<(), String> {
     };
     // Check (or refresh) the checked-in descriptions before writing any archive: a stale copy
     // must not leave freshly written FMUs behind.
-    let descriptions = suspension_fmu::models().into_iter().flat_map(|info| {
-        [
-            (
-                md_dir.join(format!("{}.xml", info.identifier)),
-                info.model_description(),
-            ),
-            (
-                md_dir.join(format!("fmi3/{}.xml", info.identifier)),
-                suspension_fmu::fmi3::description::model_description(info),
-            ),
-        ]
+    let fmi2 = suspension_fmu::fmi2_models().into_iter().map(|info| {
+        (
+            md_dir.join(format!("{}.xml", info.identifier)),
+            info.model_description(),
+        )
     });
+    let fmi3 = suspension_fmu::models().into_iter().map(|info| {
+        (
+            md_dir.join(format!("fmi3/{}.xml", info.identifier)),
+            suspension_fmu::fmi3::description::model_description(info),
+        )
+    });
+    let descriptions = fmi2.chain(fmi3);
     for (md, text) in descriptions {
         if std::fs::read_to_string(&md).ok().as_deref() != Some(text.as_str()) {
             if !update {
@@ -85,7 +86,7 @@ fn run() -> Result<(), String> {
             println!("updated {}", md.display());
         }
     }
-    for info in suspension_fmu::models() {
+    for info in suspension_fmu::fmi2_models() {
         let p = suspension_fmu::package::write_fmu(info, &so, &out).map_err(|e| e.to_string())?;
         println!("wrote {}", p.display());
     }

@@ -159,7 +159,7 @@ impl<'a> Fmu<'a> {
             )
         };
         assert!(!c.is_null(), "instantiate failed: {:?}", logs.take());
-        let n_vars = suspension_fmu::models()
+        let n_vars = suspension_fmu::fmi2_models()
             .iter()
             .find(|m| m.guid() == guid)
             .unwrap()
