@@ -625,7 +625,7 @@ impl Instance {
             let var = self.variable_for(vr)?;
             if var.integer != integer {
                 return Err(format!(
-                    "`{}` is {}, not {}",
+                    "unknown value reference {vr} for this type: `{}` is {}, not {}",
                     var.name,
                     if var.integer { "an Integer" } else { "a Real" },
                     if integer { "an Integer" } else { "a Real" }

@@ -57,12 +57,14 @@ fn fake_cargo(root: &Path, code: i32) -> PathBuf {
 fn fresh_descriptions(root: &Path) -> PathBuf {
     let md = root.join("md");
     std::fs::create_dir_all(&md).unwrap();
-    for info in suspension_fmu::models() {
+    for info in suspension_fmu::fmi2_models() {
         std::fs::write(
             md.join(format!("{}.xml", info.identifier)),
             info.model_description(),
         )
         .unwrap();
+    }
+    for info in suspension_fmu::models() {
         std::fs::create_dir_all(md.join("fmi3")).unwrap();
         std::fs::write(
             md.join(format!("fmi3/{}.xml", info.identifier)),
@@ -120,7 +122,7 @@ fn package_fmu_builds_the_library_in_its_profile_checks_descriptions_and_writes_
         // Matching descriptions are left alone; both archives are written from the library.
         assert!(!r.stdout.contains("updated"), "{}", r.stdout);
         let so = std::fs::read(common::library_path()).unwrap();
-        for info in suspension_fmu::models() {
+        for info in suspension_fmu::fmi2_models() {
             let fmu = root.join("fmu").join(format!("{}.fmu", info.identifier));
             assert!(r.stdout.contains(&format!("wrote {}", fmu.display())));
             assert_eq!(
@@ -135,6 +137,11 @@ fn package_fmu_builds_the_library_in_its_profile_checks_descriptions_and_writes_
             let fmu3 = root
                 .join("fmu/fmi3")
                 .join(format!("{}.fmu", info.identifier));
+            if info.co_simulation_only {
+                // The controller is FMI 2.0 Co-Simulation only: no FMI 3.0 archive.
+                assert!(!fmu3.exists(), "{}", fmu3.display());
+                continue;
+            }
             assert!(r.stdout.contains(&format!("wrote {}", fmu3.display())));
             assert_eq!(
                 zip_entry(&fmu3, "modelDescription.xml"),
