@@ -694,11 +694,12 @@ unsafe fn no_variables<T>(
     })
 }
 
-/// `fmi2GetInteger`.
+/// `fmi2GetInteger`: the Integer variables (the controller's `law`); any other value reference is
+/// refused.
 ///
 /// # Safety
 ///
-/// `vr` is NULL or an array of `nvr` elements.
+/// `vr` and `value` are NULL or arrays of `nvr` elements (`value` writable).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: Fmi2Component,
@@ -706,7 +707,6 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut Fmi2Integer,
 ) -> Fmi2Status {
-    // SAFETY: forwarded contract.
     with(c, |inst| {
         inst.call("fmi2GetInteger", mask::GET, |inst| {
             // SAFETY: arrays of `nvr` elements by the caller's contract.
@@ -750,11 +750,12 @@ pub unsafe extern "C" fn fmi2GetString(
     unsafe { no_variables(c, "fmi2GetString", mask::GET, vr, nvr, value) }
 }
 
-/// `fmi2SetInteger`.
+/// `fmi2SetInteger`: the Integer variables (the controller's `law`); any other value reference is
+/// refused.
 ///
 /// # Safety
 ///
-/// `vr` is NULL or an array of `nvr` elements.
+/// `vr` and `value` are NULL or arrays of `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: Fmi2Component,
@@ -762,7 +763,6 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const Fmi2Integer,
 ) -> Fmi2Status {
-    // SAFETY: forwarded contract.
     with(c, |inst| {
         inst.call("fmi2SetInteger", mask::SET, |inst| {
             // SAFETY: arrays of `nvr` elements by the caller's contract.

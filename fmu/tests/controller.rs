@@ -336,6 +336,19 @@ fn refused(f: &Fmu, what: &str, status: Fmi2Status, before: &[u8]) {
     assert_eq!(f.serialize(), before, "{what} changed the instance");
 }
 
+/// fmi2SetReal of each of `values` to `name` is refused and changes nothing.
+fn refuses_each(f: &Fmu, name: &str, values: &[f64]) {
+    for &v in values {
+        let before = f.serialize();
+        refused(
+            f,
+            &format!("{name} = {v}"),
+            f.set(&[vr(name)], &[v]),
+            &before,
+        );
+    }
+}
+
 #[test]
 fn bad_parameters_and_inputs_are_refused_and_change_nothing() {
     let api = Fmi2::load();
@@ -352,15 +365,7 @@ fn bad_parameters_and_inputs_are_refused_and_change_nothing() {
         "c1_max",
         "rate_limit",
     ] {
-        for v in bad {
-            let before = f.serialize();
-            refused(
-                &f,
-                &format!("{name} = {v}"),
-                f.set(&[vr(name)], &[v]),
-                &before,
-            );
-        }
+        refuses_each(&f, name, &bad);
     }
     let before = f.serialize();
     refused(&f, "alpha = 1.5", f.set(&[vr("alpha")], &[1.5]), &before);
@@ -388,15 +393,7 @@ fn bad_parameters_and_inputs_are_refused_and_change_nothing() {
         } else {
             &bad[..4]
         };
-        for &v in bad {
-            let before = f.serialize();
-            refused(
-                &f,
-                &format!("{name} = {v}"),
-                f.set(&[vr(name)], &[v]),
-                &before,
-            );
-        }
+        refuses_each(&f, name, bad);
     }
     // A damper velocity z1_dot − y_dot beyond the core's 1e4 m/s, from two readings in range.
     assert_eq!(f.set(&[vr("y_dot")], &[-6e3]), OK);

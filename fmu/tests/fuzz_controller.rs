@@ -15,8 +15,9 @@
 //! byte for byte as it was; fmi2OK never for a value outside its declared [min, max], a
 //! parameter after initialisation, a law outside 0..=4 or a step the state machine or the
 //! domain forbids; every value read with fmi2OK is finite and c1 lies in [c1_min, c1_max];
-//! a genuine state restores bit for bit. Seeds are deterministic (xorshift64*); 48 seeds × 400
-//! calls run in about a second.
+//! a genuine state restores bit for bit. A third of the calls drive the instance on, so that
+//! every mode is reached (the test requires steps, restores and sets while stepping). Seeds are
+//! deterministic (xorshift64*); 96 seeds × 600 calls run in about a second.
 
 mod common;
 
@@ -99,7 +100,15 @@ fn in_declared_range(vr: usize, v: f64) -> bool {
         .is_some_and(|(lo, hi)| v.is_finite() && v >= lo && v <= hi)
 }
 
-fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
+/// How many calls of each kind succeeded (the run must reach every mode and restore states).
+#[derive(Default, Debug)]
+struct Reached {
+    steps: usize,
+    restores: usize,
+    sets_in_step: usize,
+}
+
+fn run_seed(api: &Fmi2, seed: u64, calls: usize, reached: &mut Reached) {
     let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
     let f = Fmu::new(api, &suspension_fmu::guids().3, "fuzz");
     let n_vars = VARIABLES.len();
@@ -108,7 +117,18 @@ fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
     let mut saved: Vec<Vec<u8>> = Vec::new();
     for call in 0..calls {
         let before = f.serialize();
-        let what = rng.below(16);
+        // A third of the calls drive the instance on (the next sensible call for its mode), so
+        // that every mode is reached and stepped in.
+        let what = if rng.below(3) == 0 {
+            match mode {
+                Mode::Instantiated => 1,
+                Mode::Init => [2, 5][rng.below(2) as usize],
+                Mode::Step => [5, 9, 9, 9][rng.below(4) as usize],
+                Mode::Terminated => 4,
+            }
+        } else {
+            rng.below(16)
+        };
         let ctx = format!("seed {seed} call {call} kind {what} mode {mode:?}");
         let status: Fmi2Status = match what {
             0 => {
@@ -142,14 +162,14 @@ fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
                 }
                 s
             }
-            4 if rng.below(4) == 0 => {
+            4 if mode == Mode::Terminated || rng.below(4) == 0 => {
                 let s = unsafe { (api.fmi2Reset)(f.c) };
                 assert_eq!(s, OK, "{ctx}: reset");
                 mode = Mode::Instantiated;
                 time = 0.0;
                 continue;
             }
-            4 | 5 | 6 => {
+            4..=6 => {
                 // fmi2SetReal of one to three variables (any value reference, even unknown).
                 let n = 1 + rng.below(3) as usize;
                 let vrs: Vec<u32> = (0..n)
@@ -174,6 +194,9 @@ fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
                             "{ctx}: {} = {v} accepted",
                             var.name
                         );
+                        if mode == Mode::Step {
+                            reached.sets_in_step += 1;
+                        }
                         if var.causality == Causality::Parameter {
                             assert!(
                                 matches!(mode, Mode::Instantiated | Mode::Init),
@@ -222,7 +245,7 @@ fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
                 }
                 s
             }
-            9 | 10 | 11 => {
+            9..=11 => {
                 let h = match rng.below(8) {
                     0 => 0.0,
                     1 => -1e-3,
@@ -240,6 +263,7 @@ fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
                         "{ctx}: step {t} {h}"
                     );
                     time = t + h;
+                    reached.steps += 1;
                 }
                 s
             }
@@ -270,6 +294,7 @@ fn run_seed(api: &Fmi2, seed: u64, calls: usize) {
                     assert_eq!(f.serialize(), b, "{ctx}: not restored bit for bit");
                     mode = restored_mode(&f);
                     time = restored_time(&b);
+                    reached.restores += 1;
                     continue;
                 }
                 s
@@ -334,8 +359,15 @@ fn restored_time(b: &[u8]) -> f64 {
 fn controller_call_sequences_never_crash_or_lie() {
     let api = Fmi2::load();
     let start = std::time::Instant::now();
-    for seed in 0..48 {
-        run_seed(&api, seed, 400);
+    let mut reached = Reached::default();
+    for seed in 0..96 {
+        run_seed(&api, seed, 600, &mut reached);
     }
-    eprintln!("48 seeds x 400 calls in {:?}", start.elapsed());
+    eprintln!("96 seeds x 600 calls in {:?}: {reached:?}", start.elapsed());
+    // Measured: 4341 steps, 743 restores, 463 sets while stepping (deterministic seeds); the
+    // floors are half of that: a run that stops reaching a mode fails.
+    assert!(
+        reached.steps > 2000 && reached.restores > 350 && reached.sets_in_step > 230,
+        "{reached:?}"
+    );
 }

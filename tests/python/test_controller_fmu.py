@@ -6,8 +6,9 @@ step earlier still (a one-step coupling delay; see fmu/README.md, "Controller FM
 
 Compared with
 - the core with the same delay: `suspension simulate --c1-schedule` fed the c1 the controller gave
-  step by step (the car's motion under that schedule, computed by the core alone): 1e-9 of each
-  output's peak (measured 5e-15: the CSV's shortest round-trip digits and the same solver);
+  step by step (the car's motion under that schedule, computed by the core alone): 1e-13 of each
+  output's peak (measured 5.5e-14 at 1 ms, 5.9e-14 at 0.5 ms: the same solver, the schedule's
+  times k·h against the core's own grid);
 - the core's own, undelayed closed loop `suspension simulate --controller skyhook ...`: the
   body-velocity error under the one-step-delay bound B(h) = (h/m1)·Σ|c_k − c_{k−1}|·|v_k| (derived
   in fmu/tests/controller.rs) at h = 1 ms and 0.5 ms, shrinking with h.
@@ -47,6 +48,7 @@ def cosim(dt):
     """The closed loop in libcosim on a 1 cm road step at t = dt (the first step initialises on a
     flat road): the car's outputs after each step from the step on and the controller's c1 that
     the car holds over each of those steps."""
+    from libcosimpy import CosimConstants
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
@@ -65,8 +67,8 @@ def cosim(dt):
     assert ex.real_initial_value(ctrl, vk["c_sky"], C_SKY)
     assert ex.real_initial_value(ctrl, vk["rate_limit"], RATE)
     for name in SENSORS:
-        assert ex.connect_real_variables(car, vc[name], ctrl, vk[name])
-    assert ex.connect_real_variables(ctrl, vk["c1"], car, vc["c1"])
+        assert ex.connect_real_variables(car, vc[name], ctrl, vk[name]) == CosimConstants.success
+    assert ex.connect_real_variables(ctrl, vk["c1"], car, vc["c1"]) == CosimConstants.success
     refs = [vc[n] for n in OUTPUTS]
     assert ex.step()
     road.slave_real_values(car, [vc["x"]], [0.01])
@@ -109,7 +111,7 @@ def test_libcosim_loop_is_the_core_with_a_one_step_delay(tmp_path, dt):
     _need(QC, CTRL)
     rows, held = cosim(dt)
     # Car step j + 1 of libcosim is core step j (the road steps one step later there).
-    schedule = ",".join(f"{k * dt!r}:{c!r}" for k, c in enumerate(held))
+    schedule = ",".join(f"{float(k * dt)!r}:{float(c)!r}" for k, c in enumerate(held))
     ref = core(tmp_path, dt, "--c1-schedule", schedule)
     n = len(rows)
     worst = 0.0
@@ -121,7 +123,7 @@ def test_libcosim_loop_is_the_core_with_a_one_step_delay(tmp_path, dt):
         err = np.max(np.abs(rows[1:, i] - ref[name][1:n])) / peak
         worst = max(worst, err)
     print("delayed core reference", dt, worst)
-    assert worst < 1e-9
+    assert worst < 1e-13  # measured 5.5e-14 (1 ms), 5.9e-14 (0.5 ms)
     # The controller really controls: c1 moves over most of its range.
     assert held.max() - held.min() > 1000.0
 
