@@ -511,6 +511,26 @@ impl SemiActive {
         self.last
     }
 
+    /// The same controller continuing from `last` [N·s/m], the coefficient it gave last (an
+    /// FMU restoring a saved state): the next update is rate-limited from it. `last` must lie
+    /// within the bounds; the time of the last timed update is forgotten.
+    pub fn resumed_from(mut self, last: f64) -> Result<Self, ParamError> {
+        if !(last.is_finite() && (self.c_min..=self.c_max).contains(&last)) {
+            return Err(invalid(
+                "control.last",
+                format!(
+                    "{} is outside the bounds [{}, {}]",
+                    short(last),
+                    short(self.c_min),
+                    short(self.c_max)
+                ),
+            ));
+        }
+        self.last = Some(last);
+        self.last_time = None;
+        Ok(self)
+    }
+
     /// Forgets the last coefficient (and the time of the last timed update): the next update
     /// is not rate-limited.
     pub fn reset(&mut self) {
@@ -763,5 +783,22 @@ mod tests {
             },
             "control.alpha",
         );
+    }
+
+    #[test]
+    fn a_resumed_controller_is_rate_limited_from_its_last_coefficient() {
+        let s = Sensors {
+            z_dot: 0.0,
+            y_dot: 0.0,
+            damper_velocity: 0.1,
+            z_ddot: 1.0,
+        };
+        let c = SemiActive::add().with_rate_limit(1e5).unwrap();
+        // ADD asks for C1_MAX here; from 1000 the limit allows 100 N·s/m in 1 ms.
+        let mut r = c.clone().resumed_from(1000.0).unwrap();
+        assert_eq!(r.update(1e-3, &s).unwrap(), 1100.0);
+        for bad in [f64::NAN, 100.0, 3000.0, f64::INFINITY] {
+            assert!(c.clone().resumed_from(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -78,11 +78,9 @@ pub struct ControllerFmu {
 /// the coefficient it gave last.
 #[derive(Debug, Clone)]
 pub struct Live {
-    /// The law and bounds, without a rate limit: memoryless, so that a saved state restores
-    /// exactly (the core's `SemiActive` cannot be given its last coefficient back).
+    /// The core's controller: law, bounds, rate limit and the coefficient it gave last
+    /// (restored from a saved state by `SemiActive::resumed_from`).
     law: SemiActive,
-    /// The rate limit [N·s/m per s], checked by the core's `with_rate_limit`.
-    rate_limit: Option<f64>,
     /// The inputs z_dot, z_ddot, y_dot, z1_dot (value-reference order) and their sensors.
     inputs: [f64; 4],
     sensors: Sensors,
@@ -126,21 +124,22 @@ impl Live {
     fn new(values: &[f64]) -> Result<Self, String> {
         let p = |vr: u32| values[vr as usize];
         let e = |e: suspension::ParamError| e.to_string();
+        let rate = p(VR_C_SKY + 6);
         let law = SemiActive::new(law_of(values))
             .and_then(|c| c.with_bounds(p(VR_C_SKY + 4), p(VR_C_SKY + 5)))
+            .and_then(|c| {
+                if rate == 0.0 {
+                    Ok(c)
+                } else {
+                    c.with_rate_limit(rate)
+                }
+            })
             .map_err(e)?;
-        let rate = p(VR_C_SKY + 6);
-        let rate_limit = if rate == 0.0 {
-            None
-        } else {
-            law.clone().with_rate_limit(rate).map_err(e)?.rate_limit()
-        };
         let mut inputs = [0.0; 4];
         inputs.copy_from_slice(&values[VR_Z_DOT as usize..VR_C1 as usize]);
         let sensors = sensors_of(&inputs)?;
         let mut live = Self {
             law,
-            rate_limit,
             inputs,
             sensors,
             c1: 0.0,
@@ -150,25 +149,9 @@ impl Live {
     }
 
     /// The coefficient of a step of `h` from the sensors now: the core's update (checks, law,
-    /// bounds), then its rate step from the last coefficient — the same expression as
-    /// `SemiActive::update`'s, kept here only until the core can restore a controller's last
-    /// coefficient (the closed-loop test checks it bit for bit against the core's).
+    /// bounds, rate limit from the last coefficient).
     fn next(&mut self, h: f64) -> Result<f64, String> {
-        let want = self
-            .law
-            .update(h, &self.sensors)
-            .map_err(|e| e.to_string())?;
-        Ok(match self.rate_limit {
-            Some(rate) => {
-                let (most, last) = (rate * h, self.c1);
-                if (want - last).abs() <= most {
-                    want
-                } else {
-                    last + (want - last).clamp(-most, most)
-                }
-            }
-            None => want,
-        })
+        self.law.update(h, &self.sensors).map_err(|e| e.to_string())
     }
 }
 
@@ -250,12 +233,10 @@ impl Model for ControllerFmu {
             }
             &[c1] => {
                 let mut live = Live::new(values)?;
-                let (lo, hi) = live.law.bounds();
-                if !(c1.is_finite() && (lo..=hi).contains(&c1)) {
-                    return Err(format!(
-                        "controller state c1 = {c1} is outside its bounds [{lo}, {hi}]"
-                    ));
-                }
+                live.law = live
+                    .law
+                    .resumed_from(c1)
+                    .map_err(|e| format!("controller state c1: {e}"))?;
                 live.c1 = c1;
                 self.live = Some(live);
                 Ok(())
