@@ -8,18 +8,51 @@
 use numpy::{AllowTypeChange, Complex64, IntoPyArray, PyArrayLike1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict};
+use suspension::control::{SemiActive, Sensors, DEFAULT_GAIN, DEFAULT_HYBRID_ALPHA};
 use suspension::frequency::frequency_response;
 use suspension::road::SampledRoad;
 use suspension::sweep::{row_cells, sweep_cases, Cell, SweepCase, SWEEP_COLUMNS};
 use suspension::{
-    c1_for_openings, simulate as core_simulate, ChangingStiffnessModel, DamperControl,
-    ParameterSet, PassiveModel, QuarterCarModel, RunOptions, SolverKind, OUTPUT_NAMES,
+    c1_for_openings, simulate as core_simulate, ChangingStiffnessModel, ChangingStiffnessParams,
+    DamperControl, ParamError, PassiveModel, PassiveParams, QuarterCarModel, RunOptions,
+    SolverKind, OUTPUT_NAMES,
 };
 
 /// Any error of the core, as a Python `ValueError` carrying its message.
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
+}
+
+/// A real-number argument `name`: a Python or numpy float or int, not a bool (`True` is an
+/// int to Python, never a coefficient or a step here). Anything else is a `ValueError` naming
+/// the argument; the value's range is the core's to check.
+fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+    // numpy's bool (`numpy.bool_`, named "bool" since numpy 2) converts to float too.
+    let type_name = obj
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    if obj.is_instance_of::<PyBool>() || type_name == "bool" || type_name == "bool_" {
+        return Err(PyValueError::new_err(format!(
+            "{name}: must be a number, got the bool {obj}"
+        )));
+    }
+    obj.extract::<f64>().map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name}: must be a number, got {} `{obj}`",
+            type_name
+        ))
+    })
+}
+
+/// An optional real argument: `None` (or absent) gives `None`, otherwise [`real`].
+fn optional_real(name: &str, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<f64>> {
+    match obj {
+        Some(o) if !o.is_none() => real(name, o).map(Some),
+        _ => Ok(None),
+    }
 }
 
 /// The two quarter cars the package runs, with Table 1's parameters.
@@ -32,15 +65,53 @@ enum Model {
 }
 
 impl Model {
-    /// `"cs"` or `"passive"`, as the CLI's `--model`.
+    /// `"cs"` or `"passive"`, as the CLI's `--model`, with Table 1's parameters.
     fn parse(name: &str) -> PyResult<Self> {
-        let p = ParameterSet::default();
-        match name {
-            "cs" => Ok(Self::Cs(ChangingStiffnessModel::new(p.changing_stiffness))),
-            "passive" => Ok(Self::Passive(PassiveModel::new(p.passive))),
-            other => Err(PyValueError::new_err(format!(
-                "model: `{other}` is not one of \"cs\", \"passive\""
-            ))),
+        Self::with_params(name, None)
+    }
+
+    /// `"cs"` or `"passive"` with Table 1's parameters, those of `params` replacing them (a
+    /// dict of the core's field names: `ChangingStiffnessParams` m1, m2, m3, k1, k2, k3, c2;
+    /// `PassiveParams` m1, m4, ks, k5, c_tire), every value checked by the core. The damper's
+    /// own coefficient (c1, c4) is the `c1` argument's, not a parameter here.
+    fn with_params(name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let damper = match name {
+            "cs" => "c1",
+            "passive" => "c4",
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "model: `{other}` is not one of \"cs\", \"passive\""
+                )))
+            }
+        };
+        let mut given = serde_json::Map::new();
+        for (key, value) in params.iter().flat_map(|d| d.iter()) {
+            let key: String = key
+                .extract()
+                .map_err(|_| PyValueError::new_err(format!("params: key `{key}` is not a str")))?;
+            if key == damper {
+                return Err(PyValueError::new_err(format!(
+                    "params: {damper} is the damper's coefficient: give it as c1 (or openings)"
+                )));
+            }
+            let v = real(&format!("params: {key}"), &value)?;
+            let number = serde_json::Number::from_f64(v).ok_or_else(|| {
+                PyValueError::new_err(format!("params: {key}: must be a finite number, got {v}"))
+            })?;
+            given.insert(key, number.into());
+        }
+        let given = serde_json::Value::Object(given);
+        let bad = |e: &dyn std::fmt::Display| PyValueError::new_err(format!("params: {e}"));
+        // Missing fields take Table 1's values (the core's `serde(default)`), unknown ones are
+        // refused by name (`deny_unknown_fields`), and the core validates every field.
+        if name == "cs" {
+            let p: ChangingStiffnessParams = serde_json::from_value(given).map_err(|e| bad(&e))?;
+            p.validate_as("params.").map_err(value_error)?;
+            Ok(Self::Cs(ChangingStiffnessModel::new(p)))
+        } else {
+            let p: PassiveParams = serde_json::from_value(given).map_err(|e| bad(&e))?;
+            p.validate_as("params.").map_err(value_error)?;
+            Ok(Self::Passive(PassiveModel::new(p)))
         }
     }
 
@@ -98,7 +169,12 @@ impl Damper {
                 "give c1 or openings, not both (openings sets c1)",
             )),
             (None, Some(n)) => {
-                let n: u32 = n.extract().map_err(|_| {
+                let whole = if n.is_instance_of::<PyBool>() {
+                    None
+                } else {
+                    n.extract().ok()
+                };
+                let n: u32 = whole.ok_or_else(|| {
                     PyValueError::new_err(format!(
                         "openings: `{n}` is not a whole number (Table 2's openings)"
                     ))
@@ -107,8 +183,9 @@ impl Damper {
             }
             (None, None) => Ok(None),
             (Some(c), None) => {
-                if let Ok(v) = c.extract::<f64>() {
-                    return Ok(Some(Self::Fixed(v)));
+                if c.is_instance_of::<PyBool>() || c.extract::<f64>().is_ok() {
+                    // A number (a bool refused by name).
+                    return Ok(Some(Self::Fixed(real("c1", c)?)));
                 }
                 let (times, values): (Vec<f64>, Vec<f64>) = c.extract().map_err(|_| {
                     PyValueError::new_err(
@@ -138,6 +215,185 @@ impl Damper {
     }
 }
 
+/// A core error about a controller as a `ValueError` naming the Python argument: the core's
+/// `control.c_sky`, `control.c_min`, `sensors.z_dot`, … are the arguments `c_sky`, `c1_min`,
+/// `z_dot`, … of [`Controller`].
+fn control_error(e: ParamError) -> PyErr {
+    match e {
+        ParamError::Invalid { field, reason } => {
+            let name = field
+                .trim_start_matches("control.")
+                .trim_start_matches("sensors.");
+            let name = match name {
+                "c_min" => "c1_min",
+                "c_max" => "c1_max",
+                n => n,
+            };
+            PyValueError::new_err(format!("{name}: {reason}"))
+        }
+        other => value_error(other),
+    }
+}
+
+/// A semi-active controller of the damper coefficient: the core's `SemiActive` (its laws,
+/// bounds and rate limit; nothing of a law is written here).
+///
+/// Parameters
+/// ----------
+/// law : {"skyhook-on-off", "skyhook", "groundhook", "hybrid", "add"}
+///     The core's laws (the CLI's ``--controller``), with v the damper's own rate of extension
+///     (ż1 − ẏ in the CS car, ż − ẏ in the passive car):
+///     ``"skyhook-on-off"`` c1_max when ż·v > 0, else c1_min (Karnopp et al. 1974);
+///     ``"skyhook"`` c = c_sky·ż/v when ż·v > 0, else c1_min (Karnopp et al. 1974);
+///     ``"groundhook"`` c = −c_gnd·ẏ/v when −ẏ·v > 0, else c1_min (Valášek et al. 1997);
+///     ``"hybrid"`` c = gain·(α·σ_sky + (1 − α)·σ_gnd)/v with σ_sky = ż if ż·v > 0 else 0,
+///     σ_gnd = −ẏ if −ẏ·v > 0 else 0 (c1_min when both vanish; Ahmadian & Pare 2000);
+///     ``"add"`` c1_max when z̈·v > 0, else c1_min (Savaresi et al. 2005).
+///     Every coefficient is then clamped to the bounds.
+/// c_sky, c_gnd, gain : float, optional
+///     The skyhook's, groundhook's and hybrid's gain [N·s/m], 0 … 1e6 (default 2000, the
+///     CLI's); only for that law.
+/// alpha : float, optional
+///     The hybrid's blend, 0 (groundhook) … 1 (skyhook); default 0.5; hybrid only.
+/// c1_min, c1_max : float, optional
+///     The output's bounds [N·s/m] (default Table 2's range, 330 … 2239.2128).
+/// rate_limit : float, optional
+///     At most this change per second [N·s/m per s], 0 < rate ≤ 1e9; default none. The first
+///     update after construction or :meth:`reset` is not limited.
+///
+/// Raises
+/// ------
+/// ValueError
+///     An unknown law, a parameter the law does not take, a bool or non-number, or a value
+///     the core refuses (NaN, inf, out of range, c1_min > c1_max), naming the argument.
+#[pyclass(module = "suspension._native", name = "Controller")]
+#[derive(Clone)]
+struct Controller {
+    inner: SemiActive,
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    #[pyo3(signature = (law, *, c_sky=None, c_gnd=None, gain=None, alpha=None, c1_min=None,
+                        c1_max=None, rate_limit=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        law: &str,
+        c_sky: Option<&Bound<'_, PyAny>>,
+        c_gnd: Option<&Bound<'_, PyAny>>,
+        gain: Option<&Bound<'_, PyAny>>,
+        alpha: Option<&Bound<'_, PyAny>>,
+        c1_min: Option<&Bound<'_, PyAny>>,
+        c1_max: Option<&Bound<'_, PyAny>>,
+        rate_limit: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let given = [
+            ("c_sky", optional_real("c_sky", c_sky)?, "skyhook"),
+            ("c_gnd", optional_real("c_gnd", c_gnd)?, "groundhook"),
+            ("gain", optional_real("gain", gain)?, "hybrid"),
+            ("alpha", optional_real("alpha", alpha)?, "hybrid"),
+        ];
+        let (c1_min, c1_max) = (
+            optional_real("c1_min", c1_min)?,
+            optional_real("c1_max", c1_max)?,
+        );
+        let rate_limit = optional_real("rate_limit", rate_limit)?;
+        for (name, value, takes) in &given {
+            if value.is_some() && *takes != law {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: does not apply to the {law:?} law (only to {takes:?})"
+                )));
+            }
+        }
+        let value = |i: usize, default: f64| given[i].1.unwrap_or(default);
+        let ctl = match law {
+            "skyhook-on-off" => Ok(SemiActive::skyhook_on_off()),
+            "skyhook" => SemiActive::skyhook(value(0, DEFAULT_GAIN)),
+            "groundhook" => SemiActive::groundhook(value(1, DEFAULT_GAIN)),
+            "hybrid" => SemiActive::hybrid(value(2, DEFAULT_GAIN), value(3, DEFAULT_HYBRID_ALPHA)),
+            "add" => Ok(SemiActive::add()),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "law: `{other}` is not one of \"skyhook-on-off\", \"skyhook\", \
+                     \"groundhook\", \"hybrid\", \"add\""
+                )))
+            }
+        };
+        let mut ctl = ctl.map_err(control_error)?;
+        if c1_min.is_some() || c1_max.is_some() {
+            let (lo, hi) = ctl.bounds();
+            ctl = ctl
+                .with_bounds(c1_min.unwrap_or(lo), c1_max.unwrap_or(hi))
+                .map_err(control_error)?;
+        }
+        if let Some(r) = rate_limit {
+            ctl = ctl.with_rate_limit(r).map_err(control_error)?;
+        }
+        Ok(Self { inner: ctl })
+    }
+
+    /// One step: the coefficient c1 [N·s/m] to hold over the coming step, from the sensors
+    /// now, ``dt`` [s] after the last update (0 ≤ dt ≤ 10; 0 is the same instant, where a rate
+    /// limit allows no change).
+    ///
+    /// ``z_dot``, ``y_dot`` [m/s] are the sprung and unsprung velocities, ``damper_velocity``
+    /// [m/s] the damper's own rate of extension (ż1 − ẏ in the CS car, ż − ẏ in the passive
+    /// car), ``z_ddot`` [m/s²] the sprung acceleration; all positive up, velocities within
+    /// ±1e4 m/s. A refused call (a bool, a non-number, NaN, inf, out of range) raises
+    /// ValueError naming the argument and changes nothing.
+    fn update(
+        &mut self,
+        dt: &Bound<'_, PyAny>,
+        z_dot: &Bound<'_, PyAny>,
+        y_dot: &Bound<'_, PyAny>,
+        damper_velocity: &Bound<'_, PyAny>,
+        z_ddot: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
+        let dt = real("dt", dt)?;
+        let s = Sensors {
+            z_dot: real("z_dot", z_dot)?,
+            y_dot: real("y_dot", y_dot)?,
+            damper_velocity: real("damper_velocity", damper_velocity)?,
+            z_ddot: real("z_ddot", z_ddot)?,
+        };
+        self.inner.update(dt, &s).map_err(control_error)
+    }
+
+    /// Forgets the last coefficient: the next update is not rate-limited.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    /// The coefficient the last update gave [N·s/m] (None before the first, after reset).
+    #[getter]
+    fn last(&self) -> Option<f64> {
+        self.inner.last()
+    }
+
+    /// The output bounds (c1_min, c1_max) [N·s/m].
+    #[getter]
+    fn bounds(&self) -> (f64, f64) {
+        self.inner.bounds()
+    }
+
+    /// The rate limit [N·s/m per s], or None.
+    #[getter]
+    fn rate_limit(&self) -> Option<f64> {
+        self.inner.rate_limit()
+    }
+
+    /// The law's name (the CLI's ``--controller`` value).
+    #[getter]
+    fn law(&self) -> &'static str {
+        self.inner.law().name()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Controller({:?})", self.inner)
+    }
+}
+
 /// The numbers of a one-dimensional array-like argument `name` (numpy converts lists, ints,
 /// other float types); anything else is a `ValueError` naming the argument.
 fn samples(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
@@ -150,22 +406,46 @@ fn samples(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(a.as_array().iter().copied().collect())
 }
 
-/// Runs `model` over `road` and returns `time` and the 12 outputs as columns.
+/// The damper control of a run, made into the core's [`DamperControl`] on the thread that runs
+/// it (a `DamperControl` may hold a callback, which is not `Send`).
+enum Control {
+    /// `DamperControl::Fixed`.
+    Fixed,
+    /// `DamperControl::Schedule`.
+    Schedule(Vec<(f64, f64)>),
+    /// `DamperControl::Controller`.
+    Controller(SemiActive),
+}
+
+impl From<Control> for DamperControl {
+    fn from(c: Control) -> Self {
+        match c {
+            Control::Fixed => Self::Fixed,
+            Control::Schedule(table) => Self::Schedule(table),
+            Control::Controller(ctl) => Self::Controller(ctl),
+        }
+    }
+}
+
+/// `time`, the 12 outputs and `c1` of a run, as columns.
+type Columns = (Vec<f64>, Vec<Vec<f64>>, Vec<f64>);
+
+/// Runs `model` over `road` under `control` and returns `time`, the 12 outputs and the
+/// coefficient in force (`Trajectory::damper`) as columns.
 fn run<M: QuarterCarModel<N> + Clone, const N: usize>(
     model: &M,
     road: &SampledRoad,
     opts: &RunOptions,
-    schedule: Option<Vec<(f64, f64)>>,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> {
-    let control = schedule.map_or(DamperControl::Fixed, DamperControl::Schedule);
-    let traj = core_simulate(model, road, opts, control, None).map_err(|e| e.to_string())?;
+    control: Control,
+) -> Result<Columns, String> {
+    let traj = core_simulate(model, road, opts, control.into(), None).map_err(|e| e.to_string())?;
     let mut columns = vec![Vec::with_capacity(traj.time.len()); OUTPUT_NAMES.len()];
     for o in &traj.outputs {
         for (col, v) in columns.iter_mut().zip(o.values()) {
             col.push(v);
         }
     }
-    Ok((traj.time, columns))
+    Ok((traj.time, columns, traj.damper))
 }
 
 /// Simulates a quarter car over a road from static equilibrium (the core's exact
@@ -181,41 +461,71 @@ fn run<M: QuarterCarModel<N> + Clone, const N: usize>(
 ///     piecewise-constant schedule: from ``times[i]`` [s] use ``values[i]``; before the first
 ///     time the first value applies (the CLI's ``--c1-schedule``). Default: the model's own
 ///     (Table 1's c1 = 2239.2128 N·s/m at 2 openings; c4 = 1697 N·s/m for ``"passive"``).
-/// dt : float
-///     Step and output interval [s], 1e-7 … 10.
+/// dt : float, optional
+///     Step and output interval [s], 1e-7 … 10; None (the default) is 1e-3.
 /// t_end : float, optional
-///     End time [s]; default the last road time.
+///     End time [s]; None (the default) is the last road time.
 /// model : {"cs", "passive"}
 ///     The changing-stiffness 3-DOF car or the passive 2-DOF car.
 /// openings : int, optional
 ///     Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1 instead of ``c1``.
+/// controller : Controller, optional
+///     A semi-active controller closing the loop on the damper (the CLI's ``--controller``):
+///     restarted, then updated at the start of every step with the outputs then, its
+///     coefficient held over the step. The object itself is not changed (the run uses a
+///     copy). Not with ``c1`` or ``openings``.
+/// params : dict of str to float, optional
+///     Parameters replacing Table 1's, by the core's names: ``m1, m2, m3, k1, k2, k3, c2``
+///     for ``"cs"``, ``m1, m4, ks, k5, c_tire`` for ``"passive"`` (the CLI's ``--params``
+///     file sections; the damper's coefficient is ``c1``).
 ///
 /// Returns
 /// -------
 /// dict of str to numpy.ndarray (float64)
-///     ``time`` and the 12 outputs ``z, z_dot, z_ddot, y, y_dot, z1, z1_dot, travel,
+///     ``time``, the 12 outputs ``z, z_dot, z_ddot, y, y_dot, z1, z1_dot, travel,
 ///     damper_force, spring1_force, spring2_force, tire_force`` (the passive car has no z1
-///     and no spring 2: those are NaN).
+///     and no spring 2: those are NaN), and ``c1``: the coefficient in force over the step
+///     that ended at each sample (sample 0: the one the run started with; the CLI's ``c1``
+///     column; c4 for the passive car).
 ///
 /// Raises
 /// ------
 /// ValueError
-///     Any input the core refuses (NaN, inf, out of range, too many steps), with the core's
-///     message, before any work.
+///     Any input the core refuses (NaN, inf, a bool, out of range, too many steps), with the
+///     core's message, before any work.
 #[pyfunction]
-#[pyo3(signature = (time, x, c1=None, dt=1e-3, t_end=None, model="cs", openings=None))]
+#[pyo3(signature = (time, x, c1=None, dt=None, t_end=None, model="cs", openings=None,
+                    controller=None, params=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
     time: &Bound<'py, PyAny>,
     x: &Bound<'py, PyAny>,
     c1: Option<&Bound<'py, PyAny>>,
-    dt: f64,
-    t_end: Option<f64>,
+    dt: Option<&Bound<'py, PyAny>>,
+    t_end: Option<&Bound<'py, PyAny>>,
     model: &str,
     openings: Option<&Bound<'py, PyAny>>,
+    controller: Option<&Bound<'py, PyAny>>,
+    params: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let model = Model::parse(model)?;
+    let params = match params {
+        Some(p) if !p.is_none() => Some(p.cast::<PyDict>().map_err(|_| {
+            PyValueError::new_err(format!("params: must be a dict of numbers, got `{p}`"))
+        })?),
+        _ => None,
+    };
+    let model = Model::with_params(model, params)?;
+    let controller = match controller {
+        Some(c) if !c.is_none() => Some(c.extract::<PyRef<'py, Controller>>().map_err(|_| {
+            PyValueError::new_err(format!(
+                "controller: must be a suspension.Controller, got `{c}`"
+            ))
+        })?),
+        _ => None,
+    };
+    let dt = optional_real("dt", dt)?.unwrap_or(1e-3);
+    let t_end = optional_real("t_end", t_end)?;
     let (time, x) = (samples("time", time)?, samples("x", x)?);
     let last_time = time.last().copied();
     let road = SampledRoad::new(time, x, "(time, x)").map_err(value_error)?;
@@ -227,19 +537,26 @@ fn simulate<'py>(
         solver: SolverKind::Exact,
     };
     opts.check().map_err(value_error)?;
-    let (model, schedule) = match model.damper(c1, openings)? {
-        None => (model, None),
-        Some(Damper::Fixed(c)) => (model.with_damper(c)?, None),
+    let damper = model.damper(c1, openings)?;
+    let (model, control) = match (damper, controller) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "give c1 (or openings) or a controller, not both (the controller sets c1)",
+            ))
+        }
+        (None, Some(ctl)) => (model, Control::Controller(ctl.inner.clone())),
+        (None, None) => (model, Control::Fixed),
+        (Some(Damper::Fixed(c)), None) => (model.with_damper(c)?, Control::Fixed),
         // Before the schedule's first time its first value applies (as the CLI does).
-        Some(Damper::Schedule(table)) => {
+        (Some(Damper::Schedule(table)), None) => {
             let first = table.first().map_or(model.nominal_damper(), |e| e.1);
-            (model.with_damper(first)?, Some(table))
+            (model.with_damper(first)?, Control::Schedule(table))
         }
     };
-    let (t, columns) = py
+    let (t, columns, c1) = py
         .detach(move || match model {
-            Model::Cs(m) => run(&m, &road, &opts, schedule),
-            Model::Passive(m) => run(&m, &road, &opts, schedule),
+            Model::Cs(m) => run(&m, &road, &opts, control),
+            Model::Passive(m) => run(&m, &road, &opts, control),
         })
         .map_err(PyValueError::new_err)?;
     let out = PyDict::new(py);
@@ -247,6 +564,7 @@ fn simulate<'py>(
     for (name, col) in OUTPUT_NAMES.iter().zip(columns) {
         out.set_item(*name, col.into_pyarray(py))?;
     }
+    out.set_item("c1", c1.into_pyarray(py))?;
     Ok(out)
 }
 
@@ -402,14 +720,15 @@ fn check_cases_json(cases: &str) -> PyResult<String> {
     serde_json::to_string(&sweep_cases_from_json(cases)?).map_err(value_error)
 }
 
-/// The native module: `simulate`, `response`, the sweep's JSON entry points and
-/// `OUTPUT_NAMES`, `SWEEP_COLUMNS`.
+/// The native module: `simulate`, `response`, `Controller`, the sweep's JSON entry points
+/// and `OUTPUT_NAMES`, `SWEEP_COLUMNS`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(response, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_json, m)?)?;
     m.add_function(wrap_pyfunction!(check_cases_json, m)?)?;
+    m.add_class::<Controller>()?;
     m.add(
         "SWEEP_COLUMNS",
         SWEEP_COLUMNS.iter().map(|c| c.0).collect::<Vec<_>>(),

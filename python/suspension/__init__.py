@@ -6,8 +6,10 @@ hold on a piecewise-linear road), with the core's input checks and error message
 
 Functions
 ---------
-simulate(time, x, c1=None, dt=1e-3, t_end=None, model="cs", openings=None)
-    A run over a road given by samples; a dict of numpy arrays (``time`` and ``OUTPUT_NAMES``).
+simulate(time, x, c1=None, dt=None, t_end=None, model="cs", openings=None, controller=None,
+         params=None)
+    A run over a road given by samples; a dict of numpy arrays (``time``, ``OUTPUT_NAMES`` and
+    ``c1``), with a fixed or scheduled damper or a semi-active controller closing the loop.
 response(freqs, c1=None, model="cs", openings=None)
     The analytic frequency response of every output; a dict of numpy arrays.
 sweep(cases)
@@ -15,15 +17,25 @@ sweep(cases)
 check_cases(cases)
     The cases checked and completed with Table 1's defaults (what a sweep runs).
 
+Classes
+-------
+Controller(law, *, c_sky=None, c_gnd=None, gain=None, alpha=None, c1_min=None, c1_max=None,
+           rate_limit=None)
+    The core's semi-active controllers of c1 (skyhook-on-off, skyhook, groundhook, hybrid,
+    add): give one to ``simulate(..., controller=...)``, or call ``update(dt, z_dot, y_dot,
+    damper_velocity, z_ddot)`` in a loop of your own.
+
 ``suspension.dask.sweep(client, cases)`` runs the same sweep on a Dask cluster.
 """
 
 import json
+import math
 
 from . import _native
-from ._native import OUTPUT_NAMES, SWEEP_COLUMNS, response, simulate
+from ._native import OUTPUT_NAMES, SWEEP_COLUMNS, Controller, response, simulate
 
-__all__ = ["OUTPUT_NAMES", "SWEEP_COLUMNS", "check_cases", "response", "simulate", "sweep"]
+__all__ = ["OUTPUT_NAMES", "SWEEP_COLUMNS", "Controller", "check_cases", "response", "simulate",
+           "sweep"]
 
 
 def _plain(value):
@@ -33,11 +45,55 @@ def _plain(value):
     raise TypeError(f"{type(value).__name__} is not a number, string, bool, list or dict")
 
 
+def _not_finite(value, path):
+    # The first NaN or ±inf in a case, as (dotted field path, value); None if there is none.
+    if isinstance(value, dict):
+        for key, v in value.items():
+            found = _not_finite(v, f"{path}.{key}" if path else str(key))
+            if found:
+                return found
+    elif isinstance(value, (list, tuple)):
+        for k, v in enumerate(value):
+            found = _not_finite(v, f"{path}[{k}]")
+            if found:
+                return found
+    elif isinstance(value, float) and not math.isfinite(value):
+        return path, value
+    return None
+
+
 def _cases_json(cases):
+    # JSON for the core, which checks every field. JSON has no NaN or inf: those are refused
+    # here, naming the case and the field, in the core's words.
+    if isinstance(cases, (str, bytes, dict)):
+        raise ValueError(f"cases: must be a list of dicts, got {type(cases).__name__}")
     try:
-        return json.dumps(list(cases), allow_nan=False, default=_plain)
-    except (TypeError, ValueError) as e:
-        raise ValueError(f"cases: {e}") from None
+        cases = list(cases)
+    except TypeError:
+        raise ValueError(f"cases: must be a list of dicts, got {type(cases).__name__}") from None
+    texts = []
+    for i, case in enumerate(cases):
+        try:
+            texts.append(json.dumps(case, allow_nan=False, default=_plain))
+        except (TypeError, ValueError) as e:
+            found = _not_finite(_as_plain(case), "")
+            if found:
+                field, value = found
+                raise ValueError(
+                    f"case {i}: {field}: must be a finite number, got {value}") from None
+            raise ValueError(f"case {i}: {e}") from None
+    return "[" + ",".join(texts) + "]"
+
+
+def _as_plain(value):
+    # `value` with numpy scalars as Python ones (for _not_finite).
+    if isinstance(value, dict):
+        return {k: _as_plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_as_plain(v) for v in value]
+    if not isinstance(value, (str, bytes, bool, int, float)) and hasattr(value, "item"):
+        return value.item()
+    return value
 
 
 def check_cases(cases):
@@ -57,14 +113,15 @@ def check_cases(cases):
     Returns
     -------
     list of dict
-        Every case with every field given.
+        Every case with every field given; ``[]`` for no cases (an empty sweep is an empty
+        table, not an error).
 
     Raises
     ------
     ValueError
-        An unknown field, a value of the wrong type, NaN or inf, a value outside the core's
-        domain, or a sweep beyond the core's size limits (1e5 cases, 1e9 steps): the core's
-        message, naming the case.
+        An unknown field, a value of the wrong type, NaN or inf (naming the case and the
+        field), a value outside the core's domain, or a sweep beyond the core's size limits
+        (1e5 cases, 1e9 steps): the core's message, naming the case. Nothing runs.
     """
     return json.loads(_native.check_cases_json(_cases_json(cases)))
 
@@ -85,7 +142,7 @@ def sweep(cases):
         the ride figures ``wk_rms``, ``vdv``, ``tire_load_ratio``, ``travel_rms``,
         ``travel_peak``, ``airborne_fraction``, ``lift_off``, and ``error`` (None, or why a
         run failed; its figures are then None). Each row is what a run of its case alone gives,
-        bit for bit, whatever the thread count.
+        bit for bit, whatever the thread count. No cases: ``[]``.
 
     Raises
     ------

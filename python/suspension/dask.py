@@ -12,6 +12,7 @@ Example (a real cluster: every worker needs this package installed)::
 
 import json
 import math
+import numbers
 
 from . import _native, check_cases
 
@@ -45,21 +46,24 @@ def sweep(client, cases, pieces=None):
     Returns
     -------
     list of dict
-        The rows of :func:`suspension.sweep`.
+        The rows of :func:`suspension.sweep` (``[]`` for no cases, nothing sent).
 
     Raises
     ------
     ValueError
-        A refused case (before any work), or ``pieces`` not a whole number ≥ 1.
+        ``pieces`` not a whole number ≥ 1 (checked first), or a refused case: before any
+        work, nothing sent to the cluster.
     """
+    # Every argument is checked before any work: `pieces` first (cheap), then the cases.
+    if pieces is not None and (isinstance(pieces, bool) or not isinstance(pieces, numbers.Integral)
+                               or pieces < 1):
+        raise ValueError(f"pieces: must be a whole number ≥ 1, got {pieces!r}")
     full = check_cases(cases)
     if not full:
         return []
     if pieces is None:
         pieces = 4 * max(1, len(client.scheduler_info().get("workers", {})))
-    if isinstance(pieces, bool) or not isinstance(pieces, int) or pieces < 1:
-        raise ValueError(f"pieces: must be a whole number ≥ 1, got {pieces!r}")
-    size = math.ceil(len(full) / pieces)
+    size = math.ceil(len(full) / int(pieces))
     work = [(i, full[i:i + size]) for i in range(0, len(full), size)]
     futures = client.map(_run_piece, work, pure=False)
     return [row for rows in client.gather(futures) for row in rows]

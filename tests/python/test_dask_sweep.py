@@ -73,8 +73,15 @@ def test_serial_sweep_equals_the_cli_csv(tmp_path):
 
 
 @pytest.mark.parametrize("cases, message", [
-    ([{"k2": math.nan}], "not JSON compliant"),
-    ([{"speed": math.inf}], "not JSON compliant"),
+    ([{"k2": math.nan}], "case 0: k2: must be a finite number, got nan"),
+    ([{}, {"speed": math.inf}], "case 1: speed: must be a finite number, got inf"),
+    ([{}, {}, {"base": {"m1": -math.inf}}], "case 2: base.m1: must be a finite number"),
+    ([{"damper": {"c1": np.float64("nan")}}], "case 0: damper.c1: must be a finite number"),
+    ([{"damper": {"c1": True}}], "case 0: .*boolean"),
+    ([{"k2": True}], "case 0: .*boolean"),
+    ("k2", "cases: must be a list of dicts, got str"),
+    ({"k2": 1.0}, "cases: must be a list of dicts, got dict"),
+    (5, "cases: must be a list of dicts, got int"),
     ([{"k2": 1e308}], "case 0: k2"),
     ([{}, {"dt": -1e-3}], "case 1: dt"),
     ([{"t_end": 1e308}], "case 0: t_end"),
@@ -86,7 +93,7 @@ def test_serial_sweep_equals_the_cli_csv(tmp_path):
     ([{"base": {"m1": 0.0}}], "m1"),
     ([{"seed": "one"}], "case 0"),
     ([5], "case 0: must be a dict"),
-    ([{"k2": object()}], "cases: object is not a number"),
+    ([{"k2": object()}], "case 0: object is not a number"),
     ([{"t_end": 1e4, "dt": 1e-4}], "case 0: t_end: .* more than"),
     ([{"t_end": 1e3, "dt": 1e-4}] * 101, "steps in all, more than"),
 ])
@@ -95,6 +102,13 @@ def test_refused_cases_raise_value_error(cases, message):
         suspension.sweep(cases)
     with pytest.raises(ValueError, match=message):
         suspension.check_cases(cases)
+
+
+def test_no_cases_is_an_empty_sweep():
+    # Documented: an empty sweep is an empty table (no rows), not an error; as for Dask.
+    assert suspension.sweep([]) == []
+    assert suspension.check_cases([]) == []
+    assert suspension.sweep(iter([])) == []
 
 
 def test_numpy_values_and_defaults():
@@ -135,8 +149,24 @@ class _NoClient:
 def test_dask_sweep_refuses_before_sending_work():
     with pytest.raises(ValueError, match="case 1: dt"):
         suspension.dask.sweep(_NoClient(), [{}, {"dt": -1.0}])
-    with pytest.raises(ValueError, match="not JSON compliant"):
+    with pytest.raises(ValueError, match="case 0: k2: must be a finite number"):
         suspension.dask.sweep(_NoClient(), [{"k2": math.nan}])
     with pytest.raises(ValueError, match="pieces"):
         suspension.dask.sweep(_NoClient(), CASES, pieces=0)
     assert suspension.dask.sweep(_NoClient(), []) == []
+
+
+class _Cases:
+    """Cases that fail if read: `pieces` must be checked before them."""
+
+    def __iter__(self):
+        raise AssertionError("cases read before pieces was checked")
+
+
+@pytest.mark.parametrize("pieces", [0, -1, 1.5, True, "2", math.nan])
+def test_dask_sweep_checks_pieces_first(pieces):
+    with pytest.raises(ValueError, match="pieces: must be a whole number"):
+        suspension.dask.sweep(_NoClient(), _Cases(), pieces=pieces)
+    # Before the cases' own refusal, too.
+    with pytest.raises(ValueError, match="pieces"):
+        suspension.dask.sweep(_NoClient(), [{"k2": math.nan}], pieces=pieces)

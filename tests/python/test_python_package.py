@@ -12,6 +12,7 @@ Needs the package installed (`pip install ./python`, done by scripts/test-all.sh
 built (`cargo build --release`); SUSPENSION_BIN defaults to target/release/suspension.
 """
 
+import json
 import math
 import os
 import subprocess
@@ -71,7 +72,7 @@ def test_simulate_agrees_with_the_cli_bit_for_bit(tmp_path, cli_args, kwargs):
     dt, t_end = 1e-3, 0.9
     cli = _cli(tmp_path, "--dt", repr(dt), "--t-end", repr(t_end), *cli_args)
     py = suspension.simulate(ROAD_T, ROAD_X, dt=dt, t_end=t_end, **kwargs)
-    assert list(py) == ["time"] + OUTPUTS
+    assert list(py) == ["time"] + OUTPUTS + ["c1"]
     assert all(v.dtype == np.float64 and v.shape == (901,) for v in py.values())
     np.testing.assert_array_equal(np.array([float(f"{t:.9f}") for t in py["time"]]), cli["time"])
     for name in OUTPUTS:
@@ -88,19 +89,100 @@ def test_the_cli_comparisons_are_sensitive():
         assert np.max(np.abs(z - base)) > 0.01 * np.max(np.abs(base)), kw
 
 
-def _cs_matrices(c1):
+# Parameters other than Table 1's (every field of each car changed), as the CLI's --params.
+CS_PARAMS = {"m1": 250.0, "m2": 15.0, "m3": 2.5, "k1": 6000.0, "k2": 30000.0, "k3": 300000.0,
+             "c2": 150.0}
+PASSIVE_PARAMS = {"m1": 240.0, "m4": 40.0, "ks": 54240.0, "k5": 250000.0, "c_tire": 50.0}
+
+
+@pytest.mark.parametrize("model, params, cli_args, kwargs", [
+    ("cs", CS_PARAMS, ["--c1", "812.5"], {"c1": 812.5}),
+    ("cs", {"k2": 30000.0, "m3": 2.5}, ["--c1-schedule", "0.2:330,0.45:1700"],
+     {"c1": ([0.2, 0.45], [330.0, 1700.0])}),
+    ("passive", PASSIVE_PARAMS, ["--c1-schedule", "0:900,0.3:3000"],
+     {"c1": ([0.0, 0.3], [900.0, 3000.0])}),
+])
+def test_params_agree_with_the_cli_bit_for_bit(tmp_path, model, params, cli_args, kwargs):
+    # Tolerance: none (as above); the CLI reads the same parameters from a JSON file.
+    section = "changing_stiffness" if model == "cs" else "passive"
+    file = tmp_path / "params.json"
+    file.write_text(json.dumps({section: params}))
+    cli = _cli(tmp_path, "--t-end", "0.9", "--model", model, "--params", str(file), *cli_args)
+    py = suspension.simulate(ROAD_T, ROAD_X, t_end=0.9, model=model, params=params, **kwargs)
+    for name in OUTPUTS:
+        np.testing.assert_array_equal(py[name], cli[name], err_msg=name)
+    # The parameters reach the run: z differs from Table 1's car by > 1 % of its peak.
+    base = suspension.simulate(ROAD_T, ROAD_X, t_end=0.9, model=model, **kwargs)["z"]
+    assert np.max(np.abs(py["z"] - base)) > 0.01 * np.max(np.abs(base))
+
+
+def _typed_schedule(times, values):
+    """`choose` for _stepped_reference: values[i] from times[i] on (1e-9 s early counts, the
+    grid's rounding), values[0] before the first time."""
+    def choose(k, t, *sensors):
+        c = values[0]
+        for from_t, value in zip(times, values):
+            if t >= from_t - 1e-9:
+                c = value
+        return c
+    return choose
+
+
+# A 10 mm bump (ramps of 20 ms) and a 6 mm dip, breakpoints on the 1 ms grid, 1.5 s.
+BUMP_T = [0.0, 0.02, 0.1, 0.12, 0.6, 0.61, 0.9, 2.0]
+BUMP_X = [0.0, 0.01, 0.01, 0.0, 0.0, -0.006, 0.0, 0.0]
+
+
+# Tolerance: 1.5× the measured worst difference over the outputs, each relative to its peak:
+# measured 4.2e-13 (cs, Table 1, c1 330 → 1700 → 0 → 2239.2128: the undamped m3 branch at
+# c1 = 0 included), 6.1e-14 (cs, every parameter changed, c1 = 812.5), 3.1e-13 (cs, every
+# parameter changed, 2 → 10 openings mid-run), 3.1e-14 (passive, every parameter changed, c4
+# 900 → 3000). Rounding of 1500 exact steps, ours against scipy's expm. A 1 % change of any
+# changed parameter (or of k2, m3), or the schedule 10 ms late, moves some output by > 1e-4 of
+# its peak (checked below).
+@pytest.mark.parametrize("model, params, times, values, tol", [
+    ("cs", {}, [0.2, 0.45, 0.7, 1.0], [330.0, 1700.0, 0.0, 2239.2128], 6.5e-13),
+    ("cs", CS_PARAMS, [0.0], [812.5], 9.5e-14),
+    ("cs", CS_PARAMS, [0.0, 0.5], [2239.2128, 330.0], 4.8e-13),
+    ("passive", PASSIVE_PARAMS, [0.0, 0.3], [900.0, 3000.0], 4.8e-14),
+])
+def test_params_and_a_mid_run_change_agree_with_the_typed_equations(model, params, times,
+                                                                     values, tol):
+    dt, t_end = 1e-3, 1.5
+    run = suspension.simulate(BUMP_T, BUMP_X, dt=dt, t_end=t_end, model=model, params=params,
+                              c1=(times, values))
+    ref, ref_c1 = _stepped_reference(model, _typed_schedule(times, values), BUMP_T, BUMP_X,
+                                     dt, t_end, **params)
+    np.testing.assert_array_equal(run["c1"], ref_c1)
+    errs = _worst_difference(run, ref)
+    assert max(errs.values()) < tol, errs
+    print(f"{model} {params} {values}: worst relative difference {max(errs.values()):.2e}")
+    # The comparison is sensitive: a car 1 % off in any changed parameter, or the schedule's
+    # change 10 ms late, is outside the tolerance by far.
+    for name in params or {"k2": K2, "m3": M3}:
+        off = {**params, name: (params.get(name) or {"k2": K2, "m3": M3}[name]) * 1.01}
+        other = suspension.simulate(BUMP_T, BUMP_X, dt=dt, t_end=t_end, model=model,
+                                    params=off, c1=(times, values))
+        assert max(_worst_difference(other, ref).values()) > 1e-4, name
+    late = suspension.simulate(BUMP_T, BUMP_X, dt=dt, t_end=t_end, model=model, params=params,
+                               c1=([t + 0.01 for t in times], values))
+    if len(times) > 1:
+        assert max(_worst_difference(late, ref).values()) > 1e-4
+
+
+def _cs_matrices(c1, m1=M1, m2=M2, m3=M3, k1=K1, k2=K2, k3=K3, c2=C2):
     """The paper's CS car, state q = (z, ż, z1, ż1, y, ẏ), input x and ẋ:
     m1 z̈ = −k1(z − y) − k2(z − z1); m3 z̈1 = k2(z − z1) − c1(ż1 − ẏ);
-    m2 ÿ = k1(z − y) + c1(ż1 − ẏ) − k3(y − x) − c2(ẏ − ẋ)."""
+    m2 ÿ = k1(z − y) + c1(ż1 − ẏ) − k3(y − x) − c2(ẏ − ẋ). Table 1 unless given."""
     a = np.zeros((6, 6))
     a[0, 1] = a[2, 3] = a[4, 5] = 1.0
-    a[1, [0, 2, 4]] = [-(K1 + K2) / M1, K2 / M1, K1 / M1]
-    a[3, [0, 2, 3, 5]] = [K2 / M3, -K2 / M3, -c1 / M3, c1 / M3]
-    a[5, [0, 3, 4, 5]] = [K1 / M2, c1 / M2, -(K1 + K3) / M2, -(c1 + C2) / M2]
+    a[1, [0, 2, 4]] = [-(k1 + k2) / m1, k2 / m1, k1 / m1]
+    a[3, [0, 2, 3, 5]] = [k2 / m3, -k2 / m3, -c1 / m3, c1 / m3]
+    a[5, [0, 3, 4, 5]] = [k1 / m2, c1 / m2, -(k1 + k3) / m2, -(c1 + c2) / m2]
     b = np.zeros(6)
-    b[5] = K3 / M2
+    b[5] = k3 / m2
     e = np.zeros(6)
-    e[5] = C2 / M2
+    e[5] = c2 / m2
     # Outputs y = C q + D x + F ẋ, in OUTPUTS order.
     c = np.zeros((12, 6))
     d = np.zeros(12)
@@ -109,36 +191,97 @@ def _cs_matrices(c1):
     c[2] = a[1]
     c[7, [0, 4]] = [1.0, -1.0]
     c[8, [3, 5]] = [c1, -c1]
-    c[9, [0, 4]] = [K1, -K1]
-    c[10, [0, 2]] = [K2, -K2]
-    c[11, [4, 5]] = [K3, C2]
-    d[11], f[11] = -K3, -C2
+    c[9, [0, 4]] = [k1, -k1]
+    c[10, [0, 2]] = [k2, -k2]
+    c[11, [4, 5]] = [k3, c2]
+    d[11], f[11] = -k3, -c2
     return a, b, e, c, d, f
 
 
-def _passive_matrices(c4):
+def _passive_matrices(c4, m1=M1, m4=M4, ks=KS, k5=K5, c_tire=0.0):
     """The passive car, q = (z, ż, y, ẏ): m1 z̈ = −ks(z − y) − c4(ż − ẏ);
-    m4 ÿ = ks(z − y) + c4(ż − ẏ) − k5(y − x). No z1, no spring 2 (NaN rows)."""
+    m4 ÿ = ks(z − y) + c4(ż − ẏ) − k5(y − x) − c_tire(ẏ − ẋ). No z1, no spring 2 (NaN rows).
+    Table 1 (and no tyre damping) unless given."""
     a = np.array([[0, 1, 0, 0],
-                  [-KS / M1, -c4 / M1, KS / M1, c4 / M1],
+                  [-ks / m1, -c4 / m1, ks / m1, c4 / m1],
                   [0, 0, 0, 1],
-                  [KS / M4, c4 / M4, -(KS + K5) / M4, -c4 / M4]])
-    b = np.array([0, 0, 0, K5 / M4])
-    e = np.zeros(4)
+                  [ks / m4, c4 / m4, -(ks + k5) / m4, -(c4 + c_tire) / m4]])
+    b = np.array([0, 0, 0, k5 / m4])
+    e = np.array([0, 0, 0, c_tire / m4])
     c = np.zeros((12, 4))
     c[0, 0] = c[1, 1] = c[3, 2] = c[4, 3] = 1.0
     c[2] = a[1]
     c[7, [0, 2]] = [1.0, -1.0]
     c[8, [1, 3]] = [c4, -c4]
-    c[9, [0, 2]] = [KS, -KS]
-    c[11, 2] = K5
+    c[9, [0, 2]] = [ks, -ks]
+    c[11, [2, 3]] = [k5, c_tire]
     c[[5, 6, 10]] = np.nan
     d = np.zeros(12)
-    d[11] = -K5
+    d[11] = -k5
     d[[5, 6, 10]] = np.nan
     f = np.zeros(12)
+    f[11] = -c_tire
     f[[5, 6, 10]] = np.nan
     return a, b, e, c, d, f
+
+
+def _stepped_reference(model, choose, road_t, road_x, dt, t_end, **params):
+    """A run solved step by step, independently of the core: at the start of step k (time t_k,
+    state q) the coefficient c = choose(k, t_k, z_dot, y_dot, v, z_ddot) (v the damper's own
+    rate of extension; k = -1 is the probe at rest before the run, all readings 0), held over
+    [t_k, t_k+1], the step solved exactly (expm of d/dt (q, x, ẋ) = (A(c) q + b x + e ẋ, ẋ,
+    0)); the road linear between (road_t, road_x) (breakpoints on the grid), from rest at
+    x = 0. Returns the outputs per sample (OUTPUTS order) and the coefficient in force over the
+    step ending at each sample (sample 0: the probe's), as the core reports them."""
+    mats = ((lambda c: _cs_matrices(c, **params)) if model == "cs"
+            else (lambda c: _passive_matrices(c, **params)))
+    n_q = 6 if model == "cs" else 4
+    road_t, road_x = np.asarray(road_t, float), np.asarray(road_x, float)
+    steps = round(t_end / dt)
+    times = np.arange(steps + 1) * dt
+    slopes = np.diff(road_x) / np.diff(road_t)
+
+    def road(t):
+        # x(t) and the slope after t (the right derivative at a breakpoint).
+        i = min(np.searchsorted(road_t, t + 1e-12, side="right") - 1, len(slopes) - 1)
+        return road_x[i] + slopes[i] * (t - road_t[i]), slopes[i]
+
+    q = np.zeros(n_q)
+    c = choose(-1, 0.0, 0.0, 0.0, 0.0, 0.0)
+    step = {}  # expm of the augmented system over dt, by coefficient
+    out = np.empty((steps + 1, 12))
+    c1 = np.empty(steps + 1)
+    for k in range(steps + 1):
+        x, xd = road(times[k])
+        a, b, e, cm, d, f = mats(c)
+        out[k] = cm @ q + d * x + f * xd
+        out[k, 2] = a[1] @ q
+        c1[k] = c
+        if k == steps:
+            break
+        upper = q[3] if model == "cs" else q[1]
+        y_dot = q[5] if model == "cs" else q[3]
+        c = choose(k, times[k], q[1], y_dot, upper - y_dot, a[1] @ q)
+        if c not in step:
+            a, b, e = mats(c)[:3]
+            aug = np.zeros((n_q + 2, n_q + 2))
+            aug[:n_q, :n_q], aug[:n_q, n_q], aug[:n_q, n_q + 1], aug[n_q, n_q + 1] = a, b, e, 1
+            step[c] = scipy.linalg.expm(aug * dt)
+        q = (step[c] @ np.concatenate([q, [x, xd]]))[:n_q]
+    return out, c1
+
+
+def _worst_difference(run, ref):
+    """The largest |run − ref| of every output relative to its peak (NaN outputs must be NaN
+    in both): {name: difference}."""
+    errs = {}
+    for k, name in enumerate(OUTPUTS):
+        if np.all(np.isnan(ref[:, k])):
+            assert np.all(np.isnan(run[name])), name
+            continue
+        peak = np.max(np.abs(ref[:, k]))
+        errs[name] = np.max(np.abs(run[name] - ref[:, k])) / (peak if peak > 0 else 1.0)
+    return errs
 
 
 def _ramp_hold_reference(times, c1, rise, height):
@@ -254,10 +397,47 @@ def test_response_figures_of_the_field_notes():
     (lambda: suspension.response([1.0], c1=math.inf), "damper coefficient"),
     (lambda: suspension.response([1.0], c1=([0], [1])), "one number"),
     (lambda: suspension.response([1.0], model="x"), "model"),
+    # A bool is not a number here (Python counts True as 1).
+    (lambda: suspension.simulate([0, 1], [0, 0], c1=True), "c1: must be a number, got the bool"),
+    (lambda: suspension.simulate([0, 1], [0, 0], c1=np.bool_(False)), "c1: .* the bool"),
+    (lambda: suspension.simulate([0, 1], [0, 0], dt=True), "dt: must be a number, got the bool"),
+    (lambda: suspension.simulate([0, 1], [0, 0], t_end=True), "t_end: .* the bool"),
+    (lambda: suspension.simulate([0, 1], [0, 0], openings=True), "openings: `True` is not"),
+    (lambda: suspension.response([1.0], c1=True), "c1: must be a number, got the bool"),
+    (lambda: suspension.simulate([0, 1], [0, 0], dt="1e-3"), "dt: must be a number"),
+    (lambda: suspension.simulate([0, 1], [0, 0], t_end=[1.0]), "t_end: must be a number"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"k2": math.nan}),
+     "params: k2: must be a finite number"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"m3": math.inf}),
+     "params: m3: must be a finite number"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"k2": -1.0}), "params.k2"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"m3": 0.0}), "params.m3"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"k2": 1e308}), "params.k2"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"k2": True}), "params: k2: .* bool"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"k9": 1.0}), "unknown field `k9`"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params={"c1": 100.0}), "give it as c1"),
+    (lambda: suspension.simulate([0, 1], [0, 0], model="passive", params={"c4": 100.0}),
+     "params: c4 is the damper"),
+    (lambda: suspension.simulate([0, 1], [0, 0], model="passive", params={"k2": 1.0}),
+     "unknown field `k2`"),
+    (lambda: suspension.simulate([0, 1], [0, 0], params=[("k2", 1.0)]), "params: must be a dict"),
 ])
 def test_refused_inputs_raise_value_error(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_none_means_the_default():
+    # dt=None and t_end=None are the documented defaults (1 ms; the last road time), as are
+    # c1=None, openings=None, controller=None and params=None.
+    a = suspension.simulate(ROAD_T, ROAD_X)
+    b = suspension.simulate(ROAD_T, ROAD_X, c1=None, dt=None, t_end=None, openings=None,
+                            controller=None, params=None)
+    c = suspension.simulate(ROAD_T, ROAD_X, dt=1e-3, t_end=ROAD_T[-1], params={})
+    assert len(a["time"]) == 1001
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+        np.testing.assert_array_equal(a[k], c[k])
 
 
 def test_the_gil_is_released_during_a_run():
