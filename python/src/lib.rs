@@ -516,12 +516,17 @@ fn simulate<'py>(
         _ => None,
     };
     let model = Model::with_params(model, params)?;
-    let controller = match controller {
-        Some(c) if !c.is_none() => Some(c.extract::<PyRef<'py, Controller>>().map_err(|_| {
-            PyValueError::new_err(format!(
-                "controller: must be a suspension.Controller, got `{c}`"
-            ))
-        })?),
+    // A copy of the controller's core value (the run restarts its own; the object is not
+    // borrowed during the run, so other threads may use it meanwhile).
+    let controller: Option<SemiActive> = match controller {
+        Some(c) if !c.is_none() => {
+            let ctl = c.extract::<PyRef<'py, Controller>>().map_err(|_| {
+                PyValueError::new_err(format!(
+                    "controller: must be a suspension.Controller, got `{c}`"
+                ))
+            })?;
+            Some(ctl.inner.clone())
+        }
         _ => None,
     };
     let dt = optional_real("dt", dt)?.unwrap_or(1e-3);
@@ -544,7 +549,7 @@ fn simulate<'py>(
                 "give c1 (or openings) or a controller, not both (the controller sets c1)",
             ))
         }
-        (None, Some(ctl)) => (model, Control::Controller(ctl.inner.clone())),
+        (None, Some(ctl)) => (model, Control::Controller(ctl)),
         (None, None) => (model, Control::Fixed),
         (Some(Damper::Fixed(c)), None) => (model.with_damper(c)?, Control::Fixed),
         // Before the schedule's first time its first value applies (as the CLI does).
