@@ -9,7 +9,7 @@ use numpy::{AllowTypeChange, Complex64, IntoPyArray, PyArrayLike1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
-use suspension::control::{SemiActive, Sensors, DEFAULT_GAIN, DEFAULT_HYBRID_ALPHA};
+use suspension::control::{ControllerSpec, LawKind, SemiActive, Sensors};
 use suspension::frequency::frequency_response;
 use suspension::road::SampledRoad;
 use suspension::sweep::{row_cells, sweep_cases, Cell, SweepCase, SWEEP_COLUMNS};
@@ -216,27 +216,23 @@ impl Damper {
 }
 
 /// A core error about a controller as a `ValueError` naming the Python argument: the core's
-/// `control.c_sky`, `control.c_min`, `sensors.z_dot`, … are the arguments `c_sky`, `c1_min`,
-/// `z_dot`, … of [`Controller`].
+/// `control.c_sky`, `control.c1_min`, `sensors.z_dot`, … are the arguments `c_sky`, `c1_min`,
+/// `z_dot`, … of [`Controller`] (`ControllerSpec`'s field names).
 fn control_error(e: ParamError) -> PyErr {
     match e {
         ParamError::Invalid { field, reason } => {
             let name = field
                 .trim_start_matches("control.")
                 .trim_start_matches("sensors.");
-            let name = match name {
-                "c_min" => "c1_min",
-                "c_max" => "c1_max",
-                n => n,
-            };
             PyValueError::new_err(format!("{name}: {reason}"))
         }
         other => value_error(other),
     }
 }
 
-/// A semi-active controller of the damper coefficient: the core's `SemiActive` (its laws,
-/// bounds and rate limit; nothing of a law is written here).
+/// A semi-active controller of the damper coefficient: the core's `SemiActive`, built from a
+/// `ControllerSpec` (the core's one mapping from names and parameters to laws, as the CLI's
+/// `--controller`; nothing of a law is written here).
 ///
 /// Parameters
 /// ----------
@@ -279,7 +275,7 @@ impl Controller {
                         c1_max=None, rate_limit=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        law: &str,
+        law: &Bound<'_, PyAny>,
         c_sky: Option<&Bound<'_, PyAny>>,
         c_gnd: Option<&Bound<'_, PyAny>>,
         gain: Option<&Bound<'_, PyAny>>,
@@ -288,48 +284,22 @@ impl Controller {
         c1_max: Option<&Bound<'_, PyAny>>,
         rate_limit: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let given = [
-            ("c_sky", optional_real("c_sky", c_sky)?, "skyhook"),
-            ("c_gnd", optional_real("c_gnd", c_gnd)?, "groundhook"),
-            ("gain", optional_real("gain", gain)?, "hybrid"),
-            ("alpha", optional_real("alpha", alpha)?, "hybrid"),
-        ];
-        let (c1_min, c1_max) = (
-            optional_real("c1_min", c1_min)?,
-            optional_real("c1_max", c1_max)?,
-        );
-        let rate_limit = optional_real("rate_limit", rate_limit)?;
-        for (name, value, takes) in &given {
-            if value.is_some() && *takes != law {
-                return Err(PyValueError::new_err(format!(
-                    "{name}: does not apply to the {law:?} law (only to {takes:?})"
-                )));
-            }
-        }
-        let value = |i: usize, default: f64| given[i].1.unwrap_or(default);
-        let ctl = match law {
-            "skyhook-on-off" => Ok(SemiActive::skyhook_on_off()),
-            "skyhook" => SemiActive::skyhook(value(0, DEFAULT_GAIN)),
-            "groundhook" => SemiActive::groundhook(value(1, DEFAULT_GAIN)),
-            "hybrid" => SemiActive::hybrid(value(2, DEFAULT_GAIN), value(3, DEFAULT_HYBRID_ALPHA)),
-            "add" => Ok(SemiActive::add()),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "law: `{other}` is not one of \"skyhook-on-off\", \"skyhook\", \
-                     \"groundhook\", \"hybrid\", \"add\""
-                )))
-            }
+        // The core's one mapping from a law's name and parameters to a controller.
+        let spec = ControllerSpec {
+            law: law
+                .extract::<String>()
+                .map_err(|_| PyValueError::new_err(format!("law: must be a str, got `{law}`")))?
+                .parse::<LawKind>()
+                .map_err(control_error)?,
+            c_sky: optional_real("c_sky", c_sky)?,
+            c_gnd: optional_real("c_gnd", c_gnd)?,
+            gain: optional_real("gain", gain)?,
+            alpha: optional_real("alpha", alpha)?,
+            c1_min: optional_real("c1_min", c1_min)?,
+            c1_max: optional_real("c1_max", c1_max)?,
+            rate_limit: optional_real("rate_limit", rate_limit)?,
         };
-        let mut ctl = ctl.map_err(control_error)?;
-        if c1_min.is_some() || c1_max.is_some() {
-            let (lo, hi) = ctl.bounds();
-            ctl = ctl
-                .with_bounds(c1_min.unwrap_or(lo), c1_max.unwrap_or(hi))
-                .map_err(control_error)?;
-        }
-        if let Some(r) = rate_limit {
-            ctl = ctl.with_rate_limit(r).map_err(control_error)?;
-        }
+        let ctl = spec.build().map_err(control_error)?;
         Ok(Self { inner: ctl })
     }
 
