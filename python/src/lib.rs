@@ -90,8 +90,13 @@ impl Model {
                 .extract()
                 .map_err(|_| PyValueError::new_err(format!("params: key `{key}` is not a str")))?;
             if key == damper {
+                let how = if damper == "c1" {
+                    "c1 (or openings)"
+                } else {
+                    "c1"
+                };
                 return Err(PyValueError::new_err(format!(
-                    "params: {damper} is the damper's coefficient: give it as c1 (or openings)"
+                    "params: {damper} is the damper's coefficient: give it as {how}"
                 )));
             }
             let v = real(&format!("params: {key}"), &value)?;

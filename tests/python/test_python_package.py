@@ -417,7 +417,7 @@ def test_response_figures_of_the_field_notes():
     (lambda: suspension.simulate([0, 1], [0, 0], params={"k9": 1.0}), "unknown field `k9`"),
     (lambda: suspension.simulate([0, 1], [0, 0], params={"c1": 100.0}), "give it as c1"),
     (lambda: suspension.simulate([0, 1], [0, 0], model="passive", params={"c4": 100.0}),
-     "params: c4 is the damper"),
+     "params: c4 is the damper.s coefficient: give it as c1$"),
     (lambda: suspension.simulate([0, 1], [0, 0], model="passive", params={"k2": 1.0}),
      "unknown field `k2`"),
     (lambda: suspension.simulate([0, 1], [0, 0], params=[("k2", 1.0)]), "params: must be a dict"),
