@@ -1065,12 +1065,26 @@ pub enum FullCarDamper {
 }
 
 impl FullCarDamper {
-    /// The dampers to use from time `t`, given the outputs then and the corners' own c1.
-    pub fn value_at(&mut self, own: [f64; 4], t: f64, out: &FullCarOutputs) -> [f64; 4] {
-        match self {
+    /// The dampers to use from time `t`, given the outputs then and the corners' own c1. A
+    /// controller's value outside the damping domain ([`check_damper`]) is an error naming the
+    /// corner, the value and the time.
+    pub fn value_at(
+        &mut self,
+        own: [f64; 4],
+        t: f64,
+        out: &FullCarOutputs,
+    ) -> Result<[f64; 4], SolverError> {
+        let c1 = match self {
             Self::Fixed => own,
             Self::Callback(f) => f(t, out),
+        };
+        for (corner, c) in Corner::ALL.iter().zip(c1) {
+            check_damper(c).map_err(|e| ParamError::Invalid {
+                field: format!("damper.{}", corner.name()),
+                reason: format!("{e} (controller at t = {t} s)"),
+            })?;
         }
+        Ok(c1)
     }
 }
 
@@ -1191,7 +1205,7 @@ pub fn simulate_full_car(
     let steps = opts.check()?;
     let own = model.nominal_c1();
     let mut solver = FullCarSolver::new(model)?;
-    solver.set_c1(damper.value_at(own, 0.0, &FullCarOutputs::default()))?;
+    solver.set_c1(damper.value_at(own, 0.0, &FullCarOutputs::default())?)?;
     solver.settle_on(roads.x_left(0.0))?;
     // The roads at t = 0⁺ (a step at 0 acts here, through the tyre damping).
     solver.set_roads(roads.x(0.0), roads.x_dot(0.0))?;
@@ -1209,7 +1223,7 @@ pub fn simulate_full_car(
         let t = k as f64 * opts.dt;
         let out = *traj.outputs.last().expect("recorded");
         if !matches!(damper, FullCarDamper::Fixed) {
-            solver.set_c1(damper.value_at(own, t, &out))?;
+            solver.set_c1(damper.value_at(own, t, &out)?)?;
         }
         let t1 = (k + 1) as f64 * opts.dt;
         solver.advance_grid(&roads, t, t1, opts.dt)?;

@@ -38,29 +38,32 @@ impl From<SemiActive> for DamperControl {
 
 impl DamperControl {
     /// The coefficient to use from time `t`, given the outputs then and the model's own
-    /// coefficient `model_damper`, unchecked (a controller that refuses its readings gives
-    /// NaN; [`DamperControl::coefficient_at`] says why).
-    pub fn value_at(&mut self, model_damper: f64, t: f64, out: &Outputs) -> f64 {
+    /// coefficient `model_damper`. A controller that refuses its readings is an error naming
+    /// the reading and the time; a schedule's or a callback's value is not checked here
+    /// ([`DamperControl::coefficient_at`] checks it).
+    pub fn value_at(
+        &mut self,
+        model_damper: f64,
+        t: f64,
+        out: &Outputs,
+    ) -> Result<f64, SolverError> {
         match self {
-            Self::Fixed => model_damper,
-            Self::Schedule(table) => scheduled_damper(table, model_damper, t),
-            Self::Callback(f) => f(t, out),
-            Self::Controller(c) => c.update_at(t, out).unwrap_or(f64::NAN),
+            Self::Fixed => Ok(model_damper),
+            Self::Schedule(table) => Ok(scheduled_damper(table, model_damper, t)),
+            Self::Callback(f) => Ok(f(t, out)),
+            Self::Controller(c) => c.update_at(t, out).map_err(|e| refused_at(t, e)),
         }
     }
 
     /// [`DamperControl::value_at`], checked: the coefficient is in the damping domain
-    /// ([`crate::solver::check_damper`]), and a controller's refusal is its error.
+    /// ([`crate::solver::check_damper`]).
     pub fn coefficient_at(
         &mut self,
         model_damper: f64,
         t: f64,
         out: &Outputs,
     ) -> Result<f64, SolverError> {
-        let c = match self {
-            Self::Controller(c) => c.update_at(t, out)?,
-            other => other.value_at(model_damper, t, out),
-        };
+        let c = self.value_at(model_damper, t, out)?;
         crate::solver::check_damper(c)?;
         Ok(c)
     }
@@ -86,6 +89,20 @@ impl DamperControl {
             c.reset();
         }
     }
+}
+
+/// A controller's refusal at time `t` [s]: its error, the time added to the reason (the field
+/// names the reading).
+fn refused_at(t: f64, e: crate::params::ParamError) -> SolverError {
+    use crate::params::ParamError;
+    match e {
+        ParamError::Invalid { field, reason } => ParamError::Invalid {
+            field,
+            reason: format!("{reason} (controller at t = {t} s)"),
+        },
+        other => other,
+    }
+    .into()
 }
 
 /// The coefficient a piecewise-constant schedule of (from time [s], coefficient) gives at time

@@ -835,3 +835,31 @@ fn an_unsplit_step_is_one_step_of_h() {
         }
     }
 }
+
+/// A full-car controller's value outside the damping domain is `value_at`'s error naming the
+/// corner, the value and the time, and a run with it fails at that step.
+#[test]
+fn a_full_car_controllers_bad_value_is_an_error_naming_the_corner_and_the_time() {
+    use suspension::full_car::{FullCarDamper, FullCarOutputs};
+    let out = FullCarOutputs::default();
+    let mut d = FullCarDamper::Callback(Box::new(|t, _| {
+        [
+            1000.0,
+            1000.0,
+            if t > 0.02 { f64::NAN } else { 900.0 },
+            1000.0,
+        ]
+    }));
+    assert_eq!(
+        d.value_at([1.0; 4], 0.01, &out).unwrap(),
+        [1000.0, 1000.0, 900.0, 1000.0]
+    );
+    let e = d.value_at([1.0; 4], 0.5, &out).unwrap_err().to_string();
+    assert!(
+        e.contains("damper.rl") && e.contains("NaN") && e.contains("t = 0.5 s"),
+        "{e}"
+    );
+    let mut fixed = FullCarDamper::Fixed;
+    assert_eq!(fixed.value_at([5.0; 4], 0.5, &out).unwrap(), [5.0; 4]);
+    assert!(fixed.value_at([-5.0; 4], 0.5, &out).is_err());
+}

@@ -37,15 +37,49 @@ fn damper_control_values_follow_the_documented_rule() {
         (0.5, 2000.0),
         (3.0, 2000.0),
     ] {
-        assert_eq!(s.value_at(own, t, &out), want, "schedule at t = {t:e}");
+        assert_eq!(
+            s.value_at(own, t, &out).unwrap(),
+            want,
+            "schedule at t = {t:e}"
+        );
     }
-    assert_eq!(DamperControl::Fixed.value_at(1234.5, 7.0, &out), 1234.5);
+    assert_eq!(
+        DamperControl::Fixed.value_at(1234.5, 7.0, &out).unwrap(),
+        1234.5
+    );
     let mut cb = DamperControl::Callback(Box::new(|t, o| 100.0 * t + o.z));
     let o = Outputs {
         z: 3.0,
         ..Outputs::default()
     };
-    assert_eq!(cb.value_at(own, 2.0, &o), 203.0);
+    assert_eq!(cb.value_at(own, 2.0, &o).unwrap(), 203.0);
+}
+
+/// A semi-active controller's refusal of its readings is `value_at`'s error (not a NaN the
+/// caller must check), naming the reading and the time; a good reading after it still works.
+#[test]
+fn a_controllers_refusal_is_an_error_naming_the_reading_and_the_time() {
+    use suspension::control::SemiActive;
+    let mut c = DamperControl::from(SemiActive::skyhook(2000.0).unwrap());
+    let bad = Outputs {
+        z_dot: f64::NAN,
+        ..Outputs::default()
+    };
+    let e = c.value_at(777.0, 2.5, &bad).unwrap_err().to_string();
+    assert!(
+        e.contains("sensors.z_dot") && e.contains("t = 2.5 s"),
+        "{e}"
+    );
+    let e = c.coefficient_at(777.0, 2.5, &bad).unwrap_err().to_string();
+    assert!(
+        e.contains("sensors.z_dot") && e.contains("t = 2.5 s"),
+        "{e}"
+    );
+    // At rest skyhook asks for its floor, Table 2's least c1.
+    assert_eq!(
+        c.value_at(777.0, 2.5, &Outputs::default()).unwrap(),
+        suspension::control::C1_MIN
+    );
 }
 
 /// A run of n steps has n + 1 samples at k·dt (to rounding, ≤ 1 ulp of t measured 0), starting

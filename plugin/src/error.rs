@@ -17,6 +17,17 @@ pub enum PluginError {
         /// Why it is refused.
         reason: String,
     },
+    /// A corner's damper controller refused its readings or asked for a c1 outside the damping
+    /// domain (the vehicle's update is then refused whole).
+    #[error("corner {corner}'s damper controller at t = {time} s: {reason}")]
+    Controller {
+        /// The corner's index.
+        corner: usize,
+        /// The vehicle's time [s].
+        time: f64,
+        /// What was refused (the reading or the value).
+        reason: String,
+    },
     /// A rigid body or joint handle does not name an object of the expected kind.
     #[error("invalid handle: {0}")]
     InvalidHandle(String),
@@ -26,6 +37,13 @@ pub enum PluginError {
     /// The FMU could not be imported or failed while running.
     #[error(transparent)]
     Fmu(#[from] FmuError),
+}
+
+impl From<suspension::params::ParamError> for PluginError {
+    /// A parameter the core refused (e.g. a semi-active law's setting), as the core's error.
+    fn from(e: suspension::params::ParamError) -> Self {
+        Self::Core(e.into())
+    }
 }
 
 /// Why an FMU was refused or failed.

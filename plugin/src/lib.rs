@@ -48,7 +48,8 @@ pub use strut::Strut;
 pub use terrain::{Flat, HeightField, RoadProfile, Terrain};
 pub use tyre::{Tyre, TyreOutputs, TyreParams};
 pub use vehicle::{
-    CornerBuilder, CornerHandle, CornerOutputs, CornerState, DamperController, Vehicle,
+    CornerBuilder, CornerControl, CornerHandle, CornerOutputs, CornerState, DamperController,
+    Vehicle,
 };
 
 pub use rapier3d_f64;

@@ -214,10 +214,13 @@ impl Strut {
 
     /// Changes the damper coefficient from the next step on (semi-active control).
     pub fn set_c1(&mut self, c1: f64) -> Result<(), PluginError> {
-        if self.switched_from.is_none() && c1 != self.backend.c1() {
-            self.switched_from = Some(self.backend.outputs());
+        // Refused by the backend: nothing changed.
+        let before = (c1 != self.backend.c1()).then(|| self.backend.outputs());
+        self.backend.set_c1(c1)?;
+        if self.switched_from.is_none() {
+            self.switched_from = before;
         }
-        self.backend.set_c1(c1)
+        Ok(())
     }
 
     /// The end-of-step force response probed for the last step.

@@ -59,6 +59,7 @@ use std::sync::Arc;
 /// The core's semi-active controllers, for [`semi_active`] and [`CornerBuilder::semi_active`].
 pub use suspension::control::{Law, SemiActive, Sensors};
 use suspension::shock::{MountMotion, ShockOutputs};
+use suspension::solver::{check_damper, check_step};
 
 /// The least n·up of a ground normal n the tyre acts along (a steeper face, e.g. a kerb's
 /// side, is taken as level).
@@ -77,7 +78,15 @@ pub struct CornerState {
     pub time: f64,
     /// The shock's forces and m3 state.
     pub shock: ShockOutputs,
-    /// The shock's mount motion (chassis and wheel along the strut).
+    /// The shock's mount motion (chassis and wheel along the strut) as its element sees it:
+    /// from the design position, relative to the strut's drift frame, which follows the chassis
+    /// mount below [`crate::strut::DRIFT_OMEGA`] (0.005 Hz) so that a steady acceleration
+    /// along the strut cannot drive the coordinates without bound. So x_chassis reads the
+    /// mount's rise less the frame's displacement ≈ 2ω·∫x dt (over Table 1's car on a 2 cm
+    /// bump, 0.25 s in: 0.014365 m for a rise of 0.014438 m), and the velocities less the
+    /// frame's ≈ 2ω·x; the velocities are also extrapolated to the step's end where the step
+    /// resolves the element ([`crate::Strut`]: (3·v' − v)/2 of rapier's mid-step v'). The
+    /// damper's rate ż1 − ẏ is the same in any frame.
     pub mounts: MountMotion,
     /// The vertical tyre.
     pub tyre: TyreOutputs,
@@ -100,32 +109,85 @@ impl CornerState {
     }
 }
 
-/// A damper controller: the corner's c1 [N·s/m] for the coming step from its state.
-pub type DamperController = Box<dyn FnMut(&CornerState) -> f64 + Send>;
+/// A corner's damper controller: the corner's c1 [N·s/m] for the coming step from its state.
+///
+/// [`Vehicle::update`] runs every corner's controller on a copy ([`CornerControl::boxed_clone`])
+/// and keeps the copies only when every corner's c1 was accepted, so a refused update leaves
+/// every controller's memory as it was. A closure `FnMut(&CornerState) -> f64 + Clone + Send`
+/// is one (its value is checked by the update: finite and ≥ 0, else the update is refused);
+/// [`semi_active`] runs the core's laws. Memory shared between copies (an `Arc`) is shared:
+/// what a refused update wrote there stays.
+pub trait CornerControl: Send {
+    /// The c1 for the coming step; an error refuses the vehicle's update.
+    fn c1(&mut self, state: &CornerState) -> Result<f64, PluginError>;
+    /// A copy with the same memory.
+    fn boxed_clone(&self) -> Box<dyn CornerControl>;
+}
+
+impl<F> CornerControl for F
+where
+    F: FnMut(&CornerState) -> f64 + Clone + Send + 'static,
+{
+    fn c1(&mut self, state: &CornerState) -> Result<f64, PluginError> {
+        Ok(self(state))
+    }
+    fn boxed_clone(&self) -> Box<dyn CornerControl> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn CornerControl> {
+    fn clone(&self) -> Self {
+        self.boxed_clone()
+    }
+}
+
+/// A boxed damper controller (see [`CornerControl`]).
+pub type DamperController = Box<dyn CornerControl>;
 
 /// A corner's damper controller running the core's semi-active law `controller` (skyhook,
 /// groundhook, hybrid, ADD; its bounds and rate limit): one [`SemiActive::update`] per step,
 /// with dt the time since the last call (0 at the first) and [`CornerState::sensors`]. The
 /// chassis-mount acceleration, which only ADD reads, is the backward difference of ż over the
 /// last step (0 at the first call): an accelerometer half a step late. A reading the law
-/// refuses (non-finite) gives NaN, which [`Vehicle::update`] refuses with an error.
-pub fn semi_active(mut controller: SemiActive) -> DamperController {
-    let mut last: Option<(f64, f64)> = None;
-    Box::new(move |s: &CornerState| {
-        let (dt, z_ddot) = match last {
+/// refuses (non-finite, or beyond its domain) is its error, naming the reading, and
+/// [`Vehicle::update`] refuses the step with it.
+pub fn semi_active(controller: SemiActive) -> DamperController {
+    Box::new(SemiActiveCorner {
+        controller,
+        last: None,
+    })
+}
+
+/// [`semi_active`]'s controller: the law and the (time, ż) of its last accepted update.
+#[derive(Clone)]
+struct SemiActiveCorner {
+    controller: SemiActive,
+    last: Option<(f64, f64)>,
+}
+
+impl CornerControl for SemiActiveCorner {
+    fn c1(&mut self, s: &CornerState) -> Result<f64, PluginError> {
+        let (dt, z_ddot) = match self.last {
             Some((t0, v0)) if s.time > t0 => {
                 (s.time - t0, (s.mounts.v_chassis - v0) / (s.time - t0))
             }
             _ => (0.0, 0.0),
         };
-        match controller.update(dt, &s.sensors(z_ddot)) {
-            Ok(c1) => {
-                last = Some((s.time, s.mounts.v_chassis));
-                c1
-            }
-            Err(_) => f64::NAN,
-        }
-    })
+        let c1 = self
+            .controller
+            .update(dt, &s.sensors(z_ddot))
+            .map_err(|e| PluginError::Controller {
+                corner: s.corner.0,
+                time: s.time,
+                reason: e.to_string(),
+            })?;
+        self.last = Some((s.time, s.mounts.v_chassis));
+        Ok(c1)
+    }
+    fn boxed_clone(&self) -> Box<dyn CornerControl> {
+        Box::new(self.clone())
+    }
 }
 
 /// What a corner's road-plane tyre did over the last step.
@@ -206,11 +268,9 @@ impl CornerBuilder {
         self
     }
 
-    /// A damper controller called before every step (see [`Vehicle::set_controller`]).
-    pub fn controller(
-        mut self,
-        controller: impl FnMut(&CornerState) -> f64 + Send + 'static,
-    ) -> Self {
+    /// A damper controller called before every step (see [`Vehicle::set_controller`] and
+    /// [`CornerControl`]: a closure that can be cloned).
+    pub fn controller(mut self, controller: impl CornerControl + 'static) -> Self {
         self.controller = Some(Box::new(controller));
         self
     }
@@ -580,6 +640,16 @@ impl Vehicle {
         queries: QueryPipelineMut<'_>,
     ) -> Result<(), PluginError> {
         let h = params.dt;
+        // Everything is checked, and every controller run on a copy, before anything changes:
+        // a refused update changes nothing (beyond completing the last step, which `sync` and
+        // every later update do alike).
+        check_step(h)?;
+        if params.num_solver_iterations != 1 {
+            return Err(PluginError::UnsupportedIntegration(format!(
+                "num_solver_iterations (substeps) must be 1, got {}",
+                params.num_solver_iterations
+            )));
+        }
         let QueryPipelineMut {
             dispatcher,
             bvh,
@@ -587,10 +657,18 @@ impl Vehicle {
             colliders,
             filter,
         } = queries;
+        for body in &self.own {
+            if bodies.get(*body).is_none() {
+                return Err(PluginError::InvalidHandle(
+                    "a body of the vehicle was removed".into(),
+                ));
+            }
+        }
         self.set.sync(bodies, joints)?;
         let time = self.set.time();
-        for (k, c) in self.corners.iter_mut().enumerate() {
-            if let Some(control) = c.controller.as_mut() {
+        let mut trial = Vec::new();
+        for (k, c) in self.corners.iter().enumerate() {
+            if let Some(control) = &c.controller {
                 let strut = self.set.strut(c.strut).expect("the corner's strut");
                 let state = CornerState {
                     corner: CornerHandle(k),
@@ -600,12 +678,23 @@ impl Vehicle {
                     tyre: self.set.tyre(c.tyre).expect("the corner's tyre").outputs(),
                     c1: strut.c1(),
                 };
-                let c1 = control(&state);
-                self.set
-                    .strut_mut(c.strut)
-                    .expect("the corner's strut")
-                    .set_c1(c1)?;
+                let mut copy = control.boxed_clone();
+                let c1 = copy.c1(&state)?;
+                check_damper(c1).map_err(|e| PluginError::Controller {
+                    corner: k,
+                    time,
+                    reason: e.to_string(),
+                })?;
+                trial.push((k, c1, copy));
             }
+        }
+        for (k, c1, copy) in trial {
+            let c = &mut self.corners[k];
+            self.set
+                .strut_mut(c.strut)
+                .expect("the corner's strut")
+                .set_c1(c1)?;
+            c.controller = Some(copy);
         }
         if let Ground::Colliders = self.ground {
             let q = QueryPipeline {

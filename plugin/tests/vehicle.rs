@@ -998,7 +998,7 @@ fn per_corner_skyhook_follows_the_cores_quarter_car_under_the_same_law() {
                 .set_controller(
                     k,
                     Some(Box::new(move |s: &suspension_rapier::CornerState| {
-                        let c1 = law(s);
+                        let c1 = law.c1(s).unwrap();
                         log.lock().unwrap().push(c1);
                         c1
                     })),
@@ -1052,4 +1052,224 @@ fn per_corner_skyhook_follows_the_cores_quarter_car_under_the_same_law() {
     // must dwarf it.
     assert!(e_sky < 4.5e-5, "{e_sky:e}");
     assert!(effect > 100.0 * e_sky, "{effect:e} vs {e_sky:e}");
+}
+
+/// Everything a refused update must leave as it was: every body's pose, velocities and user
+/// forces, every corner's c1, shock and tyre outputs and road-plane outputs, and the time (as
+/// text: `{:?}` prints each f64 exactly).
+fn vehicle_state(c: &Car) -> String {
+    let bodies: Vec<_> = c
+        .world
+        .bodies
+        .iter()
+        .map(|(_, b)| {
+            (
+                *b.position(),
+                b.linvel(),
+                b.angvel(),
+                b.user_force(),
+                b.user_torque(),
+            )
+        })
+        .collect();
+    let corners: Vec<_> = c
+        .corners
+        .iter()
+        .map(|&k| {
+            let s = c.vehicle.strut(k).unwrap();
+            (
+                s.c1(),
+                s.outputs(),
+                s.mounts(),
+                c.vehicle.tyre(k).unwrap().outputs(),
+                c.vehicle.outputs(k).unwrap(),
+            )
+        })
+        .collect();
+    format!("{bodies:?} {corners:?} {}", c.vehicle.time())
+}
+
+/// A refused update is atomic over the corners: corner 3's controller asking for NaN (after
+/// corners 0–2's controllers, which all have memory: a call count, ADD's last ż, skyhook's
+/// rate-limited last c1), a NaN dt, 4 substeps, and a NaN `set_c1` each fail with nothing
+/// changed, and the car then runs bit for bit as its twin that was never refused.
+#[test]
+fn a_refused_update_changes_no_body_c1_or_controller_memory() {
+    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    use suspension::control::SemiActive;
+    use suspension_rapier::vehicle::semi_active;
+    use suspension_rapier::{CornerState, PluginError};
+    let make = |refuse: Arc<AtomicBool>| {
+        let road = suspension_rapier::road::Bump {
+            height: 0.02,
+            length: 2.0,
+            speed: 10.0,
+            start: 0.05,
+        };
+        let mut c = car(
+            CarSpec {
+                dt: 1e-3,
+                ground: Ground::Terrain(Arc::new(suspension_rapier::RoadProfile(road))),
+                ..CarSpec::default()
+            },
+            |_| {},
+        );
+        let mut calls = 0u32;
+        let controllers: [suspension_rapier::DamperController; 4] = [
+            Box::new(move |_: &CornerState| {
+                calls += 1;
+                500.0 + calls as f64
+            }),
+            semi_active(SemiActive::add()),
+            semi_active(
+                SemiActive::skyhook(2000.0)
+                    .unwrap()
+                    .with_rate_limit(1e5)
+                    .unwrap(),
+            ),
+            Box::new(move |_: &CornerState| {
+                if refuse.load(Relaxed) {
+                    f64::NAN
+                } else {
+                    1000.0
+                }
+            }),
+        ];
+        for (&k, control) in c.corners.clone().iter().zip(controllers) {
+            c.vehicle.set_controller(k, Some(control)).unwrap();
+        }
+        c
+    };
+    let flag = Arc::new(AtomicBool::new(false));
+    let mut a = make(flag.clone());
+    let mut b = make(Arc::new(AtomicBool::new(false)));
+    let mut worst_gap = 0.0f64;
+    for step in 0..300 {
+        if step == 100 {
+            // Mid-bump: every controller's output is moving.
+            a.vehicle
+                .sync(&a.world.bodies, &a.world.impulse_joints)
+                .unwrap();
+            let before = vehicle_state(&a);
+            flag.store(true, Relaxed);
+            let e = a.vehicle.update_world(&mut a.world).unwrap_err();
+            assert!(
+                matches!(e, PluginError::Controller { corner: 3, time, .. } if (time - 0.1).abs() < 1e-12),
+                "{e}"
+            );
+            assert!(e.to_string().contains("NaN"), "{e}");
+            assert_eq!(vehicle_state(&a), before, "refused controller");
+            flag.store(false, Relaxed);
+            for (dt, substeps) in [(f64::NAN, 1), (-1e-3, 1), (1e-3, 4)] {
+                a.world.integration_parameters.dt = dt;
+                a.world.integration_parameters.num_solver_iterations = substeps;
+                assert!(a.vehicle.update_world(&mut a.world).is_err());
+                assert_eq!(vehicle_state(&a), before, "dt {dt}, {substeps} substeps");
+            }
+            a.world.integration_parameters.dt = 1e-3;
+            a.world.integration_parameters.num_solver_iterations = 1;
+            assert!(a.vehicle.set_c1(a.corners[2], f64::NAN).is_err());
+            assert_eq!(vehicle_state(&a), before, "set_c1(NaN)");
+        }
+        a.step();
+        b.step();
+        assert_eq!(vehicle_state(&a), vehicle_state(&b), "step {step}");
+        worst_gap = worst_gap.max(
+            a.corners
+                .iter()
+                .map(|&k| (a.vehicle.strut(k).unwrap().c1() - 1000.0).abs())
+                .fold(0.0, f64::max),
+        );
+    }
+    // The controllers did change c1 (so an update that had run them would show).
+    assert!(worst_gap > 100.0, "{worst_gap}");
+}
+
+/// The semi-active controller's refusal of a reading is its error (not a NaN), naming the
+/// corner, the time and the reading; its memory is left for the next good reading.
+#[test]
+fn semi_active_refuses_a_bad_reading_with_an_error() {
+    use suspension::control::SemiActive;
+    use suspension_rapier::vehicle::semi_active;
+    use suspension_rapier::{CornerHandle, CornerState, PluginError};
+    let mut law = semi_active(SemiActive::skyhook(2000.0).unwrap());
+    let mut s = CornerState {
+        corner: CornerHandle(2),
+        time: 0.25,
+        shock: Default::default(),
+        mounts: Default::default(),
+        tyre: Default::default(),
+        c1: 1000.0,
+    };
+    s.mounts.v_chassis = f64::NAN;
+    let e = law.c1(&s).unwrap_err();
+    assert!(matches!(e, PluginError::Controller { corner: 2, time, .. } if time == 0.25));
+    let text = e.to_string();
+    assert!(
+        text.contains("sensors.z_dot") && text.contains("t = 0.25 s"),
+        "{text}"
+    );
+    // At rest skyhook asks for its floor, Table 2's least c1.
+    s.mounts.v_chassis = 0.0;
+    assert_eq!(law.c1(&s).unwrap(), suspension::control::C1_MIN);
+}
+
+/// `CornerState::mounts` (the element's mount motion) is taken in the strut's drift frame, which
+/// follows the chassis mount below `DRIFT_OMEGA` = 0.03 rad/s (critically damped, see
+/// `suspension_rapier::strut::DRIFT_OMEGA`): not a reference point, a static sag or a lever
+/// arm. Over the 2 cm bump at 1 ms the chassis mount (at the hard point) rises as the chassis
+/// centre, and x_chassis reads less by the frame's displacement D, which to first order in
+/// ω·t is 2ω·∫x_chassis dt (Ġ ≈ 2ω·ẋ, G ≈ 2ω·x); the mount velocities differ by the frame's
+/// G ≈ 2ω·x likewise; the damper's rate ż1 − ẏ is the same in any frame.
+#[test]
+fn the_mount_motion_is_read_in_the_struts_drift_frame() {
+    const OMEGA: f64 = 0.03;
+    let road = suspension_rapier::road::Bump {
+        height: 0.02,
+        length: 2.0,
+        speed: 10.0,
+        start: 0.05,
+    };
+    let mut c = car(
+        CarSpec {
+            dt: 1e-3,
+            ground: Ground::Terrain(Arc::new(suspension_rapier::RoadProfile(road))),
+            ..CarSpec::default()
+        },
+        |_| {},
+    );
+    let k = c.corners[0];
+    let hard_point = Vector::new(WHEELBASE / 2.0, 0.0, -TRACK / 2.0);
+    let mount = |c: &Car| c.chassis().position().transform_point(hard_point);
+    let start = mount(&c);
+    let (mut integral, mut last) = (0.0, 0.0);
+    for _ in 0..250 {
+        c.step();
+        c.vehicle
+            .sync(&c.world.bodies, &c.world.impulse_joints)
+            .unwrap();
+        let x = c.vehicle.strut(k).unwrap().mounts().x_chassis;
+        integral += 0.5e-3 * (x + last);
+        last = x;
+    }
+    let m = c.vehicle.strut(k).unwrap().mounts();
+    let rise = (mount(&c) - start).y;
+    let offset = rise - m.x_chassis;
+    let predicted = 2.0 * OMEGA * integral;
+    let v_gap = c.chassis().velocity_at_point(mount(&c)).y - m.v_chassis;
+    println!(
+        "at 0.25 s: mount rise {rise:.6} m, x_chassis {:.6} m, offset {offset:.3e} m, \
+         2ω∫x {predicted:.3e} m; velocity gap {v_gap:.3e} m/s vs 2ω·x {:.3e}",
+        m.x_chassis,
+        2.0 * OMEGA * m.x_chassis
+    );
+    // Measured: rise 0.014438 m, x_chassis 0.014365 m, offset 7.227e-5 m against 2ω∫x
+    // 7.222e-5 m (0.07 %: second order in ω·t = 0.0075 and the trapezoid); bound 0.1 %. The
+    // velocities differ by 2.2e-3 m/s: the frame's 2ω·x = 8.6e-4 m/s and the element's
+    // end-of-step extrapolation (3·v' − v)/2 of rapier's mid-step velocity (`Strut::finish`).
+    assert!(offset > 5e-5, "{offset:e}");
+    assert!(
+        (offset / predicted - 1.0).abs() < 1e-3,
+        "{offset:e} vs {predicted:e}"
+    );
 }
