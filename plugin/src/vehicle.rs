@@ -269,8 +269,12 @@ impl CornerBuilder {
     }
 
     /// A damper controller called before every step (see [`Vehicle::set_controller`] and
-    /// [`CornerControl`]: a closure that can be cloned).
-    pub fn controller(mut self, controller: impl CornerControl + 'static) -> Self {
+    /// [`CornerControl`]: a closure that can be cloned; another [`CornerControl`] through
+    /// [`Vehicle::set_controller`]).
+    pub fn controller(
+        mut self,
+        controller: impl FnMut(&CornerState) -> f64 + Clone + Send + 'static,
+    ) -> Self {
         self.controller = Some(Box::new(controller));
         self
     }

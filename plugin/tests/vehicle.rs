@@ -511,22 +511,28 @@ fn steady_cornering_follows_the_bicycle_models_understeer() {
     );
 }
 
-/// A car on a 2 cm bump (function terrain, in time) at 1 ms with damper control `setup`.
-fn bump_run(setup: impl FnOnce(&mut Car)) -> Vec<f64> {
+/// The decoupled car at 1 ms on a 2 cm × 2 m bump at 10 m/s from 0.05 s (function terrain,
+/// in time).
+fn bump_car() -> Car {
     let road = suspension_rapier::road::Bump {
         height: 0.02,
         length: 2.0,
         speed: 10.0,
         start: 0.05,
     };
-    let mut c = car(
+    car(
         CarSpec {
             dt: 1e-3,
             ground: Ground::Terrain(Arc::new(suspension_rapier::RoadProfile(road))),
             ..CarSpec::default()
         },
         |_| {},
-    );
+    )
+}
+
+/// A car on a 2 cm bump (function terrain, in time) at 1 ms with damper control `setup`.
+fn bump_run(setup: impl FnOnce(&mut Car)) -> Vec<f64> {
+    let mut c = bump_car();
     setup(&mut c);
     (0..600)
         .map(|_| {
@@ -1100,20 +1106,7 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
     use suspension_rapier::vehicle::semi_active;
     use suspension_rapier::{CornerState, PluginError};
     let make = |refuse: Arc<AtomicBool>| {
-        let road = suspension_rapier::road::Bump {
-            height: 0.02,
-            length: 2.0,
-            speed: 10.0,
-            start: 0.05,
-        };
-        let mut c = car(
-            CarSpec {
-                dt: 1e-3,
-                ground: Ground::Terrain(Arc::new(suspension_rapier::RoadProfile(road))),
-                ..CarSpec::default()
-            },
-            |_| {},
-        );
+        let mut c = bump_car();
         let mut calls = 0u32;
         let controllers: [suspension_rapier::DamperController; 4] = [
             Box::new(move |_: &CornerState| {
@@ -1224,20 +1217,7 @@ fn semi_active_refuses_a_bad_reading_with_an_error() {
 #[test]
 fn the_mount_motion_is_read_in_the_struts_drift_frame() {
     const OMEGA: f64 = 0.03;
-    let road = suspension_rapier::road::Bump {
-        height: 0.02,
-        length: 2.0,
-        speed: 10.0,
-        start: 0.05,
-    };
-    let mut c = car(
-        CarSpec {
-            dt: 1e-3,
-            ground: Ground::Terrain(Arc::new(suspension_rapier::RoadProfile(road))),
-            ..CarSpec::default()
-        },
-        |_| {},
-    );
+    let mut c = bump_car();
     let k = c.corners[0];
     let hard_point = Vector::new(WHEELBASE / 2.0, 0.0, -TRACK / 2.0);
     let mount = |c: &Car| c.chassis().position().transform_point(hard_point);
@@ -1271,5 +1251,57 @@ fn the_mount_motion_is_read_in_the_struts_drift_frame() {
     assert!(
         (offset / predicted - 1.0).abs() < 1e-3,
         "{offset:e} vs {predicted:e}"
+    );
+}
+
+/// [`suspension_rapier::vehicle::semi_active`]'s own arithmetic, in closed form: dt is the
+/// time since its last accepted update (0 at the first and at a repeated time), z̈ the
+/// backward difference of the chassis mount's ż over it. Times and velocities are binary
+/// fractions (dt = 2⁻⁶ s), so every figure below is exact.
+#[test]
+fn semi_active_takes_dt_and_the_acceleration_from_its_last_update() {
+    use suspension::control::{SemiActive, C1_MAX, C1_MIN};
+    use suspension_rapier::vehicle::semi_active;
+    use suspension_rapier::{CornerHandle, CornerState};
+    let state = |time: f64, z_dot: f64, v: f64| {
+        let mut s = CornerState {
+            corner: CornerHandle(0),
+            time,
+            shock: Default::default(),
+            mounts: Default::default(),
+            tyre: Default::default(),
+            c1: 1000.0,
+        };
+        s.mounts.v_chassis = z_dot;
+        // The damper's rate ż1 − ẏ = v.
+        s.shock.z1_dot = v;
+        s
+    };
+    let dt = 0.015625;
+    // ADD: c_max when z̈·v > 0. ż from −dt to +dt over dt: z̈ = +2 m/s² with v > 0.
+    let mut add = semi_active(SemiActive::add());
+    assert_eq!(
+        add.c1(&state(0.5, -dt, 0.1)).unwrap(),
+        C1_MIN,
+        "z̈ = 0 at the first"
+    );
+    assert_eq!(add.c1(&state(0.5 + dt, dt, 0.1)).unwrap(), C1_MAX, "z̈ = +2");
+    // Repeated time: dt = 0, z̈ = 0 (not 0/0).
+    assert_eq!(
+        add.c1(&state(0.5 + dt, dt, 0.1)).unwrap(),
+        C1_MIN,
+        "same time"
+    );
+    // Decelerating: z̈ = (0 − dt)/dt = −1 < 0.
+    assert_eq!(add.c1(&state(0.5 + 2.0 * dt, 0.0, 0.1)).unwrap(), C1_MIN);
+    // Skyhook on-off with a rate limit of 1e4 N·s/m per s: from c_min (ż·v < 0) to c_max
+    // (ż·v > 0) moves 1e4·dt = 156.25 N·s/m, then nothing at a repeated time.
+    let mut sky = semi_active(SemiActive::skyhook_on_off().with_rate_limit(1e4).unwrap());
+    assert_eq!(sky.c1(&state(0.5, -0.1, 0.1)).unwrap(), C1_MIN);
+    assert_eq!(sky.c1(&state(0.5 + dt, 0.1, 0.1)).unwrap(), C1_MIN + 156.25);
+    assert_eq!(sky.c1(&state(0.5 + dt, 0.1, 0.1)).unwrap(), C1_MIN + 156.25);
+    assert_eq!(
+        sky.c1(&state(0.5 + 3.0 * dt, 0.1, 0.1)).unwrap(),
+        C1_MIN + 3.0 * 156.25
     );
 }
