@@ -1146,12 +1146,12 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
             let before = vehicle_state(&a);
             flag.store(true, Relaxed);
             let e = a.vehicle.update_world(&mut a.world).unwrap_err();
+            assert_eq!(vehicle_state(&a), before, "refused controller");
             assert!(
                 matches!(e, PluginError::Controller { corner: 3, time, .. } if (time - 0.1).abs() < 1e-12),
                 "{e}"
             );
             assert!(e.to_string().contains("NaN"), "{e}");
-            assert_eq!(vehicle_state(&a), before, "refused controller");
             flag.store(false, Relaxed);
             for (dt, substeps) in [(f64::NAN, 1), (-1e-3, 1), (1e-3, 4)] {
                 a.world.integration_parameters.dt = dt;
