@@ -22,6 +22,8 @@ fn weight_then_inertia_across_the_axis_only() {
     let g = Vector::new(0.0, -9.81, 0.0);
     let upright = Rotation::IDENTITY;
     let mut load = M3Load::new(Vector::new(1.2, 0.3, -0.7), m3).unwrap();
+    // The accessor gives the mount back as given (exactly: it is stored, not computed).
+    assert_eq!(load.hard_point(), Vector::new(1.2, 0.3, -0.7));
     let c0 = chassis(upright, Vector::ZERO);
     let (mount, w) = load
         .force(c0.position(), |p| c0.velocity_at_point(p), g, h)
