@@ -642,15 +642,8 @@ impl ModelInfo {
         let mut s = self.root_element("2.0", "guid", guid, " numberOfEventIndicators=\"0\"");
         // A sampled (Co-Simulation only) model interpolates no input and has no derivatives.
         let capable = !self.co_simulation_only;
-        s.push_str(&format!(
-            "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
-             canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"{capable}\" \
-             maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
-             canBeInstantiatedOnlyOncePerProcess=\"false\" \
-             canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
-             canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"{capable}\"/>\n",
-            self.identifier
-        ));
+        // The schema's order: ModelExchange before CoSimulation (importers that validate, such
+        // as libcosim's FMI Library, skip a ModelExchange element placed after it).
         if capable {
             // One binary, the same identifier: fmi2Instantiate's fmuType picks the interface.
             s.push_str(&format!(
@@ -662,6 +655,15 @@ impl ModelInfo {
                 self.identifier
             ));
         }
+        s.push_str(&format!(
+            "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
+             canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"{capable}\" \
+             maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
+             canBeInstantiatedOnlyOncePerProcess=\"false\" \
+             canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" \
+             canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"{capable}\"/>\n",
+            self.identifier
+        ));
         s.push_str(&self.unit_definitions(&[]));
         s.push_str(&self.log_categories_and_experiment(str::to_string));
         s.push_str("  <ModelVariables>\n");

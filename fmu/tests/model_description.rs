@@ -248,3 +248,52 @@ fn fmi3_descriptions_agree_with_the_tables_and_the_fmi2_ones() {
     }
     assert_ne!(tokens[0], tokens[1]);
 }
+
+/// The FMI 2.0 schema's order of fmiModelDescription's children (fmi2ModelDescription.xsd: a
+/// sequence). libcosim's FMI Library skips an element out of order (a ModelExchange after the
+/// CoSimulation element was skipped with an error on every load).
+#[test]
+fn fmi2_top_level_elements_follow_the_schemas_order() {
+    const ORDER: [&str; 9] = [
+        "ModelExchange",
+        "CoSimulation",
+        "UnitDefinitions",
+        "TypeDefinitions",
+        "LogCategories",
+        "DefaultExperiment",
+        "VendorAnnotations",
+        "ModelVariables",
+        "ModelStructure",
+    ];
+    for info in suspension_fmu::fmi2_models() {
+        let xml = checked_in(info);
+        let mut reader = quick_xml::Reader::from_str(&xml);
+        let (mut depth, mut seen) = (0usize, Vec::new());
+        loop {
+            match reader.read_event().expect("well-formed XML") {
+                Event::Start(e) => {
+                    if depth == 1 {
+                        seen.push(String::from_utf8_lossy(e.name().as_ref()).into_owned());
+                    }
+                    depth += 1;
+                }
+                Event::Empty(e) if depth == 1 => {
+                    seen.push(String::from_utf8_lossy(e.name().as_ref()).into_owned());
+                }
+                Event::End(_) => depth -= 1,
+                Event::Eof => break,
+                _ => {}
+            }
+        }
+        let ranks: Vec<usize> = seen
+            .iter()
+            .map(|n| ORDER.iter().position(|o| o == n).unwrap_or_else(|| panic!("{n}")))
+            .collect();
+        assert!(
+            ranks.windows(2).all(|w| w[0] < w[1]),
+            "{}: {seen:?} is not in the schema's order",
+            info.identifier
+        );
+        assert!(seen.contains(&"CoSimulation".to_string()));
+    }
+}
