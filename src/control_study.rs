@@ -173,6 +173,24 @@ impl ControlStudyOptions {
     /// Most speeds.
     pub const MAX_SPEEDS: usize = 100;
 
+    /// Parses the study's seeds for option `field`: a count N is seeds 1 … N (`3`: 1, 2, 3),
+    /// text with `..` or `,` a list of seeds as the sweep reads its seeds
+    /// ([`crate::sweep::parse_integers`]: `1..3,7` is 1, 2, 3, 7). A count is 1 …
+    /// [`Self::MAX_SEEDS`] (a list is checked by [`Self::check`]).
+    pub fn parse_seeds(field: &str, text: &str) -> Result<Vec<u64>, String> {
+        if text.contains("..") || text.contains(',') {
+            return crate::sweep::parse_integers(field, text);
+        }
+        let n = crate::sweep::parse_integers(field, text)?[0];
+        if !(1..=Self::MAX_SEEDS as u64).contains(&n) {
+            return Err(format!(
+                "{field}: {n} seeds, needs 1 … {} (a list of seeds: `1..3` or `1,5`)",
+                Self::MAX_SEEDS
+            ));
+        }
+        Ok((1..=n).collect())
+    }
+
     /// Checks every field before any work: at least one class, speed and seed, no repeats,
     /// speeds in [`Quantity::Speed`], the run in [`check_run`]'s domain, at most
     /// [`Self::MAX_SEEDS`] seeds, [`Self::MAX_SPEEDS`] speeds, and `candidates` candidates'
@@ -217,6 +235,11 @@ impl ControlStudyOptions {
                 self.seeds.len(),
                 Self::MAX_SEEDS
             ));
+        }
+        for (i, s) in self.seeds.iter().enumerate() {
+            if self.seeds[..i].contains(s) {
+                return Err(format!("--seeds: seed {s} is given twice"));
+            }
         }
         // A study is a sweep: the sweep's one bound on cases and total work (each run holds
         // its trajectory while it is summarised).
@@ -571,15 +594,114 @@ fn cell(r: &ControlStudyResults, class: IsoClass, speed: f64) -> Vec<&Aggregate>
         .collect()
 }
 
-/// The entry of `of` with the smallest `key` (ties: the first).
-fn best<'a>(of: &[&'a Aggregate], key: impl Fn(&Aggregate) -> f64) -> Option<&'a Aggregate> {
+/// One candidate's figures in one (class, speed) cell over the seeds every candidate of the
+/// cell ran ([`PairedCell::seeds`]): the one basis of every comparison in the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Paired {
+    /// Candidate label.
+    pub configuration: String,
+    /// Candidate kind.
+    pub kind: CandidateKind,
+    /// The six figures ([`METRICS`] order) of each shared seed, in the order of the seeds.
+    pub per_seed: Vec<[f64; 6]>,
+    /// Mean of each figure over the shared seeds.
+    pub mean: [f64; 6],
+    /// Sample standard deviation (n − 1) over the shared seeds (0 for one seed).
+    pub std: [f64; 6],
+}
+
+/// Every candidate of one (class, speed) cell on the seeds they all ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairedCell {
+    /// The seeds every candidate of the cell ran (in the order the first candidate's rows
+    /// give them); empty when they share none.
+    pub seeds: Vec<u64>,
+    /// One entry per candidate of the cell, in the order of the aggregates.
+    pub candidates: Vec<Paired>,
+}
+
+impl PairedCell {
+    /// The cell of `class` at `speed` in `r`: its candidates' figures on their shared seeds.
+    pub fn of(r: &ControlStudyResults, class: IsoClass, speed: f64) -> Self {
+        let aggs = cell(r, class, speed);
+        let mut figures: std::collections::HashMap<(&str, u64), [f64; 6]> =
+            std::collections::HashMap::new();
+        let mut first_seeds: Vec<u64> = Vec::new();
+        for x in r
+            .rows
+            .iter()
+            .filter(|x| x.class == class && x.speed == speed)
+        {
+            figures
+                .entry((&x.configuration, x.seed))
+                .or_insert(x.metrics());
+            if aggs
+                .first()
+                .is_some_and(|a| a.configuration == x.configuration)
+                && !first_seeds.contains(&x.seed)
+            {
+                first_seeds.push(x.seed);
+            }
+        }
+        let seeds: Vec<u64> = first_seeds
+            .into_iter()
+            .filter(|s| {
+                aggs.iter()
+                    .all(|a| figures.contains_key(&(a.configuration.as_str(), *s)))
+            })
+            .collect();
+        let candidates = aggs
+            .iter()
+            .map(|a| {
+                let per_seed: Vec<[f64; 6]> = seeds
+                    .iter()
+                    .map(|s| figures[&(a.configuration.as_str(), *s)])
+                    .collect();
+                let mut mean = [f64::NAN; 6];
+                let mut std = [f64::NAN; 6];
+                for i in 0..6 {
+                    let v: Vec<f64> = per_seed.iter().map(|f| f[i]).collect();
+                    (mean[i], std[i]) = mean_std(&v);
+                }
+                Paired {
+                    configuration: a.configuration.clone(),
+                    kind: a.kind,
+                    per_seed,
+                    mean,
+                    std,
+                }
+            })
+            .collect();
+        Self { seeds, candidates }
+    }
+
+    /// The candidates for which `keep` holds.
+    fn of_kind(&self, keep: impl Fn(CandidateKind) -> bool) -> Vec<&Paired> {
+        self.candidates.iter().filter(|p| keep(p.kind)).collect()
+    }
+}
+
+/// The entry of `of` with the smallest mean of `metric` (index into [`METRICS`]) over the
+/// shared seeds (ties: the first; NaN never wins).
+fn best<'a>(of: &[&'a Paired], metric: usize) -> Option<&'a Paired> {
     of.iter()
         .copied()
-        .filter(|a| !key(a).is_nan())
-        .fold(None, |b: Option<&Aggregate>, a| match b {
-            Some(b) if key(b) <= key(a) => Some(b),
+        .filter(|a| !a.mean[metric].is_nan())
+        .fold(None, |b: Option<&Paired>, a| match b {
+            Some(b) if b.mean[metric] <= a.mean[metric] => Some(b),
             _ => Some(a),
         })
+}
+
+/// `p`'s mean of `metric` (scaled by `scale`) with its spread over the seeds, or "1 seed, no
+/// spread".
+fn with_spread(p: &Paired, metric: usize, scale: f64, digits: usize) -> String {
+    let m = p.mean[metric] * scale;
+    if p.per_seed.len() < 2 {
+        format!("{m:.digits$} (1 seed, no spread)")
+    } else {
+        format!("{m:.digits$} ± {:.digits$}", p.std[metric] * scale)
+    }
 }
 
 fn speed_file(speed: f64) -> String {
@@ -662,49 +784,68 @@ fn write_pareto_figures(r: &ControlStudyResults, out: &Path) -> Result<(), Strin
     Ok(())
 }
 
-/// Gain of `new` over `old` in `metric` (index into [`METRICS`]) per seed, as 1 − new/old:
-/// (mean, min, max) over the seeds the two share.
-fn paired_gain(
-    r: &ControlStudyResults,
-    new: &Aggregate,
-    old: &Aggregate,
-    metric: usize,
-) -> (f64, f64, f64) {
-    let pick = |a: &Aggregate| -> Vec<&RunRow> {
-        r.rows
-            .iter()
-            .filter(|x| {
-                x.class == a.class && x.speed == a.speed && x.configuration == a.configuration
-            })
-            .collect()
-    };
-    let (n, o) = (pick(new), pick(old));
-    let gains: Vec<f64> = n
+/// Gain of `new` over `old` in `metric` (index into [`METRICS`]) on the shared seeds:
+/// 1 − mean(new)/mean(old) of the means over the same seeds (so its sign says which of the two
+/// means is lower, the basis the winners are picked on), and the least and largest per-seed
+/// gain 1 − new/old.
+pub fn paired_gain(new: &Paired, old: &Paired, metric: usize) -> (f64, f64, f64) {
+    let g = 1.0 - new.mean[metric] / old.mean[metric];
+    let per_seed = new
+        .per_seed
         .iter()
-        .filter_map(|x| {
-            o.iter()
-                .find(|y| y.seed == x.seed)
-                .map(|y| 1.0 - x.metrics()[metric] / y.metrics()[metric])
-        })
-        .collect();
-    let (m, _) = mean_std(&gains);
-    let lo = gains.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = gains.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    (m, lo, hi)
+        .zip(&old.per_seed)
+        .map(|(n, o)| 1.0 - n[metric] / o[metric]);
+    let lo = per_seed.clone().fold(f64::INFINITY, f64::min);
+    let hi = per_seed.fold(f64::NEG_INFINITY, f64::max);
+    (g, lo, hi)
 }
 
-fn pct(g: (f64, f64, f64)) -> String {
-    format!(
-        "{:+.1} % (seeds {:+.1} … {:+.1} %)",
-        100.0 * g.0,
-        100.0 * g.1,
-        100.0 * g.2
-    )
+/// A gain in percent, with the per-seed range when there are several seeds.
+fn pct(g: (f64, f64, f64), seeds: usize) -> String {
+    if seeds < 2 {
+        format!("{:+.1} % (1 seed)", 100.0 * g.0)
+    } else {
+        format!(
+            "{:+.1} % (seeds {:+.1} … {:+.1} %)",
+            100.0 * g.0,
+            100.0 * g.1,
+            100.0 * g.2
+        )
+    }
+}
+
+/// `kind `label``, e.g. "passive `passive-k1+k2`".
+fn named(p: &Paired) -> String {
+    format!("{} `{}`", p.kind.name(), p.configuration)
+}
+
+/// The one-line verdict on `what` (metric index `metric`) between the best controller `ctl`
+/// and the best other candidate `other` (fixed setting or passive car).
+fn verdict(what: &str, metric: usize, ctl: &Paired, other: &Paired) -> String {
+    let g = paired_gain(ctl, other, metric);
+    if g.0 > 0.0 {
+        format!(
+            "{what}: controller `{}` wins, {:.1} % better than the best other candidate, {}",
+            ctl.configuration,
+            100.0 * g.0,
+            named(other)
+        )
+    } else {
+        format!(
+            "{what}: {} wins (best of every fixed setting and passive car), the best controller \
+             (`{}`) is {:.1} % worse",
+            named(other),
+            ctl.configuration,
+            -100.0 * g.0
+        )
+    }
 }
 
 /// The markdown report: the grid, then per (class, speed) which candidate wins on comfort, on
 /// road holding and on working space, the Pareto front, and how much the best controller gains
-/// over the best fixed setting (paired over the seeds); all computed from the rows.
+/// over the best other candidate (every fixed setting and passive car). Every comparison is on
+/// one basis, the means over the seeds every candidate of the cell ran ([`PairedCell`]); a
+/// cell whose candidates share no seed says so instead.
 pub fn report(r: &ControlStudyResults) -> String {
     let o = &r.options;
     let mut s = String::new();
@@ -716,9 +857,12 @@ pub fn report(r: &ControlStudyResults) -> String {
         writeln!(
         s,
         "ISO 8608 classes {}, speeds {} m/s, seeds {}; {} s per run at dt = {} s, exact solver, \
-         slack tyre (the wheel may leave the road). {} candidates, {} runs. Figures are means \
-         over the seeds; ± is the seeds' standard deviation. Gains are 1 − controller/fixed, \
-         computed per seed on the same road and averaged (range over the seeds in brackets).\n",
+         slack tyre (the wheel may leave the road). {} candidates, {} runs.\n\n\
+         Every comparison below (winners, Pareto front, gains, verdicts) is on one basis: per \
+         class and speed, the means over the seeds every candidate ran (paired: the same \
+         roads). ± is the seeds' standard deviation. A gain is 1 − controller/other of those \
+         means (positive: the controller is better); in brackets the range of the per-seed \
+         gains.\n",
         o.classes.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", "),
         o.speeds.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "),
         o.seeds.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "),
@@ -740,124 +884,118 @@ pub fn report(r: &ControlStudyResults) -> String {
     let _ = writeln!(s, "## Winners\n");
     let _ = writeln!(
         s,
-        "| class | speed [m/s] | best comfort (Wk RMS [m/s²]) | best road holding (tyre load ratio) | least travel RMS [mm] | Pareto front | max airborne [%] |"
+        "| class | speed [m/s] | seeds | best comfort (Wk RMS [m/s²]) | best road holding (tyre load ratio) | least travel RMS [mm] | Pareto front | max airborne [%] |"
     );
-    let _ = writeln!(s, "|---|---:|---|---|---|---|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---|---|---|---|---:|");
     let mut gains = String::new();
     let mut summary: Vec<String> = Vec::new();
     for &class in &o.classes {
         for &speed in &o.speeds {
-            let aggs = cell(r, class, speed);
-            let (Some(comfort), Some(holding), Some(travel)) = (
-                best(&aggs, Aggregate::wk_rms),
-                best(&aggs, Aggregate::tire_load_ratio),
-                best(&aggs, Aggregate::travel_rms),
-            ) else {
+            let pc = PairedCell::of(r, class, speed);
+            if pc.candidates.is_empty() {
+                continue;
+            }
+            if pc.seeds.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "| {class:?} | {speed} | 0 | no paired seeds: the candidates share no road seed | | | | |"
+                );
+                summary.push(format!(
+                    "class {class:?} at {speed} m/s: no paired seeds (the candidates share no \
+                     road seed), no verdict"
+                ));
+                continue;
+            }
+            let all: Vec<&Paired> = pc.candidates.iter().collect();
+            let (Some(comfort), Some(holding), Some(travel)) =
+                (best(&all, 0), best(&all, 2), best(&all, 3))
+            else {
                 continue;
             };
-            let pts: Vec<(f64, f64)> = aggs
-                .iter()
-                .map(|a| (a.tire_load_ratio(), a.wk_rms()))
-                .collect();
+            let pts: Vec<(f64, f64)> = all.iter().map(|a| (a.mean[2], a.mean[0])).collect();
             let front: Vec<String> = pareto_front(&pts)
                 .into_iter()
-                .map(|i| format!("`{}`", aggs[i].configuration))
+                .map(|i| format!("`{}`", all[i].configuration))
                 .collect();
-            let airborne = aggs.iter().map(|a| a.mean[5]).fold(0.0, f64::max);
+            let airborne = all.iter().map(|a| a.mean[5]).fold(0.0, f64::max);
             let _ = writeln!(
                 s,
-                "| {class:?} | {speed} | `{}` {:.4} ± {:.4} | `{}` {:.4} ± {:.4} | `{}` {:.2} | {} | {:.2} |",
+                "| {class:?} | {speed} | {} | `{}` {} | `{}` {} | `{}` {:.2} | {} | {:.2} |",
+                pc.seeds.len(),
                 comfort.configuration,
-                comfort.wk_rms(),
-                comfort.std[0],
+                with_spread(comfort, 0, 1.0, 4),
                 holding.configuration,
-                holding.tire_load_ratio(),
-                holding.std[2],
+                with_spread(holding, 2, 1.0, 4),
                 travel.configuration,
-                travel.travel_rms() * 1e3,
+                travel.mean[3] * 1e3,
                 front.join(", "),
                 airborne * 100.0
             );
-            let of = |k: CandidateKind| -> Vec<&Aggregate> {
-                aggs.iter().copied().filter(|a| a.kind == k).collect()
-            };
-            let fixed = of(CandidateKind::Fixed);
-            let ctl = of(CandidateKind::Controller);
-            let (Some(fc), Some(fh)) = (
-                best(&fixed, Aggregate::wk_rms),
-                best(&fixed, Aggregate::tire_load_ratio),
+            let others = pc.of_kind(|k| k != CandidateKind::Controller);
+            let ctl = pc.of_kind(|k| k == CandidateKind::Controller);
+            let (Some(oc), Some(oh), Some(cc), Some(ch)) = (
+                best(&others, 0),
+                best(&others, 2),
+                best(&ctl, 0),
+                best(&ctl, 2),
             ) else {
                 continue;
             };
-            let (Some(cc), Some(ch)) = (
-                best(&ctl, Aggregate::wk_rms),
-                best(&ctl, Aggregate::tire_load_ratio),
-            ) else {
-                continue;
-            };
-            let gc = paired_gain(r, cc, fc, 0);
-            let gh = paired_gain(r, ch, fh, 2);
-            // A controller that beats every fixed setting on both at once.
+            // A controller that beats every other candidate on both at once.
             let dominating: Vec<String> = ctl
                 .iter()
                 .filter(|c| {
-                    fixed.iter().all(|f| {
-                        c.wk_rms() < f.wk_rms() && c.tire_load_ratio() < f.tire_load_ratio()
-                    })
+                    others
+                        .iter()
+                        .all(|f| c.mean[0] < f.mean[0] && c.mean[2] < f.mean[2])
                 })
                 .map(|c| format!("`{}`", c.configuration))
                 .collect();
+            let n = pc.seeds.len();
             let _ = writeln!(
                 gains,
-                "| {class:?} | {speed} | `{}` {:.4} | `{}` {:.4} | {} | `{}` {:.4} | `{}` {:.4} | {} | {} |",
-                fc.configuration,
-                fc.wk_rms(),
+                "| {class:?} | {speed} | {} {:.4} | `{}` {:.4} | {} | {} {:.4} | `{}` {:.4} | {} | {} |",
+                named(oc),
+                oc.mean[0],
                 cc.configuration,
-                cc.wk_rms(),
-                pct(gc),
-                fh.configuration,
-                fh.tire_load_ratio(),
+                cc.mean[0],
+                pct(paired_gain(cc, oc, 0), n),
+                named(oh),
+                oh.mean[2],
                 ch.configuration,
-                ch.tire_load_ratio(),
-                pct(gh),
+                ch.mean[2],
+                pct(paired_gain(ch, oh, 2), n),
                 if dominating.is_empty() { "none".into() } else { dominating.join(", ") }
             );
-            let verdict = |what: &str, g: (f64, f64, f64), ctl: &str, fixed: &str| {
-                if g.0 > 0.0 {
-                    format!(
-                        "{what}: controller `{ctl}` wins, {:.1} % better than `{fixed}`",
-                        100.0 * g.0
-                    )
-                } else {
-                    format!(
-                        "{what}: fixed `{fixed}` wins, the best controller (`{ctl}`) is {:.1} % worse",
-                        -100.0 * g.0
-                    )
-                }
-            };
             summary.push(format!(
                 "class {class:?} at {speed} m/s: {}; {}",
-                verdict("comfort", gc, &cc.configuration, &fc.configuration),
-                verdict("road holding", gh, &ch.configuration, &fh.configuration)
+                verdict("comfort", 0, cc, oc),
+                verdict("road holding", 2, ch, oh)
             ));
         }
     }
     if has_controllers {
-        let _ = writeln!(s, "\n## Best controller against the best fixed setting\n");
+        let _ = writeln!(s, "\n## Best controller against the best other candidate\n");
         let _ = writeln!(
             s,
-            "Comfort: the fixed Table 2 setting and the controller with the lowest mean Wk RMS; \
-             road holding: those with the lowest mean RMS tyre load ratio. A positive gain means \
-             the controller is better. \"Beats every fixed setting on both\": a controller with \
-             lower Wk RMS *and* lower tyre load than each fixed setting.\n"
+            "Comfort: of every fixed Table 2 setting and passive car (\"other\"), and of the \
+             controllers, the one with the lowest mean Wk RMS; road holding: those with the \
+             lowest mean RMS tyre load ratio. A positive gain means the controller is better. \
+             \"Beats every other on both\": a controller with lower Wk RMS *and* lower tyre \
+             load than each fixed setting and passive car.\n"
         );
         let _ = writeln!(
             s,
-            "| class | speed [m/s] | best fixed, Wk RMS | best controller, Wk RMS | comfort gain | best fixed, tyre load | best controller, tyre load | road-holding gain | beats every fixed setting on both |"
+            "| class | speed [m/s] | best other, Wk RMS | best controller, Wk RMS | comfort gain | best other, tyre load | best controller, tyre load | road-holding gain | beats every other on both |"
         );
         let _ = writeln!(s, "|---|---:|---|---|---|---|---|---|---|");
         s.push_str(&gains);
         let _ = writeln!(s, "\n## In one line per cell\n");
+        for line in summary {
+            let _ = writeln!(s, "- {line}");
+        }
+    } else if summary.iter().any(|l| l.contains("no paired seeds")) {
+        let _ = writeln!(s);
         for line in summary {
             let _ = writeln!(s, "- {line}");
         }

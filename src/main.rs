@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use suspension::domain::Quantity;
+use suspension::domain::{short, Quantity};
 use suspension::frequency::frequency_response;
 use suspension::full_car::{simulate_full_car, FullCarDamper};
 use suspension::lift_off::{simulate_with_contact, TireContact};
@@ -73,8 +73,8 @@ enum Command {
     ///
     /// Every axis takes a comma-separated list; numbers also as ranges `A..B:N` (N evenly
     /// spaced values, both ends included), whole numbers and classes as `A..B`. The grid is
-    /// the cartesian product, k2 varying slowest and the seed fastest. At most 100,000 cases
-    /// and 1e9 steps in all.
+    /// the cartesian product, k2 varying slowest and the seed fastest.
+    #[command(long_about = sweep_long_about())]
     Sweep(SweepArgs),
 }
 
@@ -96,17 +96,18 @@ struct SweepArgs {
     /// Factors on c1 (the damper force), ≥ 0.
     #[arg(long, default_value = "1")]
     damper_scale: String,
-    /// Vehicle speeds [m/s].
-    #[arg(long, default_value = "20")]
+    // Vehicle speeds [m/s] (`--speeds` as in control-study).
+    #[arg(long, visible_alias = "speeds", default_value = "20", help = in_range("Vehicle speeds [m/s], e.g. `10,20` or `10..30:3`", Quantity::Speed, ""))]
     speed: String,
-    /// ISO 8608 classes, e.g. `A,B` or `A..D`.
-    #[arg(long, default_value = "C")]
+    /// ISO 8608 classes, e.g. `A,B` or `A..D` (`--classes` as in control-study).
+    #[arg(long, visible_alias = "classes", default_value = "C")]
     class: String,
-    /// Road seeds, e.g. `1..4`.
+    /// Road seeds, each a seed: `3` is seed 3, `1..4` seeds 1 to 4, `1,5` seeds 1 and 5 (as a
+    /// list in control-study's --seeds).
     #[arg(long, default_value = "1")]
     seeds: String,
-    /// Length of every run [s].
-    #[arg(long, default_value = "20", value_parser = seconds)]
+    /// Length of every run [s] (`--duration` as in control-study).
+    #[arg(long, visible_alias = "duration", default_value = "20", value_parser = seconds)]
     t_end: f64,
     /// Step of every run [s].
     #[arg(long, default_value = "0.001", value_parser = seconds)]
@@ -176,26 +177,32 @@ struct ControllerArgs {
     /// The CSV gains a last column `c1`, the coefficient in force over the step ending at each row.
     #[arg(long, value_enum, conflicts_with_all = ["c1", "openings", "c1_schedule"])]
     controller: Option<ControllerArg>,
-    /// Skyhook's sky damping c_sky [N·s/m], 0 … 1e6 (--controller skyhook).
-    #[arg(long, value_parser = control_damping)]
+    // Skyhook's sky damping c_sky [N·s/m] (--controller skyhook).
+    #[arg(long, value_parser = control_damping, help = gain_help("Skyhook's sky damping c_sky", "skyhook"))]
     c_sky: Option<f64>,
-    /// Groundhook's ground damping c_gnd [N·s/m], 0 … 1e6 (--controller groundhook).
-    #[arg(long, value_parser = control_damping)]
+    // Groundhook's ground damping c_gnd [N·s/m] (--controller groundhook).
+    #[arg(long, value_parser = control_damping, help = gain_help("Groundhook's ground damping c_gnd", "groundhook"))]
     c_gnd: Option<f64>,
-    /// Hybrid's gain G [N·s/m], 0 … 1e6 (--controller hybrid).
-    #[arg(long, value_parser = control_damping)]
+    // Hybrid's gain G [N·s/m] (--controller hybrid).
+    #[arg(long, value_parser = control_damping, help = gain_help("Hybrid's gain G", "hybrid"))]
     gain: Option<f64>,
-    /// Hybrid's blend α, 0 (groundhook) … 1 (skyhook) (--controller hybrid; default 0.5).
-    #[arg(long, value_parser = suspension::domain::parse_number)]
+    // Hybrid's blend α, 0 (groundhook) … 1 (skyhook) (--controller hybrid).
+    #[arg(long, value_parser = suspension::domain::parse_number, help = format!(
+        "Hybrid's blend α, 0 (groundhook) … 1 (skyhook) (--controller hybrid; default {})",
+        short(suspension::control::DEFAULT_HYBRID_ALPHA)))]
     alpha: Option<f64>,
-    /// The controller's lower bound [N·s/m] (default: Table 2's smallest c1, 330).
-    #[arg(long, value_parser = control_damping)]
+    // The controller's lower bound [N·s/m] (default: Table 2's smallest c1).
+    #[arg(long, value_parser = control_damping, help = in_range("The controller's lower bound [N·s/m]", Quantity::Damping, &format!(
+        " (default: Table 2's smallest c1, {})", short(suspension::control::C1_MIN))))]
     c1_min: Option<f64>,
-    /// The controller's upper bound [N·s/m] (default: Table 2's largest c1, 2239.2128).
-    #[arg(long, value_parser = control_damping)]
+    // The controller's upper bound [N·s/m] (default: Table 2's largest c1).
+    #[arg(long, value_parser = control_damping, help = in_range("The controller's upper bound [N·s/m]", Quantity::Damping, &format!(
+        " (default: Table 2's largest c1, {})", short(suspension::control::C1_MAX))))]
     c1_max: Option<f64>,
-    /// The controller's rate limit [N·s/m per s], 0 < r ≤ 1e9 (default: none).
-    #[arg(long, value_parser = suspension::domain::parse_number)]
+    // The controller's rate limit [N·s/m per s] (default: none).
+    #[arg(long, value_parser = suspension::domain::parse_number, help = format!(
+        "The controller's rate limit [N·s/m per s], 0 < r ≤ {} (default: none)",
+        short(suspension::control::MAX_RATE_LIMIT)))]
     rate_limit: Option<f64>,
 }
 
@@ -260,17 +267,20 @@ struct ControlStudyArgs {
     /// Parameter file (.toml or .json); missing fields take Table 1 values.
     #[arg(long)]
     params: Option<PathBuf>,
-    /// Comma-separated ISO 8608 classes (A–H).
-    #[arg(long, default_value = "A,B,C,D", value_delimiter = ',')]
-    classes: Vec<String>,
-    /// Comma-separated vehicle speeds [m/s], 1e-3 … 200.
-    #[arg(long, default_value = "10,20,30", value_delimiter = ',', value_parser = seconds)]
-    speeds: Vec<f64>,
-    /// Number of road seeds per class and speed (seeds 1 … N).
-    #[arg(long, default_value_t = 3)]
-    seeds: u64,
-    /// Length of each run [s] (default: see the README's "Control study").
-    #[arg(long, default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION, value_parser = seconds)]
+    /// ISO 8608 classes (A–H), e.g. `A,B` or `A..D` (`--class` as in sweep).
+    #[arg(long, visible_alias = "class", default_value = "A,B,C,D")]
+    classes: String,
+    // Vehicle speeds [m/s] (`--speed` as in sweep).
+    #[arg(long, visible_alias = "speed", default_value = "10,20,30", help = in_range("Vehicle speeds [m/s], e.g. `10,20,30` or `10..30:3` (`--speed` as in sweep)", Quantity::Speed, ""))]
+    speeds: String,
+    /// Road seeds per class and speed: a count N is seeds 1 … N (`3`: seeds 1, 2, 3); a list
+    /// (with `..` or `,`) is those seeds, as in sweep's --seeds (`1..3,7`: seeds 1, 2, 3, 7;
+    /// `5,` … is refused: no empty item).
+    #[arg(long, default_value = "3")]
+    seeds: String,
+    /// Length of each run [s] (default: see the README's "Control study"; `--t-end` as in
+    /// sweep).
+    #[arg(long, visible_alias = "t-end", default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION, value_parser = seconds)]
     duration: f64,
     /// Time step [s] (also the sample interval of the metrics).
     #[arg(long, default_value = "0.001", value_parser = seconds)]
@@ -279,22 +289,11 @@ struct ControlStudyArgs {
 
 fn run_control_study(args: &ControlStudyArgs) -> Result<(), String> {
     use suspension::control_study::{run_control_study, ControlStudyOptions};
-    let max = ControlStudyOptions::MAX_SEEDS as u64;
-    if !(1..=max).contains(&args.seeds) {
-        return Err(format!("--seeds: {} seeds, needs 1 … {max}", args.seeds));
-    }
-    let classes = args
-        .classes
-        .iter()
-        .map(|c| {
-            IsoClass::from_letter(c.trim())
-                .ok_or_else(|| format!("--classes: `{c}` is not an ISO 8608 class A–H"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    use suspension::sweep::{parse_classes, parse_values};
     let options = ControlStudyOptions {
-        classes,
-        speeds: args.speeds.clone(),
-        seeds: (1..=args.seeds).collect(),
+        classes: parse_classes("--classes", &args.classes)?,
+        speeds: parse_values("--speeds", &args.speeds, Quantity::Speed)?,
+        seeds: ControlStudyOptions::parse_seeds("--seeds", &args.seeds)?,
         duration: args.duration,
         dt: args.dt,
     };
@@ -332,6 +331,40 @@ fn number_in(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
 
 fn number(s: &str, what: &str, q: Quantity) -> Result<f64, String> {
     number_in(s, what, q).map_err(|e| format!("road: {e}"))
+}
+
+/// `text`, the interval the core accepts for `q` (its bounds, e.g. "0 … 1e6"), then `tail`.
+fn in_range(text: &str, q: Quantity, tail: &str) -> String {
+    let (lo, hi) = q.bounds();
+    format!("{text}, {} … {}{tail}", short(lo), short(hi))
+}
+
+/// The help of a controller's gain flag for `law`, with the core's damping interval and the
+/// default gain.
+fn gain_help(what: &str, law: &str) -> String {
+    in_range(
+        &format!("{what} [N·s/m]"),
+        Quantity::Damping,
+        &format!(
+            " (--controller {law}; default {})",
+            short(suspension::control::DEFAULT_GAIN)
+        ),
+    )
+}
+
+/// The long help of `suspension sweep`, with the core's bounds on a sweep's size.
+fn sweep_long_about() -> String {
+    format!(
+        "Run the CS car over a grid of parameters and ISO 8608 roads on all cores: one summary \
+         row per run (ride figures and the case's parameters) to CSV, and to Parquet.\n\n\
+         Every axis takes a comma-separated list; numbers also as ranges `A..B:N` (N evenly \
+         spaced values, both ends included), whole numbers and classes as `A..B`. The grid is \
+         the cartesian product, k2 varying slowest and the seed fastest. At most {} cases and \
+         {} steps in all. Cases over the same road (class, speed, seed, run length, step) share \
+         one tabulation of it.",
+        suspension::sweep::MAX_SWEEP_CASES,
+        short(suspension::sweep::MAX_SWEEP_STEPS as f64)
+    )
 }
 
 /// A time in seconds: a decimal number or a fraction such as `1/60`.
@@ -872,7 +905,7 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
         (None, None) => vec![DamperSetting::C1(base.c1)],
     };
     let grid = SweepGrid {
-        base,
+        base: base.into(),
         k2: list("--k2", &args.k2, Stiffness, base.k2)?,
         m3: list("--m3", &args.m3, Mass, base.m3)?,
         damper,

@@ -4,8 +4,8 @@
 
 use suspension::control::SemiActive;
 use suspension::control_study::{
-    aggregate, candidates, mean_std, pareto_front, run_columns, run_control_study, run_rows,
-    CandidateKind, ControlStudyOptions, RunRow,
+    aggregate, candidates, mean_std, pareto_front, report, run_columns, run_control_study,
+    run_rows, CandidateKind, ControlStudyOptions, ControlStudyResults, RunRow,
 };
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::metrics::{ride_metrics, RideMetrics, RideSummary};
@@ -139,7 +139,8 @@ fn small_study_rows_equal_direct_runs_bit_for_bit() {
         .lines()
         .find(|l| l.starts_with("| C | 20 |"))
         .expect("winners row");
-    let comfort = winners.split('|').nth(3).unwrap();
+    // Columns: class, speed, seeds, best comfort, …
+    let comfort = winners.split('|').nth(4).unwrap();
     assert!(
         comfort.contains(&format!("`{}`", least.configuration)),
         "{winners} / least {}",
@@ -244,4 +245,227 @@ fn aggregates_are_mean_and_sample_spread_over_seeds() {
         (aggs[1].speed, aggs[1].seeds, aggs[1].std[0]),
         (20.0, 1, 0.0)
     );
+}
+
+/// A hand-made row of the control study (only Wk RMS and the tyre load ratio matter here).
+fn hand_row(configuration: &str, kind: CandidateKind, seed: u64, wk: f64, load: f64) -> RunRow {
+    RunRow {
+        configuration: configuration.into(),
+        kind,
+        class: IsoClass::C,
+        speed: 20.0,
+        seed,
+        figures: RideSummary {
+            wk_rms: wk,
+            vdv: 1.0,
+            tire_load_ratio: load,
+            travel_rms: 0.01,
+            travel_peak: 0.02,
+            airborne_fraction: 0.0,
+            lift_off: false,
+        },
+    }
+}
+
+/// The study's results on hand-made rows (not through the simulation path).
+fn hand_results(rows: Vec<RunRow>) -> ControlStudyResults {
+    let mut candidates: Vec<(String, CandidateKind)> = Vec::new();
+    let mut seeds: Vec<u64> = Vec::new();
+    for r in &rows {
+        if !candidates.iter().any(|c| c.0 == r.configuration) {
+            candidates.push((r.configuration.clone(), r.kind));
+        }
+        if !seeds.contains(&r.seed) {
+            seeds.push(r.seed);
+        }
+    }
+    ControlStudyResults {
+        options: ControlStudyOptions {
+            classes: vec![IsoClass::C],
+            speeds: vec![20.0],
+            seeds,
+            duration: 4.0,
+            dt: 1e-3,
+        },
+        candidates,
+        aggregates: aggregate(&rows),
+        rows,
+    }
+}
+
+/// The one-line verdict of the report's only cell.
+fn verdict_line(report: &str) -> &str {
+    report
+        .lines()
+        .find(|l| l.starts_with("- class C at 20 m/s"))
+        .unwrap_or_else(|| panic!("no verdict line in\n{report}"))
+}
+
+#[test]
+fn report_verdict_compares_with_every_other_candidate() {
+    use CandidateKind::{Controller, Fixed, Passive};
+    // The controller beats the best fixed setting on road holding, the passive car beats it.
+    let mut rows = Vec::new();
+    for (seed, d) in [(1, 0.0), (2, 0.02)] {
+        rows.push(hand_row("cs-10", Fixed, seed, 1.0 + d, 0.60 + d));
+        rows.push(hand_row("passive-k1+k2", Passive, seed, 1.2 + d, 0.40 + d));
+        rows.push(hand_row("skyhook", Controller, seed, 0.9 + d, 0.50 + d));
+    }
+    let text = report(&hand_results(rows));
+    let line = verdict_line(&text);
+    assert!(
+        line.contains("road holding: passive `passive-k1+k2` wins"),
+        "{line}"
+    );
+    // Comfort: 1 − 0.91/1.01 = 9.9 %, against the best other candidate, the fixed cs-10.
+    assert!(
+        line.contains("comfort: controller `skyhook` wins, 9.9 % better than the best other candidate, fixed `cs-10`"),
+        "{line}"
+    );
+    // Road holding: 1 − 0.51/0.41 = −24.4 %.
+    assert!(line.contains("(`skyhook`) is 24.4 % worse"), "{line}");
+    assert!(!text.contains("NaN"), "{text}");
+}
+
+#[test]
+fn report_picks_winner_and_gain_on_one_paired_basis() {
+    use CandidateKind::{Controller, Fixed};
+    // Shared seeds 1 and 2: controller mean 2.6, fixed mean 2.5, so the fixed setting wins
+    // (the controller is 1 − 2.6/2.5 = −4.0 %) although the mean of the per-seed gains,
+    // (0.5 − 0.4)/2 = +5 %, is positive; cs-2's seed 3 (no controller run on it) is left
+    // out of the comparison (with it cs-2's mean would be 35).
+    let rows = vec![
+        hand_row("cs-2", Fixed, 1, 2.0, 0.5),
+        hand_row("cs-2", Fixed, 2, 3.0, 0.5),
+        hand_row("cs-2", Fixed, 3, 100.0, 0.5),
+        hand_row("add", Controller, 1, 1.0, 0.5),
+        hand_row("add", Controller, 2, 4.2, 0.5),
+    ];
+    let text = report(&hand_results(rows));
+    let line = verdict_line(&text);
+    assert!(
+        line.contains("comfort: fixed `cs-2` wins (best of every fixed setting and passive car), the best controller (`add`) is 4.0 % worse"),
+        "{line}"
+    );
+    // The winners table names the same winner, on the 2 shared seeds.
+    assert!(
+        text.contains("| C | 20 | 2 | `cs-2` 2.5000 ± 0.7071 |"),
+        "{text}"
+    );
+    assert!(text.contains("-4.0 % (seeds -40.0 … +50.0 %)"), "{text}");
+}
+
+#[test]
+fn report_says_one_seed_and_no_paired_seeds() {
+    use CandidateKind::{Controller, Fixed};
+    let one = report(&hand_results(vec![
+        hand_row("cs-2", Fixed, 4, 2.0, 0.5),
+        hand_row("skyhook", Controller, 4, 1.0, 0.6),
+    ]));
+    assert!(
+        one.contains("`skyhook` 1.0000 (1 seed, no spread)"),
+        "{one}"
+    );
+    assert!(!one.contains("± 0.0000"), "{one}");
+    assert!(one.contains("+50.0 % (1 seed)"), "{one}");
+    let none = report(&hand_results(vec![
+        hand_row("cs-2", Fixed, 1, 2.0, 0.5),
+        hand_row("skyhook", Controller, 2, 1.0, 0.6),
+    ]));
+    assert!(
+        verdict_line(&none)
+            .contains("no paired seeds (the candidates share no road seed), no verdict"),
+        "{none}"
+    );
+    assert!(!none.contains("NaN") && !none.contains("inf"), "{none}");
+}
+
+/// `--seeds`: a count N is seeds 1 … N (its meaning before lists existed), text with `..` or
+/// `,` a list read by the sweep's parser; bad text is refused naming the option.
+#[test]
+fn seeds_are_a_count_or_a_list() {
+    let p = |t: &str| ControlStudyOptions::parse_seeds("--seeds", t);
+    assert_eq!(p("3").unwrap(), vec![1, 2, 3]);
+    assert_eq!(p("1").unwrap(), vec![1]);
+    assert_eq!(p("1..3,7").unwrap(), vec![1, 2, 3, 7]);
+    assert_eq!(p("1,5").unwrap(), vec![1, 5]);
+    assert_eq!(p("4..4").unwrap(), vec![4]);
+    assert_eq!(
+        p("1..3").unwrap(),
+        suspension::sweep::parse_integers("--seeds", "1..3").unwrap()
+    );
+    for bad in ["0", "1001", "-1", "x", "", "1,", "3..1", "1e9"] {
+        let e = p(bad).unwrap_err();
+        assert!(e.starts_with("--seeds: "), "{bad}: {e}");
+    }
+    // A list that repeats a seed is refused by the options' check, before any work.
+    let o = ControlStudyOptions {
+        seeds: p("1..3,2").unwrap(),
+        ..small()
+    };
+    let e = o.check(1).unwrap_err();
+    assert!(e.contains("--seeds: seed 2 is given twice"), "{e}");
+}
+
+/// The command line takes the sweep's spellings (`--class`, `--speed`, `--t-end`) and a
+/// seed list, and its help prints the core's bounds (Table 2's c1 range, the damping domain).
+#[test]
+fn the_command_takes_the_sweeps_spellings() {
+    use std::process::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut all = vec!["control-study"];
+        all.extend_from_slice(args);
+        all.extend(["--out", out.to_str().unwrap()]);
+        let o = Command::new(env!("CARGO_BIN_EXE_suspension"))
+            .args(&all)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{all:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        std::fs::read_to_string(out.join("runs.csv")).unwrap()
+    };
+    let a = run(
+        &[
+            "--classes",
+            "B",
+            "--speeds",
+            "15",
+            "--duration",
+            "0.2",
+            "--seeds",
+            "2,5",
+        ],
+        "a",
+    );
+    let b = run(
+        &[
+            "--class", "B", "--speed", "15", "--t-end", "0.2", "--seeds", "2,5",
+        ],
+        "b",
+    );
+    assert_eq!(a, b);
+    let seeds: Vec<&str> = a
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap())
+        .collect();
+    assert!(seeds.iter().all(|s| *s == "2" || *s == "5"), "{seeds:?}");
+    assert_eq!(seeds.len(), 2 * candidates(&ParameterSet::default()).len());
+    let help = Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args(["simulate", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&help.stdout);
+    for want in [
+        format!("Table 2's smallest c1, {}", suspension::control::C1_MIN),
+        format!("Table 2's largest c1, {}", suspension::control::C1_MAX),
+        format!("0 … {:e}", suspension::domain::Quantity::Damping.bounds().1),
+    ] {
+        assert!(help.contains(&want), "no `{want}` in\n{help}");
+    }
 }

@@ -67,7 +67,15 @@ fn varied_cases() -> Vec<SweepCase> {
 
 /// The figures of `case` computed here from the library's single-run API, without the sweep.
 fn independent(case: &SweepCase) -> RowBits {
-    let mut p: ChangingStiffnessParams = case.base;
+    let b = case.base;
+    let mut p = ChangingStiffnessParams {
+        m1: b.m1,
+        m2: b.m2,
+        k1: b.k1,
+        k3: b.k3,
+        c2: b.c2,
+        ..Default::default()
+    };
     p.k2 = case.k2;
     p.m3 = case.m3;
     p.c1 = match case.damper {
@@ -567,4 +575,96 @@ fn an_openings_range_is_table_2s_counts_in_it() {
         let e = parse_openings("--openings", bad).unwrap_err();
         assert!(e.starts_with("--openings") && e.contains(why), "{bad}: {e}");
     }
+}
+
+/// The table's figure columns are the core's one list of ride figures, in its order.
+#[test]
+fn the_figure_columns_are_ride_summary_names_in_order() {
+    let names: Vec<&str> = SWEEP_COLUMNS.iter().map(|c| c.0).collect();
+    let first = names
+        .iter()
+        .position(|n| *n == RideSummary::NAMES[0])
+        .expect("the first figure is a column");
+    assert_eq!(
+        &names[first..first + RideSummary::NAMES.len()],
+        &RideSummary::NAMES[..]
+    );
+    // Nothing else in the table is named like a figure.
+    for n in RideSummary::NAMES {
+        assert_eq!(names.iter().filter(|c| **c == n).count(), 1, "{n}");
+    }
+}
+
+/// A case's base holds m1, m2, k1, k3 and c2 only: k2, m3 or c1 inside it are refused by
+/// name (the case's own would silently replace them), and the JSON of a case written before
+/// (a base of those five fields) reads as it did.
+#[test]
+fn the_base_holds_only_what_the_case_does_not_set() {
+    use suspension::sweep::SweepBase;
+    let old = r#"{"base":{"m1":200.0,"m2":12.0,"k1":5190.0,"k3":365600.0,"c2":100.0},
+        "k2":49050.0,"m3":1.0,"damper":{"openings":2},"damper_scale":1.0,"class":"C",
+        "speed":20.0,"seed":1,"t_end":20.0,"dt":0.001,"slack_tire":true}"#;
+    let case: SweepCase = serde_json::from_str(old).unwrap();
+    assert_eq!(case, SweepCase::table_1());
+    assert_eq!(case.params().unwrap(), ChangingStiffnessParams::default());
+    for field in ["k2", "m3", "c1"] {
+        let bad = old.replace("\"c2\":100.0}", &format!("\"c2\":100.0,\"{field}\":1.0}}"));
+        let e = serde_json::from_str::<SweepCase>(&bad).unwrap_err();
+        assert!(
+            e.to_string().contains(&format!("unknown field `{field}`")),
+            "{e}"
+        );
+    }
+    // The base's five fields and the case's three make the car.
+    let p = ChangingStiffnessParams {
+        m1: 250.0,
+        m2: 30.0,
+        m3: 2.0,
+        k1: 6000.0,
+        k2: 30_000.0,
+        k3: 200_000.0,
+        c1: 900.0,
+        c2: 50.0,
+    };
+    assert_eq!(SweepBase::from(p).with(p.k2, p.m3, p.c1), p);
+    let text = serde_json::to_string(&SweepBase::from(p)).unwrap();
+    assert_eq!(
+        text,
+        r#"{"m1":250.0,"m2":30.0,"k1":6000.0,"k3":200000.0,"c2":50.0}"#
+    );
+}
+
+/// The control study's spellings are accepted by `sweep` with the same meaning: `--classes`,
+/// `--speeds` and `--duration` give the rows `--class`, `--speed` and `--t-end` give.
+#[test]
+fn the_command_accepts_the_control_studys_spellings() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut all = vec!["sweep", "--openings", "2,10", "--seeds", "1,2"];
+        all.extend_from_slice(args);
+        all.extend(["--out", out.to_str().unwrap()]);
+        let (ok, _, err) = cli(&all);
+        assert!(ok, "{all:?}: {err}");
+        std::fs::read_to_string(out).unwrap()
+    };
+    let a = run(
+        &["--class", "B", "--speed", "15,25", "--t-end", "0.3"],
+        "a.csv",
+    );
+    let b = run(
+        &["--classes", "B", "--speeds", "15,25", "--duration", "0.3"],
+        "b.csv",
+    );
+    assert_eq!(a, b);
+    assert_eq!(a.lines().count(), 1 + 2 * 2 * 2);
+    // The help prints the core's bounds, not copies of them.
+    let (ok, help, _) = cli(&["sweep", "--help"]);
+    assert!(ok);
+    assert!(
+        help.contains(&format!("At most {MAX_SWEEP_CASES} cases")),
+        "{help}"
+    );
+    let (lo, hi) = suspension::domain::Quantity::Speed.bounds();
+    assert!(help.contains(&format!("{lo} … {hi}")), "{help}");
 }

@@ -1,0 +1,139 @@
+//! Grids of design-sweep cases: the cartesian product of axes.
+
+use super::case::{DamperSetting, SweepBase, SweepCase};
+use super::{check_size, SweepError};
+use crate::domain::check_run;
+use crate::road::IsoClass;
+use serde::{Deserialize, Serialize};
+
+/// A grid of cases: every combination of the axes' values (the cartesian product), the rest
+/// from `base` and the run settings.
+///
+/// Order ([`SweepGrid::cases`]): k2, then m3, damper, damper_scale, class, speed and seed,
+/// the last axis varying fastest (like nested loops in that order); within an axis its
+/// values in the order given. The order is part of the interface: row i of a sweep is case i.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepGrid {
+    /// The car's other parameters (m1, m2, k1, k3, c2).
+    pub base: SweepBase,
+    /// k2 values [N/m].
+    pub k2: Vec<f64>,
+    /// m3 values [kg].
+    pub m3: Vec<f64>,
+    /// Damper settings.
+    pub damper: Vec<DamperSetting>,
+    /// Damper scales.
+    pub damper_scale: Vec<f64>,
+    /// Road classes.
+    #[serde(with = "class_letters")]
+    pub class: Vec<IsoClass>,
+    /// Speeds [m/s].
+    pub speed: Vec<f64>,
+    /// Road seeds.
+    pub seed: Vec<u64>,
+    /// Run length of every case [s].
+    pub t_end: f64,
+    /// Step of every case [s].
+    pub dt: f64,
+    /// The slack tyre for every case (`false`: bonded).
+    pub slack_tire: bool,
+}
+
+/// A list of [`IsoClass`] as letters.
+mod class_letters {
+    use crate::road::IsoClass;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(c: &[IsoClass], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(c.iter().map(|c| format!("{c:?}")))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<IsoClass>, D::Error> {
+        Vec::<String>::deserialize(d)?
+            .iter()
+            .map(|s| {
+                IsoClass::from_letter(s).ok_or_else(|| {
+                    serde::de::Error::custom(format!("ISO 8608 class `{s}` is not one of A–H"))
+                })
+            })
+            .collect()
+    }
+}
+
+impl SweepGrid {
+    /// The grid of the single case `case` (every axis one value): extend its axes.
+    pub fn of(case: &SweepCase) -> Self {
+        Self {
+            base: case.base,
+            k2: vec![case.k2],
+            m3: vec![case.m3],
+            damper: vec![case.damper],
+            damper_scale: vec![case.damper_scale],
+            class: vec![case.class],
+            speed: vec![case.speed],
+            seed: vec![case.seed],
+            t_end: case.t_end,
+            dt: case.dt,
+            slack_tire: case.slack_tire,
+        }
+    }
+
+    /// The number of cases, refused if an axis is empty or the grid holds more than
+    /// [`MAX_SWEEP_CASES`] cases or [`MAX_SWEEP_STEPS`] steps (checked before expanding).
+    pub fn case_count(&self) -> Result<usize, SweepError> {
+        let axes = [
+            ("k2", self.k2.len()),
+            ("m3", self.m3.len()),
+            ("damper", self.damper.len()),
+            ("damper_scale", self.damper_scale.len()),
+            ("class", self.class.len()),
+            ("speed", self.speed.len()),
+            ("seed", self.seed.len()),
+        ];
+        let mut n: usize = 1;
+        for (name, len) in axes {
+            if len == 0 {
+                return Err(SweepError::new(format!("{name}: the axis has no values")));
+            }
+            n = n.saturating_mul(len);
+        }
+        let steps = check_run(self.t_end, self.dt)?;
+        check_size(n, (n as u64).saturating_mul(steps as u64))?;
+        Ok(n)
+    }
+
+    /// Every case, in the documented order. The grid's size is checked first; the cases'
+    /// values are checked by [`sweep_cases`] (each in its own row).
+    pub fn cases(&self) -> Result<Vec<SweepCase>, SweepError> {
+        let mut out = Vec::with_capacity(self.case_count()?);
+        for &k2 in &self.k2 {
+            for &m3 in &self.m3 {
+                for &damper in &self.damper {
+                    for &damper_scale in &self.damper_scale {
+                        for &class in &self.class {
+                            for &speed in &self.speed {
+                                for &seed in &self.seed {
+                                    out.push(SweepCase {
+                                        base: self.base,
+                                        k2,
+                                        m3,
+                                        damper,
+                                        damper_scale,
+                                        class,
+                                        speed,
+                                        seed,
+                                        t_end: self.t_end,
+                                        dt: self.dt,
+                                        slack_tire: self.slack_tire,
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+}
