@@ -97,6 +97,12 @@ struct SweepArgs {
     /// Factors on c1 (the damper force), ≥ 0.
     #[arg(long, default_value = "1")]
     damper_scale: String,
+    /// Controllers of c1, an axis: `none` (c1 fixed) or law names (`skyhook-on-off`,
+    /// `skyhook`, `groundhook`, `hybrid`, `add`) at the --controller flags' defaults, e.g.
+    /// `none,skyhook,groundhook`; the damper setting is then c1 before the first step. The
+    /// column `controller` names each row's.
+    #[arg(long)]
+    controller: Option<String>,
     // Vehicle speeds [m/s] (`--speeds` as in control-study).
     #[arg(long, visible_alias = "speeds", default_value = "20", help = in_range("Vehicle speeds [m/s], e.g. `10,20` or `10..30:3`", Quantity::Speed, ""))]
     speed: String,
@@ -893,6 +899,10 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
         m3: list("--m3", &args.m3, Mass, base.m3)?,
         damper,
         damper_scale: parse_scales("--damper-scale", &args.damper_scale)?,
+        controller: match &args.controller {
+            Some(t) => suspension::sweep::parse_controllers("--controller", t)?,
+            None => vec![None],
+        },
         class: parse_classes("--class", &args.class)?,
         speed: parse_values("--speed", &args.speed, Speed)?,
         seed: parse_integers("--seeds", &args.seeds)?,

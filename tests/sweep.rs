@@ -6,6 +6,7 @@
 //! code on one thread, so every figure must have the same bits (measured: 0 differences).
 
 use std::process::Command;
+use suspension::control::{ControllerSpec, LawKind};
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::metrics::{ride_metrics, RideSummary};
 use suspension::road::{GridSampled, IsoClass, IsoRoad};
@@ -60,6 +61,22 @@ fn varied_cases() -> Vec<SweepCase> {
             damper: DamperSetting::Openings(6),
             damper_scale: 0.0,
             slack_tire: false,
+            ..c.clone()
+        },
+        // Controllers: on the first case's road (shared), slack and bonded, one with
+        // parameters, bounds and a rate limit.
+        SweepCase {
+            controller: Some(ControllerSpec::new(LawKind::Skyhook)),
+            ..c.clone()
+        },
+        SweepCase {
+            controller: Some(ControllerSpec {
+                c_gnd: Some(3000.0),
+                c1_min: Some(500.0),
+                rate_limit: Some(2e5),
+                ..ControllerSpec::new(LawKind::Groundhook)
+            }),
+            slack_tire: false,
             ..c
         },
     ]
@@ -96,7 +113,12 @@ fn independent(case: &SweepCase) -> RowBits {
         TireContact::Bonded
     };
     let model = ChangingStiffnessModel::new(p);
-    let traj = simulate_with_contact(&model, &road, &opts, DamperControl::Fixed, contact).unwrap();
+    // A controller case: the core's closed loop from the spec's controller.
+    let control = match &case.controller {
+        None => DamperControl::Fixed,
+        Some(spec) => DamperControl::Controller(spec.build().unwrap()),
+    };
+    let traj = simulate_with_contact(&model, &road, &opts, control, contact).unwrap();
     let m = ride_metrics(&traj, p.static_tire_load()).unwrap();
     bits(&SweepRow {
         case: case.clone(),
@@ -496,8 +518,11 @@ fn the_csv_has_the_documented_columns_and_every_bit() {
     assert_eq!(col(bad, "m3"), "-1");
     assert_eq!(col(bad, "wk_rms"), "");
     assert_eq!(col(bad, "lift_off"), "");
-    // Quoted: the message holds a comma.
-    assert!(bad.ends_with(",\"m3: must be positive, got -1\""), "{bad}");
+    // Quoted: the message holds a comma; then the controller column.
+    assert!(
+        bad.ends_with(",\"m3: must be positive, got -1\",none"),
+        "{bad}"
+    );
 }
 
 fn cli(args: &[&str]) -> (bool, String, String) {
@@ -667,4 +692,133 @@ fn the_command_accepts_the_control_studys_spellings() {
     );
     let (lo, hi) = suspension::domain::Quantity::Speed.bounds();
     assert!(help.contains(&format!("{lo} … {hi}")), "{help}");
+}
+
+/// Controllers in sweeps: an old case (no `controller`) is c1 fixed; a controller's spec is
+/// checked before any work (a parameter its law does not take, a scale other than 1); the
+/// grid's controller axis expands after the damper scale; the CLI's `--controller` axis gives
+/// the fixed rows unchanged and the controller rows of the library, with a `controller`
+/// column.
+#[test]
+fn controllers_are_an_axis_checked_before_any_work() {
+    use suspension::sweep::parse_controllers;
+    assert_eq!(SweepCase::table_1().controller, None);
+    let sky = SweepCase {
+        controller: Some(ControllerSpec::new(LawKind::Skyhook)),
+        ..short_case()
+    };
+    assert_eq!(sky.controller_label(), "skyhook");
+    let json = serde_json::to_string(&sky).unwrap();
+    assert!(json.contains(r#""controller":{"law":"skyhook"}"#), "{json}");
+    assert_eq!(serde_json::from_str::<SweepCase>(&json).unwrap(), sky);
+    let bad = |c: SweepCase, needle: &str| {
+        let e = c.validate().unwrap_err().message;
+        assert!(e.contains(needle), "{e}");
+        let rows = sweep_cases(&[c]);
+        assert!(rows[0].as_ref().unwrap_err().message.contains(needle));
+    };
+    bad(
+        SweepCase {
+            controller: Some(ControllerSpec {
+                c_gnd: Some(1e3),
+                ..ControllerSpec::new(LawKind::Skyhook)
+            }),
+            ..short_case()
+        },
+        "control.c_gnd",
+    );
+    bad(
+        SweepCase {
+            damper_scale: 2.0,
+            ..sky.clone()
+        },
+        "damper_scale: must be 1 with a controller",
+    );
+    bad(
+        SweepCase {
+            controller: Some(ControllerSpec {
+                rate_limit: Some(f64::NAN),
+                ..ControllerSpec::new(LawKind::Add)
+            }),
+            ..short_case()
+        },
+        "rate_limit",
+    );
+    assert_eq!(
+        parse_controllers("--controller", "none,skyhook,add").unwrap(),
+        vec![
+            None,
+            Some(ControllerSpec::new(LawKind::Skyhook)),
+            Some(ControllerSpec::new(LawKind::Add))
+        ]
+    );
+    for text in ["", "sky", "none,", "Skyhook"] {
+        let e = parse_controllers("--controller", text).unwrap_err();
+        assert!(e.starts_with("--controller: "), "{text}: {e}");
+    }
+    // The axis: after damper_scale, before class.
+    let grid = SweepGrid {
+        controller: vec![None, Some(ControllerSpec::new(LawKind::Groundhook))],
+        class: vec![IsoClass::B, IsoClass::C],
+        ..SweepGrid::of(&short_case())
+    };
+    let cases = grid.cases().unwrap();
+    let labels: Vec<(String, IsoClass)> = cases
+        .iter()
+        .map(|c| (c.controller_label(), c.class))
+        .collect();
+    assert_eq!(
+        labels,
+        vec![
+            ("none".into(), IsoClass::B),
+            ("none".into(), IsoClass::C),
+            ("groundhook".into(), IsoClass::B),
+            ("groundhook".into(), IsoClass::C)
+        ]
+    );
+    // A grid written before the axis existed reads with `[None]`.
+    let mut v = serde_json::to_value(SweepGrid::of(&short_case())).unwrap();
+    v.as_object_mut().unwrap().remove("controller");
+    let old: SweepGrid = serde_json::from_value(v).unwrap();
+    assert_eq!(old.controller, vec![None]);
+
+    // The command: `--controller none,skyhook` on 0.5 s runs.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec!["sweep", "--openings", "2,10", "--t-end", "0.5"];
+        args.extend_from_slice(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        let (ok, _, err) = cli(&args);
+        assert!(ok, "{args:?}: {err}");
+        std::fs::read_to_string(out).unwrap()
+    };
+    let fixed = run(&[], "fixed.csv");
+    let both = run(&["--controller", "none,skyhook"], "both.csv");
+    let grid = SweepGrid {
+        damper: vec![DamperSetting::Openings(2), DamperSetting::Openings(10)],
+        controller: vec![None, Some(ControllerSpec::new(LawKind::Skyhook))],
+        ..SweepGrid::of(&SweepCase {
+            t_end: 0.5,
+            ..SweepCase::table_1()
+        })
+    };
+    let cases = grid.cases().unwrap();
+    let mut want = Vec::new();
+    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
+    assert_eq!(both, String::from_utf8(want).unwrap());
+    let without_case = |l: &str| l.split_once(',').unwrap().1.to_string();
+    let f: Vec<&str> = fixed.lines().collect();
+    let b: Vec<&str> = both.lines().collect();
+    assert_eq!(f[0], b[0]);
+    assert!(f[0].ends_with(",error,controller"), "{}", f[0]);
+    // Rows 0 and 2 of `both` (openings 2 and 10, no controller) are `fixed`'s rows.
+    assert_eq!(without_case(b[1]), without_case(f[1]));
+    assert_eq!(without_case(b[3]), without_case(f[2]));
+    assert!(
+        b[2].ends_with(",skyhook") && b[1].ends_with(",none"),
+        "{both}"
+    );
+    // The controller changes the ride.
+    assert_ne!(without_case(b[2]), without_case(b[1]));
 }

@@ -2,6 +2,7 @@
 //! ([`run_case`]) or many on all cores ([`sweep_cases`]).
 
 use super::{check_size, SweepError};
+use crate::control::ControllerSpec;
 use crate::domain::{check_run, short, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
 use crate::metrics::{ride_metrics, RideSummary};
@@ -105,7 +106,8 @@ impl Default for SweepBase {
 /// from static equilibrium. Plain data (`Clone`, `Send`, serialisable), so a case can be sent
 /// to another process or machine and run there with the same result, bit for bit.
 ///
-/// The run ([`run_case`]): c1 = `damper`'s c1 × `damper_scale`; the road is
+/// The run ([`run_case`]): c1 = `damper`'s c1 × `damper_scale` (with a `controller`, the c1
+/// before its first call; the controller then sets c1 every step); the road is
 /// `IsoRoad::new(class, speed, seed)` tabulated on the run's grid ([`GridSampled`], t = k·dt
 /// for k = 0…n + 1 with n = t_end/dt, as the study does); [`simulate_with_contact`] with the
 /// slack tyre (or the bonded one), and [`ride_metrics`] of the trajectory.
@@ -136,6 +138,10 @@ pub struct SweepCase {
     /// Whether the tyre goes slack instead of pulling (the wheel may lift off; see
     /// [`crate::lift_off`]). `false`: the paper's bonded tyre.
     pub slack_tire: bool,
+    /// A semi-active controller of c1 (the core's closed loop, [`DamperControl::Controller`]),
+    /// or `None` (absent in JSON): c1 fixed. With a controller `damper_scale` must be 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerSpec>,
 }
 
 /// [`IsoClass`] as its letter in serialised cases and rows.
@@ -172,6 +178,7 @@ impl SweepCase {
             t_end: 20.0,
             dt: 1e-3,
             slack_tire: true,
+            controller: None,
         }
     }
 
@@ -207,9 +214,36 @@ impl SweepCase {
     /// work, and returns its parameters and number of steps.
     pub fn validate(&self) -> Result<(ChangingStiffnessParams, usize), SweepError> {
         let p = self.params()?;
+        self.damper_control()?;
         Quantity::Speed.check("speed", self.speed)?;
         let steps = check_run(self.t_end, self.dt)?;
         Ok((p, steps))
+    }
+
+    /// How c1 is set during the run: fixed, or the case's controller built by
+    /// [`ControllerSpec::build`] (its error names the field); a controller with a damper
+    /// scale other than 1 is refused (the scale would apply to the first step only).
+    pub fn damper_control(&self) -> Result<DamperControl, SweepError> {
+        let Some(spec) = &self.controller else {
+            return Ok(DamperControl::Fixed);
+        };
+        if self.damper_scale != 1.0 {
+            return Err(SweepError::new(format!(
+                "damper_scale: must be 1 with a controller (the controller sets c1), got {}",
+                short(self.damper_scale)
+            )));
+        }
+        Ok(DamperControl::Controller(spec.build()?))
+    }
+
+    /// The controller column's text: `none`, the law's name at its default tuning, or the
+    /// spec as JSON when any parameter is given.
+    pub fn controller_label(&self) -> String {
+        match &self.controller {
+            None => "none".into(),
+            Some(spec) if *spec == ControllerSpec::new(spec.law) => spec.law.name().into(),
+            Some(spec) => serde_json::to_string(spec).unwrap_or_else(|_| spec.law.name().into()),
+        }
     }
 
     /// The case's tyre contact.
@@ -251,7 +285,7 @@ impl SweepCase {
             dt: self.dt,
             solver: crate::solver::SolverKind::Exact,
         };
-        let traj = simulate_with_contact(&model, road, &opts, DamperControl::Fixed, self.tire())
+        let traj = simulate_with_contact(&model, road, &opts, self.damper_control()?, self.tire())
             .map_err(SweepError::new)?;
         let m = ride_metrics(&traj, params.static_tire_load()).map_err(SweepError::new)?;
         let metrics = m.summary();

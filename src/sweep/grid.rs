@@ -2,6 +2,7 @@
 
 use super::case::{DamperSetting, SweepBase, SweepCase};
 use super::{check_size, SweepError};
+use crate::control::ControllerSpec;
 use crate::domain::check_run;
 use crate::road::IsoClass;
 use serde::{Deserialize, Serialize};
@@ -9,7 +10,8 @@ use serde::{Deserialize, Serialize};
 /// A grid of cases: every combination of the axes' values (the cartesian product), the rest
 /// from `base` and the run settings.
 ///
-/// Order ([`SweepGrid::cases`]): k2, then m3, damper, damper_scale, class, speed and seed,
+/// Order ([`SweepGrid::cases`]): k2, then m3, damper, damper_scale, controller, class, speed
+/// and seed,
 /// the last axis varying fastest (like nested loops in that order); within an axis its
 /// values in the order given. The order is part of the interface: row i of a sweep is case i.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,6 +27,9 @@ pub struct SweepGrid {
     pub damper: Vec<DamperSetting>,
     /// Damper scales.
     pub damper_scale: Vec<f64>,
+    /// Controllers (`None`: c1 fixed); absent in JSON: `[None]`.
+    #[serde(default = "no_controller")]
+    pub controller: Vec<Option<ControllerSpec>>,
     /// Road classes.
     #[serde(with = "class_letters")]
     pub class: Vec<IsoClass>,
@@ -38,6 +43,11 @@ pub struct SweepGrid {
     pub dt: f64,
     /// The slack tyre for every case (`false`: bonded).
     pub slack_tire: bool,
+}
+
+/// The controller axis of a grid that gives none: c1 fixed.
+fn no_controller() -> Vec<Option<ControllerSpec>> {
+    vec![None]
 }
 
 /// A list of [`IsoClass`] as letters.
@@ -70,6 +80,7 @@ impl SweepGrid {
             m3: vec![case.m3],
             damper: vec![case.damper],
             damper_scale: vec![case.damper_scale],
+            controller: vec![case.controller.clone()],
             class: vec![case.class],
             speed: vec![case.speed],
             seed: vec![case.seed],
@@ -87,6 +98,7 @@ impl SweepGrid {
             ("m3", self.m3.len()),
             ("damper", self.damper.len()),
             ("damper_scale", self.damper_scale.len()),
+            ("controller", self.controller.len()),
             ("class", self.class.len()),
             ("speed", self.speed.len()),
             ("seed", self.seed.len()),
@@ -111,22 +123,25 @@ impl SweepGrid {
             for &m3 in &self.m3 {
                 for &damper in &self.damper {
                     for &damper_scale in &self.damper_scale {
-                        for &class in &self.class {
-                            for &speed in &self.speed {
-                                for &seed in &self.seed {
-                                    out.push(SweepCase {
-                                        base: self.base,
-                                        k2,
-                                        m3,
-                                        damper,
-                                        damper_scale,
-                                        class,
-                                        speed,
-                                        seed,
-                                        t_end: self.t_end,
-                                        dt: self.dt,
-                                        slack_tire: self.slack_tire,
-                                    });
+                        for controller in &self.controller {
+                            for &class in &self.class {
+                                for &speed in &self.speed {
+                                    for &seed in &self.seed {
+                                        out.push(SweepCase {
+                                            base: self.base,
+                                            k2,
+                                            m3,
+                                            damper,
+                                            damper_scale,
+                                            class,
+                                            speed,
+                                            seed,
+                                            t_end: self.t_end,
+                                            dt: self.dt,
+                                            slack_tire: self.slack_tire,
+                                            controller: controller.clone(),
+                                        });
+                                    }
                                 }
                             }
                         }

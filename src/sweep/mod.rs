@@ -18,7 +18,9 @@ pub use case::{
     run_case, sweep_cases, DamperSetting, SweepBase, SweepCase, SweepMetrics, SweepRow,
 };
 pub use grid::SweepGrid;
-pub use parse::{parse_classes, parse_integers, parse_openings, parse_scales, parse_values};
+pub use parse::{
+    parse_classes, parse_controllers, parse_integers, parse_openings, parse_scales, parse_values,
+};
 pub use table::{row_cells, write_csv, Cell, ColumnKind, SWEEP_COLUMNS};
 
 use crate::params::ParamError;

@@ -3,6 +3,7 @@
 
 use super::case::DamperSetting;
 use super::{SweepError, MAX_SWEEP_CASES};
+use crate::control::{ControllerSpec, LawKind};
 use crate::domain::{short, Quantity};
 use crate::orifice::c1_for_openings;
 use crate::road::IsoClass;
@@ -170,4 +171,25 @@ pub fn parse_classes(field: &str, text: &str) -> Result<Vec<IsoClass>, String> {
         }
     }
     Ok(out)
+}
+
+/// Parses a controller axis: comma-separated `none` (c1 fixed) or law names
+/// ([`LawKind::name`]: `skyhook-on-off`, `skyhook`, `groundhook`, `hybrid`, `add`), each law at
+/// its default tuning ([`ControllerSpec::new`]).
+pub fn parse_controllers(field: &str, text: &str) -> Result<Vec<Option<ControllerSpec>>, String> {
+    items(field, text)?
+        .into_iter()
+        .map(|item| match item {
+            "none" => Ok(None),
+            name => name
+                .parse::<LawKind>()
+                .map(|k| Some(ControllerSpec::new(k)))
+                .map_err(|e| match e {
+                    crate::ParamError::Invalid { reason, .. } => {
+                        format!("{field}: {reason} or none")
+                    }
+                    other => format!("{field}: {other}"),
+                }),
+        })
+        .collect()
 }

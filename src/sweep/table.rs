@@ -19,8 +19,10 @@ pub enum ColumnKind {
 /// The summary table's columns, in order: the row's index in the sweep (`case`), the case's
 /// parameters (`openings` empty where c1 was given; `c1` the coefficient run, after the
 /// scale), the run settings, the base car, the ride figures (empty on a refused or failed
-/// row) and `error` (empty on a row that ran). Names and order are stable: add, never rename.
-pub const SWEEP_COLUMNS: [(&str, ColumnKind); 25] = {
+/// row), `error` (empty on a row that ran) and `controller` (`none`, a law's name at its
+/// default tuning, or the controller's spec as JSON). Names and order are stable: add, never
+/// rename.
+pub const SWEEP_COLUMNS: [(&str, ColumnKind); 26] = {
     use ColumnKind::{Bool, Float, Int, Text};
     [
         ("case", Int),
@@ -48,6 +50,7 @@ pub const SWEEP_COLUMNS: [(&str, ColumnKind); 25] = {
         ("airborne_fraction", Float),
         ("lift_off", Bool),
         ("error", Text),
+        ("controller", Text),
     ]
 };
 
@@ -146,6 +149,7 @@ pub fn row_cells(
     }
     cells.push(Cell::Bool(ok.map(|r| r.metrics.lift_off)));
     cells.push(Cell::Text(result.as_ref().err().map(|e| e.message.clone())));
+    cells.push(Cell::Text(Some(case.controller_label())));
     debug_assert_eq!(cells.len(), SWEEP_COLUMNS.len());
     cells
 }

@@ -84,6 +84,7 @@ def test_serial_sweep_equals_the_cli_csv(tmp_path):
     ([{"class": "Z"}], "class `Z`"),
     ([{"stiffness": 1.0}], "unknown field `stiffness`"),
     ([{"base": {"m1": 0.0}}], "m1"),
+    ([{"base": {"k2": 1.0}}], "unknown field `k2`"),
     ([{"seed": "one"}], "case 0"),
     ([5], "case 0: must be a dict"),
     ([{"k2": object()}], "cases: object is not a number"),
