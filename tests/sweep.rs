@@ -525,6 +525,17 @@ fn the_csv_has_the_documented_columns_and_every_bit() {
     );
 }
 
+/// `suspension sweep ARGS --out DIR/NAME`, which must succeed; the CSV it wrote.
+fn sweep_csv(dir: &std::path::Path, args: &[&str], name: &str) -> String {
+    let out = dir.join(name);
+    let mut all = vec!["sweep"];
+    all.extend_from_slice(args);
+    all.extend(["--out", out.to_str().unwrap()]);
+    let (ok, _, err) = cli(&all);
+    assert!(ok, "{all:?}: {err}");
+    std::fs::read_to_string(out).unwrap()
+}
+
 fn cli(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_suspension"))
         .args(args)
@@ -665,13 +676,9 @@ fn the_base_holds_only_what_the_case_does_not_set() {
 fn the_command_accepts_the_control_studys_spellings() {
     let dir = tempfile::tempdir().unwrap();
     let run = |args: &[&str], name: &str| {
-        let out = dir.path().join(name);
-        let mut all = vec!["sweep", "--openings", "2,10", "--seeds", "1,2"];
+        let mut all = vec!["--openings", "2,10", "--seeds", "1,2"];
         all.extend_from_slice(args);
-        all.extend(["--out", out.to_str().unwrap()]);
-        let (ok, _, err) = cli(&all);
-        assert!(ok, "{all:?}: {err}");
-        std::fs::read_to_string(out).unwrap()
+        sweep_csv(dir.path(), &all, name)
     };
     let a = run(
         &["--class", "B", "--speed", "15,25", "--t-end", "0.3"],
@@ -785,13 +792,9 @@ fn controllers_are_an_axis_checked_before_any_work() {
     // The command: `--controller none,skyhook` on 0.5 s runs.
     let dir = tempfile::tempdir().unwrap();
     let run = |extra: &[&str], name: &str| {
-        let out = dir.path().join(name);
-        let mut args = vec!["sweep", "--openings", "2,10", "--t-end", "0.5"];
+        let mut args = vec!["--openings", "2,10", "--t-end", "0.5"];
         args.extend_from_slice(extra);
-        args.extend(["--out", out.to_str().unwrap()]);
-        let (ok, _, err) = cli(&args);
-        assert!(ok, "{args:?}: {err}");
-        std::fs::read_to_string(out).unwrap()
+        sweep_csv(dir.path(), &args, name)
     };
     let fixed = run(&[], "fixed.csv");
     let both = run(&["--controller", "none,skyhook"], "both.csv");
