@@ -825,3 +825,20 @@ fn controllers_are_an_axis_checked_before_any_work() {
     // The controller changes the ride.
     assert_ne!(without_case(b[2]), without_case(b[1]));
 }
+
+/// The controller column names the parameters a spec gives.
+#[test]
+fn the_controller_column_names_given_parameters() {
+    let case = SweepCase {
+        controller: Some(ControllerSpec {
+            c_gnd: Some(3000.0),
+            rate_limit: Some(2e5),
+            ..ControllerSpec::new(LawKind::Groundhook)
+        }),
+        ..short_case()
+    };
+    assert_eq!(
+        case.controller_label(),
+        "groundhook c_gnd=3000 rate_limit=200000"
+    );
+}

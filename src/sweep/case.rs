@@ -236,14 +236,27 @@ impl SweepCase {
         Ok(DamperControl::Controller(spec.build()?))
     }
 
-    /// The controller column's text: `none`, the law's name at its default tuning, or the
-    /// spec as JSON when any parameter is given.
+    /// The controller column's text: `none`, the law's name at its default tuning, or the name
+    /// followed by the parameters given, e.g. `groundhook c_gnd=3000 rate_limit=200000`.
     pub fn controller_label(&self) -> String {
-        match &self.controller {
-            None => "none".into(),
-            Some(spec) if *spec == ControllerSpec::new(spec.law) => spec.law.name().into(),
-            Some(spec) => serde_json::to_string(spec).unwrap_or_else(|_| spec.law.name().into()),
+        let Some(spec) = &self.controller else {
+            return "none".into();
+        };
+        let mut label = spec.law.name().to_string();
+        for (name, value) in [
+            ("c_sky", spec.c_sky),
+            ("c_gnd", spec.c_gnd),
+            ("gain", spec.gain),
+            ("alpha", spec.alpha),
+            ("c1_min", spec.c1_min),
+            ("c1_max", spec.c1_max),
+            ("rate_limit", spec.rate_limit),
+        ] {
+            if let Some(v) = value {
+                label.push_str(&format!(" {name}={v}"));
+            }
         }
+        label
     }
 
     /// The case's tyre contact.

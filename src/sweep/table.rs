@@ -20,7 +20,8 @@ pub enum ColumnKind {
 /// parameters (`openings` empty where c1 was given; `c1` the coefficient run, after the
 /// scale), the run settings, the base car, the ride figures (empty on a refused or failed
 /// row), `error` (empty on a row that ran) and `controller` (`none`, a law's name at its
-/// default tuning, or the controller's spec as JSON). Names and order are stable: add, never
+/// default tuning, or it followed by the parameters given, see
+/// [`SweepCase::controller_label`]). Names and order are stable: add, never
 /// rename.
 pub const SWEEP_COLUMNS: [(&str, ColumnKind); 26] = {
     use ColumnKind::{Bool, Float, Int, Text};
