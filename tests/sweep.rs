@@ -525,6 +525,14 @@ fn the_csv_has_the_documented_columns_and_every_bit() {
     );
 }
 
+/// The CSV the library writes for `grid`'s sweep.
+fn library_csv(grid: &SweepGrid) -> String {
+    let cases = grid.cases().unwrap();
+    let mut want = Vec::new();
+    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
+    String::from_utf8(want).unwrap()
+}
+
 /// `suspension sweep ARGS --out DIR/NAME`, which must succeed; the CSV it wrote.
 fn sweep_csv(dir: &std::path::Path, args: &[&str], name: &str) -> String {
     let out = dir.join(name);
@@ -579,10 +587,7 @@ fn the_command_writes_the_library_rows() {
             ..SweepCase::table_1()
         })
     };
-    let cases = grid.cases().unwrap();
-    let mut want = Vec::new();
-    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
-    assert_eq!(text, String::from_utf8(want).unwrap());
+    assert_eq!(text, library_csv(&grid));
     assert_eq!(text.lines().count(), 17);
 }
 
@@ -806,10 +811,7 @@ fn controllers_are_an_axis_checked_before_any_work() {
             ..SweepCase::table_1()
         })
     };
-    let cases = grid.cases().unwrap();
-    let mut want = Vec::new();
-    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
-    assert_eq!(both, String::from_utf8(want).unwrap());
+    assert_eq!(both, library_csv(&grid));
     let without_case = |l: &str| l.split_once(',').unwrap().1.to_string();
     let f: Vec<&str> = fixed.lines().collect();
     let b: Vec<&str> = both.lines().collect();
