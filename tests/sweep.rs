@@ -6,6 +6,7 @@
 //! code on one thread, so every figure must have the same bits (measured: 0 differences).
 
 use std::process::Command;
+use suspension::control::{ControllerSpec, LawKind};
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::metrics::{ride_metrics, RideSummary};
 use suspension::road::{GridSampled, IsoClass, IsoRoad};
@@ -60,6 +61,22 @@ fn varied_cases() -> Vec<SweepCase> {
             damper: DamperSetting::Openings(6),
             damper_scale: 0.0,
             slack_tire: false,
+            ..c.clone()
+        },
+        // Controllers: on the first case's road (shared), slack and bonded, one with
+        // parameters, bounds and a rate limit.
+        SweepCase {
+            controller: Some(ControllerSpec::new(LawKind::Skyhook)),
+            ..c.clone()
+        },
+        SweepCase {
+            controller: Some(ControllerSpec {
+                c_gnd: Some(3000.0),
+                c1_min: Some(500.0),
+                rate_limit: Some(2e5),
+                ..ControllerSpec::new(LawKind::Groundhook)
+            }),
+            slack_tire: false,
             ..c
         },
     ]
@@ -67,7 +84,15 @@ fn varied_cases() -> Vec<SweepCase> {
 
 /// The figures of `case` computed here from the library's single-run API, without the sweep.
 fn independent(case: &SweepCase) -> RowBits {
-    let mut p: ChangingStiffnessParams = case.base;
+    let b = case.base;
+    let mut p = ChangingStiffnessParams {
+        m1: b.m1,
+        m2: b.m2,
+        k1: b.k1,
+        k3: b.k3,
+        c2: b.c2,
+        ..Default::default()
+    };
     p.k2 = case.k2;
     p.m3 = case.m3;
     p.c1 = match case.damper {
@@ -88,7 +113,12 @@ fn independent(case: &SweepCase) -> RowBits {
         TireContact::Bonded
     };
     let model = ChangingStiffnessModel::new(p);
-    let traj = simulate_with_contact(&model, &road, &opts, DamperControl::Fixed, contact).unwrap();
+    // A controller case: the core's closed loop from the spec's controller.
+    let control = match &case.controller {
+        None => DamperControl::Fixed,
+        Some(spec) => DamperControl::Controller(spec.build().unwrap()),
+    };
+    let traj = simulate_with_contact(&model, &road, &opts, control, contact).unwrap();
     let m = ride_metrics(&traj, p.static_tire_load()).unwrap();
     bits(&SweepRow {
         case: case.clone(),
@@ -488,8 +518,30 @@ fn the_csv_has_the_documented_columns_and_every_bit() {
     assert_eq!(col(bad, "m3"), "-1");
     assert_eq!(col(bad, "wk_rms"), "");
     assert_eq!(col(bad, "lift_off"), "");
-    // Quoted: the message holds a comma.
-    assert!(bad.ends_with(",\"m3: must be positive, got -1\""), "{bad}");
+    // Quoted: the message holds a comma; then the controller column.
+    assert!(
+        bad.ends_with(",\"m3: must be positive, got -1\",none"),
+        "{bad}"
+    );
+}
+
+/// The CSV the library writes for `grid`'s sweep.
+fn library_csv(grid: &SweepGrid) -> String {
+    let cases = grid.cases().unwrap();
+    let mut want = Vec::new();
+    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
+    String::from_utf8(want).unwrap()
+}
+
+/// `suspension sweep ARGS --out DIR/NAME`, which must succeed; the CSV it wrote.
+fn sweep_csv(dir: &std::path::Path, args: &[&str], name: &str) -> String {
+    let out = dir.join(name);
+    let mut all = vec!["sweep"];
+    all.extend_from_slice(args);
+    all.extend(["--out", out.to_str().unwrap()]);
+    let (ok, _, err) = cli(&all);
+    assert!(ok, "{all:?}: {err}");
+    std::fs::read_to_string(out).unwrap()
 }
 
 fn cli(args: &[&str]) -> (bool, String, String) {
@@ -535,10 +587,7 @@ fn the_command_writes_the_library_rows() {
             ..SweepCase::table_1()
         })
     };
-    let cases = grid.cases().unwrap();
-    let mut want = Vec::new();
-    write_csv(&cases, &sweep_cases(&cases), &mut want).unwrap();
-    assert_eq!(text, String::from_utf8(want).unwrap());
+    assert_eq!(text, library_csv(&grid));
     assert_eq!(text.lines().count(), 17);
 }
 
@@ -567,4 +616,231 @@ fn an_openings_range_is_table_2s_counts_in_it() {
         let e = parse_openings("--openings", bad).unwrap_err();
         assert!(e.starts_with("--openings") && e.contains(why), "{bad}: {e}");
     }
+}
+
+/// The table's figure columns are the core's one list of ride figures, in its order.
+#[test]
+fn the_figure_columns_are_ride_summary_names_in_order() {
+    let names: Vec<&str> = SWEEP_COLUMNS.iter().map(|c| c.0).collect();
+    let first = names
+        .iter()
+        .position(|n| *n == RideSummary::NAMES[0])
+        .expect("the first figure is a column");
+    assert_eq!(
+        &names[first..first + RideSummary::NAMES.len()],
+        &RideSummary::NAMES[..]
+    );
+    // Nothing else in the table is named like a figure.
+    for n in RideSummary::NAMES {
+        assert_eq!(names.iter().filter(|c| **c == n).count(), 1, "{n}");
+    }
+}
+
+/// A case's base holds m1, m2, k1, k3 and c2 only: k2, m3 or c1 inside it are refused by
+/// name (the case's own would silently replace them), and the JSON of a case written before
+/// (a base of those five fields) reads as it did.
+#[test]
+fn the_base_holds_only_what_the_case_does_not_set() {
+    use suspension::sweep::SweepBase;
+    let old = r#"{"base":{"m1":200.0,"m2":12.0,"k1":5190.0,"k3":365600.0,"c2":100.0},
+        "k2":49050.0,"m3":1.0,"damper":{"openings":2},"damper_scale":1.0,"class":"C",
+        "speed":20.0,"seed":1,"t_end":20.0,"dt":0.001,"slack_tire":true}"#;
+    let case: SweepCase = serde_json::from_str(old).unwrap();
+    assert_eq!(case, SweepCase::table_1());
+    assert_eq!(case.params().unwrap(), ChangingStiffnessParams::default());
+    for field in ["k2", "m3", "c1"] {
+        let bad = old.replace("\"c2\":100.0}", &format!("\"c2\":100.0,\"{field}\":1.0}}"));
+        let e = serde_json::from_str::<SweepCase>(&bad).unwrap_err();
+        assert!(
+            e.to_string().contains(&format!("unknown field `{field}`")),
+            "{e}"
+        );
+    }
+    // The base's five fields and the case's three make the car.
+    let p = ChangingStiffnessParams {
+        m1: 250.0,
+        m2: 30.0,
+        m3: 2.0,
+        k1: 6000.0,
+        k2: 30_000.0,
+        k3: 200_000.0,
+        c1: 900.0,
+        c2: 50.0,
+    };
+    assert_eq!(SweepBase::from(p).with(p.k2, p.m3, p.c1), p);
+    let text = serde_json::to_string(&SweepBase::from(p)).unwrap();
+    assert_eq!(
+        text,
+        r#"{"m1":250.0,"m2":30.0,"k1":6000.0,"k3":200000.0,"c2":50.0}"#
+    );
+}
+
+/// The control study's spellings are accepted by `sweep` with the same meaning: `--classes`,
+/// `--speeds` and `--duration` give the rows `--class`, `--speed` and `--t-end` give.
+#[test]
+fn the_command_accepts_the_control_studys_spellings() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], name: &str| {
+        let mut all = vec!["--openings", "2,10", "--seeds", "1,2"];
+        all.extend_from_slice(args);
+        sweep_csv(dir.path(), &all, name)
+    };
+    let a = run(
+        &["--class", "B", "--speed", "15,25", "--t-end", "0.3"],
+        "a.csv",
+    );
+    let b = run(
+        &["--classes", "B", "--speeds", "15,25", "--duration", "0.3"],
+        "b.csv",
+    );
+    assert_eq!(a, b);
+    assert_eq!(a.lines().count(), 1 + 2 * 2 * 2);
+    // The help prints the core's bounds, not copies of them.
+    let (ok, help, _) = cli(&["sweep", "--help"]);
+    assert!(ok);
+    assert!(
+        help.contains(&format!("At most {MAX_SWEEP_CASES} cases")),
+        "{help}"
+    );
+    let (lo, hi) = suspension::domain::Quantity::Speed.bounds();
+    assert!(help.contains(&format!("{lo} … {hi}")), "{help}");
+}
+
+/// Controllers in sweeps: an old case (no `controller`) is c1 fixed; a controller's spec is
+/// checked before any work (a parameter its law does not take, a scale other than 1); the
+/// grid's controller axis expands after the damper scale; the CLI's `--controller` axis gives
+/// the fixed rows unchanged and the controller rows of the library, with a `controller`
+/// column.
+#[test]
+fn controllers_are_an_axis_checked_before_any_work() {
+    use suspension::sweep::parse_controllers;
+    assert_eq!(SweepCase::table_1().controller, None);
+    let sky = SweepCase {
+        controller: Some(ControllerSpec::new(LawKind::Skyhook)),
+        ..short_case()
+    };
+    assert_eq!(sky.controller_label(), "skyhook");
+    let json = serde_json::to_string(&sky).unwrap();
+    assert!(json.contains(r#""controller":{"law":"skyhook"}"#), "{json}");
+    assert_eq!(serde_json::from_str::<SweepCase>(&json).unwrap(), sky);
+    let bad = |c: SweepCase, needle: &str| {
+        let e = c.validate().unwrap_err().message;
+        assert!(e.contains(needle), "{e}");
+        let rows = sweep_cases(&[c]);
+        assert!(rows[0].as_ref().unwrap_err().message.contains(needle));
+    };
+    bad(
+        SweepCase {
+            controller: Some(ControllerSpec {
+                c_gnd: Some(1e3),
+                ..ControllerSpec::new(LawKind::Skyhook)
+            }),
+            ..short_case()
+        },
+        "control.c_gnd",
+    );
+    bad(
+        SweepCase {
+            damper_scale: 2.0,
+            ..sky.clone()
+        },
+        "damper_scale: must be 1 with a controller",
+    );
+    bad(
+        SweepCase {
+            controller: Some(ControllerSpec {
+                rate_limit: Some(f64::NAN),
+                ..ControllerSpec::new(LawKind::Add)
+            }),
+            ..short_case()
+        },
+        "rate_limit",
+    );
+    assert_eq!(
+        parse_controllers("--controller", "none,skyhook,add").unwrap(),
+        vec![
+            None,
+            Some(ControllerSpec::new(LawKind::Skyhook)),
+            Some(ControllerSpec::new(LawKind::Add))
+        ]
+    );
+    for text in ["", "sky", "none,", "Skyhook"] {
+        let e = parse_controllers("--controller", text).unwrap_err();
+        assert!(e.starts_with("--controller: "), "{text}: {e}");
+    }
+    // The axis: after damper_scale, before class.
+    let grid = SweepGrid {
+        controller: vec![None, Some(ControllerSpec::new(LawKind::Groundhook))],
+        class: vec![IsoClass::B, IsoClass::C],
+        ..SweepGrid::of(&short_case())
+    };
+    let cases = grid.cases().unwrap();
+    let labels: Vec<(String, IsoClass)> = cases
+        .iter()
+        .map(|c| (c.controller_label(), c.class))
+        .collect();
+    assert_eq!(
+        labels,
+        vec![
+            ("none".into(), IsoClass::B),
+            ("none".into(), IsoClass::C),
+            ("groundhook".into(), IsoClass::B),
+            ("groundhook".into(), IsoClass::C)
+        ]
+    );
+    // A grid written before the axis existed reads with `[None]`.
+    let mut v = serde_json::to_value(SweepGrid::of(&short_case())).unwrap();
+    v.as_object_mut().unwrap().remove("controller");
+    let old: SweepGrid = serde_json::from_value(v).unwrap();
+    assert_eq!(old.controller, vec![None]);
+
+    // The command: `--controller none,skyhook` on 0.5 s runs.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let mut args = vec!["--openings", "2,10", "--t-end", "0.5"];
+        args.extend_from_slice(extra);
+        sweep_csv(dir.path(), &args, name)
+    };
+    let fixed = run(&[], "fixed.csv");
+    let both = run(&["--controller", "none,skyhook"], "both.csv");
+    let grid = SweepGrid {
+        damper: vec![DamperSetting::Openings(2), DamperSetting::Openings(10)],
+        controller: vec![None, Some(ControllerSpec::new(LawKind::Skyhook))],
+        ..SweepGrid::of(&SweepCase {
+            t_end: 0.5,
+            ..SweepCase::table_1()
+        })
+    };
+    assert_eq!(both, library_csv(&grid));
+    let without_case = |l: &str| l.split_once(',').unwrap().1.to_string();
+    let f: Vec<&str> = fixed.lines().collect();
+    let b: Vec<&str> = both.lines().collect();
+    assert_eq!(f[0], b[0]);
+    assert!(f[0].ends_with(",error,controller"), "{}", f[0]);
+    // Rows 0 and 2 of `both` (openings 2 and 10, no controller) are `fixed`'s rows.
+    assert_eq!(without_case(b[1]), without_case(f[1]));
+    assert_eq!(without_case(b[3]), without_case(f[2]));
+    assert!(
+        b[2].ends_with(",skyhook") && b[1].ends_with(",none"),
+        "{both}"
+    );
+    // The controller changes the ride.
+    assert_ne!(without_case(b[2]), without_case(b[1]));
+}
+
+/// The controller column names the parameters a spec gives.
+#[test]
+fn the_controller_column_names_given_parameters() {
+    let case = SweepCase {
+        controller: Some(ControllerSpec {
+            c_gnd: Some(3000.0),
+            rate_limit: Some(2e5),
+            ..ControllerSpec::new(LawKind::Groundhook)
+        }),
+        ..short_case()
+    };
+    assert_eq!(
+        case.controller_label(),
+        "groundhook c_gnd=3000 rate_limit=200000"
+    );
 }
