@@ -281,6 +281,17 @@ fn the_rate_limit_moves_by_rate_dt_in_both_directions() {
         .unwrap();
     assert_eq!(c.update(dt, &up).unwrap(), 512.0);
     assert_eq!(c.update(dt, &down).unwrap(), 472.0);
+    // Met exactly, not as last + (want − last), which rounds: bounds [0.2, 0.9] with 1 N·s/m
+    // per s over 1 s (0.9 + (0.2 − 0.9) ≠ 0.2 in binary; the change 0.7 is within 1, the sum
+    // 1.1 of the two is not, so a test on |want + last| would take the rounded branch).
+    assert_ne!(0.9f64 + (0.2 - 0.9), 0.2, "the case must round");
+    let mut c = SemiActive::add()
+        .with_bounds(0.2, 0.9)
+        .unwrap()
+        .with_rate_limit(1.0)
+        .unwrap();
+    assert_eq!(c.update(1.0, &up).unwrap(), 0.9);
+    assert_eq!(c.update(1.0, &down).unwrap().to_bits(), 0.2f64.to_bits());
 }
 
 #[test]
