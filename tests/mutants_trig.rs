@@ -204,3 +204,25 @@ fn sinusoid_sums_are_the_direct_sum_for_every_count_and_path() {
     let r = std::panic::catch_unwind(|| sinusoid_sum(&[1.0], &[1.0], &[0.0, 0.0], 0.0));
     assert!(r.is_err());
 }
+
+/// The kernels' extra-precise cos (fdlibm's w = 1 − z/2 plus the rounding error of w): on a
+/// grid of 200 000 points over [−π/4, π/4] (quadrant 0, no reduction) at most 5.3 % of the
+/// cosines differ from the standard library's (all by at most an ulp). Measured 7094 (3.5 %);
+/// with w = 1 + z/2, the same formula to rounding but without the correction's precision,
+/// 27 615 (13.8 %), also within an ulp each. Bound 10 641 (1.5× the measured count).
+#[test]
+fn the_cosine_kernel_keeps_its_extra_precision() {
+    let (mut off, mut worst) = (0usize, 0.0f64);
+    for i in 0..200_000 {
+        let a = -0.785 + 1.57 * (i as f64) / 200_000.0;
+        let (_, c) = sin_cos(a);
+        let e = ulps(c, a.cos());
+        worst = worst.max(e);
+        if e >= 1.0 {
+            off += 1;
+        }
+    }
+    eprintln!("{off} of 200000 cosines off the standard library's, worst {worst} ulp");
+    assert!(worst <= 1.0, "{worst} ulp");
+    assert!(off <= 10_641, "{off} cosines off");
+}
