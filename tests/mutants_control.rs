@@ -129,7 +129,7 @@ fn range_checks_accept_their_edges_and_refuse_just_beyond() {
     assert_eq!(fixed.bounds(), (500.0, 500.0));
     assert_eq!(once(&fixed, sensors(0.5, 0.0, 0.5, 0.0)), 500.0);
     let e = err(SemiActive::add().with_bounds(500.0, 500.0 - 1e-10));
-    assert!(e.contains("control.c_min") && e.contains("above"), "{e}");
+    assert!(e.contains("control.c1_min") && e.contains("above"), "{e}");
     // with_bounds forgets the last coefficient: the next update is not rate-limited.
     let mut c = SemiActive::add().with_rate_limit(1.0).unwrap();
     c.update(1e-3, &sensors(0.0, 0.0, 0.5, 1.0)).unwrap();
