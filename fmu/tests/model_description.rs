@@ -287,7 +287,12 @@ fn fmi2_top_level_elements_follow_the_schemas_order() {
         }
         let ranks: Vec<usize> = seen
             .iter()
-            .map(|n| ORDER.iter().position(|o| o == n).unwrap_or_else(|| panic!("{n}")))
+            .map(|n| {
+                ORDER
+                    .iter()
+                    .position(|o| o == n)
+                    .unwrap_or_else(|| panic!("{n}"))
+            })
             .collect();
         assert!(
             ranks.windows(2).all(|w| w[0] < w[1]),
