@@ -362,6 +362,20 @@ impl ControllerSpec {
             LawKind::Add => Law::Add,
         };
         let mut ctl = SemiActive::new(law)?;
+        if let (None, Some(hi)) = (self.c1_min, self.c1_max) {
+            // Only the upper bound given: an error names it, not the default lower bound.
+            Quantity::Damping.check("control.c1_max", hi)?;
+            if hi < C1_MIN {
+                return Err(invalid(
+                    "control.c1_max",
+                    format!(
+                        "{} is below the default lower bound {} (give c1_min too)",
+                        short(hi),
+                        short(C1_MIN)
+                    ),
+                ));
+            }
+        }
         if self.c1_min.is_some() || self.c1_max.is_some() {
             ctl = ctl.with_bounds(self.c1_min.unwrap_or(C1_MIN), self.c1_max.unwrap_or(C1_MAX))?;
         }
@@ -756,6 +770,14 @@ mod tests {
         refused(
             ControllerSpec {
                 c1_max: Some(1e308),
+                ..add.clone()
+            },
+            "control.c1_max",
+        );
+        // Only c1_max given, below the default c1_min: the error names the bound given.
+        refused(
+            ControllerSpec {
+                c1_max: Some(200.0),
                 ..add.clone()
             },
             "control.c1_max",

@@ -99,8 +99,8 @@ struct SweepArgs {
     damper_scale: String,
     /// Controllers of c1, an axis: `none` (c1 fixed) or law names (`skyhook-on-off`,
     /// `skyhook`, `groundhook`, `hybrid`, `add`) at the --controller flags' defaults, e.g.
-    /// `none,skyhook,groundhook`; the damper setting is then c1 before the first step. The
-    /// column `controller` names each row's.
+    /// `none,skyhook,groundhook`; with a controller the damper setting does not act (the
+    /// controller sets c1 from t = 0). The column `controller` names each row's.
     #[arg(long)]
     controller: Option<String>,
     // Vehicle speeds [m/s] (`--speeds` as in control-study).

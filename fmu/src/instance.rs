@@ -732,6 +732,13 @@ impl Instance {
         orders: &[i32],
         vals: &[f64],
     ) -> Res<()> {
+        if self.info().co_simulation_only {
+            // Its description says canInterpolateInputs="false": a sampled controller holds
+            // the inputs of the step's start.
+            return Err(
+                "this model does not interpolate inputs (canInterpolateInputs=\"false\")".into(),
+            );
+        }
         for ((&vr, &order), &v) in vrs.iter().zip(orders).zip(vals) {
             let var = self.variable_for(vr)?;
             if var.causality != Causality::Input {

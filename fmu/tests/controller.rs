@@ -385,6 +385,14 @@ fn bad_parameters_and_inputs_are_refused_and_change_nothing() {
         );
     }
     assert_eq!(f.exit(), OK);
+    // canInterpolateInputs="false": input derivatives are refused, nothing changes.
+    let before = f.serialize();
+    refused(
+        &f,
+        "input derivative",
+        f.der(&[vr("z_dot")], &[1.0]),
+        &before,
+    );
     assert_eq!(f.step(0.0, 1e-3), OK);
     for name in SENSORS {
         // Any finite acceleration is a reading; a velocity is at most 1e4 m/s.

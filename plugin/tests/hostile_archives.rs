@@ -223,10 +223,10 @@ fn size_bombs_with_lying_headers_are_refused() {
 /// The real description and binary with the CoSimulation `modelIdentifier` replaced.
 fn with_model_identifier(id: &str) -> String {
     let (md, _) = real_parts();
-    let forged = md.replacen(
-        "modelIdentifier=\"ChangingStiffnessShock\"",
-        &format!("modelIdentifier=\"{id}\""),
-        1,
+    // In the CoSimulation element (the loader's), whichever interface element comes first.
+    let forged = md.replace(
+        "<CoSimulation modelIdentifier=\"ChangingStiffnessShock\"",
+        &format!("<CoSimulation modelIdentifier=\"{id}\""),
     );
     assert_ne!(forged, md, "the description names its modelIdentifier");
     forged

@@ -106,8 +106,8 @@ impl Default for SweepBase {
 /// from static equilibrium. Plain data (`Clone`, `Send`, serialisable), so a case can be sent
 /// to another process or machine and run there with the same result, bit for bit.
 ///
-/// The run ([`run_case`]): c1 = `damper`'s c1 × `damper_scale` (with a `controller`, the c1
-/// before its first call; the controller then sets c1 every step); the road is
+/// The run ([`run_case`]): c1 = `damper`'s c1 × `damper_scale`, or with a `controller` the
+/// controller's c1 at every step from t = 0 (the damper setting then does not act); the road is
 /// `IsoRoad::new(class, speed, seed)` tabulated on the run's grid ([`GridSampled`], t = k·dt
 /// for k = 0…n + 1 with n = t_end/dt, as the study does); [`simulate_with_contact`] with the
 /// slack tyre (or the bonded one), and [`ride_metrics`] of the trajectory.
@@ -222,7 +222,7 @@ impl SweepCase {
 
     /// How c1 is set during the run: fixed, or the case's controller built by
     /// [`ControllerSpec::build`] (its error names the field); a controller with a damper
-    /// scale other than 1 is refused (the scale would apply to the first step only).
+    /// scale other than 1 is refused (the controller's c1 replaces the scaled setting).
     pub fn damper_control(&self) -> Result<DamperControl, SweepError> {
         let Some(spec) = &self.controller else {
             return Ok(DamperControl::Fixed);
