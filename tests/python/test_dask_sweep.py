@@ -27,7 +27,7 @@ import suspension.dask
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("SUSPENSION_BIN", ROOT / "target" / "release" / "suspension"))
 INT_COLUMNS = {"case", "openings", "seed"}
-TEXT_COLUMNS = {"class", "tire", "error"}
+TEXT_COLUMNS = {"class", "tire", "error", "controller"}
 
 # The grid of the CLI call below, in its documented order (k2, m3, damper, damper_scale,
 # class, speed, seed; the last fastest). 2 s runs keep the test short.
