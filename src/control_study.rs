@@ -14,7 +14,7 @@
 //! every candidate; the runs go on all cores (rayon), each computed by one thread, so the rows
 //! are the same bit for bit whatever the thread count.
 
-use crate::control::{Law, SemiActive};
+use crate::control::{ControllerSpec, LawKind, SemiActive};
 use crate::domain::{check_run, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
 use crate::metrics::{ride_metrics, RideMetrics, RideSummary};
@@ -128,22 +128,15 @@ pub fn candidates(params: &ParameterSet) -> Vec<Candidate> {
 /// [`crate::control::DEFAULT_GAIN`] (hybrid α = [`crate::control::DEFAULT_HYBRID_ALPHA`]), ADD; Table 2's range as bounds, no rate limit.
 pub fn controllers(params: &ParameterSet) -> Vec<Candidate> {
     let model = ChangingStiffnessModel::new(params.changing_stiffness);
-    let g = crate::control::DEFAULT_GAIN;
-    let laws = [
-        Law::SkyhookOnOff,
-        Law::Skyhook { c_sky: g },
-        Law::Groundhook { c_gnd: g },
-        Law::Hybrid {
-            gain: g,
-            alpha: crate::control::DEFAULT_HYBRID_ALPHA,
-        },
-        Law::Add,
-    ];
-    laws.into_iter()
-        .map(|law| Candidate::Controlled {
-            label: law.name().to_string(),
+    // The defaults are ControllerSpec's, the one mapping from a law's name to a controller.
+    LawKind::ALL
+        .into_iter()
+        .map(|kind| Candidate::Controlled {
+            label: kind.name().to_string(),
             model,
-            controller: SemiActive::new(law).expect("the default tunings are in range"),
+            controller: ControllerSpec::new(kind)
+                .build()
+                .expect("the default tunings are in range"),
         })
         .collect()
 }
