@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SemiActiveController" guid="{758b3faa-e211-9edf-b727-455ab8570bf4}" description="Semi-active damper controller (skyhook on-off and continuous, groundhook, hybrid, acceleration-driven damping) of the changing-stiffness suspension: car sensors in, damper coefficient c1 out, sampled at each communication step (Co-Simulation only: a sampled controller has no Model Exchange form)" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SemiActiveController" guid="{0b6296e0-35e9-157d-aac7-2eb18d50047d}" description="Semi-active damper controller (skyhook on-off and continuous, groundhook, hybrid, acceleration-driven damping) of the changing-stiffness suspension: car sensors in, damper coefficient c1 out, sampled at each communication step (Co-Simulation only: a sampled controller has no Model Exchange form)" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SemiActiveController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -54,7 +54,7 @@
       <Real unit="N.s/m" displayUnit="kN.s/m"/>
     </ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="law" valueReference="5" description="Control law: 0 skyhook-on-off, 1 skyhook, 2 groundhook, 3 hybrid, 4 add (Karnopp 1974; Valasek 1997; Ahmadian &amp; Pare 2000; Savaresi 2005)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="law" valueReference="5" description="Control law (the core's order): 0 skyhook-on-off, 1 skyhook, 2 groundhook, 3 hybrid, 4 add (Karnopp 1974; Valasek 1997; Ahmadian &amp; Pare 2000; Savaresi 2005)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="1"/>
     </ScalarVariable>
     <!-- index 7 -->
@@ -74,11 +74,11 @@
       <Real unit="1" displayUnit="1" min="0.0" max="1.0" start="0.5"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="c1_min" valueReference="10" description="Lower bound of c1 (Table 2: 330 at 10 openings)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c1_min" valueReference="10" description="Lower bound of c1 (start: Table 2's smallest c1, at 10 openings)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="330.0"/>
     </ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="c1_max" valueReference="11" description="Upper bound of c1 (Table 2: 2239.2128 at 2 openings), at least c1_min" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="c1_max" valueReference="11" description="Upper bound of c1 (start: Table 2's largest c1, at 2 openings), at least c1_min" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.s/m" displayUnit="kN.s/m" min="0.0" max="1000000.0" start="2239.2128"/>
     </ScalarVariable>
     <!-- index 13 -->

@@ -8,6 +8,18 @@
 //! Every car has the tyre contact parameter (`tire_contact`, [`CarSpec::VR_TIRE_CONTACT`]):
 //! bonded (the linear tyre, which pulls) or slack (the core's [`SlackTire`]: the wheel leaves
 //! the road instead of pulling), written once here for every car.
+//!
+//! **The slack tyre in Model Exchange.** The contact switches are state events of one event
+//! indicator, the local `tire_margin` ([`LinearCar::event_indicator`]): on the road the tyre's
+//! compressive force (it crosses zero at lift-off), in the air the tyre spring's force past
+//! touch-down (it crosses zero downwards at landing) — the margins the core's [`SlackTire`]
+//! locates its switches with. `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates` switch the
+//! mode ([`LinearCar::update_contact`]) and the derivatives switch with it. The continuous
+//! states are the core's shifted state q = s − e·x on the road (the tyre damping's c·ẋ is
+//! folded into it, so no ẋ is needed) and the physical state s in the air, where the tyre
+//! acts on nothing: the wheel's last state `y_dot_shifted` is then ẏ itself, and each switch
+//! reports `valuesOfContinuousStatesChanged`. With the bonded tyre the indicator is the static
+//! load, constant: it never crosses zero.
 
 use crate::model::{boxed, core_error, HeldStep, Model};
 use crate::variables::ModelInfo;
@@ -42,6 +54,9 @@ pub trait CarSpec<const N: usize>: Send + 'static {
     const VR_Y_DOT_SHIFTED: u32;
     /// Value reference of the parameter `tire_contact` (0 bonded, 1 slack).
     const VR_TIRE_CONTACT: u32;
+    /// Value reference of the local `tire_margin`: the event indicator
+    /// ([`LinearCar::event_indicator`]).
+    const VR_TIRE_MARGIN: u32;
     /// The car's name in messages ("quarter-car").
     const NAME: &'static str;
     /// The core model the parameter and input `values` give, validated by the core.
@@ -96,9 +111,8 @@ impl Road for StepRoad {
 }
 
 /// The refusal of what the slack tyre cannot do.
-pub const SLACK_IS_CS_ONLY: &str = "tire_contact = 1 (slack tyre) runs as Co-Simulation only: \
-     its contact switches are not events of this Model Exchange FMU, and its Jacobian changes \
-     at them (use tire_contact = 0, or the Co-Simulation interface)";
+pub const SLACK_HAS_NO_JACOBIAN: &str = "tire_contact = 1 (slack tyre) has no directional \
+     derivatives: its Jacobian changes at the contact switches (use tire_contact = 0)";
 
 /// A linear car: the core's exact solver once configured, and the slack tyre if
 /// `tire_contact` = 1.
@@ -271,7 +285,8 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
         self.step_slack(h, x, 0.0).map_err(boxed)
     }
 
-    /// The value of output or derivative `vr` with the slack tyre (the current mode's).
+    /// The value of output, local or derivative `vr` with the slack tyre (the current
+    /// mode's; the states and derivatives those of Model Exchange, see the module's docs).
     fn slack_output(&self, s: &Solver<S, N>, slack: &Slack<S::Core, N>, vr: u32) -> f64 {
         let snap = s.snapshot();
         match vr.checked_sub(S::VR_FIRST_OUTPUT) {
@@ -279,22 +294,94 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
                 .tire
                 .outputs(slack.airborne, snap.damper, &s.state(), snap.x, snap.x_dot)
                 .values()[S::OUTPUTS[i as usize]],
+            _ if vr == S::VR_TIRE_MARGIN => Self::margin(s, slack),
+            _ if vr == S::VR_Y_DOT_SHIFTED => Self::me_states(s, slack)[N - 1],
             _ => match vr.checked_sub(S::VR_Y_DOT_SHIFTED + 1) {
-                // The current mode's: q̇ = ṡ − e·ẋ.
-                Some(i) if (i as usize) < N => {
-                    let s_dot = slack.tire.derivative(
-                        slack.airborne,
-                        snap.damper,
-                        &s.state(),
-                        snap.x,
-                        snap.x_dot,
-                    );
-                    let e = s.model().linear_model(snap.damper).e;
-                    (s_dot - e * snap.x_dot)[i as usize]
-                }
+                Some(i) if (i as usize) < N => Self::me_derivatives(s, slack)[i as usize],
                 _ => self.linear_output(vr),
             },
         }
+    }
+
+    /// Model Exchange's states with the slack tyre: the shifted state q on the road, the
+    /// physical state s in the air (see the module's docs).
+    fn me_states(s: &Solver<S, N>, slack: &Slack<S::Core, N>) -> SVector<f64, N> {
+        if slack.airborne {
+            s.state()
+        } else {
+            s.snapshot().q
+        }
+    }
+
+    /// Their time derivatives in the current mode: on the road the bonded model's
+    /// q̇ = A·q + b̃·x, in the air the airborne model's ṡ (no road term).
+    fn me_derivatives(s: &Solver<S, N>, slack: &Slack<S::Core, N>) -> SVector<f64, N> {
+        let snap = s.snapshot();
+        if slack.airborne {
+            slack
+                .tire
+                .derivative(true, snap.damper, &s.state(), snap.x, snap.x_dot)
+        } else {
+            q_dot(s.model(), snap.damper, &snap.q, snap.x)
+        }
+    }
+
+    /// The slack tyre's margin in the current mode, > 0 while the mode holds (the core's
+    /// switching criteria of [`SlackTire`]): on the road the tyre's compressive force, static
+    /// load − `tire_force`; in the air the tyre spring's force past touch-down, k·(y − x) −
+    /// static load.
+    fn margin(s: &Solver<S, N>, slack: &Slack<S::Core, N>) -> f64 {
+        let snap = s.snapshot();
+        let (phys, w) = (s.state(), slack.tire.static_load());
+        if slack.airborne {
+            s.model().tire_spring_force(&phys, snap.x) - w
+        } else {
+            w - s
+                .model()
+                .outputs(snap.damper, &phys, snap.x, snap.x_dot)
+                .tire_force
+        }
+    }
+
+    /// The event indicator now (the local `tire_margin`): with the slack tyre its
+    /// [margin](Self::margin) in the current mode; with the bonded tyre the static load,
+    /// constant (it never crosses zero); NaN when not configured.
+    pub fn event_indicator(&self) -> f64 {
+        match (&self.solver, &self.slack) {
+            (Some(s), Some(slack)) => Self::margin(s, slack),
+            (Some(s), None) => s.model().static_tire_load(),
+            _ => f64::NAN,
+        }
+    }
+
+    /// The event update of Model Exchange (`fmi2NewDiscreteStates`): switches the slack
+    /// tyre's contact where the indicator has crossed zero — on the road to the air when the
+    /// compressive force is negative; in the air back onto the road when the spring's margin
+    /// is negative and the wheel approaches the road (ẏ < ẋ: just after a lift-off the margin
+    /// is negative too, by the tyre damping's share, while the wheel still moves away).
+    /// Returns whether the continuous states changed (their form switches with the mode, the
+    /// physical state does not). Nothing happens with the bonded tyre.
+    pub fn update_contact(&mut self) -> Result<bool, String> {
+        let (Some(s), Some(slack)) = (self.solver.as_ref(), self.slack.as_ref()) else {
+            return Ok(false);
+        };
+        let margin = Self::margin(s, slack);
+        let switch = if slack.airborne {
+            let snap = s.snapshot();
+            let y_dot = s
+                .model()
+                .outputs(snap.damper, &s.state(), snap.x, snap.x_dot)
+                .y_dot;
+            margin < 0.0 && y_dot < snap.x_dot
+        } else {
+            margin < 0.0
+        };
+        if switch {
+            if let Some(slack) = self.slack.as_mut() {
+                slack.airborne = !slack.airborne;
+            }
+        }
+        Ok(switch)
     }
 
     /// The solver for `core`, keeping the current one (and its cached discretisations) when
@@ -410,6 +497,8 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
                 s.outputs().values()[S::OUTPUTS[i as usize]]
             }
             _ if vr == S::VR_Y_DOT_SHIFTED => s.snapshot().q[N - 1],
+            // The bonded tyre's indicator: the static load, constant.
+            _ if vr == S::VR_TIRE_MARGIN => s.model().static_tire_load(),
             _ => match vr.checked_sub(S::VR_Y_DOT_SHIFTED + 1) {
                 Some(i) if (i as usize) < N => {
                     let snap = s.snapshot();
@@ -598,30 +687,48 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
     }
 
     fn states(&self, x: &mut [f64]) {
-        match &self.solver {
-            Some(s) => x.copy_from_slice(s.snapshot().q.as_slice()),
-            None => x.fill(0.0),
+        match (&self.solver, &self.slack) {
+            (Some(s), Some(slack)) => x.copy_from_slice(Self::me_states(s, slack).as_slice()),
+            (Some(s), None) => x.copy_from_slice(s.snapshot().q.as_slice()),
+            (None, _) => x.fill(0.0),
         }
     }
 
     fn set_states(&mut self, x: &[f64]) -> Result<(), String> {
+        let airborne = self.airborne();
         let s = self.solver_mut()?;
         let mut snap = s.snapshot();
         snap.q = SVector::<f64, N>::from_column_slice(x);
+        if airborne {
+            // In the air the states are the physical state (see the module's docs).
+            snap.q = s
+                .model()
+                .linear_model(snap.damper)
+                .shifted_state(&snap.q, snap.x);
+        }
         suspension::solver::check_state(&snap.q, snap.time).map_err(|e| e.to_string())?;
         s.restore(&snap).map_err(|e| e.to_string())
     }
 
     fn derivatives(&self, dx: &mut [f64]) {
-        match &self.solver {
-            // The slack tyre's dynamics switch (see `linearizable`).
-            Some(_) if self.slack.is_some() => dx.fill(f64::NAN),
-            Some(s) => {
+        match (&self.solver, &self.slack) {
+            (Some(s), Some(slack)) => {
+                dx.copy_from_slice(Self::me_derivatives(s, slack).as_slice());
+            }
+            (Some(s), None) => {
                 let snap = s.snapshot();
                 dx.copy_from_slice(q_dot(s.model(), snap.damper, &snap.q, snap.x).as_slice());
             }
-            None => dx.fill(f64::NAN),
+            (None, _) => dx.fill(f64::NAN),
         }
+    }
+
+    fn event_indicators(&self, z: &mut [f64]) {
+        z.fill(self.event_indicator());
+    }
+
+    fn update_discrete_states(&mut self) -> Result<bool, String> {
+        self.update_contact()
     }
 
     fn jacobian(&self) -> DMatrix<f64> {
@@ -630,7 +737,7 @@ impl<S: CarSpec<N>, const N: usize> Model for LinearCar<S, N> {
 
     fn linearizable(&self) -> Result<(), String> {
         match self.slack {
-            Some(_) => Err(SLACK_IS_CS_ONLY.into()),
+            Some(_) => Err(SLACK_HAS_NO_JACOBIAN.into()),
             None => Ok(()),
         }
     }

@@ -24,7 +24,8 @@ use crate::model::Model;
 use crate::variables::{ModelInfo, Quantity, Variable};
 use nalgebra::DMatrix;
 use suspension::control::{
-    Law, SemiActive, Sensors, C1_MAX, C1_MIN, DEFAULT_GAIN, DEFAULT_HYBRID_ALPHA, MAX_RATE_LIMIT,
+    ControllerSpec, LawKind, SemiActive, Sensors, C1_MAX, C1_MIN, DEFAULT_GAIN,
+    DEFAULT_HYBRID_ALPHA, MAX_RATE_LIMIT,
 };
 use suspension::Outputs;
 
@@ -32,14 +33,15 @@ use suspension::Outputs;
 pub const VR_Z_DOT: u32 = 0;
 /// Value reference of the output `c1`.
 pub const VR_C1: u32 = 4;
-/// Value reference of the Integer parameter `law` (index into [`LAWS`]).
+/// Value reference of the Integer parameter `law` (index into the core's [`LawKind::ALL`]).
 pub const VR_LAW: u32 = 5;
 /// Value reference of `c_sky`; `c_gnd`, `gain`, `alpha`, `c1_min`, `c1_max`, `rate_limit`
-/// follow.
+/// follow. The four law parameters are named as the core's [`ControllerSpec`] fields (and
+/// [`LawKind::parameters`]) name them.
 pub const VR_C_SKY: u32 = 6;
 
-/// The laws by the value of the parameter `law`: the core's [`Law::name`]s, in this order.
-pub const LAWS: [&str; 5] = ["skyhook-on-off", "skyhook", "groundhook", "hybrid", "add"];
+/// The largest value of `law`: the last index of the core's [`LawKind::ALL`].
+const LAST_LAW: i32 = LawKind::ALL.len() as i32 - 1;
 
 /// The variable table (value reference = index).
 pub const VARIABLES: [Variable; 13] = [
@@ -48,13 +50,13 @@ pub const VARIABLES: [Variable; 13] = [
     Variable::input("y_dot", 0.0, Quantity::Velocity, "Unsprung-mass velocity (connect the car's y_dot)"),
     Variable::input("z1_dot", 0.0, Quantity::Velocity, "Velocity of the damper's upper end, m3 (connect the changing-stiffness car's z1_dot; for the passive car, its z_dot): the damper velocity is z1_dot - y_dot, at most 1e4 m/s in magnitude"),
     Variable::output("c1", "N.s/m", "Damper coefficient to hold over the next step: the law's demand at the inputs of the last step's start, clamped to [c1_min, c1_max] and rate-limited (before the first step: the demand at the initial inputs)", &[]),
-    Variable::integer_parameter("law", 1, (0, 4), "Control law: 0 skyhook-on-off, 1 skyhook, 2 groundhook, 3 hybrid, 4 add (Karnopp 1974; Valasek 1997; Ahmadian & Pare 2000; Savaresi 2005)"),
+    Variable::integer_parameter("law", 1, (0, LAST_LAW), "Control law (the core's order): 0 skyhook-on-off, 1 skyhook, 2 groundhook, 3 hybrid, 4 add (Karnopp 1974; Valasek 1997; Ahmadian & Pare 2000; Savaresi 2005)"),
     Variable::parameter("c_sky", DEFAULT_GAIN, Quantity::Damping, "Sky damping of skyhook"),
     Variable::parameter("c_gnd", DEFAULT_GAIN, Quantity::Damping, "Ground damping of groundhook"),
     Variable::parameter("gain", DEFAULT_GAIN, Quantity::Damping, "Gain G of hybrid"),
     Variable::parameter_in("alpha", DEFAULT_HYBRID_ALPHA, (0.0, 1.0), "1", "Blend of hybrid: 1 skyhook, 0 groundhook"),
-    Variable::parameter("c1_min", C1_MIN, Quantity::Damping, "Lower bound of c1 (Table 2: 330 at 10 openings)"),
-    Variable::parameter("c1_max", C1_MAX, Quantity::Damping, "Upper bound of c1 (Table 2: 2239.2128 at 2 openings), at least c1_min"),
+    Variable::parameter("c1_min", C1_MIN, Quantity::Damping, "Lower bound of c1 (start: Table 2's smallest c1, at 10 openings)"),
+    Variable::parameter("c1_max", C1_MAX, Quantity::Damping, "Upper bound of c1 (start: Table 2's largest c1, at 2 openings), at least c1_min"),
     Variable::parameter_in("rate_limit", 0.0, (0.0, MAX_RATE_LIMIT), "N.s/m/s", "Largest change of c1 per second (0: none)"),
 ];
 
@@ -66,6 +68,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 1.0, 0.001),
     states: &[],
     co_simulation_only: true,
+    event_indicator: None,
 };
 
 /// The controller behind the FMU, once configured.
@@ -87,19 +90,36 @@ pub struct Live {
     c1: f64,
 }
 
-/// The core's law for the parameters in `values` (`law` already checked to be 0..=4).
-fn law_of(values: &[f64]) -> Law {
-    let p = |i: u32| values[(VR_C_SKY + i) as usize];
-    match values[VR_LAW as usize] as i64 {
-        0 => Law::SkyhookOnOff,
-        1 => Law::Skyhook { c_sky: p(0) },
-        2 => Law::Groundhook { c_gnd: p(1) },
-        3 => Law::Hybrid {
-            gain: p(2),
-            alpha: p(3),
-        },
-        _ => Law::Add,
+/// The core's controller spec for the parameters in `values` (`law` already checked to be an
+/// index of [`LawKind::ALL`]): the law's own parameters ([`LawKind::parameters`], each from
+/// the FMU parameter of its name), the bounds, and the rate limit (0: none). The one mapping
+/// from a law's name and numbers to a controller is the core's ([`ControllerSpec::build`]).
+pub fn spec_of(values: &[f64]) -> Result<ControllerSpec, String> {
+    let kind = LawKind::ALL
+        .get(values[VR_LAW as usize] as usize)
+        .copied()
+        .ok_or_else(|| format!("law = {} is not a law", values[VR_LAW as usize]))?;
+    let p = |vr: u32| values[vr as usize];
+    let mut spec = ControllerSpec::new(kind);
+    for &name in kind.parameters() {
+        let vr = INFO
+            .vr(name)
+            .ok_or_else(|| format!("no parameter {name} for the {kind} law"))?;
+        // ControllerSpec has no setter by name: its four law fields, by their names.
+        let field = match name {
+            "c_sky" => &mut spec.c_sky,
+            "c_gnd" => &mut spec.c_gnd,
+            "gain" => &mut spec.gain,
+            "alpha" => &mut spec.alpha,
+            _ => return Err(format!("law parameter {name} unknown to the FMU")),
+        };
+        *field = Some(p(vr));
     }
+    spec.c1_min = Some(p(VR_C_SKY + 4));
+    spec.c1_max = Some(p(VR_C_SKY + 5));
+    let rate = p(VR_C_SKY + 6);
+    spec.rate_limit = (rate != 0.0).then_some(rate);
+    Ok(spec)
 }
 
 /// The sensors of the inputs in `values`, checked by the core ([`Sensors::check`]); the damper
@@ -122,19 +142,8 @@ impl Live {
     /// The controller of the parameters and inputs in `values`, every value checked by the
     /// core; `c1` is the law's demand at the inputs.
     fn new(values: &[f64]) -> Result<Self, String> {
-        let p = |vr: u32| values[vr as usize];
         let e = |e: suspension::ParamError| e.to_string();
-        let rate = p(VR_C_SKY + 6);
-        let law = SemiActive::new(law_of(values))
-            .and_then(|c| c.with_bounds(p(VR_C_SKY + 4), p(VR_C_SKY + 5)))
-            .and_then(|c| {
-                if rate == 0.0 {
-                    Ok(c)
-                } else {
-                    c.with_rate_limit(rate)
-                }
-            })
-            .map_err(e)?;
+        let law = spec_of(values)?.build().map_err(e)?;
         let mut inputs = [0.0; 4];
         inputs.copy_from_slice(&values[VR_Z_DOT as usize..VR_C1 as usize]);
         let sensors = sensors_of(&inputs)?;

@@ -1300,7 +1300,8 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
     })
 }
 
-/// `fmi2NewDiscreteStates`: no events, no discrete states; everything false.
+/// `fmi2NewDiscreteStates`: the model's event update (the slack tyre's contact switch); see
+/// [`Instance::new_discrete_states`].
 ///
 /// # Safety
 ///
@@ -1313,7 +1314,8 @@ pub unsafe extern "C" fn fmi2NewDiscreteStates(
     with(c, |inst| {
         inst.call("fmi2NewDiscreteStates", mask::NEW_DISCRETE_STATES, |inst| {
             // SAFETY: writable by the caller's contract.
-            *unsafe { out(event_info, "fmi2EventInfo") }? = inst.new_discrete_states();
+            let info = unsafe { out(event_info, "fmi2EventInfo") }?;
+            *info = inst.new_discrete_states()?;
             Ok(())
         })
     })
@@ -1449,7 +1451,8 @@ pub unsafe extern "C" fn fmi2GetDerivatives(
     }
 }
 
-/// `fmi2GetEventIndicators`: the model has none (ni must be 0).
+/// `fmi2GetEventIndicators`: the model's indicators (ni must be their number: 1 for the cars,
+/// the slack tyre's margin, 0 for the others).
 ///
 /// # Safety
 ///
@@ -1468,7 +1471,7 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
             mask::GET_CONTINUOUS_STATES,
             indicators,
             ni,
-            |i, v| i.get_event_indicators(v.len()),
+            |i, v| i.get_event_indicators(v),
         )
     }
 }

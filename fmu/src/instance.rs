@@ -884,9 +884,21 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2NewDiscreteStates: there are no discrete states or events; nothing changes.
-    pub fn new_discrete_states(&self) -> fmi_types::Fmi2EventInfo {
-        fmi_types::Fmi2EventInfo::default()
+    /// fmi2NewDiscreteStates: the model's event update (the slack tyre's contact switch,
+    /// [`DynModel::update_discrete_states`]); one iteration settles it (no further one is
+    /// needed, no time event). Flags `valuesOfContinuousStatesChanged` when it switched.
+    pub fn new_discrete_states(&mut self) -> Res<fmi_types::Fmi2EventInfo> {
+        let changed = self.update_discrete_states()?;
+        Ok(fmi_types::Fmi2EventInfo {
+            values_of_continuous_states_changed: fmi_types::Fmi2Boolean::from(changed),
+            ..fmi_types::Fmi2EventInfo::default()
+        })
+    }
+
+    /// fmi2NewDiscreteStates and fmi3UpdateDiscreteStates: the model's event update; whether
+    /// the continuous states changed. A refused update changes nothing.
+    pub fn update_discrete_states(&mut self) -> Res<bool> {
+        self.model.update_discrete_states()
     }
 
     /// fmi2SetTime: the time of the next fmi2GetDerivatives (the model is time-invariant).
@@ -935,13 +947,21 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetEventIndicators: the model has none.
-    pub fn get_event_indicators(&self, n: usize) -> Res<()> {
-        if n == 0 {
-            Ok(())
-        } else {
-            Err(format!("ni = {n}, but the model has no event indicators"))
+    /// fmi2GetEventIndicators and fmi3GetEventIndicators: `z` must have exactly the
+    /// model's number of indicators ([`ModelInfo::n_event_indicators`]).
+    pub fn get_event_indicators(&self, z: &mut [f64]) -> Res<()> {
+        let want = self.info.n_event_indicators();
+        if z.len() != want {
+            return Err(format!(
+                "ni = {}, but the model has {want} event indicator{}",
+                z.len(),
+                if want == 1 { "" } else { "s" }
+            ));
         }
+        if want == 0 {
+            return Ok(());
+        }
+        self.model.event_indicators(z)
     }
 
     /// fmi2GetDirectionalDerivative: `dv_unknown = J·dv_known`, exact from the model's linear
@@ -1277,6 +1297,7 @@ mod tests {
         default_experiment: (0.0, 1.0, 0.1),
         states: &[],
         co_simulation_only: false,
+        event_indicator: None,
     };
 
     /// Configured state: one number; `configure` and `load` fail while told to.

@@ -65,11 +65,19 @@ pub trait Model: Send + Default + 'static {
     /// ([`ModelInfo::states`] order) then per input (table order): ∂(row)/∂(column) at fixed
     /// parameters.
     fn jacobian(&self) -> DMatrix<f64>;
-    /// Whether the model now has the linear model [`Model::derivatives`] and
-    /// [`Model::jacobian`] describe (Model Exchange, directional derivatives); the error says
-    /// why not (e.g. a slack tyre, whose dynamics switch).
+    /// Whether the model now has the linear model [`Model::jacobian`] describes (directional
+    /// derivatives); the error says why not (e.g. a slack tyre, whose Jacobian switches).
     fn linearizable(&self) -> Result<(), String> {
         Ok(())
+    }
+    /// The event indicators now ([`ModelInfo::n_event_indicators`] of them) into `z`; only
+    /// called once configured. The default: none.
+    fn event_indicators(&self, _z: &mut [f64]) {}
+    /// Model Exchange's event update (`fmi2NewDiscreteStates`, `fmi3UpdateDiscreteStates`):
+    /// switches the discrete mode where an indicator has crossed zero. Returns whether the
+    /// continuous states changed. The default: nothing to switch.
+    fn update_discrete_states(&mut self) -> Result<bool, String> {
+        Ok(false)
     }
 }
 
@@ -104,6 +112,11 @@ pub trait DynModel: Send {
     fn set_states(&mut self, x: &[f64]) -> Result<(), String>;
     /// The state derivatives; refused if not finite.
     fn derivatives(&self, dx: &mut [f64]) -> Result<(), String>;
+    /// The event indicators into `z` (exactly [`ModelInfo::n_event_indicators`] of them);
+    /// refused if not finite.
+    fn event_indicators(&self, z: &mut [f64]) -> Result<(), String>;
+    /// See [`Model::update_discrete_states`]; on error nothing changed.
+    fn update_discrete_states(&mut self) -> Result<bool, String>;
     /// `dv_unknown = J·dv_known` for the rows `unknown` and the columns `known` (value
     /// references, already checked to be computed variables and states or inputs); refused if
     /// not finite.
@@ -344,9 +357,22 @@ impl<M: Model> DynModel for Glued<M> {
     }
 
     fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
-        self.model.linearizable()?;
         self.model.derivatives(dx);
         finite("a state derivative", dx)
+    }
+
+    fn event_indicators(&self, z: &mut [f64]) -> Result<(), String> {
+        self.model.event_indicators(z);
+        finite("an event indicator", z)
+    }
+
+    fn update_discrete_states(&mut self) -> Result<bool, String> {
+        let mut changed = false;
+        self.atomically(|m| {
+            changed = m.update_discrete_states()?;
+            Ok(())
+        })?;
+        Ok(changed)
     }
 
     fn directional_derivative(

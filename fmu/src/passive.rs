@@ -18,6 +18,8 @@ pub const VR_FIRST_PARAMETER: u32 = 10;
 pub const VR_Y_DOT_SHIFTED: u32 = 16;
 /// Value reference of the parameter `tire_contact` (0 bonded, 1 slack), after the derivatives.
 pub const VR_TIRE_CONTACT: u32 = 21;
+/// Value reference of the local `tire_margin`, the event indicator (the table's last variable).
+pub const VR_TIRE_MARGIN: u32 = 22;
 
 /// The outputs in value-reference order (the core's names; the passive car has no m3 point).
 pub const OUTPUT_NAMES: [&str; 9] = [
@@ -39,7 +41,7 @@ const CORE_INDEX: [usize; 9] = [0, 1, 2, 3, 4, 7, 8, 9, 11];
 const P: PassiveParams = TABLE_1_PASSIVE;
 
 /// The variable table (value reference = index).
-pub const VARIABLES: [Variable; 22] = [
+pub const VARIABLES: [Variable; 23] = [
     Variable::input(
         "x",
         0.0,
@@ -118,7 +120,12 @@ pub const VARIABLES: [Variable; 22] = [
         "tire_contact",
         0.0,
         Quantity::Switch,
-        "Tyre contact: 0 = bonded (the linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load, and the FMU runs as Co-Simulation only)",
+        "Tyre contact: 0 = bonded (the linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load; in Model Exchange its contact switches are state events of the indicator tire_margin)",
+    ),
+    Variable::local(
+        "tire_margin",
+        "N",
+        "Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load - tire_force (crosses 0 at lift-off); in the air the tyre spring's force past touch-down, k*(y - x) - static load (crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero",
     ),
 ];
 
@@ -133,6 +140,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 2.0, 0.001),
     states: &STATES,
     co_simulation_only: false,
+    event_indicator: Some(VR_TIRE_MARGIN),
 };
 
 /// What the passive car adds to [`LinearCar`]: its table and its parameters.
@@ -149,6 +157,7 @@ impl CarSpec<4> for PassiveSpec {
     const OUTPUTS: &'static [usize] = &CORE_INDEX;
     const VR_Y_DOT_SHIFTED: u32 = VR_Y_DOT_SHIFTED;
     const VR_TIRE_CONTACT: u32 = VR_TIRE_CONTACT;
+    const VR_TIRE_MARGIN: u32 = VR_TIRE_MARGIN;
     const NAME: &'static str = "passive-car";
 
     fn core(values: &[f64]) -> Result<PassiveModel, String> {

@@ -23,6 +23,8 @@ pub const VR_FIRST_PARAMETER: u32 = 14;
 pub const VR_OPENINGS: u32 = 28;
 /// Value reference of the parameter `tire_contact` (0 bonded, 1 slack).
 pub const VR_TIRE_CONTACT: u32 = 29;
+/// Value reference of the local `tire_margin`, the event indicator (the table's last variable).
+pub const VR_TIRE_MARGIN: u32 = 67;
 /// Value reference of `damper_points` (0: linear c1; n: the table of the first n points).
 pub const VR_DAMPER_POINTS: u32 = 30;
 /// Value reference of `damper_velocity_1`; the 16 velocities, then the 16 forces, follow.
@@ -52,7 +54,7 @@ const TABLE_FORCE: [f64; TABLE_POINTS] = {
 const P: ChangingStiffnessParams = suspension::params::TABLE_1_CS;
 
 /// The variable table (value reference = index).
-pub const VARIABLES: [Variable; 67] = [
+pub const VARIABLES: [Variable; 68] = [
     Variable::input(
         "x",
         0.0,
@@ -168,7 +170,7 @@ pub const VARIABLES: [Variable; 67] = [
         "tire_contact",
         0.0,
         Quantity::Switch,
-        "Tyre contact: 0 = bonded (the paper's linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load, and the FMU runs as Co-Simulation only)",
+        "Tyre contact: 0 = bonded (the paper's linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load; in Model Exchange its contact switches are state events of the indicator tire_margin)",
     ),
     Variable::parameter(
         "damper_points",
@@ -392,6 +394,11 @@ pub const VARIABLES: [Variable; 67] = [
         Quantity::Stiffness,
         "Travel stops: stiffness beyond the clearances",
     ),
+    Variable::local(
+        "tire_margin",
+        "N",
+        "Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load - tire_force (crosses 0 at lift-off); in the air the tyre spring's force past touch-down, k*(y - x) - static load (crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero",
+    ),
 ];
 
 /// The model's description.
@@ -402,6 +409,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 2.0, 0.001),
     states: &STATES,
     co_simulation_only: false,
+    event_indicator: Some(VR_TIRE_MARGIN),
 };
 
 /// Model Exchange's continuous states: the core's state order `[z, ż, z1, ż1, y, ẏ − (c2/m2)·x]`.
@@ -419,6 +427,7 @@ impl CarSpec<6> for CsSpec {
     const VR_FIRST_OUTPUT: u32 = VR_FIRST_OUTPUT;
     const OUTPUTS: &'static [usize] = &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
     const VR_TIRE_CONTACT: u32 = VR_TIRE_CONTACT;
+    const VR_TIRE_MARGIN: u32 = VR_TIRE_MARGIN;
     const VR_Y_DOT_SHIFTED: u32 = VR_Y_DOT_SHIFTED;
     const NAME: &'static str = "quarter-car";
 
@@ -819,6 +828,16 @@ impl Model for QuarterCarFmu {
 
     fn linearizable(&self) -> Result<(), String> {
         self.car.linearizable()
+    }
+
+    fn event_indicators(&self, z: &mut [f64]) {
+        // With a table or stops the tyre is bonded (the slack tyre is refused there): the
+        // linear car's constant indicator.
+        self.car.event_indicators(z)
+    }
+
+    fn update_discrete_states(&mut self) -> Result<bool, String> {
+        self.car.update_discrete_states()
     }
 
     fn jacobian(&self) -> DMatrix<f64> {

@@ -53,6 +53,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 1.0, 0.001),
     states: &["z1", "z1_dot"],
     co_simulation_only: false,
+    event_indicator: None,
 };
 
 /// Value reference of `der(z1)`; `der(z1_dot)` follows.

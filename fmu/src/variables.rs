@@ -495,6 +495,10 @@ pub struct ModelInfo {
     /// A sampled model for FMI 2.0 Co-Simulation only (the controller): no Model Exchange, no
     /// input interpolation, no directional derivatives, not in the FMI 3.0 archives.
     pub co_simulation_only: bool,
+    /// The value reference of the local whose value is the model's one event indicator
+    /// (Model Exchange's state event: the slack tyre's contact switch), if it has one. FMI 2.0
+    /// declares `numberOfEventIndicators` from it, FMI 3.0 an `EventIndicator` element.
+    pub event_indicator: Option<u32>,
 }
 
 impl ModelInfo {
@@ -504,6 +508,11 @@ impl ModelInfo {
             .iter()
             .position(|v| v.name == name)
             .map(|i| i as u32)
+    }
+
+    /// How many event indicators the model has (0 or 1: [`ModelInfo::event_indicator`]).
+    pub fn n_event_indicators(&self) -> usize {
+        usize::from(self.event_indicator.is_some())
     }
 
     /// The variable with value reference `vr`.
@@ -639,7 +648,12 @@ impl ModelInfo {
 
     /// The model description with `guid` in it.
     fn xml_with_guid(&self, guid: &str) -> String {
-        let mut s = self.root_element("2.0", "guid", guid, " numberOfEventIndicators=\"0\"");
+        let mut s = self.root_element(
+            "2.0",
+            "guid",
+            guid,
+            &format!(" numberOfEventIndicators=\"{}\"", self.n_event_indicators()),
+        );
         // A sampled (Co-Simulation only) model interpolates no input and has no derivatives.
         let capable = !self.co_simulation_only;
         // The schema's order: ModelExchange before CoSimulation (importers that validate, such

@@ -295,7 +295,7 @@ fn the_fmu_loop_is_within_the_one_step_delay_bound_of_the_undelayed_core() {
 fn law_is_an_integer_in_the_cores_order() {
     for (i, case) in cases().iter().enumerate() {
         assert_eq!(
-            suspension_fmu::controller::LAWS[case.law as usize],
+            suspension::control::LawKind::ALL[case.law as usize].name(),
             case.core.law().name(),
             "case {i}"
         );
@@ -470,4 +470,61 @@ fn the_state_round_trip_keeps_the_rate_limit_memory() {
     let n = forged.len();
     forged[n - 20] ^= 0x40;
     assert_eq!(ctrl.restore(&forged), ERR);
+}
+
+/// The law table is the core's: `law` = i is `LawKind::ALL[i]` with exactly that kind's
+/// parameters taken from the FMU parameters of their names (`LawKind::parameters`), and the
+/// description's numbers (bounds' starts, `law`'s range) are the core's constants, not copies
+/// typed into the text.
+#[test]
+fn the_law_table_and_the_bounds_are_the_cores() {
+    use suspension::control::{ControllerSpec, LawKind, C1_MAX, C1_MIN};
+    use suspension_fmu::controller::{spec_of, INFO};
+    let mut values: Vec<f64> = VARIABLES.iter().map(|v| v.start.unwrap_or(0.0)).collect();
+    for (i, &kind) in LawKind::ALL.iter().enumerate() {
+        values[VR_LAW as usize] = i as f64;
+        for (k, name) in ["c_sky", "c_gnd", "gain", "alpha"].iter().enumerate() {
+            // Distinct numbers per parameter, so a swapped one shows.
+            let v = if *name == "alpha" {
+                0.25
+            } else {
+                1000.0 + k as f64
+            };
+            values[INFO.vr(name).unwrap() as usize] = v;
+        }
+        let spec = spec_of(&values).unwrap();
+        let mut want = ControllerSpec::new(kind);
+        want.c_sky = kind.parameters().contains(&"c_sky").then_some(1000.0);
+        want.c_gnd = kind.parameters().contains(&"c_gnd").then_some(1001.0);
+        want.gain = kind.parameters().contains(&"gain").then_some(1002.0);
+        want.alpha = kind.parameters().contains(&"alpha").then_some(0.25);
+        want.c1_min = Some(C1_MIN);
+        want.c1_max = Some(C1_MAX);
+        assert_eq!(spec, want, "law {i}");
+        assert!(spec.build().is_ok(), "law {i}");
+    }
+    values[VR_LAW as usize] = LawKind::ALL.len() as f64;
+    assert!(spec_of(&values).is_err());
+    let law = &VARIABLES[VR_LAW as usize];
+    assert_eq!(law.bounds(), Some((0.0, (LawKind::ALL.len() - 1) as f64)));
+    for (i, kind) in LawKind::ALL.iter().enumerate() {
+        assert!(
+            law.description.contains(&format!("{i} {}", kind.name())),
+            "{i} {kind}"
+        );
+    }
+    // The bounds' numbers come from the core (start values); the text names no number.
+    let xml = INFO.model_description();
+    for (name, c) in [("c1_min", C1_MIN), ("c1_max", C1_MAX)] {
+        let v = &VARIABLES[INFO.vr(name).unwrap() as usize];
+        assert_eq!(v.start, Some(c));
+        assert!(
+            !v.description.contains("330") && !v.description.contains("2239"),
+            "{name}"
+        );
+    }
+    assert!(xml.contains(&format!(
+        "start=\"{}\"",
+        suspension_fmu::variables::fmt_number(C1_MAX)
+    )));
 }

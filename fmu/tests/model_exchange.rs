@@ -12,7 +12,7 @@ fn rk4_step(f: &Fmu, t: f64, x: &[f64], h: f64) -> Vec<f64> {
 }
 use suspension::params::TABLE_1_CS;
 use suspension::shock::{ChangingStiffnessShock, MountMotion, TABLE_1_SHOCK};
-use suspension::{ChangingStiffnessModel, QuarterCarSolver, SolverKind};
+use suspension::{ChangingStiffnessModel, QuarterCarModel, QuarterCarSolver, SolverKind};
 use suspension_fmu::quarter_car::{self, VR_C1, VR_FIRST_OUTPUT, VR_X};
 use suspension_fmu::shock;
 use suspension_fmu::variables::{Causality, ModelInfo};
@@ -201,10 +201,13 @@ fn the_model_exchange_state_machine_refuses_what_the_standard_refuses() {
             (api.fmi2CompletedIntegratorStep)(f.c, 1, std::ptr::null_mut(), &mut terminate),
             ERR
         );
-        // No event indicators: ni must be 0.
-        let mut z = [0.0];
-        assert_eq!((api.fmi2GetEventIndicators)(f.c, z.as_mut_ptr(), 0), OK);
-        assert_eq!((api.fmi2GetEventIndicators)(f.c, z.as_mut_ptr(), 1), ERR);
+        // One event indicator (the slack tyre's margin; bonded: the static load): ni must be 1.
+        let mut z = [0.0; 2];
+        assert_eq!((api.fmi2GetEventIndicators)(f.c, z.as_mut_ptr(), 0), ERR);
+        assert_eq!((api.fmi2GetEventIndicators)(f.c, z.as_mut_ptr(), 2), ERR);
+        assert_eq!((api.fmi2GetEventIndicators)(f.c, z.as_mut_ptr(), 1), OK);
+        let w = ChangingStiffnessModel::new(TABLE_1_CS).static_tire_load();
+        assert_eq!(z[0], w);
     }
     let before = f.serialize();
     // Wrong lengths, non-finite states, a state beyond the core's bound, a fixed parameter:

@@ -255,14 +255,19 @@ fn a_slack_state_in_the_air_restores_bit_for_bit() {
 }
 
 #[test]
-fn slack_model_exchange_is_refused_with_a_reason() {
+fn slack_model_exchange_has_derivatives_and_refuses_only_directional_derivatives() {
+    // The contact switches are state events (tests/slack_events.rs); the Jacobian switches
+    // with them, so directional derivatives are refused with a reason.
     let api = Fmi2::load();
     let f = Fmu::model_exchange(&api, &suspension_fmu::guids().0, "me");
     assert_eq!(f.set(&[vr("tire_contact")], &[1.0]), OK);
     f.init_me();
-    let (s, _) = f.derivatives(6);
+    let (s, dx) = f.derivatives(6);
+    assert_eq!(s, OK);
+    assert!(dx.iter().all(|v| *v == 0.0), "at rest: {dx:?}");
+    let (s, _) = f.directional(&[vr("z")], &[VR_X], &[1.0]);
     assert_eq!(s, ERR);
-    f.assert_error("Co-Simulation only");
+    f.assert_error("directional derivatives");
 }
 
 /// The shock FMU on 3 Hz / 6 Hz mount motion (values and input derivatives) for 200 steps,

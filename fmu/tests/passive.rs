@@ -224,6 +224,8 @@ fn the_slack_tyre_lifts_off_as_the_core_does() {
     let me = Fmu::model_exchange(&api, &suspension_fmu::guids().2, "me");
     assert_eq!(me.set(&[vr("tire_contact")], &[1.0]), OK);
     me.init_me();
-    assert_eq!(me.derivatives(4).0, ERR);
-    me.assert_error("Co-Simulation only");
+    // Model Exchange runs it with state events (tests/slack_events.rs): at rest, no motion.
+    let (s, dx) = me.derivatives(4);
+    assert_eq!(s, OK);
+    assert!(dx.iter().all(|v| *v == 0.0), "at rest: {dx:?}");
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="PassiveQuarterCar" instantiationToken="{dfabda3a-c81e-ba0a-a98d-ec306278d208}" description="Passive 2-DOF quarter car, the paper's comparison (spring ks and damper c4 between m1 and m4; tyre k5, c_tire), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="PassiveQuarterCar" instantiationToken="{d227b760-9b02-2b58-609a-ec6c2551894e}" description="Passive 2-DOF quarter car, the paper's comparison (spring ks and damper c4 between m1 and m4; tyre k5, c_tire), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="PassiveQuarterCar" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="PassiveQuarterCar" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
@@ -72,7 +72,8 @@
     <Float64 name="der(z_dot)" valueReference="18" description="Derivative of z_dot" causality="local" variability="continuous" initial="calculated" unit="m/s2" displayUnit="g_n" derivative="2"/>
     <Float64 name="der(y)" valueReference="19" description="Derivative of y" causality="local" variability="continuous" initial="calculated" unit="m/s" displayUnit="mm/s" derivative="4"/>
     <Float64 name="der(y_dot_shifted)" valueReference="20" description="Derivative of y_dot_shifted" causality="local" variability="continuous" initial="calculated" unit="m/s2" displayUnit="g_n" derivative="16"/>
-    <Float64 name="tire_contact" valueReference="21" description="Tyre contact: 0 = bonded (the linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load, and the FMU runs as Co-Simulation only)" causality="parameter" variability="fixed" initial="exact" unit="1" displayUnit="1" min="0.0" max="1.0" start="0.0"/>
+    <Float64 name="tire_contact" valueReference="21" description="Tyre contact: 0 = bonded (the linear tyre, which pulls when the wheel would lift); 1 = slack (the wheel leaves the road instead of pulling; tire_force then reads the static load; in Model Exchange its contact switches are state events of the indicator tire_margin)" causality="parameter" variability="fixed" initial="exact" unit="1" displayUnit="1" min="0.0" max="1.0" start="0.0"/>
+    <Float64 name="tire_margin" valueReference="22" description="Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load - tire_force (crosses 0 at lift-off); in the air the tyre spring's force past touch-down, k*(y - x) - static load (crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero" causality="local" variability="continuous" initial="calculated" unit="N" displayUnit="kN"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1" dependencies="1"/>
@@ -102,5 +103,6 @@
     <InitialUnknown valueReference="18"/>
     <InitialUnknown valueReference="19"/>
     <InitialUnknown valueReference="20"/>
+    <EventIndicator valueReference="22"/>
   </ModelStructure>
 </fmiModelDescription>

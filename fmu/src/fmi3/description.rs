@@ -111,6 +111,10 @@ fn xml_with_token(info: &ModelInfo, token: &str) -> String {
     for vr in info.initial_unknowns() {
         s.push_str(&format!("    <InitialUnknown valueReference=\"{vr}\"/>\n"));
     }
+    // The event indicator's dependencies are left out (all: it switches with the contact).
+    if let Some(vr) = info.event_indicator {
+        s.push_str(&format!("    <EventIndicator valueReference=\"{vr}\"/>\n"));
+    }
     s.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
     s
 }

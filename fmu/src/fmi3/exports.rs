@@ -959,8 +959,9 @@ pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: Fmi3Instance) -> Fmi3Stat
     )
 }
 
-/// `fmi3UpdateDiscreteStates`: no events, no discrete states; every flag false, no next
-/// event time.
+/// `fmi3UpdateDiscreteStates`: the model's event update (the slack tyre's contact switch);
+/// `valuesOfContinuousStatesChanged` when it switched, every other flag false, no next event
+/// time.
 ///
 /// # Safety
 ///
@@ -979,7 +980,7 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
         c,
         "fmi3UpdateDiscreteStates",
         mask::UPDATE_DISCRETE_STATES,
-        |_| {
+        |inst| {
             // SAFETY: writable by the caller's contract.
             let flags = unsafe {
                 [
@@ -998,8 +999,10 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
             };
             // SAFETY: as above.
             let t = unsafe { out(next_event_time, "nextEventTime") }?;
-            for f in flags {
-                *f = false;
+            let changed = inst.update_discrete_states()?;
+            // valuesOfContinuousStatesChanged (the fourth flag) when the contact switched.
+            for (i, f) in flags.into_iter().enumerate() {
+                *f = i == 3 && changed;
             }
             *t = 0.0;
             Ok(())
@@ -1130,7 +1133,8 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     }
 }
 
-/// `fmi3GetEventIndicators`: the model has none (ni must be 0).
+/// `fmi3GetEventIndicators`: the model's indicators (ni must be their number: 1 for the cars,
+/// the slack tyre's margin, 0 for the others).
 ///
 /// # Safety
 ///
@@ -1149,7 +1153,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
             mask::GET_CONTINUOUS_STATES,
             indicators,
             ni,
-            |i, v| i.get_event_indicators(v.len()),
+            |i, v| i.get_event_indicators(v),
         )
     }
 }
@@ -1202,7 +1206,7 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     }
 }
 
-/// `fmi3GetNumberOfEventIndicators`: 0.
+/// `fmi3GetNumberOfEventIndicators`: the model's (1 for the cars, 0 for the shock).
 ///
 /// # Safety
 ///
@@ -1216,9 +1220,9 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
         c,
         "fmi3GetNumberOfEventIndicators",
         mask::GET_NUMBER,
-        |_| {
+        |inst| {
             // SAFETY: writable by the caller's contract.
-            *unsafe { out(n, "nEventIndicators") }? = 0;
+            *unsafe { out(n, "nEventIndicators") }? = inst.info().n_event_indicators();
             Ok(())
         },
     )

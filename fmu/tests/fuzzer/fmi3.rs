@@ -1559,6 +1559,10 @@ impl<'a> Fuzzer3<'a> {
         } else {
             Expect::Error("not in Event Mode or a NULL pointer")
         };
+        // valuesOfContinuousStatesChanged (flags[3]), and a changed instance, only where a slack
+        // tyre's contact can switch: a model with an event indicator (the fuzzer does not
+        // decode FMI 3.0 states to tell the tyre contact).
+        let may_switch = t.is_some_and(|i| self.descs[self.insts[i].model].event_indicators > 0);
         let [a, b, d, f, g] = &mut flags;
         let np: *mut f64 = if null {
             std::ptr::null_mut()
@@ -1571,10 +1575,11 @@ impl<'a> Fuzzer3<'a> {
             String::new(),
             t,
             e,
-            false,
+            may_switch,
             || unsafe { (self.api.fmi3UpdateDiscreteStates)(c, a, b, d, f, g, np) },
         )?;
-        if s == OK3 && (flags.iter().any(|&x| x) || next != 0.0) {
+        let [a, b, d, f, g] = flags;
+        if s == OK3 && (a || b || d || (f && !may_switch) || g || next != 0.0) {
             return Err(self.fail(
                 "fmi3UpdateDiscreteStates",
                 "a flag is set or a next event time given",
@@ -1685,7 +1690,7 @@ impl<'a> Fuzzer3<'a> {
             (self.insts[i].model, self.insts[i].me, self.insts[i].mode)
         });
         let n = if name == "fmi3GetEventIndicators" {
-            0
+            self.descs[model].event_indicators
         } else {
             self.descs[model].states.len()
         };
@@ -1739,7 +1744,7 @@ impl<'a> Fuzzer3<'a> {
     fn get_number(&mut self, name: &'static str, c: C, t: Option<usize>) -> Res {
         let (model, me) = t.map_or((0, false), |i| (self.insts[i].model, self.insts[i].me));
         let want = if name == "fmi3GetNumberOfEventIndicators" {
-            0
+            self.descs[model].event_indicators
         } else {
             self.descs[model].states.len()
         };

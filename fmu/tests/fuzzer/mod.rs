@@ -269,6 +269,8 @@ pub struct Desc {
     pub states: Vec<Vr>,
     /// Value references of their derivatives.
     pub derivatives: Vec<Vr>,
+    /// `numberOfEventIndicators` (the cars: 1, the slack tyre's contact margin).
+    pub event_indicators: usize,
 }
 
 impl Desc {
@@ -304,6 +306,7 @@ pub fn load_description(id: &str) -> Desc {
     let xml = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut reader = quick_xml::Reader::from_str(&xml);
     let mut guid = String::new();
+    let mut event_indicators = 0;
     let mut vars: Vec<Var> = Vec::new();
     let mut current: Option<(String, u32, Causality)> = None;
     // (derivative vr, state index + 1) from the `derivative` attributes.
@@ -317,7 +320,11 @@ pub fn load_description(id: &str) -> Desc {
                         .map(|a| a.unescape_value().unwrap().into_owned())
                 };
                 match e.name().as_ref() {
-                    b"fmiModelDescription" => guid = attr("guid").unwrap(),
+                    b"fmiModelDescription" => {
+                        guid = attr("guid").unwrap();
+                        event_indicators = attr("numberOfEventIndicators")
+                            .map_or(0, |n| n.parse().expect("a count"));
+                    }
                     b"ScalarVariable" => {
                         let causality = match attr("causality").unwrap().as_str() {
                             "parameter" => Causality::Parameter,
@@ -371,6 +378,7 @@ pub fn load_description(id: &str) -> Desc {
         vars,
         states: ders.iter().map(|&(_, k)| (k - 1) as Vr).collect(),
         derivatives: ders.iter().map(|&(d, _)| d).collect(),
+        event_indicators,
     }
 }
 
@@ -1083,9 +1091,10 @@ impl<'a> Fuzzer<'a> {
     }
 
     /// Whether instance `i` is configured with a slack tyre (`tire_contact` = 1), whose
-    /// contact switches are not Model-Exchange events: state derivatives and directional
-    /// derivatives are refused. (A damper table or stops are continuous with kinks: both are
-    /// answered.)
+    /// contact switches are Model-Exchange state events (an event update may switch them and
+    /// report `valuesOfContinuousStatesChanged`) and whose Jacobian switches with them:
+    /// directional derivatives are refused. (A damper table or stops are continuous with
+    /// kinks: answered.)
     fn slack(&self, i: usize) -> Result<bool, String> {
         let desc = &self.descs[self.insts[i].model];
         let b = self.snapshot(i)?;
@@ -2425,6 +2434,11 @@ impl<'a> Fuzzer<'a> {
         if matches!(expect, Expect::Ok) && null {
             expect = Expect::Error("NULL eventInfo");
         }
+        // Only a slack tyre's contact may switch (a tainted instance's model is unknown).
+        let may_switch = match target {
+            Some(i) => self.insts[i].tainted || self.slack(i)?,
+            None => false,
+        };
         self.note(f, format!("{c:?}, null {null}"));
         let mut info = suspension_fmu::fmi2::Fmi2EventInfo {
             new_discrete_states_needed: 7,
@@ -2439,19 +2453,21 @@ impl<'a> Fuzzer<'a> {
         } else {
             &mut info as *mut _
         };
+        // A slack tyre's switch changes its instance (the contact mode in its state).
         let (s, _) = self.run_call(
             f,
             target,
             expect,
-            false,
+            may_switch,
             // SAFETY: NULL or a valid out pointer.
             |api| unsafe { (api.fmi2NewDiscreteStates)(c, p) },
         )?;
+        let changed = info.values_of_continuous_states_changed;
         if s == OK
             && (info.new_discrete_states_needed != 0
                 || info.terminate_simulation != 0
                 || info.nominals_of_continuous_states_changed != 0
-                || info.values_of_continuous_states_changed != 0
+                || !(changed == 0 || (may_switch && changed == 1))
                 || info.next_event_time_defined != 0)
         {
             return Err(self.fail(f, format!("an event where there is none: {info:?}")));
@@ -2590,7 +2606,7 @@ impl<'a> Fuzzer<'a> {
         let (c, target) = self.component();
         let model = target.map_or(self.rng.below(N_MODELS), |i| self.insts[i].model);
         let nx = if name == "fmi2GetEventIndicators" {
-            0
+            self.descs[model].event_indicators
         } else {
             self.descs[model].states.len()
         };
@@ -2619,8 +2635,6 @@ impl<'a> Fuzzer<'a> {
                 Expect::Error("the length is not the number of states or indicators")
             } else if name == "fmi2GetDerivatives" && self.insts[i].tainted {
                 Expect::Either
-            } else if name == "fmi2GetDerivatives" && self.slack(i)? {
-                Expect::Error("a slack tyre: its contact switches are not events")
             } else {
                 Expect::Ok
             };
@@ -2711,7 +2725,7 @@ impl<'a> Fuzzer<'a> {
             Some(_) if !(ok1 && ok2 && ok3 && ok4) => Expect::Error("bad arrays"),
             Some(i) if self.insts[i].tainted => Expect::Either,
             Some(i) if self.slack(i)? => {
-                Expect::Error("a slack tyre: its contact switches are not events")
+                Expect::Error("a slack tyre: its Jacobian switches at its contact events")
             }
             Some(_) => Expect::Ok,
         };
