@@ -376,6 +376,30 @@ pub(crate) unsafe fn out<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, Stri
     Ok(unsafe { &mut *p })
 }
 
+/// `fmi2CompletedIntegratorStep` and `fmi3CompletedIntegratorStep`: the model never asks for an
+/// event or to terminate after an integrator step: writes `no` (the version's false) to both
+/// flags, each checked as [`out`] checks it.
+///
+/// # Safety
+///
+/// Each pointer is NULL or writable.
+pub(crate) unsafe fn no_step_event<B>(
+    enter_event_mode: *mut B,
+    terminate_simulation: *mut B,
+    no: fn() -> B,
+) -> Result<(), String> {
+    // SAFETY: writable by the caller's contract.
+    let (e, t) = unsafe {
+        (
+            out(enter_event_mode, "enterEventMode")?,
+            out(terminate_simulation, "terminateSimulation")?,
+        )
+    };
+    *e = no();
+    *t = no();
+    Ok(())
+}
+
 /// Why [`out`] refuses a pointer (out of the calls' hot path).
 #[cold]
 #[inline(never)]
@@ -1353,18 +1377,8 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
         inst.call(
             "fmi2CompletedIntegratorStep",
             mask::COMPLETED_INTEGRATOR_STEP,
-            |_| {
-                // SAFETY: writable by the caller's contract.
-                let (e, t) = unsafe {
-                    (
-                        out(enter_event_mode, "enterEventMode")?,
-                        out(terminate_simulation, "terminateSimulation")?,
-                    )
-                };
-                *e = FMI2_FALSE;
-                *t = FMI2_FALSE;
-                Ok(())
-            },
+            // SAFETY: NULL or writable by the caller's contract.
+            |_| unsafe { no_step_event(enter_event_mode, terminate_simulation, || FMI2_FALSE) },
         )
     })
 }

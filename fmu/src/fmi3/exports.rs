@@ -23,6 +23,7 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 use super::mask;
+use crate::exports::no_step_event;
 use crate::exports::{c_str, handles, with_version};
 use crate::exports::{check_array, fmu_state, free_instance, guard, out, slice, slice_mut};
 use crate::instance::{log3_to, Instance, Interface, LogCategory, Logger, Mode};
@@ -1041,18 +1042,8 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
         c,
         "fmi3CompletedIntegratorStep",
         mask::COMPLETED_INTEGRATOR_STEP,
-        |_| {
-            // SAFETY: writable by the caller's contract.
-            let (e, t) = unsafe {
-                (
-                    out(enter_event_mode, "enterEventMode")?,
-                    out(terminate_simulation, "terminateSimulation")?,
-                )
-            };
-            *e = false;
-            *t = false;
-            Ok(())
-        },
+        // SAFETY: NULL or writable by the caller's contract.
+        |_| unsafe { no_step_event(enter_event_mode, terminate_simulation, || false) },
     )
 }
 

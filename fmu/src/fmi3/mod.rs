@@ -96,24 +96,17 @@ pub mod mask {
         | ContinuousTimeMode as u32
         | Terminated as u32
         | BOTH;
-    /// fmi3UpdateDiscreteStates
-    pub const UPDATE_DISCRETE_STATES: u32 = EventMode as u32 | ME;
+    /// fmi3UpdateDiscreteStates: as fmi2NewDiscreteStates.
+    pub const UPDATE_DISCRETE_STATES: u32 = crate::instance::mask::NEW_DISCRETE_STATES;
     /// fmi3EvaluateDiscreteStates (no discrete states: nothing to evaluate)
     pub const EVALUATE_DISCRETE_STATES: u32 = EventMode as u32 | ContinuousTimeMode as u32 | ME;
-    /// fmi3EnterContinuousTimeMode
-    pub const ENTER_CONTINUOUS_TIME_MODE: u32 = EventMode as u32 | ME;
-    /// fmi3CompletedIntegratorStep
-    pub const COMPLETED_INTEGRATOR_STEP: u32 = ContinuousTimeMode as u32 | ME;
-    /// fmi3SetTime
-    pub const SET_TIME: u32 = EventMode as u32 | ContinuousTimeMode as u32 | ME;
-    /// fmi3SetContinuousStates
-    pub const SET_CONTINUOUS_STATES: u32 = ContinuousTimeMode as u32 | ME;
-    /// fmi3GetContinuousStateDerivatives, fmi3GetEventIndicators, fmi3GetContinuousStates
-    pub const GET_CONTINUOUS_STATES: u32 = InitializationMode as u32
-        | EventMode as u32
-        | ContinuousTimeMode as u32
-        | Terminated as u32
-        | ME;
+    // fmi3EnterContinuousTimeMode, fmi3CompletedIntegratorStep, fmi3SetTime,
+    // fmi3SetContinuousStates and (with fmi3GetContinuousStateDerivatives) fmi3GetEventIndicators
+    // and fmi3GetContinuousStates: the modes of their FMI 2.0 namesakes.
+    pub use crate::instance::mask::{
+        COMPLETED_INTEGRATOR_STEP, ENTER_CONTINUOUS_TIME_MODE, GET_CONTINUOUS_STATES,
+        SET_CONTINUOUS_STATES, SET_TIME,
+    };
     /// fmi3GetNominalsOfContinuousStates
     pub const GET_NOMINALS: u32 =
         Instantiated as u32 | EventMode as u32 | ContinuousTimeMode as u32 | Terminated as u32 | ME;
