@@ -453,7 +453,8 @@ fn memory_cycle(api: &fuzzer::Api, k: u64, sink: &fuzzer::Sink) {
     use std::ffi::{c_char, c_void, CString};
     use suspension_fmu::fmi2::Fmi2CallbackFunctions;
     let descs = fuzzer::descriptions();
-    let model = (k % fuzzer::N_MODELS as u64) as usize;
+    // The three physical models (the controller has no road or damper input to drive).
+    let model = (k % fuzzer::fmi3::N_MODELS3 as u64) as usize;
     let guid = CString::new(descs[model].guid.clone()).unwrap();
     let name = CString::new(format!("mem{k}")).unwrap();
     let cb = Fmi2CallbackFunctions {

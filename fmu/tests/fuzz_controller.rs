@@ -1,8 +1,8 @@
 //! Random call sequences on the controller FMU (`SemiActiveController`) through the C ABI of
-//! the built library, with an oracle per call. (The big engine of `fuzz.rs` covers the car
-//! models; its oracle knows Real variables and Model Exchange only, so the controller — an
-//! Integer parameter, Co-Simulation only, cross-checked values such as c1_min ≤ c1_max and
-//! |z1_dot − y_dot| ≤ 1e4 — has this engine of its own.)
+//! the built library, with an oracle per call. (The big engine of `fuzz.rs` covers the
+//! controller too — its Integer parameter, its Co-Simulation-only refusals — with the generic
+//! oracle; this engine knows its cross-checked values, such as c1_min ≤ c1_max and
+//! |z1_dot − y_dot| ≤ 1e4, and c1 within its bounds.)
 //!
 //! Calls: fmi2SetupExperiment, Enter/ExitInitializationMode, Terminate, Reset, Set/GetReal and
 //! Set/GetInteger on any value reference (in range, range ends and one ulp beyond, NaN, ±inf,

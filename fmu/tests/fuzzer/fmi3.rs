@@ -22,6 +22,15 @@
 //! in child processes.
 
 use super::*;
+
+/// The models with FMI 3.0 archives: the first three of [`descriptions`] (the controller is
+/// FMI 2.0 Co-Simulation only).
+pub const N_MODELS3: usize = 3;
+
+/// A model other than `model` among the FMI 3.0 ones (for foreign states).
+fn other_model3(model: usize, k: usize) -> usize {
+    (model + 1 + k % (N_MODELS3 - 1)) % N_MODELS3
+}
 use fmi_types::fmi3::{Fmi3Status, Fmi3ValueReference};
 use suspension_fmu::fmi3::TIME_VR;
 
@@ -104,8 +113,8 @@ fn load_arrays(id: &str) -> Vec<(Vr, usize)> {
 }
 
 /// The FMI 3.0 arrays of each model (value reference, size), from its FMI 3.0 description.
-pub fn arrays() -> &'static [Vec<(Vr, usize)>; N_MODELS] {
-    static A: OnceLock<[Vec<(Vr, usize)>; N_MODELS]> = OnceLock::new();
+pub fn arrays() -> &'static [Vec<(Vr, usize)>; N_MODELS3] {
+    static A: OnceLock<[Vec<(Vr, usize)>; N_MODELS3]> = OnceLock::new();
     A.get_or_init(|| {
         [
             load_arrays("ChangingStiffnessQuarterCar"),
@@ -139,8 +148,8 @@ fn expand_all(model: usize, vrs: &[Vr]) -> Option<Vec<Vr>> {
     Some(out)
 }
 
-pub fn tokens() -> &'static [String; N_MODELS] {
-    static T: OnceLock<[String; N_MODELS]> = OnceLock::new();
+pub fn tokens() -> &'static [String; N_MODELS3] {
+    static T: OnceLock<[String; N_MODELS3]> = OnceLock::new();
     T.get_or_init(|| {
         [
             load_token("ChangingStiffnessQuarterCar"),
@@ -259,11 +268,11 @@ pub struct Fuzzer3<'a> {
     api: &'a Api3,
     rng: Rng,
     seed: u64,
-    descs: &'static [Desc; N_MODELS],
+    descs: &'static [Desc],
     insts: Vec<Inst3>,
     freed: Vec<C>,
     states: Vec<State3>,
-    pool: [Vec<Vec<u8>>; N_MODELS],
+    pool: [Vec<Vec<u8>>; N_MODELS3],
     pub stats: Stats3,
     trace: bool,
     recent: std::collections::VecDeque<String>,
@@ -277,7 +286,7 @@ impl<'a> Fuzzer3<'a> {
             api,
             rng: Rng::new(seed ^ 0x3333_0000_0000_0003),
             seed,
-            descs: descriptions(),
+            descs: &descriptions()[..N_MODELS3],
             insts: Vec::new(),
             freed: Vec::new(),
             states: Vec::new(),
@@ -716,7 +725,7 @@ impl<'a> Fuzzer3<'a> {
 
     fn instantiate(&mut self) -> Res {
         let me = self.rng.chance(0.4);
-        let model = self.rng.below(N_MODELS);
+        let model = self.rng.below(N_MODELS3);
         let token = match self.rng.below(12) {
             0 => Some(self.descs[model].guid.clone()), // the FMI 2.0 GUID
             1 => Some("{00000000-0000-0000-0000-000000000000}".to_string()),
@@ -1336,7 +1345,7 @@ impl<'a> Fuzzer3<'a> {
         let (model, me) = t.map_or((0, false), |i| (self.insts[i].model, self.insts[i].me));
         let own = (!self.pool[model].is_empty())
             .then(|| self.pool[model][self.rng.below(self.pool[model].len())].clone());
-        let foreign = other_model(model, self.rng.below(2));
+        let foreign = other_model3(model, self.rng.below(2));
         let other = (!self.pool[foreign].is_empty())
             .then(|| self.pool[foreign][self.rng.below(self.pool[foreign].len())].clone());
         let n_vars = self.descs[model].vars.len();

@@ -1,5 +1,6 @@
 //! The call-sequence fuzzer's engine: random orders and arguments over every exported FMI 2.0
-//! function (common, Co-Simulation and Model Exchange instances) of the built shared library (loaded with libloading, as an importer does), checked
+//! function (common, Co-Simulation and Model Exchange instances of all four models, the
+//! controller's Integer `law` included) of the built shared library (loaded with libloading, as an importer does), checked
 //! against an oracle written from the standard and the FMU's documented contract.
 //!
 //! Per call it checks:
@@ -258,6 +259,8 @@ pub struct Var {
     /// few (orifice openings, a switch): the core's [`Quantity::discrete_values`], which the
     /// model description's min/max cannot say.
     pub allowed: Option<Vec<f64>>,
+    /// An Integer variable (the controller's `law`): fmi2Get/SetInteger, not fmi2Get/SetReal.
+    pub integer: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -271,6 +274,9 @@ pub struct Desc {
     pub derivatives: Vec<Vr>,
     /// `numberOfEventIndicators` (the cars: 1, the slack tyre's contact margin).
     pub event_indicators: usize,
+    /// No `<ModelExchange>` element (the controller): a sampled model, Co-Simulation only, no
+    /// input interpolation, no directional derivatives.
+    pub co_simulation_only: bool,
 }
 
 impl Desc {
@@ -307,6 +313,7 @@ pub fn load_description(id: &str) -> Desc {
     let mut reader = quick_xml::Reader::from_str(&xml);
     let mut guid = String::new();
     let mut event_indicators = 0;
+    let mut model_exchange = false;
     let mut vars: Vec<Var> = Vec::new();
     let mut current: Option<(String, u32, Causality)> = None;
     // (derivative vr, state index + 1) from the `derivative` attributes.
@@ -325,6 +332,7 @@ pub fn load_description(id: &str) -> Desc {
                         event_indicators = attr("numberOfEventIndicators")
                             .map_or(0, |n| n.parse().expect("a count"));
                     }
+                    b"ModelExchange" => model_exchange = true,
                     b"ScalarVariable" => {
                         let causality = match attr("causality").unwrap().as_str() {
                             "parameter" => Causality::Parameter,
@@ -339,7 +347,8 @@ pub fn load_description(id: &str) -> Desc {
                             causality,
                         ));
                     }
-                    b"Real" => {
+                    b"Real" | b"Integer" => {
+                        let integer = e.name().as_ref() == b"Integer";
                         let (name, vr, causality) = current.take().expect("Real in a variable");
                         if let Some(k) = attr("derivative") {
                             ders.push((vr, k.parse().unwrap()));
@@ -363,6 +372,7 @@ pub fn load_description(id: &str) -> Desc {
                             min,
                             max,
                             start: num("start").unwrap_or(0.0),
+                            integer,
                         });
                     }
                     _ => {}
@@ -379,11 +389,12 @@ pub fn load_description(id: &str) -> Desc {
         states: ders.iter().map(|&(_, k)| (k - 1) as Vr).collect(),
         derivatives: ders.iter().map(|&(d, _)| d).collect(),
         event_indicators,
+        co_simulation_only: !model_exchange,
     }
 }
 
-/// How many models the library has.
-pub const N_MODELS: usize = 3;
+/// How many models the library has (FMI 2.0; the first [`fmi3::N_MODELS3`] are also FMI 3.0).
+pub const N_MODELS: usize = 4;
 
 pub fn descriptions() -> &'static [Desc; N_MODELS] {
     static D: OnceLock<[Desc; N_MODELS]> = OnceLock::new();
@@ -392,6 +403,7 @@ pub fn descriptions() -> &'static [Desc; N_MODELS] {
             load_description("ChangingStiffnessQuarterCar"),
             load_description("ChangingStiffnessShock"),
             load_description("PassiveQuarterCar"),
+            load_description("SemiActiveController"),
         ]
     })
 }
@@ -1320,8 +1332,10 @@ impl<'a> Fuzzer<'a> {
             | "fmi2GetNominalsOfContinuousStates" => self.get_array(name),
             "fmi2GetReal" => self.get_real(),
             "fmi2SetReal" => self.set_real(),
-            "fmi2GetInteger" | "fmi2GetBoolean" | "fmi2GetString" | "fmi2SetInteger"
-            | "fmi2SetBoolean" | "fmi2SetString" => self.no_variables(name),
+            "fmi2GetInteger" | "fmi2SetInteger" => self.integers(name),
+            "fmi2GetBoolean" | "fmi2GetString" | "fmi2SetBoolean" | "fmi2SetString" => {
+                self.no_variables(name)
+            }
             "fmi2GetFMUstate" => self.get_state(),
             "fmi2SetFMUstate" => self.set_state(),
             "fmi2FreeFMUstate" => self.free_state(),
@@ -1430,7 +1444,10 @@ impl<'a> Fuzzer<'a> {
         // Tracing keeps a logger on every instance (the draw is made all the same).
         let no_logger = self.rng.chance(0.2) && !self.trace;
         let logging_on = self.rng.chance(0.3) as c_int;
-        let valid = name_kind == 0 && (ty == 0 || ty == 1) && guid_kind == 0 && !null_callbacks;
+        let valid = name_kind == 0
+            && (ty == 1 || (ty == 0 && !self.descs[model].co_simulation_only))
+            && guid_kind == 0
+            && !null_callbacks;
         if valid && full {
             // Enough instances: free one first instead.
             return self.free_instance();
@@ -1781,6 +1798,14 @@ impl<'a> Fuzzer<'a> {
             Some(_) if n > 0 && vrs.iter().any(|&v| v as usize >= n_vars) => {
                 Expect::Error("unknown value reference")
             }
+            Some(_)
+                if vrs
+                    .iter()
+                    .take(n)
+                    .any(|&v| self.descs[model].vars[v as usize].integer) =>
+            {
+                Expect::Error("an Integer variable read with fmi2GetReal")
+            }
             Some(i) if self.insts[i].tainted => Expect::Either,
             Some(_) => Expect::Ok,
         };
@@ -1844,6 +1869,7 @@ impl<'a> Fuzzer<'a> {
                     Some(var) if var.causality.computed() => {
                         Expect::Error("setting an output or a local")
                     }
+                    Some(var) if var.integer => Expect::Error("an Integer set with fmi2SetReal"),
                     Some(var)
                         if var.causality == Causality::Parameter
                             && mode.is_some_and(Mode::stepping) =>
@@ -1852,6 +1878,15 @@ impl<'a> Fuzzer<'a> {
                     }
                     Some(_) if !desc.in_range(vr as usize, v) => {
                         Expect::Error("a value outside the declared [min, max]")
+                    }
+                    // The controller cross-checks its sensors (the damper velocity
+                    // z1_dot − y_dot within 1e4 m/s) once it has them (after initialisation).
+                    Some(var)
+                        if desc.co_simulation_only
+                            && var.causality == Causality::Input
+                            && mode.is_some_and(Mode::stepping) =>
+                    {
+                        Expect::Either
                     }
                     Some(_) => Expect::Ok,
                 };
@@ -1883,6 +1918,110 @@ impl<'a> Fuzzer<'a> {
                 }
                 if d.derivatives()[vr as usize] != 0.0 {
                     return Err(self.fail(f, "setting an input did not reset its derivative"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// fmi2GetInteger / fmi2SetInteger: the controller's `law` is the one Integer variable;
+    /// every other value reference (Real, unknown) is refused. Set: in range, not a fixed
+    /// parameter after initialisation, and read back as set.
+    fn integers(&mut self, name: &str) -> Res {
+        let f = fn_index(name);
+        let (c, target) = self.component();
+        let model = target.map_or(self.rng.below(N_MODELS), |i| self.insts[i].model);
+        let desc = &self.descs[model];
+        let ints: Vec<Vr> = (0..desc.vars.len())
+            .filter(|&i| desc.vars[i].integer)
+            .map(|i| i as Vr)
+            .collect();
+        let mut vrs = self.rng.vrs(desc, false, &VRS_ODD, 0.04);
+        if !ints.is_empty() {
+            // Mostly the Integer variables themselves.
+            for v in vrs.iter_mut() {
+                if self.rng.chance(0.8) {
+                    *v = *self.rng.pick(&ints);
+                }
+            }
+        }
+        let set = name == "fmi2SetInteger";
+        let mut vals: Vec<c_int> = vrs
+            .iter()
+            .map(|&vr| match desc.vars.get(vr as usize) {
+                Some(v) if v.integer && self.rng.chance(0.7) => {
+                    v.min as c_int + self.rng.below((v.max - v.min) as usize + 1) as c_int
+                }
+                _ => *self.rng.pick(&[-1, 0, 1, 5, c_int::MAX, c_int::MIN]),
+            })
+            .collect();
+        let (p, n, ok1) = self.rng.array_arg(&vrs);
+        let (q, ok2) = self.second_arg(&vals, n);
+        let q = if q.is_null() {
+            std::ptr::null_mut()
+        } else {
+            vals.as_mut_ptr()
+        };
+        let mode = target.map(|i| self.insts[i].mode);
+        let mut expect = match mode {
+            None => Expect::Error("not a live instance"),
+            Some(m) if !set && !m.get() => Expect::Error("illegal call sequence"),
+            Some(m) if set && !m.set() => Expect::Error("illegal call sequence"),
+            Some(_) if !(ok1 && ok2) => Expect::Error("bad arrays"),
+            Some(Mode::Init) if set => Expect::Either,
+            Some(_) => Expect::Ok,
+        };
+        if matches!(expect, Expect::Ok | Expect::Either) && n > 0 {
+            for (&vr, &v) in vrs.iter().zip(&vals).take(n) {
+                let e = match desc.vars.get(vr as usize) {
+                    None => Expect::Error("unknown value reference"),
+                    Some(var) if !var.integer => Expect::Error("not an Integer variable"),
+                    Some(_) if set && mode.is_some_and(Mode::stepping) => {
+                        Expect::Error("setting a fixed parameter after initialization")
+                    }
+                    Some(var) if set && !(var.min..=var.max).contains(&f64::from(v)) => {
+                        Expect::Error("a value outside the declared [min, max]")
+                    }
+                    Some(_) => Expect::Ok,
+                };
+                expect = expect.and(e);
+            }
+        }
+        self.note(f, format!("{c:?}, vrs {vrs:?} = {vals:?}, n {n}"));
+        // SAFETY: arrays valid for n or refused by length.
+        let (s, after) = self.run_call(f, target, expect, set, |api| unsafe {
+            if set {
+                (api.fmi2SetInteger)(c, p, n, q as *const c_int)
+            } else {
+                (api.fmi2GetInteger)(c, p, n, q)
+            }
+        })?;
+        if s == OK && n > 0 {
+            let desc = &self.descs[model];
+            match (set, after) {
+                (true, Some(after)) => {
+                    let d = Decoded::parse(&after, desc.vars.len()).unwrap();
+                    for &vr in vrs.iter().take(n) {
+                        let last = vrs
+                            .iter()
+                            .zip(&vals)
+                            .take(n)
+                            .rev()
+                            .find(|(&x, _)| x == vr)
+                            .unwrap()
+                            .1;
+                        if d.values()[vr as usize] != f64::from(*last) {
+                            return Err(self.fail(f, "an Integer is not what was set"));
+                        }
+                    }
+                }
+                _ => {
+                    for (&vr, &v) in vrs.iter().zip(&vals).take(n) {
+                        let var = &desc.vars[vr as usize];
+                        if !(var.min..=var.max).contains(&f64::from(v)) {
+                            return Err(self.fail(f, format!("`{}` = {v} out of range", var.name)));
+                        }
+                    }
                 }
             }
         }
@@ -2723,6 +2862,9 @@ impl<'a> Fuzzer<'a> {
             None => Expect::Error("not a live instance"),
             Some(i) if !self.insts[i].mode.get() => Expect::Error("illegal call sequence"),
             Some(_) if !(ok1 && ok2 && ok3 && ok4) => Expect::Error("bad arrays"),
+            Some(_) if desc.co_simulation_only => {
+                Expect::Error("a sampled model has no directional derivatives")
+            }
             Some(i) if self.insts[i].tainted => Expect::Either,
             Some(i) if self.slack(i)? => {
                 Expect::Error("a slack tyre: its Jacobian switches at its contact events")
@@ -2805,6 +2947,9 @@ impl<'a> Fuzzer<'a> {
             Some(i) if !self.insts[i].mode.set() => Expect::Error("illegal call sequence"),
             Some(i) if self.insts[i].me => Expect::Error("a Co-Simulation function"),
             Some(_) if !(ok1 && ok2 && ok3) => Expect::Error("bad arrays"),
+            Some(_) if desc.co_simulation_only => {
+                Expect::Error("a sampled model does not interpolate inputs")
+            }
             Some(_) => Expect::Ok,
         };
         if matches!(expect, Expect::Ok) && n > 0 {
