@@ -473,6 +473,18 @@ fn state_mode_of(b: &[u8], me: bool) -> bool {
     Mode::from_code(code).is_none_or(|m| m.of(me)) && (me || !past_stop)
 }
 
+/// The value a set call of the first `n` of `vrs` = `vals` leaves in `vr`: the last one given
+/// for it.
+fn last_set<T: Copy>(vrs: &[Vr], vals: &[T], n: usize, vr: Vr) -> T {
+    *vrs.iter()
+        .zip(vals)
+        .take(n)
+        .rev()
+        .find(|(&x, _)| x == vr)
+        .expect("vr is one of vrs")
+        .1
+}
+
 /// `b` with number `i` replaced by `v` and the checksum recomputed, as a forger would.
 fn forge(b: &[u8], i: usize, v: f64) -> Vec<u8> {
     let mut out = b.to_vec();
@@ -1901,14 +1913,7 @@ impl<'a> Fuzzer<'a> {
         if let (Some(after), true) = (after, s == OK) {
             let d = Decoded::parse(&after, desc.vars.len()).unwrap();
             for (&vr, &v) in vrs.iter().zip(&vals).take(n) {
-                let last = vrs
-                    .iter()
-                    .zip(&vals)
-                    .take(n)
-                    .rev()
-                    .find(|(&x, _)| x == vr)
-                    .unwrap()
-                    .1;
+                let last = &last_set(&vrs, &vals, n, vr);
                 let _ = v;
                 if d.values()[vr as usize].to_bits() != last.to_bits() {
                     return Err(self.fail(
@@ -2002,14 +2007,7 @@ impl<'a> Fuzzer<'a> {
                 (true, Some(after)) => {
                     let d = Decoded::parse(&after, desc.vars.len()).unwrap();
                     for &vr in vrs.iter().take(n) {
-                        let last = vrs
-                            .iter()
-                            .zip(&vals)
-                            .take(n)
-                            .rev()
-                            .find(|(&x, _)| x == vr)
-                            .unwrap()
-                            .1;
+                        let last = &last_set(&vrs, &vals, n, vr);
                         if d.values()[vr as usize] != f64::from(*last) {
                             return Err(self.fail(f, "an Integer is not what was set"));
                         }
@@ -2978,14 +2976,7 @@ impl<'a> Fuzzer<'a> {
         if let (Some(after), true) = (after, s == OK) {
             let d = Decoded::parse(&after, desc.vars.len()).unwrap();
             for &vr in vrs.iter().take(n) {
-                let last = vrs
-                    .iter()
-                    .zip(&vals)
-                    .take(n)
-                    .rev()
-                    .find(|(&x, _)| x == vr)
-                    .unwrap()
-                    .1;
+                let last = &last_set(&vrs, &vals, n, vr);
                 if d.derivatives()[vr as usize].to_bits() != last.to_bits() {
                     return Err(self.fail(f, "the derivative is not what was set"));
                 }
