@@ -4,16 +4,19 @@
 //! stiffness, no road-plane tyre, no casts), and rapier's `DynamicRayCastVehicleController` on
 //! the same chassis (no wheel bodies) for scale, and bare rapier with a force set on each
 //! dynamic body every step (rapier's cost of touching a body). Read the ratios to the bare
-//! lines of the same run.
+//! lines of the same run. Two controlled cars as well: the core's skyhook on every corner
+//! (`semi_active`), and a closure on every corner that keeps a growing log of its states (a
+//! controller whose memory grows: an update that copied controllers copied the log).
 
 use criterion::{criterion_group, Criterion};
 use std::sync::Arc;
 use std::time::Duration;
 use suspension_rapier::rapier3d_f64::control::{DynamicRayCastVehicleController, WheelTuning};
 use suspension_rapier::rapier3d_f64::prelude::*;
+use suspension_rapier::vehicle::{semi_active, SemiActive};
 use suspension_rapier::{
-    ChangingStiffnessParams, CornerBuilder, Flat, Ground, NativeShock, ShockParams, TyreParams,
-    Vehicle, GRAVITY,
+    ChangingStiffnessParams, CornerBuilder, CornerState, DamperController, Flat, Ground,
+    NativeShock, ShockParams, TyreParams, Vehicle, GRAVITY,
 };
 
 const SPRUNG: f64 = 800.0;
@@ -51,6 +54,35 @@ fn world(dt: f64) -> (PhysicsWorld, RigidBodyHandle) {
 fn mounts() -> [Vector; 4] {
     let (a, t) = (1.35, 0.775);
     [(a, -t), (a, t), (-a, -t), (-a, t)].map(|(x, z)| Vector::new(x, 0.0, z))
+}
+
+/// The damper controllers of a car: none, the core's skyhook on each corner, or a closure on
+/// each corner logging every state it sees (its memory grows by a state a step).
+#[derive(Clone, Copy)]
+enum Control {
+    None,
+    Skyhook,
+    Log,
+}
+
+fn controlled(dt: f64, ground: Ground, control: Control) -> (PhysicsWorld, Vehicle) {
+    let (world, mut car) = vehicle(dt, ground);
+    let corners: Vec<_> = car.corners().collect();
+    for k in corners {
+        let c: Option<DamperController> = match control {
+            Control::None => None,
+            Control::Skyhook => Some(semi_active(SemiActive::skyhook(2000.0).unwrap())),
+            Control::Log => {
+                let mut log: Vec<CornerState> = Vec::new();
+                Some(Box::new(move |s: &CornerState| {
+                    log.push(*s);
+                    1000.0 + (log.len() % 2) as f64
+                }))
+            }
+        };
+        car.set_controller(k, c).unwrap();
+    }
+    (world, car)
 }
 
 fn vehicle(dt: f64, ground: Ground) -> (PhysicsWorld, Vehicle) {
@@ -181,7 +213,8 @@ fn bare_joints_step(w: &mut PhysicsWorld, joints: &[ImpulseJointHandle], k: usiz
 }
 
 /// `VEHICLE_STEP_ONLY=name[,steps]`: runs that one configuration at 1/60 s (`car-colliders`,
-/// `car-terrain`, `bare`, `bare-forces`, `bare-joints`) for `steps` steps (default 3000) and
+/// `car-terrain`, `car-skyhook`, `car-log` (both on colliders), `bare`, `bare-forces`,
+/// `bare-joints`) for `steps` steps (default 3000) and
 /// no criterion, for `valgrind --tool=callgrind --toggle-collect='*_step*'` (instructions per
 /// step: the step function's inclusive count over its calls).
 fn only(spec: &str) {
@@ -190,13 +223,18 @@ fn only(spec: &str) {
     let steps: usize = parts.next().map_or(3000, |s| s.parse().expect("steps"));
     let dt = 1.0 / 60.0;
     match name {
-        "car-colliders" | "car-terrain" => {
-            let ground = if name == "car-colliders" {
-                Ground::Colliders
-            } else {
+        "car-colliders" | "car-terrain" | "car-skyhook" | "car-log" => {
+            let ground = if name == "car-terrain" {
                 Ground::Terrain(Arc::new(Flat))
+            } else {
+                Ground::Colliders
             };
-            let (mut w, mut car) = vehicle(dt, ground);
+            let control = match name {
+                "car-skyhook" => Control::Skyhook,
+                "car-log" => Control::Log,
+                _ => Control::None,
+            };
+            let (mut w, mut car) = controlled(dt, ground, control);
             for _ in 0..steps {
                 car_step(&mut w, &mut car);
             }
@@ -239,6 +277,19 @@ fn bench(c: &mut Criterion) {
             ),
         ] {
             let (mut w, mut car) = vehicle(dt, ground);
+            group.bench_function(name, |b| b.iter(|| car_step(&mut w, &mut car)));
+        }
+        for (name, control) in [
+            (
+                "plugin Vehicle, collider ground, skyhook on each corner",
+                Control::Skyhook,
+            ),
+            (
+                "plugin Vehicle, collider ground, a closure logging its states on each corner",
+                Control::Log,
+            ),
+        ] {
+            let (mut w, mut car) = controlled(dt, Ground::Colliders, control);
             group.bench_function(name, |b| b.iter(|| car_step(&mut w, &mut car)));
         }
         let mut w = bare(dt);

@@ -101,6 +101,20 @@ pub fn apply_m3_loads<'a>(
     gravity: Vector,
     h: f64,
 ) -> Result<(), PluginError> {
+    let (force, torque) = m3_loads(chassis, loads, gravity, h)?;
+    add_m3_loads(chassis, force, torque);
+    Ok(())
+}
+
+/// What [`apply_m3_loads`] adds to `chassis`: the loads' sum at its centre of mass and their
+/// moment about it (each load remembers its mount's velocity, see [`M3Load::force`]). A step or
+/// gravity [`M3Load::force`] refuses is refused before any load is touched.
+pub fn m3_loads<'a>(
+    chassis: &RigidBody,
+    loads: impl IntoIterator<Item = &'a mut M3Load>,
+    gravity: Vector,
+    h: f64,
+) -> Result<(Vector, Vector), PluginError> {
     check_step(h)?;
     if !gravity.is_finite() {
         return Err(PluginError::InvalidParameter {
@@ -116,9 +130,14 @@ pub fn apply_m3_loads<'a>(
         force += w;
         torque += (mount - com).cross(w);
     }
+    Ok((force, torque))
+}
+
+/// Adds [`m3_loads`]' force and torque to `chassis` (nothing, and no wake-up, when both are
+/// zero).
+pub fn add_m3_loads(chassis: &mut RigidBody, force: Vector, torque: Vector) {
     if force != Vector::ZERO {
         chassis.add_force(force, true);
         chassis.add_torque(torque, true);
     }
-    Ok(())
 }

@@ -1,7 +1,7 @@
 //! Many shocks and tyres stepped together, with forces reset once per body per step.
 
 use crate::backend::ShockBackend;
-use crate::strut::Strut;
+use crate::strut::{Strut, StrutPlan};
 use crate::terrain::Terrain;
 use crate::tyre::{Tyre, TyreParams};
 use crate::PluginError;
@@ -15,6 +15,29 @@ pub struct StrutHandle(pub usize);
 /// Index of a tyre in a [`SuspensionSet`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct TyreHandle(pub usize);
+
+/// Every element's coming step ([`SuspensionSet::plan`]).
+pub(crate) struct SetPlan {
+    h: f64,
+    struts: Vec<StrutPlan>,
+}
+
+/// Refuses a step that is not positive and finite, or with substeps.
+pub(crate) fn check_integration(params: &IntegrationParameters) -> Result<(), PluginError> {
+    let h = params.dt;
+    if !(h.is_finite() && h > 0.0) {
+        return Err(PluginError::UnsupportedIntegration(format!(
+            "dt must be positive and finite, got {h}"
+        )));
+    }
+    if params.num_solver_iterations != 1 {
+        return Err(PluginError::UnsupportedIntegration(format!(
+            "num_solver_iterations (substeps) must be 1, got {}",
+            params.num_solver_iterations
+        )));
+    }
+    Ok(())
+}
 
 /// The set of suspension elements of a scene.
 ///
@@ -124,25 +147,61 @@ impl SuspensionSet {
     /// Completes the previous step (if any) and prepares the next one of `params.dt`.
     /// `params.num_solver_iterations` must be 1: user forces are held over all substeps,
     /// which would make the explicit parts gain energy.
+    ///
+    /// Preparing is atomic: every check and every backend probe is made before any force,
+    /// motor or element changes, so a refusal there leaves the bodies, joints and elements as
+    /// completing the last step left them. Completing it ([`SuspensionSet::sync`]) is not
+    /// undone by a later refusal.
     pub fn step(
         &mut self,
         bodies: &mut RigidBodySet,
         joints: &mut ImpulseJointSet,
         params: &IntegrationParameters,
     ) -> Result<(), PluginError> {
-        let h = params.dt;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(PluginError::UnsupportedIntegration(format!(
-                "dt must be positive and finite, got {h}"
-            )));
-        }
-        if params.num_solver_iterations != 1 {
-            return Err(PluginError::UnsupportedIntegration(format!(
-                "num_solver_iterations (substeps) must be 1, got {}",
-                params.num_solver_iterations
-            )));
-        }
+        check_integration(params)?;
         self.sync(bodies, joints)?;
+        let plan = self.plan(bodies, joints, params)?;
+        self.apply(plan, bodies, joints);
+        Ok(())
+    }
+
+    /// Checks every element's bodies and joints and computes every shock's coming step
+    /// ([`Strut::plan`]: its backend's probes), changing nothing that [`SuspensionSet::apply`]
+    /// does not overwrite. The last step must have been completed ([`SuspensionSet::sync`]).
+    pub(crate) fn plan(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &ImpulseJointSet,
+        params: &IntegrationParameters,
+    ) -> Result<SetPlan, PluginError> {
+        check_integration(params)?;
+        if self.pending.is_some() {
+            return Err(PluginError::UnsupportedIntegration(
+                "the last step is not completed (sync first)".into(),
+            ));
+        }
+        for t in &self.tyres {
+            t.check(bodies, joints)?;
+        }
+        let h = params.dt;
+        let struts = self
+            .struts
+            .iter_mut()
+            .map(|s| s.plan(bodies, joints, h))
+            .collect::<Result<_, _>>()?;
+        Ok(SetPlan { h, struts })
+    }
+
+    /// Applies a [`SuspensionSet::plan`] made on the same sets just before: resets the user
+    /// forces and torques of every body the elements drive (once per body) and sets the
+    /// forces and motors of the step. Cannot fail (the plan found every body and joint).
+    pub(crate) fn apply(
+        &mut self,
+        plan: SetPlan,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+    ) {
+        let h = plan.h;
         let mut driven: Vec<RigidBodyHandle> = Vec::new();
         for handle in self
             .struts
@@ -160,14 +219,13 @@ impl SuspensionSet {
                 b.reset_torques(false);
             }
         }
-        for s in &mut self.struts {
-            s.prepare(bodies, joints, h)?;
+        for (s, p) in self.struts.iter_mut().zip(plan.struts) {
+            s.apply(p, bodies, joints);
         }
         for t in &mut self.tyres {
-            t.prepare(bodies, joints, self.time, h)?;
+            t.prepare(bodies, joints, self.time, h);
         }
         self.pending = Some(h);
-        Ok(())
     }
 
     /// Completes the step prepared by the last [`SuspensionSet::step`], once the pipeline has

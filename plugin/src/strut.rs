@@ -21,6 +21,7 @@ use crate::linearize::{implicitness, probe_force, probe_step, JacobianCache, Ste
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use suspension::shock::{MountMotion, ShockOutputs};
+use suspension::solver::check_damper;
 
 /// Stiffness number h·|∂f_wheel/∂v_w|/m up to which the step resolves the element well
 /// enough for its velocities to be extrapolated to the step's end (Table 1: 0.2 at 1 ms).
@@ -84,6 +85,29 @@ impl Geometry {
             anchor_w: pw.position,
         })
     }
+}
+
+/// A strut's damper as [`Strut::set_c1`] changes it (to take a change back).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DamperState {
+    c1: f64,
+    switched_from: Option<ShockOutputs>,
+}
+
+/// A strut's coming step, computed by [`Strut::plan`] and applied by [`Strut::apply`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StrutPlan {
+    response: StepResponse,
+    theta: f64,
+    resolved: bool,
+    /// Chassis and wheel forces along the axis [N].
+    a_c: f64,
+    a_w: f64,
+    /// The motor's damping [N·s/m].
+    damping: f64,
+    axis: Vector,
+    anchor_c: Vector,
+    anchor_w: Vector,
 }
 
 /// A changing-stiffness shock acting along a prismatic strut joint.
@@ -213,13 +237,43 @@ impl Strut {
     }
 
     /// Changes the damper coefficient from the next step on (semi-active control).
+    ///
+    /// A refused change changes nothing: an invalid c1 is refused before the backend is
+    /// touched, and a backend that fails while taking a valid one (an FMU's fmi2SetReal or the
+    /// outputs read after it) is brought back to the state saved just before the call
+    /// ([`ShockBackend::save`], [`ShockBackend::restore`]). Only a backend that fails to save or
+    /// to restore as well is left as its failure leaves it (an FMU then reports
+    /// [`crate::FmuError::Terminated`] until reset). The same c1 again calls nothing.
     pub fn set_c1(&mut self, c1: f64) -> Result<(), PluginError> {
-        // Refused by the backend: nothing changed.
-        let before = (c1 != self.backend.c1()).then(|| self.backend.outputs());
-        self.backend.set_c1(c1)?;
-        if self.switched_from.is_none() {
-            self.switched_from = before;
+        if c1 == self.backend.c1() {
+            return Ok(());
         }
+        check_damper(c1)?;
+        let before = self.backend.outputs();
+        self.backend.save()?;
+        if let Err(e) = self.backend.set_c1(c1) {
+            // The error is the call's; a failing restore leaves the backend failed.
+            let _ = self.backend.restore();
+            return Err(e);
+        }
+        if self.switched_from.is_none() {
+            self.switched_from = Some(before);
+        }
+        Ok(())
+    }
+
+    /// What [`Strut::set_c1`] changes, to take a change back with [`Strut::revert_c1`].
+    pub(crate) fn damper_state(&self) -> DamperState {
+        DamperState {
+            c1: self.backend.c1(),
+            switched_from: self.switched_from,
+        }
+    }
+
+    /// Takes back the damper changes made since `saved` was read ([`Strut::damper_state`]).
+    pub(crate) fn revert_c1(&mut self, saved: DamperState) -> Result<(), PluginError> {
+        self.set_c1(saved.c1)?;
+        self.switched_from = saved.switched_from;
         Ok(())
     }
 
@@ -245,16 +299,22 @@ impl Strut {
         )
     }
 
-    /// Sets the coming step's forces and motor (the caller has reset the bodies' forces once).
-    pub(crate) fn prepare(
+    /// Computes the coming step's forces and motor without applying them: the one part of
+    /// preparing a step that can fail (the backend's probes, which leave it as it was; or a
+    /// body or the joint removed). Changes nothing but the Jacobian cache (a function of h and
+    /// c1 only: the element is linear).
+    pub(crate) fn plan(
         &mut self,
-        bodies: &mut RigidBodySet,
-        joints: &mut ImpulseJointSet,
+        bodies: &RigidBodySet,
+        joints: &ImpulseJointSet,
         h: f64,
-    ) -> Result<(), PluginError> {
+    ) -> Result<StrutPlan, PluginError> {
+        if joints.get(self.joint).is_none() {
+            return Err(PluginError::InvalidHandle("strut joint removed".into()));
+        }
         let m = self.geometry.measure(bodies)?;
         let mut start = self.backend.outputs();
-        if let Some(old) = self.switched_from.take() {
+        if let Some(old) = self.switched_from {
             // Rapier's step is a kick at its start between velocities that belong half a step
             // before and after it: a damper switched now acts over half of that kick.
             start.f_chassis = 0.5 * (start.f_chassis + old.f_chassis);
@@ -263,76 +323,92 @@ impl Strut {
         let frame = self.frame_velocity + self.drift[0];
         let predicted = [m.v_c - frame, m.v_w - frame];
         let c1 = self.backend.c1();
-        let mut fresh = false;
-        let jacobian = match self.jacobian_cache.get(h, c1) {
-            Some(j) => j,
+        let (jacobian, fresh) = match self.jacobian_cache.get(h, c1) {
+            Some(j) => (j, None),
             None => {
-                self.response = probe_step(self.backend.as_mut(), h, predicted)?;
-                self.jacobian_cache.insert(h, c1, self.response.jacobian);
-                fresh = true;
-                self.response.jacobian
+                let r = probe_step(self.backend.as_mut(), h, predicted)?;
+                self.jacobian_cache.insert(h, c1, r.jacobian);
+                (r.jacobian, Some(r))
             }
         };
         let mass = reduced_mass(bodies, self.geometry.chassis, self.geometry.wheel);
         let n = mass.map_or(f64::INFINITY, |m| h * (-jacobian[1][1]) / m);
-        self.resolved = n <= RESOLVED;
         let theta = match mass {
             Some(_) => implicitness(n),
             None => 0.5,
         };
-        if !fresh {
-            // The end-of-step force is only needed where it carries weight (θ > 0).
-            let force = if theta > 0.0 {
-                probe_force(self.backend.as_mut(), h, predicted)?
-            } else {
-                [start.f_chassis, start.f_wheel]
-            };
-            self.response = StepResponse {
+        let response = match fresh {
+            Some(r) => r,
+            None => StepResponse {
                 predicted,
-                force,
+                // The end-of-step force is only needed where it carries weight (θ > 0).
+                force: if theta > 0.0 {
+                    probe_force(self.backend.as_mut(), h, predicted)?
+                } else {
+                    [start.f_chassis, start.f_wheel]
+                },
                 jacobian,
-            };
-        }
-        let r = &self.response;
-        self.theta = theta;
+            },
+        };
         // Force over the step: (1 − θ)·f(start) + θ·f(end), the end affine in the velocities;
         // on the chassis also m3's inertia in the drift frame, −m3·Ġ (quasi-static: a slowly
         // varying force on m3 reaches the chassis mount through k2, as m3's weight does).
-        let a_c = (1.0 - theta) * start.f_chassis + theta * r.force[0]
+        let a_c = (1.0 - theta) * start.f_chassis + theta * response.force[0]
             - self.backend.params().m3 * self.drift[1];
-        let a_w = (1.0 - theta) * start.f_wheel + theta * r.force[1];
-        let damping = -theta * r.jacobian[1][1];
-        if damping > MIN_MOTOR_DAMPING {
+        let a_w = (1.0 - theta) * start.f_wheel + theta * response.force[1];
+        Ok(StrutPlan {
+            damping: -theta * response.jacobian[1][1],
+            response,
+            theta,
+            resolved: n <= RESOLVED,
+            a_c,
+            a_w,
+            axis: m.axis,
+            anchor_c: m.anchor_c,
+            anchor_w: m.anchor_w,
+        })
+    }
+
+    /// Sets the coming step's forces and motor from `plan` (the caller has reset the bodies'
+    /// forces once). Cannot fail: [`Strut::plan`] found the joint and bodies in these sets.
+    pub(crate) fn apply(
+        &mut self,
+        plan: StrutPlan,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+    ) {
+        self.switched_from = None;
+        self.theta = plan.theta;
+        self.resolved = plan.resolved;
+        let s_dot_p = plan.response.predicted[1] - plan.response.predicted[0];
+        self.response = plan.response;
+        if plan.damping > MIN_MOTOR_DAMPING {
             // Wheel force = a_w + θ·J_ww·(ṡ' − ṡ_p) at the predicted chassis velocity. The
             // constant part is applied as a force and the motor (damping −θ·J_ww, target
             // velocity ṡ_p) carries only the deviation from the prediction, so that an
             // unconverged Gauss–Seidel solve errs on that deviation, not on the whole force.
-            let s_dot_p = predicted[1] - predicted[0];
-            joints
-                .get_mut(self.joint, true)
-                .ok_or_else(|| PluginError::InvalidHandle("strut joint removed".into()))?
-                .data
-                .set_motor(JointAxis::LinX, 0.0, s_dot_p, 0.0, damping)
-                .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
+            if let Some(j) = joints.get_mut(self.joint, true) {
+                j.data
+                    .set_motor(JointAxis::LinX, 0.0, s_dot_p, 0.0, plan.damping)
+                    .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
+            }
             self.motor_on = true;
         } else if self.motor_on {
             // Off once, not every step: each `ImpulseJointSet::get_mut` makes rapier rebuild
             // part of its joint assembly.
-            joints
-                .get_mut(self.joint, true)
-                .ok_or_else(|| PluginError::InvalidHandle("strut joint removed".into()))?
-                .data
-                .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
-                .set_motor_max_force(JointAxis::LinX, 0.0);
+            if let Some(j) = joints.get_mut(self.joint, true) {
+                j.data
+                    .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
+                    .set_motor_max_force(JointAxis::LinX, 0.0);
+            }
             self.motor_on = false;
         }
         if let Some(c) = bodies.get_mut(self.geometry.chassis) {
-            c.add_force_at_point(m.axis * a_c, m.anchor_c, true);
+            c.add_force_at_point(plan.axis * plan.a_c, plan.anchor_c, true);
         }
         if let Some(w) = bodies.get_mut(self.geometry.wheel) {
-            w.add_force_at_point(m.axis * a_w, m.anchor_w, true);
+            w.add_force_at_point(plan.axis * plan.a_w, plan.anchor_w, true);
         }
-        Ok(())
     }
 
     /// Advances the shock over the step of length `h` the bodies just took.

@@ -247,15 +247,37 @@ impl Tyre {
         ))
     }
 
-    /// Sets the motor for the step from `t` to `t + h`.
+    /// Refuses the tyre's wheel body or joint removed from these sets (what would make
+    /// [`Tyre::prepare`] fail).
+    pub(crate) fn check(
+        &self,
+        bodies: &RigidBodySet,
+        joints: &ImpulseJointSet,
+    ) -> Result<(), PluginError> {
+        if bodies.get(self.wheel).is_none() {
+            return Err(PluginError::InvalidHandle("wheel body removed".into()));
+        }
+        if joints.get(self.joint).is_none() {
+            return Err(PluginError::InvalidHandle("tyre joint removed".into()));
+        }
+        Ok(())
+    }
+
+    /// Sets the motor for the step from `t` to `t + h` (the wheel and joint found by
+    /// [`Tyre::check`]; without them it does nothing).
     pub(crate) fn prepare(
         &mut self,
         bodies: &mut RigidBodySet,
         joints: &mut ImpulseJointSet,
         t: f64,
         h: f64,
-    ) -> Result<(), PluginError> {
-        let (s, s_dot, p, v) = self.wheel_height(bodies)?;
+    ) {
+        let Ok((s, s_dot, p, v)) = self.wheel_height(bodies) else {
+            return;
+        };
+        let Some(joint) = joints.get_mut(self.joint, true) else {
+            return;
+        };
         let mass = bodies.get(self.wheel).map_or(0.0, |b| b.mass());
         // Free-flight velocity at the end of the step, from the other forces of the last step.
         let v_free = match self.last_velocity {
@@ -298,9 +320,6 @@ impl Tyre {
             + theta * (load + k * (self.road_end + self.design_height - s) + c * x_dot);
         let slope = theta * (k * h + c);
         let contact = a - slope * v_free > 0.0;
-        let joint = joints
-            .get_mut(self.joint, true)
-            .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
         let mut explicit = 0.0;
         if contact && slope > 0.0 {
             // F_up = (a − slope·v_free) − slope·(ṡ' − v_free): the first part as a force, the
@@ -326,7 +345,6 @@ impl Tyre {
             }
         }
         self.outputs.in_contact = contact;
-        Ok(())
     }
 
     /// Records the step just taken (of length `h`).

@@ -14,6 +14,9 @@
 //! - **Wheels.** The wheel body does not spin or steer: like the ray-cast vehicle, steering
 //!   turns the direction of the road-plane force about up and the spin is a state of the corner
 //!   ([`crate::grip::SlipState`]). Its inertia is locked to the chassis by the strut.
+//! - **Vertical-only corners.** [`CornerBuilder::vertical_only`] leaves out the road-plane
+//!   tyre: the corner then acts on the road only through the vertical tyre, as the core's
+//!   quarter car and linear full car do (a ride model: the car keeps its speed and heading).
 //! - **No chassis–wheel contacts.** The strut joint is built with `contacts_enabled(false)`,
 //!   so colliders on the chassis and on its wheels never push each other apart; a collider
 //!   given to [`CornerBuilder::collider`] also gets solver groups `none` (queries and events
@@ -48,9 +51,9 @@
 use crate::backend::ShockBackend;
 use crate::grip::{GripParams, SlipState, WheelInputs};
 use crate::ground::{cast, Ground, GroundHit};
-use crate::m3_load::{apply_m3_loads, M3Load};
-use crate::set::{StrutHandle, SuspensionSet, TyreHandle};
-use crate::strut::Strut;
+use crate::m3_load::{add_m3_loads, m3_loads, M3Load};
+use crate::set::{check_integration, StrutHandle, SuspensionSet, TyreHandle};
+use crate::strut::{DamperState, Strut};
 use crate::terrain::Flat;
 use crate::tyre::{Tyre, TyreOutputs, TyreParams};
 use crate::PluginError;
@@ -111,35 +114,34 @@ impl CornerState {
 
 /// A corner's damper controller: the corner's c1 [N·s/m] for the coming step from its state.
 ///
-/// [`Vehicle::update`] runs every corner's controller on a copy ([`CornerControl::boxed_clone`])
-/// and keeps the copies only when every corner's c1 was accepted, so a refused update leaves
-/// every controller's memory as it was. A closure `FnMut(&CornerState) -> f64 + Clone + Send`
-/// is one (its value is checked by the update: finite and ≥ 0, else the update is refused);
-/// [`semi_active`] runs the core's laws. Memory shared between copies (an `Arc`) is shared:
-/// what a refused update wrote there stays.
+/// [`Vehicle::update`] calls every corner's controller in place, once per update, and when
+/// the update is refused after a controller's [`CornerControl::c1`] returned (another corner's
+/// controller refused, its own value was refused, or a backend failed to take the new c1s or
+/// to probe the step) it calls that controller's [`CornerControl::rollback`]: nothing is
+/// copied in an accepted update. [`semi_active`] rolls back exactly (it saves the law's few
+/// numbers before each call). A closure `FnMut(&CornerState) -> f64 + Send` is a controller
+/// too (its value is checked by the update: finite and ≥ 0, else the update is refused), but
+/// a closure cannot be rolled back: a refused update that had called it leaves what the call
+/// did to its captures (at most one call per update). Implement [`CornerControl`] for a
+/// controller whose memory must follow only accepted steps.
 pub trait CornerControl: Send {
-    /// The c1 for the coming step; an error refuses the vehicle's update.
+    /// The c1 for the coming step; an error refuses the vehicle's update and must leave the
+    /// controller as it was (it is not rolled back).
     fn c1(&mut self, state: &CornerState) -> Result<f64, PluginError>;
-    /// A copy with the same memory.
-    fn boxed_clone(&self) -> Box<dyn CornerControl>;
+    /// Takes back the last successful [`CornerControl::c1`] call: the update that made it was
+    /// refused after it. Called at most once after each such call, before the next one.
+    fn rollback(&mut self);
 }
 
 impl<F> CornerControl for F
 where
-    F: FnMut(&CornerState) -> f64 + Clone + Send + 'static,
+    F: FnMut(&CornerState) -> f64 + Send + 'static,
 {
     fn c1(&mut self, state: &CornerState) -> Result<f64, PluginError> {
         Ok(self(state))
     }
-    fn boxed_clone(&self) -> Box<dyn CornerControl> {
-        Box::new(self.clone())
-    }
-}
-
-impl Clone for Box<dyn CornerControl> {
-    fn clone(&self) -> Self {
-        self.boxed_clone()
-    }
+    /// A closure cannot be taken back (see [`CornerControl`]).
+    fn rollback(&mut self) {}
 }
 
 /// A boxed damper controller (see [`CornerControl`]).
@@ -156,14 +158,17 @@ pub fn semi_active(controller: SemiActive) -> DamperController {
     Box::new(SemiActiveCorner {
         controller,
         last: None,
+        before: None,
     })
 }
 
 /// [`semi_active`]'s controller: the law and the (time, ż) of its last accepted update.
-#[derive(Clone)]
 struct SemiActiveCorner {
     controller: SemiActive,
     last: Option<(f64, f64)>,
+    /// Both as they were before the last successful call (for [`CornerControl::rollback`]:
+    /// the law is a few numbers, copied without allocating).
+    before: Option<(SemiActive, Option<(f64, f64)>)>,
 }
 
 impl CornerControl for SemiActiveCorner {
@@ -174,6 +179,8 @@ impl CornerControl for SemiActiveCorner {
             }
             _ => (0.0, 0.0),
         };
+        let before = (self.controller.clone(), self.last);
+        // The core's law checks everything before it changes its memory.
         let c1 = self
             .controller
             .update(dt, &s.sensors(z_ddot))
@@ -182,11 +189,15 @@ impl CornerControl for SemiActiveCorner {
                 time: s.time,
                 reason: e.to_string(),
             })?;
+        self.before = Some(before);
         self.last = Some((s.time, s.mounts.v_chassis));
         Ok(c1)
     }
-    fn boxed_clone(&self) -> Box<dyn CornerControl> {
-        Box::new(self.clone())
+    fn rollback(&mut self) {
+        if let Some((controller, last)) = self.before.take() {
+            self.controller = controller;
+            self.last = last;
+        }
     }
 }
 
@@ -215,7 +226,7 @@ pub struct CornerBuilder {
     wheel_inertia: f64,
     backend: Box<dyn ShockBackend>,
     tyre: TyreParams,
-    grip: GripParams,
+    grip: Option<GripParams>,
     controller: Option<DamperController>,
     collider: Option<ColliderBuilder>,
 }
@@ -236,7 +247,7 @@ impl CornerBuilder {
             wheel_inertia: 1.0,
             backend,
             tyre,
-            grip: GripParams::default(),
+            grip: Some(GripParams::default()),
             controller: None,
             collider: None,
         }
@@ -264,16 +275,26 @@ impl CornerBuilder {
 
     /// The road-plane tyre.
     pub fn grip(mut self, grip: GripParams) -> Self {
-        self.grip = grip;
+        self.grip = Some(grip);
+        self
+    }
+
+    /// No road-plane tyre: the corner's only contact with the road is the vertical tyre
+    /// k3/c2 along up (the quarter car's, and the linear full-car model's), with no
+    /// longitudinal, lateral or slope force and no spin. Its engine force, brake and
+    /// steering then act on nothing, and its [`CornerOutputs`] report zero road-plane forces,
+    /// the normal load and the spin it was built with. Undone by [`CornerBuilder::grip`].
+    pub fn vertical_only(mut self) -> Self {
+        self.grip = None;
         self
     }
 
     /// A damper controller called before every step (see [`Vehicle::set_controller`] and
-    /// [`CornerControl`]: a closure that can be cloned; another [`CornerControl`] through
-    /// [`Vehicle::set_controller`]).
+    /// [`CornerControl`]: a closure, not rolled back when an update is refused; another
+    /// [`CornerControl`] through [`Vehicle::set_controller`]).
     pub fn controller(
         mut self,
-        controller: impl FnMut(&CornerState) -> f64 + Clone + Send + 'static,
+        controller: impl FnMut(&CornerState) -> f64 + Send + 'static,
     ) -> Self {
         self.controller = Some(Box::new(controller));
         self
@@ -303,7 +324,8 @@ struct VehicleCorner {
     collider: Option<ColliderHandle>,
     radius: f64,
     inertia: f64,
-    grip: GripParams,
+    /// The road-plane tyre (none for a vertical-only corner).
+    grip: Option<GripParams>,
     slip: SlipState,
     steering: f64,
     engine_force: f64,
@@ -325,6 +347,17 @@ pub struct Vehicle {
     /// Every body of the vehicle (the casts exclude their colliders).
     own: Vec<RigidBodyHandle>,
     started: bool,
+    /// The controllers' c1s of the update under way (kept to reuse its allocation).
+    trial: Vec<Trial>,
+    /// The m3 loads of the update under way (as `trial`).
+    m3_next: Vec<M3Load>,
+}
+
+/// One controlled corner's new c1 in an update, and its damper before it once taken.
+struct Trial {
+    corner: usize,
+    c1: f64,
+    saved: Option<DamperState>,
 }
 
 impl Vehicle {
@@ -355,6 +388,8 @@ impl Vehicle {
             corners: Vec::new(),
             own: vec![chassis],
             started: false,
+            trial: Vec::new(),
+            m3_next: Vec::new(),
         })
     }
 
@@ -387,7 +422,9 @@ impl Vehicle {
                 reason: format!("must be finite, got {}", corner.rest_length),
             });
         }
-        corner.grip.validate()?;
+        if let Some(grip) = &corner.grip {
+            grip.validate()?;
+        }
         corner.tyre.validate()?;
         let c = bodies
             .get(self.chassis)
@@ -520,15 +557,7 @@ impl Vehicle {
     /// [`Vehicle::update`]; [`Vehicle::update_world`] takes the world's gravity).
     /// Refused (nothing changed) unless finite with |g| ≤ [`Vehicle::MAX_GRAVITY`].
     pub fn set_gravity(&mut self, gravity: Vector) -> Result<(), PluginError> {
-        if !(gravity.is_finite() && gravity.length() <= Self::MAX_GRAVITY) {
-            return Err(PluginError::InvalidParameter {
-                field: "gravity",
-                reason: format!(
-                    "must be finite with |g| ≤ {} m/s², got {gravity:?}",
-                    Self::MAX_GRAVITY
-                ),
-            });
-        }
+        check_gravity(gravity)?;
         self.gravity = gravity;
         Ok(())
     }
@@ -637,23 +666,48 @@ impl Vehicle {
     /// scene (`broad_phase.as_query_pipeline_mut(narrow_phase.query_dispatcher(), &mut bodies,
     /// &mut colliders, filter)`, as for rapier's ray-cast vehicle; it is only queried with
     /// [`Ground::Colliders`]). Add your own forces to the vehicle's bodies after it.
+    ///
+    /// **Refusals.** Completing the last step comes first and stays done (as after
+    /// [`Vehicle::sync`]); from there a refused update changes nothing: the bodies' forces,
+    /// the joints' motors, every shock (its c1 included), tyre, slip state and output, and
+    /// every controller (but a closure's captures, see [`CornerControl`]) are as completing the
+    /// last step left them. Refused so:
+    /// - before anything, a step outside the core's domain, substeps, or a body or joint of the
+    ///   vehicle removed;
+    /// - after completing the last step, a controller's error or refused c1 (the controllers
+    ///   called are rolled back), or a backend failing to take its new c1 or to probe the
+    ///   coming step (the new c1s are taken back as well, see [`Strut::set_c1`]). Nothing
+    ///   can fail after that.
+    ///
+    /// Two failures are not undone: completing the last step itself failing (a backend
+    /// refusing the motion the bodies made, which only an FMU can: the shocks before it have
+    /// advanced, it and those after it have not, and an FMU is failed until reset or
+    /// restored), and a backend that fails again while its c1 is taken back (an FMU failing
+    /// twice: left failed, see [`crate::FmuShock::failed`]).
     pub fn update(
         &mut self,
         params: &IntegrationParameters,
         joints: &mut ImpulseJointSet,
         queries: QueryPipelineMut<'_>,
     ) -> Result<(), PluginError> {
+        self.update_with(params, joints, queries, self.gravity)
+    }
+
+    /// [`Vehicle::update`] under `gravity` (checked first; kept only if the update is not
+    /// refused).
+    fn update_with(
+        &mut self,
+        params: &IntegrationParameters,
+        joints: &mut ImpulseJointSet,
+        queries: QueryPipelineMut<'_>,
+        gravity: Vector,
+    ) -> Result<(), PluginError> {
         let h = params.dt;
-        // Everything is checked, and every controller run on a copy, before anything changes:
-        // a refused update changes nothing (beyond completing the last step, which `sync` and
-        // every later update do alike).
+        // The checks of everything that needs no computation (and the only checks
+        // `apply_m3_loads` makes: it cannot fail after them).
+        check_gravity(gravity)?;
         check_step(h)?;
-        if params.num_solver_iterations != 1 {
-            return Err(PluginError::UnsupportedIntegration(format!(
-                "num_solver_iterations (substeps) must be 1, got {}",
-                params.num_solver_iterations
-            )));
-        }
+        check_integration(params)?;
         let QueryPipelineMut {
             dispatcher,
             bvh,
@@ -670,36 +724,93 @@ impl Vehicle {
         }
         self.set.sync(bodies, joints)?;
         let time = self.set.time();
-        let mut trial = Vec::new();
-        for (k, c) in self.corners.iter().enumerate() {
-            if let Some(control) = &c.controller {
-                let strut = self.set.strut(c.strut).expect("the corner's strut");
-                let state = CornerState {
-                    corner: CornerHandle(k),
-                    time,
-                    shock: strut.outputs(),
-                    mounts: strut.mounts(),
-                    tyre: self.set.tyre(c.tyre).expect("the corner's tyre").outputs(),
-                    c1: strut.c1(),
-                };
-                let mut copy = control.boxed_clone();
-                let c1 = copy.c1(&state)?;
-                check_damper(c1).map_err(|e| PluginError::Controller {
-                    corner: k,
-                    time,
-                    reason: e.to_string(),
-                })?;
-                trial.push((k, c1, copy));
+        // Each shock's m3 weight and its inertia across the strut at its chassis mount (module
+        // docs, [`crate::m3_load`]), on copies of the loads (kept if the update is accepted).
+        let mut m3 = std::mem::take(&mut self.m3_next);
+        m3.clear();
+        m3.extend(self.corners.iter().map(|c| c.m3));
+        let chassis = bodies
+            .get(self.chassis)
+            .expect("the vehicle's bodies were found");
+        let (m3_force, m3_torque) = m3_loads(chassis, m3.iter_mut(), gravity, h)?;
+        // The controllers, in place (rolled back if the update is refused after them).
+        let mut trial = std::mem::take(&mut self.trial);
+        trial.clear();
+        let mut refusal = None;
+        for (k, c) in self.corners.iter_mut().enumerate() {
+            let Some(control) = &mut c.controller else {
+                continue;
+            };
+            let strut = self.set.strut(c.strut).expect("the corner's strut");
+            let state = CornerState {
+                corner: CornerHandle(k),
+                time,
+                shock: strut.outputs(),
+                mounts: strut.mounts(),
+                tyre: self.set.tyre(c.tyre).expect("the corner's tyre").outputs(),
+                c1: strut.c1(),
+            };
+            match control.c1(&state) {
+                Ok(c1) => {
+                    trial.push(Trial {
+                        corner: k,
+                        c1,
+                        saved: None,
+                    });
+                    if let Err(e) = check_damper(c1) {
+                        refusal = Some(PluginError::Controller {
+                            corner: k,
+                            time,
+                            reason: e.to_string(),
+                        });
+                        break;
+                    }
+                }
+                Err(e) => {
+                    refusal = Some(e);
+                    break;
+                }
             }
         }
-        for (k, c1, copy) in trial {
-            let c = &mut self.corners[k];
-            self.set
-                .strut_mut(c.strut)
-                .expect("the corner's strut")
-                .set_c1(c1)?;
-            c.controller = Some(copy);
+        // The new c1s, each saved first (a refusal takes them back).
+        if refusal.is_none() {
+            for t in &mut trial {
+                let strut = self
+                    .set
+                    .strut_mut(self.corners[t.corner].strut)
+                    .expect("the corner's strut");
+                let saved = strut.damper_state();
+                if let Err(e) = strut.set_c1(t.c1) {
+                    refusal = Some(e);
+                    break;
+                }
+                t.saved = Some(saved);
+            }
         }
+        // Every backend probe of the coming step.
+        let plan = match refusal {
+            None => match self.set.plan(bodies, joints, params) {
+                Ok(plan) => Some(plan),
+                Err(e) => {
+                    refusal = Some(e);
+                    None
+                }
+            },
+            Some(_) => None,
+        };
+        let Some(plan) = plan else {
+            self.take_back(&trial);
+            self.trial = trial;
+            self.m3_next = m3;
+            return Err(refusal.expect("a refusal without a plan"));
+        };
+        self.trial = trial;
+        // Nothing below can fail.
+        self.gravity = gravity;
+        for (c, load) in self.corners.iter_mut().zip(&m3) {
+            c.m3 = *load;
+        }
+        self.m3_next = m3;
         if let Ground::Colliders = self.ground {
             let q = QueryPipeline {
                 dispatcher,
@@ -711,7 +822,7 @@ impl Vehicle {
             for c in &mut self.corners {
                 let w = bodies
                     .get(c.wheel)
-                    .ok_or_else(|| PluginError::InvalidHandle("wheel body removed".into()))?;
+                    .expect("the vehicle's bodies were found");
                 let centre = w.translation();
                 if !self.started {
                     let now = cast(&q, &self.own, centre, self.up, c.radius, false);
@@ -737,18 +848,11 @@ impl Vehicle {
             }
         }
         self.started = true;
-        self.set.step(bodies, joints, params)?;
+        self.set.apply(plan, bodies, joints);
         let chassis = bodies
             .get_mut(self.chassis)
-            .ok_or_else(|| PluginError::InvalidHandle("chassis body removed".into()))?;
-        // Each shock's m3 weight and its inertia across the strut at its chassis mount (module
-        // docs, [`crate::m3_load`]).
-        apply_m3_loads(
-            chassis,
-            self.corners.iter_mut().map(|c| &mut c.m3),
-            self.gravity,
-            h,
-        )?;
+            .expect("the vehicle's bodies were found");
+        add_m3_loads(chassis, m3_force, m3_torque);
         let rotation = chassis.position().rotation;
         let up = self.up;
         let time = self.set.time();
@@ -762,7 +866,7 @@ impl Vehicle {
             // predicted end-of-step centre.
             let wheel = bodies
                 .get(c.wheel)
-                .ok_or_else(|| PluginError::InvalidHandle("wheel body removed".into()))?;
+                .expect("the vehicle's bodies were found");
             let end = wheel.translation() + wheel.linvel() * h;
             let n = match &self.ground {
                 Ground::Colliders => c.outputs.ground.map_or(up, |g| g.normal),
@@ -775,12 +879,25 @@ impl Vehicle {
             };
             let cos = n.dot(up);
             let fz = f_up / cos;
+            let ground = match self.ground {
+                Ground::Colliders => c.outputs.ground,
+                Ground::Terrain(_) => None,
+            };
+            let Some(grip) = &c.grip else {
+                c.outputs = CornerOutputs {
+                    f_z: fz,
+                    slip: c.slip,
+                    ground,
+                    ..CornerOutputs::default()
+                };
+                continue;
+            };
             let heading = Rotation::from_axis_angle(up, c.steering) * (rotation * Vector::X);
             let forward = (heading - n * heading.dot(n)).normalize_or_zero();
             let lateral = n.cross(forward);
             let w = bodies
                 .get_mut(c.wheel)
-                .ok_or_else(|| PluginError::InvalidHandle("wheel body removed".into()))?;
+                .expect("the vehicle's bodies were found");
             let v = w.linvel();
             let inputs = WheelInputs {
                 v_x: v.dot(forward),
@@ -791,7 +908,7 @@ impl Vehicle {
                 drive_torque: c.engine_force * c.radius,
                 brake_torque: c.brake_torque,
             };
-            let (slip, [f_x, f_y]) = c.slip.advance(&c.grip, &inputs, h);
+            let (slip, [f_x, f_y]) = c.slip.advance(grip, &inputs, h);
             // The torque the spin received from drive and brake, reacted by the wheel body (and
             // through the strut by the chassis): I·Δω/h = T − R·F_x.
             let torque = c.inertia * (slip.omega - c.slip.omega) / h + c.radius * f_x;
@@ -803,10 +920,6 @@ impl Vehicle {
                 true,
             );
             c.slip = slip;
-            let ground = match self.ground {
-                Ground::Colliders => c.outputs.ground,
-                Ground::Terrain(_) => None,
-            };
             c.outputs = CornerOutputs {
                 f_x,
                 f_y,
@@ -820,19 +933,37 @@ impl Vehicle {
 
     /// [`Vehicle::update`] on a [`PhysicsWorld`], with its integration parameters and the
     /// default query filter; then call `world.step()`.
+    /// The world's gravity is kept for m3's weight (see [`Vehicle::set_gravity`]) only if the
+    /// update is not refused.
     pub fn update_world(&mut self, world: &mut PhysicsWorld) -> Result<(), PluginError> {
-        self.set_gravity(world.gravity)?;
         let queries = world.broad_phase.as_query_pipeline_mut(
             world.narrow_phase.query_dispatcher(),
             &mut world.bodies,
             &mut world.colliders,
             QueryFilter::default(),
         );
-        self.update(
+        self.update_with(
             &world.integration_parameters,
             &mut world.impulse_joints,
             queries,
+            world.gravity,
         )
+    }
+
+    /// Takes back what a refused update did after completing the last step: the new c1s
+    /// taken (in reverse order) and every controller called. A c1 that cannot be taken back
+    /// (its backend failing again) leaves that backend failed; the refusal is reported.
+    fn take_back(&mut self, trial: &[Trial]) {
+        for t in trial.iter().rev() {
+            let c = &mut self.corners[t.corner];
+            if let Some(saved) = t.saved {
+                let strut = self.set.strut_mut(c.strut).expect("the corner's strut");
+                let _ = strut.revert_c1(saved);
+            }
+            if let Some(control) = &mut c.controller {
+                control.rollback();
+            }
+        }
     }
 
     /// Completes the step taken since the last [`Vehicle::update`] (optional: the next update
@@ -843,6 +974,21 @@ impl Vehicle {
         joints: &ImpulseJointSet,
     ) -> Result<(), PluginError> {
         self.set.sync(bodies, joints)
+    }
+}
+
+/// Refuses a gravity that is not finite with |g| ≤ [`Vehicle::MAX_GRAVITY`].
+fn check_gravity(gravity: Vector) -> Result<(), PluginError> {
+    if gravity.is_finite() && gravity.length() <= Vehicle::MAX_GRAVITY {
+        Ok(())
+    } else {
+        Err(PluginError::InvalidParameter {
+            field: "gravity",
+            reason: format!(
+                "must be finite with |g| ≤ {} m/s², got {gravity:?}",
+                Vehicle::MAX_GRAVITY
+            ),
+        })
     }
 }
 

@@ -104,10 +104,14 @@ fn damper_changes_at_run_time_in_both_backends() {
     assert!(effect > 1e-5, "changing c1 had no effect");
 }
 
+/// An fmi2Error is propagated with the FMU's logged message, and the instance is refused from
+/// then on (FMI 2.0). A strut checks a c1 before its backend sees it (`Strut::set_c1`: a
+/// refused change changes nothing), so the FMU is called directly for the error; through the
+/// rig the same c1 is refused by the core's check and the rig goes on.
 #[test]
 fn fmi2_error_is_propagated_with_the_logged_message() {
-    let mut rig = fmu_rig(Step::default(), 1e-3);
-    let err = rig.set_c1(-1.0).unwrap_err().to_string();
+    let mut shock = load_shock();
+    let err = shock.set_c1(-1.0).unwrap_err().to_string();
     println!("{err}");
     assert!(err.contains("fmi2SetReal returned fmi2Error: "), "{err}");
     // The FMU's own logged message, category and reason.
@@ -115,13 +119,18 @@ fn fmi2_error_is_propagated_with_the_logged_message() {
         err.contains("logStatusError") && err.contains("`c1` = -1") && err.contains("outside"),
         "no logged message: {err}"
     );
-    // FMI 2.0: after fmi2Error only fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance; the rig
-    // (which restores no state of its own here) is refused from now on, and dropped cleanly.
-    let err = rig.step().unwrap_err();
+    // FMI 2.0: after fmi2Error only fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance: refused
+    // from now on, and dropped cleanly.
+    let m = moved(shock.mounts(), 1e-4);
+    let err = shock.advance(1e-3, m).unwrap_err();
     assert!(
         matches!(err, PluginError::Fmu(FmuError::Terminated)),
         "after fmi2Error: {err}"
     );
+    let mut rig = fmu_rig(Step::default(), 1e-3);
+    let err = rig.set_c1(-1.0).unwrap_err().to_string();
+    assert!(err.contains("damper coefficient"), "{err}");
+    rig.step().unwrap();
 }
 
 fn load_shock() -> FmuShock {

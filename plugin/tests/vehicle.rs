@@ -7,8 +7,9 @@ use std::sync::Arc;
 use suspension_rapier::rapier3d_f64::geometry::Array2;
 use suspension_rapier::rapier3d_f64::prelude::*;
 use suspension_rapier::{
-    ChangingStiffnessParams, CornerBuilder, CornerHandle, GripParams, Ground, HeightField,
-    MagicFormula, NativeShock, ShockParams, TyreParams, Vehicle, GRAVITY,
+    ChangingStiffnessParams, CornerBuilder, CornerHandle, FmuError, GripParams, Ground,
+    HeightField, MagicFormula, NativeShock, PluginError, ShockBackend, ShockParams, TyreParams,
+    Vehicle, GRAVITY,
 };
 
 const WHEELBASE: f64 = 2.7;
@@ -33,8 +34,13 @@ struct CarSpec {
     colliders_on_car: bool,
     front_grip: GripParams,
     rear_grip: GripParams,
+    /// Every corner vertical-only (no road-plane tyre).
+    vertical_only: bool,
     /// Each shock's m3 [kg] (Table 1's 1 kg by default).
     m3: f64,
+    /// Per corner (in the order added), faults to inject through a [`Faulty`] backend (none by
+    /// default: the plain [`NativeShock`]).
+    faults: Vec<Option<Arc<Faults>>>,
 }
 
 impl Default for CarSpec {
@@ -47,8 +53,77 @@ impl Default for CarSpec {
             colliders_on_car: false,
             front_grip: GripParams::default(),
             rear_grip: GripParams::default(),
+            vertical_only: false,
             m3: ChangingStiffnessParams::default().m3,
+            faults: Vec::new(),
         }
+    }
+}
+
+/// Faults a [`Faulty`] backend injects while set.
+#[derive(Default)]
+struct Faults {
+    /// `set_c1` takes the value, then fails (as an FMU whose fmi2GetReal of the outputs fails
+    /// after its fmi2SetReal took the c1).
+    set_c1: std::sync::atomic::AtomicBool,
+    /// `advance` steps, then fails (as an FMU whose fmi2DoStep moved its state and returned
+    /// fmi2Error: here in the probes of the coming step).
+    advance: std::sync::atomic::AtomicBool,
+}
+
+/// A backend test double: the core's element, failing after changing its state where its
+/// [`Faults`] say.
+struct Faulty {
+    inner: NativeShock,
+    faults: Arc<Faults>,
+}
+
+impl Faulty {
+    fn fault(flag: &std::sync::atomic::AtomicBool, call: &str) -> Result<(), PluginError> {
+        if flag.load(std::sync::atomic::Ordering::Relaxed) {
+            Err(PluginError::Fmu(FmuError::CallFailed {
+                function: "forged",
+                status: "fmi2Error",
+                message: format!("{call} failed after changing the state"),
+            }))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+impl ShockBackend for Faulty {
+    fn params(&self) -> ShockParams {
+        self.inner.params()
+    }
+    fn c1(&self) -> f64 {
+        self.inner.c1()
+    }
+    fn set_c1(&mut self, c1: f64) -> Result<(), PluginError> {
+        self.inner.set_c1(c1)?;
+        Self::fault(&self.faults.set_c1, "set_c1")
+    }
+    fn mounts(&self) -> suspension::shock::MountMotion {
+        self.inner.mounts()
+    }
+    fn set_mounts(&mut self, mounts: suspension::shock::MountMotion) -> Result<(), PluginError> {
+        self.inner.set_mounts(mounts)
+    }
+    fn advance(&mut self, h: f64, end: suspension::shock::MountMotion) -> Result<(), PluginError> {
+        self.inner.advance(h, end)?;
+        Self::fault(&self.faults.advance, "advance")
+    }
+    fn outputs(&self) -> suspension::shock::ShockOutputs {
+        self.inner.outputs()
+    }
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    fn save(&mut self) -> Result<(), PluginError> {
+        self.inner.save()
+    }
+    fn restore(&mut self) -> Result<(), PluginError> {
+        self.inner.restore()
     }
 }
 
@@ -104,13 +179,23 @@ fn car(spec: CarSpec, scene: impl FnOnce(&mut PhysicsWorld)) -> Car {
                 damping: p.c2,
                 static_load: (SPRUNG / 4.0 + p.m2 + spec.m3) * GRAVITY,
             };
-            let mut corner = CornerBuilder::new(Vector::new(x, 0.0, z), Box::new(shock), tyre)
+            let backend: Box<dyn ShockBackend> = match spec.faults.get(corners.len()) {
+                Some(Some(faults)) => Box::new(Faulty {
+                    inner: shock,
+                    faults: faults.clone(),
+                }),
+                _ => Box::new(shock),
+            };
+            let mut corner = CornerBuilder::new(Vector::new(x, 0.0, z), backend, tyre)
                 .rest_length(CG_HEIGHT - RADIUS)
                 .radius(RADIUS)
                 .wheel(p.m2, 1.0)
                 .grip(grip);
             if spec.colliders_on_car {
                 corner = corner.collider(ColliderBuilder::ball(RADIUS));
+            }
+            if spec.vertical_only {
+                corner = corner.vertical_only();
             }
             let w = &mut world;
             corners.push(
@@ -514,6 +599,11 @@ fn steady_cornering_follows_the_bicycle_models_understeer() {
 /// The decoupled car at 1 ms on a 2 cm × 2 m bump at 10 m/s from 0.05 s (function terrain,
 /// in time).
 fn bump_car() -> Car {
+    bump_car_with(Vec::new())
+}
+
+/// [`bump_car`] with faults injected per corner (see [`CarSpec::faults`]).
+fn bump_car_with(faults: Vec<Option<Arc<Faults>>>) -> Car {
     let road = suspension_rapier::road::Bump {
         height: 0.02,
         length: 2.0,
@@ -524,6 +614,7 @@ fn bump_car() -> Car {
         CarSpec {
             dt: 1e-3,
             ground: Ground::Terrain(Arc::new(suspension_rapier::RoadProfile(road))),
+            faults,
             ..CarSpec::default()
         },
         |_| {},
@@ -1095,23 +1186,92 @@ fn vehicle_state(c: &Car) -> String {
     format!("{bodies:?} {corners:?} {}", c.vehicle.time())
 }
 
-/// A refused update is atomic over the corners: corner 3's controller asking for NaN (after
-/// corners 0–2's controllers, which all have memory: a call count, ADD's last ż, skyhook's
-/// rate-limited last c1), a NaN dt, 4 substeps, and a NaN `set_c1` each fail with nothing
-/// changed, and the car then runs bit for bit as its twin that was never refused.
+/// A vertical-only car (`CornerBuilder::vertical_only`) has no road-plane tyre: with engine
+/// force, brake torque and steering set on every corner it keeps its speed and heading over
+/// 1 s at 1 ms on a level collider ground (nothing acts in the road plane: measured v_x
+/// exactly 10 m/s, |v_z| 2e-26 m/s, |ω_y| 4e-22 rad/s; limits 1e-12, at which a road-plane
+/// force of 1 µN over the second would show), and reports no road-plane force, while the
+/// same car with its grip slows under the brakes.
+#[test]
+fn a_vertical_only_car_keeps_its_speed_and_heading_whatever_it_is_told() {
+    let run = |vertical_only: bool| {
+        let mut c = car(
+            CarSpec {
+                dt: 1e-3,
+                speed: 10.0,
+                vertical_only,
+                ..CarSpec::default()
+            },
+            |w| {
+                ground_slab(w, 0.0);
+            },
+        );
+        for &k in &c.corners.clone() {
+            c.vehicle.set_engine_force(k, 500.0).unwrap();
+            c.vehicle.set_brake_torque(k, 2000.0).unwrap();
+            c.vehicle.set_steering(k, 0.2).unwrap();
+        }
+        for _ in 0..1000 {
+            c.step();
+        }
+        let out: Vec<_> = c
+            .corners
+            .iter()
+            .map(|&k| c.vehicle.outputs(k).unwrap())
+            .collect();
+        (c.chassis().linvel(), c.chassis().angvel(), out)
+    };
+    let (v, w, out) = run(true);
+    println!("vertical-only: v {v:?}, ω {w:?}");
+    assert!((v.x - 10.0).abs() < 1e-12 && v.z.abs() < 1e-12, "{v:?}");
+    assert!(w.y.abs() < 1e-12, "{w:?}");
+    for o in &out {
+        assert_eq!((o.f_x, o.f_y), (0.0, 0.0));
+        // The corner's static load, (m1 + m2 + m3)·g = (200 + 12 + 1)·g, within 1 %.
+        assert!((o.f_z / (213.0 * GRAVITY) - 1.0).abs() < 0.01, "{}", o.f_z);
+    }
+    let (v, _, _) = run(false);
+    assert!(v.x < 9.0, "the grip car did not brake: {v:?}");
+}
+
+/// A controller with memory that rolls back (a user's [`CornerControl`]): a call count.
+struct Counter {
+    calls: u32,
+    before: Option<u32>,
+}
+
+impl suspension_rapier::CornerControl for Counter {
+    fn c1(&mut self, _: &suspension_rapier::CornerState) -> Result<f64, PluginError> {
+        self.before = Some(self.calls);
+        self.calls += 1;
+        Ok(500.0 + self.calls as f64)
+    }
+    fn rollback(&mut self) {
+        self.calls = self.before.take().expect("rollback after a call");
+    }
+}
+
+/// A refused update is atomic over the corners. Corners 0–2's controllers all have memory (a
+/// call count, ADD's last ż, skyhook's rate-limited last c1), and their c1 changes every
+/// step (corner 3's too, without memory). Refused mid-bump, each with nothing changed, bodies,
+/// shocks and controllers alike: corner 3's controller asking for NaN (after corners 0–2's
+/// ran); corner 3's backend failing in `set_c1` after taking the value (after corners 0–2 took
+/// theirs); corner 0's backend
+/// failing in the probe of the coming step (after all four took their c1); a NaN dt; 4
+/// substeps; a NaN `set_c1`. The car then runs bit for bit as its twin that was never
+/// refused (so every controller's memory was rolled back).
 #[test]
 fn a_refused_update_changes_no_body_c1_or_controller_memory() {
     use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
     use suspension::control::SemiActive;
     use suspension_rapier::vehicle::semi_active;
-    use suspension_rapier::{CornerState, PluginError};
-    let make = |refuse: Arc<AtomicBool>| {
-        let mut c = bump_car();
-        let mut calls = 0u32;
+    use suspension_rapier::CornerState;
+    let make = |refuse: Arc<AtomicBool>, faults: Vec<Option<Arc<Faults>>>| {
+        let mut c = bump_car_with(faults);
         let controllers: [suspension_rapier::DamperController; 4] = [
-            Box::new(move |_: &CornerState| {
-                calls += 1;
-                500.0 + calls as f64
+            Box::new(Counter {
+                calls: 0,
+                before: None,
             }),
             semi_active(SemiActive::add()),
             semi_active(
@@ -1120,11 +1280,12 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
                     .with_rate_limit(1e5)
                     .unwrap(),
             ),
-            Box::new(move |_: &CornerState| {
+            // No memory, a new c1 every step.
+            Box::new(move |s: &CornerState| {
                 if refuse.load(Relaxed) {
                     f64::NAN
                 } else {
-                    1000.0
+                    1000.0 + 1e4 * s.time
                 }
             }),
         ];
@@ -1134,8 +1295,12 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
         c
     };
     let flag = Arc::new(AtomicBool::new(false));
-    let mut a = make(flag.clone());
-    let mut b = make(Arc::new(AtomicBool::new(false)));
+    let (f0, f3) = (Arc::new(Faults::default()), Arc::new(Faults::default()));
+    let mut a = make(
+        flag.clone(),
+        vec![Some(f0.clone()), None, None, Some(f3.clone())],
+    );
+    let mut b = make(Arc::new(AtomicBool::new(false)), Vec::new());
     let mut worst_gap = 0.0f64;
     for step in 0..300 {
         if step == 100 {
@@ -1153,6 +1318,13 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
             );
             assert!(e.to_string().contains("NaN"), "{e}");
             flag.store(false, Relaxed);
+            for (faults, call) in [(&f3.set_c1, "set_c1"), (&f0.advance, "advance")] {
+                faults.store(true, Relaxed);
+                let e = a.vehicle.update_world(&mut a.world).expect_err(call);
+                faults.store(false, Relaxed);
+                assert!(e.to_string().contains(call), "{call}: {e}");
+                assert_eq!(vehicle_state(&a), before, "{call} failing");
+            }
             for (dt, substeps) in [(f64::NAN, 1), (-1e-3, 1), (1e-3, 4)] {
                 a.world.integration_parameters.dt = dt;
                 a.world.integration_parameters.num_solver_iterations = substeps;
@@ -1176,6 +1348,38 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
     }
     // The controllers did change c1 (so an update that had run them would show).
     assert!(worst_gap > 100.0, "{worst_gap}");
+}
+
+/// A closure controller cannot be rolled back (documented on `CornerControl`): a refused
+/// update that had called it leaves its captures as the call left them, exactly one call.
+#[test]
+fn a_refused_update_leaves_a_closures_captures_as_its_one_call_left_them() {
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+    let mut c = bump_car();
+    let calls = Arc::new(AtomicU32::new(0));
+    let seen = calls.clone();
+    let k0 = c.corners[0];
+    c.vehicle
+        .set_controller(
+            k0,
+            Some(Box::new(move |_: &suspension_rapier::CornerState| {
+                seen.fetch_add(1, Relaxed);
+                1000.0
+            })),
+        )
+        .unwrap();
+    c.vehicle
+        .set_controller(
+            c.corners[1],
+            Some(Box::new(|_: &suspension_rapier::CornerState| -1.0)),
+        )
+        .unwrap();
+    assert!(c.vehicle.update_world(&mut c.world).is_err());
+    assert_eq!(calls.load(Relaxed), 1);
+    assert_eq!(
+        c.vehicle.strut(k0).unwrap().c1(),
+        ChangingStiffnessParams::default().c1
+    );
 }
 
 /// The semi-active controller's refusal of a reading is its error (not a NaN), naming the
