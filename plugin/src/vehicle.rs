@@ -283,7 +283,8 @@ impl CornerBuilder {
     /// k3/c2 along up (the quarter car's, and the linear full-car model's), with no
     /// longitudinal, lateral or slope force and no spin. Its engine force, brake and
     /// steering then act on nothing, and its [`CornerOutputs`] report zero road-plane forces,
-    /// the normal load and the spin it was built with. Undone by [`CornerBuilder::grip`].
+    /// as F_z the vertical tyre's force along up, and the spin it was built with (no ground
+    /// normal is looked up for it). Undone by [`CornerBuilder::grip`].
     pub fn vertical_only(mut self) -> Self {
         self.grip = None;
         self
@@ -862,6 +863,20 @@ impl Vehicle {
             // reaction along the ground normal n: N = F_up/(n·up), and F_up·(n/(n·up) − up) is
             // its part in the level plane (downhill on a slope).
             let f_up = if tyre.in_contact { tyre.force } else { 0.0 };
+            let ground = match self.ground {
+                Ground::Colliders => c.outputs.ground,
+                Ground::Terrain(_) => None,
+            };
+            let Some(grip) = &c.grip else {
+                // Vertical-only: the tyre's force along up is all the road does.
+                c.outputs = CornerOutputs {
+                    f_z: f_up,
+                    slip: c.slip,
+                    ground,
+                    ..CornerOutputs::default()
+                };
+                continue;
+            };
             // Both grounds give the normal where the tyre reads the road: under the wheel's
             // predicted end-of-step centre.
             let wheel = bodies
@@ -879,19 +894,6 @@ impl Vehicle {
             };
             let cos = n.dot(up);
             let fz = f_up / cos;
-            let ground = match self.ground {
-                Ground::Colliders => c.outputs.ground,
-                Ground::Terrain(_) => None,
-            };
-            let Some(grip) = &c.grip else {
-                c.outputs = CornerOutputs {
-                    f_z: fz,
-                    slip: c.slip,
-                    ground,
-                    ..CornerOutputs::default()
-                };
-                continue;
-            };
             let heading = Rotation::from_axis_angle(up, c.steering) * (rotation * Vector::X);
             let forward = (heading - n * heading.dot(n)).normalize_or_zero();
             let lateral = n.cross(forward);

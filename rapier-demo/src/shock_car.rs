@@ -1,6 +1,6 @@
-//! The car in rapier on the plugin's parts: a free chassis body, four wheel bodies on
-//! prismatic struts, four changing-stiffness shocks and four implicit tyres
-//! ([`suspension_rapier::SuspensionSet`]), the shock computed natively or by the FMU.
+//! The car in rapier as the plugin's [`Vehicle`]: a free chassis body and four vertical-only
+//! corners ([`CornerBuilder::vertical_only`]: wheel body, prismatic strut, changing-stiffness
+//! shock and implicit tyre, no road-plane tyre), the shock computed natively or by the FMU.
 //!
 //! The car drives at the road's speed along +X (nothing pushes or brakes it: with vertical tyre
 //! forces only it keeps its speed); each tyre reads the road height under its wheel from the
@@ -19,8 +19,8 @@ use suspension::params::GRAVITY;
 use suspension::shock::{ShockOutputs, ShockParams};
 use suspension::Outputs;
 use suspension_rapier::{
-    apply_m3_loads, FmuShock, FmuShockOptions, HeightField, M3Load, NativeShock, ShockBackend,
-    StrutHandle, SuspensionSet, TyreHandle, TyreParams,
+    CornerBuilder, CornerHandle, FmuShock, FmuShockOptions, Ground, HeightField, NativeShock,
+    ShockBackend, TyreParams, Vehicle,
 };
 
 /// Where the shock's equations are computed.
@@ -125,13 +125,12 @@ pub fn spring_forces(shock: &ShockOutputs, preload: f64) -> (f64, f64) {
 pub struct ShockCarOptions {
     /// Rigid-body step [s].
     pub dt: f64,
-    /// Gauss–Seidel sweeps per step (the strut and tyre motors share each wheel). Default 4:
-    /// against the core's full car (coupled car, `tests/pgs_iterations.rs`) 4 sweeps give the
-    /// error of 8 to 3–4 digits (0.2096 % of peak at 1 ms, 5.912 % against 5.911 % at 1/60 s)
-    /// for 13 % fewer instructions per step (callgrind, 1 ms: 104.4 k against 120.1 k). Fewer
-    /// do not hold the car still at 1/60 s: with 2 sweeps (96.5 k) the car at rest on a flat road
-    /// sags 25 µm (the limit in `validation.rs` is 1 µm) and the rear wheels drift along the road
-    /// (a step read 5 mm off); 1 sweep (92.6 k) is 29 % less accurate at 1/60 s.
+    /// Gauss–Seidel sweeps per step (the strut and tyre motors share each wheel). Default 4.
+    /// Against the core's full car (coupled car, `tests/pgs_iterations.rs`) 1, 4 and 8 sweeps
+    /// give the same error to 4 digits (0.2086 % of peak at 1 ms, 5.916 % at 1/60 s) and 1, 2 and
+    /// 4 hold the car at rest to 5e-16 m, so 1 would do; 4 is kept (the results every table
+    /// quotes). Before the car was a plugin `Vehicle`, 1 sweep was 29 % less accurate at 1/60 s
+    /// and 2 sagged 25 µm at rest.
     pub pgs_iterations: usize,
 }
 
@@ -147,17 +146,12 @@ impl Default for ShockCarOptions {
 /// The car on four changing-stiffness shocks.
 pub struct ShockCar {
     world: PhysicsWorld,
-    set: SuspensionSet,
-    chassis: RigidBodyHandle,
-    wheels: [RigidBodyHandle; 4],
-    struts: [StrutHandle; 4],
-    tyres: [TyreHandle; 4],
+    vehicle: Vehicle,
+    corners: [CornerHandle; 4],
     car: CarParams,
     damper: DamperSetting,
     c1: f64,
     mounts: [MountTracker; 4],
-    /// Each shock's m3 at its chassis mount (its weight and its inertia across the strut).
-    m3: [M3Load; 4],
     design_wheel_height: [f64; 4],
     static_load: [f64; 4],
     preload: [f64; 4],
@@ -189,7 +183,6 @@ impl ShockCar {
             ..IntegrationParameters::default()
         };
         let speed = Vector::new(road.speed, 0.0, 0.0);
-        let ground = world.insert_body(RigidBodyBuilder::fixed());
         let [ixx, iyy, izz] = car.principal_inertia();
         let cg = Vector::new(-car.cg_to_front(), car.design_cg_height(), 0.0);
         let chassis = world.insert_body(
@@ -207,91 +200,63 @@ impl ShockCar {
         let terrain = Arc::new(HeightField(move |x: f64, z: f64| {
             terrain_road.height(z < 0.0, x)
         }));
-        let mut set = SuspensionSet::new();
+        let mut vehicle =
+            Vehicle::new(&mut world.bodies, chassis, Ground::Terrain(terrain)).map_err(plugin)?;
         let c1 = damper.value(0.0);
-        let mut wheels = Vec::new();
-        let mut struts = Vec::new();
-        let mut tyres = Vec::new();
+        let mut corners = Vec::new();
         let mut mounts = Vec::new();
-        let mut m3 = Vec::new();
         let mut design_wheel_height = [0.0; 4];
         let mut static_load = [0.0; 4];
         let mut preload = [0.0; 4];
         for corner in Corner::ALL {
             let [x, y, z] = car.wheel_local(corner);
-            let local = Vector::new(x, y, z);
-            let wheel = world.insert_body(
-                RigidBodyBuilder::dynamic()
-                    .translation(cg + local)
-                    .linvel(speed)
-                    .additional_mass_properties(MassProperties::new(
-                        Vector::ZERO,
-                        car.corner.m2,
-                        Vector::splat(Self::WHEEL_INERTIA),
-                    ))
-                    .can_sleep(false),
-            );
-            let joint = PrismaticJointBuilder::new(Vector::Y)
-                .local_anchor1(local)
-                .local_anchor2(Vector::ZERO)
-                .contacts_enabled(false);
-            let joint = world.impulse_joints.insert(chassis, wheel, joint, true);
+            let [mx, my, mz] = car.mount_local(corner);
+            let mount = Vector::new(mx, my, mz);
             let params = ShockParams {
                 m3: car.corner.m3,
                 k1: car.corner.k1,
                 k2: car.corner.k2,
                 preload: car.shock_preload(corner),
             };
-            let strut = set
-                .insert_strut(
-                    &world.bodies,
-                    &mut world.impulse_joints,
-                    joint,
-                    backend.make(params, c1)?,
-                )
-                .map_err(plugin)?;
             let load = car.static_tire_load(corner);
-            let tyre = set
-                .insert_tyre(
-                    &world.bodies,
-                    &mut world.impulse_joints,
-                    ground,
-                    wheel,
-                    Vector::Y,
-                    TyreParams {
-                        stiffness: car.corner.k3,
-                        damping: car.corner.c2,
-                        static_load: load,
-                    },
-                    terrain.clone(),
+            let tyre = TyreParams {
+                stiffness: car.corner.k3,
+                damping: car.corner.c2,
+                static_load: load,
+            };
+            // The wheel centre carries its static load where it starts: its height over the
+            // road under it at t = 0 (z is from rest over the road at the start).
+            let centre = cg + Vector::new(x, y, z);
+            let over_road = centre.y - road.height(centre.z < 0.0, centre.x);
+            let builder = CornerBuilder::new(mount, backend.make(params, c1)?, tyre)
+                .rest_length(my - y)
+                .radius(over_road)
+                .wheel(car.corner.m2, Self::WHEEL_INERTIA)
+                .vertical_only();
+            let w = &mut world;
+            let handle = vehicle
+                .add_corner(
+                    &mut w.bodies,
+                    &mut w.colliders,
+                    &mut w.impulse_joints,
+                    builder,
                 )
                 .map_err(plugin)?;
-            let [mx, my, mz] = car.mount_local(corner);
-            mounts.push(MountTracker::new(
-                &world.bodies[chassis],
-                Vector::new(mx, my, mz),
-            ));
-            m3.push(M3Load::new(Vector::new(mx, my, mz), car.corner.m3).map_err(plugin)?);
-            design_wheel_height[corner.index()] = cg.y + y;
+            mounts.push(MountTracker::new(&world.bodies[chassis], mount));
+            design_wheel_height[corner.index()] = centre.y;
             preload[corner.index()] = params.preload;
             static_load[corner.index()] = load;
-            wheels.push(wheel);
-            struts.push(strut);
-            tyres.push(tyre);
+            corners.push(handle);
         }
         let four = |what: &str| DemoError::Config(format!("expected four {what}"));
         Ok(Self {
             world,
-            set,
-            chassis,
-            wheels: wheels.try_into().map_err(|_| four("wheels"))?,
-            struts: struts.try_into().map_err(|_| four("struts"))?,
-            tyres: tyres.try_into().map_err(|_| four("tyres"))?,
+            vehicle,
+            corners: corners.try_into().map_err(|_| four("corners"))?,
             car,
             damper,
             c1,
             mounts: mounts.try_into().map_err(|_| four("mounts"))?,
-            m3: m3.try_into().map_err(|_| four("m3 loads"))?,
             design_wheel_height,
             static_load,
             preload,
@@ -315,29 +280,20 @@ impl CarSim for ShockCar {
         let plugin = |e: suspension_rapier::PluginError| DemoError::Plugin(e.to_string());
         let c1 = self.damper.value(self.time);
         if c1 != self.c1 {
-            self.set.set_c1_all(c1).map_err(plugin)?;
+            for k in self.corners {
+                self.vehicle.set_c1(k, c1).map_err(plugin)?;
+            }
             self.c1 = c1;
         }
+        // Completes the last step, then sets the shocks', tyres' and m3's forces of this one.
+        self.vehicle.update_world(&mut self.world).map_err(plugin)?;
         let w = &mut self.world;
-        self.set
-            .step(
-                &mut w.bodies,
-                &mut w.impulse_joints,
-                &w.integration_parameters,
-            )
-            .map_err(plugin)?;
-        // Each shock's m3 weight and its inertia across the strut at its chassis mount, which
-        // the core's element leaves out (`suspension_rapier::m3_load`: the shocks' preload and
-        // the tyres' static load include the weight). Added after the set's step, which clears
-        // the user forces of the bodies it drives.
-        let gravity = Vector::new(0.0, -GRAVITY, 0.0);
-        let dt = w.integration_parameters.dt;
-        apply_m3_loads(&mut w.bodies[self.chassis], &mut self.m3, gravity, dt).map_err(plugin)?;
         w.step();
-        self.set
+        self.vehicle
             .sync(&w.bodies, &w.impulse_joints)
             .map_err(plugin)?;
-        let body = &w.bodies[self.chassis];
+        let body = &w.bodies[self.vehicle.chassis()];
+        let dt = w.integration_parameters.dt;
         for m in &mut self.mounts {
             m.after_step(body, dt);
         }
@@ -346,20 +302,17 @@ impl CarSim for ShockCar {
     }
 
     fn sample(&self) -> CarSample {
-        let body = &self.world.bodies[self.chassis];
+        let body = &self.world.bodies[self.vehicle.chassis()];
         let pose = body.position();
         let (pitch, roll) = pitch_roll(pose.rotation);
         let q = pose.rotation;
         let mut corners = [CornerSample::default(); 4];
         for corner in Corner::ALL {
             let k = corner.index();
-            let wheel = &self.world.bodies[self.wheels[k]];
-            let strut = self.set.strut(self.struts[k]).expect("the car's strut");
-            let tyre = self
-                .set
-                .tyre(self.tyres[k])
-                .expect("the car's tyre")
-                .outputs();
+            let handle = self.corners[k];
+            let wheel = &self.world.bodies[self.vehicle.wheel(handle).expect("the car's wheel")];
+            let strut = self.vehicle.strut(handle).expect("the car's strut");
+            let tyre = self.vehicle.tyre(handle).expect("the car's tyre").outputs();
             let shock = strut.outputs();
             let (spring1_force, spring2_force) = spring_forces(&shock, self.preload[k]);
             let (z, z_dot) = self.mounts[k].motion(body);

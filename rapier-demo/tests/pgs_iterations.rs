@@ -38,12 +38,15 @@ fn worst_error(pgs: usize, dt: f64) -> (f64, f64) {
     (worst, per_step)
 }
 
-/// Measured (worst corner, % of peak; 1, 2, 4, 8 sweeps): 1 ms 0.2113, 0.2096, 0.2096, 0.2096;
-/// 1/60 s 7.638, 6.006, 5.912, 5.911. The default (4) is asserted within 0.5 % of 8 sweeps'
-/// error at both steps (measured: equal to 4 digits at 1 ms, +0.02 % at 1/60 s), and one sweep
-/// is asserted to cost more than 20 % at 1/60 s (measured +29 %). Two sweeps are as accurate
-/// here but do not hold the car at rest at 1/60 s (25 µm sag, `validation.rs` allows 1 µm).
-/// Instructions per step (callgrind, a 1 s bump run at 1 ms): 92.6 k, 96.5 k, 104.4 k, 120.1 k.
+/// Measured with the car a plugin `Vehicle` (plg4; worst corner, % of peak; 1, 4, 8 sweeps):
+/// 1 ms 0.2086, 0.2086, 0.2086; 1/60 s 5.9159, 5.9159, 5.9159 (equal to 4 digits), and 1, 2
+/// and 4 sweeps all hold the car at rest on a flat road to 5e-16 m at both steps. The default
+/// (4) and a single sweep are asserted within 0.5 % of 8 sweeps' error at both steps. (The
+/// hand-built car before it measured 1 ms 0.2121, 0.2105, 0.2105 and 1/60 s 7.632, 5.905,
+/// 5.904, and sagged 25 µm at rest with 2 sweeps: the vehicle computes the bodies' mass
+/// properties before the first step, whose strut forces otherwise act as torques about the
+/// world origin, most likely the difference; not isolated.) Instructions per step (callgrind,
+/// this test's runs, mostly 1 ms): 104.9 k hand-built, 105.6 k as a `Vehicle`.
 #[test]
 fn four_pgs_iterations_are_as_accurate_as_eight() {
     let default = ShockCarOptions::default().pgs_iterations;
@@ -54,11 +57,9 @@ fn four_pgs_iterations_are_as_accurate_as_eight() {
         let (one, _) = worst_error(1, dt);
         println!("dt {dt:.5}: 8 sweeps {eight:.4} %, {default} sweeps {chosen:.4} % ({us:.1} µs/step), 1 sweep {one:.4} %");
         assert!(chosen <= 1.005 * eight, "dt {dt}: {chosen} against {eight}");
-        if dt > 1e-2 {
-            assert!(
-                one > 1.2 * eight,
-                "dt {dt}: one sweep {one} against {eight}"
-            );
-        }
+        assert!(
+            one <= 1.005 * eight,
+            "dt {dt}: one sweep {one} against {eight}"
+        );
     }
 }
