@@ -56,7 +56,16 @@ pub struct SuspensionSet {
     /// `t0 + n·h`, not a sum of steps (which drifts by ulps: a controller switching at t = 1 s
     /// then switched a step early or late depending on dt).
     clock: (f64, f64, u64),
-    pending: Option<f64>,
+    pending: Option<Pending>,
+}
+
+/// A step the pipeline is taking or took, not yet completed: its length and how many shocks
+/// and tyres [`SuspensionSet::sync`] has completed (a failed completion resumes there).
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    h: f64,
+    struts: usize,
+    tyres: usize,
 }
 
 impl SuspensionSet {
@@ -225,26 +234,50 @@ impl SuspensionSet {
         for t in &mut self.tyres {
             t.prepare(bodies, joints, self.time, h);
         }
-        self.pending = Some(h);
+        self.pending = Some(Pending {
+            h,
+            struts: 0,
+            tyres: 0,
+        });
     }
 
     /// Completes the step prepared by the last [`SuspensionSet::step`], once the pipeline has
     /// taken it: advances every shock over the motion the bodies made. Does nothing if no step
     /// is pending.
+    ///
+    /// Each element's completion is atomic (a shock's is its backend's advance, which the core
+    /// checks before it changes anything). If one fails, those before it stay completed, it
+    /// and those after it do not, and the step stays pending: the next `sync` (or
+    /// [`SuspensionSet::step`], which refuses to prepare a step before) resumes at the element
+    /// that failed, so no element is advanced twice. A backend that changed its state before
+    /// failing (an FMU's fmi2Error) refuses every call until restored or reset, so a set with
+    /// one stays refused.
     pub fn sync(
         &mut self,
         bodies: &RigidBodySet,
         joints: &ImpulseJointSet,
     ) -> Result<(), PluginError> {
-        let Some(h) = self.pending.take() else {
+        let Some(mut p) = self.pending else {
             return Ok(());
         };
-        for s in &mut self.struts {
-            s.finish(bodies, h)?;
+        while let Some(s) = self.struts.get_mut(p.struts) {
+            let done = s.finish(bodies, p.h);
+            if done.is_ok() {
+                p.struts += 1;
+            }
+            self.pending = Some(p);
+            done?;
         }
-        for t in &mut self.tyres {
-            t.finish(bodies, joints, h)?;
+        while let Some(t) = self.tyres.get_mut(p.tyres) {
+            let done = t.finish(bodies, joints, p.h);
+            if done.is_ok() {
+                p.tyres += 1;
+            }
+            self.pending = Some(p);
+            done?;
         }
+        self.pending = None;
+        let h = p.h;
         let (t0, step, n) = &mut self.clock;
         if *step != h {
             (*t0, *step, *n) = (self.time, h, 0);

@@ -433,14 +433,14 @@ impl Strut {
         // velocity along a turning axis, e.g. a sideslip across a rolled strut); m3's inertia
         // in it is applied at the chassis mount (see `prepare`: quasi-static, which at a
         // frequency f passes a share 2π·f·c1/k2 of it to the wheel instead, so ω is low).
+        // Nothing of the strut changes before the backend has advanced (a refused advance
+        // leaves the strut as it was, to be completed again).
         let frame_old = self.frame_velocity + self.drift[0];
         let x_chassis =
             start.x_chassis + (m.anchor_c - self.last_anchor_c).dot(self.last_axis) - h * frame_old;
-        self.frame_velocity += m.vel_c.dot(m.axis - self.last_axis);
-        self.last_axis = m.axis;
-        self.last_anchor_c = m.anchor_c;
+        let frame_velocity = self.frame_velocity + m.vel_c.dot(m.axis - self.last_axis);
         let travel = self.design_s - m.s;
-        let frame = self.frame_velocity + self.drift[0];
+        let frame = frame_velocity + self.drift[0];
         let mut v = [m.v_c - frame, m.v_w - frame];
         if self.resolved {
             // Rapier's velocities after a step belong to its middle (symplectic Euler moves
@@ -460,6 +460,9 @@ impl Strut {
             v_wheel: v[1],
         };
         self.backend.advance(h, end)?;
+        self.frame_velocity = frame_velocity;
+        self.last_axis = m.axis;
+        self.last_anchor_c = m.anchor_c;
         // The drift frame for the next step (semi-implicit, so stable at any h·ω).
         let w = DRIFT_OMEGA;
         let accel =

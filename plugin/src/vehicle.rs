@@ -680,11 +680,12 @@ impl Vehicle {
     ///   coming step (the new c1s are taken back as well, see [`Strut::set_c1`]). Nothing
     ///   can fail after that.
     ///
-    /// Two failures are not undone: completing the last step itself failing (a backend
-    /// refusing the motion the bodies made, which only an FMU can: the shocks before it have
-    /// advanced, it and those after it have not, and an FMU is failed until reset or
-    /// restored), and a backend that fails again while its c1 is taken back (an FMU failing
-    /// twice: left failed, see [`crate::FmuShock::failed`]).
+    /// Completing the last step can itself fail (a backend refusing the motion the bodies
+    /// made): the shocks before the failing one stay completed, the step stays pending, and
+    /// every update (or [`Vehicle::sync`]) resumes it at the shock that failed, so none is
+    /// advanced twice ([`SuspensionSet::sync`]); an FMU that failed so refuses every call until
+    /// reset or restored, and the vehicle with it. A backend that fails again while its c1 is
+    /// taken back (an FMU failing twice) is left failed (see [`crate::FmuShock::failed`]).
     pub fn update(
         &mut self,
         params: &IntegrationParameters,

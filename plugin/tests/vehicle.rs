@@ -69,6 +69,8 @@ struct Faults {
     /// `advance` steps, then fails (as an FMU whose fmi2DoStep moved its state and returned
     /// fmi2Error: here in the probes of the coming step).
     advance: std::sync::atomic::AtomicBool,
+    /// `advance` fails before changing anything (as the core's element refuses a motion).
+    refuse_advance: std::sync::atomic::AtomicBool,
 }
 
 /// A backend test double: the core's element, failing after changing its state where its
@@ -110,6 +112,7 @@ impl ShockBackend for Faulty {
         self.inner.set_mounts(mounts)
     }
     fn advance(&mut self, h: f64, end: suspension::shock::MountMotion) -> Result<(), PluginError> {
+        Self::fault(&self.faults.refuse_advance, "advance refused")?;
         self.inner.advance(h, end)?;
         Self::fault(&self.faults.advance, "advance")
     }
@@ -1348,6 +1351,55 @@ fn a_refused_update_changes_no_body_c1_or_controller_memory() {
     }
     // The controllers did change c1 (so an update that had run them would show).
     assert!(worst_gap > 100.0, "{worst_gap}");
+}
+
+/// Completing the last step is resumed, not repeated, after a failure: corner 2's backend
+/// refusing its advance (before changing anything, as the core's element refuses a motion)
+/// fails the update with corners 0 and 1 completed and corners 2 and 3 not (their backends'
+/// time), and fails it again with nothing changed; once the backend takes the motion the next
+/// update completes corners 2 and 3 only, and the car (pitching and rolling) runs on bit for
+/// bit as its twin that never failed.
+#[test]
+fn a_failed_completion_of_the_last_step_resumes_where_it_failed() {
+    use std::sync::atomic::Ordering::Relaxed;
+    let f2 = Arc::new(Faults::default());
+    let mut a = bump_car_with(vec![None, None, Some(f2.clone())]);
+    let mut b = bump_car();
+    // Pitching and rolling (the bump alone only heaves the car), so that the struts' axes
+    // turn: a completion that changed a strut before its backend refused would show.
+    for c in [&mut a, &mut b] {
+        let chassis = c.vehicle.chassis();
+        c.world.bodies[chassis].set_angvel(Vector::new(0.05, 0.0, 0.05), true);
+    }
+    let backend_times = |c: &Car| -> Vec<f64> {
+        c.corners
+            .iter()
+            .map(|&k| c.vehicle.strut(k).unwrap().backend().time())
+            .collect()
+    };
+    for step in 0..200 {
+        if step == 100 {
+            // The step taken last (99) is pending.
+            let (t, before) = (a.vehicle.time(), backend_times(&a));
+            f2.refuse_advance.store(true, Relaxed);
+            for attempt in 0..2 {
+                let e = a.vehicle.update_world(&mut a.world).expect_err("refused");
+                assert!(e.to_string().contains("advance refused"), "{e}");
+                let now = backend_times(&a);
+                assert_eq!(a.vehicle.time(), t, "attempt {attempt}");
+                assert_eq!(
+                    [now[2], now[3]],
+                    [before[2], before[3]],
+                    "attempt {attempt}"
+                );
+                assert!(now[0] > before[0] && now[0] == now[1], "attempt {attempt}");
+            }
+            f2.refuse_advance.store(false, Relaxed);
+        }
+        a.step();
+        b.step();
+        assert_eq!(vehicle_state(&a), vehicle_state(&b), "step {step}");
+    }
 }
 
 /// A closure controller cannot be rolled back (documented on `CornerControl`): a refused
