@@ -10,7 +10,8 @@
 //! - [`car`]: the car's description (masses, inertia, geometry, corners).
 //! - [`road`]: the two-track road and the road under each wheel.
 //! - [`scenario`]: the named runs the CLI offers.
-//! - [`shock_car`]: the car in rapier on the plugin's shocks and tyres (native or FMU).
+//! - [`shock_car`]: the car in rapier as the plugin's `Vehicle` with vertical-only corners
+//!   (shocks native or FMU).
 //! - [`raycast_car`]: the same chassis on rapier's ray-cast vehicle controller.
 //! - [`record`]: what a run records, per corner, as the core's [`suspension::Trajectory`].
 //! - [`reference`](mod@reference): the core's quarter car under each corner.
