@@ -12,7 +12,7 @@
 //! Needs `target/fmu/ChangingStiffnessShock.fmu` (`cargo run --release -p suspension-fmu --bin
 //! package-fmu`). Read the ratios of the lines of one group.
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::{criterion_group, BatchSize, Criterion};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
@@ -286,4 +286,29 @@ criterion_group! {
         .sample_size(10);
     targets = bench
 }
-criterion_main!(benches);
+/// `FMU_BACKEND_ONLY=native|fmu,DT`: drives that car over the 20 s road at step DT (`1e-3` or
+/// `60` for 1/60 s) and no criterion, for `valgrind --tool=callgrind
+/// --toggle-collect='fmu_backend::drive_car'` (instructions of the whole drive).
+fn only(spec: &str) {
+    let (name, dt) = spec.split_once(',').expect("NAME,DT");
+    let dt = if dt == "60" {
+        1.0 / 60.0
+    } else {
+        dt.parse().expect("DT")
+    };
+    let iso = IsoRoad::new(IsoClass::C, SPEED, 1).unwrap();
+    let road = Arc::new(RoadProfile(
+        GridSampled::new(&iso, 1e-3, (DURATION / 1e-3) as usize + 2).unwrap(),
+    ));
+    let (mut world, mut car) = car(dt, &road, name == "fmu");
+    drive_car(&mut world, &mut car, (DURATION / dt).round() as usize);
+}
+
+fn main() {
+    if let Ok(spec) = std::env::var("FMU_BACKEND_ONLY") {
+        only(&spec);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
