@@ -1,7 +1,7 @@
 //! Many shocks and tyres stepped together, with forces reset once per body per step.
 
 use crate::backend::ShockBackend;
-use crate::strut::Strut;
+use crate::strut::{Strut, StrutPlan};
 use crate::terrain::Terrain;
 use crate::tyre::{Tyre, TyreParams};
 use crate::PluginError;
@@ -15,6 +15,29 @@ pub struct StrutHandle(pub usize);
 /// Index of a tyre in a [`SuspensionSet`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct TyreHandle(pub usize);
+
+/// Every element's coming step ([`SuspensionSet::plan`]).
+pub(crate) struct SetPlan {
+    h: f64,
+    struts: Vec<StrutPlan>,
+}
+
+/// Refuses a step that is not positive and finite, or with substeps.
+pub(crate) fn check_integration(params: &IntegrationParameters) -> Result<(), PluginError> {
+    let h = params.dt;
+    if !(h.is_finite() && h > 0.0) {
+        return Err(PluginError::UnsupportedIntegration(format!(
+            "dt must be positive and finite, got {h}"
+        )));
+    }
+    if params.num_solver_iterations != 1 {
+        return Err(PluginError::UnsupportedIntegration(format!(
+            "num_solver_iterations (substeps) must be 1, got {}",
+            params.num_solver_iterations
+        )));
+    }
+    Ok(())
+}
 
 /// The set of suspension elements of a scene.
 ///
@@ -33,7 +56,16 @@ pub struct SuspensionSet {
     /// `t0 + n·h`, not a sum of steps (which drifts by ulps: a controller switching at t = 1 s
     /// then switched a step early or late depending on dt).
     clock: (f64, f64, u64),
-    pending: Option<f64>,
+    pending: Option<Pending>,
+}
+
+/// A step the pipeline is taking or took, not yet completed: its length and how many shocks
+/// and tyres [`SuspensionSet::sync`] has completed (a failed completion resumes there).
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    h: f64,
+    struts: usize,
+    tyres: usize,
 }
 
 impl SuspensionSet {
@@ -124,25 +156,61 @@ impl SuspensionSet {
     /// Completes the previous step (if any) and prepares the next one of `params.dt`.
     /// `params.num_solver_iterations` must be 1: user forces are held over all substeps,
     /// which would make the explicit parts gain energy.
+    ///
+    /// Preparing is atomic: every check and every backend probe is made before any force,
+    /// motor or element changes, so a refusal there leaves the bodies, joints and elements as
+    /// completing the last step left them. Completing it ([`SuspensionSet::sync`]) is not
+    /// undone by a later refusal.
     pub fn step(
         &mut self,
         bodies: &mut RigidBodySet,
         joints: &mut ImpulseJointSet,
         params: &IntegrationParameters,
     ) -> Result<(), PluginError> {
-        let h = params.dt;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(PluginError::UnsupportedIntegration(format!(
-                "dt must be positive and finite, got {h}"
-            )));
-        }
-        if params.num_solver_iterations != 1 {
-            return Err(PluginError::UnsupportedIntegration(format!(
-                "num_solver_iterations (substeps) must be 1, got {}",
-                params.num_solver_iterations
-            )));
-        }
+        check_integration(params)?;
         self.sync(bodies, joints)?;
+        let plan = self.plan(bodies, joints, params)?;
+        self.apply(plan, bodies, joints);
+        Ok(())
+    }
+
+    /// Checks every element's bodies and joints and computes every shock's coming step
+    /// ([`Strut::plan`]: its backend's probes), changing nothing that [`SuspensionSet::apply`]
+    /// does not overwrite. The last step must have been completed ([`SuspensionSet::sync`]).
+    pub(crate) fn plan(
+        &mut self,
+        bodies: &RigidBodySet,
+        joints: &ImpulseJointSet,
+        params: &IntegrationParameters,
+    ) -> Result<SetPlan, PluginError> {
+        check_integration(params)?;
+        if self.pending.is_some() {
+            return Err(PluginError::UnsupportedIntegration(
+                "the last step is not completed (sync first)".into(),
+            ));
+        }
+        for t in &self.tyres {
+            t.check(bodies, joints)?;
+        }
+        let h = params.dt;
+        let struts = self
+            .struts
+            .iter_mut()
+            .map(|s| s.plan(bodies, joints, h))
+            .collect::<Result<_, _>>()?;
+        Ok(SetPlan { h, struts })
+    }
+
+    /// Applies a [`SuspensionSet::plan`] made on the same sets just before: resets the user
+    /// forces and torques of every body the elements drive (once per body) and sets the
+    /// forces and motors of the step. Cannot fail (the plan found every body and joint).
+    pub(crate) fn apply(
+        &mut self,
+        plan: SetPlan,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+    ) {
+        let h = plan.h;
         let mut driven: Vec<RigidBodyHandle> = Vec::new();
         for handle in self
             .struts
@@ -160,33 +228,56 @@ impl SuspensionSet {
                 b.reset_torques(false);
             }
         }
-        for s in &mut self.struts {
-            s.prepare(bodies, joints, h)?;
+        for (s, p) in self.struts.iter_mut().zip(plan.struts) {
+            s.apply(p, bodies, joints);
         }
         for t in &mut self.tyres {
-            t.prepare(bodies, joints, self.time, h)?;
+            t.prepare(bodies, joints, self.time, h);
         }
-        self.pending = Some(h);
-        Ok(())
+        self.pending = Some(Pending {
+            h,
+            struts: 0,
+            tyres: 0,
+        });
     }
 
     /// Completes the step prepared by the last [`SuspensionSet::step`], once the pipeline has
     /// taken it: advances every shock over the motion the bodies made. Does nothing if no step
     /// is pending.
+    ///
+    /// Each element's completion is atomic (a shock's is its backend's advance, which the core
+    /// checks before it changes anything). If one fails, those before it stay completed, it
+    /// and those after it do not, and the step stays pending: the next `sync` (or
+    /// [`SuspensionSet::step`], which refuses to prepare a step before) resumes at the element
+    /// that failed, so no element is advanced twice. A backend that changed its state before
+    /// failing (an FMU's fmi2Error) refuses every call until restored or reset, so a set with
+    /// one stays refused.
     pub fn sync(
         &mut self,
         bodies: &RigidBodySet,
         joints: &ImpulseJointSet,
     ) -> Result<(), PluginError> {
-        let Some(h) = self.pending.take() else {
+        let Some(mut p) = self.pending else {
             return Ok(());
         };
-        for s in &mut self.struts {
-            s.finish(bodies, h)?;
+        while let Some(s) = self.struts.get_mut(p.struts) {
+            let done = s.finish(bodies, p.h);
+            if done.is_ok() {
+                p.struts += 1;
+            }
+            self.pending = Some(p);
+            done?;
         }
-        for t in &mut self.tyres {
-            t.finish(bodies, joints, h)?;
+        while let Some(t) = self.tyres.get_mut(p.tyres) {
+            let done = t.finish(bodies, joints, p.h);
+            if done.is_ok() {
+                p.tyres += 1;
+            }
+            self.pending = Some(p);
+            done?;
         }
+        self.pending = None;
+        let h = p.h;
         let (t0, step, n) = &mut self.clock;
         if *step != h {
             (*t0, *step, *n) = (self.time, h, 0);
