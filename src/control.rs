@@ -232,6 +232,17 @@ impl LawKind {
         }
     }
 
+    /// One line on what the law does and its source (the CLI's `--controller` help).
+    pub const fn summary(self) -> &'static str {
+        match self {
+            LawKind::SkyhookOnOff => "skyhook on-off (Karnopp 1974), c1_max when ż·v > 0, c1_min otherwise",
+            LawKind::Skyhook => "continuous skyhook (Karnopp 1974), c = c_sky·ż/v where the damper can (--c-sky)",
+            LawKind::Groundhook => "continuous groundhook (Valášek 1997), c = −c_gnd·ẏ/v where the damper can (--c-gnd)",
+            LawKind::Hybrid => "hybrid skyhook/groundhook (Ahmadian & Pare 2000), --gain and --alpha (1 skyhook, 0 groundhook)",
+            LawKind::Add => "acceleration-driven damping (Savaresi 2005), c1_max when z̈·v > 0, c1_min otherwise",
+        }
+    }
+
     /// Which of [`ControllerSpec`]'s law parameters (`c_sky`, `c_gnd`, `gain`, `alpha`) this
     /// kind takes.
     pub const fn parameters(self) -> &'static [&'static str] {

@@ -213,6 +213,16 @@ impl DamperTable {
         Ok(())
     }
 
+    /// The same table with every force times `factor` (the velocities unchanged): a damper
+    /// `factor` times as strong at every velocity, as a sweep's `damper_scale` makes it.
+    /// Unchecked: validate the result (a large factor can leave the force or slope domain).
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self {
+            velocity: self.velocity.clone(),
+            force: self.force.iter().map(|f| f * factor).collect(),
+        }
+    }
+
     /// Index i of the segment [vᵢ, vᵢ₊₁) used at `v` (the end segments beyond the table).
     fn segment(&self, v: f64) -> usize {
         let n = self.velocity.len();

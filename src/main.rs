@@ -114,8 +114,8 @@ struct SweepArgs {
     #[arg(long, default_value = "1")]
     seeds: String,
     /// Length of every run [s] (`--duration` as in control-study).
-    #[arg(long, visible_alias = "duration", default_value = "20", value_parser = seconds)]
-    t_end: f64,
+    #[arg(long, visible_alias = "duration", default_value = "20")]
+    t_end: String,
     /// Step of every run [s].
     #[arg(long, default_value = "0.001", value_parser = seconds)]
     dt: f64,
@@ -162,55 +162,79 @@ enum TireArg {
     Slack,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ControllerArg {
-    /// Continuous skyhook (Karnopp 1974): c = c_sky·ż/v where the damper can, --c-sky.
-    Skyhook,
-    /// Skyhook on-off: c1-max when ż·v > 0, c1-min otherwise.
-    SkyhookOnOff,
-    /// Continuous groundhook (Valášek 1997): c = −c_gnd·ẏ/v where the damper can, --c-gnd.
-    Groundhook,
-    /// Hybrid skyhook/groundhook (Ahmadian): --gain and --alpha (1 skyhook, 0 groundhook).
-    Hybrid,
-    /// Acceleration-driven damping (Savaresi 2005): c1-max when z̈·v > 0, c1-min otherwise.
-    Add,
-}
-
 /// `simulate`'s semi-active controller and its parameters.
 #[derive(clap::Args)]
 struct ControllerArgs {
-    /// Semi-active controller of the damper coefficient (quarter cars; see README "Semi-active
-    /// control"). v is the damper's rate of extension (ż1 − ẏ in the CS car, ż − ẏ passive).
-    /// The CSV gains a last column `c1`, the coefficient in force over the step ending at each row.
-    #[arg(long, value_enum, conflicts_with_all = ["c1", "openings", "c1_schedule"])]
-    controller: Option<ControllerArg>,
+    // Semi-active controller of the damper coefficient: a law's name (LawKind's, the core's
+    // one table of names), listed with their summaries by `controller_help`.
+    #[arg(long, value_parser = law_kind, conflicts_with_all = ["c1", "openings", "c1_schedule"], help = controller_help())]
+    controller: Option<LawKind>,
+    // The controller's numbers are parsed as numbers only (any sign, inf and NaN reach the
+    // core): `ControllerSpec::build` checks each once, and the error names the flag.
     // Skyhook's sky damping c_sky [N·s/m] (--controller skyhook).
-    #[arg(long, value_parser = control_damping, help = gain_help("Skyhook's sky damping c_sky", "skyhook"))]
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = gain_help("Skyhook's sky damping c_sky", "skyhook"))]
     c_sky: Option<f64>,
     // Groundhook's ground damping c_gnd [N·s/m] (--controller groundhook).
-    #[arg(long, value_parser = control_damping, help = gain_help("Groundhook's ground damping c_gnd", "groundhook"))]
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = gain_help("Groundhook's ground damping c_gnd", "groundhook"))]
     c_gnd: Option<f64>,
     // Hybrid's gain G [N·s/m] (--controller hybrid).
-    #[arg(long, value_parser = control_damping, help = gain_help("Hybrid's gain G", "hybrid"))]
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = gain_help("Hybrid's gain G", "hybrid"))]
     gain: Option<f64>,
     // Hybrid's blend α, 0 (groundhook) … 1 (skyhook) (--controller hybrid).
-    #[arg(long, value_parser = suspension::domain::parse_number, help = format!(
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = format!(
         "Hybrid's blend α, 0 (groundhook) … 1 (skyhook) (--controller hybrid; default {})",
         short(suspension::control::DEFAULT_HYBRID_ALPHA)))]
     alpha: Option<f64>,
     // The controller's lower bound [N·s/m] (default: Table 2's smallest c1).
-    #[arg(long, value_parser = control_damping, help = in_range("The controller's lower bound [N·s/m]", Quantity::Damping, &format!(
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = in_range("The controller's lower bound [N·s/m]", Quantity::Damping, &format!(
         " (default: Table 2's smallest c1, {})", short(suspension::control::C1_MIN))))]
     c1_min: Option<f64>,
     // The controller's upper bound [N·s/m] (default: Table 2's largest c1).
-    #[arg(long, value_parser = control_damping, help = in_range("The controller's upper bound [N·s/m]", Quantity::Damping, &format!(
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = in_range("The controller's upper bound [N·s/m]", Quantity::Damping, &format!(
         " (default: Table 2's largest c1, {})", short(suspension::control::C1_MAX))))]
     c1_max: Option<f64>,
     // The controller's rate limit [N·s/m per s] (default: none).
-    #[arg(long, value_parser = suspension::domain::parse_number, help = format!(
+    #[arg(long, value_parser = any_number, allow_hyphen_values = true, help = format!(
         "The controller's rate limit [N·s/m per s], 0 < r ≤ {} (default: none)",
         short(suspension::control::MAX_RATE_LIMIT)))]
     rate_limit: Option<f64>,
+}
+
+/// `--controller`'s help: what it does, then every law's name and summary from the core's
+/// [`LawKind`] (the one table of names).
+fn controller_help() -> String {
+    let laws: Vec<String> = LawKind::ALL
+        .iter()
+        .map(|k| format!("`{}`: {}", k.name(), k.summary()))
+        .collect();
+    format!(
+        "Semi-active controller of the damper coefficient (quarter cars; see README \
+         \"Semi-active control\"). v is the damper's rate of extension (ż1 − ẏ in the CS car, \
+         ż − ẏ passive). The CSV gains a last column `c1`, the coefficient in force over the \
+         step ending at each row. Laws: {}",
+        laws.join("; ")
+    )
+}
+
+/// A law's name as the core's [`LawKind`] parses it (its `FromStr`, the one table of names).
+fn law_kind(s: &str) -> Result<LawKind, String> {
+    s.parse::<LawKind>().map_err(|e| match e {
+        suspension::ParamError::Invalid { reason, .. } => reason,
+        other => other.to_string(),
+    })
+}
+
+/// A number as text (a decimal or a fraction like `1/60`), any sign, inf or NaN: the range is
+/// the core's to check (one check, one message style).
+fn any_number(s: &str) -> Result<f64, String> {
+    let parse = |t: &str| t.trim().parse::<f64>();
+    match s.split_once('/') {
+        Some((n, d)) => match (parse(n), parse(d)) {
+            (Ok(n), Ok(d)) => Ok(n / d),
+            _ => Err(format!("`{s}` is not a number or a fraction")),
+        },
+        None => parse(s).map_err(|_| format!("`{s}` is not a number")),
+    }
 }
 
 #[derive(clap::Args)]
@@ -287,8 +311,8 @@ struct ControlStudyArgs {
     seeds: String,
     /// Length of each run [s] (default: see the README's "Control study"; `--t-end` as in
     /// sweep).
-    #[arg(long, visible_alias = "t-end", default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION, value_parser = seconds)]
-    duration: f64,
+    #[arg(long, visible_alias = "t-end", default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION.to_string())]
+    duration: String,
     /// Time step [s] (also the sample interval of the metrics).
     #[arg(long, default_value = "0.001", value_parser = seconds)]
     dt: f64,
@@ -297,16 +321,28 @@ struct ControlStudyArgs {
 fn run_control_study(args: &ControlStudyArgs) -> Result<(), String> {
     use suspension::control_study::{run_control_study, ControlStudyOptions};
     use suspension::sweep::{parse_classes, parse_values};
+    // The flags with two spellings, named in errors as typed.
+    let classes = typed(&["--classes", "--class"]);
+    let speeds = typed(&["--speeds", "--speed"]);
+    let duration = typed(&["--duration", "--t-end"]);
     let options = ControlStudyOptions {
-        classes: parse_classes("--classes", &args.classes)?,
-        speeds: parse_values("--speeds", &args.speeds, Quantity::Speed)?,
+        classes: parse_classes(classes, &args.classes)?,
+        speeds: parse_values(speeds, &args.speeds, Quantity::Speed)?,
         seeds: ControlStudyOptions::parse_seeds("--seeds", &args.seeds)?,
-        duration: args.duration,
+        duration: seconds(&args.duration).map_err(|e| format!("{duration}: {e}"))?,
         dt: args.dt,
     };
     let params = load_params(args.params.as_deref())?;
     let started = std::time::Instant::now();
-    let r = run_control_study(&params, &options, &args.out)?;
+    // The core names the flags by their first spelling.
+    let as_typed = |e: String| {
+        retag(
+            &retag(&retag(&e, "--classes", classes), "--speeds", speeds),
+            "--duration",
+            duration,
+        )
+    };
+    let r = run_control_study(&params, &options, &args.out).map_err(as_typed)?;
     println!("{}", suspension::control_study::report(&r));
     eprintln!(
         "wrote {} runs ({} candidates) in {:.1} s: runs.csv, aggregate.csv, {} Pareto figure(s) \
@@ -318,6 +354,32 @@ fn run_control_study(args: &ControlStudyArgs) -> Result<(), String> {
         args.out.display()
     );
     Ok(())
+}
+
+/// The spelling of a flag the user typed: the last of `names` (its spellings, canonical
+/// first) given on the command line as `NAME` or `NAME=…`; the first when none is.
+fn typed(names: &[&'static str]) -> &'static str {
+    let mut found = names[0];
+    for a in std::env::args_os().skip(1) {
+        let a = a.to_string_lossy();
+        if a == "--" {
+            break;
+        }
+        for n in names {
+            if a == *n || a.strip_prefix(n).is_some_and(|r| r.starts_with('=')) {
+                found = n;
+            }
+        }
+    }
+    found
+}
+
+/// `msg` with a leading `flag` (followed by `:` or a space) spelt `as_typed`.
+fn retag(msg: &str, flag: &str, as_typed: &str) -> String {
+    match msg.strip_prefix(flag) {
+        Some(rest) if rest.starts_with([':', ' ']) => format!("{as_typed}{rest}"),
+        _ => msg.to_string(),
+    }
 }
 
 fn load_params(path: Option<&Path>) -> Result<ParameterSet, String> {
@@ -382,11 +444,6 @@ fn seconds(s: &str) -> Result<f64, String> {
 /// A damper coefficient [N·s/m] inside the core's domain.
 fn damping(s: &str) -> Result<f64, String> {
     number_in(s, "c1", Quantity::Damping)
-}
-
-/// A controller's gain or bound [N·s/m] inside the core's damping domain.
-fn control_damping(s: &str) -> Result<f64, String> {
-    number_in(s, "value", Quantity::Damping)
 }
 
 /// A frequency [Hz] inside the core's domain.
@@ -539,7 +596,6 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
             None => Ok(None),
         };
     };
-    use ControllerArg as C;
     let spec = ControllerSpec {
         c_sky: args.c_sky,
         c_gnd: args.c_gnd,
@@ -548,13 +604,7 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
         c1_min: args.c1_min,
         c1_max: args.c1_max,
         rate_limit: args.rate_limit,
-        ..ControllerSpec::new(match kind {
-            C::Skyhook => LawKind::Skyhook,
-            C::SkyhookOnOff => LawKind::SkyhookOnOff,
-            C::Groundhook => LawKind::Groundhook,
-            C::Hybrid => LawKind::Hybrid,
-            C::Add => LawKind::Add,
-        })
+        ..ControllerSpec::new(kind)
     };
     // The spec's field names are the flags' (`control.c_sky` is --c-sky, …).
     spec.build().map(Some).map_err(|e| match e {
@@ -869,13 +919,40 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
     };
     use Quantity::{Damping, Mass, Speed, Stiffness};
     let file = load_file(args.params.as_deref())?;
-    if file.is_nonlinear() {
+    if file.stops().is_some() {
         return Err(
-            "sweep runs the linear car: the parameter file's damper table or \
-                    travel stops do not apply (use `simulate --model cs` for them)"
+            "sweep: the parameter file's travel stops do not apply (a damper table does; use \
+             `simulate --model cs` for stops)"
                 .into(),
         );
     }
+    // A damper table: --damper-scale scales its forces, on the nonlinear car (bonded tyre).
+    let table = file.damper_table().cloned();
+    if table.is_some() {
+        if args.tire == TireArg::Slack {
+            return Err(
+                "--tire slack: the parameter file's damper table runs on the nonlinear \
+                        solver, which has no slack tyre: give --tire bonded"
+                    .into(),
+            );
+        }
+        for (flag, given) in [
+            ("--openings", args.openings.is_some()),
+            ("--c1", args.c1.is_some()),
+            ("--controller", args.controller.is_some()),
+        ] {
+            if given {
+                return Err(format!(
+                    "{flag} does not apply: the parameter file's damper is a table (its forces \
+                     act; --damper-scale scales them)"
+                ));
+            }
+        }
+    }
+    let speed = typed(&["--speed", "--speeds"]);
+    let class = typed(&["--class", "--classes"]);
+    let t_end_flag = typed(&["--t-end", "--duration"]);
+    let t_end = seconds(&args.t_end).map_err(|e| format!("{t_end_flag}: {e}"))?;
     #[cfg(not(feature = "parquet"))]
     if args.parquet.is_some() {
         return Err("--parquet: this build has no Parquet writer (feature `parquet`)".into());
@@ -903,16 +980,17 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
             Some(t) => suspension::sweep::parse_controllers("--controller", t)?,
             None => vec![None],
         },
-        class: parse_classes("--class", &args.class)?,
-        speed: parse_values("--speed", &args.speed, Speed)?,
+        class: parse_classes(class, &args.class)?,
+        speed: parse_values(speed, &args.speed, Speed)?,
         seed: parse_integers("--seeds", &args.seeds)?,
-        t_end: args.t_end,
+        t_end,
         dt: args.dt,
         slack_tire: args.tire == TireArg::Slack,
+        damper_table: table,
     };
     let flag = |m: String| {
-        // The grid's fields as the flags that set them.
-        m.replacen("t_end", "--t-end", 1)
+        // The grid's fields as the flags that set them (as typed).
+        m.replacen("t_end", t_end_flag, 1)
             .replacen("dt:", "--dt:", 1)
     };
     let cases = grid.cases().map_err(|e| flag(e.message))?;
@@ -925,7 +1003,7 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
     eprintln!(
         "sweep: {} runs of {} s at dt = {} s on {} threads",
         cases.len(),
-        args.t_end,
+        t_end,
         args.dt,
         rayon::current_num_threads()
     );

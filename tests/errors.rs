@@ -585,7 +585,8 @@ fn sweep_refuses_bad_grids_before_any_work() {
             vec!["--seeds", "1..1000", "--t-end", "10000"],
             "1.000e10 steps in all, more than the 1e9 one sweep may take",
         ),
-        (vec![&params], "sweep runs the linear car"),
+        // A damper table runs on the nonlinear car, which has no slack tyre (the default).
+        (vec![&params], "--tire slack: the parameter file's damper table runs on the nonlinear solver, which has no slack tyre"),
     ];
     for (args, needle) in cases {
         let mut all = vec!["sweep", "--out", out.to_str().unwrap()];

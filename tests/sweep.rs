@@ -122,7 +122,8 @@ fn independent(case: &SweepCase) -> RowBits {
     let m = ride_metrics(&traj, p.static_tire_load()).unwrap();
     bits(&SweepRow {
         case: case.clone(),
-        c1: p.c1,
+        // The c1 column: the fixed c1, none under a controller (it sets c1 at every step).
+        c1: case.controller.is_none().then_some(p.c1),
         metrics: RideSummary {
             wk_rms: m.wk_rms,
             vdv: m.vdv,
@@ -136,12 +137,12 @@ fn independent(case: &SweepCase) -> RowBits {
 }
 
 /// A row's c1, its six figures and lift-off, as bits.
-type RowBits = (u64, [u64; 6], bool);
+type RowBits = (Option<u64>, [u64; 6], bool);
 
 fn bits(r: &SweepRow) -> RowBits {
     let m = &r.metrics;
     (
-        r.c1.to_bits(),
+        r.c1.map(f64::to_bits),
         [
             m.wk_rms,
             m.vdv,
@@ -508,7 +509,7 @@ fn the_csv_has_the_documented_columns_and_every_bit() {
         assert_eq!(read("vdv"), r.metrics.vdv.to_bits());
         assert_eq!(read("travel_peak"), r.metrics.travel_peak.to_bits());
         assert_eq!(read("k2"), r.case.k2.to_bits());
-        assert_eq!(read("c1"), r.c1.to_bits());
+        assert_eq!(read("c1"), r.c1.unwrap().to_bits());
         assert_eq!(col(line, "class"), "C");
         assert_eq!(col(line, "error"), "");
     }
@@ -520,7 +521,7 @@ fn the_csv_has_the_documented_columns_and_every_bit() {
     assert_eq!(col(bad, "lift_off"), "");
     // Quoted: the message holds a comma; then the controller column.
     assert!(
-        bad.ends_with(",\"m3: must be positive, got -1\",none"),
+        bad.ends_with(",\"m3: must be positive, got -1\",none,linear"),
         "{bad}"
     );
 }
@@ -816,12 +817,12 @@ fn controllers_are_an_axis_checked_before_any_work() {
     let f: Vec<&str> = fixed.lines().collect();
     let b: Vec<&str> = both.lines().collect();
     assert_eq!(f[0], b[0]);
-    assert!(f[0].ends_with(",error,controller"), "{}", f[0]);
+    assert!(f[0].ends_with(",error,controller,damper_law"), "{}", f[0]);
     // Rows 0 and 2 of `both` (openings 2 and 10, no controller) are `fixed`'s rows.
     assert_eq!(without_case(b[1]), without_case(f[1]));
     assert_eq!(without_case(b[3]), without_case(f[2]));
     assert!(
-        b[2].ends_with(",skyhook") && b[1].ends_with(",none"),
+        b[2].ends_with(",skyhook,linear") && b[1].ends_with(",none,linear"),
         "{both}"
     );
     // The controller changes the ride.
@@ -843,4 +844,254 @@ fn the_controller_column_names_given_parameters() {
         case.controller_label(),
         "groundhook c_gnd=3000 rate_limit=200000"
     );
+}
+
+/// The damper table of the parameter file documentation (`src/damper.rs`): rebound and
+/// compression branches differ.
+fn doc_table() -> suspension::damper::DamperTable {
+    suspension::damper::DamperTable {
+        velocity: vec![-1.5, -0.3, 0.0, 0.3, 1.5],
+        force: vec![-1900.0, -700.0, 0.0, 300.0, 1100.0],
+    }
+}
+
+/// The figures of a table case computed here from the library's single nonlinear run
+/// (`simulate_nonlinear` with the table's forces times the scale, written out here, on the
+/// case's tabulated road) and `ride_metrics`, without the sweep.
+fn independent_table_run(case: &SweepCase) -> RideSummary {
+    let t = case.damper_table.as_ref().unwrap();
+    let scaled = suspension::damper::DamperTable {
+        velocity: t.velocity.clone(),
+        force: t.force.iter().map(|f| f * case.damper_scale).collect(),
+    };
+    let p = case.base.with(case.k2, case.m3, case.damper.c1().unwrap());
+    let n = (case.t_end / case.dt).round() as usize;
+    let iso = IsoRoad::new(case.class, case.speed, case.seed).unwrap();
+    let road = GridSampled::new(&iso, case.dt, n + 2).unwrap();
+    let opts = RunOptions {
+        t_end: case.t_end,
+        dt: case.dt,
+        solver: SolverKind::Exact,
+    };
+    let traj = suspension::nonlinear::simulate_nonlinear(
+        &p,
+        Some(&scaled),
+        None,
+        &road,
+        &opts,
+        &suspension::nonlinear::StiffSettings::default(),
+    )
+    .unwrap();
+    ride_metrics(&traj, p.static_tire_load()).unwrap().summary()
+}
+
+/// Damper-table scale: a case with a damper table runs the nonlinear car with the table's
+/// forces times `damper_scale` (bonded tyre); its row is that single run's figures, bit for
+/// bit (tolerance none: the same sequential code), whatever the sweep around it; the scale
+/// acts (rows differ); table + slack tyre, table + controller and a scale that takes the table
+/// out of the force/slope domain are refused before any work, each with one line naming why;
+/// the row's `c1` and `openings` are empty and `damper_law` is `table`.
+#[test]
+fn damper_table_scale_rows_are_single_nonlinear_runs_bit_for_bit() {
+    let table_case = SweepCase {
+        t_end: 1.0,
+        slack_tire: false,
+        damper_table: Some(doc_table()),
+        ..SweepCase::table_1()
+    };
+    let grid = SweepGrid {
+        damper_scale: vec![0.5, 1.0, 2.0],
+        seed: vec![1, 2],
+        ..SweepGrid::of(&table_case)
+    };
+    let cases = grid.cases().unwrap();
+    assert_eq!(cases.len(), 6);
+    let rows = sweep_cases(&cases);
+    for (case, row) in cases.iter().zip(&rows) {
+        let row = row.as_ref().unwrap();
+        assert_eq!(row.c1, None);
+        let want = independent_table_run(case);
+        assert_eq!(
+            row.metrics.values().map(f64::to_bits),
+            want.values().map(f64::to_bits),
+            "scale {} seed {}",
+            case.damper_scale,
+            case.seed
+        );
+        assert_eq!(run_case(case).unwrap(), *row);
+    }
+    // The scale acts: a stiffer table, a smaller travel on the same road.
+    let travel = |i: usize| rows[i].as_ref().unwrap().metrics.travel_rms;
+    assert!(travel(0) > travel(2) && travel(2) > travel(4), "{rows:?}");
+    // A case round-trips through JSON with its table (what Python and Dask workers are sent).
+    let json = serde_json::to_string(&cases[1]).unwrap();
+    assert!(json.contains(r#""damper_table":{"velocity":"#), "{json}");
+    assert_eq!(serde_json::from_str::<SweepCase>(&json).unwrap(), cases[1]);
+    // The CSV: c1 and openings empty, the law named.
+    let mut out = Vec::new();
+    write_csv(&cases[..1], &rows[..1], &mut out).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    let names: Vec<&str> = SWEEP_COLUMNS.iter().map(|c| c.0).collect();
+    let line: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    let col = |n: &str| line[names.iter().position(|x| *x == n).unwrap()];
+    assert_eq!((col("c1"), col("openings")), ("", ""));
+    assert_eq!((col("damper_scale"), col("damper_law")), ("0.5", "table"));
+    // Refusals, each before any work and in the row.
+    let refused = |c: SweepCase, needle: &str| {
+        let e = c.validate().unwrap_err().message;
+        assert!(e.contains(needle) && !e.contains('\n'), "{e}");
+        assert_eq!(sweep_cases(&[c])[0].as_ref().unwrap_err().message, e);
+    };
+    refused(
+        SweepCase {
+            slack_tire: true,
+            ..table_case.clone()
+        },
+        "slack_tire: a damper table runs on the nonlinear solver, which has no slack tyre",
+    );
+    refused(
+        SweepCase {
+            controller: Some(ControllerSpec::new(LawKind::Skyhook)),
+            ..table_case.clone()
+        },
+        "controller: a damper table",
+    );
+    // Slope 1000 N·s/m × 1e4 = 1e7, beyond the damping domain's 1e6.
+    refused(
+        SweepCase {
+            damper_scale: 1e4,
+            ..table_case.clone()
+        },
+        "× the table's forces",
+    );
+
+    // The command: the parameter file's table, --damper-scale an axis, bonded tyre.
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("table.toml");
+    std::fs::write(
+        &params,
+        "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n\
+         force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n",
+    )
+    .unwrap();
+    let p = params.to_str().unwrap();
+    let got = sweep_csv(
+        dir.path(),
+        &[
+            "--params",
+            p,
+            "--tire",
+            "bonded",
+            "--damper-scale",
+            "0.5,1,2",
+            "--seeds",
+            "1,2",
+            "--t-end",
+            "1",
+        ],
+        "table.csv",
+    );
+    assert_eq!(got, library_csv(&grid));
+    for (extra, needle) in [
+        (&[][..], "--tire slack: the parameter file's damper table runs on the nonlinear solver, which has no slack tyre"),
+        (&["--tire", "bonded", "--openings", "2"][..], "--openings does not apply"),
+        (&["--tire", "bonded", "--controller", "skyhook"][..], "--controller does not apply"),
+    ] {
+        let mut args = vec!["sweep", "--params", p, "--t-end", "0.1"];
+        args.extend_from_slice(extra);
+        let (ok, _, err) = cli(&args);
+        assert!(!ok && err.contains(needle) && err.lines().count() == 1, "{extra:?}: {err}");
+    }
+}
+
+/// Controller rows: a controller sets c1 from t = 0, so the damper axis does not act on its
+/// run: the grid makes each controller's case once per (k2, m3, class, speed, seed), at the
+/// first setting with scale 1, and its row's `openings` and `c1` are empty. Fixed rows keep
+/// every setting and scale, in the documented order.
+#[test]
+fn a_controller_runs_once_per_road_not_once_per_damper_setting() {
+    let grid = SweepGrid {
+        damper: vec![
+            DamperSetting::Openings(2),
+            DamperSetting::Openings(6),
+            DamperSetting::Openings(10),
+        ],
+        damper_scale: vec![0.5, 1.0],
+        controller: vec![None, Some(ControllerSpec::new(LawKind::Skyhook))],
+        seed: vec![1, 2],
+        ..SweepGrid::of(&SweepCase {
+            t_end: 0.3,
+            ..SweepCase::table_1()
+        })
+    };
+    let cases = grid.cases().unwrap();
+    // 3 settings × 2 scales fixed + 1 skyhook, per seed.
+    assert_eq!(cases.len(), (3 * 2 + 1) * 2);
+    assert_eq!(grid.case_count().unwrap(), cases.len());
+    let key = |c: &SweepCase| {
+        (
+            c.damper.openings(),
+            c.damper_scale,
+            c.controller_label(),
+            c.seed,
+        )
+    };
+    let got: Vec<_> = cases.iter().map(key).collect();
+    let sky = || "skyhook".to_string();
+    let none = || "none".to_string();
+    assert_eq!(
+        got,
+        vec![
+            (Some(2), 0.5, none(), 1),
+            (Some(2), 0.5, none(), 2),
+            // The controller: at the first setting, scale 1 (the setting does not act).
+            (Some(2), 1.0, sky(), 1),
+            (Some(2), 1.0, sky(), 2),
+            (Some(2), 1.0, none(), 1),
+            (Some(2), 1.0, none(), 2),
+            (Some(6), 0.5, none(), 1),
+            (Some(6), 0.5, none(), 2),
+            (Some(6), 1.0, none(), 1),
+            (Some(6), 1.0, none(), 2),
+            (Some(10), 0.5, none(), 1),
+            (Some(10), 0.5, none(), 2),
+            (Some(10), 1.0, none(), 1),
+            (Some(10), 1.0, none(), 2),
+        ]
+    );
+    // Every case is valid (the controller's scale is 1), and its row shows no setting.
+    let rows = sweep_cases(&cases);
+    let mut out = Vec::new();
+    write_csv(&cases, &rows, &mut out).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    let names: Vec<&str> = SWEEP_COLUMNS.iter().map(|c| c.0).collect();
+    let col = |line: &str, n: &str| {
+        let i = names.iter().position(|x| *x == n).unwrap();
+        line.split(',').nth(i).unwrap().to_string()
+    };
+    for (i, line) in text.lines().skip(1).enumerate() {
+        assert_eq!(col(line, "error"), "", "{line}");
+        let controlled = cases[i].controller.is_some();
+        assert_eq!(col(line, "openings").is_empty(), controlled, "{line}");
+        assert_eq!(col(line, "c1").is_empty(), controlled, "{line}");
+    }
+    // The command gives the library's rows.
+    let dir = tempfile::tempdir().unwrap();
+    let cli_rows = sweep_csv(
+        dir.path(),
+        &[
+            "--openings",
+            "2,6,10",
+            "--damper-scale",
+            "0.5,1",
+            "--controller",
+            "none,skyhook",
+            "--seeds",
+            "1,2",
+            "--t-end",
+            "0.3",
+        ],
+        "ctl.csv",
+    );
+    assert_eq!(cli_rows, text);
 }

@@ -3,10 +3,12 @@
 
 use super::{check_size, SweepError};
 use crate::control::ControllerSpec;
+use crate::damper::DamperTable;
 use crate::domain::{check_run, short, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
 use crate::metrics::{ride_metrics, RideSummary};
 use crate::models::ChangingStiffnessModel;
+use crate::nonlinear::{NonlinearCar, StiffSettings};
 use crate::orifice::c1_for_openings;
 use crate::params::{ChangingStiffnessParams, ParamError};
 use crate::road::{GridSampled, IsoClass, IsoRoad};
@@ -107,10 +109,13 @@ impl Default for SweepBase {
 /// to another process or machine and run there with the same result, bit for bit.
 ///
 /// The run ([`run_case`]): c1 = `damper`'s c1 × `damper_scale`, or with a `controller` the
-/// controller's c1 at every step from t = 0 (the damper setting then does not act); the road is
+/// controller's c1 at every step from t = 0 (the damper setting then does not act), or with a
+/// `damper_table` the table's forces × `damper_scale` on the nonlinear car ([`NonlinearCar`],
+/// its stiff solver at [`StiffSettings::default`], bonded tyre; c1 then does not act); the road is
 /// `IsoRoad::new(class, speed, seed)` tabulated on the run's grid ([`GridSampled`], t = k·dt
 /// for k = 0…n + 1 with n = t_end/dt, as the study does); [`simulate_with_contact`] with the
-/// slack tyre (or the bonded one), and [`ride_metrics`] of the trajectory.
+/// slack tyre (or the bonded one) or [`NonlinearCar::simulate`] for a table, and
+/// [`ride_metrics`] of the trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepCase {
@@ -122,7 +127,8 @@ pub struct SweepCase {
     pub m3: f64,
     /// The damper setting.
     pub damper: DamperSetting,
-    /// Factor on the damper's force (on c1: the run's c1 is the setting's times it), ≥ 0.
+    /// Factor on the damper's force, ≥ 0: on c1 (the run's c1 is the setting's times it), or
+    /// with a `damper_table` on the table's forces ([`DamperTable::scaled`]).
     pub damper_scale: f64,
     /// ISO 8608 roughness class.
     #[serde(with = "class_letter")]
@@ -142,6 +148,12 @@ pub struct SweepCase {
     /// or `None` (absent in JSON): c1 fixed. With a controller `damper_scale` must be 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub controller: Option<ControllerSpec>,
+    /// A damper force table replacing c1·v (a parameter file's `[changing_stiffness.damper]`
+    /// `law = "table"`), its forces scaled by `damper_scale`; or `None` (absent in JSON): the
+    /// linear damper. With a table `damper`'s c1 is checked but does not act, the tyre must be
+    /// bonded (the nonlinear solver has no slack tyre) and there is no controller.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damper_table: Option<DamperTable>,
 }
 
 /// [`IsoClass`] as its letter in serialised cases and rows.
@@ -179,12 +191,53 @@ impl SweepCase {
             dt: 1e-3,
             slack_tire: true,
             controller: None,
+            damper_table: None,
         }
     }
 
-    /// The c1 the run uses: the setting's times the scale [N·s/m] (validate first).
+    /// The linear damper's c1: the setting's times the scale [N·s/m] (validate first). What
+    /// the run uses unless a controller or a damper table sets the damper ([`Self::run_c1`]).
     pub fn c1(&self) -> Result<f64, SweepError> {
         Ok(self.damper.c1()? * self.damper_scale)
+    }
+
+    /// The fixed c1 the run uses [N·s/m] (the `c1` column): [`Self::c1`], or `None` when the
+    /// damper setting does not act (a controller sets c1 at every step, or a damper table's
+    /// forces act).
+    pub fn run_c1(&self) -> Result<Option<f64>, SweepError> {
+        if self.controller.is_some() || self.damper_table.is_some() {
+            return Ok(None);
+        }
+        self.c1().map(Some)
+    }
+
+    /// The opening count of the setting (the `openings` column), `None` for a c1 given directly
+    /// or when the setting does not act (a controller or a damper table).
+    pub fn run_openings(&self) -> Option<u32> {
+        if self.controller.is_some() || self.damper_table.is_some() {
+            return None;
+        }
+        self.damper.openings()
+    }
+
+    /// The damper table the run uses: `damper_table`'s forces × `damper_scale`, validated (the
+    /// error names `damper_table.<field>`, and the scale when the scaled table leaves the
+    /// domain); `None` for the linear damper.
+    pub fn scaled_table(&self) -> Result<Option<DamperTable>, SweepError> {
+        let Some(table) = &self.damper_table else {
+            return Ok(None);
+        };
+        const FIELD: &str = "damper_table.";
+        table.validate_as(FIELD)?;
+        let scaled = table.scaled(self.damper_scale);
+        scaled.validate_as(FIELD).map_err(|e| {
+            let e = SweepError::from(e);
+            SweepError::new(format!(
+                "{e} (damper_scale {} × the table's forces)",
+                short(self.damper_scale)
+            ))
+        })?;
+        Ok(Some(scaled))
     }
 
     /// The car's parameters: `base` with this case's k2, m3 and c1, every field checked
@@ -197,7 +250,12 @@ impl SweepCase {
                 short(scale)
             )));
         }
-        let c1 = self.c1()?;
+        // A table's scale acts on the table ([`Self::scaled_table`]); c1 is then the setting's.
+        let c1 = if self.damper_table.is_some() {
+            self.damper.c1()?
+        } else {
+            self.c1()?
+        };
         Quantity::Damping.check("c1", c1).map_err(|e| {
             let e = SweepError::from(e);
             SweepError::new(format!(
@@ -214,6 +272,20 @@ impl SweepCase {
     /// work, and returns its parameters and number of steps.
     pub fn validate(&self) -> Result<(ChangingStiffnessParams, usize), SweepError> {
         let p = self.params()?;
+        if self.scaled_table()?.is_some() {
+            if self.slack_tire {
+                return Err(SweepError::new(
+                    "slack_tire: a damper table runs on the nonlinear solver, which has no slack \
+                     tyre: use the bonded tyre",
+                ));
+            }
+            if self.controller.is_some() {
+                return Err(SweepError::new(
+                    "controller: a damper table runs on the nonlinear solver, which takes no \
+                     controller (a table's forces are fixed)",
+                ));
+            }
+        }
         self.damper_control()?;
         Quantity::Speed.check("speed", self.speed)?;
         let steps = check_run(self.t_end, self.dt)?;
@@ -298,8 +370,16 @@ impl SweepCase {
             dt: self.dt,
             solver: crate::solver::SolverKind::Exact,
         };
-        let traj = simulate_with_contact(&model, road, &opts, self.damper_control()?, self.tire())
-            .map_err(SweepError::new)?;
+        let traj = match self.scaled_table()? {
+            Some(table) => {
+                NonlinearCar::new(params, Some(&table), None)?
+                    .simulate(road, &opts, &StiffSettings::default())
+                    .map_err(SweepError::new)?
+                    .0
+            }
+            None => simulate_with_contact(&model, road, &opts, self.damper_control()?, self.tire())
+                .map_err(SweepError::new)?,
+        };
         let m = ride_metrics(&traj, params.static_tire_load()).map_err(SweepError::new)?;
         let metrics = m.summary();
         if let Some(name) = metrics.first_non_finite() {
@@ -307,7 +387,7 @@ impl SweepCase {
         }
         Ok(SweepRow {
             case: self.clone(),
-            c1: params.c1,
+            c1: self.run_c1()?,
             metrics,
         })
     }
@@ -322,8 +402,9 @@ pub type SweepMetrics = RideSummary;
 pub struct SweepRow {
     /// The case run.
     pub case: SweepCase,
-    /// The c1 the run used (the setting's times the scale) [N·s/m].
-    pub c1: f64,
+    /// The fixed c1 the run used (the setting's times the scale) [N·s/m]; `None` when a
+    /// controller or a damper table set the damper ([`SweepCase::run_c1`]).
+    pub c1: Option<f64>,
     /// Its ride figures.
     pub metrics: SweepMetrics,
 }

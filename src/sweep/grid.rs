@@ -11,9 +11,12 @@ use serde::{Deserialize, Serialize};
 /// from `base` and the run settings.
 ///
 /// Order ([`SweepGrid::cases`]): k2, then m3, damper, damper_scale, controller, class, speed
-/// and seed,
-/// the last axis varying fastest (like nested loops in that order); within an axis its
-/// values in the order given. The order is part of the interface: row i of a sweep is case i.
+/// and seed, the last axis varying fastest (like nested loops in that order); within an axis
+/// its values in the order given. The order is part of the interface: row i of a sweep is case
+/// i. A controller sets c1 from t = 0, so the damper setting and scale do not act on its run:
+/// a controller's cases are made once per (k2, m3, class, speed, seed), at the first damper
+/// setting with scale 1 (its loop turn of the first setting and scale), not once per setting
+/// (which would repeat the same run).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepGrid {
@@ -43,6 +46,10 @@ pub struct SweepGrid {
     pub dt: f64,
     /// The slack tyre for every case (`false`: bonded).
     pub slack_tire: bool,
+    /// The damper table of every case (see [`SweepCase::damper_table`]; `damper_scale` then
+    /// scales its forces); absent in JSON: `None`, the linear damper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damper_table: Option<crate::damper::DamperTable>,
 }
 
 /// The controller axis of a grid that gives none: c1 fixed.
@@ -87,7 +94,14 @@ impl SweepGrid {
             t_end: case.t_end,
             dt: case.dt,
             slack_tire: case.slack_tire,
+            damper_table: case.damper_table.clone(),
         }
+    }
+
+    /// The number of controllers (`Some`) and of fixed entries (`None`) on the controller axis.
+    fn controller_counts(&self) -> (usize, usize) {
+        let n = self.controller.iter().filter(|c| c.is_some()).count();
+        (n, self.controller.len() - n)
     }
 
     /// The number of cases, refused if an axis is empty or the grid holds more than
@@ -103,13 +117,21 @@ impl SweepGrid {
             ("speed", self.speed.len()),
             ("seed", self.seed.len()),
         ];
-        let mut n: usize = 1;
         for (name, len) in axes {
             if len == 0 {
                 return Err(SweepError::new(format!("{name}: the axis has no values")));
             }
-            n = n.saturating_mul(len);
         }
+        // Fixed entries run every damper setting and scale, controllers once (see the order).
+        let (ctl, fixed) = self.controller_counts();
+        let roads = [self.class.len(), self.speed.len(), self.seed.len()]
+            .into_iter()
+            .fold(
+                self.k2.len().saturating_mul(self.m3.len()),
+                usize::saturating_mul,
+            );
+        let settings = self.damper.len().saturating_mul(self.damper_scale.len());
+        let n = roads.saturating_mul(fixed.saturating_mul(settings).saturating_add(ctl));
         let steps = check_run(self.t_end, self.dt)?;
         check_size(n, (n as u64).saturating_mul(steps as u64))?;
         Ok(n)
@@ -121,9 +143,15 @@ impl SweepGrid {
         let mut out = Vec::with_capacity(self.case_count()?);
         for &k2 in &self.k2 {
             for &m3 in &self.m3 {
-                for &damper in &self.damper {
-                    for &damper_scale in &self.damper_scale {
+                for (i, &damper) in self.damper.iter().enumerate() {
+                    for (j, &damper_scale) in self.damper_scale.iter().enumerate() {
                         for controller in &self.controller {
+                            // A controller's run: once, at the first setting with scale 1.
+                            let damper_scale = match controller {
+                                None => damper_scale,
+                                Some(_) if i == 0 && j == 0 => 1.0,
+                                Some(_) => continue,
+                            };
                             for &class in &self.class {
                                 for &speed in &self.speed {
                                     for &seed in &self.seed {
@@ -140,6 +168,7 @@ impl SweepGrid {
                                             dt: self.dt,
                                             slack_tire: self.slack_tire,
                                             controller: controller.clone(),
+                                            damper_table: self.damper_table.clone(),
                                         });
                                     }
                                 }

@@ -18,12 +18,14 @@ pub enum ColumnKind {
 
 /// The summary table's columns, in order: the row's index in the sweep (`case`), the case's
 /// parameters (`openings` empty where c1 was given; `c1` the coefficient run, after the
-/// scale), the run settings, the base car, the ride figures (empty on a refused or failed
-/// row), `error` (empty on a row that ran) and `controller` (`none`, a law's name at its
-/// default tuning, or it followed by the parameters given, see
-/// [`SweepCase::controller_label`]). Names and order are stable: add, never
-/// rename.
-pub const SWEEP_COLUMNS: [(&str, ColumnKind); 26] = {
+/// scale; both empty when the setting does not act: on a controller's row, which sets c1 at
+/// every step, and on a damper table's), the run settings, the base car, the ride figures
+/// (empty on a refused or failed row), `error` (empty on a row that ran), `controller`
+/// (`none`, a law's name at its default tuning, or it followed by the parameters given, see
+/// [`SweepCase::controller_label`]) and `damper_law` (`linear`: c1·v, `damper_scale` on c1;
+/// `table`: a damper table, `damper_scale` on its forces). Names and order are stable: add,
+/// never rename.
+pub const SWEEP_COLUMNS: [(&str, ColumnKind); 27] = {
     use ColumnKind::{Bool, Float, Int, Text};
     [
         ("case", Int),
@@ -52,6 +54,7 @@ pub const SWEEP_COLUMNS: [(&str, ColumnKind); 26] = {
         ("lift_off", Bool),
         ("error", Text),
         ("controller", Text),
+        ("damper_law", Text),
     ]
 };
 
@@ -119,15 +122,15 @@ pub fn row_cells(
     let f = |v: f64| Cell::Float(Some(v));
     let ok = result.as_ref().ok();
     let c1 = match ok {
-        Some(r) => Some(r.c1),
-        None => case.c1().ok(),
+        Some(r) => r.c1,
+        None => case.run_c1().ok().flatten(),
     };
     let b = &case.base;
     let mut cells = vec![
         Cell::Int(Some(index as u64)),
         f(case.k2),
         f(case.m3),
-        Cell::Int(case.damper.openings().map(u64::from)),
+        Cell::Int(case.run_openings().map(u64::from)),
         Cell::Float(c1),
         f(case.damper_scale),
         Cell::Text(Some(format!("{:?}", case.class))),
@@ -151,6 +154,14 @@ pub fn row_cells(
     cells.push(Cell::Bool(ok.map(|r| r.metrics.lift_off)));
     cells.push(Cell::Text(result.as_ref().err().map(|e| e.message.clone())));
     cells.push(Cell::Text(Some(case.controller_label())));
+    cells.push(Cell::Text(Some(
+        if case.damper_table.is_some() {
+            "table"
+        } else {
+            "linear"
+        }
+        .into(),
+    )));
     debug_assert_eq!(cells.len(), SWEEP_COLUMNS.len());
     cells
 }
