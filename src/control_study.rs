@@ -701,6 +701,87 @@ fn speed_file(speed: f64) -> String {
     format!("pareto_{speed}mps.svg")
 }
 
+/// The comfort–road-holding points of a cell on the report's one basis (means over the seeds
+/// every candidate ran, [`PairedCell`]): per candidate (RMS tyre load ratio, Wk RMS), in the
+/// cell's candidate order, and the indices of their Pareto front. The report's front and the
+/// figure's both come from here, so they name the same front.
+pub fn paired_front(pc: &PairedCell) -> (Vec<(f64, f64)>, Vec<usize>) {
+    let pts: Vec<(f64, f64)> = pc
+        .candidates
+        .iter()
+        .map(|a| (a.mean[2], a.mean[0]))
+        .collect();
+    let front = pareto_front(&pts);
+    (pts, front)
+}
+
+/// The panels of `pareto_<speed>mps.svg`, one per class: every candidate at its paired means
+/// ([`paired_front`]: the basis of the report), bars ±1 s.d. over the shared seeds, marker area
+/// from the travel RMS (scaled over the speed's cells), the Pareto front joined. A cell whose
+/// candidates share no seed gets an empty panel that says so.
+pub fn pareto_panels(r: &ControlStudyResults, speed: f64) -> Vec<ScatterPanel> {
+    let cells: Vec<(IsoClass, PairedCell)> = r
+        .options
+        .classes
+        .iter()
+        .map(|&class| (class, PairedCell::of(r, class, speed)))
+        .collect();
+    let (lo, hi) = travel_range(&cells);
+    cells
+        .iter()
+        .map(|(class, pc)| {
+            if pc.seeds.is_empty() {
+                return ScatterPanel {
+                    title: format!("class {class:?}: no paired seeds"),
+                    points: Vec::new(),
+                    front: Vec::new(),
+                };
+            }
+            let (_, front) = paired_front(pc);
+            let points = pc
+                .candidates
+                .iter()
+                .map(|a| ScatterPoint {
+                    x: a.mean[2],
+                    y: a.mean[0],
+                    x_spread: a.std[2],
+                    y_spread: a.std[0],
+                    size: if hi > lo {
+                        (a.mean[3] - lo) / (hi - lo)
+                    } else {
+                        0.5
+                    },
+                    group: r
+                        .candidates
+                        .iter()
+                        .position(|(l, _)| *l == a.configuration)
+                        .unwrap_or(0),
+                })
+                .collect();
+            ScatterPanel {
+                title: format!(
+                    "class {class:?} ({} seed{})",
+                    pc.seeds.len(),
+                    if pc.seeds.len() == 1 { "" } else { "s" }
+                ),
+                points,
+                front,
+            }
+        })
+        .collect()
+}
+
+/// The least and largest paired mean travel RMS of `cells` [m] (the marker-area scale).
+fn travel_range(cells: &[(IsoClass, PairedCell)]) -> (f64, f64) {
+    cells
+        .iter()
+        .flat_map(|(_, pc)| pc.candidates.iter().map(|a| a.mean[3]))
+        .filter(|t| !t.is_nan())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+            (lo.min(t), hi.max(t))
+        })
+}
+
 fn write_pareto_figures(r: &ControlStudyResults, out: &Path) -> Result<(), String> {
     let groups: Vec<ScatterGroup> = r
         .candidates
@@ -715,52 +796,20 @@ fn write_pareto_figures(r: &ControlStudyResults, out: &Path) -> Result<(), Strin
         })
         .collect();
     for &speed in &r.options.speeds {
-        let mut panels = Vec::new();
-        let travel: Vec<f64> = r
-            .aggregates
+        let panels = pareto_panels(r, speed);
+        let cells: Vec<(IsoClass, PairedCell)> = r
+            .options
+            .classes
             .iter()
-            .filter(|a| a.speed == speed)
-            .map(|a| a.travel_rms())
+            .map(|&class| (class, PairedCell::of(r, class, speed)))
             .collect();
-        let lo = travel.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = travel.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        for &class in &r.options.classes {
-            let aggs = cell(r, class, speed);
-            let pts: Vec<(f64, f64)> = aggs
-                .iter()
-                .map(|a| (a.tire_load_ratio(), a.wk_rms()))
-                .collect();
-            let points = aggs
-                .iter()
-                .map(|a| ScatterPoint {
-                    x: a.tire_load_ratio(),
-                    y: a.wk_rms(),
-                    x_spread: a.std[2],
-                    y_spread: a.std[0],
-                    size: if hi > lo {
-                        (a.travel_rms() - lo) / (hi - lo)
-                    } else {
-                        0.5
-                    },
-                    group: r
-                        .candidates
-                        .iter()
-                        .position(|(l, _)| *l == a.configuration)
-                        .unwrap_or(0),
-                })
-                .collect();
-            panels.push(ScatterPanel {
-                title: format!("class {class:?}"),
-                points,
-                front: pareto_front(&pts),
-            });
-        }
+        let (lo, hi) = travel_range(&cells);
         let path = out.join(speed_file(speed));
         scatter_panels(
             &path,
             &format!(
-                "Comfort vs road holding at {speed} m/s (mean over {} seeds, bars ±1 s.d.)",
-                r.options.seeds.len()
+                "Comfort vs road holding at {speed} m/s (mean over the seeds every candidate \
+                 ran, bars ±1 s.d.)"
             ),
             "RMS dynamic tyre load / static",
             "Wk RMS [m/s²]",
@@ -905,8 +954,8 @@ pub fn report(r: &ControlStudyResults) -> String {
             else {
                 continue;
             };
-            let pts: Vec<(f64, f64)> = all.iter().map(|a| (a.mean[2], a.mean[0])).collect();
-            let front: Vec<String> = pareto_front(&pts)
+            let front: Vec<String> = paired_front(&pc)
+                .1
                 .into_iter()
                 .map(|i| format!("`{}`", all[i].configuration))
                 .collect();

@@ -469,3 +469,51 @@ fn the_command_takes_the_sweeps_spellings() {
         assert!(help.contains(&want), "no `{want}` in\n{help}");
     }
 }
+
+/// The Pareto figure and the report on one basis: with a run missing (cs-2 ran seed 3, the
+/// controller did not, as when a run fails), the all-seed means would put `add` alone on the
+/// front (cs-2's mean Wk RMS 35 with seed 3's 100), the paired means over seeds 1 and 2 put
+/// cs-2 (2.5 against 2.6, same tyre load) alone on it. The figure's panel holds the paired
+/// means and the report's front. Tolerance: none (the same means, compared bit for bit).
+#[test]
+fn pareto_figure_and_report_use_the_same_paired_basis() {
+    use suspension::control_study::{pareto_panels, PairedCell};
+    use CandidateKind::{Controller, Fixed};
+    let rows = vec![
+        hand_row("cs-2", Fixed, 1, 2.0, 0.5),
+        hand_row("cs-2", Fixed, 2, 3.0, 0.5),
+        hand_row("cs-2", Fixed, 3, 100.0, 0.5),
+        hand_row("add", Controller, 1, 1.0, 0.5),
+        hand_row("add", Controller, 2, 4.2, 0.5),
+    ];
+    let r = hand_results(rows);
+    // The all-seed basis would name the other front.
+    let all_seed: Vec<(f64, f64)> = r
+        .aggregates
+        .iter()
+        .map(|a| (a.tire_load_ratio(), a.wk_rms()))
+        .collect();
+    assert_eq!(pareto_front(&all_seed), vec![1], "{all_seed:?}");
+    let panels = pareto_panels(&r, 20.0);
+    assert_eq!(panels.len(), 1);
+    let p = &panels[0];
+    assert_eq!(p.title, "class C (2 seeds)");
+    let pc = PairedCell::of(&r, IsoClass::C, 20.0);
+    for (pt, c) in p.points.iter().zip(&pc.candidates) {
+        assert_eq!((pt.x, pt.y), (c.mean[2], c.mean[0]), "{}", c.configuration);
+        assert_eq!((pt.x_spread, pt.y_spread), (c.std[2], c.std[0]));
+    }
+    assert_eq!(p.points[0].y, 2.5);
+    assert_eq!(p.front, vec![0], "cs-2 alone");
+    let text = report(&r);
+    assert!(text.contains("| `cs-2` |"), "the front column: {text}");
+    let winners = text.lines().find(|l| l.starts_with("| C | 20 |")).unwrap();
+    assert!(winners.contains("| `cs-2` | "), "{winners}");
+    // No paired seeds: an empty panel that says so.
+    let none = hand_results(vec![
+        hand_row("cs-2", Fixed, 1, 2.0, 0.5),
+        hand_row("add", Controller, 2, 1.0, 0.6),
+    ]);
+    let p = &pareto_panels(&none, 20.0)[0];
+    assert!(p.points.is_empty() && p.title.contains("no paired seeds"));
+}
