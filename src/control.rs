@@ -538,7 +538,11 @@ impl SemiActive {
 
     /// The same controller continuing from `last` [N·s/m], the coefficient it gave last (an
     /// FMU restoring a saved state): the next update is rate-limited from it. `last` must lie
-    /// within the bounds; the time of the last timed update is forgotten.
+    /// within the bounds; the time of the last timed update is forgotten, so the first
+    /// [`update_at`](Self::update_at) after it has dt = 0 and, with a rate limit, holds `last`
+    /// over one step (no elapsed time is known, so no change is allowed; without a rate limit
+    /// nothing is held). To continue a timed run exactly, say when `last` was given:
+    /// [`resumed_at`](Self::resumed_at). [`update`](Self::update) (its own dt) is unaffected.
     pub fn resumed_from(mut self, last: f64) -> Result<Self, ParamError> {
         if !(last.is_finite() && (self.c_min..=self.c_max).contains(&last)) {
             return Err(invalid(
@@ -554,6 +558,23 @@ impl SemiActive {
         self.last = Some(last);
         self.last_time = None;
         Ok(self)
+    }
+
+    /// The same controller continuing from `last` [N·s/m], given by a timed update at `time`
+    /// [s] (in [`Quantity::Time`]): the next [`update_at`](Self::update_at) at t is
+    /// rate-limited over t − `time`, exactly as if the controller had run without a break.
+    /// `last` as [`resumed_from`](Self::resumed_from) checks it; a refused call builds nothing.
+    pub fn resumed_at(self, last: f64, time: f64) -> Result<Self, ParamError> {
+        Quantity::Time.check("control.time", time)?;
+        let mut c = self.resumed_from(last)?;
+        c.last_time = Some(time);
+        Ok(c)
+    }
+
+    /// The time of the last timed update [s] ([`update_at`](Self::update_at), or the time
+    /// given to [`resumed_at`](Self::resumed_at)); `None` before the first.
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_time
     }
 
     /// Forgets the last coefficient (and the time of the last timed update): the next update
@@ -833,5 +854,48 @@ mod tests {
         for bad in [f64::NAN, 100.0, 3000.0, f64::INFINITY] {
             assert!(c.clone().resumed_from(bad).is_err(), "{bad}");
         }
+    }
+
+    /// `resumed_at` continues a timed, rate-limited run exactly; `resumed_from` holds the
+    /// resumed coefficient over the first timed update (dt = 0: no elapsed time known), as
+    /// documented. Tolerance: none (the same arithmetic).
+    #[test]
+    fn a_resumed_timed_run_continues_exactly_at_its_time() {
+        let out = |k: usize| Outputs {
+            z_dot: 0.1,
+            y_dot: -0.1,
+            z1_dot: if k % 2 == 0 { 0.1 } else { -0.3 },
+            z_ddot: 1.0,
+            ..Outputs::default()
+        };
+        let fresh = SemiActive::skyhook(2000.0)
+            .unwrap()
+            .with_rate_limit(1e5)
+            .unwrap();
+        let h = 1e-3;
+        let mut run = fresh.clone();
+        let all: Vec<f64> = (0..8)
+            .map(|k| run.update_at(k as f64 * h, &out(k)).unwrap())
+            .collect();
+        // Stop after step 3 and resume from its coefficient and time.
+        let mut first = fresh.clone();
+        for k in 0..4 {
+            first.update_at(k as f64 * h, &out(k)).unwrap();
+        }
+        let (last, t) = (first.last().unwrap(), first.last_time().unwrap());
+        let mut at = fresh.clone().resumed_at(last, t).unwrap();
+        let mut from = fresh.clone().resumed_from(last).unwrap();
+        for k in 4..8 {
+            assert_eq!(
+                at.update_at(k as f64 * h, &out(k)).unwrap(),
+                all[k],
+                "step {k}"
+            );
+        }
+        // Without the time: the first timed update holds `last` (the run above moves).
+        assert_ne!(all[4], last);
+        assert_eq!(from.update_at(4.0 * h, &out(4)).unwrap(), last);
+        assert!(fresh.clone().resumed_at(last, f64::NAN).is_err());
+        assert!(fresh.resumed_at(1e9, 0.0).is_err());
     }
 }

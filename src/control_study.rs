@@ -720,13 +720,7 @@ pub fn paired_front(pc: &PairedCell) -> (Vec<(f64, f64)>, Vec<usize>) {
 /// from the travel RMS (scaled over the speed's cells), the Pareto front joined. A cell whose
 /// candidates share no seed gets an empty panel that says so.
 pub fn pareto_panels(r: &ControlStudyResults, speed: f64) -> Vec<ScatterPanel> {
-    let cells: Vec<(IsoClass, PairedCell)> = r
-        .options
-        .classes
-        .iter()
-        .map(|&class| (class, PairedCell::of(r, class, speed)))
-        .collect();
-    let (lo, hi) = travel_range(&cells);
+    let (cells, (lo, hi)) = speed_cells(r, speed);
     cells
         .iter()
         .map(|(class, pc)| {
@@ -771,15 +765,23 @@ pub fn pareto_panels(r: &ControlStudyResults, speed: f64) -> Vec<ScatterPanel> {
         .collect()
 }
 
-/// The least and largest paired mean travel RMS of `cells` [m] (the marker-area scale).
-fn travel_range(cells: &[(IsoClass, PairedCell)]) -> (f64, f64) {
-    cells
+/// The paired cells of every class at `speed`, and the least and largest paired mean travel
+/// RMS among them [m] (the figure's marker-area scale).
+fn speed_cells(r: &ControlStudyResults, speed: f64) -> (Vec<(IsoClass, PairedCell)>, (f64, f64)) {
+    let cells: Vec<(IsoClass, PairedCell)> = r
+        .options
+        .classes
+        .iter()
+        .map(|&class| (class, PairedCell::of(r, class, speed)))
+        .collect();
+    let range = cells
         .iter()
         .flat_map(|(_, pc)| pc.candidates.iter().map(|a| a.mean[3]))
         .filter(|t| !t.is_nan())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
             (lo.min(t), hi.max(t))
-        })
+        });
+    (cells, range)
 }
 
 fn write_pareto_figures(r: &ControlStudyResults, out: &Path) -> Result<(), String> {
@@ -797,13 +799,7 @@ fn write_pareto_figures(r: &ControlStudyResults, out: &Path) -> Result<(), Strin
         .collect();
     for &speed in &r.options.speeds {
         let panels = pareto_panels(r, speed);
-        let cells: Vec<(IsoClass, PairedCell)> = r
-            .options
-            .classes
-            .iter()
-            .map(|&class| (class, PairedCell::of(r, class, speed)))
-            .collect();
-        let (lo, hi) = travel_range(&cells);
+        let (_, (lo, hi)) = speed_cells(r, speed);
         let path = out.join(speed_file(speed));
         scatter_panels(
             &path,

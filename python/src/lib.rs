@@ -367,6 +367,51 @@ impl Controller {
     fn __repr__(&self) -> String {
         format!("Controller({:?})", self.inner)
     }
+
+    /// Pickling (and ``copy``): the constructor's arguments, the law's name and every value of
+    /// the core's ``ControllerSpec`` of the controller (parameters, bounds, rate limit; exact
+    /// floats), so the copy is rebuilt through the one check of ``Controller(...)``.
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<((&'static str,), Bound<'py, PyDict>)> {
+        let spec = ControllerSpec::of(&self.inner);
+        let kwargs = PyDict::new(py);
+        for (name, value) in [
+            ("c_sky", spec.c_sky),
+            ("c_gnd", spec.c_gnd),
+            ("gain", spec.gain),
+            ("alpha", spec.alpha),
+            ("c1_min", spec.c1_min),
+            ("c1_max", spec.c1_max),
+            ("rate_limit", spec.rate_limit),
+        ] {
+            if let Some(v) = value {
+                kwargs.set_item(name, v)?;
+            }
+        }
+        Ok(((spec.law.name(),), kwargs))
+    }
+
+    /// The pickled state: the coefficient the last update gave (None before the first), the
+    /// rate limit's memory. A copy made mid-run continues as the original does.
+    fn __getstate__(&self) -> Option<f64> {
+        self.inner.last()
+    }
+
+    /// Restores the last coefficient (the core's ``resumed_from``: checked within the
+    /// bounds; a refused state raises ValueError and changes nothing).
+    fn __setstate__(&mut self, last: Option<f64>) -> PyResult<()> {
+        self.inner = match last {
+            Some(c) => self.inner.clone().resumed_from(c).map_err(control_error)?,
+            None => {
+                let mut fresh = self.inner.clone();
+                fresh.reset();
+                fresh
+            }
+        };
+        Ok(())
+    }
 }
 
 /// The numbers of a one-dimensional array-like argument `name` (numpy converts lists, ints,

@@ -106,7 +106,11 @@ def check_cases(cases):
         ``SweepCase::table_1()``: ``k2`` [N/m], ``m3`` [kg], ``damper`` (``{"openings": n}``
         with n in Table 2, or ``{"c1": value}`` [N·s/m]), ``damper_scale``, ``class`` (ISO 8608
         "A"–"H"), ``speed`` [m/s], ``seed``, ``t_end`` [s], ``dt`` [s], ``slack_tire`` (bool),
-        and ``base`` (a dict of Table 1's m1, m2, k1, k3, c2, ... merged field by field).
+        ``controller`` (a dict of the core's ``ControllerSpec``, e.g. ``{"law": "skyhook"}``),
+        ``damper_table`` (``{"velocity": [...], "force": [...]}``, a parameter file's damper
+        table: the run is the nonlinear car's with its forces × ``damper_scale``; bonded tyre
+        only, ``slack_tire=False``) and ``base`` (a dict of Table 1's m1, m2, k1, k3, c2, ...
+        merged field by field).
         Defaults: Table 1's car at 2 openings, class C at 20 m/s, seed 1, 20 s at 1 ms, slack
         tyre.
 
@@ -140,8 +144,10 @@ def sweep(cases):
         One row per case, in case order, keyed by ``SWEEP_COLUMNS`` (the columns of the CLI's
         ``suspension sweep`` CSV): ``case`` (the index), the case's parameters, ``c1`` run,
         the ride figures ``wk_rms``, ``vdv``, ``tire_load_ratio``, ``travel_rms``,
-        ``travel_peak``, ``airborne_fraction``, ``lift_off``, and ``error`` (None, or why a
-        run failed; its figures are then None). Each row is what a run of its case alone gives,
+        ``travel_peak``, ``airborne_fraction``, ``lift_off``, ``error`` (None, or why a
+        run failed; its figures are then None), ``controller`` and ``damper_law`` (``linear``
+        or ``table``). ``openings`` and ``c1`` are None where the setting does not act (a
+        controller's or a damper table's row). Each row is what a run of its case alone gives,
         bit for bit, whatever the thread count. No cases: ``[]``.
 
     Raises

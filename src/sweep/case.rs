@@ -8,7 +8,6 @@ use crate::domain::{check_run, short, Quantity};
 use crate::lift_off::{simulate_with_contact, TireContact};
 use crate::metrics::{ride_metrics, RideSummary};
 use crate::models::ChangingStiffnessModel;
-use crate::nonlinear::{NonlinearCar, StiffSettings};
 use crate::orifice::c1_for_openings;
 use crate::params::{ChangingStiffnessParams, ParamError};
 use crate::road::{GridSampled, IsoClass, IsoRoad};
@@ -110,11 +109,11 @@ impl Default for SweepBase {
 ///
 /// The run ([`run_case`]): c1 = `damper`'s c1 × `damper_scale`, or with a `controller` the
 /// controller's c1 at every step from t = 0 (the damper setting then does not act), or with a
-/// `damper_table` the table's forces × `damper_scale` on the nonlinear car ([`NonlinearCar`],
-/// its stiff solver at [`StiffSettings::default`], bonded tyre; c1 then does not act); the road is
+/// `damper_table` the table's forces × `damper_scale` on the nonlinear car (`crate::nonlinear::NonlinearCar`,
+/// its stiff solver at its default settings, bonded tyre; c1 then does not act); the road is
 /// `IsoRoad::new(class, speed, seed)` tabulated on the run's grid ([`GridSampled`], t = k·dt
 /// for k = 0…n + 1 with n = t_end/dt, as the study does); [`simulate_with_contact`] with the
-/// slack tyre (or the bonded one) or [`NonlinearCar::simulate`] for a table, and
+/// slack tyre (or the bonded one) or the nonlinear car's `simulate` for a table, and
 /// [`ride_metrics`] of the trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -273,6 +272,9 @@ impl SweepCase {
     pub fn validate(&self) -> Result<(ChangingStiffnessParams, usize), SweepError> {
         let p = self.params()?;
         if self.scaled_table()?.is_some() {
+            if cfg!(not(feature = "nonlinear")) {
+                return Err(no_nonlinear_solver());
+            }
             if self.slack_tire {
                 return Err(SweepError::new(
                     "slack_tire: a damper table runs on the nonlinear solver, which has no slack \
@@ -371,12 +373,7 @@ impl SweepCase {
             solver: crate::solver::SolverKind::Exact,
         };
         let traj = match self.scaled_table()? {
-            Some(table) => {
-                NonlinearCar::new(params, Some(&table), None)?
-                    .simulate(road, &opts, &StiffSettings::default())
-                    .map_err(SweepError::new)?
-                    .0
-            }
+            Some(table) => table_run(params, &table, road, &opts)?,
             None => simulate_with_contact(&model, road, &opts, self.damper_control()?, self.tire())
                 .map_err(SweepError::new)?,
         };
@@ -391,6 +388,42 @@ impl SweepCase {
             metrics,
         })
     }
+}
+
+/// The run of a damper-table case: the nonlinear car with `table` (already scaled) on its
+/// stiff solver at its default settings, bonded tyre.
+#[cfg(feature = "nonlinear")]
+fn table_run(
+    params: &ChangingStiffnessParams,
+    table: &DamperTable,
+    road: &GridSampled,
+    opts: &RunOptions,
+) -> Result<crate::Trajectory, SweepError> {
+    use crate::nonlinear::{NonlinearCar, StiffSettings};
+    let car = NonlinearCar::new(params, Some(table), None)?;
+    let (traj, _) = car
+        .simulate(road, opts, &StiffSettings::default())
+        .map_err(SweepError::new)?;
+    Ok(traj)
+}
+
+/// Without the `nonlinear` feature a damper-table case is refused (see [`SweepCase::validate`]).
+#[cfg(not(feature = "nonlinear"))]
+fn table_run(
+    _: &ChangingStiffnessParams,
+    _: &DamperTable,
+    _: &GridSampled,
+    _: &RunOptions,
+) -> Result<crate::Trajectory, SweepError> {
+    Err(no_nonlinear_solver())
+}
+
+/// The refusal of a damper-table case in a build without the nonlinear solver.
+fn no_nonlinear_solver() -> SweepError {
+    SweepError::new(
+        "damper_table: this build has no nonlinear solver (feature `nonlinear`) to run a damper \
+         table",
+    )
 }
 
 /// The ride figures of one sweep row (the core's one summary of a run's

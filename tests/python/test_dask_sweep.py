@@ -27,7 +27,7 @@ import suspension.dask
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("SUSPENSION_BIN", ROOT / "target" / "release" / "suspension"))
 INT_COLUMNS = {"case", "openings", "seed"}
-TEXT_COLUMNS = {"class", "tire", "error", "controller"}
+TEXT_COLUMNS = {"class", "tire", "error", "controller", "damper_law"}
 
 # The grid of the CLI call below, in its documented order (k2, m3, damper, damper_scale,
 # class, speed, seed; the last fastest). 2 s runs keep the test short.
@@ -171,3 +171,37 @@ def test_dask_sweep_checks_pieces_first(pieces):
     # Before the cases' own refusal, too.
     with pytest.raises(ValueError, match="pieces"):
         suspension.dask.sweep(_NoClient(), [{"k2": math.nan}], pieces=pieces)
+
+
+def test_a_damper_table_case_parses_and_equals_the_cli(tmp_path):
+    """A case with a damper table (the parameter file's `law = "table"`) parses in Python,
+    its forces scaled by damper_scale on the nonlinear car (bonded tyre), and gives the CLI's
+    `sweep --params FILE --tire bonded --damper-scale ...` rows (tolerance none: the same core
+    computation, CSV in shortest round-trip form). Table + slack tyre is refused before any
+    work, naming why."""
+    velocity, force = [-1.5, -0.3, 0.0, 0.3, 1.5], [-1900.0, -700.0, 0.0, 300.0, 1100.0]
+    params = tmp_path / "table.toml"
+    params.write_text(f"[changing_stiffness.damper]\nlaw = \"table\"\n"
+                      f"velocity = {velocity}\nforce = {force}\n")
+    out = tmp_path / "rows.csv"
+    subprocess.run([str(BIN), "sweep", "--params", str(params), "--tire", "bonded",
+                    "--damper-scale", "0.5,2", "--t-end", "0.5", "--out", str(out)],
+                   check=True, capture_output=True)
+    with open(out, newline="") as f:
+        table = list(csv.DictReader(f))
+    cases = [{"damper_table": {"velocity": velocity, "force": force}, "damper_scale": s,
+              "slack_tire": False, "t_end": 0.5} for s in (0.5, 2.0)]
+    checked = suspension.check_cases(cases)
+    assert checked[1]["damper_table"] == {"velocity": velocity, "force": force}
+    rows = suspension.sweep(cases)
+    assert len(rows) == len(table) == 2
+    for row, cli in zip(rows, table):
+        assert row["damper_law"] == "table" and row["c1"] is None and row["openings"] is None
+        for name, cell in cli.items():
+            want = None if cell == "" else (
+                int(cell) if name in INT_COLUMNS else cell if name in TEXT_COLUMNS
+                else {"true": True, "false": False}[cell] if name == "lift_off" else float(cell))
+            assert row[name] == want, name
+    assert rows[0]["travel_rms"] != rows[1]["travel_rms"]
+    with pytest.raises(ValueError, match="no slack tyre"):
+        suspension.check_cases([{"damper_table": {"velocity": velocity, "force": force}}])

@@ -295,3 +295,32 @@ def test_a_refused_update_raises_and_changes_nothing(args, message):
     assert ctl.last == before
     # The rate limit's memory is intact: the next good update moves at most 100 N·s/m.
     assert ctl.update(1e-3, 0.1, 0.0, -0.2, 0.0) == before - 100.0
+
+
+def test_a_controller_pickles_with_its_spec_and_mid_run_state():
+    """pickle and copy rebuild a Controller from the core's ControllerSpec (the constructor's
+    one check) and its last coefficient: a copy made mid-run, rate-limited, continues exactly
+    as the original (tolerance none: the same arithmetic)."""
+    import copy
+    import pickle
+
+    c = suspension.Controller("hybrid", gain=2500.0, alpha=0.25, c1_min=400.0, rate_limit=1e5)
+    fresh = pickle.loads(pickle.dumps(c))
+    assert fresh.last is None and repr(fresh) == repr(c)
+    steps = [(1e-3, 0.1 * (-1) ** k, -0.05, 0.2 * (-1) ** (k // 2), 1.0) for k in range(12)]
+    for args in steps[:5]:
+        c.update(*args)
+    for clone in (pickle.loads(pickle.dumps(c)), copy.deepcopy(c), copy.copy(c)):
+        assert clone.last == c.last and clone.law == "hybrid"
+        assert clone.bounds == c.bounds and clone.rate_limit == c.rate_limit
+        original = copy.deepcopy(c)
+        got = [clone.update(*a) for a in steps[5:]]
+        want = [original.update(*a) for a in steps[5:]]
+        assert got == want
+        # The rate limit acts on the copy: some step is limited to 100 N·s/m per ms.
+        assert any(abs(b - a) == pytest.approx(100.0) for a, b in zip(got, got[1:]))
+    # A state outside the bounds is refused by the core's check and changes nothing.
+    before = c.last
+    with pytest.raises(ValueError, match="outside the bounds"):
+        c.__setstate__(1e9)
+    assert c.last == before

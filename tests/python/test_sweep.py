@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("SUSPENSION_BIN", ROOT / "target" / "release" / "suspension"))
 
 INT_COLUMNS = {"case", "openings", "seed"}
-TEXT_COLUMNS = {"class", "tire", "error", "controller"}
+TEXT_COLUMNS = {"class", "tire", "error", "controller", "damper_law"}
 BOOL_COLUMNS = {"lift_off"}
 
 
