@@ -885,10 +885,10 @@ mod tests {
         let (last, t) = (first.last().unwrap(), first.last_time().unwrap());
         let mut at = fresh.clone().resumed_at(last, t).unwrap();
         let mut from = fresh.clone().resumed_from(last).unwrap();
-        for k in 4..8 {
+        for (k, want) in all.iter().enumerate().skip(4) {
             assert_eq!(
                 at.update_at(k as f64 * h, &out(k)).unwrap(),
-                all[k],
+                *want,
                 "step {k}"
             );
         }
