@@ -94,13 +94,16 @@ struct SweepArgs {
     /// Damper coefficients c1 [N·s/m], e.g. `330..2239.2128:5`.
     #[arg(long)]
     c1: Option<String>,
-    /// Factors on c1 (the damper force), ≥ 0.
+    /// Factors on the damper's force, ≥ 0: on c1, or with a damper table in --params on the
+    /// table's forces (the nonlinear car; give --tire bonded).
     #[arg(long, default_value = "1")]
     damper_scale: String,
     /// Controllers of c1, an axis: `none` (c1 fixed) or law names (`skyhook-on-off`,
     /// `skyhook`, `groundhook`, `hybrid`, `add`) at the --controller flags' defaults, e.g.
     /// `none,skyhook,groundhook`; with a controller the damper setting does not act (the
-    /// controller sets c1 from t = 0). The column `controller` names each row's.
+    /// controller sets c1 from t = 0), so each controller runs once per (k2, m3, class, speed,
+    /// seed), at the first setting with scale 1, its `openings` and `c1` cells empty. The
+    /// column `controller` names each row's.
     #[arg(long)]
     controller: Option<String>,
     // Vehicle speeds [m/s] (`--speeds` as in control-study).
@@ -428,9 +431,14 @@ fn sweep_long_about() -> String {
          row per run (ride figures and the case's parameters) to CSV, and to Parquet.\n\n\
          Every axis takes a comma-separated list; numbers also as ranges `A..B:N` (N evenly \
          spaced values, both ends included), whole numbers and classes as `A..B`. The grid is \
-         the cartesian product, k2 varying slowest and the seed fastest. At most {} cases and \
-         {} steps in all. Cases over the same road (class, speed, seed, run length, step) share \
-         one tabulation of it.",
+         the cartesian product, k2 varying slowest and the seed fastest; a controller (it sets \
+         c1 from t = 0) runs once per (k2, m3, class, speed, seed), not once per damper \
+         setting. At most {} cases and {} steps in all. Cases over the same road (class, speed, \
+         seed, run length, step) share one tabulation of it.\n\n\
+         A damper table in --params (`law = \"table\"`): --damper-scale scales its forces and \
+         every case runs the nonlinear car (column `damper_law` = `table`), with --tire bonded \
+         (the nonlinear solver has no slack tyre); --openings, --c1 and --controller do not \
+         apply.",
         suspension::sweep::MAX_SWEEP_CASES,
         short(suspension::sweep::MAX_SWEEP_STEPS as f64)
     )

@@ -1094,4 +1094,12 @@ fn a_controller_runs_once_per_road_not_once_per_damper_setting() {
         "ctl.csv",
     );
     assert_eq!(cli_rows, text);
+    // --help says so (whitespace normalised: clap wraps).
+    let (ok, help, _) = cli(&["sweep", "--help"]);
+    assert!(ok);
+    let help = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        help.contains("runs once per (k2, m3, class, speed, seed), not once per damper setting"),
+        "{help}"
+    );
 }
