@@ -338,6 +338,24 @@ impl ControllerSpec {
         }
     }
 
+    /// The numbers given (`Some`), by field name in the struct's order (`c_sky`, `c_gnd`,
+    /// `gain`, `alpha`, `c1_min`, `c1_max`, `rate_limit`): what a label or a binding's keyword
+    /// arguments list.
+    pub fn given(&self) -> Vec<(&'static str, f64)> {
+        [
+            ("c_sky", self.c_sky),
+            ("c_gnd", self.c_gnd),
+            ("gain", self.gain),
+            ("alpha", self.alpha),
+            ("c1_min", self.c1_min),
+            ("c1_max", self.c1_max),
+            ("rate_limit", self.rate_limit),
+        ]
+        .into_iter()
+        .filter_map(|(name, v)| v.map(|v| (name, v)))
+        .collect()
+    }
+
     /// The controller: every value checked by [`Law::check`], [`SemiActive::with_bounds`] and
     /// [`SemiActive::with_rate_limit`]; a law parameter the law does not take is refused
     /// (`control.<field>: does not apply to the <law> law`). Error fields are `control.`

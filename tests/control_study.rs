@@ -327,20 +327,26 @@ fn report_verdict_compares_with_every_other_candidate() {
     assert!(!text.contains("NaN"), "{text}");
 }
 
-#[test]
-fn report_picks_winner_and_gain_on_one_paired_basis() {
+/// cs-2 on seeds 1–3 (Wk RMS 2, 3, 100), `add` on seeds 1 and 2 only (1, 4.2), as when a run
+/// fails; the same tyre load everywhere.
+fn missing_run_rows() -> Vec<RunRow> {
     use CandidateKind::{Controller, Fixed};
-    // Shared seeds 1 and 2: controller mean 2.6, fixed mean 2.5, so the fixed setting wins
-    // (the controller is 1 − 2.6/2.5 = −4.0 %) although the mean of the per-seed gains,
-    // (0.5 − 0.4)/2 = +5 %, is positive; cs-2's seed 3 (no controller run on it) is left
-    // out of the comparison (with it cs-2's mean would be 35).
-    let rows = vec![
+    vec![
         hand_row("cs-2", Fixed, 1, 2.0, 0.5),
         hand_row("cs-2", Fixed, 2, 3.0, 0.5),
         hand_row("cs-2", Fixed, 3, 100.0, 0.5),
         hand_row("add", Controller, 1, 1.0, 0.5),
         hand_row("add", Controller, 2, 4.2, 0.5),
-    ];
+    ]
+}
+
+#[test]
+fn report_picks_winner_and_gain_on_one_paired_basis() {
+    // Shared seeds 1 and 2: controller mean 2.6, fixed mean 2.5, so the fixed setting wins
+    // (the controller is 1 − 2.6/2.5 = −4.0 %) although the mean of the per-seed gains,
+    // (0.5 − 0.4)/2 = +5 %, is positive; cs-2's seed 3 (no controller run on it) is left
+    // out of the comparison (with it cs-2's mean would be 35).
+    let rows = missing_run_rows();
     let text = report(&hand_results(rows));
     let line = verdict_line(&text);
     assert!(
@@ -479,13 +485,7 @@ fn the_command_takes_the_sweeps_spellings() {
 fn pareto_figure_and_report_use_the_same_paired_basis() {
     use suspension::control_study::{pareto_panels, PairedCell};
     use CandidateKind::{Controller, Fixed};
-    let rows = vec![
-        hand_row("cs-2", Fixed, 1, 2.0, 0.5),
-        hand_row("cs-2", Fixed, 2, 3.0, 0.5),
-        hand_row("cs-2", Fixed, 3, 100.0, 0.5),
-        hand_row("add", Controller, 1, 1.0, 0.5),
-        hand_row("add", Controller, 2, 4.2, 0.5),
-    ];
+    let rows = missing_run_rows();
     let r = hand_results(rows);
     // The all-seed basis would name the other front.
     let all_seed: Vec<(f64, f64)> = r

@@ -82,6 +82,20 @@ fn varied_cases() -> Vec<SweepCase> {
     ]
 }
 
+/// The road of `case` tabulated on its run's grid (t = k·dt, k = 0…n + 1), and its run options,
+/// built here as the case's documentation says.
+fn road_and_run(case: &SweepCase) -> (GridSampled, RunOptions) {
+    let n = (case.t_end / case.dt).round() as usize;
+    let iso = IsoRoad::new(case.class, case.speed, case.seed).unwrap();
+    let road = GridSampled::new(&iso, case.dt, n + 2).unwrap();
+    let opts = RunOptions {
+        t_end: case.t_end,
+        dt: case.dt,
+        solver: SolverKind::Exact,
+    };
+    (road, opts)
+}
+
 /// The figures of `case` computed here from the library's single-run API, without the sweep.
 fn independent(case: &SweepCase) -> RowBits {
     let b = case.base;
@@ -99,14 +113,7 @@ fn independent(case: &SweepCase) -> RowBits {
         DamperSetting::Openings(n) => c1_for_openings(n).unwrap(),
         DamperSetting::C1(c) => c,
     } * case.damper_scale;
-    let n = (case.t_end / case.dt).round() as usize;
-    let iso = IsoRoad::new(case.class, case.speed, case.seed).unwrap();
-    let road = GridSampled::new(&iso, case.dt, n + 2).unwrap();
-    let opts = RunOptions {
-        t_end: case.t_end,
-        dt: case.dt,
-        solver: SolverKind::Exact,
-    };
+    let (road, opts) = road_and_run(case);
     let contact = if case.slack_tire {
         TireContact::Slack
     } else {
@@ -865,14 +872,7 @@ fn independent_table_run(case: &SweepCase) -> RideSummary {
         force: t.force.iter().map(|f| f * case.damper_scale).collect(),
     };
     let p = case.base.with(case.k2, case.m3, case.damper.c1().unwrap());
-    let n = (case.t_end / case.dt).round() as usize;
-    let iso = IsoRoad::new(case.class, case.speed, case.seed).unwrap();
-    let road = GridSampled::new(&iso, case.dt, n + 2).unwrap();
-    let opts = RunOptions {
-        t_end: case.t_end,
-        dt: case.dt,
-        solver: SolverKind::Exact,
-    };
+    let (road, opts) = road_and_run(case);
     let traj = suspension::nonlinear::simulate_nonlinear(
         &p,
         Some(&scaled),

@@ -377,18 +377,8 @@ impl Controller {
     ) -> PyResult<((&'static str,), Bound<'py, PyDict>)> {
         let spec = ControllerSpec::of(&self.inner);
         let kwargs = PyDict::new(py);
-        for (name, value) in [
-            ("c_sky", spec.c_sky),
-            ("c_gnd", spec.c_gnd),
-            ("gain", spec.gain),
-            ("alpha", spec.alpha),
-            ("c1_min", spec.c1_min),
-            ("c1_max", spec.c1_max),
-            ("rate_limit", spec.rate_limit),
-        ] {
-            if let Some(v) = value {
-                kwargs.set_item(name, v)?;
-            }
+        for (name, v) in spec.given() {
+            kwargs.set_item(name, v)?;
         }
         Ok(((spec.law.name(),), kwargs))
     }

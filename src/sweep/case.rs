@@ -317,18 +317,8 @@ impl SweepCase {
             return "none".into();
         };
         let mut label = spec.law.name().to_string();
-        for (name, value) in [
-            ("c_sky", spec.c_sky),
-            ("c_gnd", spec.c_gnd),
-            ("gain", spec.gain),
-            ("alpha", spec.alpha),
-            ("c1_min", spec.c1_min),
-            ("c1_max", spec.c1_max),
-            ("rate_limit", spec.rate_limit),
-        ] {
-            if let Some(v) = value {
-                label.push_str(&format!(" {name}={v}"));
-            }
+        for (name, v) in spec.given() {
+            label.push_str(&format!(" {name}={v}"));
         }
         label
     }
