@@ -44,13 +44,15 @@
 //! q̇ = A·q + (A·E + B)·u has no u̇ term, so a road step gives the wheel the exact impulse
 //! c2·Δx. Each step is the exact first-order-hold discretisation
 //! ([`ExactDiscretization<22, 4>`](ExactDiscretization)); a step is split at the roads'
-//! breakpoints (jumps and kinks of either track, at the front and, delayed, at the rear).
+//! breakpoints (jumps and kinks of either track, at the front and, delayed, at the rear) by
+//! [`GridCuts`], the quarter car's [`GridStep`] applied to each corner's road.
 
 use crate::discretization::{DiscretizationCache, ExactDiscretization};
 use crate::domain::Quantity;
+use crate::grid::{GridCuts, GridStep};
 use crate::outputs::{Outputs, OUTPUT_NAMES};
 use crate::params::{ParamError, GRAVITY, TABLE_1_CS};
-use crate::road::{GridStep, Road};
+use crate::road::Road;
 use crate::shock::corner::{Y, Y_DOT, Z, Z1, Z1_DOT, Z_DOT};
 use crate::shock::{ShockParams, Tyre, DAMPER, SPRING1, SPRING2, TABLE_1_SHOCK};
 use crate::simulate::RunOptions;
@@ -697,13 +699,13 @@ fn cut_inputs(roads: &FullCarRoads, c: &Cut) -> (CornerInputs, CornerInputs) {
     let mut right = ([0.0; 4], [0.0; 4]);
     for i in 0..INPUTS {
         let road = roads.road(i);
-        let t = c.at[i].unwrap_or(c.car - roads.lag(i));
-        if c.at[i].is_some() {
-            left.0[i] = road.x_left(t);
-            left.1[i] = road.x_dot_left(t);
-            (right.0[i], right.1[i]) = (road.x(t), road.x_dot(t));
+        if let Some((l, r)) = c.at[i] {
+            left.0[i] = road.x_left(l);
+            left.1[i] = road.x_dot_left(l);
+            (right.0[i], right.1[i]) = (road.x(r), road.x_dot(r));
             continue;
         }
+        let t = c.car - roads.lag(i);
         let same = (0..i).find(|&j| {
             c.at[j].is_none()
                 && std::ptr::addr_eq(roads.road(j), road)
@@ -718,61 +720,8 @@ fn cut_inputs(roads: &FullCarRoads, c: &Cut) -> (CornerInputs, CornerInputs) {
     (left, right)
 }
 
-/// A breakpoint of the roads inside a step: the car time and, for the inputs whose road has
-/// the breakpoint, the exact road time (so that a jump is never moved across by rounding
-/// t − delay).
-#[derive(Debug, Clone, Copy)]
-struct Cut {
-    car: f64,
-    at: [Option<f64>; 4],
-}
-
-/// The cuts of the grid step [`t0`, `t1`] over `roads` into `cuts` (reused: no allocation once
-/// it has grown): every breakpoint of the four inputs' roads inside the step, in car time,
-/// merged when closer than [`GridStep::SNAP`] of the step (keeping the later time), and the
-/// end `t1` last. Rear breakpoints come from the query (t0 − delay, t1 − delay + snap), whose
-/// ends are the same numbers for consecutive steps, so no breakpoint is missed and none acts
-/// twice.
-fn grid_cuts(roads: &FullCarRoads, t0: f64, t1: f64, cuts: &mut Vec<Cut>) {
-    cuts.clear();
-    let tol = GridStep::SNAP * (t1 - t0);
-    for i in 0..INPUTS {
-        let lag = roads.lag(i);
-        // A breakpoint up to `tol` after the node is taken at the node (so the sample there
-        // reports the road after it); the next step meets it again at its start, which only
-        // sets the same values again.
-        for bp in roads.road(i).breakpoints(t0 - lag, t1 - lag + tol) {
-            let mut at = [None; 4];
-            at[i] = Some(bp);
-            cuts.push(Cut {
-                car: (bp + lag).clamp(t0, t1),
-                at,
-            });
-        }
-    }
-    cuts.sort_by(|a, b| a.car.total_cmp(&b.car));
-    cuts.push(Cut {
-        car: t1,
-        at: [None; 4],
-    });
-    let mut n = 0;
-    for k in 0..cuts.len() {
-        let c = cuts[k];
-        if n > 0 && c.car - cuts[n - 1].car <= tol {
-            let prev = &mut cuts[n - 1];
-            prev.car = c.car;
-            for (p, a) in prev.at.iter_mut().zip(c.at) {
-                if a.is_some() {
-                    *p = a;
-                }
-            }
-        } else {
-            cuts[n] = c;
-            n += 1;
-        }
-    }
-    cuts.truncate(n);
-}
+/// A cut of a grid step over the four corners' inputs.
+type Cut = crate::grid::Cut<INPUTS>;
 
 /// Everything needed to resume a full-car solver bit-identically.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -816,7 +765,8 @@ pub struct FullCarSolver {
     /// Keyed by the step and the four dampers' bits; a few entries (a 22-state exponential
     /// is large, and a run uses few damper combinations).
     cache: DiscretizationCache<STATES, INPUTS, [u64; 5]>,
-    cuts: Vec<Cut>,
+    /// The grid step's cuts (storage reused).
+    cuts: GridCuts<INPUTS>,
 }
 
 impl FullCarSolver {
@@ -837,7 +787,7 @@ impl FullCarSolver {
             x_dot: [0.0; 4],
             time: 0.0,
             cache: DiscretizationCache::with_capacity(8),
-            cuts: Vec::new(),
+            cuts: GridCuts::new(),
         })
     }
 
@@ -961,10 +911,11 @@ impl FullCarSolver {
         check_step(h)?;
         crate::solver::check_grid_step(t0, t1, h)?;
         let before = self.snapshot();
-        let mut cuts = std::mem::take(&mut self.cuts);
-        grid_cuts(roads, t0, t1, &mut cuts);
-        let r = self.advance_cuts(roads, &cuts, t0, t1, h);
-        self.cuts = cuts;
+        let mut grid = std::mem::take(&mut self.cuts);
+        let corners = std::array::from_fn(|i| roads.road(i));
+        let lags = std::array::from_fn(|i| roads.lag(i));
+        let r = self.advance_cuts(roads, grid.fill(corners, lags, t0, t1), t0, t1, h);
+        self.cuts = grid;
         if r.is_err() {
             // Pieces already taken are undone: a refused step changes nothing.
             self.restore(&before)?;

@@ -19,6 +19,7 @@ pub mod discretization;
 pub mod domain;
 pub mod frequency;
 pub mod full_car;
+pub mod grid;
 pub mod lift_off;
 pub mod metrics;
 pub mod models;

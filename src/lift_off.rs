@@ -8,9 +8,10 @@
 //! by regula falsi (Illinois) to within 1e-12 of the step.
 
 use crate::discretization::{DiscretizationCache, ExactDiscretization};
+use crate::grid::GridSteps;
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
-use crate::road::{GridStep, Road};
+use crate::road::Road;
 use crate::simulate::{simulate, DamperControl, RunOptions, Trajectory};
 use crate::solver::SolverError;
 use crate::state_space::LinearModel;
@@ -423,12 +424,11 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     };
     traj.reserve(steps + 1);
     record(&mut traj, &mut reads, &s, airborne, c, 0.0);
-    for k in 0..steps {
-        let t0 = k as f64 * opts.dt;
-        let t1 = (k + 1) as f64 * opts.dt;
+    // The grid's steps (t0 = k·dt, never accumulated), breakpoints fetched a block at a time.
+    let mut grid_steps = GridSteps::new(road, opts.dt, steps);
+    while let Some((t0, t1, grid)) = grid_steps.next() {
         let out = *traj.outputs.last().expect("recorded");
         c = damper.coefficient_at(nominal, t0, &out)?;
-        let grid = GridStep::new(road, t0, t1);
         let unsplit = grid.cuts.is_empty();
         let mut a = grid.start;
         for b in grid.cuts.iter().copied().chain(std::iter::once(grid.end)) {

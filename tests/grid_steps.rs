@@ -2,6 +2,7 @@
 //! `QuarterCarSolver::advance_grid_step`) against the step-by-step path it replaces: the same
 //! steps and the same bits, on roads with breakpoints on, near and between the grid nodes.
 
+use suspension::grid::{Cut, GridCuts};
 use suspension::road::{
     Bump, GridStep, GridSteps, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step,
 };
@@ -302,4 +303,82 @@ fn grid_steps_that_are_not_one_step_are_refused() {
         .expect("far out on the grid");
     f.advance_grid(&roads, k * h, (k + 1.0) * h, h)
         .expect("far out on the grid");
+}
+
+/// The one grid-cut mechanism: [`GridCuts`] over one input without lag is the quarter car's
+/// [`GridStep`] written as cuts (a start cut where a breakpoint snapped onto t0, one cut per
+/// breakpoint inside, the end t1 last with the left/right read times where one snapped onto
+/// t1), on roads with breakpoints on, near and between nodes. Exact equality: same numbers.
+#[test]
+fn one_input_grid_cuts_are_the_grid_step() {
+    let mut gc = GridCuts::<1>::new();
+    let mut checked_inside = 0;
+    for h in [1e-3, 1.0 / 60.0, 2.5e-4, 7.3e-4] {
+        for road in roads() {
+            let road = road.as_ref();
+            for k in 0..(2.0 / h) as usize {
+                let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+                let step = GridStep::new(road, t0, t1);
+                let mut want = Vec::new();
+                if step.start != t0 {
+                    want.push(Cut {
+                        car: t0,
+                        at: [Some((step.start, step.start))],
+                    });
+                }
+                for &b in &step.cuts {
+                    want.push(Cut {
+                        car: b,
+                        at: [Some((b, b))],
+                    });
+                }
+                want.push(Cut {
+                    car: t1,
+                    at: [step
+                        .end_is_breakpoint
+                        .then_some((step.end, step.end_sample))],
+                });
+                // Cuts closer than the snap merge (GridStep keeps both); none of these roads
+                // has two breakpoints that close.
+                let got = gc.fill([road], [0.0], t0, t1);
+                assert_eq!(got, &want[..], "{} h = {h}, step {k}", road.describe());
+                checked_inside += step.cuts.len();
+            }
+        }
+    }
+    assert!(
+        checked_inside > 1000,
+        "breakpoints inside steps were exercised"
+    );
+}
+
+/// Two inputs, the second a lag later: a breakpoint of either splits the step at its solver
+/// time, and two within the snap of each other are one cut at the later time carrying both.
+#[test]
+fn grid_cuts_merge_inputs_and_apply_the_lag() {
+    let h = 1e-3;
+    let a = Step {
+        amplitude: 0.01,
+        time: 0.000_25,
+    };
+    let lag = 0.5e-4;
+    let mut gc = GridCuts::<2>::new();
+    let got = gc.fill([&a, &a], [0.0, lag], 0.0, h).to_vec();
+    assert_eq!(got.len(), 3);
+    assert_eq!(got[0].car, 0.000_25);
+    assert_eq!(got[0].at, [Some((0.000_25, 0.000_25)), None]);
+    assert_eq!(got[1].car, (0.000_25f64 + lag).clamp(0.0, h));
+    assert_eq!(got[1].at, [None, Some((0.000_25, 0.000_25))]);
+    assert_eq!(
+        got[2],
+        Cut {
+            car: h,
+            at: [None, None]
+        }
+    );
+    // A lag under the snap (1e-6·h): one cut, at the later time, with both inputs' breakpoint.
+    let got = gc.fill([&a, &a], [0.0, 0.4e-9], 0.0, h).to_vec();
+    assert_eq!(got.len(), 2);
+    assert_eq!(got[0].car, 0.000_25 + 0.4e-9);
+    assert_eq!(got[0].at, [Some((0.000_25, 0.000_25)); 2]);
 }
