@@ -146,6 +146,12 @@ pub struct SlackTire<M, const N: usize> {
 }
 
 impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
+    /// The width, relative to the piece, to which a switch instant is bracketed.
+    pub const SWITCH_WIDTH: f64 = 1e-12;
+    /// The most sub-steps one switch search takes (three per halving of the bracket, 40
+    /// halvings from the piece to [`Self::SWITCH_WIDTH`]).
+    pub const SWITCH_ITERATIONS: usize = 120;
+
     /// The stepper of `model`.
     pub fn new(model: M) -> Self {
         Self {
@@ -259,6 +265,49 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         }
     }
 
+    /// The rate of [`Self::margin`] at physical state `s` in `mode`, the road at `x` rising at
+    /// `slope` (a piece's road is linear: ẍ = 0). The margin is linear in (s, x, ẋ), so its
+    /// rate is the margin's linear part at (ṡ, ẋ, ẍ).
+    fn margin_rate(&self, mode: Mode, c: f64, s: &SVector<f64, N>, x: f64, slope: f64) -> f64 {
+        let s_dot = self.derivative(mode == Mode::Air, c, s, x, slope);
+        match mode {
+            Mode::Contact => -self.model.outputs(c, &s_dot, slope, 0.0).tire_force,
+            Mode::Air => self.model.tire_spring_force(&s_dot, slope),
+        }
+    }
+
+    /// The switch instant in a piece of length `h` from physical state `s` in `mode` (road
+    /// linear from `xa` to `xb`; `x_dot_at(τ)`: the road velocity τ into the piece), where the
+    /// margin is `m_a` at the start (taken as 0 if negative) and `m_b` < 0 at the end: the
+    /// upper end `hi` of a bracket [lo, hi] ∋ switch with hi − lo < [`Self::SWITCH_WIDTH`]·h,
+    /// the margin ≥ 0 at lo and < 0 at hi.
+    ///
+    /// Regula falsi with the Illinois modification (Dowell & Jarratt 1971, BIT 11:168–174):
+    /// the margin is smooth over the piece, so the bracket shrinks superlinearly, in fewer exact
+    /// sub-steps than bisection's 40. Safeguarded: when two secant steps have not halved the
+    /// bracket, the next step bisects, so every three steps at least halve it and the search
+    /// ends within [`Self::SWITCH_ITERATIONS`] = 3 × 40 steps whatever the margin does. A search
+    /// that has not closed its bracket by then (impossible for finite margins; NaN margins
+    /// count as negative) is an error, never a silently wrong instant.
+    #[allow(clippy::too_many_arguments)]
+    fn locate_switch(
+        &mut self,
+        mode: Mode,
+        c: f64,
+        s: &SVector<f64, N>,
+        h: f64,
+        (xa, xb): (f64, f64),
+        (m_a, m_b): (f64, f64),
+        mut x_dot_at: impl FnMut(f64) -> f64,
+    ) -> Result<f64, SolverError> {
+        let width = Self::SWITCH_WIDTH * h;
+        bracket_switch(h, (m_a, m_b), width, Self::SWITCH_ITERATIONS, |mid| {
+            let xm = xa + (xb - xa) * mid / h;
+            let sm = self.advance(mode, c, s, mid, (xa, xm), false)?;
+            Ok(self.margin(mode, c, &sm, xm, x_dot_at(mid)))
+        })
+    }
+
     /// Advances the physical state `s` from `a` to `b` along `road` (linear between the ends
     /// of each piece; no breakpoint inside) at damper `c`, switching `airborne` where the tyre
     /// would pull or the wheel lands. `full`: the piece is a whole step of that nominal length,
@@ -312,51 +361,27 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
                 *s = s_b;
                 break;
             }
-            // Locate the switch: the margin is positive at a and negative at b. Regula falsi
-            // with the Illinois modification (Dowell & Jarratt 1971, BIT 11:168–174): the
-            // margin is smooth over the piece, so the bracket shrinks superlinearly to the same width
-            // as bisection's in fewer exact sub-steps (measured in the README's slack figures).
-            let (mut lo, mut hi) = (0.0, h);
             let m_a = self.margin(mode, c, s, xa, road.x_dot(a));
-            let (mut m_lo, mut m_hi) = (m_a.max(0.0), m_b);
-            let mut stale = 0i8; // n > 0: hi moved n times in a row (lo kept), n < 0: lo moved.
-            let width = 1e-12 * h;
-            for _ in 0..60 {
-                if hi - lo < width {
-                    break;
-                }
-                // The secant estimate, kept half the width from either end: once it is that
-                // close to the switch, the next sub-step lands beyond it and closes the bracket.
-                let secant = lo + (hi - lo) * (m_lo / (m_lo - m_hi));
-                let mid = if secant > lo && secant < hi {
-                    secant.clamp(lo + 0.5 * width, hi - 0.5 * width)
-                } else {
-                    0.5 * (lo + hi)
-                };
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                let xm = xa + (xb - xa) * mid / h;
-                let sm = self.advance(mode, c, s, mid, (xa, xm), false)?;
-                let m = self.margin(mode, c, &sm, xm, road.x_dot(a + mid));
-                if m >= 0.0 {
-                    lo = mid;
-                    m_lo = m;
-                    stale = if stale < 0 { stale - 1 } else { -1 };
-                    if stale <= -2 {
-                        m_hi *= 0.5;
-                    }
-                } else {
-                    hi = mid;
-                    m_hi = m;
-                    stale = if stale > 0 { stale + 1 } else { 1 };
-                    if stale >= 2 {
-                        m_lo *= 0.5;
-                    }
-                }
+            // A mode whose margin is not positive at `a` and falling fails at `a`: switch at
+            // once. (Back in contact at a lift-off instant, the tyre still pulling harder:
+            // a search there has no bracket and bisected 40 times onto `a`, 64 of a class D
+            // run's 693 searches. With a rising margin, e.g. the airborne wheel's tyre spring
+            // still compressed by the damping that carried it at lift-off, the search stays:
+            // it may find the wheel clear a moment later; landing at once instead moved the
+            // paper study's slack figures by up to 6 %.)
+            let hi = if m_a <= 0.0 && self.margin_rate(mode, c, s, xa, (xb - xa) / h) < 0.0 {
+                0.0
+            } else {
+                self.locate_switch(mode, c, s, h, (xa, xb), (m_a, m_b), |t| road.x_dot(a + t))
+                    .map_err(|e| match e {
+                        SolverError::NoSwitch(t) => SolverError::NoSwitch(a + t),
+                        e => e,
+                    })?
+            };
+            if hi > 0.0 {
+                let xs = xa + (xb - xa) * hi / h;
+                *s = self.advance(mode, c, s, hi, (xa, xs), false)?;
             }
-            let xs = xa + (xb - xa) * hi / h;
-            *s = self.advance(mode, c, s, hi, (xa, xs), false)?;
             a += hi;
             mode = match mode {
                 Mode::Contact => Mode::Air,
@@ -366,6 +391,71 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         }
         *airborne = mode == Mode::Air;
         Ok(())
+    }
+}
+
+/// The bracketing search of [`SlackTire`]'s switch instants, on its own: `margin(τ)` over
+/// [0, h] is `m_a` (taken as 0 if negative) at 0 and `m_b` < 0 at `h`; returns `hi` of a bracket
+/// [lo, hi] with margin(lo) ≥ 0 > margin(hi) (NaN counts as negative) and hi − lo < `width`, or
+/// [`SolverError::NoSwitch`] (with lo) if `max_iter` margin evaluations did not close it.
+/// Illinois regula falsi, safeguarded: when two secant steps have not halved the bracket the
+/// next one bisects, so every three evaluations at least halve it.
+fn bracket_switch(
+    h: f64,
+    (m_a, m_b): (f64, f64),
+    width: f64,
+    max_iter: usize,
+    mut margin: impl FnMut(f64) -> Result<f64, SolverError>,
+) -> Result<f64, SolverError> {
+    let (mut lo, mut hi) = (0.0, h);
+    let (mut m_lo, mut m_hi) = (m_a.max(0.0), m_b);
+    let mut stale = 0i8; // n > 0: hi moved n times in a row (lo kept), n < 0: lo moved.
+                         // The safeguard: the bracket's width when the current pair of secant steps began.
+    let (mut w_ref, mut secants) = (h, 0u8);
+    for _ in 0..max_iter {
+        if hi - lo < width {
+            return Ok(hi);
+        }
+        let bisect = secants >= 2;
+        if bisect || hi - lo <= 0.5 * w_ref {
+            w_ref = hi - lo;
+            secants = 0;
+        }
+        // The secant estimate, kept half the width from either end: once it is that close
+        // to the switch, the next sub-step lands beyond it and closes the bracket.
+        let secant = lo + (hi - lo) * (m_lo / (m_lo - m_hi));
+        let mid = if !bisect && secant > lo && secant < hi {
+            secants += 1;
+            secant.clamp(lo + 0.5 * width, hi - 0.5 * width)
+        } else {
+            0.5 * (lo + hi)
+        };
+        if mid <= lo || mid >= hi {
+            // The bracket is at the resolution of f64.
+            return Ok(hi);
+        }
+        let m = margin(mid)?;
+        if m >= 0.0 {
+            lo = mid;
+            m_lo = m;
+            stale = if stale < 0 { stale - 1 } else { -1 };
+            if stale <= -2 {
+                m_hi *= 0.5;
+            }
+        } else {
+            hi = mid;
+            m_hi = m;
+            stale = if stale > 0 { stale + 1 } else { 1 };
+            if stale >= 2 {
+                m_lo *= 0.5;
+            }
+        }
+    }
+    if hi - lo < width {
+        Ok(hi)
+    } else {
+        // Relative to the piece; the caller adds its start.
+        Err(SolverError::NoSwitch(lo))
     }
 }
 
@@ -441,4 +531,77 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         record(&mut traj, &mut reads, &s, airborne, c, t1);
     }
     Ok(traj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs [`bracket_switch`] on `f` over [0, h], counting evaluations.
+    fn search(
+        f: impl Fn(f64) -> f64,
+        h: f64,
+        max_iter: usize,
+    ) -> (Result<f64, SolverError>, usize) {
+        let mut n = 0;
+        let r = bracket_switch(h, (f(0.0), f(h)), 1e-12 * h, max_iter, |t| {
+            n += 1;
+            Ok(f(t))
+        });
+        (r, n)
+    }
+
+    /// A smooth margin: cos τ − ½ on [0, 2], root π/3 (closed form). The bracket's upper end
+    /// is within the width 2e-12 above it, in fewer evaluations than bisection's 41
+    /// (measured 15, the safeguard's bisections included; unguarded Illinois took 9; bound 22
+    /// ≈ 1.5×).
+    #[test]
+    fn a_smooth_margin_is_bracketed_superlinearly() {
+        let (r, n) = search(
+            |t| t.cos() - 0.5,
+            2.0,
+            SlackTire::<crate::ChangingStiffnessModel, 6>::SWITCH_ITERATIONS,
+        );
+        let hi = r.unwrap();
+        let root = std::f64::consts::FRAC_PI_3;
+        assert!(hi >= root && hi - root < 2e-12, "{hi} vs {root}");
+        assert!(n <= 22, "{n} evaluations");
+    }
+
+    /// Margins on which plain Illinois stalls (one end creeping: a flat high-order root, a
+    /// margin with a jump) or on which the secant is useless (NaN beyond the root, m_a = 0 after
+    /// a switch) still close the bracket within 3 × 40 evaluations, around the true root
+    /// (closed form; within the width). Measured 117, 96, 40 and 11 evaluations. Before the
+    /// safeguard (60 evaluations at most, then silence) the flat root's search returned 1.0
+    /// with its bracket 0.70 wide and the jump's 0.709 with it 0.10 wide.
+    #[test]
+    fn hard_margins_close_the_bracket_within_the_guarantee() {
+        let cases: [(&dyn Fn(f64) -> f64, f64); 4] = [
+            (
+                &|t: f64| (0.3 - t).powi(9) * 1e6 + if t < 0.3 { 1e-300 } else { 0.0 },
+                0.3,
+            ),
+            (&|t: f64| if t < 0.7 { 1.0 } else { -1e-9 }, 0.7),
+            (&|t: f64| if t < 0.25 { 0.25 - t } else { f64::NAN }, 0.25),
+            (&|t: f64| if t == 0.0 { 0.0 } else { (0.6 - t) * t }, 0.6),
+        ];
+        for (k, (f, root)) in cases.iter().enumerate() {
+            let (r, n) = search(f, 1.0, 120);
+            let hi = r.unwrap_or_else(|e| panic!("case {k}: {e}"));
+            assert!(hi >= *root && hi - root < 1e-12, "case {k}: {hi} vs {root}");
+            assert!(n <= 120, "case {k}: {n}");
+        }
+    }
+
+    /// A search stopped before its bracket closes is an error naming where it got to, never
+    /// a silent instant.
+    #[test]
+    fn an_unclosed_bracket_is_an_error() {
+        let (r, n) = search(|t| 0.5 - t * t, 1.0, 5);
+        assert_eq!(n, 5);
+        assert!(
+            matches!(r, Err(SolverError::NoSwitch(lo)) if lo > 0.0 && lo < 0.5f64.sqrt()),
+            "{r:?}"
+        );
+    }
 }

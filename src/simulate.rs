@@ -38,34 +38,34 @@ impl From<SemiActive> for DamperControl {
 
 impl DamperControl {
     /// The coefficient to use from time `t`, given the outputs then and the model's own
-    /// coefficient `model_damper`. A controller that refuses its readings is an error naming
-    /// the reading and the time; a schedule's or a callback's value is not checked here
-    /// ([`DamperControl::coefficient_at`] checks it).
+    /// coefficient `model_damper`, checked: in the damping domain
+    /// ([`crate::solver::check_damper`], the check [`crate::full_car::FullCarDamper::value_at`]
+    /// applies to each corner too), else [`SolverError::InvalidDamper`]. A controller that
+    /// refuses its readings is an error naming the reading and the time.
     pub fn value_at(
         &mut self,
         model_damper: f64,
         t: f64,
         out: &Outputs,
     ) -> Result<f64, SolverError> {
-        match self {
-            Self::Fixed => Ok(model_damper),
-            Self::Schedule(table) => Ok(scheduled_damper(table, model_damper, t)),
-            Self::Callback(f) => Ok(f(t, out)),
-            Self::Controller(c) => c.update_at(t, out).map_err(|e| refused_at(t, e)),
-        }
+        let c = match self {
+            Self::Fixed => model_damper,
+            Self::Schedule(table) => scheduled_damper(table, model_damper, t),
+            Self::Callback(f) => f(t, out),
+            Self::Controller(c) => c.update_at(t, out).map_err(|e| refused_at(t, e))?,
+        };
+        crate::solver::check_damper(c)?;
+        Ok(c)
     }
 
-    /// [`DamperControl::value_at`], checked: the coefficient is in the damping domain
-    /// ([`crate::solver::check_damper`]).
+    /// [`DamperControl::value_at`] (the same checked value; kept for its callers).
     pub fn coefficient_at(
         &mut self,
         model_damper: f64,
         t: f64,
         out: &Outputs,
     ) -> Result<f64, SolverError> {
-        let c = self.value_at(model_damper, t, out)?;
-        crate::solver::check_damper(c)?;
-        Ok(c)
+        self.value_at(model_damper, t, out)
     }
 
     /// Checks what can be checked before a run: a schedule's entries ([`check_schedule`]), a

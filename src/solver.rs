@@ -45,6 +45,12 @@ pub enum SolverError {
     /// far outside what a suspension does).
     #[error("the state became non-finite or left ±1e7 (diverged) at t = {0} s")]
     NonFinite(f64),
+    /// The slack tyre's search for a lift-off or landing instant did not close its bracket
+    /// (it cannot for finite margins; the state then is not trusted).
+    #[error(
+        "the slack tyre's lift-off/landing search did not converge in the piece from t = {0} s"
+    )]
+    NoSwitch(f64),
     /// A parameter or run setting outside the input domain.
     #[error(transparent)]
     Param(#[from] crate::params::ParamError),

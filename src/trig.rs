@@ -6,8 +6,12 @@
 //! the compiler vectorises a whole chunk of [`LANES`] arguments. Beyond [`REDUCED_LIMIT`] (or
 //! for a non-finite argument) a chunk falls back to the standard library's `sin_cos`.
 //!
-//! Accuracy (`tests/iso_road.rs`, against `f64::sin_cos`): within 2 ulp of each value for
-//! |a| ≤ [`REDUCED_LIMIT`]. Every operation is IEEE double without fused multiply-adds, so a
+//! Accuracy (`tests/iso_road.rs`, against `f64::sin_cos`, |a| ≤ [`REDUCED_LIMIT`]): within
+//! 1.11e-16 absolute of each value (half an ulp of 1; the test's bound is 1.7e-16), which is
+//! what a sum of sinusoids sees. Relative to the value itself this is not an ulp bound: near a
+//! multiple of π/2, where the value is close to 0 and the reduction cancels, the error is up to
+//! ~1e5 ulp of the value (5.2e-26 absolute, measured last session); away from there a few ulp.
+//! Every operation is IEEE double without fused multiply-adds, so a
 //! given argument gives the same bits on every machine and in every build.
 
 /// Arguments per chunk (and partial sums per accumulation): a fixed number, independent of the

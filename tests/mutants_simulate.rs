@@ -360,3 +360,26 @@ fn a_library_schedule_is_checked_before_any_work() {
         suspension::simulate(&model, &road, &opts, DamperControl::Schedule(vec![]), None).unwrap();
     assert_eq!(empty.outputs, kept.outputs);
 }
+
+/// `value_at` owns the damper domain, as the full car's `FullCarDamper::value_at` does: a
+/// callback's or a schedule's value outside it (NaN, negative, beyond 1e6) is an error there,
+/// not only in `coefficient_at` (before, `value_at` returned it unchecked).
+#[test]
+fn value_at_refuses_a_damper_outside_its_domain() {
+    let out = Outputs::default();
+    for bad in [f64::NAN, -1.0, f64::INFINITY, 1e80] {
+        let mut cb = DamperControl::Callback(Box::new(move |_, _| bad));
+        assert!(
+            matches!(
+                cb.value_at(1000.0, 0.0, &out),
+                Err(suspension::SolverError::InvalidDamper(_))
+            ),
+            "{bad}"
+        );
+        assert!(cb.coefficient_at(1000.0, 0.0, &out).is_err(), "{bad}");
+    }
+    assert!(matches!(
+        DamperControl::Fixed.value_at(-5.0, 0.0, &out),
+        Err(suspension::SolverError::InvalidDamper(_))
+    ));
+}
