@@ -11,19 +11,8 @@ use suspension::{
     PassiveModel, QuarterCarModel, RunOptions, SolverKind,
 };
 
-fn sensors(z_dot: f64, y_dot: f64, damper_velocity: f64, z_ddot: f64) -> Sensors {
-    Sensors {
-        z_dot,
-        y_dot,
-        damper_velocity,
-        z_ddot,
-    }
-}
-
-/// The first update (no rate limit applies).
-fn once(c: &SemiActive, s: Sensors) -> f64 {
-    c.clone().update(1e-3, &s).unwrap()
-}
+mod common;
+use common::{once, sensors};
 
 // Readings below are dyadic (exact in binary) so the closed forms are exact: equality is the
 // tolerance.

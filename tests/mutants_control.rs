@@ -4,22 +4,11 @@
 //! time step. Every reading is dyadic (exact in binary), so each closed form typed here is
 //! exact and equality is the tolerance, unless a line says otherwise.
 
-use suspension::control::{Law, SemiActive, Sensors, C1_MAX, C1_MIN, MAX_RATE_LIMIT};
+use suspension::control::{Law, SemiActive, C1_MAX, C1_MIN, MAX_RATE_LIMIT};
 use suspension::Outputs;
 
-fn sensors(z_dot: f64, y_dot: f64, damper_velocity: f64, z_ddot: f64) -> Sensors {
-    Sensors {
-        z_dot,
-        y_dot,
-        damper_velocity,
-        z_ddot,
-    }
-}
-
-/// The first update of a copy (no rate limit applies).
-fn once(c: &SemiActive, s: Sensors) -> f64 {
-    c.clone().update(1e-3, &s).unwrap()
-}
+mod common;
+use common::{once, sensors};
 
 fn err<T: std::fmt::Debug>(r: Result<T, suspension::ParamError>) -> String {
     r.expect_err("refused").to_string()
@@ -330,4 +319,323 @@ fn update_at_takes_the_time_since_its_last_call() {
     let mut c = SemiActive::add();
     assert_eq!(c.update_at(-2.0, &up).unwrap(), C1_MAX);
     assert!(err(c.update_at(f64::NAN, &up)).contains("control.time"));
+}
+
+// ---- `LawKind`, `ControllerSpec`, `SemiActive::resumed_from` (new since cb8cd73) ----------
+// References typed here from the documentation: the five names, which parameters each law
+// takes, the defaults 2000 N·s/m (gains) and 0.5 (α), Table 2's bounds 330 … 2239.2128 N·s/m.
+
+use suspension::control::{ControllerSpec, LawKind};
+
+/// Each kind with its documented name and parameters, in the documented order.
+const KINDS: [(LawKind, &str, &[&str]); 5] = [
+    (LawKind::SkyhookOnOff, "skyhook-on-off", &[]),
+    (LawKind::Skyhook, "skyhook", &["c_sky"]),
+    (LawKind::Groundhook, "groundhook", &["c_gnd"]),
+    (LawKind::Hybrid, "hybrid", &["gain", "alpha"]),
+    (LawKind::Add, "add", &[]),
+];
+
+#[test]
+fn law_kinds_are_named_listed_and_parsed_as_documented() {
+    assert_eq!(LawKind::ALL.len(), KINDS.len());
+    for (i, (kind, name, params)) in KINDS.into_iter().enumerate() {
+        assert_eq!(LawKind::ALL[i], kind);
+        assert_eq!(kind.name(), name);
+        assert_eq!(kind.to_string(), name);
+        assert_eq!(kind.parameters(), params, "{name}");
+        assert_eq!(name.parse::<LawKind>().unwrap(), kind);
+    }
+    let laws = [
+        (Law::SkyhookOnOff, LawKind::SkyhookOnOff),
+        (Law::Skyhook { c_sky: 1.0 }, LawKind::Skyhook),
+        (Law::Groundhook { c_gnd: 1.0 }, LawKind::Groundhook),
+        (
+            Law::Hybrid {
+                gain: 1.0,
+                alpha: 0.5,
+            },
+            LawKind::Hybrid,
+        ),
+        (Law::Add, LawKind::Add),
+    ];
+    for (law, kind) in laws {
+        assert_eq!(law.kind(), kind);
+    }
+    for bad in ["", "Skyhook", "sky", "skyhook ", "none"] {
+        let e = err(bad.parse::<LawKind>());
+        assert!(
+            e.contains("control.law")
+                && e.contains(&format!("`{bad}`"))
+                && e.contains("skyhook-on-off, skyhook, groundhook, hybrid, add"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn a_spec_builds_its_law_with_the_values_given_or_the_documented_defaults() {
+    let spec = |law| ControllerSpec::new(law);
+    let new = spec(LawKind::Hybrid);
+    assert_eq!(
+        (new.c_sky, new.c_gnd, new.gain, new.alpha),
+        (None, None, None, None)
+    );
+    assert_eq!((new.c1_min, new.c1_max, new.rate_limit), (None, None, None));
+    let cases = [
+        (spec(LawKind::SkyhookOnOff), Law::SkyhookOnOff),
+        (spec(LawKind::Add), Law::Add),
+        (spec(LawKind::Skyhook), Law::Skyhook { c_sky: 2000.0 }),
+        (spec(LawKind::Groundhook), Law::Groundhook { c_gnd: 2000.0 }),
+        (
+            spec(LawKind::Hybrid),
+            Law::Hybrid {
+                gain: 2000.0,
+                alpha: 0.5,
+            },
+        ),
+        (
+            ControllerSpec {
+                c_sky: Some(1234.5),
+                ..spec(LawKind::Skyhook)
+            },
+            Law::Skyhook { c_sky: 1234.5 },
+        ),
+        (
+            ControllerSpec {
+                c_gnd: Some(777.0),
+                ..spec(LawKind::Groundhook)
+            },
+            Law::Groundhook { c_gnd: 777.0 },
+        ),
+        (
+            ControllerSpec {
+                gain: Some(3000.0),
+                alpha: Some(0.25),
+                ..spec(LawKind::Hybrid)
+            },
+            Law::Hybrid {
+                gain: 3000.0,
+                alpha: 0.25,
+            },
+        ),
+        (
+            ControllerSpec {
+                gain: Some(3000.0),
+                ..spec(LawKind::Hybrid)
+            },
+            Law::Hybrid {
+                gain: 3000.0,
+                alpha: 0.5,
+            },
+        ),
+        (
+            ControllerSpec {
+                alpha: Some(0.75),
+                ..spec(LawKind::Hybrid)
+            },
+            Law::Hybrid {
+                gain: 2000.0,
+                alpha: 0.75,
+            },
+        ),
+    ];
+    for (s, law) in cases {
+        let c = s.build().unwrap();
+        assert_eq!(c.law(), law);
+        assert_eq!(c.bounds(), (330.0, 2239.2128), "{law:?}");
+        assert_eq!(c.rate_limit(), None);
+        assert_eq!(c.last(), None);
+    }
+}
+
+#[test]
+fn a_spec_refuses_each_parameter_its_law_does_not_take_by_name() {
+    for (kind, name, takes) in KINDS {
+        for field in ["c_sky", "c_gnd", "gain", "alpha"] {
+            // 0.5 is a valid value of every one of them (a gain, a blend).
+            let mut s = ControllerSpec::new(kind);
+            match field {
+                "c_sky" => s.c_sky = Some(0.5),
+                "c_gnd" => s.c_gnd = Some(0.5),
+                "gain" => s.gain = Some(0.5),
+                _ => s.alpha = Some(0.5),
+            }
+            match s.build() {
+                Ok(c) => assert!(takes.contains(&field), "{name} took {field}: {:?}", c.law()),
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(!takes.contains(&field), "{name} refused {field}: {e}");
+                    assert!(
+                        e.contains(&format!("control.{field}"))
+                            && e.contains(&format!("does not apply to the {name} law")),
+                        "{e}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_spec_applies_the_bounds_and_rate_limit_given_and_defaults_the_others() {
+    let add = ControllerSpec::new(LawKind::Add);
+    let bounds = |c1_min, c1_max| {
+        ControllerSpec {
+            c1_min,
+            c1_max,
+            ..add.clone()
+        }
+        .build()
+        .map(|c| c.bounds())
+    };
+    assert_eq!(bounds(None, None).unwrap(), (330.0, 2239.2128));
+    assert_eq!(bounds(Some(1000.0), None).unwrap(), (1000.0, 2239.2128));
+    assert_eq!(bounds(None, Some(1000.0)).unwrap(), (330.0, 1000.0));
+    assert_eq!(bounds(Some(500.0), Some(600.0)).unwrap(), (500.0, 600.0));
+    // Only c1_max given: exactly the default lower bound is an empty-width range, accepted;
+    // one ulp below it is refused naming c1_max (not the default c1_min).
+    assert_eq!(bounds(None, Some(330.0)).unwrap(), (330.0, 330.0));
+    let below = 330.0f64.next_down();
+    let e = err(bounds(None, Some(below)));
+    assert!(
+        e.contains("control.c1_max")
+            && e.contains("below the default lower bound 330")
+            && !e.contains("control.c1_min"),
+        "{e}"
+    );
+    for bad in [f64::NAN, -1.0, f64::INFINITY, 1e308] {
+        let e = err(bounds(None, Some(bad)));
+        assert!(e.contains("control.c1_max"), "{bad}: {e}");
+    }
+    // Both given, crossed: the lower bound is named.
+    assert!(err(bounds(Some(900.0), Some(800.0))).contains("control.c1_min"));
+    let rate = |rate_limit| {
+        ControllerSpec {
+            rate_limit,
+            ..add.clone()
+        }
+        .build()
+        .map(|c| c.rate_limit())
+    };
+    assert_eq!(rate(Some(5e4)).unwrap(), Some(5e4));
+    assert_eq!(rate(None).unwrap(), None);
+    assert!(err(rate(Some(0.0))).contains("control.rate_limit"));
+}
+
+#[test]
+fn the_spec_of_a_controller_lists_every_value_explicitly() {
+    let none = ControllerSpec::new(LawKind::Add);
+    let typed = [
+        (
+            SemiActive::hybrid(3000.0, 0.25).unwrap(),
+            ControllerSpec {
+                law: LawKind::Hybrid,
+                gain: Some(3000.0),
+                alpha: Some(0.25),
+                ..none.clone()
+            },
+        ),
+        (
+            SemiActive::skyhook(1500.0).unwrap(),
+            ControllerSpec {
+                law: LawKind::Skyhook,
+                c_sky: Some(1500.0),
+                ..none.clone()
+            },
+        ),
+        (
+            SemiActive::groundhook(2500.0).unwrap(),
+            ControllerSpec {
+                law: LawKind::Groundhook,
+                c_gnd: Some(2500.0),
+                ..none.clone()
+            },
+        ),
+        (
+            SemiActive::skyhook_on_off(),
+            ControllerSpec {
+                law: LawKind::SkyhookOnOff,
+                ..none.clone()
+            },
+        ),
+        (SemiActive::add(), none.clone()),
+    ];
+    for (c, spec) in typed {
+        let full = ControllerSpec {
+            c1_min: Some(330.0),
+            c1_max: Some(2239.2128),
+            ..spec.clone()
+        };
+        assert_eq!(ControllerSpec::of(&c), full);
+        let limited = c
+            .with_bounds(400.0, 1500.0)
+            .unwrap()
+            .with_rate_limit(5e4)
+            .unwrap();
+        assert_eq!(
+            ControllerSpec::of(&limited),
+            ControllerSpec {
+                c1_min: Some(400.0),
+                c1_max: Some(1500.0),
+                rate_limit: Some(5e4),
+                ..spec
+            }
+        );
+    }
+}
+
+#[test]
+fn a_resumed_controller_is_rate_limited_from_its_last_coefficient_within_its_bounds() {
+    // ADD with bounds [400, 1500] and 2^16 N·s/m per s: 64 N·s/m in 2^-10 s (exact).
+    let up = Outputs {
+        z_dot: 0.0,
+        y_dot: 0.0,
+        z1_dot: 0.5,
+        z_ddot: 1.0,
+        ..Outputs::default()
+    };
+    let down = Outputs { z_ddot: -1.0, ..up };
+    let step = 1.0 / 1024.0;
+    let c = SemiActive::add()
+        .with_bounds(400.0, 1500.0)
+        .unwrap()
+        .with_rate_limit(65536.0)
+        .unwrap();
+    let mut r = c.clone().resumed_from(1000.0).unwrap();
+    assert_eq!(r.last(), Some(1000.0));
+    assert_eq!(
+        r.update(step, &sensors(0.0, 0.0, 0.5, 1.0)).unwrap(),
+        1064.0
+    );
+    let mut r = c.clone().resumed_from(1000.0).unwrap();
+    assert_eq!(
+        r.update(step, &sensors(0.0, 0.0, 0.5, -1.0)).unwrap(),
+        936.0
+    );
+    // Both ends are inside; one ulp beyond either, and non-finite values, are refused by name.
+    for edge in [400.0, 1500.0] {
+        assert_eq!(c.clone().resumed_from(edge).unwrap().last(), Some(edge));
+    }
+    for bad in [
+        400.0f64.next_down(),
+        1500.0f64.next_up(),
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ] {
+        let e = err(c.clone().resumed_from(bad));
+        assert!(
+            e.contains("control.last") && e.contains("outside the bounds [400, 1500]"),
+            "{bad}: {e}"
+        );
+    }
+    // The time of the last timed update is forgotten: after a timed update at 5 s, a resumed
+    // controller accepts 1 s as its first time (dt = 0: it stays at what it resumed from).
+    let mut timed = c.clone();
+    assert_eq!(timed.update_at(5.0, &up).unwrap(), 1500.0);
+    assert!(err(timed.clone().update_at(1.0, &down)).contains("went back"));
+    let mut r = timed.resumed_from(1000.0).unwrap();
+    assert_eq!(r.update_at(1.0, &down).unwrap(), 1000.0);
+    assert_eq!(r.update_at(1.0 + step, &down).unwrap(), 936.0);
 }
