@@ -283,11 +283,9 @@ fn the_rate_limit_moves_by_rate_dt_in_both_directions() {
     assert_eq!(c.update(1.0, &down).unwrap().to_bits(), 0.2f64.to_bits());
 }
 
-#[test]
-fn update_at_takes_the_time_since_its_last_call() {
-    // Rate 2^16 N·s/m per s; timed updates at 1 s, 1 + 2^-10 s, 1 + 3·2^-10 s: steps of 64
-    // and 128 N·s/m (exact). A dt taken as t + t0 or t / t0 (≈ 2 s, ≈ 1) would allow the
-    // whole range at once.
+/// Outputs under which ADD asks for its upper bound (`up`: z̈ and the damper velocity
+/// z1_dot − y_dot = 0.5 m/s of one sign) and for its lower bound (`down`: z̈ reversed).
+fn add_outputs() -> (Outputs, Outputs) {
     let up = Outputs {
         z_dot: 0.0,
         y_dot: 0.0,
@@ -295,7 +293,15 @@ fn update_at_takes_the_time_since_its_last_call() {
         z_ddot: 1.0,
         ..Outputs::default()
     };
-    let down = Outputs { z_ddot: -1.0, ..up };
+    (up, Outputs { z_ddot: -1.0, ..up })
+}
+
+#[test]
+fn update_at_takes_the_time_since_its_last_call() {
+    // Rate 2^16 N·s/m per s; timed updates at 1 s, 1 + 2^-10 s, 1 + 3·2^-10 s: steps of 64
+    // and 128 N·s/m (exact). A dt taken as t + t0 or t / t0 (≈ 2 s, ≈ 1) would allow the
+    // whole range at once.
+    let (up, down) = add_outputs();
     let mut c = SemiActive::add()
         .with_bounds(0.0, 1000.0)
         .unwrap()
@@ -588,14 +594,7 @@ fn the_spec_of_a_controller_lists_every_value_explicitly() {
 #[test]
 fn a_resumed_controller_is_rate_limited_from_its_last_coefficient_within_its_bounds() {
     // ADD with bounds [400, 1500] and 2^16 N·s/m per s: 64 N·s/m in 2^-10 s (exact).
-    let up = Outputs {
-        z_dot: 0.0,
-        y_dot: 0.0,
-        z1_dot: 0.5,
-        z_ddot: 1.0,
-        ..Outputs::default()
-    };
-    let down = Outputs { z_ddot: -1.0, ..up };
+    let (up, down) = add_outputs();
     let step = 1.0 / 1024.0;
     let c = SemiActive::add()
         .with_bounds(400.0, 1500.0)
