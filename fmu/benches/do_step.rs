@@ -12,24 +12,15 @@ type C = *mut c_void;
 const H: f64 = 1e-3;
 
 fn library() -> std::path::PathBuf {
-    // target/<profile>/deps/do_step-… → target/<profile>/libsuspension_fmu.so, else release.
+    // The cdylib `cargo bench` just built sits next to this executable in deps/; the copy in
+    // target/<profile>/ is refreshed only by `cargo build` (see fmu/tests/common/mod.rs).
     let exe = std::env::current_exe().unwrap();
-    let near = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("libsuspension_fmu.so");
-    if near.exists() {
-        return near;
+    let deps = exe.parent().unwrap();
+    let fresh = deps.join("libsuspension_fmu.so");
+    if fresh.exists() {
+        return fresh;
     }
-    exe.parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("release/libsuspension_fmu.so")
+    deps.parent().unwrap().join("libsuspension_fmu.so")
 }
 
 fn bench(c: &mut Criterion) {

@@ -342,16 +342,18 @@ fn the_jacobians_row_of_the_local_y_dot_shifted_is_the_last_state() {
 }
 
 #[test]
-fn the_slack_tyre_has_no_model_exchange_derivatives() {
-    // Documented: its dynamics switch at lift-off and landing, so Model Exchange is refused
-    // and the derivatives are NaN; the bonded car's are finite.
+fn the_slack_tyre_has_model_exchange_derivatives_but_no_jacobian() {
+    // Model Exchange runs the slack tyre with state events (fmu/tests/slack_events.rs checks the
+    // trajectories), so a configured slack car has finite derivatives; its Jacobian changes at
+    // the contact switches, so directional derivatives are refused with that reason. The bonded
+    // car has both.
     let mut dx = [0.0; 4];
     let slack = configured(&values(TireContact::Slack, 0.0));
     slack.derivatives(&mut dx);
-    assert!(dx.iter().all(|d| d.is_nan()), "{dx:?}");
+    assert!(dx.iter().all(|d| d.is_finite()), "{dx:?}");
     assert_eq!(
         slack.linearizable().unwrap_err(),
-        suspension_fmu::car::SLACK_IS_CS_ONLY
+        suspension_fmu::car::SLACK_HAS_NO_JACOBIAN
     );
     let bonded = configured(&values(TireContact::Bonded, 0.0));
     bonded.derivatives(&mut dx);

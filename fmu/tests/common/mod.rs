@@ -85,11 +85,20 @@ pub fn callbacks(logs: &Logs) -> Fmi2CallbackFunctions {
     }
 }
 
-/// Path of the shared library built next to the test executable.
+/// Path of the shared library this test run was built with.
+///
+/// `cargo test` rebuilds the cdylib in `target/<profile>/deps/`, next to the test executable,
+/// but copies it up to `target/<profile>/` only on `cargo build`: the copy up there can be an
+/// old build (a mutation run once tested a stale library that way), so the one in `deps/` comes
+/// first and the profile directory is the fallback (a test executable run from elsewhere).
 pub fn library_path() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
-    let profile = exe.parent().unwrap().parent().unwrap();
-    let p = profile.join("libsuspension_fmu.so");
+    let deps = exe.parent().unwrap();
+    let fresh = deps.join("libsuspension_fmu.so");
+    if fresh.exists() {
+        return fresh;
+    }
+    let p = deps.parent().unwrap().join("libsuspension_fmu.so");
     assert!(p.exists(), "{} not built", p.display());
     p
 }
