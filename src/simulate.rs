@@ -365,7 +365,6 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.road.push(s.road());
         traj.damper.push(s.damper());
         traj.energy.push(energy);
-        traj.airborne.push(false);
     };
     record(traj, &solver, 0.0);
     let every = (steps / 100).max(1);
@@ -377,8 +376,9 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
             let c = damper.coefficient_at(nominal, t, &out).map_err(during)?;
             solver.set_damper(c).map_err(during)?;
         }
+        // The grid's own steps (t = k·dt, t1 = (k + 1)·dt, dt checked above): not re-checked.
         solver
-            .advance_grid_step(road, t, t1, opts.dt, grid)
+            .advance_grid_step_checked(road, t, t1, opts.dt, grid)
             .map_err(during)?;
         record(traj, &solver, t1);
         k += 1;
@@ -388,5 +388,7 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
             }
         }
     }
+    // A bonded tyre never lifts: the flags are written once, not pushed every step.
+    traj.airborne.resize(traj.time.len(), false);
     Ok(())
 }

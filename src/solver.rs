@@ -366,6 +366,21 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     ) -> Result<(), SolverError> {
         check_step(h)?;
         check_grid_step(t0, t1, h)?;
+        self.advance_grid_step_checked(road, t0, t1, h, grid)
+    }
+
+    /// [`Self::advance_grid_step`] for a step already known to pass [`check_step`] and
+    /// [`check_grid_step`] (a run's own [`crate::grid::GridSteps`] over a checked `dt`).
+    #[inline]
+    pub(crate) fn advance_grid_step_checked(
+        &mut self,
+        road: &dyn Road,
+        t0: f64,
+        t1: f64,
+        h: f64,
+        grid: &GridStep,
+    ) -> Result<(), SolverError> {
+        debug_assert!(check_step(h).is_ok() && check_grid_step(t0, t1, h).is_ok());
         if self.kind == SolverKind::Exact && grid.is_plain(self.road_at, t1) {
             // The common step (smooth road, started where the last one ended): the general
             // path below computes the same bits, with one road read and no rollback copy.
