@@ -409,8 +409,9 @@ fn bracket_switch(
 ) -> Result<f64, SolverError> {
     let (mut lo, mut hi) = (0.0, h);
     let (mut m_lo, mut m_hi) = (m_a.max(0.0), m_b);
-    let mut stale = 0i8; // n > 0: hi moved n times in a row (lo kept), n < 0: lo moved.
-                         // The safeguard: the bracket's width when the current pair of secant steps began.
+    // n > 0: hi moved n times in a row (lo kept), n < 0: lo moved.
+    let mut stale = 0i8;
+    // The safeguard: the bracket's width when the current pair of secant steps began.
     let (mut w_ref, mut secants) = (h, 0u8);
     for _ in 0..max_iter {
         if hi - lo < width {
