@@ -212,12 +212,38 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         }
     }
 
-    /// > 0 while the mode holds: tyre compression in contact, clearance (as a force) in the air.
+    /// > 0 while the mode holds: in contact the tyre's compressive force (spring and damper);
+    /// in the air how far the wheel is from being pushed again.
+    ///
+    /// The tyre is a spring and a damper in parallel that can push but not pull (a clipped
+    /// Kelvin–Voigt contact): it pushes with k3·δ + c2·δ̇ while that is positive and the tyre
+    /// is compressed (δ > 0), and with nothing otherwise. In the air the wheel lands when both
+    /// hold again, so the air margin is max(−k3·δ, −(k3·δ + c2·δ̇)) (in force units, from the
+    /// static load): it is ≥ 0 at a lift-off, where the force has just reached 0 though the
+    /// tyre may still be compressed (the damper was pulling), so the wheel does not re-land at
+    /// once; it lands where the tyre is compressed again while approaching (δ = 0, δ̇ > 0) or
+    /// where, still compressed, the force k3·δ + c2·δ̇ turns positive. (A landing on the spring
+    /// alone, δ > 0, re-landed at every lift-off the damper carried and chattered between the
+    /// modes for the rest of the step.)
     fn margin(&self, mode: Mode, c: f64, s: &SVector<f64, N>, x: f64, x_dot: f64) -> f64 {
+        let force = || self.static_load - self.model.outputs(c, s, x, x_dot).tire_force;
         match mode {
-            Mode::Contact => self.static_load - self.model.outputs(c, s, x, x_dot).tire_force,
-            Mode::Air => self.model.tire_spring_force(s, x) - self.static_load,
+            Mode::Contact => force(),
+            Mode::Air => (self.model.tire_spring_force(s, x) - self.static_load).max(-force()),
         }
+    }
+
+    /// The margin of the contact mode `airborne` (see [`Self::margin`]) at physical state `s`,
+    /// the road at `x` moving at `x_dot`: > 0 while the mode holds. An FMU's event indicator.
+    pub fn contact_margin(
+        &self,
+        airborne: bool,
+        c: f64,
+        s: &SVector<f64, N>,
+        x: f64,
+        x_dot: f64,
+    ) -> f64 {
+        self.margin(Mode::of(airborne), c, s, x, x_dot)
     }
 
     /// A road jump from `x_left` to `x` now: in contact it acts through the tyre damping (the
@@ -266,13 +292,24 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
     }
 
     /// The rate of [`Self::margin`] at physical state `s` in `mode`, the road at `x` rising at
-    /// `slope` (a piece's road is linear: ẍ = 0). The margin is linear in (s, x, ẋ), so its
-    /// rate is the margin's linear part at (ṡ, ẋ, ẍ).
+    /// `slope` (a piece's road is linear: ẍ = 0). Each branch of the margin is linear in
+    /// (s, x, ẋ), so its rate is that branch's linear part at (ṡ, ẋ, ẍ); in the air, the rate
+    /// of the branch of the max active at s.
     fn margin_rate(&self, mode: Mode, c: f64, s: &SVector<f64, N>, x: f64, slope: f64) -> f64 {
         let s_dot = self.derivative(mode == Mode::Air, c, s, x, slope);
+        let force_rate = || -self.model.outputs(c, &s_dot, slope, 0.0).tire_force;
         match mode {
-            Mode::Contact => -self.model.outputs(c, &s_dot, slope, 0.0).tire_force,
-            Mode::Air => self.model.tire_spring_force(&s_dot, slope),
+            Mode::Contact => force_rate(),
+            Mode::Air => {
+                // The rate of the branch of the max that is active at s.
+                let spring = self.model.tire_spring_force(s, x) - self.static_load;
+                let force = self.static_load - self.model.outputs(c, s, x, slope).tire_force;
+                if spring >= -force {
+                    self.model.tire_spring_force(&s_dot, slope)
+                } else {
+                    -force_rate()
+                }
+            }
         }
     }
 

@@ -92,3 +92,56 @@ fn a_sharp_bump_lifts_the_wheel_and_the_tyre_never_pulls() {
         );
     }
 }
+
+/// The slack tyre is a spring and a damper that can push but not pull: at a lift-off its force
+/// has just reached zero while the tyre may still be compressed (the damper was pulling), and
+/// the wheel must not re-land there at once. It did (the air margin was the spring's alone)
+/// and chattered between the modes up to the step's switch guard, leaving the rest of the step
+/// bonded: on this road at 0.25 ms the tyre pulled with up to 2262 N against its 2089 N static
+/// load (2411 N at 25 µs) and the 174 lift-offs and landings of the 1 ms run became 198 (344 at
+/// 0.1 ms). The wheel's flight must not depend on the step: measured after the fix, 174, 172,
+/// 172 switches and 21.26, 21.24, 21.22 % airborne at 1, 0.25, 0.1 ms; never a pull.
+#[test]
+fn lift_offs_do_not_chatter_and_the_tyre_never_pulls_at_any_step() {
+    use suspension::road::{IsoClass, IsoRoad};
+    let mut model = ChangingStiffnessModel::default();
+    model.params.c1 = 330.0; // 10 openings: the softest setting, the wheel flies 21 % of 5 s
+    let w = model.static_tire_load();
+    let road = IsoRoad::new(IsoClass::C, 20.0, 1).unwrap();
+    let mut counts = Vec::new();
+    for dt in [1e-3, 2.5e-4, 1e-4] {
+        let o = RunOptions {
+            t_end: 5.0,
+            dt,
+            solver: SolverKind::Exact,
+        };
+        let run =
+            simulate_with_contact(&model, &road, &o, DamperControl::Fixed, TireContact::Slack)
+                .unwrap();
+        let max = run
+            .series("tire_force")
+            .into_iter()
+            .fold(f64::MIN, f64::max);
+        // In contact tire_force ≤ the static load; in the air it reads the static load.
+        assert!(
+            max <= w * (1.0 + 1e-9),
+            "dt {dt}: the tyre pulls, {max} > {w}"
+        );
+        let switches = run.airborne.windows(2).filter(|p| p[0] != p[1]).count();
+        let share = run.airborne.iter().filter(|a| **a).count() as f64 / run.airborne.len() as f64;
+        counts.push((dt, switches, share));
+    }
+    let (_, n_ref, share_ref) = counts[0];
+    for &(dt, n, share) in &counts[1..] {
+        // Switches within 4 of the 1 ms run's (measured 2 fewer: two brief flights merge or
+        // vanish as the step shrinks); airborne share within 0.1 % of the time (measured 0.04 %).
+        assert!(
+            n.abs_diff(n_ref) <= 4,
+            "dt {dt}: {n} switches vs {n_ref} at 1 ms"
+        );
+        assert!(
+            (share - share_ref).abs() < 1e-3,
+            "dt {dt}: airborne {share} vs {share_ref} at 1 ms"
+        );
+    }
+}

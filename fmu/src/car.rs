@@ -11,9 +11,10 @@
 //!
 //! **The slack tyre in Model Exchange.** The contact switches are state events of one event
 //! indicator, the local `tire_margin` ([`LinearCar::event_indicator`]): on the road the tyre's
-//! compressive force (it crosses zero at lift-off), in the air the tyre spring's force past
-//! touch-down (it crosses zero downwards at landing) — the margins the core's [`SlackTire`]
-//! locates its switches with. `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates` switch the
+//! compressive force (it crosses zero at lift-off), in the air how far the tyre is from
+//! pushing again, compressed and with a positive spring and damper force (it crosses zero
+//! downwards at landing) — the core's margins ([`SlackTire::contact_margin`]), with which it
+//! locates its own switches. `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates` switch the
 //! mode ([`LinearCar::update_contact`]) and the derivatives switch with it. The continuous
 //! states are the core's shifted state q = s − e·x on the road (the tyre damping's c·ẋ is
 //! folded into it, so no ẋ is needed) and the physical state s in the air, where the tyre
@@ -326,21 +327,15 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
         }
     }
 
-    /// The slack tyre's margin in the current mode, > 0 while the mode holds (the core's
-    /// switching criteria of [`SlackTire`]): on the road the tyre's compressive force, static
-    /// load − `tire_force`; in the air the tyre spring's force past touch-down, k·(y − x) −
-    /// static load.
+    /// The slack tyre's margin in the current mode, > 0 while the mode holds: the core's
+    /// switching criterion ([`SlackTire::contact_margin`]): on the road the tyre's compressive
+    /// force, static load − `tire_force`; in the air how far the tyre is from pushing again
+    /// (compressed and its spring and damper force positive).
     fn margin(s: &Solver<S, N>, slack: &Slack<S::Core, N>) -> f64 {
         let snap = s.snapshot();
-        let (phys, w) = (s.state(), slack.tire.static_load());
-        if slack.airborne {
-            s.model().tire_spring_force(&phys, snap.x) - w
-        } else {
-            w - s
-                .model()
-                .outputs(snap.damper, &phys, snap.x, snap.x_dot)
-                .tire_force
-        }
+        slack
+            .tire
+            .contact_margin(slack.airborne, snap.damper, &s.state(), snap.x, snap.x_dot)
     }
 
     /// The event indicator now (the local `tire_margin`): with the slack tyre its
@@ -356,26 +351,16 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
 
     /// The event update of Model Exchange (`fmi2NewDiscreteStates`): switches the slack
     /// tyre's contact where the indicator has crossed zero — on the road to the air when the
-    /// compressive force is negative; in the air back onto the road when the spring's margin
-    /// is negative and the wheel approaches the road (ẏ < ẋ: just after a lift-off the margin
-    /// is negative too, by the tyre damping's share, while the wheel still moves away).
-    /// Returns whether the continuous states changed (their form switches with the mode, the
-    /// physical state does not). Nothing happens with the bonded tyre.
+    /// compressive force is negative; in the air back onto the road when the tyre is
+    /// compressed again and its force would push (the core's clipped Kelvin–Voigt contact,
+    /// `SlackTire::contact_margin`: at a lift-off the air margin is ≥ 0, so the wheel does not
+    /// re-land at once). Returns whether the continuous states changed (their form switches
+    /// with the mode, the physical state does not). Nothing happens with the bonded tyre.
     pub fn update_contact(&mut self) -> Result<bool, String> {
         let (Some(s), Some(slack)) = (self.solver.as_ref(), self.slack.as_ref()) else {
             return Ok(false);
         };
-        let margin = Self::margin(s, slack);
-        let switch = if slack.airborne {
-            let snap = s.snapshot();
-            let y_dot = s
-                .model()
-                .outputs(snap.damper, &s.state(), snap.x, snap.x_dot)
-                .y_dot;
-            margin < 0.0 && y_dot < snap.x_dot
-        } else {
-            margin < 0.0
-        };
+        let switch = Self::margin(s, slack) < 0.0;
         if switch {
             if let Some(slack) = self.slack.as_mut() {
                 slack.airborne = !slack.airborne;

@@ -245,7 +245,7 @@ fn with_the_slack_tyre_parameters_have_no_output_and_derivatives_are_the_current
     // The derivatives der(z), der(z_dot), der(y), der(y_dot_shifted) against the passive
     // car's equations typed here (Table 1: m1 = 200, m4 = 37.5, ks = 5190, c4 = 1697,
     // k5 = 270 800): in contact the tyre force −k5·(y − x) − c_tire·(ẏ − ẋ); in the air
-    // −(m1 + m4)·g (the static load gone, g = 9.80665).
+    // −(m1 + m4)·g (the static load gone, g = 9.80665) and the states physical.
     let (m1, m4, ks, c4, k5, g) = (200.0, 37.5, 5190.0, 1697.0, 270_800.0, 9.80665);
     let check = |car: &PassiveFmu, x: f64, x_dot: f64, air: bool| {
         let o = |k: u32| car.output(passive::VR_FIRST_OUTPUT + k);
@@ -260,7 +260,9 @@ fn with_the_slack_tyre_parameters_have_no_output_and_derivatives_are_the_current
             z_dot,
             -spring / m1,
             y_dot,
-            (spring + tyre) / m4 - c / m4 * x_dot,
+            // On the road the state is the shifted ẏ − (c/m4)·x (its rate takes −(c/m4)·ẋ);
+            // in the air it is ẏ itself (Model Exchange's physical state there).
+            (spring + tyre) / m4 - if air { 0.0 } else { c / m4 * x_dot },
         ];
         let scale = [
             spring.abs(),
