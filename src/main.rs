@@ -102,7 +102,8 @@ struct SweepArgs {
     /// `skyhook`, `groundhook`, `hybrid`, `add`) at the --controller flags' defaults, e.g.
     /// `none,skyhook,groundhook`; with a controller the damper setting does not act (the
     /// controller sets c1 from t = 0), so each controller runs once per (k2, m3, class, speed,
-    /// seed), at the first setting with scale 1, its `openings` and `c1` cells empty. The
+    /// seed), at the first setting with scale 1, its `openings`, `c1` and `damper_scale` cells
+    /// empty. The
     /// column `controller` names each row's.
     #[arg(long)]
     controller: Option<String>,

@@ -1074,6 +1074,7 @@ fn a_controller_runs_once_per_road_not_once_per_damper_setting() {
         let controlled = cases[i].controller.is_some();
         assert_eq!(col(line, "openings").is_empty(), controlled, "{line}");
         assert_eq!(col(line, "c1").is_empty(), controlled, "{line}");
+        assert_eq!(col(line, "damper_scale").is_empty(), controlled, "{line}");
     }
     // The command gives the library's rows.
     let dir = tempfile::tempdir().unwrap();

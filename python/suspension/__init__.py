@@ -147,7 +147,7 @@ def sweep(cases):
         ``travel_peak``, ``airborne_fraction``, ``lift_off``, ``error`` (None, or why a
         run failed; its figures are then None), ``controller`` and ``damper_law`` (``linear``
         or ``table``). ``openings`` and ``c1`` are None where the setting does not act (a
-        controller's or a damper table's row). Each row is what a run of its case alone gives,
+        controller's or a damper table's row), ``damper_scale`` on a controller's row. Each row is what a run of its case alone gives,
         bit for bit, whatever the thread count. No cases: ``[]``.
 
     Raises

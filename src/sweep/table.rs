@@ -19,7 +19,7 @@ pub enum ColumnKind {
 /// The summary table's columns, in order: the row's index in the sweep (`case`), the case's
 /// parameters (`openings` empty where c1 was given; `c1` the coefficient run, after the
 /// scale; both empty when the setting does not act: on a controller's row, which sets c1 at
-/// every step, and on a damper table's), the run settings, the base car, the ride figures
+/// every step, and on a damper table's; `damper_scale` empty on a controller's row), the run settings, the base car, the ride figures
 /// (empty on a refused or failed row), `error` (empty on a row that ran), `controller`
 /// (`none`, a law's name at its default tuning, or it followed by the parameters given, see
 /// [`SweepCase::controller_label`]) and `damper_law` (`linear`: c1·v, `damper_scale` on c1;
@@ -132,7 +132,8 @@ pub fn row_cells(
         f(case.m3),
         Cell::Int(case.run_openings().map(u64::from)),
         Cell::Float(c1),
-        f(case.damper_scale),
+        // A controller sets c1 itself: its row shows no damper setting and no scale.
+        Cell::Float(case.controller.is_none().then_some(case.damper_scale)),
         Cell::Text(Some(format!("{:?}", case.class))),
         f(case.speed),
         Cell::Int(Some(case.seed)),
