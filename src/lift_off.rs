@@ -212,8 +212,8 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         }
     }
 
-    /// > 0 while the mode holds: in contact the tyre's compressive force (spring and damper);
-    /// in the air how far the wheel is from being pushed again.
+    /// The margin of `mode`, positive while the mode holds: in contact the tyre's compressive
+    /// force (spring and damper); in the air how far the wheel is from being pushed again.
     ///
     /// The tyre is a spring and a damper in parallel that can push but not pull (a clipped
     /// Kelvin–Voigt contact): it pushes with k3·δ + c2·δ̇ while that is positive and the tyre
@@ -234,7 +234,8 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
     }
 
     /// The margin of the contact mode `airborne` (see [`Self::margin`]) at physical state `s`,
-    /// the road at `x` moving at `x_dot`: > 0 while the mode holds. An FMU's event indicator.
+    /// the road at `x` moving at `x_dot`: positive while the mode holds. An FMU's event
+    /// indicator.
     pub fn contact_margin(
         &self,
         airborne: bool,

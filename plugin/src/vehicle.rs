@@ -129,8 +129,10 @@ pub trait CornerControl: Send {
     /// controller as it was (it is not rolled back).
     fn c1(&mut self, state: &CornerState) -> Result<f64, PluginError>;
     /// Takes back the last successful [`CornerControl::c1`] call: the update that made it was
-    /// refused after it. Called at most once after each such call, before the next one.
-    fn rollback(&mut self);
+    /// refused after it. Called at most once after each such call, before the next one. The
+    /// default takes nothing back (like a closure's): implement it when the controller keeps
+    /// state that a refused update must not leave changed.
+    fn rollback(&mut self) {}
 }
 
 impl<F> CornerControl for F
