@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessQuarterCar" guid="{a57702ab-71ff-0708-bb95-3f1f862cdf87}" description="Changing-stiffness 3-DOF quarter car (spring k1 in parallel with spring k2 - mass m3 - variable damper c1; tyre k3, c2), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="1">
+<fmiModelDescription fmiVersion="2.0" modelName="ChangingStiffnessQuarterCar" guid="{c1a05d4d-594b-39d7-e4b4-2e16ed9d5a3e}" description="Changing-stiffness 3-DOF quarter car (spring k1 in parallel with spring k2 - mass m3 - variable damper c1; tyre k3, c2), exact first-order-hold solver" author="suspension project" version="0.1.0" generationTool="suspension-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="1">
   <ModelExchange modelIdentifier="ChangingStiffnessQuarterCar" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="ChangingStiffnessQuarterCar" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -315,7 +315,7 @@
       <Real unit="N/m" displayUnit="N/mm" min="0.0" max="100000000.0" start="100000.0"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="tire_margin" valueReference="67" description="Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load - tire_force (crosses 0 at lift-off); in the air the tyre spring's force past touch-down, k*(y - x) - static load (crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="tire_margin" valueReference="67" description="Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load - tire_force (crosses 0 at lift-off); in the air max(tyre spring force - static load, tire_force - static load), how far the tyre is from pushing again (compressed, and its spring and damper force positive; crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero" causality="local" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
   </ModelVariables>
