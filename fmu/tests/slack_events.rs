@@ -518,3 +518,43 @@ fn the_bonded_tyres_indicator_is_the_static_load_and_never_switches() {
     // A Model-Exchange event update with the bonded tyre changes nothing.
     assert!(!f.event());
 }
+
+#[test]
+fn a_wheel_lands_on_a_rising_road_while_still_moving_up() {
+    // The passive car (no tyre damping: Model Exchange sees everything) thrown by a 4 cm rise
+    // in 4 ms, then a ramp rising at 1.2 m/s: the road catches the wheel on its way up
+    // (0 < ẏ < ẋ at the landing). A landing rule asking for ẏ < ẋ, with ẋ read as 0 in Model
+    // Exchange, never landed it and let it fly inside the road. Measured (FMI 2.0 and 3.0):
+    // 4.3e-12 of peak (damper_force), the lift-off 3.7e-13 s from the core's bonded solver's
+    // (on the ramp's 1 ms pieces); bounds ≈ 1.5×. With the old rule: one switch, the wheel
+    // never landed, 2.4 of peak spring1_force off.
+    let mut t = vec![0.0, 0.1, 0.104];
+    let mut x = vec![0.0, 0.0, 0.04];
+    for k in 1..=296 {
+        t.push(0.104 + k as f64 * 1e-3);
+        x.push(0.04 + 1.2 * k as f64 * 1e-3);
+    }
+    let road = SampledRoad::new(t, x, "throw and ramp").unwrap();
+    let model = PassiveModel::default();
+    let core = core_run(&model, &road);
+    let landings: Vec<usize> = (1..core.airborne.len())
+        .filter(|&k| !core.airborne[k] && core.airborne[k - 1])
+        .collect();
+    // The core lands the wheel once, on the ramp, while it still rises (ẏ > 0 just before).
+    assert_eq!(landings.len(), 1, "{landings:?}");
+    let rising = core.outputs[landings[0] - 1].y_dot;
+    assert!(
+        rising > 0.0 && rising < 1.2,
+        "ẏ {rising} before the landing"
+    );
+    for fmi3 in [false, true] {
+        check(
+            &passive(),
+            &road,
+            &model,
+            passive_state,
+            (6.5e-12, 5.5e-13),
+            fmi3,
+        );
+    }
+}
