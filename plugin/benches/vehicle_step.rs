@@ -22,6 +22,12 @@ use suspension_rapier::{
 const SPRUNG: f64 = 800.0;
 const SPEED: f64 = 10.0;
 
+/// Gauss–Seidel sweeps per step of every world here: `VEHICLE_STEP_PGS` (e.g. 1, 2, 4, 8),
+/// default 8, the same for the car and the bare lines (same solver settings).
+fn pgs_iterations() -> usize {
+    std::env::var("VEHICLE_STEP_PGS").map_or(8, |s| s.parse().expect("VEHICLE_STEP_PGS"))
+}
+
 /// The world with a ground slab, its integration parameters, and the chassis moving at SPEED.
 fn world(dt: f64) -> (PhysicsWorld, RigidBodyHandle) {
     let mut world = PhysicsWorld::new();
@@ -29,7 +35,7 @@ fn world(dt: f64) -> (PhysicsWorld, RigidBodyHandle) {
     world.integration_parameters = IntegrationParameters {
         dt,
         num_solver_iterations: 1,
-        num_internal_pgs_iterations: 8,
+        num_internal_pgs_iterations: pgs_iterations(),
         ..IntegrationParameters::default()
     };
     let ground = world.insert_body(RigidBodyBuilder::fixed());

@@ -34,7 +34,7 @@ pub trait ShockBackend: Send {
     fn advance(&mut self, h: f64, end: MountMotion) -> Result<(), PluginError>;
     /// The forces and state now (after the last [`ShockBackend::advance`] or set).
     fn outputs(&self) -> ShockOutputs;
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     fn time(&self) -> f64;
     /// Saves the whole state in the backend's one save slot (overwriting it).
     fn save(&mut self) -> Result<(), PluginError>;

@@ -23,7 +23,7 @@ pub enum PluginError {
     Controller {
         /// The corner's index.
         corner: usize,
-        /// The vehicle's time [s].
+        /// The vehicle's time \[s\].
         time: f64,
         /// What was refused (the reading or the value).
         reason: String,
@@ -69,7 +69,7 @@ pub enum FmuError {
     /// The archive would expand past the size limit.
     #[error("archive expands past the size limit of {limit} bytes (entry {entry:?})")]
     TooLarge {
-        /// The limit [bytes].
+        /// The limit \[bytes\].
         limit: u64,
         /// The entry at which it was exceeded.
         entry: String,

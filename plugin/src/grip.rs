@@ -107,9 +107,9 @@ pub struct GripParams {
     pub longitudinal: MagicFormula,
     /// μ_y(tan α), lateral.
     pub lateral: MagicFormula,
-    /// Longitudinal relaxation length σ_κ [m].
+    /// Longitudinal relaxation length σ_κ \[m\].
     pub longitudinal_relaxation: f64,
-    /// Lateral relaxation length σ_α [m].
+    /// Lateral relaxation length σ_α \[m\].
     pub lateral_relaxation: f64,
 }
 
@@ -159,7 +159,7 @@ impl GripParams {
 /// The wheel's spin and relaxed slips.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SlipState {
-    /// Spin ω [rad/s] (forward rolling positive).
+    /// Spin ω \[rad/s\] (forward rolling positive).
     pub omega: f64,
     /// Relaxed slip ratio κ.
     pub kappa: f64,
@@ -174,9 +174,9 @@ pub struct WheelInputs {
     pub v_x: f64,
     /// Wheel centre velocity along the wheel's lateral axis [m/s].
     pub v_y: f64,
-    /// Normal load [N].
+    /// Normal load \[N\].
     pub fz: f64,
-    /// Rolling radius R [m].
+    /// Rolling radius R \[m\].
     pub radius: f64,
     /// Spin inertia I_w [kg·m²].
     pub inertia: f64,

@@ -36,7 +36,7 @@ pub enum Ground {
 /// What a ray cast found under a wheel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GroundHit {
-    /// Road height along up (from the world origin) [m].
+    /// Road height along up (from the world origin) \[m\].
     pub height: f64,
     /// The surface normal at the hit (up where nothing was hit).
     pub normal: Vector,

@@ -5,7 +5,7 @@ use rapier3d_f64::prelude::*;
 /// World position and velocity of a point fixed in a body.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointState {
-    /// World position [m].
+    /// World position \[m\].
     pub position: Vector,
     /// World velocity [m/s].
     pub velocity: Vector,

@@ -28,7 +28,7 @@ pub fn end_mounts(start: &MountMotion, h: f64, v_c: f64, v_w: f64) -> MountMotio
 pub struct StepResponse {
     /// Predicted end velocities (chassis mount, wheel mount) along the axis [m/s].
     pub predicted: [f64; 2],
-    /// End forces (on chassis, on wheel) at the predicted velocities [N].
+    /// End forces (on chassis, on wheel) at the predicted velocities \[N\].
     pub force: [f64; 2],
     /// ∂(force on body i)/∂(end velocity of mount j) [N·s/m]; j = 0 chassis, 1 wheel.
     pub jacobian: [[f64; 2]; 2],

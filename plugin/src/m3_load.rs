@@ -31,7 +31,7 @@ pub struct M3Load {
 
 impl M3Load {
     /// The m3 of a shock mounted on the chassis at `hard_point` (chassis frame, finite), `m3`
-    /// [kg] (finite, ≥ 0: a shock's parameters, see [`suspension::shock::ShockParams`]).
+    /// \[kg\] (finite, ≥ 0: a shock's parameters, see [`suspension::shock::ShockParams`]).
     pub fn new(hard_point: Vector, m3: f64) -> Result<Self, PluginError> {
         let invalid =
             |field: &'static str, reason: String| PluginError::InvalidParameter { field, reason };

@@ -14,16 +14,16 @@ use suspension::ChangingStiffnessParams;
 /// Settings of a rig.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigOptions {
-    /// Rigid-body step [s].
+    /// Rigid-body step \[s\].
     pub dt: f64,
     /// Gravity [m/s²] (down is −y).
     pub gravity: f64,
     /// Gauss–Seidel sweeps per step (`num_internal_pgs_iterations`): the tyre and shock motors
     /// both act on the wheel, so a few sweeps make their joint solve converge.
     pub pgs_iterations: usize,
-    /// Design height of the chassis above the road [m].
+    /// Design height of the chassis above the road \[m\].
     pub chassis_height: f64,
-    /// Design height of the wheel centre above the road [m].
+    /// Design height of the wheel centre above the road \[m\].
     pub wheel_height: f64,
 }
 
@@ -42,23 +42,23 @@ impl Default for RigOptions {
 /// One sample of a rig run, displacements from the design position.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RigSample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Sprung displacement z [m].
+    /// Sprung displacement z \[m\].
     pub z: f64,
     /// Sprung velocity [m/s].
     pub z_dot: f64,
-    /// Wheel displacement y [m].
+    /// Wheel displacement y \[m\].
     pub y: f64,
     /// Wheel velocity [m/s].
     pub y_dot: f64,
-    /// m3 displacement z1 [m].
+    /// m3 displacement z1 \[m\].
     pub z1: f64,
-    /// Suspension travel z − y [m].
+    /// Suspension travel z − y \[m\].
     pub travel: f64,
-    /// Road force on the wheel, up positive [N].
+    /// Road force on the wheel, up positive \[N\].
     pub tyre_force: f64,
-    /// Total mechanical energy from the design rest state [J] (kinetic, springs, m3; gravity and
+    /// Total mechanical energy from the design rest state \[J\] (kinetic, springs, m3; gravity and
     /// the static loads cancel to first order and are included exactly).
     pub energy: f64,
 }

@@ -57,6 +57,11 @@ pub struct SuspensionSet {
     /// then switched a step early or late depending on dt).
     clock: (f64, f64, u64),
     pending: Option<Pending>,
+    /// Every body the elements drive, once each (struts' chassis and wheels, then the tyres'
+    /// wheels, in that order): their forces are reset once per step.
+    driven: Vec<RigidBodyHandle>,
+    /// The last plan's buffer, kept to plan the next step without allocating.
+    plans: Vec<StrutPlan>,
 }
 
 /// A step the pipeline is taking or took, not yet completed: its length and how many shocks
@@ -83,8 +88,9 @@ impl SuspensionSet {
         joint: ImpulseJointHandle,
         backend: Box<dyn ShockBackend>,
     ) -> Result<StrutHandle, PluginError> {
-        self.struts
-            .push(Strut::new(bodies, joints, joint, backend)?);
+        let strut = Strut::new(bodies, joints, joint, backend)?;
+        self.drive([strut.chassis(), strut.wheel()]);
+        self.struts.push(strut);
         Ok(StrutHandle(self.struts.len() - 1))
     }
 
@@ -104,7 +110,17 @@ impl SuspensionSet {
         self.tyres.push(Tyre::attach(
             bodies, joints, ground, wheel, up, params, terrain, self.time,
         )?);
+        self.drive([wheel]);
         Ok(TyreHandle(self.tyres.len() - 1))
+    }
+
+    /// Adds `bodies` to the driven bodies (each once, in order of first appearance).
+    fn drive<const N: usize>(&mut self, bodies: [RigidBodyHandle; N]) {
+        for handle in bodies {
+            if !self.driven.contains(&handle) {
+                self.driven.push(handle);
+            }
+        }
     }
 
     /// A shock.
@@ -143,12 +159,31 @@ impl SuspensionSet {
             .map(|(i, t)| (TyreHandle(i), t))
     }
 
-    /// Sets the damper coefficient of every shock from the next step on.
+    /// Sets the damper coefficient of every shock from the next step on, all or none.
+    ///
+    /// A c1 outside the damping domain is refused before any shock is touched; a backend that
+    /// fails to take it (an FMU's fmi2SetReal, see [`Strut::set_c1`]) has the shocks changed
+    /// before it taken back, so a refused call leaves every shock's c1 as it was (unless a
+    /// backend also fails to take its old c1 back: an FMU then reports
+    /// [`crate::FmuError::Terminated`] until reset).
     pub fn set_c1_all(&mut self, c1: f64) -> Result<(), PluginError> {
-        self.struts.iter_mut().try_for_each(|s| s.set_c1(c1))
+        suspension::solver::check_damper(c1)?;
+        let mut saved = Vec::with_capacity(self.struts.len());
+        for i in 0..self.struts.len() {
+            let before = self.struts[i].damper_state();
+            if let Err(e) = self.struts[i].set_c1(c1) {
+                for (strut, before) in self.struts[..i].iter_mut().zip(saved).rev() {
+                    // The error is the call's; a failing revert leaves that backend failed.
+                    let _ = strut.revert_c1(before);
+                }
+                return Err(e);
+            }
+            saved.push(before);
+        }
+        Ok(())
     }
 
-    /// Simulated time of the last completed step [s].
+    /// Simulated time of the last completed step \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -193,11 +228,11 @@ impl SuspensionSet {
             t.check(bodies, joints)?;
         }
         let h = params.dt;
-        let struts = self
-            .struts
-            .iter_mut()
-            .map(|s| s.plan(bodies, joints, h))
-            .collect::<Result<_, _>>()?;
+        let mut struts = std::mem::take(&mut self.plans);
+        struts.clear();
+        for s in &mut self.struts {
+            struts.push(s.plan(bodies, joints, h)?);
+        }
         Ok(SetPlan { h, struts })
     }
 
@@ -210,27 +245,17 @@ impl SuspensionSet {
         bodies: &mut RigidBodySet,
         joints: &mut ImpulseJointSet,
     ) {
-        let h = plan.h;
-        let mut driven: Vec<RigidBodyHandle> = Vec::new();
-        for handle in self
-            .struts
-            .iter()
-            .flat_map(|s| [s.chassis(), s.wheel()])
-            .chain(self.tyres.iter().map(|t| t.wheel()))
-        {
-            if !driven.contains(&handle) {
-                driven.push(handle);
-            }
-        }
-        for handle in driven {
+        let SetPlan { h, mut struts } = plan;
+        for &handle in &self.driven {
             if let Some(b) = bodies.get_mut(handle) {
                 b.reset_forces(false);
                 b.reset_torques(false);
             }
         }
-        for (s, p) in self.struts.iter_mut().zip(plan.struts) {
+        for (s, p) in self.struts.iter_mut().zip(struts.drain(..)) {
             s.apply(p, bodies, joints);
         }
+        self.plans = struts;
         for t in &mut self.tyres {
             t.prepare(bodies, joints, self.time, h);
         }
@@ -257,6 +282,15 @@ impl SuspensionSet {
         bodies: &RigidBodySet,
         joints: &ImpulseJointSet,
     ) -> Result<(), PluginError> {
+        // What the elements measured when they completed a step is reused by the next plan
+        // of the same call only (`step`, `Vehicle::update`): the caller may move bodies
+        // between calls.
+        for s in &mut self.struts {
+            s.forget_measurement();
+        }
+        for t in &mut self.tyres {
+            t.forget_measurement();
+        }
         let Some(mut p) = self.pending else {
             return Ok(());
         };

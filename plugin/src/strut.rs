@@ -30,7 +30,7 @@ const RESOLVED: f64 = 0.25;
 /// Relative damping below which the motor is not used (the whole force is then explicit).
 const MIN_MOTOR_DAMPING: f64 = 1e-9;
 
-/// Angular frequency of the drift frame [rad/s] (see [`Strut::finish`]): the element's mount
+/// Angular frequency of the drift frame \[rad/s\] (see `Strut::finish`): the element's mount
 /// coordinates are taken relative to a frame that follows the chassis mount's motion below
 /// about 0.005 Hz (critically damped), so that they stay bounded under a steady acceleration
 /// along the axis (steady cornering with roll: 0.23 m/s² drove them 11 m in 10 s, quadratically,
@@ -40,7 +40,7 @@ pub const DRIFT_OMEGA: f64 = 0.03;
 /// Mount motion measured from the bodies.
 #[derive(Debug, Clone, Copy)]
 struct Measured {
-    /// Joint coordinate s = (wheel anchor − chassis anchor)·axis [m].
+    /// Joint coordinate s = (wheel anchor − chassis anchor)·axis \[m\].
     s: f64,
     /// Chassis anchor velocity along the axis [m/s].
     v_c: f64,
@@ -100,7 +100,7 @@ pub(crate) struct StrutPlan {
     response: StepResponse,
     theta: f64,
     resolved: bool,
-    /// Chassis and wheel forces along the axis [N].
+    /// Chassis and wheel forces along the axis \[N\].
     a_c: f64,
     a_w: f64,
     /// The motor's damping [N·s/m].
@@ -137,6 +137,10 @@ pub struct Strut {
     resolved: bool,
     /// Whether the joint's motor may be on (it starts as the joint was built).
     motor_on: bool,
+    /// The mounts as [`Strut::finish`] measured them, for the [`Strut::plan`] of the same
+    /// [`crate::SuspensionSet`] call (the bodies cannot move in between); forgotten at the
+    /// start of every completion.
+    measured: Option<Measured>,
 }
 
 impl Strut {
@@ -198,6 +202,7 @@ impl Strut {
             switched_from: None,
             resolved: false,
             motor_on: true,
+            measured: None,
         })
     }
 
@@ -288,7 +293,7 @@ impl Strut {
         self.theta
     }
 
-    /// Energy stored in the shock (springs and m3's kinetic energy) [J], preload excluded.
+    /// Energy stored in the shock (springs and m3's kinetic energy) \[J\], preload excluded.
     pub fn stored_energy(&self) -> f64 {
         let o = self.backend.outputs();
         suspension::shock::stored_energy(
@@ -312,7 +317,10 @@ impl Strut {
         if joints.get(self.joint).is_none() {
             return Err(PluginError::InvalidHandle("strut joint removed".into()));
         }
-        let m = self.geometry.measure(bodies)?;
+        let m = match self.measured.take() {
+            Some(m) => m,
+            None => self.geometry.measure(bodies)?,
+        };
         let mut start = self.backend.outputs();
         if let Some(old) = self.switched_from {
             // Rapier's step is a kick at its start between velocities that belong half a step
@@ -468,7 +476,14 @@ impl Strut {
         let accel =
             (2.0 * w * v[0] + w * w * (x_chassis + h * v[0])) / (1.0 + 2.0 * w * h + w * w * h * h);
         self.drift = [self.drift[0] + h * accel, accel];
+        self.measured = Some(m);
         Ok(())
+    }
+
+    /// Forgets the mounts [`Strut::finish`] measured (the bodies may move before the next
+    /// [`Strut::plan`]).
+    pub(crate) fn forget_measurement(&mut self) {
+        self.measured = None;
     }
 }
 

@@ -3,7 +3,7 @@
 use rapier3d_f64::prelude::Vector;
 use suspension::road::Road;
 
-/// Road height along the tyre's up axis under the contact point `position` at time `t` [m].
+/// Road height along the tyre's up axis under the contact point `position` at time `t` \[m\].
 pub trait Terrain: Send + Sync {
     /// Height at `position` and time `t` (right-continuous at a jump).
     fn height(&self, position: Vector, t: f64) -> f64;
@@ -37,7 +37,7 @@ impl<R: Road> Terrain for RoadProfile<R> {
 /// slope gives a [`crate::Vehicle`] the ground normal.
 pub struct HeightField<F: Fn(f64, f64) -> f64 + Send + Sync>(pub F);
 
-/// Half the step of the central differences of [`HeightField`]'s slope [m].
+/// Half the step of the central differences of [`HeightField`]'s slope \[m\].
 pub const SLOPE_STEP: f64 = 1e-4;
 
 impl<F: Fn(f64, f64) -> f64 + Send + Sync> Terrain for HeightField<F> {

@@ -46,7 +46,7 @@ pub struct TyreParams {
     /// Damping c2 [N·s/m].
     pub damping: f64,
     /// Load the tyre carries at the design position, so that the car at rest under gravity sits
-    /// at its design height [N] (e.g. the corner's sprung and unsprung weight).
+    /// at its design height \[N\] (e.g. the corner's sprung and unsprung weight).
     pub static_load: f64,
 }
 
@@ -77,11 +77,11 @@ impl TyreParams {
 /// What the tyre reports after a step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TyreOutputs {
-    /// Force the road applied to the wheel over the last step, up positive [N] (0 in flight).
+    /// Force the road applied to the wheel over the last step, up positive \[N\] (0 in flight).
     pub force: f64,
-    /// Compression beyond the design compression at the end of the step [m].
+    /// Compression beyond the design compression at the end of the step \[m\].
     pub deflection: f64,
-    /// Road height under the wheel at the end of the step [m].
+    /// Road height under the wheel at the end of the step \[m\].
     pub road: f64,
     /// Whether the tyre was in contact over the last step.
     pub in_contact: bool,
@@ -106,7 +106,14 @@ pub struct Tyre {
     /// Road height at the end of the coming step given by the caller (a ray cast), in place of
     /// the terrain's.
     road_override: Option<f64>,
+    /// The wheel's height, its rate, position and velocity as [`Tyre::finish`] read them, for
+    /// the [`Tyre::prepare`] of the same [`crate::SuspensionSet`] call (the bodies cannot move
+    /// in between); forgotten at the start of every completion.
+    measured: Option<WheelState>,
 }
+
+/// [`Tyre::wheel_height`]'s reading: height along up, its rate, position, velocity.
+type WheelState = (f64, f64, Vector, Vector);
 
 impl Tyre {
     /// Attaches a tyre under `wheel` (acting at the wheel body's origin, along `up`), creating its
@@ -178,6 +185,7 @@ impl Tyre {
                 in_contact: true,
             },
             road_override: None,
+            measured: None,
         })
     }
 
@@ -198,7 +206,7 @@ impl Tyre {
         self.road_override = Some(road);
     }
 
-    /// The wheel's design height above the road [m].
+    /// The wheel's design height above the road \[m\].
     pub fn design_height(&self) -> f64 {
         self.design_height
     }
@@ -231,10 +239,7 @@ impl Tyre {
     }
 
     /// Wheel height along up from the ground origin, and its rate.
-    fn wheel_height(
-        &self,
-        bodies: &RigidBodySet,
-    ) -> Result<(f64, f64, Vector, Vector), PluginError> {
+    fn wheel_height(&self, bodies: &RigidBodySet) -> Result<WheelState, PluginError> {
         let w = bodies
             .get(self.wheel)
             .ok_or_else(|| PluginError::InvalidHandle("wheel body removed".into()))?;
@@ -272,7 +277,11 @@ impl Tyre {
         t: f64,
         h: f64,
     ) {
-        let Ok((s, s_dot, p, v)) = self.wheel_height(bodies) else {
+        let measured = match self.measured.take() {
+            Some(m) => Ok(m),
+            None => self.wheel_height(bodies),
+        };
+        let Ok((s, s_dot, p, v)) = measured else {
             return;
         };
         let Some(joint) = joints.get_mut(self.joint, true) else {
@@ -354,7 +363,8 @@ impl Tyre {
         joints: &ImpulseJointSet,
         h: f64,
     ) -> Result<(), PluginError> {
-        let (s, _, _, _) = self.wheel_height(bodies)?;
+        let measured = self.wheel_height(bodies)?;
+        let s = measured.0;
         let joint = joints
             .get(self.joint)
             .ok_or_else(|| PluginError::InvalidHandle("tyre joint removed".into()))?;
@@ -367,6 +377,13 @@ impl Tyre {
         self.outputs.deflection = self.road_end + self.design_height - s;
         self.outputs.road = self.road_end;
         self.road_start = self.road_end;
+        self.measured = Some(measured);
         Ok(())
+    }
+
+    /// Forgets the wheel state [`Tyre::finish`] read (the bodies may move before the next
+    /// [`Tyre::prepare`]).
+    pub(crate) fn forget_measurement(&mut self) {
+        self.measured = None;
     }
 }

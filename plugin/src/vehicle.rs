@@ -77,7 +77,7 @@ pub struct CornerHandle(pub usize);
 pub struct CornerState {
     /// The corner.
     pub corner: CornerHandle,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// The shock's forces and m3 state.
     pub shock: ShockOutputs,
@@ -206,11 +206,11 @@ impl CornerControl for SemiActiveCorner {
 /// What a corner's road-plane tyre did over the last step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CornerOutputs {
-    /// Longitudinal force along the wheel's heading [N].
+    /// Longitudinal force along the wheel's heading \[N\].
     pub f_x: f64,
-    /// Lateral force (left positive) [N].
+    /// Lateral force (left positive) \[N\].
     pub f_y: f64,
-    /// The normal load it was computed with (the vertical tyre's force of the step before) [N].
+    /// The normal load it was computed with (the vertical tyre's force of the step before) \[N\].
     pub f_z: f64,
     /// Spin and relaxed slips.
     pub slip: SlipState,
@@ -255,19 +255,19 @@ impl CornerBuilder {
         }
     }
 
-    /// The wheel centre's distance below the hard point along up at the design position [m].
+    /// The wheel centre's distance below the hard point along up at the design position \[m\].
     pub fn rest_length(mut self, length: f64) -> Self {
         self.rest_length = length;
         self
     }
 
-    /// Wheel radius: its centre's height above the road at the design position [m].
+    /// Wheel radius: its centre's height above the road at the design position \[m\].
     pub fn radius(mut self, radius: f64) -> Self {
         self.radius = radius;
         self
     }
 
-    /// The wheel body's mass m2 [kg] and inertia [kg·m²] (its spin inertia, and the body's about
+    /// The wheel body's mass m2 \[kg\] and inertia [kg·m²] (its spin inertia, and the body's about
     /// every axis).
     pub fn wheel(mut self, mass: f64, inertia: f64) -> Self {
         self.wheel_mass = mass;
@@ -331,6 +331,9 @@ struct VehicleCorner {
     grip: Option<GripParams>,
     slip: SlipState,
     steering: f64,
+    /// The rotation by `steering` about the vehicle's up (made when the angle is set, not
+    /// every step).
+    steer: Rotation,
     engine_force: f64,
     brake_torque: f64,
     controller: Option<DamperController>,
@@ -516,6 +519,7 @@ impl Vehicle {
                 ..SlipState::default()
             },
             steering: 0.0,
+            steer: Rotation::from_axis_angle(self.up, 0.0),
             engine_force: 0.0,
             brake_torque: 0.0,
             controller: corner.controller,
@@ -575,7 +579,7 @@ impl Vehicle {
         &self.set
     }
 
-    /// Simulated time of the last completed step [s].
+    /// Simulated time of the last completed step \[s\].
     pub fn time(&self) -> f64 {
         self.set.time()
     }
@@ -616,6 +620,15 @@ impl Vehicle {
             .set_c1(c1)
     }
 
+    /// Changes every corner's damper from the next step on (each overridden by its controller,
+    /// if any), all or none: a c1 outside the damping domain is refused before any corner is
+    /// touched, and a backend refusing it has the corners changed before it taken back
+    /// ([`SuspensionSet::set_c1_all`]). A loop of [`Vehicle::set_c1`] over the corners is not
+    /// atomic: a refusal on the last corner leaves the others changed.
+    pub fn set_c1_all(&mut self, c1: f64) -> Result<(), PluginError> {
+        self.set.set_c1_all(c1)
+    }
+
     /// Sets (or with `None` removes) a corner's damper controller, called at every
     /// [`Vehicle::update`] with the corner's state after the last step; its c1 acts over the
     /// coming step.
@@ -628,14 +641,17 @@ impl Vehicle {
         Ok(())
     }
 
-    /// A corner's steering angle about up, left positive [rad].
+    /// A corner's steering angle about up, left positive \[rad\].
     pub fn set_steering(&mut self, h: CornerHandle, angle: f64) -> Result<(), PluginError> {
         finite("steering angle", angle)?;
-        self.corner_mut(h)?.steering = angle;
+        let up = self.up;
+        let c = self.corner_mut(h)?;
+        c.steering = angle;
+        c.steer = Rotation::from_axis_angle(up, angle);
         Ok(())
     }
 
-    /// A corner's engine force: drive torque force × radius on its spin [N].
+    /// A corner's engine force: drive torque force × radius on its spin \[N\].
     pub fn set_engine_force(&mut self, h: CornerHandle, force: f64) -> Result<(), PluginError> {
         finite("engine force", force)?;
         self.corner_mut(h)?.engine_force = force;
@@ -655,7 +671,7 @@ impl Vehicle {
         Ok(())
     }
 
-    /// A corner's brake as a force at the road [N] (torque = force × radius).
+    /// A corner's brake as a force at the road \[N\] (torque = force × radius).
     pub fn set_brake_force(&mut self, h: CornerHandle, force: f64) -> Result<(), PluginError> {
         let r = self.corner(h)?.radius;
         self.set_brake_torque(h, force * r)
@@ -897,7 +913,7 @@ impl Vehicle {
             };
             let cos = n.dot(up);
             let fz = f_up / cos;
-            let heading = Rotation::from_axis_angle(up, c.steering) * (rotation * Vector::X);
+            let heading = c.steer * (rotation * Vector::X);
             let forward = (heading - n * heading.dot(n)).normalize_or_zero();
             let lateral = n.cross(forward);
             let w = bodies

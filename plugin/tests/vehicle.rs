@@ -1561,3 +1561,110 @@ fn semi_active_takes_dt_and_the_acceleration_from_its_last_update() {
         C1_MIN + 3.0 * 156.25
     );
 }
+
+/// `Vehicle::set_c1_all` is all or none: with corner 3's backend failing to take a new c1 (as
+/// an FMU whose outputs cannot be read after its fmi2SetReal took it), the call is refused and
+/// the car is left exactly as before (bodies, forces, every corner's c1 and shock outputs), and
+/// it then runs bit for bit as a twin that was never asked; an invalid c1 (NaN, −1) is refused
+/// likewise. The same change made as a loop of per-corner `set_c1` calls (the demo's before
+/// plg5) leaves corners 0–2 changed: that is what this guards against (a `set_c1_all` written
+/// as that loop fails the first assertion). Exact comparisons: nothing may change at all.
+#[test]
+fn a_refused_set_c1_all_changes_no_corner() {
+    use std::sync::atomic::Ordering::Relaxed;
+    let faulty = || {
+        let faults = Arc::new(Faults::default());
+        (
+            bump_car_with(vec![None, None, None, Some(faults.clone())]),
+            faults,
+        )
+    };
+    let (mut car, faults) = faulty();
+    let (mut twin, _) = faulty();
+    for _ in 0..100 {
+        car.step();
+        twin.step();
+    }
+    let c1 = car.vehicle.strut(car.corners[0]).unwrap().c1();
+    let before = vehicle_state(&car);
+    faults.set_c1.store(true, Relaxed);
+    assert!(car.vehicle.set_c1_all(c1 / 2.0).is_err());
+    assert_eq!(
+        vehicle_state(&car),
+        before,
+        "a refused set_c1_all changed the car"
+    );
+    for bad in [f64::NAN, -1.0, f64::INFINITY] {
+        assert!(car.vehicle.set_c1_all(bad).is_err(), "c1 = {bad} accepted");
+        assert_eq!(vehicle_state(&car), before, "c1 = {bad} changed the car");
+    }
+    faults.set_c1.store(false, Relaxed);
+    for _ in 0..300 {
+        car.step();
+        twin.step();
+    }
+    assert_eq!(vehicle_state(&car), vehicle_state(&twin));
+    // Accepted, it changes every corner (and the car's motion).
+    car.vehicle.set_c1_all(c1 / 2.0).unwrap();
+    for &k in &car.corners {
+        assert_eq!(car.vehicle.strut(k).unwrap().c1(), c1 / 2.0);
+    }
+    // The per-corner loop is not atomic: the refusal on corner 3 comes after corners 0–2
+    // took the change.
+    let (mut looped, faults) = faulty();
+    looped.step();
+    faults.set_c1.store(true, Relaxed);
+    let refused = looped
+        .corners
+        .clone()
+        .iter()
+        .try_for_each(|&k| looped.vehicle.set_c1(k, c1 / 2.0));
+    assert!(refused.is_err());
+    let changed: Vec<f64> = (0..4)
+        .map(|i| looped.vehicle.strut(looped.corners[i]).unwrap().c1())
+        .collect();
+    assert_eq!(changed, [c1 / 2.0, c1 / 2.0, c1 / 2.0, c1]);
+}
+
+/// The update reuses what completing the last step measured (each strut's mounts, each
+/// wheel's height and velocity) for planning the next one, within the same call. A car whose
+/// last step is completed by `Vehicle::sync` right after the pipeline step plans from fresh
+/// measurements instead (that call's measurements are forgotten when the update starts): the
+/// two run bit for bit alike over the bump, steered and driven (exact: the reuse may change
+/// nothing).
+#[test]
+fn reusing_the_completions_measurements_changes_nothing() {
+    let run = |sync_after_step: bool| {
+        let mut c = bump_car();
+        c.vehicle.set_steering(c.corners[0], 0.01).unwrap();
+        c.vehicle.set_steering(c.corners[1], 0.01).unwrap();
+        c.vehicle.set_engine_force(c.corners[2], 200.0).unwrap();
+        let mut states = Vec::new();
+        for _ in 0..400 {
+            c.step();
+            if sync_after_step {
+                c.vehicle
+                    .sync(&c.world.bodies, &c.world.impulse_joints)
+                    .unwrap();
+            }
+            // The bodies (the vehicle's outputs differ until the step is completed).
+            let bodies: Vec<_> = c
+                .world
+                .bodies
+                .iter()
+                .map(|(_, b)| (*b.position(), b.linvel(), b.angvel()))
+                .collect();
+            states.push(format!("{bodies:?}"));
+        }
+        c.vehicle
+            .sync(&c.world.bodies, &c.world.impulse_joints)
+            .unwrap();
+        states.push(vehicle_state(&c));
+        states
+    };
+    let (reused, fresh) = (run(false), run(true));
+    assert_eq!(reused.len(), fresh.len());
+    for (k, (a, b)) in reused.iter().zip(&fresh).enumerate() {
+        assert_eq!(a, b, "step {k}");
+    }
+}

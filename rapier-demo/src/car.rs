@@ -31,11 +31,11 @@ pub struct CarParams {
     /// Per-corner suspension and tyre (Table 1). `m1` is ignored: the corner sprung masses
     /// follow from [`CarParams::sprung_mass`] and [`CarParams::front_fraction`].
     pub corner: ChangingStiffnessParams,
-    /// Chassis (sprung) mass M [kg].
+    /// Chassis (sprung) mass M \[kg\].
     pub sprung_mass: f64,
-    /// Wheelbase L [m].
+    /// Wheelbase L \[m\].
     pub wheelbase: f64,
-    /// Track T [m] (the same front and rear).
+    /// Track T \[m\] (the same front and rear).
     pub track: f64,
     /// Share of the sprung mass on the front axle (0.5: equal corner masses).
     pub front_fraction: f64,
@@ -44,9 +44,9 @@ pub struct CarParams {
     /// Dynamic index in roll, I_xx / (M·(T/2)²).
     pub roll_index: f64,
     /// Height of the chassis centre of mass (and of the strut top mounts) above the wheel
-    /// centres at the design position [m]. 0 keeps wheel inertia out of pitch and roll.
+    /// centres at the design position \[m\]. 0 keeps wheel inertia out of pitch and roll.
     pub cg_above_wheel_centre: f64,
-    /// Wheel radius [m]: the wheel centre's height above the road at rest.
+    /// Wheel radius \[m\]: the wheel centre's height above the road at rest.
     pub wheel_radius: f64,
 }
 
@@ -103,17 +103,17 @@ impl CarParams {
         self.corner.validate().map_err(|e| e.to_string())
     }
 
-    /// Distance from the centre of mass forward to the front axle, a [m].
+    /// Distance from the centre of mass forward to the front axle, a \[m\].
     pub fn cg_to_front(&self) -> f64 {
         self.wheelbase * (1.0 - self.front_fraction)
     }
 
-    /// Distance from the centre of mass back to the rear axle, b [m].
+    /// Distance from the centre of mass back to the rear axle, b \[m\].
     pub fn cg_to_rear(&self) -> f64 {
         self.wheelbase * self.front_fraction
     }
 
-    /// Sprung mass carried by one corner [kg].
+    /// Sprung mass carried by one corner \[kg\].
     pub fn corner_sprung_mass(&self, corner: Corner) -> f64 {
         let axle = if corner.is_front() {
             self.front_fraction
@@ -131,7 +131,7 @@ impl CarParams {
         [roll, roll + pitch, pitch]
     }
 
-    /// Strut top mount of `corner` in the chassis frame (origin at the centre of mass) [m].
+    /// Strut top mount of `corner` in the chassis frame (origin at the centre of mass) \[m\].
     pub fn mount_local(&self, corner: Corner) -> [f64; 3] {
         let x = if corner.is_front() {
             self.cg_to_front()
@@ -146,13 +146,13 @@ impl CarParams {
         [x, 0.0, z]
     }
 
-    /// Wheel centre of `corner` at the design position, in the chassis frame [m].
+    /// Wheel centre of `corner` at the design position, in the chassis frame \[m\].
     pub fn wheel_local(&self, corner: Corner) -> [f64; 3] {
         let [x, _, z] = self.mount_local(corner);
         [x, -self.cg_above_wheel_centre, z]
     }
 
-    /// Height of the centre of mass above a flat road at the design position [m].
+    /// Height of the centre of mass above a flat road at the design position \[m\].
     pub fn design_cg_height(&self) -> f64 {
         self.wheel_radius + self.cg_above_wheel_centre
     }
@@ -166,7 +166,7 @@ impl CarParams {
     }
 
     /// Static load on the tyre of `corner`: sprung share, unsprung mass and shock mass,
-    /// (m1 + m2 + m3)·g, the core's quarter-car figure [N]. The one definition the car's tyres,
+    /// (m1 + m2 + m3)·g, the core's quarter-car figure \[N\]. The one definition the car's tyres,
     /// its shocks' preload ([`Self::shock_preload`]), its metrics and its plots use.
     pub fn static_tire_load(&self, corner: Corner) -> f64 {
         self.quarter_car(corner).static_tire_load()
@@ -211,7 +211,7 @@ impl CarParams {
     }
 
     /// Preload of the main spring of `corner`: everything the tyre carries above the wheel,
-    /// sprung share and shock mass, (m1 + m3)·g = [`Self::static_tire_load`] − m2·g [N]. At rest
+    /// sprung share and shock mass, (m1 + m3)·g = [`Self::static_tire_load`] − m2·g \[N\]. At rest
     /// the damper carries nothing, so the k2 branch hands m3's weight to the chassis mount.
     pub fn shock_preload(&self, corner: Corner) -> f64 {
         self.static_tire_load(corner) - self.corner.m2 * GRAVITY

@@ -26,10 +26,12 @@ pub struct Experiment {
     pub damper: DamperSetting,
     /// Shock backend of our car.
     pub backend: Backend,
-    /// Rigid-body step [s].
+    /// Rigid-body step \[s\].
     pub dt: f64,
     /// Also run the ray-cast baseline.
     pub raycast: bool,
+    /// Gauss–Seidel sweeps per step of our car ([`ShockCarOptions::pgs_iterations`]).
+    pub pgs_iterations: usize,
 }
 
 /// Everything an experiment produced.
@@ -55,11 +57,11 @@ pub struct MetricsFile {
     pub road: String,
     /// Backend of our car.
     pub backend: String,
-    /// Speed [m/s].
+    /// Speed \[m/s\].
     pub speed: f64,
-    /// Rigid-body step [s].
+    /// Rigid-body step \[s\].
     pub dt: f64,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
     /// Damper setting.
     pub damper: String,
@@ -81,6 +83,7 @@ impl Experiment {
             backend: Backend::Native,
             dt: 1e-3,
             raycast: true,
+            pgs_iterations: ShockCarOptions::default().pgs_iterations,
         }
     }
 
@@ -96,7 +99,7 @@ impl Experiment {
         let duration = self.scenario.duration;
         let options = ShockCarOptions {
             dt: self.dt,
-            ..ShockCarOptions::default()
+            pgs_iterations: self.pgs_iterations,
         };
         let mut car = ShockCar::new(
             self.car,

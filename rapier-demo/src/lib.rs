@@ -49,7 +49,7 @@ pub enum DemoError {
     /// The simulation produced a non-finite state (instability).
     #[error("unstable at t = {time} s: {what}")]
     Unstable {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// What went non-finite or out of bounds.
         what: String,

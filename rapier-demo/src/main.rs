@@ -5,7 +5,7 @@ use clap::Parser;
 use rapier_demo::car::{CarParams, Corner};
 use rapier_demo::experiment::Experiment;
 use rapier_demo::scenario::{DamperSetting, ScenarioKind, ScenarioSpec};
-use rapier_demo::shock_car::Backend;
+use rapier_demo::shock_car::{Backend, ShockCarOptions};
 use std::path::PathBuf;
 use suspension::domain::Quantity;
 use suspension::road::IsoClass;
@@ -174,6 +174,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         backend,
         dt: args.dt,
         raycast: !args.no_raycast,
+        pgs_iterations: ShockCarOptions::default().pgs_iterations,
     };
     let out = args
         .out

@@ -24,7 +24,7 @@ use rapier3d_f64::prelude::*;
 use suspension::params::GRAVITY;
 use suspension::Outputs;
 
-/// Spacing of the road mesh along the track [m].
+/// Spacing of the road mesh along the track \[m\].
 pub const MESH_SPACING: f64 = 0.02;
 
 /// The ray-cast car in its own rapier world.
@@ -74,7 +74,7 @@ pub fn road_mesh(road: &TwoTrackRoad, car: &CarParams, x0: f64, x1: f64) -> Coll
 }
 
 impl RaycastCar {
-    /// Rest length of the ray suspension above the static compression [m]: the wheel hangs this
+    /// Rest length of the ray suspension above the static compression \[m\]: the wheel hangs this
     /// far below the hard point at rest.
     pub const STATIC_LENGTH: f64 = 0.30;
 
@@ -191,7 +191,7 @@ impl RaycastCar {
         self.vehicle.update_vehicle(dt, queries);
     }
 
-    /// Static load on the ray wheel of `corner`: its share of the chassis weight [N].
+    /// Static load on the ray wheel of `corner`: its share of the chassis weight \[N\].
     pub fn static_load(&self, corner: Corner) -> f64 {
         self.car.corner_sprung_mass(corner) * GRAVITY
     }

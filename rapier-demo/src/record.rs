@@ -12,31 +12,31 @@ pub struct CornerSample {
     /// The corner's outputs with the quarter car's names and signs (deviations from the design
     /// position; `tire_force` is tension-positive: static load − normal force).
     pub outputs: Outputs,
-    /// Road height under the wheel [m].
+    /// Road height under the wheel \[m\].
     pub road: f64,
-    /// Tyre normal force, compression positive, 0 when the wheel is off the road [N].
+    /// Tyre normal force, compression positive, 0 when the wheel is off the road \[N\].
     pub tyre_normal: f64,
     /// Whether the tyre touched the road over the last step. Off the road is this, not a
     /// normal force ≤ 0: a tyre that pulls (never slack) also has a force ≤ 0 but is on it.
     pub in_contact: bool,
-    /// Wheel centre in the world [m].
+    /// Wheel centre in the world \[m\].
     pub wheel_centre: [f64; 3],
 }
 
 /// The whole car at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CarSample {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
-    /// Chassis centre of mass in the world [m].
+    /// Chassis centre of mass in the world \[m\].
     pub chassis_translation: [f64; 3],
     /// Chassis orientation quaternion (x, y, z, w).
     pub chassis_rotation: [f64; 4],
-    /// Pitch, nose up positive [rad].
+    /// Pitch, nose up positive \[rad\].
     pub pitch: f64,
-    /// Roll, left side up positive [rad].
+    /// Roll, left side up positive \[rad\].
     pub roll: f64,
-    /// Damper coefficient in force [N·s/m].
+    /// Damper coefficient in force \[N·s/m\].
     pub c1: f64,
     /// The four corners in [`Corner::ALL`] order.
     pub corners: [CornerSample; 4],
@@ -48,13 +48,13 @@ pub trait CarSim {
     fn step(&mut self) -> Result<(), DemoError>;
     /// The state now.
     fn sample(&self) -> CarSample;
-    /// The rigid-body step [s].
+    /// The rigid-body step \[s\].
     fn dt(&self) -> f64;
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     fn time(&self) -> f64;
 }
 
-/// Pitch (nose up positive) and roll (left side up positive) of a chassis rotation [rad].
+/// Pitch (nose up positive) and roll (left side up positive) of a chassis rotation \[rad\].
 pub fn pitch_roll(rotation: Rotation) -> (f64, f64) {
     let forward = rotation * Vector::X;
     let right = rotation * Vector::Z;
@@ -71,7 +71,7 @@ pub fn pitch_roll(rotation: Rotation) -> (f64, f64) {
 pub struct MountTracker {
     /// The point in the chassis frame.
     pub local: Vector,
-    /// Its design height in the world [m].
+    /// Its design height in the world \[m\].
     pub design_height: f64,
     last_velocity: f64,
     acceleration: f64,
@@ -111,21 +111,21 @@ impl MountTracker {
 /// A run's samples.
 #[derive(Debug, Clone, Default)]
 pub struct CarRecord {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
     /// Per corner, in [`Corner::ALL`] order, as the core's trajectory type.
     pub corners: [Trajectory; 4],
-    /// Tyre normal force per corner [N].
+    /// Tyre normal force per corner \[N\].
     pub tyre_normal: [Vec<f64>; 4],
-    /// Wheel centres per corner [m].
+    /// Wheel centres per corner \[m\].
     pub wheels: [Vec<[f64; 3]>; 4],
-    /// Chassis translation [m].
+    /// Chassis translation \[m\].
     pub chassis_translation: Vec<[f64; 3]>,
     /// Chassis rotation (x, y, z, w).
     pub chassis_rotation: Vec<[f64; 4]>,
-    /// Pitch [rad].
+    /// Pitch \[rad\].
     pub pitch: Vec<f64>,
-    /// Roll [rad].
+    /// Roll \[rad\].
     pub roll: Vec<f64>,
     /// Wall-clock seconds spent stepping.
     pub wall_seconds: f64,

@@ -10,9 +10,9 @@ use std::io::{BufRead, BufReader, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::path::{Component, Path, PathBuf};
 
-/// Frame rate of the replay file [Hz].
+/// Frame rate of the replay file \[Hz\].
 pub const REPLAY_RATE: f64 = 60.0;
-/// Road sample spacing in the replay file [m].
+/// Road sample spacing in the replay file \[m\].
 pub const ROAD_SPACING: f64 = 0.05;
 /// Read and write timeout of one connection of [`ReplayServer`].
 pub const CONNECTION_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
@@ -20,54 +20,54 @@ pub const CONNECTION_TIMEOUT: std::time::Duration = std::time::Duration::from_se
 /// The car's dimensions for drawing.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReplayCar {
-    /// Wheelbase [m].
+    /// Wheelbase \[m\].
     pub wheelbase: f64,
-    /// Track [m].
+    /// Track \[m\].
     pub track: f64,
-    /// Wheel radius [m].
+    /// Wheel radius \[m\].
     pub wheel_radius: f64,
-    /// Strut mounts in the chassis frame, fl, fr, rl, rr [m].
+    /// Strut mounts in the chassis frame, fl, fr, rl, rr \[m\].
     pub mounts: [[f64; 3]; 4],
 }
 
 /// The road for drawing: heights of both tracks on a regular grid in world x.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReplayRoad {
-    /// World x of the first sample [m].
+    /// World x of the first sample \[m\].
     pub x0: f64,
-    /// Spacing [m].
+    /// Spacing \[m\].
     pub dx: f64,
-    /// World z of the left and right track centres [m].
+    /// World z of the left and right track centres \[m\].
     pub track_z: [f64; 2],
-    /// Left track heights [m].
+    /// Left track heights \[m\].
     pub left: Vec<f64>,
-    /// Right track heights [m].
+    /// Right track heights \[m\].
     pub right: Vec<f64>,
 }
 
 /// One frame: chassis pose and wheel centres.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReplayFrame {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Chassis position [m].
+    /// Chassis position \[m\].
     pub p: [f64; 3],
     /// Chassis rotation quaternion (x, y, z, w).
     pub q: [f64; 4],
-    /// Wheel centres fl, fr, rl, rr [m].
+    /// Wheel centres fl, fr, rl, rr \[m\].
     pub w: [[f64; 3]; 4],
-    /// Tyre normal forces fl, fr, rl, rr [N].
+    /// Tyre normal forces fl, fr, rl, rr \[N\].
     pub n: [f64; 4],
-    /// Sprung displacement z at each corner, fl, fr, rl, rr [m] (the per-corner plots).
+    /// Sprung displacement z at each corner, fl, fr, rl, rr \[m\] (the per-corner plots).
     pub z: [f64; 4],
 }
 
 /// One frame of the ghost (the ray-cast twin): its chassis pose.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReplayPose {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Chassis position [m].
+    /// Chassis position \[m\].
     pub p: [f64; 3],
     /// Chassis rotation quaternion (x, y, z, w).
     pub q: [f64; 4],

@@ -19,14 +19,14 @@ pub struct CornerMetrics {
     /// The core's ride metrics of the corner (Wk RMS, VDV, travel, tyre load, lift-off from
     /// the samples where the tyre was slack).
     pub ride: RideMetrics,
-    /// Static tyre load used for the ratios [N].
+    /// Static tyre load used for the ratios \[N\].
     pub static_load: f64,
     /// Whether the tyre lost contact (the tyre's own contact flag, not its force) at any
     /// sample.
     pub wheel_left_road: bool,
-    /// Time spent off the road [s].
+    /// Time spent off the road \[s\].
     pub time_off_road: f64,
-    /// Smallest and largest tyre normal force [N].
+    /// Smallest and largest tyre normal force \[N\].
     pub tyre_normal_range: [f64; 2],
     /// Sprung displacement RMS error against the standalone quarter car, % of its peak.
     pub z_error_vs_quarter_car_percent: Option<f64>,
@@ -35,13 +35,13 @@ pub struct CornerMetrics {
 /// Chassis figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct ChassisMetrics {
-    /// RMS and peak pitch [deg].
+    /// RMS and peak pitch \[deg\].
     pub pitch_rms_deg: f64,
-    /// Peak |pitch| [deg].
+    /// Peak |pitch| \[deg\].
     pub pitch_peak_deg: f64,
-    /// RMS roll [deg].
+    /// RMS roll \[deg\].
     pub roll_rms_deg: f64,
-    /// Peak |roll| [deg].
+    /// Peak |roll| \[deg\].
     pub roll_peak_deg: f64,
     /// Wk-weighted RMS vertical acceleration at the centre of mass (mean of the four mounts,
     /// exact for a rigid body with the mounts symmetric about it) [m/s²].
@@ -126,17 +126,17 @@ pub fn car_metrics(
 /// The car's numbers as written into the metrics file.
 #[derive(Debug, Clone, Serialize)]
 pub struct CarSummary {
-    /// Chassis mass [kg].
+    /// Chassis mass \[kg\].
     pub sprung_mass: f64,
     /// Principal inertia (roll, yaw, pitch) [kg·m²].
     pub inertia_roll_yaw_pitch: [f64; 3],
-    /// Wheelbase [m].
+    /// Wheelbase \[m\].
     pub wheelbase: f64,
-    /// Track [m].
+    /// Track \[m\].
     pub track: f64,
-    /// Sprung mass per corner (fl, fr, rl, rr) [kg].
+    /// Sprung mass per corner (fl, fr, rl, rr) \[kg\].
     pub corner_sprung_mass: [f64; 4],
-    /// Unsprung mass per corner [kg].
+    /// Unsprung mass per corner \[kg\].
     pub unsprung_mass: f64,
     /// Dynamic index in pitch and roll.
     pub dynamic_index_pitch_roll: [f64; 2],
@@ -181,7 +181,7 @@ pub fn write_corner_csvs(rec: &CarRecord, dir: &Path, prefix: &str) -> Result<()
 }
 
 /// Writes a quarter-car reference run as `path` with the car CSVs' columns: `time`, the core's
-/// 12 outputs, `road` and `tyre_normal`, the tyre's normal force static load − tire_force [N]
+/// 12 outputs, `road` and `tyre_normal`, the tyre's normal force static load − tire_force \[N\]
 /// (0 while the slack tyre is off the road, where the core reports tire_force = static load).
 pub fn write_quarter_csv(
     tr: &suspension::Trajectory,
@@ -210,7 +210,7 @@ pub fn write_quarter_csv(
 pub struct Curve<'a> {
     /// Legend.
     pub label: &'a str,
-    /// Times [s].
+    /// Times \[s\].
     pub t: &'a [f64],
     /// Values.
     pub v: Vec<f64>,

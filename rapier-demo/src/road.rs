@@ -30,7 +30,7 @@ impl Road for Flat {
 pub struct Delayed {
     /// The road as the front axle meets it.
     pub inner: Arc<dyn Road>,
-    /// Delay [s] (L/V for a rear wheel, 0 for a front one).
+    /// Delay \[s\] (L/V for a rear wheel, 0 for a front one).
     pub delay: f64,
 }
 
@@ -66,9 +66,9 @@ impl Road for Delayed {
 pub struct FadeIn {
     /// The road faded in.
     pub inner: Arc<dyn Road>,
-    /// When the fade starts [s].
+    /// When the fade starts \[s\].
     pub start: f64,
-    /// How long it takes [s].
+    /// How long it takes \[s\].
     pub duration: f64,
 }
 
@@ -170,7 +170,7 @@ impl Road for Tabulated {
 pub struct Raised<R> {
     /// The profile.
     pub road: R,
-    /// Height added to it [m].
+    /// Height added to it \[m\].
     pub offset: f64,
 }
 
@@ -202,7 +202,7 @@ pub struct TwoTrackRoad {
     pub left: Arc<dyn Road>,
     /// Right track as the front-right wheel meets it, in time.
     pub right: Arc<dyn Road>,
-    /// Vehicle speed V [m/s].
+    /// Vehicle speed V \[m/s\].
     pub speed: f64,
 }
 
@@ -269,12 +269,12 @@ impl TwoTrackRoad {
         }
     }
 
-    /// Road height on a track at `distance` [m] past the front axle's start position.
+    /// Road height on a track at `distance` \[m\] past the front axle's start position.
     pub fn height(&self, left: bool, distance: f64) -> f64 {
         self.track(left).x(distance / self.speed)
     }
 
-    /// Road height and its slope d/ds on a track at `distance` [m] past the front axle's
+    /// Road height and its slope d/ds on a track at `distance` \[m\] past the front axle's
     /// start position (negative behind it).
     pub fn height_at(&self, left: bool, distance: f64) -> (f64, f64) {
         let t = distance / self.speed;

@@ -47,7 +47,7 @@ impl ScenarioKind {
         }
     }
 
-    /// Speed used when `--speed` is not given [m/s].
+    /// Speed used when `--speed` is not given \[m/s\].
     pub fn default_speed(self) -> f64 {
         match self {
             ScenarioKind::Iso => 20.0,
@@ -55,7 +55,7 @@ impl ScenarioKind {
         }
     }
 
-    /// Duration used when `--duration` is not given [s].
+    /// Duration used when `--duration` is not given \[s\].
     pub fn default_duration(self) -> f64 {
         match self {
             ScenarioKind::BumpBoth | ScenarioKind::BumpOne => 3.0,
@@ -70,9 +70,9 @@ impl ScenarioKind {
 /// The damper setting of a run, the same at all four corners.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DamperSetting {
-    /// One c1 for the whole run [N·s/m].
+    /// One c1 for the whole run \[N·s/m\].
     Constant(f64),
-    /// Piecewise-constant (from time [s], c1 [N·s/m]), sorted by time.
+    /// Piecewise-constant (from time \[s\], c1 \[N·s/m\]), sorted by time.
     Schedule(Vec<(f64, f64)>),
 }
 
@@ -122,15 +122,15 @@ impl DamperSetting {
 pub struct ScenarioSpec {
     /// Which scenario.
     pub kind: ScenarioKind,
-    /// Vehicle speed [m/s].
+    /// Vehicle speed \[m/s\].
     pub speed: f64,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
-    /// Sine frequency [Hz] (sine scenario).
+    /// Sine frequency \[Hz\] (sine scenario).
     pub frequency: f64,
-    /// Bump height [m] (bump scenarios).
+    /// Bump height \[m\] (bump scenarios).
     pub bump_height: f64,
-    /// Step height [m] (step scenario; the paper's 0.01 m).
+    /// Step height \[m\] (step scenario; the paper's 0.01 m).
     pub step_height: f64,
     /// ISO 8608 class (iso scenario).
     pub iso_class: IsoClass,
@@ -143,6 +143,20 @@ pub struct ScenarioSpec {
 }
 
 impl ScenarioSpec {
+    /// The decoupled car's roads against the quarter car (`tests/validation.rs`,
+    /// `tests/pgs_iterations.rs`), small enough that no tyre lifts off (the standalone quarter
+    /// car's tyre is linear): a 5 mm bump and a 5 mm step at 10 m/s, and the paper's 0.01 m
+    /// sine at 1 Hz over 3 s.
+    pub fn small_roads() -> [Self; 3] {
+        let mut bump = Self::new(ScenarioKind::BumpBoth);
+        bump.bump_height = 0.005;
+        let mut sine = Self::new(ScenarioKind::Sine);
+        sine.duration = 3.0;
+        let mut step = Self::new(ScenarioKind::Step);
+        step.step_height = 0.005;
+        [bump, sine, step]
+    }
+
     /// The scenario with its default speed, duration and road parameters.
     pub fn new(kind: ScenarioKind) -> Self {
         Self {
@@ -159,10 +173,10 @@ impl ScenarioSpec {
         }
     }
 
-    /// Grid of the tabulated ISO road [s].
+    /// Grid of the tabulated ISO road \[s\].
     pub const ISO_TABLE_STEP: f64 = 2.5e-4;
 
-    /// Time the front wheels reach the bump or the step [s].
+    /// Time the front wheels reach the bump or the step \[s\].
     pub const EVENT_TIME: f64 = 0.2;
 
     /// Builds the two-track road.

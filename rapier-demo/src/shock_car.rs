@@ -123,14 +123,15 @@ pub fn spring_forces(shock: &ShockOutputs, preload: f64) -> (f64, f64) {
 /// Rapier settings of the car.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShockCarOptions {
-    /// Rigid-body step [s].
+    /// Rigid-body step \[s\].
     pub dt: f64,
-    /// Gauss–Seidel sweeps per step (the strut and tyre motors share each wheel). Default 4.
-    /// Against the core's full car (coupled car, `tests/pgs_iterations.rs`) 1, 4 and 8 sweeps
-    /// give the same error to 4 digits (0.2086 % of peak at 1 ms, 5.916 % at 1/60 s) and 1, 2 and
-    /// 4 hold the car at rest to 5e-16 m, so 1 would do; 4 is kept (the results every table
-    /// quotes). Before the car was a plugin `Vehicle`, 1 sweep was 29 % less accurate at 1/60 s
-    /// and 2 sagged 25 µm at rest.
+    /// Gauss–Seidel sweeps per step (the strut and tyre motors share each wheel). Default 1,
+    /// as rapier's ray-cast car: against the core's full car and the decoupled car's corners
+    /// against the exact quarter car (`tests/pgs_iterations.rs`) 1, 2, 4 and 8 sweeps give the
+    /// same errors to 4 digits at 1 ms and 1/60 s (full car 0.2086 % and 5.916 % of peak), and
+    /// 1 sweep costs 11 % fewer instructions a car step than 4 (23 % fewer than 8). Before the
+    /// car was a plugin `Vehicle`, 1 sweep was 29 % less accurate at 1/60 s and 2 sagged 25 µm
+    /// at rest.
     pub pgs_iterations: usize,
 }
 
@@ -138,7 +139,7 @@ impl Default for ShockCarOptions {
     fn default() -> Self {
         Self {
             dt: 1e-3,
-            pgs_iterations: 4,
+            pgs_iterations: 1,
         }
     }
 }
@@ -269,7 +270,7 @@ impl ShockCar {
         &self.car
     }
 
-    /// Static tyre loads fl, fr, rl, rr [N].
+    /// Static tyre loads fl, fr, rl, rr \[N\].
     pub fn static_loads(&self) -> [f64; 4] {
         self.static_load
     }
@@ -280,9 +281,8 @@ impl CarSim for ShockCar {
         let plugin = |e: suspension_rapier::PluginError| DemoError::Plugin(e.to_string());
         let c1 = self.damper.value(self.time);
         if c1 != self.c1 {
-            for k in self.corners {
-                self.vehicle.set_c1(k, c1).map_err(plugin)?;
-            }
+            // All corners or none: a refusal leaves every corner's c1 as it was.
+            self.vehicle.set_c1_all(c1).map_err(plugin)?;
             self.c1 = c1;
         }
         // Completes the last step, then sets the shocks', tyres' and m3's forces of this one.

@@ -22,13 +22,7 @@ fn outcome(spec: ScenarioSpec, dt: f64) -> Outcome {
 fn decoupled_car_matches_the_quarter_car_at_every_corner() {
     // Inputs small enough that no tyre lifts off (the standalone quarter car's tyre is
     // linear): a 5 mm bump and a 5 mm step at 10 m/s, the paper's 0.01 m sine at 1 Hz.
-    let mut bump = ScenarioSpec::new(ScenarioKind::BumpBoth);
-    bump.bump_height = 0.005;
-    let mut sine = ScenarioSpec::new(ScenarioKind::Sine);
-    sine.duration = 3.0;
-    let mut step = ScenarioSpec::new(ScenarioKind::Step);
-    step.step_height = 0.005;
-    for spec in [bump, sine, step] {
+    for spec in ScenarioSpec::small_roads() {
         let name = spec.kind.name();
         let speed = spec.speed;
         let out = outcome(spec, 1e-3);
