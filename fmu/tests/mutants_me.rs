@@ -1,6 +1,8 @@
-//! Model Exchange through the C ABI, for the survivors of cargo-mutants on the FMU code written
+//! Through the C ABI (mostly Model Exchange), for the survivors of cargo-mutants on the FMU code written
 //! since docs/mutants-fmu.md (see that file): the slack tyre's locals `tire_margin` and
-//! `y_dot_shifted` read through fmi2GetReal in both contact modes.
+//! `y_dot_shifted` read through fmi2GetReal in both contact modes, the zero-margin rule, the
+//! out-pointer messages, states of the other interface's modes, the Shock's Jacobian with a
+//! preload and the nonlinear quarter car's bound on stiff-solver steps.
 //!
 //! References: closed forms typed here from the documented margins (the module docs of
 //! `fmu/src/car.rs` and `SlackTire::contact_margin`) with Table 1's passive parameters read
@@ -245,4 +247,74 @@ fn a_state_of_the_other_interfaces_modes_is_refused() {
     assert_eq!(me.restore(&continuous), OK, "{:?}", me.errors());
     assert_eq!(me.serialize(), continuous);
     assert_eq!(cs.restore(&step_complete), OK, "{:?}", cs.errors());
+}
+
+/// The Shock's directional derivatives with a preload: its outputs are affine in the mounts
+/// (the preload a constant), so the partial derivatives are the documented equations'
+/// coefficients, f_chassis = −k1·travel − k2·(x_chassis − z1) + preload and f_wheel =
+/// k1·travel + c1·(z1_dot − v_wheel) − preload (travel = x_chassis − x_wheel), with no trace
+/// of the preload, in both interfaces.
+#[test]
+fn the_shocks_directional_derivatives_do_not_carry_its_preload() {
+    let api = Fmi2::load();
+    let info = &suspension_fmu::shock::INFO;
+    let s = |name: &str| info.vr(name).unwrap();
+    let k = |name: &str| info.variables[s(name) as usize].start.unwrap();
+    let (k1, k2, c1) = (k("k1"), k("k2"), 1800.0);
+    for me in [false, true] {
+        let f = if me {
+            Fmu::model_exchange(&api, &suspension_fmu::guids().1, "shock-me")
+        } else {
+            Fmu::shock(&api)
+        };
+        assert_eq!(f.set(&[s("preload"), s("c1")], &[800.0, c1]), OK);
+        if me {
+            f.init_me();
+        } else {
+            f.init();
+        }
+        let unknown = [s("f_chassis"), s("f_wheel")];
+        for (known, want) in [
+            ("x_chassis", [-k1 - k2, k1]),
+            ("x_wheel", [k1, -k1]),
+            ("v_wheel", [0.0, -c1]),
+            ("v_chassis", [0.0, 0.0]),
+        ] {
+            let (st, d) = f.directional(&unknown, &[s(known)], &[1.0]);
+            assert_eq!(st, OK, "{:?}", f.errors());
+            // One rounding of a sum of two stiffnesses: 4 ulps (measured: exact).
+            for (d, w) in d.iter().zip(want) {
+                assert!(
+                    (d - w).abs() <= 4.0 * f64::EPSILON * w.abs(),
+                    "me = {me}: d/d{known} = {d}, want {w}"
+                );
+            }
+        }
+    }
+}
+
+/// The quarter car's stiff solver (the nonlinear car: a table or stops) is bounded at 10⁵
+/// integrator steps per communication step (`fmu/src/quarter_car.rs`' `stiff_settings`, the
+/// core's default being 2·10⁶): a 10 s step of an undamped car (c1 = c2 = 0, m3 = 0.01 kg, so
+/// m3 on k2 rings at √(k2/m3)/2π ≈ 350 Hz and BDF at rtol 1e-9 needs more than 10⁵ steps for
+/// it) is refused with the bound's message and changes nothing. Measured: refused after
+/// 0.26 s; with the core's 2·10⁶ the same step is taken (the test then fails in 0.9 s).
+#[test]
+fn a_nonlinear_step_needing_more_than_the_step_bound_is_refused() {
+    let api = Fmi2::load();
+    let f = Fmu::quarter_car(&api);
+    let q = |name: &str| suspension_fmu::quarter_car::INFO.vr(name).unwrap();
+    for (name, v) in [("stops", 1.0), ("c2", 0.0), ("m3", 0.01), ("c1", 0.0)] {
+        assert_eq!(f.set(&[q(name)], &[v]), OK, "{name}: {:?}", f.errors());
+    }
+    f.init();
+    // A 5 cm road ramp over 1 ms rings every mode.
+    assert_eq!(f.set(&[q("x")], &[0.05]), OK);
+    assert_eq!(f.der(&[q("x")], &[50.0]), OK);
+    assert_eq!(f.step(0.0, 1e-3), OK, "{:?}", f.errors());
+    assert_eq!(f.der(&[q("x")], &[0.0]), OK);
+    let before = f.serialize();
+    assert_eq!(f.step(1e-3, 10.0), common::ERR);
+    f.assert_error("more than 100000 integrator steps");
+    assert_eq!(f.serialize(), before, "a refused step changed the instance");
 }
