@@ -616,6 +616,8 @@ pub struct PairedCell {
 impl PairedCell {
     /// The cell of `class` at `speed` in `r`: its candidates' figures on their shared seeds.
     pub fn of(r: &ControlStudyResults, class: IsoClass, speed: f64) -> Self {
+        #[cfg(test)]
+        tests::CELLS_BUILT.with(|n| n.set(n.get() + 1));
         let aggs = cell(r, class, speed);
         let mut figures: std::collections::HashMap<(&str, u64), [f64; 6]> =
             std::collections::HashMap::new();
@@ -720,7 +722,15 @@ pub fn paired_front(pc: &PairedCell) -> (Vec<(f64, f64)>, Vec<usize>) {
 /// from the travel RMS (scaled over the speed's cells), the Pareto front joined. A cell whose
 /// candidates share no seed gets an empty panel that says so.
 pub fn pareto_panels(r: &ControlStudyResults, speed: f64) -> Vec<ScatterPanel> {
-    let (cells, (lo, hi)) = speed_cells(r, speed);
+    panels_of(r, &speed_cells(r, speed))
+}
+
+/// The panels of one speed's paired cells and travel range (see [`pareto_panels`]).
+fn panels_of(
+    r: &ControlStudyResults,
+    (cells, (lo, hi)): &(Vec<(IsoClass, PairedCell)>, (f64, f64)),
+) -> Vec<ScatterPanel> {
+    let (lo, hi) = (*lo, *hi);
     cells
         .iter()
         .map(|(class, pc)| {
@@ -798,8 +808,10 @@ fn write_pareto_figures(r: &ControlStudyResults, out: &Path) -> Result<(), Strin
         })
         .collect();
     for &speed in &r.options.speeds {
-        let panels = pareto_panels(r, speed);
-        let (_, (lo, hi)) = speed_cells(r, speed);
+        // Each speed's paired cells built once, for the panels and the marker scale.
+        let cells = speed_cells(r, speed);
+        let panels = panels_of(r, &cells);
+        let (lo, hi) = cells.1;
         let path = out.join(speed_file(speed));
         scatter_panels(
             &path,
@@ -1076,4 +1088,43 @@ pub fn report(r: &ControlStudyResults) -> String {
             .join(", ")
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    thread_local! {
+        /// How many [`PairedCell`]s this thread has built (counted by [`PairedCell::of`]).
+        pub(super) static CELLS_BUILT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
+
+    /// `write_pareto_figures` builds each speed's paired cells once: one per class and speed
+    /// (it built them twice, once for the panels and once for the marker scale). A count, exact.
+    #[test]
+    fn pareto_figures_build_each_cell_once() {
+        let options = ControlStudyOptions {
+            classes: vec![IsoClass::A, IsoClass::B],
+            speeds: vec![10.0, 20.0, 30.0],
+            seeds: vec![1],
+            duration: 0.05,
+            dt: 1e-3,
+        };
+        let cands = candidates(&ParameterSet::default());
+        let rows = run_rows(&cands, &options).unwrap();
+        let aggregates = aggregate(&rows);
+        let r = ControlStudyResults {
+            options,
+            candidates: cands.iter().map(|c| (c.label(), c.kind())).collect(),
+            rows,
+            aggregates,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        CELLS_BUILT.with(|n| n.set(0));
+        write_pareto_figures(&r, dir.path()).unwrap();
+        assert_eq!(CELLS_BUILT.with(|n| n.get()), 2 * 3);
+        for speed in [10.0, 20.0, 30.0] {
+            assert!(dir.path().join(speed_file(speed)).exists());
+        }
+    }
 }

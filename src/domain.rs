@@ -30,8 +30,12 @@ pub enum Quantity {
     Velocity,
     /// A force [N]: |f| ≤ 10⁹.
     Force,
-    /// A simulated time or duration [s]: |t| ≤ 10⁹.
+    /// A simulated time (a point on the time axis: a start, a schedule's switch) [s]:
+    /// |t| ≤ 10⁹.
     Time,
+    /// A run's length or another duration [s]: 0 < d ≤ 10⁹ (the upper end [`Quantity::Time`]'s;
+    /// zero is no run, so the interval is open at 0).
+    Duration,
     /// An integration or communication step [s]: 10⁻⁷ ≤ h ≤ 10.
     Step,
     /// A vehicle speed [m/s]: 10⁻³ ≤ v ≤ 200.
@@ -51,7 +55,8 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    /// The smallest and largest accepted value (both inclusive).
+    /// The smallest and largest accepted value (both inclusive, but for
+    /// [`Quantity::Duration`], which refuses its lower end 0).
     pub const fn bounds(self) -> (f64, f64) {
         match self {
             Quantity::Mass => (1e-3, 1e5),
@@ -63,6 +68,7 @@ impl Quantity {
             Quantity::Velocity => (-1e4, 1e4),
             Quantity::Force => (-1e9, 1e9),
             Quantity::Time => (-1e9, 1e9),
+            Quantity::Duration => (0.0, 1e9),
             Quantity::Step => (1e-7, 10.0),
             Quantity::Speed => (1e-3, 200.0),
             Quantity::Frequency => (1e-6, 1e4),
@@ -82,7 +88,7 @@ impl Quantity {
             Quantity::Length | Quantity::Displacement => "m",
             Quantity::Velocity | Quantity::Speed => "m/s",
             Quantity::Force => "N",
-            Quantity::Time | Quantity::Step => "s",
+            Quantity::Time | Quantity::Duration | Quantity::Step => "s",
             Quantity::Frequency => "Hz",
             Quantity::Openings | Quantity::Switch | Quantity::TablePoints => "1",
         }
@@ -98,11 +104,12 @@ impl Quantity {
             && v <= hi
             && (!matches!(
                 self,
-                Quantity::Openings | Quantity::Switch | Quantity::TablePoints
+                Quantity::Openings | Quantity::Switch | Quantity::TablePoints | Quantity::Duration
             ) || self.is_one_of(v))
     }
 
-    /// Whether `v` (inside the bounds) is one of a discrete quantity's values.
+    /// Whether `v` (inside the bounds) is one of a discrete quantity's values (or, for
+    /// [`Quantity::Duration`], not its excluded lower end).
     #[cold]
     #[inline(never)]
     fn is_one_of(self, v: f64) -> bool {
@@ -115,6 +122,7 @@ impl Quantity {
             }
             Quantity::Switch => v == 0.0 || v == 1.0,
             Quantity::TablePoints => v == 0.0 || (v >= 2.0 && v.fract() == 0.0),
+            Quantity::Duration => v > 0.0,
             _ => true,
         }
     }
@@ -160,13 +168,15 @@ impl Quantity {
         } else if let Some(values) = self.discrete_values() {
             let list: Vec<String> = values.iter().map(|&x| short(x)).collect();
             format!("must be one of {}, got {}", list.join(", "), short(v))
-        } else if v <= 0.0 && lo > 0.0 {
+        } else if v <= 0.0 && (lo > 0.0 || self == Quantity::Duration) {
             format!("must be positive, got {}", short(v))
         } else if v < 0.0 && lo == 0.0 {
             format!("must not be negative, got {}", short(v))
         } else {
+            // The interval that applies: a duration's is open at 0.
+            let open = if self == Quantity::Duration { "(" } else { "[" };
             format!(
-                "{} is outside [{}, {}] {}",
+                "{} is outside {open}{}, {}] {}",
                 short(v),
                 short(lo),
                 short(hi),
@@ -229,18 +239,34 @@ pub fn parse_number(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Checks a run's end time and step and returns its number of steps: both finite and in
-/// range, the step not longer than the run, at most [`MAX_STEPS`] steps.
+/// A command-line flag's refusal as one line, `FLAG: reason`: `arg` is the flag as a parser
+/// names it (`--dt` or `--dt <DT>`, clap's form), `reason` the value parser's message, which
+/// may name the flag itself, with or without its dashes (`--dt: …`, `c1-schedule: …`; then
+/// the flag is written once). The one error style of every binary.
+pub fn flag_error(arg: &str, reason: &str) -> String {
+    let flag = arg.split_whitespace().next().unwrap_or(arg);
+    let named = |name: &str| {
+        reason
+            .strip_prefix(name)
+            .filter(|rest| rest.starts_with(':'))
+            .map(str::to_string)
+    };
+    match named(flag).or_else(|| named(flag.trim_start_matches('-'))) {
+        Some(rest) => format!("{flag}{rest}"),
+        None => format!("{flag}: {reason}"),
+    }
+}
+
+/// Checks a run's end time and step and returns its number of steps: the step in
+/// [`Quantity::Step`], the run (from t = 0) in [`Quantity::Duration`], the step not longer than
+/// the run, at most [`MAX_STEPS`] steps.
 pub fn check_run(t_end: f64, dt: f64) -> Result<usize, ParamError> {
     Quantity::Step.check("dt", dt)?;
-    Quantity::Time.check("t_end", t_end)?;
+    Quantity::Duration.check("t_end", t_end)?;
     let invalid = |reason: String| ParamError::Invalid {
         field: "t_end".into(),
         reason,
     };
-    if t_end <= 0.0 {
-        return Err(invalid(format!("must be positive, got {t_end}")));
-    }
     if dt > t_end * (1.0 + 1e-12) {
         return Err(ParamError::Invalid {
             field: "dt".into(),
@@ -298,6 +324,38 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("one of 0, 2, 4, 6, 8, 10, got 3"), "{e}");
+    }
+
+    #[test]
+    fn flag_errors_name_the_flag_once() {
+        assert_eq!(
+            flag_error("--dt <DT>", "`x` is not a number"),
+            "--dt: `x` is not a number"
+        );
+        assert_eq!(
+            flag_error("--dt", "--dt: must be positive"),
+            "--dt: must be positive"
+        );
+        assert_eq!(
+            flag_error("--c1-schedule", "c1-schedule: time: bad"),
+            "--c1-schedule: time: bad"
+        );
+        assert_eq!(flag_error("--c1", "c1-min: x"), "--c1: c1-min: x");
+    }
+
+    #[test]
+    fn durations_show_their_open_interval() {
+        let e = Quantity::Duration
+            .check("t_end", 1e308)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1e308 is outside (0, 1e9] s"), "{e}");
+        let e = Quantity::Duration
+            .check("t_end", 0.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("must be positive, got 0"), "{e}");
+        assert!(Quantity::Duration.contains(1e9) && !Quantity::Duration.contains(0.0));
     }
 
     #[test]

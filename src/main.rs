@@ -52,18 +52,19 @@ enum Command {
     ControlStudy(ControlStudyArgs),
     /// Print the analytic frequency response of every output (gain |output/x| and phase in
     /// degrees) at given frequencies, as CSV.
+    #[command(allow_negative_numbers = true)]
     Response {
         /// Model.
         #[arg(long, value_enum, default_value_t = ModelKind::Cs)]
         model: ModelKind,
         /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1.
-        #[arg(long, conflicts_with = "c1")]
+        #[arg(long, allow_hyphen_values = true, conflicts_with = "c1", value_parser = openings)]
         openings: Option<u32>,
         /// Damper coefficient c1 (c4 for passive) [N·s/m], 0 … 1e6.
-        #[arg(long, value_parser = damping)]
+        #[arg(long, allow_hyphen_values = true, value_parser = damping)]
         c1: Option<f64>,
         /// Comma-separated frequencies [Hz], 1e-6 … 1e4.
-        #[arg(long, default_value = "0.5,1,2,5,10", value_delimiter = ',', value_parser = frequency)]
+        #[arg(long, allow_hyphen_values = true, default_value = "0.5,1,2,5,10", value_delimiter = ',', value_parser = frequency)]
         freq: Vec<f64>,
         /// Parameter file (.toml or .json).
         #[arg(long)]
@@ -83,20 +84,20 @@ enum Command {
 #[command(allow_negative_numbers = true)]
 struct SweepArgs {
     /// Central spring k2 values [N/m] (default: the parameter file's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     k2: Option<String>,
     /// Inner mass m3 values [kg] (default: the parameter file's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     m3: Option<String>,
     /// Orifice openings (Table 2: 2, 4, 6, 8, 10), e.g. `2,6,10` (default: the file's c1).
-    #[arg(long, conflicts_with = "c1")]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "c1")]
     openings: Option<String>,
     /// Damper coefficients c1 [N·s/m], e.g. `330..2239.2128:5`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     c1: Option<String>,
     /// Factors on the damper's force, ≥ 0: on c1, or with a damper table in --params on the
     /// table's forces (the nonlinear car; give --tire bonded).
-    #[arg(long, default_value = "1")]
+    #[arg(long, allow_hyphen_values = true, default_value = "1")]
     damper_scale: String,
     /// Controllers of c1, an axis: `none` (c1 fixed) or law names (`skyhook-on-off`,
     /// `skyhook`, `groundhook`, `hybrid`, `add`) at the --controller flags' defaults, e.g.
@@ -108,20 +109,25 @@ struct SweepArgs {
     #[arg(long)]
     controller: Option<String>,
     // Vehicle speeds [m/s] (`--speeds` as in control-study).
-    #[arg(long, visible_alias = "speeds", default_value = "20", help = in_range("Vehicle speeds [m/s], e.g. `10,20` or `10..30:3`", Quantity::Speed, ""))]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "speeds", default_value = "20", help = in_range("Vehicle speeds [m/s], e.g. `10,20` or `10..30:3`", Quantity::Speed, ""))]
     speed: String,
     /// ISO 8608 classes, e.g. `A,B` or `A..D` (`--classes` as in control-study).
     #[arg(long, visible_alias = "classes", default_value = "C")]
     class: String,
     /// Road seeds, each a seed: `3` is seed 3, `1..4` seeds 1 to 4, `1,5` seeds 1 and 5 (as a
     /// list in control-study's --seeds).
-    #[arg(long, default_value = "1")]
+    #[arg(long, allow_hyphen_values = true, default_value = "1")]
     seeds: String,
     /// Length of every run [s] (`--duration` as in control-study).
-    #[arg(long, visible_alias = "duration", default_value = "20")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        visible_alias = "duration",
+        default_value = "20"
+    )]
     t_end: String,
     /// Step of every run [s].
-    #[arg(long, default_value = "0.001", value_parser = seconds)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.001", value_parser = step)]
     dt: f64,
     /// Tyre contact: `slack` (the wheel may lift off: the airborne share) or `bonded`.
     #[arg(long, value_enum, default_value_t = TireArg::Slack)]
@@ -249,15 +255,15 @@ struct SimulateArgs {
     model: ModelKind,
     /// Orifice openings (Table 2: 2, 4, 6, 8, 10); sets c1 of the CS model (all four corners
     /// of the full car).
-    #[arg(long, conflicts_with = "c1")]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "c1", value_parser = openings)]
     openings: Option<u32>,
     /// Damper coefficient [N·s/m]: c1 for cs, c4 for passive (default: the parameter file's),
     /// 0 … 1e6.
-    #[arg(long, value_parser = damping)]
+    #[arg(long, allow_hyphen_values = true, value_parser = damping)]
     c1: Option<f64>,
     /// Damper schedule, `T:C,T:C,...` (from time T [s] use coefficient C [N·s/m]; before the
     /// first T the first C applies). Quarter cars only.
-    #[arg(long, conflicts_with_all = ["c1", "openings"])]
+    #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["c1", "openings"])]
     c1_schedule: Option<String>,
     /// Road: `step[:AMP]`, `sine:F[:AMP]`, `chirp[:F0:F1[:T[:AMP]]]`,
     /// `bump[:HEIGHT:LENGTH[:SPEED]]`, `iso:CLASS@SPEED[:SEED]` (class A–H, m/s), or `csv:FILE`
@@ -265,10 +271,10 @@ struct SimulateArgs {
     #[arg(long, default_value = "step")]
     road: String,
     /// End time [s]; at most 1e7 steps per run.
-    #[arg(long, default_value = "5", value_parser = seconds)]
+    #[arg(long, allow_hyphen_values = true, default_value = "5", value_parser = duration)]
     t_end: f64,
     /// Time step [s] (also the output interval), 1e-7 … 10, a number or a fraction like `1/60`.
-    #[arg(long, default_value = "0.001", value_parser = seconds)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.001", value_parser = step)]
     dt: f64,
     /// Solver.
     #[arg(long, value_enum, default_value_t = SolverArg::Exact)]
@@ -281,7 +287,7 @@ struct SimulateArgs {
     #[arg(long)]
     road_right: Option<String>,
     /// Vehicle speed of the full car [m/s] (sets the rear wheels' delay, wheelbase/speed).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, allow_hyphen_values = true, default_value = "20", value_parser = speed)]
     speed: f64,
     /// Parameter file (.toml or .json); missing fields take Table 1 values.
     #[arg(long)]
@@ -306,19 +312,19 @@ struct ControlStudyArgs {
     #[arg(long, visible_alias = "class", default_value = "A,B,C,D")]
     classes: String,
     // Vehicle speeds [m/s] (`--speed` as in sweep).
-    #[arg(long, visible_alias = "speed", default_value = "10,20,30", help = in_range("Vehicle speeds [m/s], e.g. `10,20,30` or `10..30:3` (`--speed` as in sweep)", Quantity::Speed, ""))]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "speed", default_value = "10,20,30", help = in_range("Vehicle speeds [m/s], e.g. `10,20,30` or `10..30:3` (`--speed` as in sweep)", Quantity::Speed, ""))]
     speeds: String,
     /// Road seeds per class and speed: a count N is seeds 1 … N (`3`: seeds 1, 2, 3); a list
     /// (with `..` or `,`) is those seeds, as in sweep's --seeds (`1..3,7`: seeds 1, 2, 3, 7;
     /// `5,` … is refused: no empty item).
-    #[arg(long, default_value = "3")]
+    #[arg(long, allow_hyphen_values = true, default_value = "3")]
     seeds: String,
     /// Length of each run [s] (default: see the README's "Control study"; `--t-end` as in
     /// sweep).
-    #[arg(long, visible_alias = "t-end", default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION.to_string())]
+    #[arg(long, allow_hyphen_values = true, visible_alias = "t-end", default_value_t = suspension::control_study::ControlStudyOptions::DEFAULT_DURATION.to_string())]
     duration: String,
     /// Time step [s] (also the sample interval of the metrics).
-    #[arg(long, default_value = "0.001", value_parser = seconds)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.001", value_parser = step)]
     dt: f64,
 }
 
@@ -438,29 +444,83 @@ fn sweep_long_about() -> String {
          seed, run length, step) share one tabulation of it.\n\n\
          A damper table in --params (`law = \"table\"`): --damper-scale scales its forces and \
          every case runs the nonlinear car (column `damper_law` = `table`), with --tire bonded \
-         (the nonlinear solver has no slack tyre); --openings, --c1 and --controller do not \
-         apply.",
+         (the nonlinear solver has no slack tyre); --openings, --c1 and a --controller law do \
+         not apply (`--controller none`, no controller, does).\n\n\
+         An axis that gives the same controller twice is refused (it would repeat the same \
+         runs).",
         suspension::sweep::MAX_SWEEP_CASES,
         short(suspension::sweep::MAX_SWEEP_STEPS as f64)
     )
 }
 
-/// A time in seconds: a decimal number or a fraction such as `1/60`.
+/// A time in seconds: a decimal number or a fraction such as `1/60` (the flags spelt two
+/// ways, whose range the core checks with the run's: see [`typed`]).
 fn seconds(s: &str) -> Result<f64, String> {
     suspension::domain::parse_number(s)
 }
 
-/// A damper coefficient [N·s/m] inside the core's domain.
+// The value parsers of the number flags: each parses with the core's one parser and checks
+// against the core's domain, naming the flag (clap's own wrapping is undone by `clap_line`).
+
+/// `--dt`: a step [s] inside [`Quantity::Step`].
+fn step(s: &str) -> Result<f64, String> {
+    Quantity::Step.parse("--dt", s)
+}
+
+/// `simulate --t-end`: a run's length [s] inside [`Quantity::Duration`].
+fn duration(s: &str) -> Result<f64, String> {
+    Quantity::Duration.parse("--t-end", s)
+}
+
+/// `simulate --speed`: a vehicle speed [m/s] inside [`Quantity::Speed`].
+fn speed(s: &str) -> Result<f64, String> {
+    Quantity::Speed.parse("--speed", s)
+}
+
+/// `--c1`: a damper coefficient [N·s/m] inside [`Quantity::Damping`].
 fn damping(s: &str) -> Result<f64, String> {
-    number_in(s, "c1", Quantity::Damping)
+    number_in(s, "--c1", Quantity::Damping)
 }
 
-/// A frequency [Hz] inside the core's domain.
+/// `response --freq`: a frequency [Hz] inside [`Quantity::Frequency`].
 fn frequency(s: &str) -> Result<f64, String> {
-    number_in(s, "frequency", Quantity::Frequency)
+    number_in(s, "--freq", Quantity::Frequency)
 }
 
-/// Parses a `--road` specification.
+/// `--openings`: one of Table 2's counts (the core's [`c1_for_openings`] decides).
+fn openings(s: &str) -> Result<u32, String> {
+    let n = s.trim().parse::<u32>().map_err(|_| {
+        format!("--openings: `{s}` is not a whole number (Table 2: 2, 4, 6, 8, 10)")
+    })?;
+    c1_for_openings(n).map_err(|e| format!("--openings: {e}"))?;
+    Ok(n)
+}
+
+/// A clap error as one line: a value a flag's parser refused as `FLAG: reason` (the style of
+/// every other refusal, [`suspension::domain::flag_error`]), anything else clap's first line.
+fn clap_line(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() == ErrorKind::ValueValidation {
+        if let (Some(ContextValue::String(arg)), Some(source)) =
+            (e.get(ContextKind::InvalidArg), std::error::Error::source(e))
+        {
+            return suspension::domain::flag_error(arg, &source.to_string());
+        }
+    }
+    let text = e.to_string();
+    let first = text.lines().next().unwrap_or("invalid arguments");
+    format!("{} (see --help)", first.trim_start_matches("error: "))
+}
+
+/// Parses the road specification of flag `flag` (`--road`, `--road-right`); errors name it.
+fn road_of(flag: &str, spec: &str) -> Result<Box<dyn Road>, String> {
+    parse_road(spec).map_err(|e| match e.strip_prefix("road: ") {
+        Some(rest) => format!("{flag}: {rest}"),
+        None => format!("{flag}: {e}"),
+    })
+}
+
+/// Parses a `--road` specification (errors begin `road: ` or are the core's).
 fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
     let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
     let args: Vec<&str> = if rest.is_empty() {
@@ -471,7 +531,7 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
     let arg = |i: usize, what: &str, q: Quantity, default: f64| -> Result<f64, String> {
         args.get(i).map_or(Ok(default), |s| number(s, what, q))
     };
-    use Quantity::{Displacement, Frequency, Length, Speed, Time};
+    use Quantity::{Displacement, Duration, Frequency, Length, Speed};
     let most = match kind {
         "step" => 1,
         "sine" | "iso" => 2,
@@ -502,10 +562,7 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
             })
         }
         "chirp" => {
-            let duration = arg(2, "chirp duration", Time, 10.0)?;
-            if duration <= 0.0 {
-                return Err("road: chirp duration must be positive".into());
-            }
+            let duration = arg(2, "chirp duration", Duration, 10.0)?;
             Box::new(Chirp {
                 f0: arg(0, "chirp start frequency", Frequency, 0.5)?,
                 f1: arg(1, "chirp end frequency", Frequency, 10.0)?,
@@ -569,7 +626,8 @@ fn damper_setting<M: QuarterCarModel<N>, const N: usize>(
         .c1_schedule
         .as_deref()
         .map(suspension::simulate::parse_schedule)
-        .transpose()?;
+        .transpose()
+        .map_err(|e| suspension::domain::flag_error("--c1-schedule", &e))?;
     let c = match (args.openings, args.c1, &schedule) {
         (Some(n), _, _) => c1_for_openings(n).map_err(|e| e.to_string())?,
         (None, Some(c), _) => c,
@@ -630,6 +688,7 @@ fn controller(args: &ControllerArgs) -> Result<Option<SemiActive>, String> {
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
+    check_out("--out", args.out.as_deref())?;
     let file = load_file(args.params.as_deref())?;
     let params = ParameterSet {
         changing_stiffness: *file.changing_stiffness(),
@@ -656,7 +715,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     })?;
     // The controller's flags, checked before the road is built (every model).
     controller(&args.control)?;
-    let road = parse_road(&args.road)?;
+    let road = road_of("--road", &args.road)?;
     let opts = RunOptions {
         t_end: args.t_end,
         dt: args.dt,
@@ -782,29 +841,65 @@ fn write_to(
         return write(&mut std::io::stdout().lock()).map_err(|e| format!("writing CSV: {e}"));
     };
     write_file(p, "--out", |f| {
-        write(f)
-            .and_then(|()| f.sync_all())
-            .map_err(|e| format!("writing CSV: {e}"))
+        write(f).map_err(|e| format!("writing CSV: {e}"))
     })
 }
 
+/// Checks before any work that the output file `p` of flag `flag` can be made: not a folder,
+/// and its folder exists (a refused call does its work for nothing otherwise).
+fn check_out(flag: &str, p: Option<&Path>) -> Result<(), String> {
+    let Some(p) = p else { return Ok(()) };
+    if p.is_dir() {
+        return Err(format!("{flag} {} is a folder", p.display()));
+    }
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(format!(
+            "{flag} {}: folder {} does not exist",
+            p.display(),
+            dir.display()
+        ));
+    }
+    Ok(())
+}
+
 /// Runs `write` on a new file at `p` (named by option `flag` in errors), which appears only
-/// complete: it is written beside as `.NAME.partial` and renamed when done (removed on error).
+/// complete: it is written beside as `.NAME.partial`, synced and renamed when done (removed on
+/// error). A path that exists and is not a regular file or a directory (a device such as
+/// `/dev/null` or `/dev/full`, a pipe) is written in place: renaming over it would replace the
+/// device with a file (as root, /dev/null itself).
 fn write_file(
     p: &Path,
     flag: &str,
     write: impl FnOnce(&mut std::fs::File) -> Result<(), String>,
 ) -> Result<(), String> {
+    let cannot = |e: std::io::Error| format!("cannot create {}: {e}", p.display());
+    match std::fs::metadata(p) {
+        Ok(m) if m.is_dir() => return Err(format!("{flag} {} is a folder", p.display())),
+        Ok(m) if !m.is_file() => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(p)
+                .map_err(cannot)?;
+            return write(&mut f);
+        }
+        _ => {}
+    }
     let name = p
         .file_name()
         .ok_or_else(|| format!("{flag} {} is not a file name", p.display()))?;
     let partial = p.with_file_name(format!(".{}.partial", name.to_string_lossy()));
     let result = std::fs::File::create(&partial)
-        .map_err(|e| format!("cannot create {}: {e}", p.display()))
-        .and_then(|mut f| write(&mut f))
-        .and_then(|()| {
-            std::fs::rename(&partial, p).map_err(|e| format!("cannot create {}: {e}", p.display()))
-        });
+        .map_err(cannot)
+        .and_then(|mut f| {
+            write(&mut f)?;
+            f.sync_all()
+                .map_err(|e| format!("writing {}: {e}", p.display()))
+        })
+        .and_then(|()| std::fs::rename(&partial, p).map_err(cannot));
     if result.is_err() {
         let _ = std::fs::remove_file(&partial);
     }
@@ -836,7 +931,7 @@ fn run_full_car(
         .check("--speed", args.speed)
         .map_err(|e| e.to_string())?;
     let right = match &args.road_right {
-        Some(spec) => Some(parse_road(spec)?),
+        Some(spec) => Some(road_of("--road-right", spec)?),
         None => None,
     };
     let right: &dyn Road = right.as_deref().unwrap_or(left);
@@ -945,15 +1040,29 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
                     .into(),
             );
         }
+        // `--controller none` is the table's own case (no controller: the table's forces
+        // act), so only a law is refused.
+        let law = match &args.controller {
+            Some(t) => suspension::sweep::parse_controllers("--controller", t)?
+                .iter()
+                .any(Option::is_some),
+            None => false,
+        };
         for (flag, given) in [
             ("--openings", args.openings.is_some()),
             ("--c1", args.c1.is_some()),
-            ("--controller", args.controller.is_some()),
+            ("--controller", law),
         ] {
             if given {
+                // `none` (no controller: the table acts) is the one controller entry taken.
+                let only = if flag == "--controller" {
+                    "; only `none` is taken"
+                } else {
+                    ""
+                };
                 return Err(format!(
                     "{flag} does not apply: the parameter file's damper is a table (its forces \
-                     act; --damper-scale scales them)"
+                     act; --damper-scale scales them){only}"
                 ));
             }
         }
@@ -1003,6 +1112,8 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
             .replacen("dt:", "--dt:", 1)
     };
     let cases = grid.cases().map_err(|e| flag(e.message))?;
+    check_out("--out", args.out.as_deref())?;
+    check_out("--parquet", args.parquet.as_deref())?;
     // Every case checked before any work: a refused combination (c1 × scale beyond the
     // damping domain) names its case.
     for (i, c) in cases.iter().enumerate() {
@@ -1109,7 +1220,7 @@ fn write_parquet(
         }
         group.close().map_err(err)?;
         w.close().map_err(err)?;
-        f.sync_all().map_err(|e| format!("writing Parquet: {e}"))
+        Ok(())
     })
 }
 
@@ -1120,15 +1231,9 @@ fn run() -> Result<(), String> {
             clap::error::ErrorKind::DisplayHelp
             | clap::error::ErrorKind::DisplayVersion
             | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
-            // One line: clap's first line, without its usage block.
-            _ => {
-                let text = e.to_string();
-                let first = text.lines().next().unwrap_or("invalid arguments");
-                return Err(format!(
-                    "{} (see --help)",
-                    first.trim_start_matches("error: ")
-                ));
-            }
+            // One line: a refused value as `FLAG: reason`, else clap's first line without its
+            // usage block.
+            _ => return Err(clap_line(&e)),
         },
     };
     match cli.command.unwrap_or(Command::Study {

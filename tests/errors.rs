@@ -278,7 +278,7 @@ fn absurd_inputs_are_refused_before_any_work() {
         (vec!["simulate", "--dt", "1e308"], "--dt"),
         (vec!["simulate", "--dt", "1/0"], "finite"),
         (vec!["response", "--c1", "nan"], "c1"),
-        (vec!["response", "--freq", "1e300"], "frequency"),
+        (vec!["response", "--freq", "1e300"], "--freq"),
         (vec!["simulate", "--c1-schedule", "nan:1"], "c1-schedule"),
         (vec!["simulate", "--c1-schedule", "0:1e80"], "c1-schedule"),
         (vec!["simulate", "--road", "step:1e308"], "step amplitude"),
@@ -406,7 +406,7 @@ fn cli_controller_flags_are_checked_and_the_c1_column_is_written() {
             vec!["--controller", "add", "--model", "full-car"],
             "--controller applies to the quarter cars",
         ),
-        (vec!["--controller", "wave"], "invalid value 'wave'"),
+        (vec!["--controller", "wave"], "--controller: `wave` is not one of"),
     ];
     for (flags, needle) in cases {
         let mut args = vec!["simulate", "--t-end", "0.05"];
@@ -718,4 +718,75 @@ fn errors_name_a_flag_as_typed() {
         let got = refused_line(args);
         assert!(got.starts_with(prefix), "{args:?}: {got}");
     }
+}
+
+/// The review's small items: a run's length shows the interval that applies (a duration's,
+/// open at 0, not the time axis' [-1e9, 1e9]); every number flag of every subcommand refuses in
+/// one style (`--dt nan` like `--duration nan`); a controller given twice is refused; `--controller
+/// none` (no controller) is taken beside a damper table, where it changes nothing.
+#[test]
+fn review_items_durations_one_style_duplicates_and_none_with_a_table() {
+    for args in [
+        &["simulate", "--t-end", "1e308"][..],
+        &["sweep", "--t-end", "1e308"],
+        &["sweep", "--duration", "1e308"],
+        &["control-study", "--duration", "1e308"],
+        &["control-study", "--t-end", "1e308"],
+    ] {
+        let (ok, _, err) = cli(args);
+        assert!(!ok, "{args:?}");
+        assert!(
+            err.contains(&format!("{}: 1e308 is outside (0, 1e9] s", args[1]))
+                && !err.contains("-1e9"),
+            "{args:?}: {err}"
+        );
+    }
+    for (sub, flag) in [
+        ("control-study", "--dt"),
+        ("control-study", "--duration"),
+        ("sweep", "--dt"),
+        ("sweep", "--t-end"),
+        ("simulate", "--dt"),
+        ("simulate", "--t-end"),
+        ("simulate", "--speed"),
+        ("simulate", "--c1"),
+        ("response", "--freq"),
+        ("response", "--c1"),
+    ] {
+        let (ok, _, err) = cli(&[sub, flag, "nan"]);
+        assert!(!ok);
+        assert_eq!(
+            err,
+            format!("error: {flag}: `nan` is not a finite number\n"),
+            "{sub} {flag}"
+        );
+    }
+    let (ok, _, err) = cli(&["sweep", "--controller", "skyhook,skyhook", "--t-end", "0.1"]);
+    assert!(
+        !ok && err.contains("--controller: `skyhook` is given twice"),
+        "{err}"
+    );
+    // A damper table: `none` runs the table's case, row for row the run without the flag.
+    let dir = tempfile::tempdir().unwrap();
+    let params = dir.path().join("table.toml");
+    std::fs::write(
+        &params,
+        "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n\
+         force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n",
+    )
+    .unwrap();
+    let p = params.to_str().unwrap();
+    let base = ["sweep", "--params", p, "--tire", "bonded", "--t-end", "0.2"];
+    let (ok, without, err) = cli(&base);
+    assert!(ok, "{err}");
+    let (ok, with_none, err) = cli(&[&base[..], &["--controller", "none"]].concat());
+    assert!(ok, "{err}");
+    assert_eq!(with_none, without);
+    assert_eq!(with_none.lines().count(), 2);
+    let (ok, _, err) = cli(&[&base[..], &["--controller", "none,skyhook"]].concat());
+    assert!(!ok && err.lines().count() == 1, "{err}");
+    assert!(
+        err.contains("--controller does not apply") && err.contains("only `none` is taken"),
+        "{err}"
+    );
 }

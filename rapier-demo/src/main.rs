@@ -36,37 +36,37 @@ struct Args {
     #[arg(long)]
     fmu: Option<PathBuf>,
     /// Vehicle speed [m/s] (default: 20 for iso, 10 otherwise).
-    #[arg(long, value_parser = speed)]
+    #[arg(long, allow_hyphen_values = true, value_parser = speed)]
     speed: Option<f64>,
     /// Rigid-body step [s], a number or a fraction like `1/60` (rapier's default).
-    #[arg(long, default_value = "0.001", value_parser = step)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.001", value_parser = step)]
     dt: f64,
     /// Simulated time [s] (default per scenario: 3 to 10 s; at most 10⁷ steps).
-    #[arg(long, value_parser = time)]
+    #[arg(long, allow_hyphen_values = true, value_parser = time)]
     duration: Option<f64>,
     /// Table 2 setting: number of orifice openings (2, 4, 6, 8, 10).
-    #[arg(long, conflicts_with_all = ["c1", "c1_schedule"])]
+    #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["c1", "c1_schedule"], value_parser = openings)]
     openings: Option<u32>,
     /// Damper coefficient c1 [N·s/m] (default: 2 openings, 2239.2128).
-    #[arg(long, conflicts_with = "c1_schedule", value_parser = damping)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "c1_schedule", value_parser = damping)]
     c1: Option<f64>,
     /// Semi-active schedule `time:c1,time:c1,…` [s:N·s/m], e.g. `0:2239.2128,1.0:330`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     c1_schedule: Option<String>,
     /// Sine frequency [Hz] (sine scenario).
-    #[arg(long, default_value = "1", value_parser = frequency)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1", value_parser = frequency)]
     frequency: f64,
     /// Bump height [m] (bump scenarios).
-    #[arg(long, default_value = "0.05", value_parser = height)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.05", value_parser = bump_height)]
     bump_height: f64,
     /// Step height [m] (step scenario; the paper's 0.01 m).
-    #[arg(long, default_value = "0.01", value_parser = height)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.01", value_parser = step_height)]
     step_height: f64,
     /// ISO 8608 class A–H (iso scenario).
     #[arg(long, default_value = "C")]
     iso_class: String,
     /// Random seed of the ISO road's left track (right: seed + 1).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1", value_parser = seed)]
     seed: u64,
     /// CSV road (columns `time`, `x`) for the left track (csv scenario).
     #[arg(long)]
@@ -75,13 +75,13 @@ struct Args {
     #[arg(long)]
     road_csv_right: Option<PathBuf>,
     /// Share of the sprung mass on the front axle (0.5: the decoupled car).
-    #[arg(long, default_value = "0.5", value_parser = suspension::domain::parse_number)]
+    #[arg(long, allow_hyphen_values = true, default_value = "0.5", value_parser = front_fraction)]
     front_fraction: f64,
     /// Dynamic index in pitch, I_pitch / (M·a·b) (1: the decoupled car).
-    #[arg(long, default_value = "1", value_parser = suspension::domain::parse_number)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1", value_parser = suspension::domain::parse_number)]
     pitch_index: f64,
     /// Dynamic index in roll, I_roll / (M·(T/2)²) (1: the decoupled car).
-    #[arg(long, default_value = "1", value_parser = suspension::domain::parse_number)]
+    #[arg(long, allow_hyphen_values = true, default_value = "1", value_parser = suspension::domain::parse_number)]
     roll_index: f64,
     /// Skip the ray-cast baseline.
     #[arg(long)]
@@ -100,7 +100,7 @@ fn step(s: &str) -> Result<f64, String> {
     Quantity::Step.parse("--dt", s)
 }
 fn time(s: &str) -> Result<f64, String> {
-    Quantity::Time.parse("--duration", s)
+    Quantity::Duration.parse("--duration", s)
 }
 fn damping(s: &str) -> Result<f64, String> {
     Quantity::Damping.parse("--c1", s)
@@ -108,8 +108,51 @@ fn damping(s: &str) -> Result<f64, String> {
 fn frequency(s: &str) -> Result<f64, String> {
     Quantity::Frequency.parse("--frequency", s)
 }
-fn height(s: &str) -> Result<f64, String> {
-    Quantity::Displacement.parse("height", s)
+fn bump_height(s: &str) -> Result<f64, String> {
+    Quantity::Displacement.parse("--bump-height", s)
+}
+fn step_height(s: &str) -> Result<f64, String> {
+    Quantity::Displacement.parse("--step-height", s)
+}
+fn openings(s: &str) -> Result<u32, String> {
+    let n = s.trim().parse::<u32>().map_err(|_| {
+        format!("--openings: `{s}` is not a whole number (Table 2: 2, 4, 6, 8, 10)")
+    })?;
+    suspension::c1_for_openings(n).map_err(|e| format!("--openings: {e}"))?;
+    Ok(n)
+}
+fn front_fraction(s: &str) -> Result<f64, String> {
+    let v = suspension::domain::parse_number(s).map_err(|e| format!("--front-fraction: {e}"))?;
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "--front-fraction: must lie in (0, 1), got {}",
+            suspension::domain::short(v)
+        ))
+    }
+}
+fn seed(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse::<u64>()
+        .map_err(|_| format!("--seed: `{s}` is not a whole number ≥ 0"))
+}
+
+/// A clap error as one line: a value a flag's parser refused as `FLAG: reason` (the core's
+/// [`suspension::domain::flag_error`], the style of `suspension`'s errors), anything else
+/// clap's first line. Help and version print as clap prints them.
+fn clap_line(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() == ErrorKind::ValueValidation {
+        if let (Some(ContextValue::String(arg)), Some(source)) =
+            (e.get(ContextKind::InvalidArg), std::error::Error::source(e))
+        {
+            return suspension::domain::flag_error(arg, &source.to_string());
+        }
+    }
+    let text = e.to_string();
+    let first = text.lines().next().unwrap_or("invalid arguments");
+    format!("{} (see --help)", first.trim_start_matches("error: "))
 }
 
 fn damper(args: &Args) -> Result<DamperSetting, Box<dyn std::error::Error>> {
@@ -118,14 +161,23 @@ fn damper(args: &Args) -> Result<DamperSetting, Box<dyn std::error::Error>> {
     } else if let Some(c) = args.c1 {
         DamperSetting::Constant(c)
     } else if let Some(s) = &args.c1_schedule {
-        DamperSetting::parse_schedule(s)?
+        DamperSetting::parse_schedule(s)
+            .map_err(|e| suspension::domain::flag_error("--c1-schedule", &e.to_string()))?
     } else {
         DamperSetting::Constant(suspension::c1_for_openings(2)?)
     })
 }
 
 fn main() -> std::process::ExitCode {
-    match run(Args::parse()) {
+    let args = match Args::try_parse() {
+        Ok(args) => args,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            eprintln!("rapier-demo: {}", clap_line(&e));
+            return std::process::ExitCode::FAILURE;
+        }
+    };
+    match run(args) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("rapier-demo: {e}");
@@ -143,8 +195,13 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         spec.duration = d;
     }
     // The run's length against its step (positive, at most 10⁷ steps) before any work.
-    suspension::domain::check_run(spec.duration, args.dt)
-        .map_err(|e| format!("--duration/--dt: {e}"))?;
+    suspension::domain::check_run(spec.duration, args.dt).map_err(|e| match e {
+        suspension::ParamError::Invalid { field, reason } => {
+            let flag = if field == "dt" { "--dt" } else { "--duration" };
+            format!("{flag}: {reason}")
+        }
+        other => other.to_string(),
+    })?;
     spec.frequency = args.frequency;
     spec.bump_height = args.bump_height;
     spec.step_height = args.step_height;
@@ -167,6 +224,20 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         ..CarParams::decoupled()
     };
     car.validate()?;
+    // The dynamic indices set the chassis inertias (I = index·M·a·b in pitch, index·M·(T/2)² in
+    // roll): each inside the core's inertia domain, or rapier integrates a NaN or inf body.
+    let [roll, _, pitch] = car.principal_inertia();
+    for (flag, axis, i) in [
+        ("--pitch-index", "pitch", pitch),
+        ("--roll-index", "roll", roll),
+    ] {
+        Quantity::Inertia.check("", i).map_err(|e| match e {
+            suspension::ParamError::Invalid { reason, .. } => {
+                format!("{flag}: the chassis' {axis} inertia {reason}")
+            }
+            other => other.to_string(),
+        })?;
+    }
     let exp = Experiment {
         scenario: spec,
         car,
@@ -179,6 +250,11 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("target/rapier-demo").join(args.scenario.name()));
+    // The output folder is checked before the run: a file or device there is refused now,
+    // not after the work.
+    if out.exists() && !out.is_dir() {
+        return Err(format!("--out {} exists and is not a folder", out.display()).into());
+    }
     let outcome = exp.run()?;
     outcome.write(&out, &exp.car)?;
     print_summary(&outcome, &out).or_else(|e| {
