@@ -406,7 +406,10 @@ fn cli_controller_flags_are_checked_and_the_c1_column_is_written() {
             vec!["--controller", "add", "--model", "full-car"],
             "--controller applies to the quarter cars",
         ),
-        (vec!["--controller", "wave"], "--controller: `wave` is not one of"),
+        (
+            vec!["--controller", "wave"],
+            "--controller: `wave` is not one of",
+        ),
     ];
     for (flags, needle) in cases {
         let mut args = vec!["simulate", "--t-end", "0.05"];

@@ -125,7 +125,7 @@ pub const VARIABLES: [Variable; 23] = [
     Variable::local(
         "tire_margin",
         "N",
-        "Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load - tire_force (crosses 0 at lift-off); in the air max(tyre spring force - static load, tire_force - static load), how far the tyre is from pushing again (compressed, and its spring and damper force positive; crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero",
+        "Event indicator of the slack tyre (Model Exchange's one state event) [N]: on the road the tyre's compressive force, static load (m1 + m4)*g - tire_force (crosses 0 at lift-off); in the air max(k5*(y - x) - static load, tire_force - static load), how far the tyre is from pushing again (compressed, and its spring and damper force positive; crosses 0 downwards at landing). With the bonded tyre (tire_contact = 0) the static load, constant: it never crosses zero",
     ),
 ];
 
@@ -177,3 +177,30 @@ impl CarSpec<4> for PassiveSpec {
 
 /// The passive car behind the FMU: the core's exact solver, once configured.
 pub type PassiveFmu = LinearCar<PassiveSpec, 4>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The event indicator's description is in the passive car's symbols (m1, m4, k5, …): the
+    /// tyre is k5 here (k3 is the CS car's), and every symbol it names is one of this FMU's
+    /// variables or the road's x, y and g.
+    #[test]
+    fn tire_margin_is_described_in_the_passive_symbols() {
+        let v = VARIABLES[VR_TIRE_MARGIN as usize];
+        assert_eq!(v.name, "tire_margin");
+        assert!(v.description.contains("k5*(y - x)"), "{}", v.description);
+        let names: Vec<&str> = VARIABLES.iter().map(|v| v.name).collect();
+        let symbols = v
+            .description
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .filter(|w| {
+                let mut c = w.chars();
+                matches!(c.next(), Some('k' | 'm' | 'c'))
+                    && c.next().is_some_and(|d| d.is_ascii_digit())
+            });
+        for s in symbols {
+            assert!(names.contains(&s), "`{s}` is not a passive FMU variable");
+        }
+    }
+}
