@@ -100,48 +100,186 @@ fn bad_input_is_refused_with_a_reason() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--road-csv"));
 }
 
-/// The absurd inputs: each is refused before any work (within seconds, a non-zero exit,
-/// one error line naming the flag, no output folder), and `--dt 1/60` is accepted.
+/// The absurd inputs and every other number and path flag: each is refused before any
+/// work (within seconds and 1 GiB of address space, `ulimit -v`), exit code 1, one error line
+/// `rapier-demo: FLAG: …` naming the flag, no output folder; `--dt 1/60` is accepted.
 #[test]
 fn absurd_numbers_are_refused_before_any_work() {
     let dir = std::env::temp_dir().join(format!("rapier-demo-absurd-{}", std::process::id()));
-    for (flag, value) in [
-        ("--duration", "inf"),
-        ("--duration", "1e6"),
-        ("--duration", "nan"),
-        ("--duration", "0"),
-        ("--duration", "-1"),
-        ("--speed", "1e308"),
-        ("--speed", "0"),
-        ("--dt", "1e40"),
-        ("--dt", "0"),
-        ("--dt", "1/0"),
-        ("--step-height", "inf"),
-        ("--bump-height", "nan"),
-        ("--c1", "1e80"),
-        ("--c1", "-1"),
-        ("--frequency", "nan"),
-        ("--front-fraction", "nan"),
-        ("--pitch-index", "inf"),
-    ] {
+    let d = dir.to_str().unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--duration", "inf"],
+            "--duration: `inf` is not a finite number",
+        ),
+        (
+            &["--duration", "-inf"],
+            "--duration: `-inf` is not a finite number",
+        ),
+        (
+            &["--duration", "1e308"],
+            "--duration: 1e308 is outside (0, 1e9] s",
+        ),
+        (
+            &["--duration", "1e6"],
+            "--duration: 1e6 s at dt = 0.001 s is 1.000e9 steps",
+        ),
+        (
+            &["--duration", "1e6", "--dt", "1e-12"],
+            "--dt: 1e-12 is outside [1e-7, 10] s",
+        ),
+        (
+            &["--duration", "nan"],
+            "--duration: `nan` is not a finite number",
+        ),
+        (&["--duration", "0"], "--duration: must be positive, got 0"),
+        (
+            &["--duration", "-1"],
+            "--duration: must be positive, got -1",
+        ),
+        (
+            &["--speed", "1e308"],
+            "--speed: 1e308 is outside [0.001, 200] m/s",
+        ),
+        (&["--speed", "0"], "--speed: must be positive, got 0"),
+        (&["--speed", "nan"], "--speed: `nan` is not a finite number"),
+        (&["--dt", "1e40"], "--dt: 1e40 is outside [1e-7, 10] s"),
+        (&["--dt", "0"], "--dt: must be positive, got 0"),
+        (&["--dt", "-1"], "--dt: must be positive, got -1"),
+        (&["--dt", "1/0"], "--dt: `1/0` is not a finite number"),
+        (
+            &["--step-height", "inf"],
+            "--step-height: `inf` is not a finite number",
+        ),
+        (
+            &["--step-height", "-inf"],
+            "--step-height: `-inf` is not a finite number",
+        ),
+        (
+            &["--bump-height", "nan"],
+            "--bump-height: `nan` is not a finite number",
+        ),
+        (
+            &["--bump-height", "1e308"],
+            "--bump-height: 1e308 is outside",
+        ),
+        (&["--c1", "1e80"], "--c1: 1e80 is outside [0, 1e6] N.s/m"),
+        (&["--c1", "-1"], "--c1: must not be negative, got -1"),
+        (
+            &["--openings", "3"],
+            "--openings: 3 orifice openings is not in Table 2",
+        ),
+        (
+            &["--openings", "-1"],
+            "--openings: `-1` is not a whole number",
+        ),
+        (
+            &["--c1-schedule", "0:nan"],
+            "--c1-schedule: coefficient: `nan`",
+        ),
+        (
+            &["--c1-schedule", "0:1e80"],
+            "--c1-schedule: coefficient: 1e80 is outside",
+        ),
+        (
+            &["--frequency", "nan"],
+            "--frequency: `nan` is not a finite number",
+        ),
+        (&["--frequency", "1e308"], "--frequency: 1e308 is outside"),
+        (&["--seed", "-1"], "--seed: `-1` is not a whole number"),
+        (&["--iso-class", "Z"], "--iso-class must be one of A–H"),
+        (
+            &["--front-fraction", "nan"],
+            "--front-fraction: `nan` is not a finite number",
+        ),
+        (
+            &["--front-fraction", "1e308"],
+            "--front-fraction: must lie in (0, 1), got 1e308",
+        ),
+        (
+            &["--pitch-index", "inf"],
+            "--pitch-index: `inf` is not a finite number",
+        ),
+        (
+            &["--pitch-index", "1e308"],
+            "--pitch-index: the chassis' pitch inertia must be a finite number",
+        ),
+        (
+            &["--pitch-index", "1e-300"],
+            "--pitch-index: the chassis' pitch inertia",
+        ),
+        (
+            &["--roll-index", "1e-300"],
+            "--roll-index: the chassis' roll inertia",
+        ),
+        (
+            &["--scenario", "csv", "--road-csv", "/dev/zero"],
+            "road profile /dev/zero: not a regular file",
+        ),
+        (
+            &["--scenario", "csv", "--road-csv", "/no/such.csv"],
+            "road profile /no/such.csv",
+        ),
+        (
+            &["--backend", "fmu", "--fmu", "/dev/zero"],
+            "/dev/zero: not a zip archive",
+        ),
+        (
+            &["--backend", "fmu", "--fmu", "/no/such.fmu"],
+            "/no/such.fmu",
+        ),
+    ];
+    for (flags, needle) in cases {
         let started = std::time::Instant::now();
-        let out = demo()
-            .args(["--scenario", "step", flag, value, "--out"])
-            .arg(&dir)
+        // The step scenario unless the case names its own.
+        let mut args = if flags.contains(&"--scenario") {
+            vec![]
+        } else {
+            vec!["--scenario", "step"]
+        };
+        args.extend_from_slice(flags);
+        args.extend(["--out", d]);
+        // Under `ulimit -v` 1 GiB: a refusal must not allocate its way there.
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg("ulimit -v 1048576 && exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_rapier-demo"))
+            .args(&args)
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{flag} {value} accepted");
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
         assert!(
             started.elapsed().as_secs_f64() < 10.0,
-            "{flag} {value}: took {:?}",
+            "{args:?}: took {:?}",
             started.elapsed()
         );
-        let name = flag.trim_start_matches('-').replace('-', "_");
-        let names_it = err.contains(flag) || err.contains(&name) || err.contains("t_end");
-        assert!(names_it, "{flag} {value}: error does not name it: {err}");
-        assert!(!dir.exists(), "{flag} {value}: wrote {}", dir.display());
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{args:?}: {err}");
+        assert!(
+            lines[0].starts_with("rapier-demo: ") && lines[0].contains(needle),
+            "{args:?}: `{}` lacks `{needle}`",
+            lines[0]
+        );
+        assert!(!dir.exists(), "{args:?}: wrote {}", dir.display());
     }
+    // An output path that is a file or a device is refused before the run.
+    let out = demo()
+        .args([
+            "--scenario",
+            "step",
+            "--duration",
+            "0.1",
+            "--out",
+            "/dev/zero",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "rapier-demo: --out /dev/zero exists and is not a folder\n"
+    );
     let out = demo()
         .args([
             "--scenario",

@@ -17,8 +17,38 @@ struct Args {
     port: u16,
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args = Args::parse();
+fn main() -> std::process::ExitCode {
+    // Errors are one line, as rapier-demo's (clap's usage block left out).
+    let args = match Args::try_parse() {
+        Ok(args) => args,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            eprintln!(
+                "replay-server: {} (see --help)",
+                first.trim_start_matches("error: ")
+            );
+            return std::process::ExitCode::FAILURE;
+        }
+    };
+    match run(args) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("replay-server: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
+    // The trajectory is checked before installing or serving anything: a missing path or a
+    // device (/dev/zero, which would be streamed forever) is refused now.
+    if let Some(t) = &args.trajectory {
+        if !t.is_file() {
+            return Err(format!("--trajectory {}: not a regular file", t.display()).into());
+        }
+    }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("replay");
     let status = std::process::Command::new("bash")
         .arg(root.join("setup.sh"))
