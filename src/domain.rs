@@ -257,6 +257,24 @@ pub fn flag_error(arg: &str, reason: &str) -> String {
     }
 }
 
+/// A command-line parser's error (clap's rendering, `e.to_string()`) as one line: a value a
+/// flag's value parser refused (`invalid value 'V' for '--dt <DT>': reason`) in the style of
+/// every other refusal, [`flag_error`] (`--dt: reason`); anything else its first line, without
+/// clap's usage block, and a pointer to `--help`. Plain text in and out, so every binary (the
+/// CLI, rapier-demo) shares it without the library depending on clap.
+pub fn cli_error_line(rendered: &str) -> String {
+    let first = rendered.lines().next().unwrap_or("invalid arguments");
+    let first = first.trim_start_matches("error: ");
+    let refused = first
+        .strip_prefix("invalid value '")
+        .and_then(|rest| rest.split_once("' for '"))
+        .and_then(|(_, rest)| rest.split_once("': "));
+    match refused {
+        Some((arg, reason)) => flag_error(arg, reason),
+        None => format!("{first} (see --help)"),
+    }
+}
+
 /// Checks a run's end time and step and returns its number of steps: the step in
 /// [`Quantity::Step`], the run (from t = 0) in [`Quantity::Duration`], the step not longer than
 /// the run, at most [`MAX_STEPS`] steps.
@@ -341,6 +359,25 @@ mod tests {
             "--c1-schedule: time: bad"
         );
         assert_eq!(flag_error("--c1", "c1-min: x"), "--c1: c1-min: x");
+    }
+
+    #[test]
+    fn cli_errors_are_one_line_in_the_flag_style() {
+        assert_eq!(
+            cli_error_line(
+                "error: invalid value 'nan' for '--dt <DT>': `nan` is not a finite number\n\n\
+                 For more information, try '--help'.\n"
+            ),
+            "--dt: `nan` is not a finite number"
+        );
+        assert_eq!(
+            cli_error_line("error: invalid value 'x' for '--c1 <C1>': --c1: `x` is not a number"),
+            "--c1: `x` is not a number"
+        );
+        assert_eq!(
+            cli_error_line("error: unexpected argument '-q' found\n\nUsage: suspension\n"),
+            "unexpected argument '-q' found (see --help)"
+        );
     }
 
     #[test]

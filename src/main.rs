@@ -460,7 +460,8 @@ fn seconds(s: &str) -> Result<f64, String> {
 }
 
 // The value parsers of the number flags: each parses with the core's one parser and checks
-// against the core's domain, naming the flag (clap's own wrapping is undone by `clap_line`).
+// against the core's domain, naming the flag (clap's own wrapping is undone by
+// `suspension::domain::cli_error_line`).
 
 /// `--dt`: a step [s] inside [`Quantity::Step`].
 fn step(s: &str) -> Result<f64, String> {
@@ -494,22 +495,6 @@ fn openings(s: &str) -> Result<u32, String> {
     })?;
     c1_for_openings(n).map_err(|e| format!("--openings: {e}"))?;
     Ok(n)
-}
-
-/// A clap error as one line: a value a flag's parser refused as `FLAG: reason` (the style of
-/// every other refusal, [`suspension::domain::flag_error`]), anything else clap's first line.
-fn clap_line(e: &clap::Error) -> String {
-    use clap::error::{ContextKind, ContextValue, ErrorKind};
-    if e.kind() == ErrorKind::ValueValidation {
-        if let (Some(ContextValue::String(arg)), Some(source)) =
-            (e.get(ContextKind::InvalidArg), std::error::Error::source(e))
-        {
-            return suspension::domain::flag_error(arg, &source.to_string());
-        }
-    }
-    let text = e.to_string();
-    let first = text.lines().next().unwrap_or("invalid arguments");
-    format!("{} (see --help)", first.trim_start_matches("error: "))
 }
 
 /// Parses the road specification of flag `flag` (`--road`, `--road-right`); errors name it.
@@ -1233,7 +1218,7 @@ fn run() -> Result<(), String> {
             | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
             // One line: a refused value as `FLAG: reason`, else clap's first line without its
             // usage block.
-            _ => return Err(clap_line(&e)),
+            _ => return Err(suspension::domain::cli_error_line(&e.to_string())),
         },
     };
     match cli.command.unwrap_or(Command::Study {

@@ -3,8 +3,8 @@
 //! and missing paths. Each refusal is one `error:` line on stderr naming the flag, exit code 1,
 //! no file left in the working folder (where every output goes), within a few seconds and
 //! 1 GiB of address space (`ulimit -v`). The accepted edge values (`--dt 1/60`, c1 = 0, a
-//! damper scale 0) run. Cheap: ~150 short processes, a few seconds in all (bounded by the
-//! per-case deadline, so never more than a minute even on a loaded machine).
+//! damper scale 0) run. Cheap: 148 short processes, ~2 s in all; a hang fails
+//! its case at the 20 s deadline instead of stalling CI.
 //!
 //! (`rapier-demo`'s flags: `rapier-demo/tests/cli.rs`.)
 
@@ -709,7 +709,7 @@ fn every_flag_refuses_absurd_values_with_one_line_and_no_file() {
             o.stdout
         );
     }
-    // Measured here (load ~10): ~160 cases in 3-6 s, the slowest a fraction of a second.
+    // Measured here (load ~10): 148 cases in 1.9-2.1 s, the slowest 0.03 s.
     eprintln!(
         "{} refusals in {:.1} s, slowest {:.2} s ({})",
         REFUSED.len(),

@@ -138,23 +138,6 @@ fn seed(s: &str) -> Result<u64, String> {
         .map_err(|_| format!("--seed: `{s}` is not a whole number ≥ 0"))
 }
 
-/// A clap error as one line: a value a flag's parser refused as `FLAG: reason` (the core's
-/// [`suspension::domain::flag_error`], the style of `suspension`'s errors), anything else
-/// clap's first line. Help and version print as clap prints them.
-fn clap_line(e: &clap::Error) -> String {
-    use clap::error::{ContextKind, ContextValue, ErrorKind};
-    if e.kind() == ErrorKind::ValueValidation {
-        if let (Some(ContextValue::String(arg)), Some(source)) =
-            (e.get(ContextKind::InvalidArg), std::error::Error::source(e))
-        {
-            return suspension::domain::flag_error(arg, &source.to_string());
-        }
-    }
-    let text = e.to_string();
-    let first = text.lines().next().unwrap_or("invalid arguments");
-    format!("{} (see --help)", first.trim_start_matches("error: "))
-}
-
 fn damper(args: &Args) -> Result<DamperSetting, Box<dyn std::error::Error>> {
     Ok(if let Some(n) = args.openings {
         DamperSetting::Constant(suspension::c1_for_openings(n)?)
@@ -173,7 +156,10 @@ fn main() -> std::process::ExitCode {
         Ok(args) => args,
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
-            eprintln!("rapier-demo: {}", clap_line(&e));
+            eprintln!(
+                "rapier-demo: {}",
+                suspension::domain::cli_error_line(&e.to_string())
+            );
             return std::process::ExitCode::FAILURE;
         }
     };

@@ -23,12 +23,8 @@ fn main() -> std::process::ExitCode {
         Ok(args) => args,
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!(
-                "replay-server: {} (see --help)",
-                first.trim_start_matches("error: ")
-            );
+            let line = suspension::domain::cli_error_line(&e.to_string());
+            eprintln!("replay-server: {line}");
             return std::process::ExitCode::FAILURE;
         }
     };
