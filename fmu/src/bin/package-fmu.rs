@@ -19,9 +19,37 @@ fn main() {
     }
 }
 
+/// The flags: `--update-model-descriptions` and `--model-descriptions DIR`, each at most once.
+/// Anything else is refused before any work, so a mistyped flag never packages silently.
+fn parse_args(args: impl Iterator<Item = String>) -> Result<(bool, Option<PathBuf>), String> {
+    let (mut update, mut md_dir) = (false, None);
+    let mut args = args.peekable();
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--update-model-descriptions" if !update => update = true,
+            "--model-descriptions" if md_dir.is_none() => {
+                let dir = args
+                    .next()
+                    .filter(|d| !d.is_empty())
+                    .ok_or("--model-descriptions needs a directory")?;
+                md_dir = Some(PathBuf::from(dir));
+            }
+            "--update-model-descriptions" | "--model-descriptions" => {
+                return Err(format!("{a} given twice"))
+            }
+            _ => {
+                return Err(format!(
+                    "unknown argument `{a}` (usage: package-fmu [--update-model-descriptions] \
+                     [--model-descriptions DIR])"
+                ))
+            }
+        }
+    }
+    Ok((update, md_dir))
+}
+
 fn run() -> Result<(), String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let update = args.iter().any(|a| a == "--update-model-descriptions");
+    let (update, md_dir) = parse_args(std::env::args().skip(1))?;
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let profile_dir = exe.parent().ok_or("no executable directory")?.to_path_buf();
     // `cargo run --bin package-fmu` builds this binary and the rlib it links, not the cdylib:
@@ -48,13 +76,8 @@ fn run() -> Result<(), String> {
     }
     let target = profile_dir.parent().ok_or("no target directory")?;
     let out = target.join("fmu");
-    let md_dir = match args.iter().position(|a| a == "--model-descriptions") {
-        Some(i) => PathBuf::from(
-            args.get(i + 1)
-                .ok_or("--model-descriptions needs a directory")?,
-        ),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../modelDescription"),
-    };
+    let md_dir = md_dir
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../modelDescription"));
     // Check (or refresh) the checked-in descriptions before writing any archive: a stale copy
     // must not leave freshly written FMUs behind.
     let fmi2 = suspension_fmu::fmi2_models().into_iter().map(|info| {
