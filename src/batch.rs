@@ -92,7 +92,7 @@ impl<const N: usize> LaneKernel<N> {
 }
 
 /// Whether the processor has AVX2 (x86-64 only; elsewhere the portable build runs).
-fn has_avx2() -> bool {
+pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2")

@@ -140,31 +140,80 @@ impl<'a> GridSteps<'a> {
         if self.next >= self.steps {
             return None;
         }
-        let k = self.next;
-        // k and k + 1 as floats, kept rather than converted (an unsigned conversion is a dozen
-        // instructions): exact integers below 2⁵³, so t0 = k·h and t1 = (k + 1)·h bit for bit.
-        let (t0, t1) = (self.k_f64 * self.h, (self.k_f64 + 1.0) * self.h);
+        let (t0, t1, tol) = self.peek();
         self.k_f64 += 1.0;
-        if k >= self.block_end {
-            self.block_end = (k + Self::BLOCK).min(self.steps);
-            // Twice a step's tolerance: the steps' own lengths differ from h by rounding.
-            let margin = 2.0 * GridStep::SNAP * self.h;
-            let end = self.block_end as f64 * self.h;
-            self.block = self.road.breakpoints(t0 - margin, end + margin);
-            self.block.sort_by(f64::total_cmp);
-            self.cursor = 0;
-        }
         self.next += 1;
-        let tol = GridStep::SNAP * (t1 - t0);
-        while self.cursor < self.block.len() && self.block[self.cursor] <= t0 - tol {
-            self.cursor += 1;
-        }
         let near = self.block[self.cursor..]
             .iter()
             .copied()
             .take_while(|b| *b < t1 + tol);
         self.current.fill(near, t0, t1);
         Some((t0, t1, &self.current))
+    }
+
+    /// The next steps if they are plain for a stepper that last read the road at
+    /// `road_read_at` — no breakpoint within their tolerance, the first starting there (each
+    /// next one starts where the last ended), so that their [`GridStep`]s would pass
+    /// [`GridStep::is_plain`] —: `(k, count)`, the first step's index k as a float (its
+    /// t0 = k·h, t1 = (k + 1)·h, as [`Self::next`] computes them) and how many, 1 to `max`,
+    /// consumed. `None` (consuming nothing) if the next step is not plain, after the last or
+    /// for `max` = 0: [`Self::next`] then gives that step. The same steps and breakpoint tests
+    /// as [`Self::next`], without building them: a run of more than one step is the rest of a
+    /// block with no breakpoint left in it.
+    #[inline]
+    pub fn next_plain_run(
+        &mut self,
+        road_read_at: Option<f64>,
+        max: usize,
+    ) -> Option<(f64, usize)> {
+        if self.next >= self.steps || max == 0 {
+            return None;
+        }
+        let (t0, t1, tol) = self.peek();
+        if road_read_at != Some(t0) || self.block.get(self.cursor).is_some_and(|b| *b < t1 + tol) {
+            return None;
+        }
+        let count = if self.cursor == self.block.len() {
+            (self.block_end - self.next).min(max)
+        } else {
+            1
+        };
+        let first = self.k_f64;
+        self.next += count;
+        // Exact: an integer below 2⁵³ plus one.
+        self.k_f64 += count as f64;
+        Some((first, count))
+    }
+
+    /// The next step's (t0, t1, snap tolerance), its block's breakpoints fetched and the
+    /// cursor moved past those before it (neither changes which step comes next). Call only
+    /// while `next < steps`.
+    #[inline]
+    fn peek(&mut self) -> (f64, f64, f64) {
+        let k = self.next;
+        // k and k + 1 as floats, kept rather than converted (an unsigned conversion is a dozen
+        // instructions): exact integers below 2⁵³, so t0 = k·h and t1 = (k + 1)·h bit for bit.
+        let (t0, t1) = (self.k_f64 * self.h, (self.k_f64 + 1.0) * self.h);
+        if k >= self.block_end {
+            self.fetch_block(k, t0);
+        }
+        let tol = GridStep::SNAP * (t1 - t0);
+        while self.cursor < self.block.len() && self.block[self.cursor] <= t0 - tol {
+            self.cursor += 1;
+        }
+        (t0, t1, tol)
+    }
+
+    /// Fetches the breakpoints of the block of steps starting with step `k` (at `t0`).
+    #[cold]
+    fn fetch_block(&mut self, k: usize, t0: f64) {
+        self.block_end = (k + Self::BLOCK).min(self.steps);
+        // Twice a step's tolerance: the steps' own lengths differ from h by rounding.
+        let margin = 2.0 * GridStep::SNAP * self.h;
+        let end = self.block_end as f64 * self.h;
+        self.block = self.road.breakpoints(t0 - margin, end + margin);
+        self.block.sort_by(f64::total_cmp);
+        self.cursor = 0;
     }
 }
 

@@ -226,11 +226,30 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
     /// alone, δ > 0, re-landed at every lift-off the damper carried and chattered between the
     /// modes for the rest of the step.)
     fn margin(&self, mode: Mode, c: f64, s: &SVector<f64, N>, x: f64, x_dot: f64) -> f64 {
-        let force = || self.static_load - self.model.outputs(c, s, x, x_dot).tire_force;
         match mode {
-            Mode::Contact => force(),
-            Mode::Air => (self.model.tire_spring_force(s, x) - self.static_load).max(-force()),
+            Mode::Contact => self.contact_force(c, s, x, x_dot),
+            Mode::Air => {
+                let (spring, force) = self.air_branches(c, s, x, x_dot);
+                spring.max(force)
+            }
         }
+    }
+
+    /// The contact margin: the tyre's compressive force from the static load, static load −
+    /// `tire_force` (spring and damper) [N].
+    fn contact_force(&self, c: f64, s: &SVector<f64, N>, x: f64, x_dot: f64) -> f64 {
+        self.static_load - self.model.outputs(c, s, x, x_dot).tire_force
+    }
+
+    /// The two branches of the air margin, whose max it is ([`Self::margin`]): the spring's,
+    /// k3·(y − x) − static load = −k3·δ, and the whole force's, −(k3·δ + c2·δ̇) (the negated
+    /// [`Self::contact_force`]). One home for both, so that the margin and its rate
+    /// ([`Self::margin_rate`]) pick the same active branch.
+    fn air_branches(&self, c: f64, s: &SVector<f64, N>, x: f64, x_dot: f64) -> (f64, f64) {
+        (
+            self.model.tire_spring_force(s, x) - self.static_load,
+            -self.contact_force(c, s, x, x_dot),
+        )
     }
 
     /// The margin of the contact mode `airborne` (see [`Self::margin`]) at physical state `s`,
@@ -302,10 +321,9 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         match mode {
             Mode::Contact => force_rate(),
             Mode::Air => {
-                // The rate of the branch of the max that is active at s.
-                let spring = self.model.tire_spring_force(s, x) - self.static_load;
-                let force = self.static_load - self.model.outputs(c, s, x, slope).tire_force;
-                if spring >= -force {
+                // The rate of the branch of the max that is active at s (ẋ = slope there).
+                let (spring, force) = self.air_branches(c, s, x, slope);
+                if spring >= force {
                     self.model.tire_spring_force(&s_dot, slope)
                 } else {
                     -force_rate()

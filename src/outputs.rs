@@ -71,6 +71,26 @@ impl Outputs {
         ]
     }
 
+    /// The outputs with `values` in [`OUTPUT_NAMES`] order (the inverse of [`Self::values`]).
+    pub fn from_values(values: [f64; 12]) -> Self {
+        let [z, z_dot, z_ddot, y, y_dot, z1, z1_dot, travel, damper_force, spring1_force, spring2_force, tire_force] =
+            values;
+        Self {
+            z,
+            z_dot,
+            z_ddot,
+            y,
+            y_dot,
+            z1,
+            z1_dot,
+            travel,
+            damper_force,
+            spring1_force,
+            spring2_force,
+            tire_force,
+        }
+    }
+
     /// The value of the output called `name`, if there is one.
     pub fn get(&self, name: &str) -> Option<f64> {
         OUTPUT_NAMES

@@ -5,6 +5,7 @@ use crate::models::QuarterCarModel;
 use crate::outputs::{Outputs, OUTPUT_NAMES};
 use crate::road::{GridSteps, Road};
 use crate::solver::{QuarterCarSolver, SolverError, SolverKind};
+use nalgebra::SVector;
 use std::io::Write;
 
 /// A semi-active controller: (time [s], outputs now) → damper coefficient [N·s/m].
@@ -237,7 +238,25 @@ impl Trajectory {
             .iter()
             .position(|n| *n == name)
             .unwrap_or_else(|| panic!("no output named {name}"));
-        self.outputs.iter().map(|o| o.values()[i]).collect()
+        // One loop per field (a field read, not the whole `values` array per sample).
+        fn column(outputs: &[Outputs], f: impl Fn(&Outputs) -> f64) -> Vec<f64> {
+            outputs.iter().map(f).collect()
+        }
+        let o = &self.outputs;
+        match i {
+            0 => column(o, |o| o.z),
+            1 => column(o, |o| o.z_dot),
+            2 => column(o, |o| o.z_ddot),
+            3 => column(o, |o| o.y),
+            4 => column(o, |o| o.y_dot),
+            5 => column(o, |o| o.z1),
+            6 => column(o, |o| o.z1_dot),
+            7 => column(o, |o| o.travel),
+            8 => column(o, |o| o.damper_force),
+            9 => column(o, |o| o.spring1_force),
+            10 => column(o, |o| o.spring2_force),
+            _ => column(o, |o| o.tire_force),
+        }
     }
 
     /// Writes `time` then every output, one row per sample (comma-separated, a header row; the
@@ -358,21 +377,58 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     let during = RunError::During;
     traj.clear();
     traj.reserve(steps + 1);
-    let record = |traj: &mut Trajectory, s: &QuarterCarSolver<M, N>, t: f64| {
-        traj.time.push(t);
-        let (outputs, energy) = s.outputs_and_energy();
-        traj.outputs.push(outputs);
+    // While the run goes, a sample keeps only what the step produced: the physical state and
+    // the road velocity in its `outputs` slot ([`raw_sample`]), the road and the damper in
+    // theirs. The outputs, the energy and the times are computed afterwards in one pass
+    // ([`finish_samples`]): the same functions on the same values, so the same bits.
+    let fixed = matches!(damper, DamperControl::Fixed);
+    let reads_outputs = matches!(
+        damper,
+        DamperControl::Callback(_) | DamperControl::Controller(_)
+    );
+    // A fixed damper's column is written once at the end.
+    let record = |traj: &mut Trajectory, s: &QuarterCarSolver<M, N>| {
+        traj.outputs.push(raw_sample(&s.state(), s.road_velocity()));
         traj.road.push(s.road());
-        traj.damper.push(s.damper());
-        traj.energy.push(energy);
+        if !fixed {
+            traj.damper.push(s.damper());
+        }
     };
-    record(traj, &solver, 0.0);
+    record(traj, &solver);
     let every = (steps / 100).max(1);
     let mut grid_steps = GridSteps::new(road, opts.dt, steps);
     let mut k = 0;
-    while let Some((t, t1, grid)) = grid_steps.next() {
-        if !matches!(damper, DamperControl::Fixed) {
-            let out = *traj.outputs.last().expect("recorded");
+    loop {
+        // A fixed damper's plain steps in a row (smooth road, no breakpoint near): one
+        // discretisation look-up for all of them, up to the next progress report.
+        if fixed {
+            let max = if progress.is_some() {
+                every - k % every
+            } else {
+                usize::MAX
+            };
+            let taken = solver
+                .advance_plain_steps(road, &mut grid_steps, opts.dt, max, |s, x, x_dot| {
+                    traj.outputs.push(raw_sample(s, x_dot));
+                    traj.road.push(x);
+                })
+                .map_err(during)?;
+            if taken > 0 {
+                k += taken;
+                report(&mut progress, k, every, steps);
+                continue;
+            }
+        }
+        let Some((t, t1, grid)) = grid_steps.next() else {
+            break;
+        };
+        if !fixed {
+            // The outputs now, as the last sample will report them (schedules read none).
+            let out = if reads_outputs {
+                solver.outputs()
+            } else {
+                Outputs::default()
+            };
             let c = damper.coefficient_at(nominal, t, &out).map_err(during)?;
             solver.set_damper(c).map_err(during)?;
         }
@@ -380,15 +436,63 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
         solver
             .advance_grid_step_checked(road, t, t1, opts.dt, grid)
             .map_err(during)?;
-        record(traj, &solver, t1);
+        record(traj, &solver);
         k += 1;
-        if let Some(p) = progress.as_deref_mut() {
-            if k % every == 0 {
-                p(k as f64 / steps as f64);
-            }
-        }
+        report(&mut progress, k, every, steps);
     }
+    if fixed {
+        traj.damper.resize(traj.road.len(), c0);
+    }
+    finish_samples(model, opts.dt, traj);
     // A bonded tyre never lifts: the flags are written once, not pushed every step.
     traj.airborne.resize(traj.time.len(), false);
     Ok(())
+}
+
+/// Calls `progress` with the fraction done after step `k` when `k` is a multiple of `every`.
+#[inline]
+fn report(progress: &mut Option<&mut dyn FnMut(f64)>, k: usize, every: usize, steps: usize) {
+    if let Some(p) = progress.as_deref_mut() {
+        if k % every == 0 {
+            p(k as f64 / steps as f64);
+        }
+    }
+}
+
+/// A sample as a run keeps it until [`finish_samples`]: the physical state `s` in the first `N`
+/// slots of an [`Outputs`] ([`Outputs::values`] order), the road velocity `x_dot` after it.
+#[inline]
+fn raw_sample<const N: usize>(s: &SVector<f64, N>, x_dot: f64) -> Outputs {
+    const { assert!(N < 12, "a state and the road velocity fit in an Outputs") };
+    let mut v = [0.0; 12];
+    v[..N].copy_from_slice(s.as_slice());
+    v[N] = x_dot;
+    Outputs::from_values(v)
+}
+
+/// Turns a run's raw samples ([`raw_sample`], with the road and the damper in their columns)
+/// into its outputs, and writes its energy and times (sample k at k·dt, as
+/// [`GridSteps`] gives them: a float counter, never accumulated time).
+fn finish_samples<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    dt: f64,
+    traj: &mut Trajectory,
+) {
+    let Trajectory {
+        time,
+        outputs,
+        road,
+        damper,
+        energy,
+        ..
+    } = traj;
+    let mut k = 0.0;
+    for ((o, &x), &c) in outputs.iter_mut().zip(road.iter()).zip(damper.iter()) {
+        let v = o.values();
+        let s = SVector::<f64, N>::from_fn(|i, _| v[i]);
+        *o = model.outputs(c, &s, x, v[N]);
+        energy.push(model.energy(&s, x));
+        time.push(k * dt);
+        k += 1.0;
+    }
 }

@@ -3,8 +3,9 @@
 //! Both integrate the shifted state q = s − e·x (see [`crate::state_space`]), so a jump in the
 //! road gives the exact impulse c2·Δx on the wheel in either of them.
 
-use crate::discretization::{CubicDiscretization, DiscretizationCache};
+use crate::discretization::{CubicDiscretization, DiscretizationCache, ExactDiscretization};
 use crate::domain::Quantity;
+use crate::grid::GridSteps;
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
 use crate::road::{GridStep, Road};
@@ -150,7 +151,12 @@ pub fn check_grid_step(t0: f64, t1: f64, h: f64) -> Result<(), SolverError> {
 /// Checks a road value against [`Quantity::Displacement`] and [`Quantity::Velocity`].
 #[inline]
 pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
-    if Quantity::Displacement.contains(x) && Quantity::Velocity.contains(x_dot) {
+    let (x_lo, x_hi) = Quantity::Displacement.bounds();
+    let (v_lo, v_hi) = Quantity::Velocity.bounds();
+    // `Quantity::contains` for these two finite intervals (a comparison with NaN is false),
+    // without its finiteness test and branches: every step checks its road value.
+    debug_assert!(x_lo.is_finite() && x_hi.is_finite() && v_lo.is_finite() && v_hi.is_finite());
+    if (x >= x_lo) & (x <= x_hi) & (x_dot >= v_lo) & (x_dot <= v_hi) {
         Ok(())
     } else {
         Err(SolverError::InvalidRoad(x, x_dot))
@@ -162,14 +168,93 @@ pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
 /// otherwise.
 #[inline]
 pub fn check_state<const N: usize>(q: &SVector<f64, N>, t: f64) -> Result<(), SolverError> {
-    let (lo, hi) = Quantity::Displacement.bounds();
-    let bound = hi.max(-lo) * 1e3;
-    // `abs() <= bound` is false for NaN and ±∞ too; no early exit (branch-free).
-    if q.iter().fold(true, |ok, v| ok & (v.abs() <= bound)) {
+    if state_in_domain(q) {
         Ok(())
     } else {
         Err(SolverError::NonFinite(t))
     }
+}
+
+/// Whether a state passes [`check_state`].
+#[inline]
+fn state_in_domain<const N: usize>(q: &SVector<f64, N>) -> bool {
+    let (lo, hi) = Quantity::Displacement.bounds();
+    let bound = hi.max(-lo) * 1e3;
+    // `abs() <= bound` is false for NaN and ±∞ too; no early exit (branch-free).
+    q.iter().fold(true, |ok, v| ok & (v.abs() <= bound))
+}
+
+/// Where a run of plain steps ([`QuarterCarSolver::advance_plain_steps`]) is: the shifted
+/// state, the road's displacement and velocity, and the next step's index k as a float.
+struct PlainRun<const N: usize> {
+    q: SVector<f64, N>,
+    x: f64,
+    x_dot: f64,
+    k: f64,
+}
+
+/// `count` plain grid steps of length `h` from step `run.k` with the discretisation `d`
+/// (the one-step fast path's arithmetic in its order: the same bits), `record` called with
+/// each step's physical state q + `e`·x, road displacement and velocity. Stops at the first
+/// refused step, not taking it.
+#[inline(always)]
+fn plain_steps<const N: usize>(
+    d: &ExactDiscretization<N>,
+    e: &SVector<f64, N>,
+    road: &dyn Road,
+    h: f64,
+    count: usize,
+    run: &mut PlainRun<N>,
+    record: &mut impl FnMut(&SVector<f64, N>, f64, f64),
+) -> Result<(), SolverError> {
+    let PlainRun {
+        mut q,
+        mut x,
+        mut x_dot,
+        mut k,
+    } = *run;
+    let mut result = Ok(());
+    // Step k runs from t0 = k·h to t1 = (k + 1)·h, as `GridSteps` computes them.
+    for _ in 0..count {
+        let t1 = (k + 1.0) * h;
+        let (x_b, x_dot_b) = road.x_and_x_dot(t1);
+        if let Err(err) = check_road(x_b, x_dot_b) {
+            result = Err(err);
+            break;
+        }
+        // `ExactDiscretization::step`'s expression, written here so that it is compiled
+        // with this function's instruction set (a call keeps the caller's).
+        let q_b = d.phi * q + d.gamma0.column(0) * x + d.gamma1.column(0) * (x_b - x);
+        if !state_in_domain(&q_b) {
+            // The time `accept` reports in the one-step path: t0 + h.
+            result = Err(SolverError::NonFinite(k * h + h));
+            break;
+        }
+        (q, x, x_dot) = (q_b, x_b, x_dot_b);
+        k += 1.0;
+        record(&(q + e * x), x, x_dot);
+    }
+    *run = PlainRun { q, x, x_dot, k };
+    result
+}
+
+/// [`plain_steps`] compiled for AVX2 (the same source and operations, no fused multiply-add:
+/// the same bits, the kernel's products four at a time).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn plain_steps_avx2<const N: usize>(
+    d: &ExactDiscretization<N>,
+    e: &SVector<f64, N>,
+    road: &dyn Road,
+    h: f64,
+    count: usize,
+    run: &mut PlainRun<N>,
+    record: &mut impl FnMut(&SVector<f64, N>, f64, f64),
+) -> Result<(), SolverError> {
+    plain_steps(d, e, road, h, count, run, record)
 }
 
 /// Largest |R(λh)| over the eigenvalues λ of `a`, with R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 the
@@ -234,13 +319,21 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     }
 
     /// Current damper coefficient [N·s/m].
+    #[inline]
     pub fn damper(&self) -> f64 {
         self.damper
     }
 
     /// Current road displacement [m].
+    #[inline]
     pub fn road(&self) -> f64 {
         self.x
+    }
+
+    /// Current road velocity [m/s] (the right limit at [`Self::time`]; outputs only).
+    #[inline]
+    pub fn road_velocity(&self) -> f64 {
+        self.x_dot
     }
 
     /// Changes the damper coefficient from now on; the physical state is continuous.
@@ -404,6 +497,61 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             self.restore(&before)?;
         }
         r
+    }
+
+    /// Takes the run's next grid steps from `steps` while they are plain
+    /// ([`GridSteps::next_plain_run`]), at most `max` of them, with [`SolverKind::Exact`] and
+    /// the damper held: the fast path of [`Self::advance_grid_step_checked`] (the same bits,
+    /// the same errors at the same step), with the discretisation looked up once for a run of
+    /// steps instead of every step and the state kept in registers. `record` sees each step's
+    /// physical state ([`Self::state`]), road displacement and velocity. Returns how many
+    /// steps were taken; 0 for another stepper. `steps` must be the run's own grid over a
+    /// checked `h`. On error the failing step is not taken (those before it are) and the run
+    /// is over (`steps` may be past that step).
+    #[inline]
+    pub(crate) fn advance_plain_steps(
+        &mut self,
+        road: &dyn Road,
+        steps: &mut GridSteps,
+        h: f64,
+        max: usize,
+        mut record: impl FnMut(&SVector<f64, N>, f64, f64),
+    ) -> Result<usize, SolverError> {
+        if self.kind != SolverKind::Exact {
+            return Ok(0);
+        }
+        let mut taken = 0;
+        while let Some((first, count)) = steps.next_plain_run(self.road_at, max - taken) {
+            let d = *self
+                .cache
+                .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde)?;
+            let mut run = PlainRun {
+                q: self.q,
+                x: self.x,
+                x_dot: self.x_dot,
+                k: first,
+            };
+            let e = self.linear.e;
+            #[cfg(target_arch = "x86_64")]
+            let result = if crate::batch::has_avx2() {
+                // SAFETY: the processor supports AVX2 (checked just above).
+                unsafe { plain_steps_avx2(&d, &e, road, h, count, &mut run, &mut record) }
+            } else {
+                plain_steps(&d, &e, road, h, count, &mut run, &mut record)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let result = plain_steps(&d, &e, road, h, count, &mut run, &mut record);
+            let PlainRun { q, x, x_dot, k } = run;
+            taken += (k - first) as usize;
+            let t = k * h;
+            self.q = q;
+            self.x = x;
+            self.x_dot = x_dot;
+            self.time = t;
+            self.road_at = Some(t);
+            result?;
+        }
+        Ok(taken)
     }
 
     fn advance_pieces(

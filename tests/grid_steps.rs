@@ -109,6 +109,11 @@ fn fast_path_is_bit_identical_to_the_general_path() {
                         );
                     }
                     assert_eq!(s.time().to_bits(), fast.time[k + 1].to_bits());
+                    // The run records what the step produced and derives the rest after the
+                    // run: the same bits as the solver's own accessors at each step.
+                    assert_eq!(s.energy().to_bits(), fast.energy[k + 1].to_bits(), "energy");
+                    assert_eq!(s.road().to_bits(), fast.road[k + 1].to_bits(), "road");
+                    assert_eq!(s.damper().to_bits(), fast.damper[k + 1].to_bits(), "damper");
                 }
             }
         }
@@ -149,6 +154,53 @@ fn refused_fast_step_changes_nothing() {
         before,
         "refused step left the solver as it was"
     );
+}
+
+/// A run that meets a refused road value on its plain steps fails with the error the
+/// step-by-step solver gives at that step, and a trajectory it was run into is left empty.
+#[test]
+fn a_run_refused_on_its_plain_steps_fails_as_one_step_does() {
+    struct Cliff;
+    impl Road for Cliff {
+        fn x(&self, t: f64) -> f64 {
+            if t > 0.7105 {
+                f64::NAN
+            } else {
+                0.01 * t
+            }
+        }
+        fn x_dot(&self, _t: f64) -> f64 {
+            0.01
+        }
+        fn describe(&self) -> String {
+            "cliff".into()
+        }
+    }
+    let model = ChangingStiffnessModel::default();
+    let h = 1e-3;
+    let mut s = QuarterCarSolver::new(model, SolverKind::Exact).expect("solver");
+    s.settle_on(Cliff.x_left(0.0)).expect("settle");
+    s.set_road(Cliff.x(0.0), Cliff.x_dot(0.0)).expect("road");
+    let want = (0..2000)
+        .find_map(|k| {
+            s.advance_grid(&Cliff, k as f64 * h, (k + 1) as f64 * h, h)
+                .err()
+        })
+        .expect("the cliff is refused");
+    let opts = RunOptions {
+        t_end: 2.0,
+        dt: h,
+        solver: SolverKind::Exact,
+    };
+    let got = simulate(&model, &Cliff, &opts, DamperControl::Fixed, None).expect_err("refused");
+    assert_eq!(format!("{got:?}"), format!("{want:?}"));
+    let mut traj =
+        simulate(&model, &Step::default(), &opts, DamperControl::Fixed, None).expect("a whole run");
+    let again =
+        suspension::simulate_into(&model, &Cliff, &opts, DamperControl::Fixed, None, &mut traj)
+            .expect_err("refused");
+    assert_eq!(format!("{again:?}"), format!("{got:?}"));
+    assert!(traj.time.is_empty() && traj.outputs.is_empty() && traj.energy.is_empty());
 }
 
 /// The discretisation cache: the last entry, then any entry, then a new one; when full, the
