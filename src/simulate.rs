@@ -478,6 +478,36 @@ fn finish_samples<M: QuarterCarModel<N>, const N: usize>(
     dt: f64,
     traj: &mut Trajectory,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::batch::has_avx2() {
+        // SAFETY: the processor supports AVX2 (checked just above).
+        return unsafe { finish_samples_avx2(model, dt, traj) };
+    }
+    finish_samples_loop(model, dt, traj)
+}
+
+/// [`finish_samples`] compiled for AVX2 (the same operations, no fused multiply-add: the same
+/// bits).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn finish_samples_avx2<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    dt: f64,
+    traj: &mut Trajectory,
+) {
+    finish_samples_loop(model, dt, traj)
+}
+
+/// [`finish_samples`]' loop.
+#[inline(always)]
+fn finish_samples_loop<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    dt: f64,
+    traj: &mut Trajectory,
+) {
     let Trajectory {
         time,
         outputs,

@@ -120,34 +120,37 @@ fn fast_path_is_bit_identical_to_the_general_path() {
     }
 }
 
+/// A ramp whose displacement is NaN (refused) after the time it holds.
+struct Cliff(f64);
+
+impl Road for Cliff {
+    fn x(&self, t: f64) -> f64 {
+        if t > self.0 {
+            f64::NAN
+        } else {
+            0.01 * t
+        }
+    }
+    fn x_dot(&self, _t: f64) -> f64 {
+        0.01
+    }
+    fn describe(&self) -> String {
+        "cliff".into()
+    }
+}
+
 /// A refused step on the fast path changes nothing (a road value outside the domain at t1).
 #[test]
 fn refused_fast_step_changes_nothing() {
-    struct Cliff;
-    impl Road for Cliff {
-        fn x(&self, t: f64) -> f64 {
-            if t > 0.0105 {
-                f64::NAN
-            } else {
-                0.01 * t
-            }
-        }
-        fn x_dot(&self, _t: f64) -> f64 {
-            0.01
-        }
-        fn describe(&self) -> String {
-            "cliff".into()
-        }
-    }
     let model = ChangingStiffnessModel::default();
     let mut s = QuarterCarSolver::new(model.with_damper(C1), SolverKind::Exact).expect("solver");
     let h = 1e-3;
     for k in 0..10 {
-        s.advance_grid(&Cliff, k as f64 * h, (k + 1) as f64 * h, h)
+        s.advance_grid(&Cliff(0.0105), k as f64 * h, (k + 1) as f64 * h, h)
             .expect("step before the cliff");
     }
     let before = s.snapshot();
-    let err = s.advance_grid(&Cliff, 10.0 * h, 11.0 * h, h);
+    let err = s.advance_grid(&Cliff(0.0105), 10.0 * h, 11.0 * h, h);
     assert!(err.is_err(), "NaN road refused");
     assert_eq!(
         s.snapshot(),
@@ -160,30 +163,15 @@ fn refused_fast_step_changes_nothing() {
 /// step-by-step solver gives at that step, and a trajectory it was run into is left empty.
 #[test]
 fn a_run_refused_on_its_plain_steps_fails_as_one_step_does() {
-    struct Cliff;
-    impl Road for Cliff {
-        fn x(&self, t: f64) -> f64 {
-            if t > 0.7105 {
-                f64::NAN
-            } else {
-                0.01 * t
-            }
-        }
-        fn x_dot(&self, _t: f64) -> f64 {
-            0.01
-        }
-        fn describe(&self) -> String {
-            "cliff".into()
-        }
-    }
+    let cliff = Cliff(0.7105);
     let model = ChangingStiffnessModel::default();
     let h = 1e-3;
     let mut s = QuarterCarSolver::new(model, SolverKind::Exact).expect("solver");
-    s.settle_on(Cliff.x_left(0.0)).expect("settle");
-    s.set_road(Cliff.x(0.0), Cliff.x_dot(0.0)).expect("road");
+    s.settle_on(cliff.x_left(0.0)).expect("settle");
+    s.set_road(cliff.x(0.0), cliff.x_dot(0.0)).expect("road");
     let want = (0..2000)
         .find_map(|k| {
-            s.advance_grid(&Cliff, k as f64 * h, (k + 1) as f64 * h, h)
+            s.advance_grid(&cliff, k as f64 * h, (k + 1) as f64 * h, h)
                 .err()
         })
         .expect("the cliff is refused");
@@ -192,12 +180,12 @@ fn a_run_refused_on_its_plain_steps_fails_as_one_step_does() {
         dt: h,
         solver: SolverKind::Exact,
     };
-    let got = simulate(&model, &Cliff, &opts, DamperControl::Fixed, None).expect_err("refused");
+    let got = simulate(&model, &cliff, &opts, DamperControl::Fixed, None).expect_err("refused");
     assert_eq!(format!("{got:?}"), format!("{want:?}"));
     let mut traj =
         simulate(&model, &Step::default(), &opts, DamperControl::Fixed, None).expect("a whole run");
     let again =
-        suspension::simulate_into(&model, &Cliff, &opts, DamperControl::Fixed, None, &mut traj)
+        suspension::simulate_into(&model, &cliff, &opts, DamperControl::Fixed, None, &mut traj)
             .expect_err("refused");
     assert_eq!(format!("{again:?}"), format!("{got:?}"));
     assert!(traj.time.is_empty() && traj.outputs.is_empty() && traj.energy.is_empty());
