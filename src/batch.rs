@@ -257,14 +257,22 @@ pub fn simulate_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
     opts: &RunOptions,
 ) -> Vec<Result<Trajectory, SolverError>> {
     let samples = opts.check().map_or(0, |n| n + 1);
-    let mut trajs: Vec<Trajectory> = cases
-        .iter()
-        .map(|_| {
+    let mut trajs: Vec<Trajectory> = Vec::new();
+    // Every case's memory is had before any runs, or no case runs (a memory limit refuses the
+    // batch in one error per case instead of aborting part-way).
+    let reserved = trajs.try_reserve(cases.len()).is_ok()
+        && cases.iter().all(|_| {
             let mut t = Trajectory::default();
-            t.reserve(samples);
-            t
-        })
-        .collect();
+            let ok = t.try_reserve(samples).is_ok();
+            trajs.push(t);
+            ok
+        });
+    if !reserved {
+        return cases
+            .iter()
+            .map(|_| Err(SolverError::OutOfMemory(samples)))
+            .collect();
+    }
     let done = run_batch(cases, opts, |k, s| trajs[k].push_sample(s));
     done.into_iter()
         .zip(trajs)

@@ -1054,12 +1054,23 @@ pub struct FullCarTrajectory {
 }
 
 impl FullCarTrajectory {
-    /// Reserves room for `samples` more samples in every series.
+    /// Reserves room for `samples` more samples in every series (aborts if the memory cannot
+    /// be had, as `Vec::reserve` does; see [`FullCarTrajectory::try_reserve`]).
     pub fn reserve(&mut self, samples: usize) {
         self.time.reserve(samples);
         self.outputs.reserve(samples);
         self.roads.reserve(samples);
         self.dampers.reserve(samples);
+    }
+
+    /// Reserves room for `samples` more samples in every series, or refuses with
+    /// [`SolverError::OutOfMemory`] when the allocator cannot give it.
+    pub fn try_reserve(&mut self, samples: usize) -> Result<(), SolverError> {
+        let oom = |_| SolverError::OutOfMemory(samples);
+        self.time.try_reserve(samples).map_err(oom)?;
+        self.outputs.try_reserve(samples).map_err(oom)?;
+        self.roads.try_reserve(samples).map_err(oom)?;
+        self.dampers.try_reserve(samples).map_err(oom)
     }
 
     /// Heave of the centre of mass at each sample [m].
@@ -1161,7 +1172,7 @@ pub fn simulate_full_car(
     // The roads at t = 0⁺ (a step at 0 acts here, through the tyre damping).
     solver.set_roads(roads.x(0.0), roads.x_dot(0.0))?;
     let mut traj = FullCarTrajectory::default();
-    traj.reserve(steps + 1);
+    traj.try_reserve(steps + 1)?;
     let record = |traj: &mut FullCarTrajectory, s: &FullCarSolver, t: f64| {
         traj.time.push(t);
         traj.outputs.push(s.outputs());

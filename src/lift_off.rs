@@ -569,7 +569,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.energy.push(model.energy(s, x));
         traj.airborne.push(airborne);
     };
-    traj.reserve(steps + 1);
+    traj.try_reserve(steps + 1)?;
     record(&mut traj, &mut reads, &s, airborne, c, 0.0);
     // The grid's steps (t0 = k·dt, never accumulated), breakpoints fetched a block at a time.
     let mut grid_steps = GridSteps::new(road, opts.dt, steps);

@@ -222,7 +222,8 @@ impl Trajectory {
         self.airborne.clear();
     }
 
-    /// Reserves room for `samples` more samples in every series.
+    /// Reserves room for `samples` more samples in every series (aborts if the memory cannot
+    /// be had, as `Vec::reserve` does; see [`Trajectory::try_reserve`]).
     pub fn reserve(&mut self, samples: usize) {
         self.time.reserve(samples);
         self.outputs.reserve(samples);
@@ -230,6 +231,19 @@ impl Trajectory {
         self.damper.reserve(samples);
         self.energy.reserve(samples);
         self.airborne.reserve(samples);
+    }
+
+    /// Reserves room for `samples` more samples in every series, or refuses with
+    /// [`SolverError::OutOfMemory`] when the allocator cannot give it (a memory limit, a huge
+    /// run): what the runs call before their first step.
+    pub fn try_reserve(&mut self, samples: usize) -> Result<(), SolverError> {
+        let oom = |_| SolverError::OutOfMemory(samples);
+        self.time.try_reserve(samples).map_err(oom)?;
+        self.outputs.try_reserve(samples).map_err(oom)?;
+        self.road.try_reserve(samples).map_err(oom)?;
+        self.damper.try_reserve(samples).map_err(oom)?;
+        self.energy.try_reserve(samples).map_err(oom)?;
+        self.airborne.try_reserve(samples).map_err(oom)
     }
 
     /// The time series of output `name` (see [`OUTPUT_NAMES`]).
@@ -376,7 +390,7 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
         .map_err(before)?;
     let during = RunError::During;
     traj.clear();
-    traj.reserve(steps + 1);
+    traj.try_reserve(steps + 1).map_err(before)?;
     // While the run goes, a sample keeps only what the step produced: the physical state and
     // the road velocity in its `outputs` slot ([`raw_sample`]), the road and the damper in
     // theirs. The outputs, the energy and the times are computed afterwards in one pass

@@ -52,6 +52,12 @@ pub enum SolverError {
         "the slack tyre's lift-off/landing search did not converge in the piece from t = {0} s"
     )]
     NoSwitch(f64),
+    /// The run's samples do not fit in the memory this process may allocate (refused before
+    /// the first step, instead of aborting on allocation part-way).
+    #[error(
+        "cannot allocate memory for a run of {0} samples: shorten the run or take a larger dt"
+    )]
+    OutOfMemory(usize),
     /// A parameter or run setting outside the input domain.
     #[error(transparent)]
     Param(#[from] crate::params::ParamError),

@@ -3,7 +3,7 @@
 //! and missing paths. Each refusal is one `error:` line on stderr naming the flag, exit code 1,
 //! no file left in the working folder (where every output goes), within a few seconds and
 //! 1 GiB of address space (`ulimit -v`). The accepted edge values (`--dt 1/60`, c1 = 0, a
-//! damper scale 0) run. Cheap: 148 short processes, ~2 s in all; a hang fails
+//! damper scale 0) run. Cheap: 151 short processes, ~2 s in all; a hang fails
 //! its case at the 20 s deadline instead of stalling CI.
 //!
 //! (`rapier-demo`'s flags: `rapier-demo/tests/cli.rs`.)
@@ -62,6 +62,24 @@ fn files(dir: &Path) -> Vec<String> {
 /// Each case: the arguments (outputs relative to the working folder) and what the one error
 /// line must contain after `error: ` (the flag it names, then the reason's key words).
 const REFUSED: &[(&[&str], &str)] = &[
+    // The longest run the domain allows (1e7 steps) needs ~1.3 GB of samples: under the 1 GiB
+    // limit it is refused before its first step instead of aborting on allocation.
+    (
+        &["simulate", "--t-end", "9999", "--out", "o.csv"],
+        "cannot allocate memory for a run of 9999001 samples",
+    ),
+    (
+        &[
+            "simulate", "--tire", "slack", "--t-end", "9999", "--out", "o.csv",
+        ],
+        "cannot allocate memory for a run of 9999001 samples",
+    ),
+    (
+        &[
+            "simulate", "--model", "full-car", "--t-end", "9999", "--out", "o.csv",
+        ],
+        "cannot allocate memory for a run of 9999001 samples",
+    ),
     // simulate: the run's length and step.
     (
         &["simulate", "--t-end", "1e308"],
@@ -709,7 +727,8 @@ fn every_flag_refuses_absurd_values_with_one_line_and_no_file() {
             o.stdout
         );
     }
-    // Measured here (load ~10): 148 cases in 1.9-2.1 s, the slowest 0.03 s.
+    // Measured here (load ~10): 148 cases in 1.9-2.1 s, the slowest 0.03 s (151 with the three
+    // memory refusals: 1.8 s).
     eprintln!(
         "{} refusals in {:.1} s, slowest {:.2} s ({})",
         REFUSED.len(),

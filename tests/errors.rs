@@ -793,3 +793,27 @@ fn review_items_durations_one_style_duplicates_and_none_with_a_table() {
         "{err}"
     );
 }
+
+/// A trajectory that cannot be had is refused as `OutOfMemory`, never an abort, and the
+/// trajectory is left as it was.
+#[test]
+fn an_impossible_reservation_is_refused_and_changes_nothing() {
+    use suspension::full_car::FullCarTrajectory;
+    use suspension::simulate::Trajectory;
+    use suspension::solver::SolverError;
+    let mut t = Trajectory::default();
+    assert!(matches!(
+        t.try_reserve(usize::MAX / 2),
+        Err(SolverError::OutOfMemory(n)) if n == usize::MAX / 2
+    ));
+    assert!(t.time.is_empty() && t.outputs.capacity() == 0);
+    t.try_reserve(100).unwrap();
+    assert!(t.time.capacity() >= 100 && t.airborne.capacity() >= 100);
+    let mut f = FullCarTrajectory::default();
+    assert!(matches!(
+        f.try_reserve(usize::MAX / 2),
+        Err(SolverError::OutOfMemory(_))
+    ));
+    f.try_reserve(10).unwrap();
+    assert!(f.dampers.capacity() >= 10);
+}
