@@ -6,7 +6,7 @@
 //! [`crate::simulate()`] with the exact solver and a constant damper, bit for bit: the lane
 //! kernel does the scalar step's operations in the scalar step's order (Rust never fuses a
 //! multiply and an add on its own), and a step the road splits (a breakpoint inside it) is
-//! handed to that case's own [`QuarterCarSolver`]. [`crate::sweep`] spreads batches over all
+//! handed to that case's own [`QuarterCarSolver`]. [`crate::sweep()`] spreads batches over all
 //! cores.
 
 use crate::discretization::ExactDiscretization;
@@ -75,7 +75,7 @@ impl<const N: usize> LaneKernel<N> {
         self.avx2
     }
 
-    /// One step of every lane: `q` (q[i][lane]) goes to the state after the step, with the road
+    /// One step of every lane: `q` (`q[i][lane]`) goes to the state after the step, with the road
     /// going linearly from `x_a` to `x_b` in each lane. Each lane's result has the bits of
     /// [`ExactDiscretization::step`] on that lane.
     #[inline]
@@ -222,15 +222,15 @@ impl<'a, M: QuarterCarModel<N> + Clone, const N: usize> Lane<'a, M, N> {
 /// One sample of one run of a batch: what a [`Trajectory`] holds at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// The outputs.
     pub outputs: Outputs,
-    /// Road displacement [m].
+    /// Road displacement \[m\].
     pub road: f64,
     /// Damper coefficient [N·s/m].
     pub damper: f64,
-    /// Mechanical energy [J].
+    /// Mechanical energy \[J\].
     pub energy: f64,
 }
 

@@ -146,7 +146,7 @@ pub enum Law {
     Hybrid {
         /// Gain G [N·s/m], in [`Quantity::Damping`].
         gain: f64,
-        /// Blend α [1], 0 (groundhook) ≤ α ≤ 1 (skyhook).
+        /// Blend α \[1\], 0 (groundhook) ≤ α ≤ 1 (skyhook).
         alpha: f64,
     },
     /// Acceleration-driven damping (Savaresi, Silani & Bittanti 2005, "Acceleration-Driven-
@@ -579,7 +579,7 @@ impl SemiActive {
     }
 
     /// The same controller continuing from `last` [N·s/m], given by a timed update at `time`
-    /// [s] (in [`Quantity::Time`]): the next [`update_at`](Self::update_at) at t is
+    /// \[s\] (in [`Quantity::Time`]): the next [`update_at`](Self::update_at) at t is
     /// rate-limited over t − `time`, exactly as if the controller had run without a break.
     /// `last` as [`resumed_from`](Self::resumed_from) checks it; a refused call builds nothing.
     pub fn resumed_at(self, last: f64, time: f64) -> Result<Self, ParamError> {
@@ -589,7 +589,7 @@ impl SemiActive {
         Ok(c)
     }
 
-    /// The time of the last timed update [s] ([`update_at`](Self::update_at), or the time
+    /// The time of the last timed update \[s\] ([`update_at`](Self::update_at), or the time
     /// given to [`resumed_at`](Self::resumed_at)); `None` before the first.
     pub fn last_time(&self) -> Option<f64> {
         self.last_time
@@ -652,7 +652,7 @@ impl SemiActive {
     }
 
     /// One step: the coefficient [N·s/m] to hold over the coming step from the sensors now,
-    /// `dt` [s] after the last update (0 ≤ dt ≤ 10, the largest [`Quantity::Step`]; 0 means
+    /// `dt` \[s\] after the last update (0 ≤ dt ≤ 10, the largest [`Quantity::Step`]; 0 means
     /// the same instant: the rate limit then allows no change). The law's
     /// [`demand`](Self::demand), moved at most rate·dt from the last coefficient. A refused
     /// call (a reading or `dt` out of range) changes nothing.
@@ -681,7 +681,7 @@ impl SemiActive {
         Ok(c)
     }
 
-    /// [`update`](Self::update) at time `t` [s] from a model's outputs (dt from the last timed
+    /// [`update`](Self::update) at time `t` \[s\] from a model's outputs (dt from the last timed
     /// update, 0 at the first): what a run of the core calls once per step. Time must not go
     /// back.
     pub fn update_at(&mut self, t: f64, out: &Outputs) -> Result<f64, ParamError> {

@@ -85,7 +85,7 @@ impl Candidate {
         }
     }
 
-    /// Static tyre load of the candidate's car [N].
+    /// Static tyre load of the candidate's car \[N\].
     pub fn static_tire_load(&self) -> f64 {
         match self {
             Self::Paper(c) => c.static_tire_load(),
@@ -150,14 +150,14 @@ pub struct ControlStudyOptions {
     pub speeds: Vec<f64>,
     /// Road seeds (each a different road of the same spectrum).
     pub seeds: Vec<u64>,
-    /// Length of each run [s].
+    /// Length of each run \[s\].
     pub duration: f64,
-    /// Step (and sample interval) [s].
+    /// Step (and sample interval) \[s\].
     pub dt: f64,
 }
 
 impl ControlStudyOptions {
-    /// Default run length [s]: at 10 m/s (600 m of road) the seed-to-seed spread of the Wk RMS
+    /// Default run length \[s\]: at 10 m/s (600 m of road) the seed-to-seed spread of the Wk RMS
     /// is ≤ 2.5 % for every fixed setting, passive car and class (the mean moves ≤ 1.1 % from 60 to 120 s; see the
     /// README's "Control study" section for the measurement).
     pub const DEFAULT_DURATION: f64 = 60.0;
@@ -424,7 +424,7 @@ impl Aggregate {
     pub fn tire_load_ratio(&self) -> f64 {
         self.mean[2]
     }
-    /// Mean travel RMS [m].
+    /// Mean travel RMS \[m\].
     pub fn travel_rms(&self) -> f64 {
         self.mean[3]
     }

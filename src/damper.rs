@@ -54,7 +54,7 @@ pub enum DamperLaw {
 pub struct DamperTable {
     /// Velocities ż1 − ẏ [m/s], strictly increasing.
     pub velocity: Vec<f64>,
-    /// Damper force at each velocity [N] (the `damper_force` output).
+    /// Damper force at each velocity \[N\] (the `damper_force` output).
     pub force: Vec<f64>,
 }
 
@@ -114,7 +114,7 @@ impl DamperLaw {
         }
     }
 
-    /// Damper force at velocity `v` = ż1 − ẏ [N] (validate the law first).
+    /// Damper force at velocity `v` = ż1 − ẏ \[N\] (validate the law first).
     #[inline]
     pub fn force(&self, v: f64) -> f64 {
         match self {
@@ -236,7 +236,7 @@ impl DamperTable {
         (f[i + 1] - f[i]) / (v[i + 1] - v[i])
     }
 
-    /// Damper force at velocity `v` = ż1 − ẏ [N] (validate the table first).
+    /// Damper force at velocity `v` = ż1 − ẏ \[N\] (validate the table first).
     #[inline]
     pub fn force(&self, v: f64) -> f64 {
         let i = self.segment(v);
@@ -258,9 +258,9 @@ impl DamperTable {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TravelStops {
-    /// Clearance in compression (travel below the static position) [m], 0 < c ≤ 10⁴.
+    /// Clearance in compression (travel below the static position) \[m\], 0 < c ≤ 10⁴.
     pub compression: f64,
-    /// Clearance in rebound (travel above the static position) [m], 0 < r ≤ 10⁴.
+    /// Clearance in rebound (travel above the static position) \[m\], 0 < r ≤ 10⁴.
     pub rebound: f64,
     /// Stiffness of the stops beyond the clearances [N/m], 0 ≤ k ≤ 10⁸.
     pub stiffness: f64,
@@ -287,7 +287,7 @@ impl TravelStops {
         Quantity::Stiffness.check(&format!("{prefix}stiffness"), self.stiffness)
     }
 
-    /// How far `travel` = z − y is beyond a clearance [m]: negative in compression beyond
+    /// How far `travel` = z − y is beyond a clearance \[m\]: negative in compression beyond
     /// −compression, positive in rebound beyond +rebound, zero between.
     #[inline]
     pub fn penetration(&self, travel: f64) -> f64 {
@@ -300,7 +300,7 @@ impl TravelStops {
         }
     }
 
-    /// The stop's force at `travel`, tension-positive like `spring1_force` [N]: negative (it
+    /// The stop's force at `travel`, tension-positive like `spring1_force` \[N\]: negative (it
     /// pushes apart) in compression, positive (it pulls together) in rebound, zero between.
     /// It acts on the two masses as the main spring does: −force on the sprung mass, +force on
     /// the unsprung mass.
@@ -319,7 +319,7 @@ impl TravelStops {
         }
     }
 
-    /// Elastic energy stored in the stops at `travel` [J].
+    /// Elastic energy stored in the stops at `travel` \[J\].
     pub fn energy(&self, travel: f64) -> f64 {
         0.5 * self.stiffness * self.penetration(travel).powi(2)
     }

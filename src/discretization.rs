@@ -31,7 +31,7 @@ fn check_exponent(aug: &DMatrix<f64>, h: f64) -> Result<(), SolverError> {
 /// Φ, Γ0, Γ1 of one step size for one system with `N` states and `M` inputs (default 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExactDiscretization<const N: usize, const M: usize = 1> {
-    /// Step size h [s].
+    /// Step size h \[s\].
     pub h: f64,
     /// State transition e^{Ah}.
     pub phi: SMatrix<f64, N, N>,
@@ -220,7 +220,7 @@ impl<const N: usize, const M: usize> DiscretizationCache<N, M> {
 /// generates μ0(s) = u(s) from μ(0) = (c0, c1, c2, c3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CubicDiscretization<const N: usize> {
-    /// Step size h [s].
+    /// Step size h \[s\].
     pub h: f64,
     /// State transition e^{Ah}.
     pub phi: SMatrix<f64, N, N>,

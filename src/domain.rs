@@ -13,7 +13,7 @@ use crate::params::ParamError;
 /// The kind of a number, with its accepted interval and unit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Quantity {
-    /// A mass [kg]: 10⁻³ ≤ m ≤ 10⁵.
+    /// A mass \[kg\]: 10⁻³ ≤ m ≤ 10⁵.
     Mass,
     /// A spring rate [N/m]: 0 ≤ k ≤ 10⁸.
     Stiffness,
@@ -22,34 +22,34 @@ pub enum Quantity {
     Damping,
     /// A rotational inertia [kg·m²]: 10⁻³ ≤ I ≤ 10⁶.
     Inertia,
-    /// A length of the vehicle's geometry [m]: 10⁻³ ≤ l ≤ 100.
+    /// A length of the vehicle's geometry \[m\]: 10⁻³ ≤ l ≤ 100.
     Length,
-    /// A displacement: road height, state, clearance [m]: |x| ≤ 10⁴.
+    /// A displacement: road height, state, clearance \[m\]: |x| ≤ 10⁴.
     Displacement,
     /// A velocity [m/s]: |v| ≤ 10⁴.
     Velocity,
-    /// A force [N]: |f| ≤ 10⁹.
+    /// A force \[N\]: |f| ≤ 10⁹.
     Force,
-    /// A simulated time (a point on the time axis: a start, a schedule's switch) [s]:
+    /// A simulated time (a point on the time axis: a start, a schedule's switch) \[s\]:
     /// |t| ≤ 10⁹.
     Time,
-    /// A run's length or another duration [s]: 0 < d ≤ 10⁹ (the upper end [`Quantity::Time`]'s;
+    /// A run's length or another duration \[s\]: 0 < d ≤ 10⁹ (the upper end [`Quantity::Time`]'s;
     /// zero is no run, so the interval is open at 0).
     Duration,
-    /// An integration or communication step [s]: 10⁻⁷ ≤ h ≤ 10.
+    /// An integration or communication step \[s\]: 10⁻⁷ ≤ h ≤ 10.
     Step,
     /// A vehicle speed [m/s]: 10⁻³ ≤ v ≤ 200.
     Speed,
-    /// A frequency [Hz]: 10⁻⁶ ≤ f ≤ 10⁴.
+    /// A frequency \[Hz\]: 10⁻⁶ ≤ f ≤ 10⁴.
     Frequency,
-    /// Orifice openings of the CS damper [1]: 0 (none given: c1 is used) or one of Table 2's
+    /// Orifice openings of the CS damper \[1\]: 0 (none given: c1 is used) or one of Table 2's
     /// counts (2, 4, 6, 8, 10; see [`crate::orifice::TABLE_2`]); nothing in between.
     Openings,
-    /// A switch [1]: 0 (off, the paper's model) or 1 (on), nothing in between (e.g. the slack
+    /// A switch \[1\]: 0 (off, the paper's model) or 1 (on), nothing in between (e.g. the slack
     /// tyre, [`crate::lift_off::TireContact::code`]).
     Switch,
     /// The number of points of a damper table in an interface of fixed size (the FMI 2.0
-    /// FMUs) [1]: 0 (no table: the linear damper) or a whole number 2 ≤ n ≤
+    /// FMUs) \[1\]: 0 (no table: the linear damper) or a whole number 2 ≤ n ≤
     /// [`MAX_FIXED_TABLE_POINTS`] (a [`crate::damper::DamperLaw::Table`] needs two points).
     TablePoints,
 }

@@ -11,7 +11,7 @@ use nalgebra::{Complex, DMatrix, DVector, SVector};
 /// Complex gain of every output (in [`OUTPUT_NAMES`] order) to a road x = X·e^{jωt}.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrequencyResponse {
-    /// Frequency [Hz].
+    /// Frequency \[Hz\].
     pub frequency: f64,
     /// Output / road gains.
     pub gains: [Complex<f64>; 12],
@@ -23,7 +23,7 @@ impl FrequencyResponse {
         self.gain(name).norm()
     }
 
-    /// Phase of output `name` relative to the road [rad].
+    /// Phase of output `name` relative to the road \[rad\].
     pub fn phase(&self, name: &str) -> f64 {
         self.gain(name).arg()
     }

@@ -71,15 +71,15 @@ pub type FullCarState = SVector<f64, STATES>;
 
 /// Indices into the full car's state vector.
 pub mod state {
-    /// Heave h of the centre of mass, up positive [m].
+    /// Heave h of the centre of mass, up positive \[m\].
     pub const HEAVE: usize = 0;
     /// Heave velocity ḣ [m/s].
     pub const HEAVE_DOT: usize = 1;
-    /// Pitch θ, nose up positive [rad].
+    /// Pitch θ, nose up positive \[rad\].
     pub const PITCH: usize = 2;
     /// Pitch rate θ̇ [rad/s].
     pub const PITCH_DOT: usize = 3;
-    /// Roll φ, right side up positive [rad].
+    /// Roll φ, right side up positive \[rad\].
     pub const ROLL: usize = 4;
     /// Roll rate φ̇ [rad/s].
     pub const ROLL_DOT: usize = 5;
@@ -169,7 +169,7 @@ pub struct FullCarCorner {
     pub shock: ShockParams,
     /// Nominal damper c1 [N·s/m].
     pub c1: f64,
-    /// Unsprung (wheel) mass m2 [kg].
+    /// Unsprung (wheel) mass m2 \[kg\].
     pub wheel_mass: f64,
     /// The tyre (k3, c2).
     pub tyre: Tyre,
@@ -221,24 +221,24 @@ impl FullCarCorner {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FullCarParams {
-    /// Sprung (chassis) mass m [kg].
+    /// Sprung (chassis) mass m \[kg\].
     pub sprung_mass: f64,
     /// Pitch inertia about the centre of mass [kg·m²].
     pub pitch_inertia: f64,
     /// Roll inertia about the centre of mass [kg·m²].
     pub roll_inertia: f64,
-    /// Wheelbase L [m].
+    /// Wheelbase L \[m\].
     pub wheelbase: f64,
-    /// Front track [m].
+    /// Front track \[m\].
     pub front_track: f64,
-    /// Rear track [m].
+    /// Rear track \[m\].
     pub rear_track: f64,
-    /// Distance a from the front axle back to the centre of mass [m] (0 ≤ a ≤ L).
+    /// Distance a from the front axle back to the centre of mass \[m\] (0 ≤ a ≤ L).
     pub cg_to_front_axle: f64,
-    /// Lateral offset e of the centre of mass from the centre line, right positive [m].
+    /// Lateral offset e of the centre of mass from the centre line, right positive \[m\].
     pub cg_lateral_offset: f64,
     /// Height h of the centre of mass above the wheel centres, where the struts carry the body
-    /// [m] (0, the default: the classic ride model). Tilted by a small pitch or roll angle φ,
+    /// \[m\] (0, the default: the classic ride model). Tilted by a small pitch or roll angle φ,
     /// the body's weight on the struts, W = (m + Σm3)·g, acts h·φ off their support line and
     /// adds W·h·φ to the moment (an inverted pendulum: the car falls over once W·h exceeds the
     /// suspension's angular stiffness).
@@ -319,7 +319,7 @@ impl FullCarParams {
         Ok(())
     }
 
-    /// Distance b from the centre of mass back to the rear axle [m].
+    /// Distance b from the centre of mass back to the rear axle \[m\].
     pub fn cg_to_rear_axle(&self) -> f64 {
         self.wheelbase - self.cg_to_front_axle
     }
@@ -335,7 +335,7 @@ impl FullCarParams {
         self.roll_inertia / (self.sprung_mass * half * half)
     }
 
-    /// Time the rear wheels lag the front ones at `speed` [m/s]: L / speed [s].
+    /// Time the rear wheels lag the front ones at `speed` [m/s]: L / speed \[s\].
     pub fn rear_delay(&self, speed: f64) -> f64 {
         self.wheelbase / speed
     }
@@ -382,19 +382,19 @@ impl FullCarLinearModel {
 /// One sample of the full car's outputs, all relative to static equilibrium.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct FullCarOutputs {
-    /// Heave of the centre of mass [m].
+    /// Heave of the centre of mass \[m\].
     pub heave: f64,
     /// Heave velocity [m/s].
     pub heave_dot: f64,
     /// Heave acceleration [m/s²].
     pub heave_ddot: f64,
-    /// Pitch, nose up positive [rad].
+    /// Pitch, nose up positive \[rad\].
     pub pitch: f64,
     /// Pitch rate [rad/s].
     pub pitch_dot: f64,
     /// Pitch acceleration [rad/s²].
     pub pitch_ddot: f64,
-    /// Roll, right side up positive [rad].
+    /// Roll, right side up positive \[rad\].
     pub roll: f64,
     /// Roll rate [rad/s].
     pub roll_dot: f64,
@@ -427,7 +427,7 @@ impl FullCarModel {
         std::array::from_fn(|i| self.params.corners[i].c1)
     }
 
-    /// Position (x forward, y right) of each corner's mount relative to the centre of mass [m]:
+    /// Position (x forward, y right) of each corner's mount relative to the centre of mass \[m\]:
     /// the lever arms of pitch and roll.
     pub fn lever_arms(&self) -> [[f64; 2]; 4] {
         let p = &self.params;
@@ -588,7 +588,7 @@ impl FullCarModel {
         solve_static(&lin.a, &rhs)
     }
 
-    /// The load each tyre carries at rest on a flat road (compression positive) [N], FL, FR,
+    /// The load each tyre carries at rest on a flat road (compression positive) \[N\], FL, FR,
     /// RL, RR: the weights of the chassis, the wheels and the m3 masses shared by the suspension
     /// stiffnesses (the support is statically indeterminate). They sum to the car's weight; for
     /// the default car each is the quarter car's (m1 + m2 + m3)·g. `NaN` if the car has no
@@ -629,7 +629,7 @@ pub struct FullCarRoads<'a> {
     pub left: &'a dyn Road,
     /// Road under the right wheels.
     pub right: &'a dyn Road,
-    /// Rear-wheel delay, wheelbase / speed [s].
+    /// Rear-wheel delay, wheelbase / speed \[s\].
     pub delay: f64,
 }
 
@@ -728,13 +728,13 @@ type Cut = crate::grid::Cut<INPUTS>;
 pub struct FullCarSnapshot {
     /// Shifted state q = s − E·u.
     pub q: FullCarState,
-    /// Current road heights [m].
+    /// Current road heights \[m\].
     pub x: [f64; 4],
     /// Current road velocities [m/s] (outputs only).
     pub x_dot: [f64; 4],
     /// Current dampers [N·s/m].
     pub c1: [f64; 4],
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
 }
 
@@ -801,7 +801,7 @@ impl FullCarSolver {
         &self.linear
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -811,7 +811,7 @@ impl FullCarSolver {
         self.c1
     }
 
-    /// Current road heights under the four tyres [m].
+    /// Current road heights under the four tyres \[m\].
     pub fn roads(&self) -> [f64; 4] {
         self.x.into()
     }
@@ -1001,7 +1001,7 @@ impl FullCarSolver {
     }
 }
 
-/// A semi-active controller of the four dampers: (time [s], outputs now) → c1 per corner.
+/// A semi-active controller of the four dampers: (time \[s\], outputs now) → c1 per corner.
 pub type FullCarController = Box<dyn FnMut(f64, &FullCarOutputs) -> [f64; 4]>;
 
 /// How the four dampers change during a run.
@@ -1042,11 +1042,11 @@ impl FullCarDamper {
 /// A full-car run's samples.
 #[derive(Debug, Clone, Default)]
 pub struct FullCarTrajectory {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
     /// Outputs at each sample.
     pub outputs: Vec<FullCarOutputs>,
-    /// Road heights under the four tyres at each sample [m].
+    /// Road heights under the four tyres at each sample \[m\].
     pub roads: Vec<[f64; 4]>,
     /// Dampers used over the step ending at each sample (the first: the initial setting)
     /// [N·s/m].
@@ -1073,17 +1073,17 @@ impl FullCarTrajectory {
         self.dampers.try_reserve(samples).map_err(oom)
     }
 
-    /// Heave of the centre of mass at each sample [m].
+    /// Heave of the centre of mass at each sample \[m\].
     pub fn heave(&self) -> Vec<f64> {
         self.outputs.iter().map(|o| o.heave).collect()
     }
 
-    /// Pitch (nose up positive) at each sample [rad].
+    /// Pitch (nose up positive) at each sample \[rad\].
     pub fn pitch(&self) -> Vec<f64> {
         self.outputs.iter().map(|o| o.pitch).collect()
     }
 
-    /// Roll (right side up positive) at each sample [rad].
+    /// Roll (right side up positive) at each sample \[rad\].
     pub fn roll(&self) -> Vec<f64> {
         self.outputs.iter().map(|o| o.roll).collect()
     }

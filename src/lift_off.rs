@@ -166,7 +166,7 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         &self.model
     }
 
-    /// The static tyre load [N] (the `tire_force` reported while the wheel is in the air).
+    /// The static tyre load \[N\] (the `tire_force` reported while the wheel is in the air).
     pub fn static_load(&self) -> f64 {
         self.static_load
     }
@@ -252,7 +252,7 @@ impl<M: QuarterCarModel<N>, const N: usize> SlackTire<M, N> {
         )
     }
 
-    /// The margin of the contact mode `airborne` (see [`Self::margin`]) at physical state `s`,
+    /// The margin of the contact mode `airborne` (see `margin`) at physical state `s`,
     /// the road at `x` moving at `x_dot`: positive while the mode holds. An FMU's event
     /// indicator.
     pub fn contact_margin(

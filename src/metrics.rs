@@ -63,9 +63,9 @@ pub struct RideMetrics {
     pub wk_rms: f64,
     /// Wk-weighted vibration dose value [m/s^1.75].
     pub vdv: f64,
-    /// RMS suspension travel (working space) [m].
+    /// RMS suspension travel (working space) \[m\].
     pub travel_rms: f64,
-    /// Peak suspension travel [m].
+    /// Peak suspension travel \[m\].
     pub travel_peak: f64,
     /// RMS dynamic tyre load over the static load.
     pub tire_load_ratio: f64,
@@ -90,9 +90,9 @@ pub struct RideSummary {
     pub vdv: f64,
     /// RMS dynamic tyre load over the static load.
     pub tire_load_ratio: f64,
-    /// RMS suspension travel (working space) [m].
+    /// RMS suspension travel (working space) \[m\].
     pub travel_rms: f64,
-    /// Peak suspension travel [m].
+    /// Peak suspension travel \[m\].
     pub travel_peak: f64,
     /// Share of the samples with the wheel in the air (0 for the bonded tyre).
     pub airborne_fraction: f64,
@@ -149,7 +149,7 @@ impl RideMetrics {
     }
 }
 
-/// Ride metrics of `traj` for a tyre that carries `static_load` [N] at rest (an error if its
+/// Ride metrics of `traj` for a tyre that carries `static_load` \[N\] at rest (an error if its
 /// sample step is one the Wk filter cannot be discretised at).
 pub fn ride_metrics(traj: &Trajectory, static_load: f64) -> Result<RideMetrics, SolverError> {
     let dt = if traj.time.len() > 1 {

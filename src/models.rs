@@ -21,7 +21,7 @@ pub trait QuarterCarModel<const N: usize> {
     fn linear_model(&self, damper: f64) -> LinearModel<N>;
     /// The outputs for physical state `s`, road displacement `x` and road velocity `x_dot`.
     fn outputs(&self, damper: f64, s: &SVector<f64, N>, x: f64, x_dot: f64) -> Outputs;
-    /// The load the tyre carries at rest [N].
+    /// The load the tyre carries at rest \[N\].
     fn static_tire_load(&self) -> f64;
     /// The damper coefficient the parameters give [N·s/m]: the one home of c1 (c4 for the
     /// passive car). A solver starts with it; only a [`crate::DamperControl`] changes it in a run.
@@ -30,12 +30,12 @@ pub trait QuarterCarModel<const N: usize> {
     fn with_damper(&self, damper: f64) -> Self
     where
         Self: Sized;
-    /// Total mechanical energy (kinetic + spring) of physical state `s` over road `x` [J].
+    /// Total mechanical energy (kinetic + spring) of physical state `s` over road `x` \[J\].
     fn energy(&self, s: &SVector<f64, N>, x: f64) -> f64;
     /// The dynamics with the wheel off the road: no tyre terms, and input u is a force on the
-    /// wheel [N] (the solver applies u = −static load: the tyre no longer carries it).
+    /// wheel \[N\] (the solver applies u = −static load: the tyre no longer carries it).
     fn airborne_model(&self, damper: f64) -> LinearModel<N>;
-    /// The tyre spring's dynamic force k·(y − x) [N]; the wheel touches the road again when it
+    /// The tyre spring's dynamic force k·(y − x) \[N\]; the wheel touches the road again when it
     /// falls to the static load.
     fn tire_spring_force(&self, s: &SVector<f64, N>, x: f64) -> f64;
 }
@@ -249,7 +249,7 @@ impl PassiveModel {
         }
     }
 
-    /// Ride-rate natural frequency of the body [Hz] (Gillespie): the suspension and tyre springs
+    /// Ride-rate natural frequency of the body \[Hz\] (Gillespie): the suspension and tyre springs
     /// in series carrying the sprung mass, √(K_ride/m1)/2π with K_ride = ks·k5/(ks + k5).
     pub fn ride_frequency_hz(&self) -> f64 {
         let p = &self.params;

@@ -71,13 +71,13 @@ pub enum NonlinearError {
     TooManySteps {
         /// The limit that was reached.
         max_steps: usize,
-        /// Simulated time reached [s].
+        /// Simulated time reached \[s\].
         time: f64,
     },
     /// The integrator failed (step size too small, Newton not converging, non-finite values).
     #[error("integrator failed at t = {time} s: {reason}")]
     Integrator {
-        /// Simulated time of the failure [s].
+        /// Simulated time of the failure \[s\].
         time: f64,
         /// The integrator's message.
         reason: String,
@@ -270,7 +270,7 @@ impl NonlinearCar {
         }
     }
 
-    /// The damper force f at damper velocity `v` = ż1 − ẏ [N].
+    /// The damper force f at damper velocity `v` = ż1 − ẏ \[N\].
     #[inline]
     pub fn damper_force(&self, v: f64) -> f64 {
         match &self.table {
@@ -307,7 +307,7 @@ impl NonlinearCar {
         s[l.plus] - s[l.minus]
     }
 
-    /// The stop force at `s`, tension-positive (0 without stops) [N].
+    /// The stop force at `s`, tension-positive (0 without stops) \[N\].
     #[inline]
     pub fn stop_force(&self, s: &State) -> f64 {
         self.stops
@@ -391,7 +391,7 @@ impl NonlinearCar {
         }
     }
 
-    /// Mechanical energy at `s` over road `x` [J]: the linear car's kinetic and spring energy
+    /// Mechanical energy at `s` over road `x` \[J\]: the linear car's kinetic and spring energy
     /// plus the stops' elastic energy.
     pub fn energy(&self, s: &State, x: f64) -> f64 {
         let sv = SVector::<f64, 6>::from_column_slice(s);

@@ -26,29 +26,29 @@ pub const OUTPUT_NAMES: [&str; 12] = [
 /// passive model has no m3 point and no spring 2) are `NaN`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Outputs {
-    /// Sprung-mass displacement z [m].
+    /// Sprung-mass displacement z \[m\].
     pub z: f64,
     /// Sprung-mass velocity ż [m/s].
     pub z_dot: f64,
     /// Sprung-mass acceleration z̈ [m/s²].
     pub z_ddot: f64,
-    /// Unsprung-mass displacement y [m].
+    /// Unsprung-mass displacement y \[m\].
     pub y: f64,
     /// Unsprung-mass velocity ẏ [m/s].
     pub y_dot: f64,
-    /// Displacement of the m3 point z1 [m].
+    /// Displacement of the m3 point z1 \[m\].
     pub z1: f64,
     /// Velocity of the m3 point ż1 [m/s].
     pub z1_dot: f64,
-    /// Suspension travel z − y [m].
+    /// Suspension travel z − y \[m\].
     pub travel: f64,
-    /// Damper force c1·(ż1 − ẏ) [N] (c4·(ż − ẏ) for the passive model).
+    /// Damper force c1·(ż1 − ẏ) \[N\] (c4·(ż − ẏ) for the passive model).
     pub damper_force: f64,
-    /// Main spring force k1·(z − y) [N] (ks·(z − y) for the passive model).
+    /// Main spring force k1·(z − y) \[N\] (ks·(z − y) for the passive model).
     pub spring1_force: f64,
-    /// Central spring force k2·(z − z1) [N].
+    /// Central spring force k2·(z − z1) \[N\].
     pub spring2_force: f64,
-    /// Dynamic tyre force k3·(y − x) + c2·(ẏ − ẋ) [N].
+    /// Dynamic tyre force k3·(y − x) + c2·(ẏ − ẋ) \[N\].
     pub tire_force: f64,
 }
 

@@ -36,11 +36,11 @@ pub enum ParamError {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChangingStiffnessParams {
-    /// Sprung mass m1 [kg].
+    /// Sprung mass m1 \[kg\].
     pub m1: f64,
-    /// Unsprung mass m2 [kg].
+    /// Unsprung mass m2 \[kg\].
     pub m2: f64,
-    /// Mass m3 between spring 2 and damper 1 [kg].
+    /// Mass m3 between spring 2 and damper 1 \[kg\].
     pub m3: f64,
     /// Peripheral (main) spring k1 [N/m], between sprung and unsprung mass.
     pub k1: f64,
@@ -92,7 +92,7 @@ impl ChangingStiffnessParams {
         self.validate_as("")
     }
 
-    /// Static tyre load (m1 + m2 + m3)·g [N]: what the tyre carries at rest.
+    /// Static tyre load (m1 + m2 + m3)·g \[N\]: what the tyre carries at rest.
     pub fn static_tire_load(&self) -> f64 {
         (self.m1 + self.m2 + self.m3) * GRAVITY
     }
@@ -107,9 +107,9 @@ impl ChangingStiffnessParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PassiveParams {
-    /// Sprung mass m1 [kg] (shared with the CS model in the paper).
+    /// Sprung mass m1 \[kg\] (shared with the CS model in the paper).
     pub m1: f64,
-    /// Unsprung mass m4 [kg].
+    /// Unsprung mass m4 \[kg\].
     pub m4: f64,
     /// Suspension spring ks [N/m] (assumption, see the type's docs).
     pub ks: f64,
@@ -155,7 +155,7 @@ impl PassiveParams {
         self.validate_as("")
     }
 
-    /// Static tyre load (m1 + m4)·g [N].
+    /// Static tyre load (m1 + m4)·g \[N\].
     pub fn static_tire_load(&self) -> f64 {
         (self.m1 + self.m4) * GRAVITY
     }

@@ -7,7 +7,7 @@ use crate::domain::Quantity;
 pub use crate::grid::{GridStep, GridSteps};
 use std::f64::consts::PI;
 
-/// A road displacement x(t) [m] under the tyre.
+/// A road displacement x(t) \[m\] under the tyre.
 pub trait Road: Send + Sync {
     /// x(t), right-continuous at a jump.
     fn x(&self, t: f64) -> f64;
@@ -37,9 +37,9 @@ pub trait Road: Send + Sync {
 /// A step of `amplitude` at `time` (the paper's step input: 0.01 m at t = 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
-    /// Height of the step [m].
+    /// Height of the step \[m\].
     pub amplitude: f64,
-    /// When the tyre meets it [s].
+    /// When the tyre meets it \[s\].
     pub time: f64,
 }
 
@@ -85,9 +85,9 @@ impl Road for Step {
 /// x = A·sin(2πft), starting at t = 0 (the paper's sine input: A = 0.01 m, f = 0.5…10 Hz).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sine {
-    /// Amplitude [m].
+    /// Amplitude \[m\].
     pub amplitude: f64,
-    /// Frequency [Hz].
+    /// Frequency \[Hz\].
     pub frequency: f64,
 }
 
@@ -128,13 +128,13 @@ impl Road for Sine {
 /// A linear frequency sweep x = A·sin(2π(f0·t + (f1 − f0)·t²/(2T))) over 0 ≤ t ≤ T, then flat.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chirp {
-    /// Amplitude [m].
+    /// Amplitude \[m\].
     pub amplitude: f64,
-    /// Start frequency [Hz].
+    /// Start frequency \[Hz\].
     pub f0: f64,
-    /// End frequency [Hz].
+    /// End frequency \[Hz\].
     pub f1: f64,
-    /// Sweep duration T [s].
+    /// Sweep duration T \[s\].
     pub duration: f64,
 }
 
@@ -184,13 +184,13 @@ impl Road for Chirp {
 /// `speed` (s = speed·(t − start)): smooth, with no jump in x or ẋ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bump {
-    /// Height h [m].
+    /// Height h \[m\].
     pub height: f64,
-    /// Length L along the road [m].
+    /// Length L along the road \[m\].
     pub length: f64,
     /// Vehicle speed [m/s].
     pub speed: f64,
-    /// Time the tyre reaches the bump [s].
+    /// Time the tyre reaches the bump \[s\].
     pub start: f64,
 }
 
@@ -272,7 +272,7 @@ impl IsoClass {
         })
     }
 
-    /// Displacement PSD at n0 = 0.1 cycles/m, the class's geometric mean [m³].
+    /// Displacement PSD at n0 = 0.1 cycles/m, the class's geometric mean \[m³\].
     pub fn gd_n0(self) -> f64 {
         let k = self as i32; // A = 0 … H = 7
         16e-6 * 4f64.powi(k)
@@ -369,13 +369,13 @@ impl IsoRoad {
         })
     }
 
-    /// The components (amplitude aᵢ [m], angular frequency ωᵢ [rad/s], phase φᵢ [rad]):
+    /// The components (amplitude aᵢ \[m\], angular frequency ωᵢ [rad/s], phase φᵢ \[rad\]):
     /// x(t) = Σ aᵢ·cos(ωᵢt + φᵢ).
     pub fn components(&self) -> impl Iterator<Item = (f64, f64, f64)> + '_ {
         (0..self.amplitudes.len()).map(|i| (self.amplitudes[i], self.omegas[i], self.phases[i]))
     }
 
-    /// ∫ Gd(n) dn over the band [m²]: the variance the road must have.
+    /// ∫ Gd(n) dn over the band \[m²\]: the variance the road must have.
     pub fn expected_variance(&self) -> f64 {
         let (lo, hi) = self.band;
         self.class.gd_n0() * ISO_N0 * ISO_N0 * (1.0 / lo - 1.0 / hi)
@@ -417,7 +417,7 @@ impl SplitMix64 {
     }
 }
 
-/// Largest road CSV file read [bytes] (1 GiB).
+/// Largest road CSV file read \[bytes\] (1 GiB).
 pub const MAX_CSV_BYTES: u64 = 1 << 30;
 
 /// A road read from samples (time, x), linear between them and held at the ends.

@@ -28,13 +28,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ShockParams {
-    /// Mass between spring 2 and damper 1 [kg].
+    /// Mass between spring 2 and damper 1 \[kg\].
     pub m3: f64,
     /// Main spring [N/m].
     pub k1: f64,
     /// Central spring [N/m].
     pub k2: f64,
-    /// Main-spring force at the design position, compression positive [N].
+    /// Main-spring force at the design position, compression positive \[N\].
     pub preload: f64,
 }
 
@@ -84,7 +84,7 @@ pub mod corner {
 /// A force that is linear in the corner's local coordinates ([`corner`]): f = coeffs · s.
 pub type LinearForm = [f64; 6];
 
-/// A spring or damper between two corner coordinates: force gain·(s[plus] − s[minus]).
+/// A spring or damper between two corner coordinates: force gain·(s\[plus\] − s\[minus\]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Link {
     /// Stiffness [N/m] or damping [N·s/m].
@@ -102,7 +102,7 @@ impl Link {
         self.gain * (s[self.plus] - s[self.minus])
     }
 
-    /// Energy stored in it as a spring, ½·gain·(s[plus] − s[minus])² [J].
+    /// Energy stored in it as a spring, ½·gain·(s\[plus\] − s\[minus\])² \[J\].
     #[inline]
     pub fn spring_energy(&self, s: &[f64; 6]) -> f64 {
         let d = s[self.plus] - s[self.minus];
@@ -296,7 +296,7 @@ impl Tyre {
         f
     }
 
-    /// Force of the road on the wheel, up positive: −k(y − x) − c(ẏ − ẋ) [N].
+    /// Force of the road on the wheel, up positive: −k(y − x) − c(ẏ − ẋ) \[N\].
     #[inline]
     pub fn force_on_wheel(&self, y: f64, y_dot: f64, x: f64, x_dot: f64) -> f64 {
         -self.k * (y - x) - self.c * (y_dot - x_dot)
@@ -312,11 +312,11 @@ impl Tyre {
 /// Mount motion along the strut axis (up positive), from the design position.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MountMotion {
-    /// Chassis mount displacement z [m].
+    /// Chassis mount displacement z \[m\].
     pub x_chassis: f64,
     /// Chassis mount velocity ż [m/s].
     pub v_chassis: f64,
-    /// Wheel mount displacement y [m].
+    /// Wheel mount displacement y \[m\].
     pub x_wheel: f64,
     /// Wheel mount velocity ẏ [m/s].
     pub v_wheel: f64,
@@ -350,17 +350,17 @@ pub const OUTPUT_NAMES: [&str; 6] = [
 /// What the element reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct ShockOutputs {
-    /// Force on the chassis mount along the axis, up positive [N].
+    /// Force on the chassis mount along the axis, up positive \[N\].
     pub f_chassis: f64,
-    /// Force on the wheel mount along the axis, up positive [N].
+    /// Force on the wheel mount along the axis, up positive \[N\].
     pub f_wheel: f64,
-    /// Displacement of m3 [m].
+    /// Displacement of m3 \[m\].
     pub z1: f64,
     /// Velocity of m3 [m/s].
     pub z1_dot: f64,
-    /// Damper force c1(ż1 − ẏ) [N].
+    /// Damper force c1(ż1 − ẏ) \[N\].
     pub damper_force: f64,
-    /// Travel z − y [m].
+    /// Travel z − y \[m\].
     pub travel: f64,
 }
 
@@ -373,7 +373,7 @@ pub struct ShockSnapshot {
     pub mounts: MountMotion,
     /// Current damper coefficient [N·s/m].
     pub c1: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
 }
 
@@ -412,7 +412,7 @@ impl ChangingStiffnessShock {
         self.c1
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -449,7 +449,7 @@ impl ChangingStiffnessShock {
         self.state = SVector::<f64, 2>::new(self.mounts.x_chassis, self.mounts.v_chassis);
     }
 
-    /// m3's linear dynamics: d/dt (z1, ż1) = A·(z1, ż1) + B·(z, ẏ), from [`ShockForms::m3`].
+    /// m3's linear dynamics: d/dt (z1, ż1) = A·(z1, ż1) + B·(z, ẏ), from the forms' m3 rows ([`LinkElement::on_m3`]).
     pub fn linear_dynamics(&self) -> (SMatrix<f64, 2, 2>, SMatrix<f64, 2, 2>) {
         use corner::*;
         let f = self.params.forms(self.c1).m3_form();
@@ -499,7 +499,7 @@ impl ChangingStiffnessShock {
         }
     }
 
-    /// Energy stored in the element (springs and m3's kinetic energy) [J], preload excluded.
+    /// Energy stored in the element (springs and m3's kinetic energy) \[J\], preload excluded.
     pub fn energy(&self) -> f64 {
         stored_energy(&self.params, &self.mounts, self.state[0], self.state[1])
     }
@@ -536,7 +536,7 @@ impl ChangingStiffnessShock {
 }
 
 /// Energy stored in a shock with parameters `p`, mounts at `mounts` and m3 at (`z1`, `z1_dot`):
-/// ½k1(z − y)² + ½k2(z − z1)² + ½m3·ż1² [J], preload excluded. For callers that only see the
+/// ½k1(z − y)² + ½k2(z − z1)² + ½m3·ż1² \[J\], preload excluded. For callers that only see the
 /// element's outputs (an FMU-backed shock).
 pub fn stored_energy(p: &ShockParams, mounts: &MountMotion, z1: f64, z1_dot: f64) -> f64 {
     let m = mounts;

@@ -8,7 +8,7 @@ use crate::solver::{QuarterCarSolver, SolverError, SolverKind};
 use nalgebra::SVector;
 use std::io::Write;
 
-/// A semi-active controller: (time [s], outputs now) → damper coefficient [N·s/m].
+/// A semi-active controller: (time \[s\], outputs now) → damper coefficient [N·s/m].
 pub type DamperController = Box<dyn FnMut(f64, &Outputs) -> f64>;
 
 /// How the damper coefficient changes during a run (semi-active control).
@@ -20,7 +20,7 @@ pub type DamperController = Box<dyn FnMut(f64, &Outputs) -> f64>;
 pub enum DamperControl {
     /// The model's own coefficient for the whole run.
     Fixed,
-    /// Piecewise-constant schedule of (from time [s], coefficient [N·s/m]), sorted by time;
+    /// Piecewise-constant schedule of (from time \[s\], coefficient [N·s/m]), sorted by time;
     /// before the first entry the model's own coefficient applies.
     Schedule(Vec<(f64, f64)>),
     /// A controller called at the start of every step with the time and the outputs then.
@@ -106,7 +106,7 @@ fn refused_at(t: f64, e: crate::params::ParamError) -> SolverError {
     .into()
 }
 
-/// The coefficient a piecewise-constant schedule of (from time [s], coefficient) gives at time
+/// The coefficient a piecewise-constant schedule of (from time \[s\], coefficient) gives at time
 /// `t`: the last entry whose time has come (within 1e-12 s, so an entry on a grid time counts
 /// there), `before` until the first.
 pub fn scheduled_damper(table: &[(f64, f64)], before: f64, t: f64) -> f64 {
@@ -119,7 +119,7 @@ pub fn scheduled_damper(table: &[(f64, f64)], before: f64, t: f64) -> f64 {
     c
 }
 
-/// Parses a damper schedule `T:C,T:C,…` (from time T [s], a number or a fraction, use
+/// Parses a damper schedule `T:C,T:C,…` (from time T \[s\], a number or a fraction, use
 /// coefficient C [N·s/m]) and checks it with [`check_schedule`]; at least one entry. The error
 /// says which entry and why.
 pub fn parse_schedule(text: &str) -> Result<Vec<(f64, f64)>, String> {
@@ -138,7 +138,7 @@ pub fn parse_schedule(text: &str) -> Result<Vec<(f64, f64)>, String> {
     Ok(out)
 }
 
-/// Checks a damper schedule of (from time [s], coefficient [N·s/m]): times in
+/// Checks a damper schedule of (from time \[s\], coefficient [N·s/m]): times in
 /// [`Quantity::Time`](crate::domain::Quantity) and strictly increasing, coefficients in
 /// [`Quantity::Damping`](crate::domain::Quantity). The error names the value and why. Every run checks its schedule with it before any work
 /// ([`DamperControl::check`]).
@@ -166,9 +166,9 @@ pub fn check_schedule(table: &[(f64, f64)]) -> Result<(), String> {
 /// A run's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOptions {
-    /// End time [s].
+    /// End time \[s\].
     pub t_end: f64,
-    /// Output (and integration) step [s].
+    /// Output (and integration) step \[s\].
     pub dt: f64,
     /// Stepper.
     pub solver: SolverKind,
@@ -196,15 +196,15 @@ impl Default for RunOptions {
 /// A run's samples: time, the outputs, the road and damper used, and the mechanical energy.
 #[derive(Debug, Clone, Default)]
 pub struct Trajectory {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub time: Vec<f64>,
     /// Outputs at each sample.
     pub outputs: Vec<Outputs>,
-    /// Road displacement at each sample [m].
+    /// Road displacement at each sample \[m\].
     pub road: Vec<f64>,
     /// Damper coefficient in force after each sample [N·s/m].
     pub damper: Vec<f64>,
-    /// Total mechanical energy at each sample [J].
+    /// Total mechanical energy at each sample \[J\].
     pub energy: Vec<f64>,
     /// Whether the wheel was off the road at each sample (only a slack tyre lets it lift; see
     /// [`crate::lift_off`]).

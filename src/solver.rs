@@ -29,7 +29,7 @@ pub enum SolverError {
     /// [`crate::domain::MAX_EXPONENT_NORM`]).
     #[error("step {h} s is too long for this system: ‖A·h‖ = {norm:e} exceeds 1e12 (parameters out of range?)")]
     TooStiff {
-        /// The step [s].
+        /// The step \[s\].
         h: f64,
         /// The 1-norm of the scaled augmented matrix.
         norm: f64,
@@ -37,7 +37,7 @@ pub enum SolverError {
     /// The explicit RK4 stepper is unstable for this step and system, or its state diverged.
     #[error("RK4 is unstable at dt = {h} s for this model (spectral radius {radius:.3} > 1): use a smaller --dt or the exact solver")]
     Unstable {
-        /// The step [s].
+        /// The step \[s\].
         h: f64,
         /// Largest |R(λh)| of RK4's amplification over the system's eigenvalues.
         radius: f64,
@@ -68,13 +68,13 @@ pub enum SolverError {
 pub struct SolverSnapshot<const N: usize> {
     /// Shifted state q = s − e·x.
     pub q: SVector<f64, N>,
-    /// Current road displacement [m].
+    /// Current road displacement \[m\].
     pub x: f64,
     /// Current road velocity [m/s] (used by outputs only).
     pub x_dot: f64,
     /// Current damper coefficient [N·s/m].
     pub damper: f64,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
 }
 
@@ -319,7 +319,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         self.cache.len() + self.cubic.len()
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -330,7 +330,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         self.damper
     }
 
-    /// Current road displacement [m].
+    /// Current road displacement \[m\].
     #[inline]
     pub fn road(&self) -> f64 {
         self.x
@@ -649,7 +649,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             .outputs(self.damper, &self.state(), self.x, self.x_dot)
     }
 
-    /// Total mechanical energy now [J].
+    /// Total mechanical energy now \[J\].
     #[inline]
     pub fn energy(&self) -> f64 {
         self.model.energy(&self.state(), self.x)

@@ -17,11 +17,11 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The sine frequencies of the study [Hz] (the paper varies 0.5 to 10 Hz).
+/// The sine frequencies of the study \[Hz\] (the paper varies 0.5 to 10 Hz).
 pub const SINE_FREQUENCIES: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 8.0, 10.0];
-/// Amplitude of the paper's step and sine inputs [m].
+/// Amplitude of the paper's step and sine inputs \[m\].
 pub const AMPLITUDE: f64 = 0.01;
-/// Sine used for the time-history figures 5–7 [Hz].
+/// Sine used for the time-history figures 5–7 \[Hz\].
 pub const FIGURE_SINE_HZ: f64 = 1.0;
 
 /// One configuration compared in the study.
@@ -100,7 +100,7 @@ impl Configuration {
         })
     }
 
-    /// Static tyre load [N].
+    /// Static tyre load \[N\].
     pub fn static_tire_load(&self) -> f64 {
         match self {
             Self::ChangingStiffness { model, .. } => model.static_tire_load(),
@@ -142,11 +142,11 @@ pub struct StepRow {
     pub label: String,
     /// Peak overshoot of z over the step [%].
     pub overshoot_percent: f64,
-    /// 2 % settling time of z [s] (`None`: not settled within the run).
+    /// 2 % settling time of z \[s\] (`None`: not settled within the run).
     pub settling_time: Option<f64>,
     /// Peak |ż| [m/s].
     pub peak_z_dot: f64,
-    /// Peak |damper force| [N].
+    /// Peak |damper force| \[N\].
     pub peak_damper_force: f64,
     /// Peak |z̈| [m/s²].
     pub peak_z_ddot: f64,
@@ -157,7 +157,7 @@ pub struct StepRow {
 pub struct SineRow {
     /// Configuration label.
     pub label: String,
-    /// Road frequency [Hz].
+    /// Road frequency \[Hz\].
     pub frequency: f64,
     /// Steady-state amplitude ratio |z|/A from the simulation.
     pub simulated_transmissibility: f64,
@@ -165,7 +165,7 @@ pub struct SineRow {
     pub analytic_transmissibility: f64,
     /// Steady-state peak |ż| [m/s].
     pub peak_z_dot: f64,
-    /// Steady-state peak |damper force| [N].
+    /// Steady-state peak |damper force| \[N\].
     pub peak_damper_force: f64,
     /// Wk-weighted RMS sprung acceleration over the steady part [m/s²].
     pub wk_rms: f64,

@@ -18,7 +18,7 @@
 /// machine's vector width, so that results do not depend on it.
 pub const LANES: usize = 8;
 
-/// Largest |argument| reduced here [rad]: 2¹⁹·π/2, quotients below 2²⁰ keep n·(π/2 part) exact.
+/// Largest |argument| reduced here \[rad\]: 2¹⁹·π/2, quotients below 2²⁰ keep n·(π/2 part) exact.
 pub const REDUCED_LIMIT: f64 = 823_549.659_953_294_3;
 
 const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;

@@ -166,7 +166,7 @@ pub struct Fmi2EventInfo {
     pub values_of_continuous_states_changed: Fmi2Boolean,
     /// `next_event_time` is defined.
     pub next_event_time_defined: Fmi2Boolean,
-    /// The next time event [s].
+    /// The next time event \[s\].
     pub next_event_time: Fmi2Real,
 }
 

@@ -339,7 +339,7 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
     }
 
     /// The event indicator now (the local `tire_margin`): with the slack tyre its
-    /// [margin](Self::margin) in the current mode; with the bonded tyre the static load,
+    /// margin in the current mode; with the bonded tyre the static load,
     /// constant (it never crosses zero); NaN when not configured.
     pub fn event_indicator(&self) -> f64 {
         match (&self.solver, &self.slack) {
@@ -413,11 +413,11 @@ impl<S: CarSpec<N>, const N: usize> LinearCar<S, N> {
         }
     }
 
-    /// How many numbers of the solver [`Self::save_into`] writes when configured (one more
+    /// How many numbers of the solver's `save_into` writes when configured (one more
     /// with the slack tyre).
     pub const SAVED: usize = N + if S::VR_DAMPER.is_some() { 4 } else { 3 };
 
-    /// Restores what [`Self::save_into`] wrote (exactly [`Self::SAVED`] numbers, and the
+    /// Restores what `save_into` wrote (exactly [`Self::SAVED`] numbers, and the
     /// contact with the slack tyre) for the model and tyre contact the parameters in `values`
     /// give; refused if not finite or if its inputs are not those of `values`, bit for bit.
     pub fn load_saved(&mut self, values: &[f64], data: &[f64]) -> Result<(), String> {

@@ -123,7 +123,7 @@ impl Mode {
 }
 
 /// Bit masks of the modes in which each function may be called (the standard's state tables,
-/// sections 3.2.3 and 4.2.4), with the interfaces it belongs to ([`CS`], [`ME`]).
+/// sections 3.2.3 and 4.2.4), with the interfaces it belongs to ([`CS`](mask::CS), [`ME`](mask::ME)).
 pub mod mask {
     use super::Mode::*;
     /// The function belongs to Co-Simulation.
@@ -394,7 +394,7 @@ impl Instance {
         self.mode
     }
 
-    /// The FMU's time [s].
+    /// The FMU's time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }

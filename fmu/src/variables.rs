@@ -487,7 +487,7 @@ pub struct ModelInfo {
     pub description: &'static str,
     /// The variables; value reference = index.
     pub variables: &'static [Variable],
-    /// DefaultExperiment (start, stop, step) [s].
+    /// DefaultExperiment (start, stop, step) \[s\].
     pub default_experiment: (f64, f64, f64),
     /// Model Exchange's continuous states, by name, in state-vector order (each has a
     /// `der(…)` variable).

@@ -54,9 +54,9 @@ impl DamperSetting {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepBase {
-    /// Sprung mass m1 [kg].
+    /// Sprung mass m1 \[kg\].
     pub m1: f64,
-    /// Unsprung mass m2 [kg].
+    /// Unsprung mass m2 \[kg\].
     pub m2: f64,
     /// Peripheral (main) spring k1 [N/m].
     pub k1: f64,
@@ -122,7 +122,7 @@ pub struct SweepCase {
     pub base: SweepBase,
     /// Central spring k2 [N/m].
     pub k2: f64,
-    /// Inner mass m3 [kg].
+    /// Inner mass m3 \[kg\].
     pub m3: f64,
     /// The damper setting.
     pub damper: DamperSetting,
@@ -136,9 +136,9 @@ pub struct SweepCase {
     pub speed: f64,
     /// Seed of the road's random phases.
     pub seed: u64,
-    /// Run length [s].
+    /// Run length \[s\].
     pub t_end: f64,
-    /// Step and sample interval [s].
+    /// Step and sample interval \[s\].
     pub dt: f64,
     /// Whether the tyre goes slack instead of pulling (the wheel may lift off; see
     /// [`crate::lift_off`]). `false`: the paper's bonded tyre.
@@ -440,12 +440,13 @@ pub fn run_case(case: &SweepCase) -> Result<SweepRow, SweepError> {
     case.run_on(&params, &road)
 }
 
-/// Runs every case on all cores (rayon's pool, see [`sweep`]) and returns, in case order,
+/// Runs every case on all cores (rayon's pool, see [`sweep`](crate::sweep::sweep)) and returns, in case order,
 /// each case's row or error: what [`run_case`] gives for it, bit for bit, whatever the thread
 /// count. Every case is checked before any run starts; a refused case gets its error and the
 /// others run. Cases over the same road (class, speed, seed, t_end, dt) share one tabulation
 /// of it (built once, dropped after its cases; at most one road per thread of the pool at a
-/// time). A list beyond [`MAX_SWEEP_CASES`] cases or [`MAX_SWEEP_STEPS`] steps is refused as
+/// time). A list beyond [`MAX_SWEEP_CASES`](crate::sweep::MAX_SWEEP_CASES) cases or
+/// [`MAX_SWEEP_STEPS`](crate::sweep::MAX_SWEEP_STEPS) steps is refused as
 /// a whole (every row gets the error).
 pub fn sweep_cases(cases: &[SweepCase]) -> Vec<Result<SweepRow, SweepError>> {
     let checked: Vec<_> = cases.iter().map(SweepCase::validate).collect();

@@ -24,7 +24,7 @@ pub struct SweepGrid {
     pub base: SweepBase,
     /// k2 values [N/m].
     pub k2: Vec<f64>,
-    /// m3 values [kg].
+    /// m3 values \[kg\].
     pub m3: Vec<f64>,
     /// Damper settings.
     pub damper: Vec<DamperSetting>,
@@ -40,9 +40,9 @@ pub struct SweepGrid {
     pub speed: Vec<f64>,
     /// Road seeds.
     pub seed: Vec<u64>,
-    /// Run length of every case [s].
+    /// Run length of every case \[s\].
     pub t_end: f64,
-    /// Step of every case [s].
+    /// Step of every case \[s\].
     pub dt: f64,
     /// The slack tyre for every case (`false`: bonded).
     pub slack_tire: bool,
@@ -105,7 +105,8 @@ impl SweepGrid {
     }
 
     /// The number of cases, refused if an axis is empty or the grid holds more than
-    /// [`MAX_SWEEP_CASES`] cases or [`MAX_SWEEP_STEPS`] steps (checked before expanding).
+    /// [`MAX_SWEEP_CASES`](crate::sweep::MAX_SWEEP_CASES) cases or
+    /// [`MAX_SWEEP_STEPS`](crate::sweep::MAX_SWEEP_STEPS) steps (checked before expanding).
     pub fn case_count(&self) -> Result<usize, SweepError> {
         let axes = [
             ("k2", self.k2.len()),
@@ -138,7 +139,7 @@ impl SweepGrid {
     }
 
     /// Every case, in the documented order. The grid's size is checked first; the cases'
-    /// values are checked by [`sweep_cases`] (each in its own row).
+    /// values are checked by [`sweep_cases`](crate::sweep::sweep_cases) (each in its own row).
     pub fn cases(&self) -> Result<Vec<SweepCase>, SweepError> {
         let mut out = Vec::with_capacity(self.case_count()?);
         for &k2 in &self.k2 {

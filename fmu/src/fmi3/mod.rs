@@ -41,7 +41,7 @@ use std::sync::OnceLock;
 
 /// Bit masks of the modes in which each FMI 3.0 function may be called (the standard's state
 /// machines, sections 3.2 and 4.2, for the states this FMU reaches), with the interfaces it
-/// belongs to ([`CS`], [`ME`]). Step Mode is [`Mode::StepComplete`].
+/// belongs to ([`CS`](mask::CS), [`ME`](mask::ME)). Step Mode is [`Mode::StepComplete`].
 pub mod mask {
     use super::Mode::*;
     pub use crate::instance::mask::{CS, ME};
