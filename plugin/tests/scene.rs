@@ -144,3 +144,68 @@ fn substeps_are_refused() {
     let err = rig.set.step(&mut rig.bodies, &mut rig.joints, &params);
     assert!(matches!(err, Err(PluginError::UnsupportedIntegration(_))));
 }
+
+/// A step that is not positive and finite is refused by the set itself (the `Vehicle` checks
+/// dt before it, so only a bare `SuspensionSet` reaches this check): dt = 0, −1 ms, ±∞ and
+/// NaN, each with one solver iteration, change nothing (the bodies' poses, velocities and user
+/// forces, the joints' motors, every element's outputs and the set's time, compared as exact
+/// text); the same parameters with dt = 1 ms are taken.
+#[test]
+fn a_step_that_is_not_positive_and_finite_is_refused_and_changes_nothing() {
+    let mut rig = native_rig(Step::default(), 1e-3);
+    rig.run(0.01).unwrap();
+    let before = rig_state(&rig);
+    let one = |dt| IntegrationParameters {
+        dt,
+        num_solver_iterations: 1,
+        ..IntegrationParameters::default()
+    };
+    for dt in [0.0, -1e-3, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+        let err = rig.set.step(&mut rig.bodies, &mut rig.joints, &one(dt));
+        assert!(
+            matches!(err, Err(PluginError::UnsupportedIntegration(_))),
+            "dt {dt}: {err:?}"
+        );
+        assert_eq!(rig_state(&rig), before, "dt {dt}");
+    }
+    rig.set
+        .step(&mut rig.bodies, &mut rig.joints, &one(1e-3))
+        .unwrap();
+}
+
+/// A tyre whose joint was removed refuses the step before anything changes (what its prepare
+/// would otherwise skip in silence, leaving the wheel without its tyre for the step): the error
+/// names it, and the bodies, motors, outputs and time are as they were (exact text).
+#[test]
+fn a_removed_tyre_joint_is_refused_and_changes_nothing() {
+    let mut rig = native_rig(Step::default(), 1e-3);
+    rig.run(0.01).unwrap();
+    let joint = rig.set.tyres().next().unwrap().1.joint();
+    rig.joints.remove(joint, true);
+    let before = rig_state(&rig);
+    let params = IntegrationParameters {
+        dt: 1e-3,
+        num_solver_iterations: 1,
+        ..IntegrationParameters::default()
+    };
+    let err = rig.set.step(&mut rig.bodies, &mut rig.joints, &params);
+    assert!(
+        matches!(&err, Err(PluginError::InvalidHandle(m)) if m.contains("tyre joint")),
+        "{err:?}"
+    );
+    assert_eq!(rig_state(&rig), before);
+}
+
+/// What a refused step must leave as it was: the bodies' poses, velocities and user forces,
+/// the joints' motors, the shocks' outputs and the set's time (as text: `{:?}` prints each f64
+/// exactly).
+fn rig_state(rig: &QuarterCarRig) -> String {
+    let bodies: Vec<_> = rig
+        .bodies
+        .iter()
+        .map(|(_, b)| (*b.position(), b.linvel(), b.user_force()))
+        .collect();
+    let motors: Vec<_> = rig.joints.iter().map(|(_, j)| j.data.motors).collect();
+    let struts: Vec<_> = rig.set.struts().map(|(_, s)| s.outputs()).collect();
+    format!("{bodies:?} {motors:?} {struts:?} {}", rig.set.time())
+}

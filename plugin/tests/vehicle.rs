@@ -1230,6 +1230,20 @@ fn a_vertical_only_car_keeps_its_speed_and_heading_whatever_it_is_told() {
     assert!(w.y.abs() < 1e-12, "{w:?}");
     for o in &out {
         assert_eq!((o.f_x, o.f_y), (0.0, 0.0));
+        // No slip advances: the spin of a wheel rolling with the chassis at 10 m/s, as built.
+        assert_eq!(
+            o.slip,
+            suspension_rapier::SlipState {
+                omega: 10.0 / RADIUS,
+                ..Default::default()
+            }
+        );
+        // The slab's top, at 0, found by the corner's ray cast (measured exactly 0).
+        let ground = o.ground.expect("a collider under the wheel");
+        assert!(
+            ground.collider.is_some() && ground.height.abs() < 1e-12,
+            "{ground:?}"
+        );
         // The corner's static load, (m1 + m2 + m3)·g = (200 + 12 + 1)·g, within 1 %.
         assert!((o.f_z / (213.0 * GRAVITY) - 1.0).abs() < 0.01, "{}", o.f_z);
     }
@@ -1667,4 +1681,87 @@ fn reusing_the_completions_measurements_changes_nothing() {
     for (k, (a, b)) in reused.iter().zip(&fresh).enumerate() {
         assert_eq!(a, b, "step {k}");
     }
+}
+
+/// A body moved between a `Vehicle::sync` and the next update is measured afresh by that
+/// update (the completion's measurements are reused only within one update call): on the bump
+/// car at rest (step 20 of 1 ms, before the bump), car A is completed by `sync`, then wheel 0
+/// is given 0.5 m/s more upward velocity and wheel 1 is lifted 0.2 m, and updated; its twin B is
+/// updated without the nudge. Corner 0's strut must predict the wheel mount 0.5·(axis·Y) m/s
+/// faster than B's and the chassis mount as B's (measured: wheel 0.5 − 1.1e-16 m/s, one ulp
+/// of 0.5, with axis·Y = 1; chassis exactly 0; bound 5e-16 m/s, a few ulps, against the 0.5
+/// m/s a stale reading misses); corner 1's tyre, 0.2 m above the road, must plan no contact
+/// while B's plans it (its static deflection (200 + 12 + 1) kg·g/k3 is 5.7 mm). A stale reading gives A B's figures.
+#[test]
+fn a_body_moved_after_sync_is_measured_afresh_by_the_next_update() {
+    let run = |nudge: bool| {
+        let mut c = bump_car();
+        for _ in 0..20 {
+            c.step();
+        }
+        c.vehicle
+            .sync(&c.world.bodies, &c.world.impulse_joints)
+            .unwrap();
+        if nudge {
+            let w0 = c.vehicle.wheel(c.corners[0]).unwrap();
+            let v = c.world.bodies[w0].linvel() + Vector::new(0.0, 0.5, 0.0);
+            c.world.bodies[w0].set_linvel(v, true);
+            let w1 = c.vehicle.wheel(c.corners[1]).unwrap();
+            let p = c.world.bodies[w1].translation() + Vector::new(0.0, 0.2, 0.0);
+            c.world.bodies[w1].set_translation(p, true);
+        }
+        c.vehicle.update_world(&mut c.world).unwrap();
+        let strut = c.vehicle.strut(c.corners[0]).unwrap();
+        let axis_y = (*c.world.bodies[c.vehicle.chassis()].rotation() * Vector::Y).y;
+        (
+            strut.step_response().predicted,
+            axis_y,
+            c.vehicle.tyre(c.corners[1]).unwrap().outputs().in_contact,
+        )
+    };
+    let ((moved, axis_y, lifted_contact), (still, _, still_contact)) = (run(true), run(false));
+    let dv = [moved[0] - still[0], moved[1] - still[1]];
+    println!("Δ predicted (chassis, wheel) {dv:?}, axis·Y {axis_y}");
+    assert!(dv[0].abs() < 5e-16, "chassis mount {dv:?}");
+    assert!((dv[1] - 0.5 * axis_y).abs() < 5e-16, "wheel mount {dv:?}");
+    assert!(still_contact, "the tyre at rest plans contact");
+    assert!(!lifted_contact, "a wheel lifted 0.2 m plans contact");
+}
+
+/// `Vehicle::update` with the world's parts is `update_world` (which calls it with the world's
+/// gravity, here the vehicle's own): two bump cars, one updated each way, run bit for bit
+/// alike over 200 steps of 1 ms, and the bump moves the chassis (exact: the same calls).
+#[test]
+fn update_with_the_worlds_parts_is_update_world() {
+    let run = |parts: bool| {
+        let mut c = bump_car();
+        for _ in 0..200 {
+            if parts {
+                let w = &mut c.world;
+                let queries = w.broad_phase.as_query_pipeline_mut(
+                    w.narrow_phase.query_dispatcher(),
+                    &mut w.bodies,
+                    &mut w.colliders,
+                    QueryFilter::default(),
+                );
+                c.vehicle
+                    .update(&w.integration_parameters, &mut w.impulse_joints, queries)
+                    .unwrap();
+                w.step();
+            } else {
+                c.step();
+            }
+        }
+        c.vehicle
+            .sync(&c.world.bodies, &c.world.impulse_joints)
+            .unwrap();
+        (vehicle_state(&c), c.chassis().translation().y)
+    };
+    let ((parts, y), (world, _)) = (run(true), run(false));
+    assert_eq!(parts, world);
+    // Design height 0.6 m; the 2 cm bump reaches the chassis from 0.05 s.
+    assert!(
+        (y - CG_HEIGHT).abs() > 1e-4,
+        "the chassis did not move: {y}"
+    );
 }
