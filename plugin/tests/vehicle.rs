@@ -1765,3 +1765,56 @@ fn update_with_the_worlds_parts_is_update_world() {
         "the chassis did not move: {y}"
     );
 }
+
+/// A refused update takes back the semi-active law's memory of the call it made (its last
+/// time and ż, the law's own state): ADD (which reads z̈ = Δż/Δt from its last update) on
+/// corners 0–2, corner 3's controller asking for NaN on every 7th step of the bump (after
+/// corners 0–2's ran); each refused update is retried at once and the car runs bit for bit as
+/// its twin that was never refused (exact). Without the take-back the retry sees its own
+/// time again (Δt = 0, z̈ = 0) and ADD chooses otherwise.
+#[test]
+fn a_refused_update_rolls_back_the_semi_active_laws_memory() {
+    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    use suspension::control::SemiActive;
+    use suspension_rapier::vehicle::semi_active;
+    use suspension_rapier::CornerState;
+    let run = |refusals: bool| {
+        let mut c = bump_car();
+        let refuse = Arc::new(AtomicBool::new(false));
+        for &k in &c.corners[..3] {
+            c.vehicle
+                .set_controller(k, Some(semi_active(SemiActive::add())))
+                .unwrap();
+        }
+        let flag = refuse.clone();
+        let last: suspension_rapier::DamperController =
+            Box::new(
+                move |_: &CornerState| {
+                    if flag.load(Relaxed) {
+                        f64::NAN
+                    } else {
+                        1500.0
+                    }
+                },
+            );
+        c.vehicle.set_controller(c.corners[3], Some(last)).unwrap();
+        let mut states = Vec::new();
+        let mut refused = 0;
+        for k in 0..300 {
+            if refusals && k % 7 == 3 {
+                refuse.store(true, Relaxed);
+                assert!(c.vehicle.update_world(&mut c.world).is_err());
+                refuse.store(false, Relaxed);
+                refused += 1;
+            }
+            c.step();
+            states.push(vehicle_state(&c));
+        }
+        (states, refused)
+    };
+    let ((refused, n), (twin, _)) = (run(true), run(false));
+    assert!(n > 40);
+    for (k, (a, b)) in refused.iter().zip(&twin).enumerate() {
+        assert_eq!(a, b, "step {k}");
+    }
+}
