@@ -15,7 +15,10 @@
 //! flight test therefore uses c2 = 0.3 N·s/m (0.8 µs, under the reference's RK4 step), which
 //! keeps the ẋ terms of the criterion without that ambiguity.
 
-use suspension::lift_off::{simulate_with_contact, TireContact};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::SVector;
+use suspension::lift_off::{simulate_with_contact, SlackTire, TireContact};
 use suspension::road::{Bump, Road, SampledRoad, Step};
 use suspension::{
     simulate, ChangingStiffnessModel, ChangingStiffnessParams, DamperControl, Outputs, RunOptions,
@@ -388,5 +391,145 @@ fn chattering_switches_inside_a_step_end_and_never_pull() {
         for f in traj.series("tire_force") {
             assert!(f <= W * (1.0 + 1e-9), "tyre pulls: {f} > {W}");
         }
+    }
+}
+
+/// The slack tyre's margin (`SlackTire::contact_margin`, the FMU's event indicator) against the
+/// clipped Kelvin–Voigt contact typed again: with F = k3(y − x) + c2(ẏ − ẋ) the tyre force
+/// (tension-positive, from the static load W), in contact W − F; in the air
+/// max(k3(y − x) − W, F − W). The states put each branch of the max on top, both signs of each
+/// margin, and a road moving both ways.
+#[test]
+fn the_contact_margin_is_the_clipped_kelvin_voigt_margin() {
+    let st = SlackTire::new(ChangingStiffnessModel::default().with_damper(C1));
+    assert_eq!(st.static_load(), W);
+    let mut worst = 0.0f64;
+    let mut tops = [0usize; 2];
+    for (y, yd, x, xd) in [
+        (0.004, 0.3, -0.001, 0.1),
+        (0.004, -0.3, -0.001, 0.1),
+        (-0.002, 0.5, 0.003, -0.2),
+        (-0.002, -0.5, 0.003, -0.2),
+        (0.0072, 0.01, 0.0015, 0.2),
+        (0.0072, 0.4, 0.0015, 0.2),
+        (0.001, 0.0, 0.0, 0.0),
+    ] {
+        let s = SVector::<f64, 6>::from([0.01, 0.2, -0.003, 0.5, y, yd]);
+        let spring = K3 * (y - x);
+        let force = spring + C2 * (yd - xd);
+        let contact = W - force;
+        let air = (spring - W).max(force - W);
+        tops[usize::from(force > spring)] += 1;
+        for (airborne, want) in [(false, contact), (true, air)] {
+            let got = st.contact_margin(airborne, C1, &s, x, xd);
+            worst = worst.max((got - want).abs() / W);
+        }
+    }
+    // Both branches of the air margin are the larger in some case.
+    assert!(tops[0] > 0 && tops[1] > 0, "{tops:?}");
+    // Measured 0 (the same operations up to their order); bound 1e-14 of W, a few ulps.
+    assert!(worst < 1e-14, "{worst:e}");
+}
+
+/// A flat road at 0 that counts the instants it is read at (`x_and_x_dot`, the slack tyre's one
+/// read per instant): a switch search's sub-steps each read the road once.
+struct Counted(AtomicUsize);
+
+impl Road for Counted {
+    fn x(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn x_dot(&self, _t: f64) -> f64 {
+        0.0
+    }
+    fn x_and_x_dot(&self, _t: f64) -> (f64, f64) {
+        self.0.fetch_add(1, Ordering::Relaxed);
+        (0.0, 0.0)
+    }
+    fn describe(&self) -> String {
+        "flat, counted".into()
+    }
+}
+
+/// One road piece [0, h] of a flat road at 0 from the physical state `s0` (airborne or not), by
+/// `SlackTire::advance_piece` and by the reference (`piece`, the landing armed at once: the
+/// wheel is placed on the road): the solver's state, mode and road reads, the reference's state,
+/// mode and switches.
+fn one_piece(c2: f64, air: bool, s0: S, h: f64) -> (S, bool, usize, S, bool, usize) {
+    let model = ChangingStiffnessModel {
+        params: ChangingStiffnessParams {
+            c2,
+            ..ChangingStiffnessParams::default()
+        },
+    };
+    let mut st = SlackTire::new(model.with_damper(C1));
+    let road = Counted(AtomicUsize::new(0));
+    let (mut s, mut airborne) = (SVector::<f64, 6>::from(s0), air);
+    st.advance_piece(&road, &mut airborne, C1, &mut s, 0.0, h, None)
+        .unwrap();
+    let mut m = Mode { air, armed: true };
+    let (mut r, mut flips) = (s0, 0);
+    piece(c2, &mut m, &mut r, h, 0.0, 0.0, &mut flips);
+    (s.into(), airborne, road.0.into_inner(), r, m.air, flips)
+}
+
+/// A piece that starts with its mode's margin at or just below 0 switches at once only if the
+/// margin is falling there (its rate, `SlackTire::margin_rate`, decides); otherwise the mode
+/// holds until the margin, having risen, falls through 0 again. Each state below starts a
+/// piece whose margin, followed in the starting mode, is ≥ 0 at mid-piece and < 0 at its end,
+/// so a wrong decision finds that late crossing instead of the instant 0 (or the reverse),
+/// which the reference (RK4 at 1.25 µs, each switch bisected to 1e-15 s) tells apart; and the
+/// searches take fewer sub-steps than a bisection would (the road is read once per sub-step:
+/// `Counted`). W/k3 is
+/// the wheel's height above equilibrium at which the tyre carries nothing; the road is at 0.
+/// (Table 1 but c2 = 0.3 N·s/m, as in the flight test above.)
+#[test]
+fn a_piece_starting_at_its_margins_zero_switches_at_once_only_if_it_falls() {
+    let y0 = W / K3;
+    let cases: [(&str, bool, S, f64, usize); 3] = [
+        // In contact, the tyre just pulling and pulling harder (rising): off at once, lands,
+        // lifts again.
+        (
+            "contact, falling",
+            false,
+            [0.0, 0.0, 0.0, 0.0, y0 + 1e-7, 1.0],
+            0.04,
+            62,
+        ),
+        // In contact, the tyre just pulling but letting go (margin rising): stays on the road
+        // until the wheel-hop brings the pull back near the end.
+        (
+            "contact, rising",
+            false,
+            [0.0, 0.0, 0.0, 0.0, y0 + 1e-6, -1.0],
+            0.03,
+            29,
+        ),
+        // In the air, touching the road but moving away (the damper branch of the air margin
+        // on top, rising): flies on and lands in the second half.
+        (
+            "air, rising",
+            true,
+            [y0, 0.1, y0, 0.1, y0 - 1e-7, 0.1],
+            0.002,
+            21,
+        ),
+    ];
+    for (name, air, s0, h, max_reads) in cases {
+        let (s, airborne, reads, r, r_air, flips) = one_piece(C2_FLIGHT, air, s0, h);
+        // Each state component's error relative to its size (1 mm or 1 mm/s at least).
+        let e = (0..6)
+            .map(|i| (s[i] - r[i]).abs() / r[i].abs().max(1e-3))
+            .fold(0.0, f64::max);
+        println!(
+            "{name}: {flips} switches, airborne {r_air}/{airborne}, {reads} reads, error {e:.1e}"
+        );
+        assert_eq!(airborne, r_air, "{name}");
+        // Measured 8.1e-14, 2.1e-13, 8.2e-15 (contact falling, rising, air); bound 3.2e-13.
+        assert!(e < 3.2e-13, "{name}: {e:e}");
+        // The searches are superlinear: measured 41, 19 and 14 reads (the two ends, the
+        // samples and every sub-step of the 3, 1, 1 searches; a bisection takes 41 sub-steps
+        // a switch); bound ≈ 1.5× each.
+        assert!(reads <= max_reads, "{name}: {reads} reads");
     }
 }
