@@ -96,3 +96,27 @@ fn a_delayed_input_cuts_the_step_its_solver_time_falls_in() {
         ]
     );
 }
+
+/// Before a delayed input's road time 0 (the rear of a car in its first lag seconds) the step is
+/// [t0 − lag, t1 − lag] with both ends negative; the snap is still SNAP·h of the step: a jump
+/// half that after the road-time end of the step is that end, read after it at the sample.
+#[test]
+fn a_delayed_input_snaps_before_its_road_time_zero() {
+    let (h, lag) = (1e-3, 0.1);
+    let (t0, t1) = (50.0 * h, 51.0 * h);
+    let r1 = t1 - lag;
+    assert!(r1 < 0.0);
+    let b = r1 + 0.5 * GridStep::SNAP * h;
+    let road = Step {
+        amplitude: 0.01,
+        time: b,
+    };
+    let mut gc = GridCuts::<1>::new();
+    assert_eq!(
+        gc.fill([&road], [lag], t0, t1),
+        &[Cut {
+            car: t1,
+            at: [Some((r1, b))]
+        }]
+    );
+}
