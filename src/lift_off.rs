@@ -650,6 +650,81 @@ mod tests {
         }
     }
 
+    /// The check after the loop: a search whose last allowed evaluation closes the bracket
+    /// returns that bracket's end (the same as an unlimited search), one evaluation fewer is
+    /// an error. cos τ − ½ on [0, 2] needs 15 evaluations here (see above).
+    #[test]
+    fn the_last_allowed_evaluation_may_close_the_bracket() {
+        let f = |t: f64| t.cos() - 0.5;
+        let (unlimited, n) = search(f, 2.0, 120);
+        let hi = unlimited.unwrap();
+        let (exact, m) = search(f, 2.0, n);
+        assert_eq!((exact.unwrap(), m), (hi, n));
+        let (short, _) = search(f, 2.0, n - 1);
+        assert!(matches!(short, Err(SolverError::NoSwitch(_))), "{short:?}");
+    }
+
+    /// `margin_rate` is the rate of `margin` along the piece's motion (ṡ from the mode's
+    /// dynamics, the road rising at `slope`): each branch of the margin is linear in (s, x, ẋ),
+    /// so a central difference of the margin along s + τ·ṡ, x + τ·slope is exact up to
+    /// rounding away from the air margin's kink. Checked on random states in both modes, with
+    /// the air margin's spring branch and its force branch each active in some of them.
+    /// Measured relative difference ≤ 1.02e-8 (the difference's rounding at τ = 1e-7 s), bound
+    /// 1.5e-8; the other branch's rate is off by c2·(ÿ − ẍ), ~1e-2 relative here.
+    #[test]
+    fn the_margin_rate_is_the_rate_of_the_active_branch() {
+        let tire = SlackTire::<crate::ChangingStiffnessModel, 6>::new(Default::default());
+        let c = 1500.0;
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = |a: f64, b: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            a + (b - a) * (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut spring_active, mut force_active) = (0, 0);
+        for _ in 0..400 {
+            let s = SVector::<f64, 6>::from_fn(|i, _| {
+                if i % 2 == 0 {
+                    uniform(-0.05, 0.05)
+                } else {
+                    uniform(-1.0, 1.0)
+                }
+            });
+            let (x, slope) = (uniform(-0.05, 0.05), uniform(-2.0, 2.0));
+            for mode in [Mode::Contact, Mode::Air] {
+                let s_dot = tire.derivative(mode == Mode::Air, c, &s, x, slope);
+                let at =
+                    |tau: f64| tire.margin(mode, c, &(s + s_dot * tau), x + slope * tau, slope);
+                let tau = 1e-7;
+                let fd = (at(tau) - at(-tau)) / (2.0 * tau);
+                let rate = tire.margin_rate(mode, c, &s, x, slope);
+                if mode == Mode::Air {
+                    let (spring, force) = tire.air_branches(c, &s, x, slope);
+                    // Near the kink the difference straddles both branches: skip. (The
+                    // branches differ by c2·δ̇, which moves by ~1e-2 N over ±τ here.)
+                    if (spring - force).abs() < 1.0 {
+                        continue;
+                    }
+                    if spring > force {
+                        spring_active += 1;
+                    } else {
+                        force_active += 1;
+                    }
+                }
+                let scale = rate.abs().max(1.0);
+                assert!(
+                    (rate - fd).abs() <= 1.5e-8 * scale,
+                    "{mode:?}: rate {rate} against the margin's difference {fd}"
+                );
+            }
+        }
+        assert!(
+            spring_active > 50 && force_active > 50,
+            "{spring_active} / {force_active}"
+        );
+    }
+
     /// A search stopped before its bracket closes is an error naming where it got to, never
     /// a silent instant.
     #[test]
