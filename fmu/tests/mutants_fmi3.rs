@@ -260,8 +260,10 @@ fn every_fmi3_function_is_refused_exactly_outside_its_modes() {
             } else {
                 (&CS_MODES, case.cs)
             };
+            // Whether the function belongs to this interface (Enter Step Mode is Co-Simulation's,
+            // though allowed in no mode it reaches).
             let of_interface = !(if me { case.me } else { case.cs }).is_empty()
-                || case.name == "fmi3EnterStepMode" && !me;
+                || (case.name == "fmi3EnterStepMode" && !me);
             for &mode in modes {
                 let f = in_mode(&api, &token, me, mode);
                 let before = f.serialize();
