@@ -16,10 +16,11 @@
 //! | unsprung mass per corner m2, shock mass m3 | 12 kg, 1 kg |
 //! | wheel radius (drawing and ray length) | 0.30 m |
 
+use suspension::domain::Quantity;
 use suspension::full_car::{FullCarCorner, FullCarParams};
 use suspension::params::GRAVITY;
 use suspension::shock::{ShockParams, Tyre};
-use suspension::ChangingStiffnessParams;
+use suspension::{ChangingStiffnessParams, ParamError};
 
 /// One of the four corners: the core full car's, so that the rigid car and its linear
 /// reference index corners alike.
@@ -100,7 +101,30 @@ impl CarParams {
         if !self.cg_above_wheel_centre.is_finite() {
             return Err("car parameter `cg_above_wheel_centre` must be finite".into());
         }
+        self.check_inertias()
+            .map_err(|(field, reason)| format!("car parameter `{field}`: {reason}"))?;
         self.corner.validate().map_err(|e| e.to_string())
+    }
+
+    /// The chassis inertias the dynamic indices give (I = index·M·a·b in pitch,
+    /// index·M·(T/2)² in roll), each inside the core's inertia domain, or rapier would
+    /// integrate a NaN or inf body: the refusal names the index (`pitch_index`,
+    /// `roll_index`) and says why.
+    pub fn check_inertias(&self) -> Result<(), (&'static str, String)> {
+        let [roll, _, pitch] = self.principal_inertia();
+        for (field, axis, i) in [
+            ("pitch_index", "pitch", pitch),
+            ("roll_index", "roll", roll),
+        ] {
+            Quantity::Inertia.check("", i).map_err(|e| {
+                let reason = match e {
+                    ParamError::Invalid { reason, .. } => reason,
+                    other => other.to_string(),
+                };
+                (field, format!("the chassis' {axis} inertia {reason}"))
+            })?;
+        }
+        Ok(())
     }
 
     /// Distance from the centre of mass forward to the front axle, a \[m\].
@@ -221,6 +245,29 @@ impl CarParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A library user's car (not only the CLI's) is refused when an index gives an inertia
+    /// outside the core's domain (1e-300 → ~1e-297 kg·m², 1e308 → inf), naming the index.
+    #[test]
+    fn validate_refuses_chassis_inertias_outside_the_domain() {
+        for (pitch_index, roll_index, field) in [
+            (1e-300, 1.0, "pitch_index"),
+            (1e308, 1.0, "pitch_index"),
+            (1.0, 1e-300, "roll_index"),
+        ] {
+            let car = CarParams {
+                pitch_index,
+                roll_index,
+                ..CarParams::decoupled()
+            };
+            let e = car.validate().unwrap_err();
+            assert!(
+                e.starts_with(&format!("car parameter `{field}`: the chassis'")),
+                "{e}"
+            );
+        }
+        assert!(CarParams::decoupled().validate().is_ok());
+    }
 
     #[test]
     fn decoupled_car_has_dynamic_index_one_and_equal_corners() {

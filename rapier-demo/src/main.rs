@@ -209,21 +209,10 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         roll_index: args.roll_index,
         ..CarParams::decoupled()
     };
+    // The chassis inertias the dynamic indices give, refused under the index's flag.
+    car.check_inertias()
+        .map_err(|(field, reason)| format!("--{}: {reason}", field.replace('_', "-")))?;
     car.validate()?;
-    // The dynamic indices set the chassis inertias (I = index·M·a·b in pitch, index·M·(T/2)² in
-    // roll): each inside the core's inertia domain, or rapier integrates a NaN or inf body.
-    let [roll, _, pitch] = car.principal_inertia();
-    for (flag, axis, i) in [
-        ("--pitch-index", "pitch", pitch),
-        ("--roll-index", "roll", roll),
-    ] {
-        Quantity::Inertia.check("", i).map_err(|e| match e {
-            suspension::ParamError::Invalid { reason, .. } => {
-                format!("{flag}: the chassis' {axis} inertia {reason}")
-            }
-            other => other.to_string(),
-        })?;
-    }
     let exp = Experiment {
         scenario: spec,
         car,
