@@ -67,3 +67,21 @@ fn between_nodes_the_table_is_the_cubic_through_them() {
         assert_eq!(tab.x_and_x_dot(t), held, "t = {t}");
     }
 }
+
+/// On a node written k·h the table gives the road's own values bit for bit, also where
+/// (k·h)/h rounds below k (at h = 0.7 s: k = 3, 6, 12, 24, 29, 48, …, so that the floor is
+/// the node before and only the node test finds the node). Exact: no tolerance.
+#[test]
+fn on_every_node_the_table_is_the_road_bit_for_bit() {
+    let h = 0.7;
+    let nodes = 100;
+    let tab = GridSampled::new(&Cubic, h, nodes).expect("tabulated");
+    let below = (1..nodes)
+        .filter(|&k| ((k as f64 * h) / h).floor() < k as f64)
+        .count();
+    assert!(below >= 5, "{below} nodes whose quotient rounds below");
+    for k in 0..nodes {
+        let t = k as f64 * h;
+        assert_eq!(tab.x_and_x_dot(t), (Cubic.x(t), Cubic.x_dot(t)), "node {k}");
+    }
+}
