@@ -1,11 +1,15 @@
 //! Runs the 10 s, 1 kHz step run of `benches/solver.rs` (`run_10s_step/exact_1ms`) N times,
 //! for `perf stat` and `valgrind --tool=callgrind` (instructions and page faults per run).
-//! `cargo run --release --example run10s -- N [fresh|into]`: `fresh` (default) is what the
-//! bench does (a new trajectory each run, then its `z` series); `into` runs into one reused
-//! trajectory.
-use suspension::road::Step;
+//! `cargo run --release --example run10s -- N [MODE]`, MODE one of: `fresh` (default) what the
+//! bench does (a new trajectory each run, then its `z` series); `into` into one reused
+//! trajectory; and the bench's `batch_8_runs_10s_1khz` cases (8 dampers, one step road), N
+//! times each: `x8_kept` (8 × `simulate`), `batch_kept` (`simulate_batch`), `x8_peak_z`
+//! (8 × `simulate`, then the peak |z| of each), `batch_peak_z` (`run_batch` to the peak |z|).
+use suspension::batch::LANES;
+use suspension::road::{Road, Step};
 use suspension::{
-    simulate, simulate_into, ChangingStiffnessModel, DamperControl, RunOptions, Trajectory,
+    run_batch, simulate, simulate_batch, simulate_into, BatchCase, ChangingStiffnessModel,
+    DamperControl, RunOptions, Trajectory,
 };
 
 fn main() {
@@ -18,26 +22,52 @@ fn main() {
         dt: 1e-3,
         ..RunOptions::default()
     };
+    let road = Step::default();
+    // The bench's batch: 8 dampers on one road.
+    let cases: Vec<_> = (0..LANES)
+        .map(|i| BatchCase {
+            model: model.with_damper(330.0 + 230.0 * i as f64),
+            road: &road as &dyn Road,
+        })
+        .collect();
+    let peak_z = |t: &Trajectory| t.outputs.iter().fold(0.0f64, |m, o| m.max(o.z.abs()));
     let mut sum = 0.0;
     let mut traj = Trajectory::default();
     for _ in 0..n {
         match mode.as_str() {
             "fresh" => {
-                let traj = simulate(&model, &Step::default(), &opts, DamperControl::Fixed, None)
-                    .expect("run");
+                let traj = simulate(&model, &road, &opts, DamperControl::Fixed, None).expect("run");
                 sum += traj.series("z")[5000];
             }
             "into" => {
-                simulate_into(
-                    &model,
-                    &Step::default(),
-                    &opts,
-                    DamperControl::Fixed,
-                    None,
-                    &mut traj,
-                )
-                .expect("run");
+                simulate_into(&model, &road, &opts, DamperControl::Fixed, None, &mut traj)
+                    .expect("run");
                 sum += traj.outputs[5000].z;
+            }
+            "x8_kept" => {
+                for c in &cases {
+                    let t = simulate(&c.model, c.road, &opts, DamperControl::Fixed, None);
+                    sum += t.expect("run").outputs[5000].z;
+                }
+            }
+            "batch_kept" => {
+                for t in simulate_batch(&cases, &opts) {
+                    sum += t.expect("run").outputs[5000].z;
+                }
+            }
+            "x8_peak_z" => {
+                for c in &cases {
+                    let t = simulate(&c.model, c.road, &opts, DamperControl::Fixed, None);
+                    sum += peak_z(&t.expect("run"));
+                }
+            }
+            "batch_peak_z" => {
+                let mut peak = [0.0f64; LANES];
+                let r = run_batch(&cases, &opts, |k, s| {
+                    peak[k] = peak[k].max(s.outputs.z.abs())
+                });
+                assert!(r.iter().all(Result::is_ok));
+                sum += peak.iter().sum::<f64>();
             }
             other => panic!("unknown mode {other}"),
         }

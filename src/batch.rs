@@ -15,9 +15,8 @@ use crate::outputs::Outputs;
 use crate::road::{GridSteps, Road};
 use crate::simulate::{RunOptions, Trajectory};
 use crate::solver::{
-    check_road, check_state, QuarterCarSolver, SolverError, SolverKind, SolverSnapshot,
+    check_road, check_state, state_bound, QuarterCarSolver, SolverError, SolverKind, SolverSnapshot,
 };
-use crate::state_space::LinearModel;
 use nalgebra::SVector;
 
 /// Runs advanced together by one [`LaneKernel`] step (8 doubles: two AVX2 registers).
@@ -91,6 +90,182 @@ impl<const N: usize> LaneKernel<N> {
     }
 }
 
+impl<const N: usize> LaneKernel<N> {
+    /// Steps `steps` of a block of plain steps (no breakpoint near, roads in `roads`) for
+    /// every lane, `x` the lanes' road displacement before the first of them (after the last
+    /// on return): the kernel's step, [`check_state`]'s test lane by lane, and each `live`
+    /// lane's sample recorded in `trajs` as [`general_step`] records it. Returns at the first
+    /// step at which some live lanes' states leave the domain: that step's index and those
+    /// lanes (their samples not recorded, the other lanes' recorded).
+    #[allow(clippy::too_many_arguments)]
+    fn plain_block(
+        &self,
+        e: &[Lanes; N],
+        q: &mut [Lanes; N],
+        x: &mut Lanes,
+        roads: &RoadBlock,
+        states: &mut [[Lanes; N]; BLOCK],
+        steps: std::ops::Range<usize>,
+        live: &[bool; LANES],
+    ) -> Option<(usize, [bool; LANES])> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is true only if the processor reported AVX2 (`has_avx2`), the one
+            // requirement of calling a function built with `target_feature(enable = "avx2")`.
+            return unsafe { plain_block_avx2(self, e, q, x, roads, states, steps, live) };
+        }
+        plain_block(self, e, q, x, roads, states, steps, live)
+    }
+}
+
+/// [`LaneKernel::plain_block`] compiled for AVX2 (the same source as the portable one).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn plain_block_avx2<const N: usize>(
+    k: &LaneKernel<N>,
+    e: &[Lanes; N],
+    q: &mut [Lanes; N],
+    x: &mut Lanes,
+    roads: &RoadBlock,
+    states: &mut [[Lanes; N]; BLOCK],
+    steps: std::ops::Range<usize>,
+    live: &[bool; LANES],
+) -> Option<(usize, [bool; LANES])> {
+    plain_block(k, e, q, x, roads, states, steps, live)
+}
+
+/// [`LaneKernel::plain_block`]'s loop.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn plain_block<const N: usize>(
+    k: &LaneKernel<N>,
+    e: &[Lanes; N],
+    q: &mut [Lanes; N],
+    x: &mut Lanes,
+    roads: &RoadBlock,
+    states: &mut [[Lanes; N]; BLOCK],
+    steps: std::ops::Range<usize>,
+    live: &[bool; LANES],
+) -> Option<(usize, [bool; LANES])> {
+    let bound = state_bound();
+    for s in steps {
+        let x_b = &roads.x[s];
+        step_lanes(k, q, x, x_b);
+        *x = *x_b;
+        // `check_state`'s test, lane by lane (false for NaN and ±∞ too).
+        let mut ok = [true; LANES];
+        for q_i in q.iter() {
+            for l in 0..LANES {
+                ok[l] &= q_i[l].abs() <= bound;
+            }
+        }
+        for (st_i, (q_i, e_i)) in states[s].iter_mut().zip(q.iter().zip(e)) {
+            for l in 0..LANES {
+                st_i[l] = q_i[l] + e_i[l] * x[l];
+            }
+        }
+        let mut bad = [false; LANES];
+        let mut any_bad = false;
+        for l in 0..LANES {
+            bad[l] = live[l] & !ok[l];
+            any_bad |= bad[l];
+        }
+        if any_bad {
+            return Some((s, bad));
+        }
+    }
+    None
+}
+
+/// Records steps `steps` of lane `l` of a block in `traj`: its outputs and energy from the
+/// physical state in `states`, the road in `roads` and the damper `c` (the model's functions
+/// on the values `simulate` gives them: the same bits), and the road. Times are written later
+/// ([`push_times`]).
+fn record_block<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    c: f64,
+    states: &[[Lanes; N]; BLOCK],
+    roads: &RoadBlock,
+    l: usize,
+    steps: std::ops::Range<usize>,
+    traj: &mut Trajectory,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the processor supports AVX2 (checked just above).
+        return unsafe { record_block_avx2(model, c, states, roads, l, steps, traj) };
+    }
+    record_block_loop(model, c, states, roads, l, steps, traj)
+}
+
+/// [`record_block`] compiled for AVX2 (the same operations, no fused multiply-add).
+///
+/// # Safety
+/// The processor must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn record_block_avx2<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    c: f64,
+    states: &[[Lanes; N]; BLOCK],
+    roads: &RoadBlock,
+    l: usize,
+    steps: std::ops::Range<usize>,
+    traj: &mut Trajectory,
+) {
+    record_block_loop(model, c, states, roads, l, steps, traj)
+}
+
+/// [`record_block`]'s loop.
+#[inline(always)]
+fn record_block_loop<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    c: f64,
+    states: &[[Lanes; N]; BLOCK],
+    roads: &RoadBlock,
+    l: usize,
+    steps: std::ops::Range<usize>,
+    traj: &mut Trajectory,
+) {
+    for s in steps {
+        let st = SVector::<f64, N>::from_fn(|i, _| states[s][i][l]);
+        record(model, c, &st, roads.x[s][l], roads.x_dot[s][l], traj);
+    }
+}
+
+/// Records one sample in `traj`: the outputs and energy of physical state `s` on road `x`,
+/// `x_dot` with damper `c` (what `simulate`'s output pass computes from the same values), and
+/// the road.
+#[inline(always)]
+fn record<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+    c: f64,
+    s: &SVector<f64, N>,
+    x: f64,
+    x_dot: f64,
+    traj: &mut Trajectory,
+) {
+    traj.outputs.push(model.outputs(c, s, x, x_dot));
+    traj.energy.push(model.energy(s, x));
+    traj.road.push(x);
+}
+
+/// Ends a lane's recorded samples as `simulate` ends a fixed-damper run's: the damper column
+/// `c` and the times, sample k at k·dt from k = `first` (an integer as a float counter,
+/// never accumulated time).
+fn push_times(c: f64, dt: f64, first: f64, traj: &mut Trajectory) {
+    traj.damper.resize(traj.road.len(), c);
+    let mut k = first;
+    for _ in traj.time.len()..traj.road.len() {
+        traj.time.push(k * dt);
+        k += 1.0;
+    }
+}
+
 /// Whether the processor has AVX2 (x86-64 only; elsewhere the portable build runs).
 pub(crate) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -161,12 +336,19 @@ pub struct BatchCase<'a, M> {
     pub road: &'a dyn Road,
 }
 
+/// Steps the lanes take together between road reads: each lane's road is read for this many
+/// steps, then the lanes step through them in one loop.
+const BLOCK: usize = 64;
+
+/// Samples of a lane [`run_batch`] keeps before it finishes them (outputs, energy, time) and
+/// hands them to its observer: a few tens of kB a lane, in cache.
+const FLUSH: usize = 512;
+
 /// One lane's run in progress.
 struct Lane<'a, M, const N: usize> {
     case: &'a BatchCase<'a, M>,
     /// Its own solver, for the first step and the steps a breakpoint splits.
     solver: QuarterCarSolver<M, N>,
-    linear: LinearModel<N>,
     grid: GridSteps<'a>,
     x: f64,
     x_dot: f64,
@@ -175,47 +357,34 @@ struct Lane<'a, M, const N: usize> {
 }
 
 impl<'a, M: QuarterCarModel<N> + Clone, const N: usize> Lane<'a, M, N> {
-    /// The lane at t = 0 as [`crate::simulate()`] starts it, its first sample, and its
-    /// discretisation.
+    /// The lane at t = 0 as [`crate::simulate()`] starts it, its first sample recorded in
+    /// `traj` as `simulate` records it ([`raw_sample`]), its discretisation and its e (the
+    /// physical state is q + e·x).
     fn start(
         case: &'a BatchCase<'a, M>,
         opts: &RunOptions,
         steps: usize,
-    ) -> Result<(Self, Sample, ExactDiscretization<N>), SolverError> {
+        traj: &mut Trajectory,
+    ) -> Result<(Self, ExactDiscretization<N>, SVector<f64, N>), SolverError> {
         let road = case.road;
         let mut solver = QuarterCarSolver::new(case.model.clone(), SolverKind::Exact)?;
         solver.settle_on(road.x_left(0.0))?;
         solver.set_road(road.x(0.0), road.x_dot(0.0))?;
         let linear = case.model.linear_model(solver.damper());
         let d = ExactDiscretization::new(&linear.a, &linear.shifted_input(), opts.dt)?;
-        let snap = solver.snapshot();
+        let (o, energy) = solver.outputs_and_energy();
+        traj.outputs.push(o);
+        traj.energy.push(energy);
+        traj.road.push(solver.road());
         let lane = Self {
             case,
-            solver,
-            linear,
             grid: GridSteps::new(road, opts.dt, steps),
-            x: snap.x,
-            x_dot: snap.x_dot,
+            x: solver.road(),
+            x_dot: solver.road_velocity(),
+            solver,
             road_at: None,
         };
-        let first = lane.sample(&snap.q, 0.0);
-        Ok((lane, first, d))
-    }
-
-    /// The sample at time `t` with shifted state `q` (what `simulate` records).
-    #[inline]
-    fn sample(&self, q: &SVector<f64, N>, t: f64) -> Sample {
-        let s = self.linear.physical_state(q, self.x);
-        Sample {
-            time: t,
-            outputs: self
-                .case
-                .model
-                .outputs(self.solver.damper(), &s, self.x, self.x_dot),
-            road: self.x,
-            damper: self.solver.damper(),
-            energy: self.case.model.energy(&s, self.x),
-        }
+        Ok((lane, d, linear.e))
     }
 }
 
@@ -234,17 +403,6 @@ pub struct Sample {
     pub energy: f64,
 }
 
-impl Trajectory {
-    fn push_sample(&mut self, s: &Sample) {
-        self.time.push(s.time);
-        self.outputs.push(s.outputs);
-        self.road.push(s.road);
-        self.damper.push(s.damper);
-        self.energy.push(s.energy);
-        self.airborne.push(false);
-    }
-}
-
 /// Runs every case from static equilibrium over its road with its model's damper, [`LANES`]
 /// cases at a time; the result for case k is what `simulate(&cases[k].model, cases[k].road,
 /// opts, DamperControl::Fixed, None)` returns, bit for bit, errors included.
@@ -256,7 +414,17 @@ pub fn simulate_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
     cases: &[BatchCase<'_, M>],
     opts: &RunOptions,
 ) -> Vec<Result<Trajectory, SolverError>> {
-    let samples = opts.check().map_or(0, |n| n + 1);
+    if opts.solver != SolverKind::Exact {
+        return cases
+            .iter()
+            .map(|c| crate::simulate(&c.model, c.road, opts, crate::DamperControl::Fixed, None))
+            .collect();
+    }
+    let steps = match opts.check() {
+        Ok(n) => n,
+        Err(e) => return cases.iter().map(|_| Err(e.clone())).collect(),
+    };
+    let samples = steps + 1;
     let mut trajs: Vec<Trajectory> = Vec::new();
     // Every case's memory is had before any runs, or no case runs (a memory limit refuses the
     // batch in one error per case instead of aborting part-way).
@@ -273,16 +441,28 @@ pub fn simulate_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
             .map(|_| Err(SolverError::OutOfMemory(samples)))
             .collect();
     }
-    let done = run_batch(cases, opts, |k, s| trajs[k].push_sample(s));
-    done.into_iter()
+    let mut out = Vec::with_capacity(cases.len());
+    for (chunk, trajs) in cases.chunks(LANES).zip(trajs.chunks_mut(LANES)) {
+        out.extend(run_chunk(chunk, opts, steps, trajs, usize::MAX, |_, _| {}));
+    }
+    out.into_iter()
         .zip(trajs)
-        .map(|(r, t)| r.map(|()| t))
+        .zip(cases)
+        .map(|((r, mut t), c)| {
+            r.map(|()| {
+                // As `simulate` ends a fixed-damper run.
+                push_times(c.model.nominal_damper(), opts.dt, 0.0, &mut t);
+                t.airborne.resize(t.time.len(), false);
+                t
+            })
+        })
         .collect()
 }
 
 /// Runs every case like [`simulate_batch`], handing each sample to `observe(case index, sample)`
-/// instead of storing it: each case's samples arrive in time order, the cases' interleaved.
-/// Returns, per case, `Ok` or the error that ended it (after which it is observed no more).
+/// instead of storing it: each case's samples arrive in time order, the cases' interleaved (a
+/// few hundred samples of one case, then of the next). Returns, per case, `Ok` or the error that
+/// ended it (every sample before the error is observed, none after).
 pub fn run_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
     cases: &[BatchCase<'_, M>],
     opts: &RunOptions,
@@ -294,18 +474,7 @@ pub fn run_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
             .enumerate()
             .map(|(k, c)| {
                 let t = crate::simulate(&c.model, c.road, opts, crate::DamperControl::Fixed, None)?;
-                for (i, time) in t.time.iter().enumerate() {
-                    observe(
-                        k,
-                        &Sample {
-                            time: *time,
-                            outputs: t.outputs[i],
-                            road: t.road[i],
-                            damper: t.damper[i],
-                            energy: t.energy[i],
-                        },
-                    );
-                }
+                observe_all(k, &t, &mut observe);
                 Ok(())
             })
             .collect();
@@ -316,38 +485,85 @@ pub fn run_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
     };
     let mut out = Vec::with_capacity(cases.len());
     for (c, chunk) in cases.chunks(LANES).enumerate() {
-        out.extend(run_chunk(chunk, opts, steps, |l, s| {
-            observe(c * LANES + l, s)
-        }));
+        let mut buffers: Vec<Trajectory> = chunk
+            .iter()
+            .map(|_| {
+                let mut t = Trajectory::default();
+                t.reserve(FLUSH + BLOCK + 1);
+                t
+            })
+            .collect();
+        // Samples of each lane finished and observed so far (the next one's index).
+        let mut done = [0usize; LANES];
+        out.extend(run_chunk(
+            chunk,
+            opts,
+            steps,
+            &mut buffers,
+            FLUSH,
+            |l, t| {
+                push_times(chunk[l].model.nominal_damper(), opts.dt, done[l] as f64, t);
+                observe_all(c * LANES + l, t, &mut observe);
+                done[l] += t.time.len();
+                t.clear();
+            },
+        ));
     }
     out
 }
 
-/// One batch of at most [`LANES`] cases.
+/// Hands every sample of `t` to `observe(k, sample)`, in time order.
+fn observe_all(k: usize, t: &Trajectory, observe: &mut impl FnMut(usize, &Sample)) {
+    for (i, time) in t.time.iter().enumerate() {
+        observe(
+            k,
+            &Sample {
+                time: *time,
+                outputs: t.outputs[i],
+                road: t.road[i],
+                damper: t.damper[i],
+                energy: t.energy[i],
+            },
+        );
+    }
+}
+
+/// The road of the next [`BLOCK`] plain steps, step by step, lane by lane.
+struct RoadBlock {
+    x: [Lanes; BLOCK],
+    x_dot: [Lanes; BLOCK],
+}
+
+/// One batch of at most [`LANES`] cases, lane l's samples recorded in `trajs[l]` as
+/// [`crate::simulate()`] records them before its output pass ([`raw_sample`], road x; the
+/// damper, outputs, energy and time are left to the caller). `flush(l, trajs[l])` is called
+/// when a lane has `flush_every` samples or more, and for every lane with samples at the end.
 fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
     chunk: &[BatchCase<'_, M>],
     opts: &RunOptions,
     steps: usize,
-    mut observe: impl FnMut(usize, &Sample),
+    trajs: &mut [Trajectory],
+    flush_every: usize,
+    mut flush: impl FnMut(usize, &mut Trajectory),
 ) -> Vec<Result<(), SolverError>> {
     let h = opts.dt;
     let mut lanes: Vec<Option<Lane<'_, M, N>>> = Vec::with_capacity(chunk.len());
     let mut results: Vec<Result<(), SolverError>> = Vec::with_capacity(chunk.len());
     let mut discretizations = Vec::with_capacity(LANES);
     let mut q = [[0.0; LANES]; N];
+    let mut e = [[0.0; LANES]; N];
     for (l, case) in chunk.iter().enumerate() {
-        match Lane::start(case, opts, steps) {
-            Ok((lane, first, d)) => {
-                observe(l, &first);
-                let snap = lane.solver.snapshot();
-                set_lane(&mut q, l, &snap.q);
+        match Lane::start(case, opts, steps, &mut trajs[l]) {
+            Ok((lane, d, e_l)) => {
+                set_lane(&mut q, l, &lane.solver.snapshot().q);
+                set_lane(&mut e, l, &e_l);
                 lanes.push(Some(lane));
                 results.push(Ok(()));
                 discretizations.push(d);
             }
-            Err(e) => {
+            Err(err) => {
                 lanes.push(None);
-                results.push(Err(e));
+                results.push(Err(err));
                 discretizations.push(ExactDiscretization {
                     h,
                     phi: nalgebra::SMatrix::zeros(),
@@ -358,70 +574,189 @@ fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
         }
     }
     let kernel = LaneKernel::new(&discretizations);
+    let mut roads = Box::new(RoadBlock {
+        x: [[0.0; LANES]; BLOCK],
+        x_dot: [[0.0; LANES]; BLOCK],
+    });
+    let mut states = Box::new([[[0.0; LANES]; N]; BLOCK]);
+    let mut k = 0;
+    while k < steps && lanes.iter().any(Option::is_some) {
+        // As `GridSteps` writes them: time is never accumulated (k below 2⁵³: exact).
+        let k_f = k as f64;
+        let mut n = plain_steps_ahead(&mut lanes, &mut roads, k_f, h, BLOCK.min(steps - k));
+        if n > 0 {
+            let mut x = [0.0; LANES];
+            let mut live = [false; LANES];
+            for (l, slot) in lanes.iter_mut().enumerate() {
+                if let Some(lane) = slot {
+                    lane.grid.skip_plain(n);
+                    x[l] = lane.x;
+                    live[l] = true;
+                }
+            }
+            let mut from = 0;
+            while from < n {
+                let end =
+                    kernel.plain_block(&e, &mut q, &mut x, &roads, &mut states, from..n, &live);
+                // Steps from..to taken by every live lane; at `to` (if before n) those in `bad`
+                // left the domain, the others took it.
+                let (to, bad) = end.unwrap_or((n, [false; LANES]));
+                let next = if end.is_some() { to + 1 } else { n };
+                for (l, slot) in lanes.iter_mut().enumerate() {
+                    let Some(lane) = slot else { continue };
+                    let upto = if bad[l] { to } else { next };
+                    let (model, c) = (&lane.case.model, lane.solver.damper());
+                    record_block(model, c, &states, &roads, l, from..upto, &mut trajs[l]);
+                    if bad[l] {
+                        // The one-step path's error (`accept` at t0 + h), that step not taken.
+                        results[l] = Err(SolverError::NonFinite((k_f + to as f64) * h + h));
+                        *slot = None;
+                        live[l] = false;
+                    }
+                }
+                from = next;
+            }
+            let road_at = Some((k_f + n as f64) * h);
+            for (l, slot) in lanes.iter_mut().enumerate() {
+                if let Some(lane) = slot {
+                    lane.x = x[l];
+                    lane.x_dot = roads.x_dot[n - 1][l];
+                    lane.road_at = road_at;
+                }
+            }
+        } else {
+            general_step(&mut lanes, &mut results, &kernel, &e, &mut q, k_f, h, trajs);
+            n = 1;
+        }
+        k += n;
+        for (l, t) in trajs.iter_mut().enumerate() {
+            if t.road.len() >= flush_every {
+                flush(l, t);
+            }
+        }
+    }
+    for (l, t) in trajs.iter_mut().enumerate() {
+        if !t.road.is_empty() && flush_every != usize::MAX {
+            flush(l, t);
+        }
+    }
+    results
+}
+
+/// How many of the next steps (from step index `k_f`, at most `max`) every live lane can take
+/// as plain steps ([`GridSteps::plain_run_len`]) with a road inside the domain
+/// ([`check_road`]), their roads read into `roads` (consuming no step). 0: the next step is
+/// not plain for some lane, or its road is refused: [`general_step`] takes it.
+fn plain_steps_ahead<M, const N: usize>(
+    lanes: &mut [Option<Lane<'_, M, N>>],
+    roads: &mut RoadBlock,
+    k_f: f64,
+    h: f64,
+    max: usize,
+) -> usize {
+    let mut n = max;
+    for lane in lanes.iter_mut().flatten() {
+        n = n.min(lane.grid.plain_run_len(lane.road_at, n));
+    }
+    for (l, slot) in lanes.iter().enumerate() {
+        let Some(lane) = slot else { continue };
+        for s in 0..n {
+            // Step k + s ends at t1 = (k + s + 1)·h, as `GridSteps` computes it.
+            let t1 = (k_f + s as f64 + 1.0) * h;
+            let (x, x_dot) = lane.case.road.x_and_x_dot(t1);
+            if check_road(x, x_dot).is_err() {
+                // Up to the step before; that step goes by the general path (its error).
+                n = s;
+                break;
+            }
+            roads.x[s][l] = x;
+            roads.x_dot[s][l] = x_dot;
+        }
+    }
+    n
+}
+
+/// Step `k_f` of every live lane one by one: a plain step in the kernel, anything else (a
+/// breakpoint near, the first step) by the lane's own solver, as the one-run path takes it; each
+/// lane's sample recorded in `trajs`, a refused step ending that lane with its error.
+#[allow(clippy::too_many_arguments)]
+fn general_step<M: QuarterCarModel<N> + Clone, const N: usize>(
+    lanes: &mut [Option<Lane<'_, M, N>>],
+    results: &mut [Result<(), SolverError>],
+    kernel: &LaneKernel<N>,
+    e: &[Lanes; N],
+    q: &mut [Lanes; N],
+    k_f: f64,
+    h: f64,
+    trajs: &mut [Trajectory],
+) {
+    let (t0, t1) = (k_f * h, (k_f + 1.0) * h);
     let mut x_a = [0.0; LANES];
     let mut x_b = [0.0; LANES];
     let mut x_dot_b = [0.0; LANES];
     // Lanes that take this step in the kernel.
     let mut in_kernel = [false; LANES];
-    for k in 0..steps {
-        // As `GridSteps` writes them: time is never accumulated.
-        let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
-        for (l, slot) in lanes.iter_mut().enumerate() {
-            in_kernel[l] = false;
-            let Some(lane) = slot else { continue };
-            let (_, _, grid) = lane.grid.next().expect("one step per step");
-            let r = if grid.is_plain(lane.road_at, t1) {
-                // The solver's unsplit-step path, on the lane's arrays.
-                let (x, x_dot) = lane.case.road.x_and_x_dot(t1);
-                check_road(x, x_dot).map(|()| {
-                    x_a[l] = lane.x;
-                    x_b[l] = x;
-                    x_dot_b[l] = x_dot;
-                    in_kernel[l] = true;
-                })
-            } else {
-                // Anything else: the case's own solver, from the lane's state.
-                let snap = SolverSnapshot {
-                    q: SVector::from_fn(|i, _| q[i][l]),
-                    x: lane.x,
-                    x_dot: lane.x_dot,
-                    damper: lane.solver.damper(),
-                    time: t0,
-                };
-                let road = lane.case.road;
-                lane.solver
-                    .restore(&snap)
-                    .and_then(|()| lane.solver.advance_grid_step(road, t0, t1, h, grid))
+    for (l, slot) in lanes.iter_mut().enumerate() {
+        let Some(lane) = slot else { continue };
+        let (_, _, grid) = lane.grid.next().expect("one step per step");
+        let r = if grid.is_plain(lane.road_at, t1) {
+            // The solver's unsplit-step path, on the lane's arrays.
+            let (x, x_dot) = lane.case.road.x_and_x_dot(t1);
+            check_road(x, x_dot).map(|()| {
+                x_a[l] = lane.x;
+                x_b[l] = x;
+                x_dot_b[l] = x_dot;
+                in_kernel[l] = true;
+            })
+        } else {
+            // Anything else: the case's own solver, from the lane's state.
+            let snap = SolverSnapshot {
+                q: SVector::from_fn(|i, _| q[i][l]),
+                x: lane.x,
+                x_dot: lane.x_dot,
+                damper: lane.solver.damper(),
+                time: t0,
             };
-            if let Err(e) = r {
-                results[l] = Err(e);
-                *slot = None;
-            }
-        }
-        kernel.step(&mut q, &x_a, &x_b);
-        for (l, slot) in lanes.iter_mut().enumerate() {
-            let Some(lane) = slot else { continue };
-            if in_kernel[l] {
-                let qv = SVector::<f64, N>::from_fn(|i, _| q[i][l]);
-                // The solver's acceptance test, and its error.
-                if let Err(e) = check_state(&qv, t0 + h) {
-                    results[l] = Err(e);
-                    *slot = None;
-                    continue;
-                }
-                lane.x = x_b[l];
-                lane.x_dot = x_dot_b[l];
-            } else {
-                // Stepped by its solver: its state replaces the kernel's.
-                let s = lane.solver.snapshot();
-                set_lane(&mut q, l, &s.q);
-                lane.x = s.x;
-                lane.x_dot = s.x_dot;
-            }
-            lane.road_at = Some(t1);
-            let qv = SVector::<f64, N>::from_fn(|i, _| q[i][l]);
-            observe(l, &lane.sample(&qv, t1));
+            let road = lane.case.road;
+            lane.solver
+                .restore(&snap)
+                .and_then(|()| lane.solver.advance_grid_step(road, t0, t1, h, grid))
+        };
+        if let Err(err) = r {
+            results[l] = Err(err);
+            *slot = None;
         }
     }
-    results
+    kernel.step(q, &x_a, &x_b);
+    for (l, slot) in lanes.iter_mut().enumerate() {
+        let Some(lane) = slot else { continue };
+        if in_kernel[l] {
+            let qv = SVector::<f64, N>::from_fn(|i, _| q[i][l]);
+            // The solver's acceptance test, and its error.
+            if let Err(err) = check_state(&qv, t0 + h) {
+                results[l] = Err(err);
+                *slot = None;
+                continue;
+            }
+            lane.x = x_b[l];
+            lane.x_dot = x_dot_b[l];
+        } else {
+            // Stepped by its solver: its state replaces the kernel's.
+            let s = lane.solver.snapshot();
+            set_lane(q, l, &s.q);
+            lane.x = s.x;
+            lane.x_dot = s.x_dot;
+        }
+        lane.road_at = Some(t1);
+        let s = SVector::<f64, N>::from_fn(|i, _| q[i][l] + e[i][l] * lane.x);
+        let model = &lane.case.model;
+        record(
+            model,
+            lane.solver.damper(),
+            &s,
+            lane.x,
+            lane.x_dot,
+            &mut trajs[l],
+        );
+    }
 }

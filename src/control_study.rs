@@ -522,7 +522,7 @@ pub fn run_control_study(
 ) -> Result<ControlStudyResults, String> {
     let cands = candidates(params);
     options.check(cands.len())?;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    crate::domain::create_out_folder(out)?;
     let rows = run_rows(&cands, options)?;
     let aggregates = aggregate(&rows);
     let results = ControlStudyResults {

@@ -269,10 +269,35 @@ pub fn cli_error_line(rendered: &str) -> String {
         .strip_prefix("invalid value '")
         .and_then(|rest| rest.split_once("' for '"))
         .and_then(|(_, rest)| rest.split_once("': "));
-    match refused {
-        Some((arg, reason)) => flag_error(arg, reason),
-        None => format!("{first} (see --help)"),
+    if let Some((arg, reason)) = refused {
+        return flag_error(arg, reason);
     }
+    // What clap says below its first line and above its usage block: the allowed values, the
+    // arguments missing, a similar flag's name. Dropping it left `--model xyz` without the
+    // models' names and a missing argument unnamed.
+    let detail: Vec<&str> = rendered
+        .lines()
+        .skip(1)
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty())
+        .map(|l| l.trim_start_matches('[').trim_end_matches(']'))
+        .collect();
+    match (first.strip_suffix(':'), detail.is_empty()) {
+        (_, true) => format!("{first} (see --help)"),
+        (Some(head), false) => format!("{head}: {} (see --help)", detail.join(", ")),
+        (None, false) => format!("{first} ({}; see --help)", detail.join("; ")),
+    }
+}
+
+/// Creates the output folder `out` (and its parents) for a command that writes several files,
+/// or says in one line why not: a path that exists and is not a folder (a file, `/dev/null`) is
+/// named as such instead of as the operating system's "File exists".
+pub fn create_out_folder(out: &std::path::Path) -> Result<(), String> {
+    if out.exists() && !out.is_dir() {
+        return Err(format!("{} exists and is not a folder", out.display()));
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))
 }
 
 /// Checks a run's end time and step and returns its number of steps: the step in
@@ -377,6 +402,32 @@ mod tests {
         assert_eq!(
             cli_error_line("error: unexpected argument '-q' found\n\nUsage: suspension\n"),
             "unexpected argument '-q' found (see --help)"
+        );
+        // clap 4's renderings of a value outside a list, a missing argument, a near miss.
+        assert_eq!(
+            cli_error_line(
+                "error: invalid value 'xyz' for '--model <MODEL>'\n  [possible values: cs, \
+                 passive, full-car]\n\nFor more information, try '--help'.\n"
+            ),
+            "invalid value 'xyz' for '--model <MODEL>' (possible values: cs, passive, \
+             full-car; see --help)"
+        );
+        assert_eq!(
+            cli_error_line(
+                "error: the following required arguments were not provided:\n  --scenario \
+                 <SCENARIO>\n\nUsage: rapier-demo --scenario <SCENARIO>\n\nFor more \
+                 information, try '--help'.\n"
+            ),
+            "the following required arguments were not provided: --scenario <SCENARIO> (see \
+             --help)"
+        );
+        assert_eq!(
+            cli_error_line(
+                "error: unexpected argument '--modl' found\n\n  tip: a similar argument \
+                 exists: '--model'\n\nUsage: suspension simulate [OPTIONS]\n"
+            ),
+            "unexpected argument '--modl' found (tip: a similar argument exists: '--model'; \
+             see --help)"
         );
     }
 

@@ -316,7 +316,70 @@ impl FullCarParams {
         for (i, c) in self.corners.iter().enumerate() {
             c.validate_as(&format!("corners[{i}]."))?;
         }
+        // A car that falls over ran on, its roll angle growing to 7e4 rad with exit 0.
+        let tip = self.tip_over_height();
+        if self.cg_height >= tip {
+            return Err(invalid(
+                "cg_height",
+                format!(
+                    "{} m: the car falls over (its weight's moment beats the springs in pitch or \
+                     roll from {tip:.4} m up)",
+                    self.cg_height
+                ),
+            ));
+        }
         Ok(())
+    }
+
+    /// Position (x forward, y right) of each corner's mount relative to the centre of mass \[m\]:
+    /// the lever arms of pitch and roll ([`FullCarModel::lever_arms`]).
+    pub fn lever_arms(&self) -> [[f64; 2]; 4] {
+        let (a, b, e) = (
+            self.cg_to_front_axle,
+            self.cg_to_rear_axle(),
+            self.cg_lateral_offset,
+        );
+        let (tf, tr) = (0.5 * self.front_track, 0.5 * self.rear_track);
+        [[a, -tf - e], [a, tf - e], [-b, -tr - e], [-b, tr - e]]
+    }
+
+    /// The pendulum moment per radian of pitch or roll at centre-of-mass height `h`, W·h
+    /// [N·m/rad] with W = (m + Σm3)·g (see [`FullCarParams::cg_height`]).
+    fn tilt_moment(&self, h: f64) -> f64 {
+        let m3: f64 = self.corners.iter().map(|c| c.shock.m3).sum();
+        (self.sprung_mass + m3) * GRAVITY * h
+    }
+
+    /// The centre-of-mass height \[m\] at which the car falls over: where the pendulum moment
+    /// W·h reaches what the springs hold statically in the softer of pitch and roll. Statically
+    /// each corner holds the chassis through k1 and the tyre's k3 in series (the k2 branch
+    /// holds nothing: its damper carries no force at rest). With K = Σ k_i·aᵢaᵢᵀ over the
+    /// corners' arms aᵢ = (1, xᵢ, yᵢ) in (heave, pitch, roll), the car is statically stable while
+    /// K − W·h·diag(0, 1, 1) is positive definite, i.e. while W·h stays below the smaller
+    /// eigenvalue of K's pitch–roll block less what heave takes of it (its Schur complement).
+    /// Beyond it the linear model has a growing mode (a stiffness with a negative direction
+    /// cannot be damped stable), and the small-angle model its outputs come from no longer
+    /// holds. Infinite for a car with no static stiffness in heave (k1 = 0 at every corner).
+    pub fn tip_over_height(&self) -> f64 {
+        let mut k = nalgebra::Matrix3::<f64>::zeros();
+        for (c, [x, y]) in self.corners.iter().zip(self.lever_arms()) {
+            let (k1, k3) = (c.shock.k1, c.tyre.k);
+            let series = if k1 + k3 > 0.0 {
+                k1 * k3 / (k1 + k3)
+            } else {
+                0.0
+            };
+            let arm = nalgebra::Vector3::new(1.0, x, y);
+            k += arm * arm.transpose() * series;
+        }
+        if k[(0, 0)] <= 0.0 {
+            return f64::INFINITY;
+        }
+        // The pitch–roll block with heave eliminated.
+        let s = |i: usize, j: usize| k[(i, j)] - k[(i, 0)] * k[(0, j)] / k[(0, 0)];
+        let (p, r, pr) = (s(1, 1), s(2, 2), s(1, 2));
+        let softer = 0.5 * (p + r) - (0.25 * (p - r) * (p - r) + pr * pr).sqrt();
+        softer / self.tilt_moment(1.0)
     }
 
     /// Distance b from the centre of mass back to the rear axle \[m\].
@@ -430,10 +493,7 @@ impl FullCarModel {
     /// Position (x forward, y right) of each corner's mount relative to the centre of mass \[m\]:
     /// the lever arms of pitch and roll.
     pub fn lever_arms(&self) -> [[f64; 2]; 4] {
-        let p = &self.params;
-        let (a, b, e) = (p.cg_to_front_axle, p.cg_to_rear_axle(), p.cg_lateral_offset);
-        let (tf, tr) = (0.5 * p.front_track, 0.5 * p.rear_track);
-        [[a, -tf - e], [a, tf - e], [-b, -tr - e], [-b, tr - e]]
+        self.params.lever_arms()
     }
 
     /// Kinematic map of corner `i`: its local coordinates ([`crate::shock::corner`]) are
@@ -467,9 +527,7 @@ impl FullCarModel {
     /// The pendulum moment per radian of pitch or roll, W·h [N·m/rad] (see
     /// [`FullCarParams::cg_height`]).
     fn tilt_moment(&self) -> f64 {
-        let p = &self.params;
-        let m3: f64 = p.corners.iter().map(|c| c.shock.m3).sum();
-        (p.sprung_mass + m3) * GRAVITY * p.cg_height
+        self.params.tilt_moment(self.params.cg_height)
     }
 
     /// Its linear dynamics with dampers `c1` (FL, FR, RL, RR) [N·s/m], assembled from each

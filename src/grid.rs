@@ -158,31 +158,71 @@ impl<'a> GridSteps<'a> {
     /// t0 = k·h, t1 = (k + 1)·h, as [`Self::next`] computes them) and how many, 1 to `max`,
     /// consumed. `None` (consuming nothing) if the next step is not plain, after the last or
     /// for `max` = 0: [`Self::next`] then gives that step. The same steps and breakpoint tests
-    /// as [`Self::next`], without building them: a run of more than one step is the rest of a
-    /// block with no breakpoint left in it.
+    /// as [`Self::next`], without building them: a run ends at the end of a block or before
+    /// the next breakpoint's step.
     #[inline]
     pub fn next_plain_run(
         &mut self,
         road_read_at: Option<f64>,
         max: usize,
     ) -> Option<(f64, usize)> {
-        if self.next >= self.steps || max == 0 {
+        let count = self.plain_run_len(road_read_at, max);
+        if count == 0 {
             return None;
+        }
+        let first = self.k_f64;
+        self.skip_plain(count);
+        Some((first, count))
+    }
+
+    /// How many of the next steps [`Self::next_plain_run`] would give for `road_read_at` and
+    /// `max` (0 for none), consuming nothing: several runs advanced together (a batch's lanes,
+    /// one grid each) take the fewest any of them can, then [`Self::skip_plain`] that many.
+    #[inline]
+    pub fn plain_run_len(&mut self, road_read_at: Option<f64>, max: usize) -> usize {
+        if self.next >= self.steps || max == 0 {
+            return 0;
         }
         let (t0, t1, tol) = self.peek();
         if road_read_at != Some(t0) || self.block.get(self.cursor).is_some_and(|b| *b < t1 + tol) {
-            return None;
+            return 0;
         }
-        let count = if self.cursor == self.block.len() {
-            (self.block_end - self.next).min(max)
-        } else {
-            1
+        let most = (self.block_end - self.next).min(max);
+        let Some(&b) = self.block.get(self.cursor) else {
+            // No breakpoint left in the block.
+            return most;
         };
-        let first = self.k_f64;
+        // The steps before the next breakpoint `b` comes within a step's tolerance of an end:
+        // each starts where the last ended (b lies beyond it, so the cursor stays), with `peek`'s
+        // t0, t1 and tolerance, and is plain while b ≥ t1 + tol, as `next` would find.
+        let mut count = 1;
+        let mut k = self.k_f64 + 1.0;
+        while count < most {
+            let (t0, t1) = (k * self.h, (k + 1.0) * self.h);
+            if b < t1 + GridStep::SNAP * (t1 - t0) {
+                break;
+            }
+            count += 1;
+            k += 1.0;
+        }
+        count
+    }
+
+    /// Consumes `count` steps that [`Self::plain_run_len`] just found plain (at most what it
+    /// returned; the steps are not built).
+    #[inline]
+    pub fn skip_plain(&mut self, count: usize) {
+        debug_assert!(count <= self.block_end - self.next);
         self.next += count;
         // Exact: an integer below 2⁵³ plus one.
         self.k_f64 += count as f64;
-        Some((first, count))
+    }
+
+    /// The index of the next step as a float (its t0 = k·h, t1 = (k + 1)·h, as
+    /// [`Self::next`] computes them).
+    #[inline]
+    pub fn next_index(&self) -> f64 {
+        self.k_f64
     }
 
     /// The next step's (t0, t1, snap tolerance), its block's breakpoints fetched and the

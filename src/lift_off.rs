@@ -570,6 +570,10 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         traj.airborne.push(airborne);
     };
     traj.try_reserve(steps + 1)?;
+    // A road jump on a grid node acts before that node's sample, so that the sample shows the
+    // state after it, as the bonded run's does (its shifted state): the sample at a step at 0
+    // showed the wheel's velocity before the impulse c2·Δx/m2 beside the road after it.
+    st.jump(airborne, c, &mut s, reads.x_left(0.0), reads.x(0.0));
     record(&mut traj, &mut reads, &s, airborne, c, 0.0);
     // The grid's steps (t0 = k·dt, never accumulated), breakpoints fetched a block at a time.
     let mut grid_steps = GridSteps::new(road, opts.dt, steps);
@@ -579,12 +583,16 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
         let unsplit = grid.cuts.is_empty();
         let mut a = grid.start;
         for b in grid.cuts.iter().copied().chain(std::iter::once(grid.end)) {
-            // A road jump at `a` acts through the tyre damping (shifted state).
-            st.jump(airborne, c, &mut s, reads.x_left(a), reads.x(a));
+            // A road jump at a cut acts through the tyre damping (shifted state); one at the
+            // step's start acted before its sample.
+            if a != grid.start {
+                st.jump(airborne, c, &mut s, reads.x_left(a), reads.x(a));
+            }
             let full = (unsplit && a == grid.start).then_some(opts.dt);
             st.advance_piece_reading(&mut reads, &mut airborne, c, &mut s, a, b, full)?;
             a = b;
         }
+        st.jump(airborne, c, &mut s, reads.x_left(t1), reads.x(t1));
         record(&mut traj, &mut reads, &s, airborne, c, t1);
     }
     Ok(traj)

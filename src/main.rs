@@ -104,8 +104,7 @@ struct SweepArgs {
     /// `none,skyhook,groundhook`; with a controller the damper setting does not act (the
     /// controller sets c1 from t = 0), so each controller runs once per (k2, m3, class, speed,
     /// seed), at the first setting with scale 1, its `openings`, `c1` and `damper_scale` cells
-    /// empty. The
-    /// column `controller` names each row's.
+    /// empty. The column `controller` names the controller of each row.
     #[arg(long)]
     controller: Option<String>,
     // Vehicle speeds [m/s] (`--speeds` as in control-study).
@@ -830,6 +829,25 @@ fn write_to(
     })
 }
 
+/// Whether the output paths `a` and `b` name one file: their folders resolved (links, `.`,
+/// `..`; both exist, `check_out` saw to it) and their names compared.
+fn same_file(a: &Path, b: &Path) -> bool {
+    let resolved = |p: &Path| {
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        std::fs::canonicalize(dir)
+            .ok()
+            .zip(p.file_name())
+            .map(|(d, name)| d.join(name))
+    };
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => resolved(a).is_some() && resolved(a) == resolved(b),
+    }
+}
+
 /// Checks before any work that the output file `p` of flag `flag` can be made: not a folder,
 /// and its folder exists (a refused call does its work for nothing otherwise).
 fn check_out(flag: &str, p: Option<&Path>) -> Result<(), String> {
@@ -1091,14 +1109,44 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
         slack_tire: args.tire == TireArg::Slack,
         damper_table: table,
     };
+    let damper_flag = if args.openings.is_some() {
+        "--openings"
+    } else {
+        "--c1"
+    };
     let flag = |m: String| {
         // The grid's fields as the flags that set them (as typed).
+        let axes = [
+            ("k2:", "--k2"),
+            ("m3:", "--m3"),
+            ("damper_scale:", "--damper-scale"),
+            ("damper:", damper_flag),
+            ("controller:", "--controller"),
+            ("class:", class),
+            ("speed:", speed),
+            ("seed:", "--seeds"),
+        ];
+        for (field, name) in axes {
+            if let Some(rest) = m.strip_prefix(field) {
+                return format!("{name}:{rest}");
+            }
+        }
         m.replacen("t_end", t_end_flag, 1)
             .replacen("dt:", "--dt:", 1)
     };
     let cases = grid.cases().map_err(|e| flag(e.message))?;
     check_out("--out", args.out.as_deref())?;
     check_out("--parquet", args.parquet.as_deref())?;
+    if let (Some(csv), Some(parquet)) = (&args.out, &args.parquet) {
+        // The second write would replace the first: the CSV was lost with exit 0.
+        if same_file(csv, parquet) {
+            return Err(format!(
+                "--parquet {}: the same file as --out {}",
+                parquet.display(),
+                csv.display()
+            ));
+        }
+    }
     // Every case checked before any work: a refused combination (c1 × scale beyond the
     // damping domain) names its case.
     for (i, c) in cases.iter().enumerate() {

@@ -487,11 +487,17 @@ impl SampledRoad {
             reason,
         };
         // Bounded before reading: a device (/dev/zero) or a huge file would exhaust memory.
+        // Checked before opening too: opening a named pipe blocks until a writer comes.
+        let regular = |meta: std::fs::Metadata| {
+            if meta.is_file() {
+                Ok(meta)
+            } else {
+                Err(err("not a regular file".into()))
+            }
+        };
+        regular(std::fs::metadata(path).map_err(|e| err(e.to_string()))?)?;
         let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
-        let meta = file.metadata().map_err(|e| err(e.to_string()))?;
-        if !meta.is_file() {
-            return Err(err("not a regular file".into()));
-        }
+        let meta = regular(file.metadata().map_err(|e| err(e.to_string()))?)?;
         if meta.len() > MAX_CSV_BYTES {
             return Err(err(format!(
                 "{} bytes is more than the {MAX_CSV_BYTES} a road file may have",
@@ -504,7 +510,13 @@ impl SampledRoad {
             headers
                 .iter()
                 .position(|h| h.trim() == want)
-                .ok_or_else(|| err(format!("no `{want}` column (header: {headers:?})")))
+                .ok_or_else(|| {
+                    let names: Vec<&str> = headers.iter().collect();
+                    err(format!(
+                        "no `{want}` column (header: `{}`)",
+                        names.join(",")
+                    ))
+                })
         };
         let (ti, xi) = (col("time")?, col("x")?);
         let mut times = Vec::new();

@@ -184,10 +184,16 @@ pub fn check_state<const N: usize>(q: &SVector<f64, N>, t: f64) -> Result<(), So
 /// Whether a state passes [`check_state`].
 #[inline]
 fn state_in_domain<const N: usize>(q: &SVector<f64, N>) -> bool {
-    let (lo, hi) = Quantity::Displacement.bounds();
-    let bound = hi.max(-lo) * 1e3;
+    let bound = state_bound();
     // `abs() <= bound` is false for NaN and ±∞ too; no early exit (branch-free).
     q.iter().fold(true, |ok, v| ok & (v.abs() <= bound))
+}
+
+/// The largest |q| a state may have ([`check_state`]): 1e3 × the displacement domain.
+#[inline]
+pub(crate) fn state_bound() -> f64 {
+    let (lo, hi) = Quantity::Displacement.bounds();
+    hi.max(-lo) * 1e3
 }
 
 /// Where a run of plain steps ([`QuarterCarSolver::advance_plain_steps`]) is: the shifted

@@ -243,7 +243,7 @@ pub fn run_study_with(
     log: &mut dyn FnMut(&str),
 ) -> Result<StudyResults, Box<dyn std::error::Error>> {
     let csv_dir = out.join("csv");
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    crate::domain::create_out_folder(out)?;
     if options.time_series {
         std::fs::create_dir_all(&csv_dir)
             .map_err(|e| format!("cannot create {}: {e}", csv_dir.display()))?;

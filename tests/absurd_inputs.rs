@@ -3,7 +3,7 @@
 //! and missing paths. Each refusal is one `error:` line on stderr naming the flag, exit code 1,
 //! no file left in the working folder (where every output goes), within a few seconds and
 //! 1 GiB of address space (`ulimit -v`). The accepted edge values (`--dt 1/60`, c1 = 0, a
-//! damper scale 0) run. Cheap: 151 short processes, ~2 s in all; a hang fails
+//! damper scale 0) run. Cheap: 157 short processes, ~2 s in all; a hang fails
 //! its case at the 20 s deadline instead of stalling CI.
 //!
 //! (`rapier-demo`'s flags: `rapier-demo/tests/cli.rs`.)
@@ -413,7 +413,10 @@ const REFUSED: &[(&[&str], &str)] = &[
         &["study", "--params", "missing.toml", "--out", "out"],
         "parameter file `missing.toml`",
     ),
-    (&["study", "--out", "/dev/zero"], "cannot create /dev/zero"),
+    (
+        &["study", "--out", "/dev/zero"],
+        "/dev/zero exists and is not a folder",
+    ),
     // sweep: the run's length and step (both spellings).
     (
         &["sweep", "--t-end", "1e308"],
@@ -588,6 +591,40 @@ const REFUSED: &[(&[&str], &str)] = &[
         ],
         "--parquet no/such/s.parquet: folder no/such does not exist",
     ),
+    // An axis value twice: every case ran twice (exit 0) before this was refused.
+    (
+        &["sweep", "--t-end", "0.1", "--k2", "40000,4e4"],
+        "--k2: `40000` is given twice (it would repeat the same runs)",
+    ),
+    (
+        &["sweep", "--t-end", "0.1", "--seeds", "1..3,2"],
+        "--seeds: `2` is given twice",
+    ),
+    (
+        &["sweep", "--t-end", "0.1", "--classes", "A..C,b"],
+        "--classes: `B` is given twice",
+    ),
+    (
+        &["sweep", "--t-end", "0.1", "--openings", "2..6,4"],
+        "--openings: `4 openings` is given twice",
+    ),
+    (
+        &["sweep", "--t-end", "0.1", "--damper-scale", "1..1:3"],
+        "--damper-scale: `1` is given twice",
+    ),
+    // One file for both: the Parquet write replaced the CSV (exit 0) before this was refused.
+    (
+        &[
+            "sweep",
+            "--t-end",
+            "0.1",
+            "--out",
+            "same.csv",
+            "--parquet",
+            "./same.csv",
+        ],
+        "--parquet ./same.csv: the same file as --out same.csv",
+    ),
     (
         &["sweep", "--t-end", "0.1", "--out", "/"],
         "--out / is a folder",
@@ -692,7 +729,7 @@ const REFUSED: &[(&[&str], &str)] = &[
             "--seeds",
             "1",
         ],
-        "cannot create /dev/zero",
+        "/dev/zero exists and is not a folder",
     ),
 ];
 
@@ -875,4 +912,38 @@ fn a_pipe_as_out_is_written_in_place_and_a_failed_write_is_refused() {
     let kind = std::fs::metadata(&fifo).unwrap().file_type();
     assert!(!kind.is_file() && !kind.is_dir());
     assert_eq!(files(dir.path()), vec!["fifo".to_string()]);
+}
+
+/// A named pipe given as a road profile is refused at once: opening it would block until a
+/// writer came (it hung at the 30 s deadline of a review before the check moved ahead of the
+/// open), for the left track and the full car's right track alike.
+#[test]
+fn a_pipe_as_road_profile_is_refused_without_opening_it() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(Command::new("mkfifo")
+        .arg(dir.path().join("road.csv"))
+        .status()
+        .unwrap()
+        .success());
+    for args in [
+        &["simulate", "--road", "csv:road.csv"][..],
+        &[
+            "simulate",
+            "--model",
+            "full-car",
+            "--road-right",
+            "csv:road.csv",
+        ][..],
+    ] {
+        let o = run_in(dir.path(), args);
+        assert_eq!(o.code, Some(1), "{args:?}: {}", o.stderr);
+        assert!(
+            o.stderr
+                .contains("road profile road.csv: not a regular file")
+                && o.stderr.lines().count() == 1,
+            "{args:?}: {}",
+            o.stderr
+        );
+        assert_eq!(files(dir.path()), vec!["road.csv".to_string()]);
+    }
 }

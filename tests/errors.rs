@@ -770,15 +770,8 @@ fn review_items_durations_one_style_duplicates_and_none_with_a_table() {
         "{err}"
     );
     // A damper table: `none` runs the table's case, row for row the run without the flag.
-    let dir = tempfile::tempdir().unwrap();
-    let params = dir.path().join("table.toml");
-    std::fs::write(
-        &params,
-        "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n\
-         force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n",
-    )
-    .unwrap();
-    let p = params.to_str().unwrap();
+    // The shipped sample: the issue's damper table, no stops.
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/data/damper-table.toml");
     let base = ["sweep", "--params", p, "--tire", "bonded", "--t-end", "0.2"];
     let (ok, without, err) = cli(&base);
     assert!(ok, "{err}");

@@ -1140,10 +1140,36 @@ fn cg_height_pendulum_tips_the_car_at_the_closed_form_height() {
     let roll_stiffness = 4.0 * k_c * half * half;
     let weight = (p.sprung_mass + 4.0 * c.shock.m3) * GRAVITY;
     let critical = roll_stiffness / weight;
-    // |roll| after 600 s of free response from a roll of 1 mrad.
-    let roll_after = |h: f64| {
+    // The library's tipping height, which `validate` refuses from, is this closed form (the
+    // default car is symmetric: roll decouples from heave and pitch).
+    let tip = p.tip_over_height();
+    assert!(
+        (tip - critical).abs() <= 1e-12 * critical,
+        "{tip} vs {critical}"
+    );
+    let refused = FullCarModel::new(FullCarParams {
+        cg_height: 1.01 * critical,
+        ..p
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        refused.contains("cg_height") && refused.contains("falls over"),
+        "{refused}"
+    );
+    assert!(FullCarModel::new(FullCarParams {
+        cg_height: 1e2,
+        ..p
+    })
+    .is_err());
+    // |roll| after 600 s of free response from a roll of 1 mrad. Above h* the model is
+    // refused, so the car at 1.01·h* is the one at 0.99·h* with its pendulum terms grown by
+    // W·(0.02·h*)/I (the term is exactly that, checked below).
+    let roll_after = |h: f64, extra: f64| {
         let model = FullCarModel::new(FullCarParams { cg_height: h, ..p }).expect("valid");
-        let lin = model.linear_model(&[c.c1; 4]);
+        let mut lin = model.linear_model(&[c.c1; 4]);
+        lin.a[(state::PITCH_DOT, state::PITCH)] += weight * extra / p.pitch_inertia;
+        lin.a[(state::ROLL_DOT, state::ROLL)] += weight * extra / p.roll_inertia;
         let d = ExactDiscretization::new(&lin.a, &lin.b, 1.0).expect("discretisation");
         let mut s = suspension::full_car::FullCarState::zeros();
         s[state::ROLL] = 1e-3;
@@ -1153,8 +1179,8 @@ fn cg_height_pendulum_tips_the_car_at_the_closed_form_height() {
         }
         s[state::ROLL].abs()
     };
-    let below = roll_after(0.99 * critical);
-    let above = roll_after(1.01 * critical);
+    let below = roll_after(0.99 * critical, 0.0);
+    let above = roll_after(0.99 * critical, 0.02 * critical);
     assert!(
         below < 1e-6,
         "stable below h* = {critical} m: roll {below} after 600 s"

@@ -586,14 +586,8 @@ fn sampled_road_reads_a_csv() {
             .unwrap_err()
             .reason
     };
-    assert_eq!(
-        reason("t,x\n0,0\n"),
-        "no `time` column (header: StringRecord([\"t\", \"x\"]))"
-    );
-    assert_eq!(
-        reason("time,y\n0,0\n"),
-        "no `x` column (header: StringRecord([\"time\", \"y\"]))"
-    );
+    assert_eq!(reason("t,x\n0,0\n"), "no `time` column (header: `t,x`)");
+    assert_eq!(reason("time,y\n0,0\n"), "no `x` column (header: `time,y`)");
     assert_eq!(
         reason("time,x\n0,0\n1,q\n"),
         "line 3: `x` = `q` is not a number"

@@ -967,14 +967,8 @@ fn damper_table_scale_rows_are_single_nonlinear_runs_bit_for_bit() {
 
     // The command: the parameter file's table, --damper-scale an axis, bonded tyre.
     let dir = tempfile::tempdir().unwrap();
-    let params = dir.path().join("table.toml");
-    std::fs::write(
-        &params,
-        "[changing_stiffness.damper]\nlaw = \"table\"\nvelocity = [-1.5, -0.3, 0.0, 0.3, 1.5]\n\
-         force = [-1900.0, -700.0, 0.0, 300.0, 1100.0]\n",
-    )
-    .unwrap();
-    let p = params.to_str().unwrap();
+    // The shipped sample: the issue's damper table, no stops.
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/data/damper-table.toml");
     let got = sweep_csv(
         dir.path(),
         &[

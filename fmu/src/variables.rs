@@ -402,17 +402,26 @@ impl Variable {
                 )
             } else if v.is_finite() {
                 format!(
-                    "`{}` = {} is outside [{}, {}] {}",
+                    "`{}` = {} is outside [{}, {}]{}",
                     self.name,
                     fmt_number(v),
                     fmt_number(lo),
                     fmt_number(hi),
-                    q.unit()
+                    unit_suffix(q.unit())
                 )
             } else {
                 format!("`{}` = {v} is not a finite number", self.name)
             },
         )
+    }
+}
+
+/// ` UNIT` after a range, or nothing for a dimensionless one (FMI's unit "1": a law code read
+/// "outside [0, 4] 1").
+fn unit_suffix(unit: &str) -> String {
+    match unit {
+        "" | "1" => String::new(),
+        u => format!(" {u}"),
     }
 }
 
@@ -438,12 +447,12 @@ impl Variable {
         }
         if v < lo || v > hi {
             return Err(format!(
-                "`{}` = {} is outside [{}, {}] {}",
+                "`{}` = {} is outside [{}, {}]{}",
                 self.name,
                 fmt_number(v),
                 fmt_number(lo),
                 fmt_number(hi),
-                self.unit
+                unit_suffix(self.unit)
             ));
         }
         Ok(())

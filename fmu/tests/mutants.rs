@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::state::forge;
 use common::{Fmi2, Fmu, ERR, OK};
 use std::ffi::c_void;
 use std::path::{Path, PathBuf};
@@ -768,27 +769,6 @@ fn short_states_are_refused_as_truncated_and_an_empty_one_as_inconsistent() {
     assert_eq!(f.restore(&empty), ERR);
     f.assert_error("serialized state is inconsistent");
     assert_eq!(f.serialize(), good);
-}
-
-/// `bytes` (a genuine serialized state) with its numbers changed by `f` and the count and
-/// checksum made right again: the layout of `Instance::serialize` (magic 8, model hash 16,
-/// version 4, count 4, the numbers as f64, FNV-1a 128 of everything before it).
-fn forge(bytes: &[u8], f: impl FnOnce(&mut Vec<f64>)) -> Vec<u8> {
-    use suspension_fmu::variables::fnv1a_128;
-    let body = &bytes[32..bytes.len() - 16];
-    let mut nums: Vec<f64> = body
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-        .collect();
-    f(&mut nums);
-    let mut b = bytes[..28].to_vec();
-    b.extend((nums.len() as u32).to_le_bytes());
-    for x in nums {
-        b.extend(x.to_le_bytes());
-    }
-    let sum = fnv1a_128(&b);
-    b.extend(sum.to_le_bytes());
-    b
 }
 
 #[test]

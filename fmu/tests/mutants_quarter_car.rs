@@ -223,15 +223,8 @@ fn a_refused_moving_nonlinear_step_changes_nothing() {
     // moving (an input derivative): that step runs on a snapshot of the model (configuration
     // and solver) and must put it back when refused.
     let api = Fmi2::load();
-    let f = Fmu::quarter_car(&api);
-    for (name, v) in [("stops", 1.0), ("c2", 0.0), ("m3", 0.01), ("c1", 0.0)] {
-        assert_eq!(f.set(&[vr(name)], &[v]), OK, "{name}: {:?}", f.errors());
-    }
-    f.init();
     // A 5 cm road ramp over 1 ms rings every mode.
-    assert_eq!(f.set(&[VR_X], &[0.05]), OK);
-    assert_eq!(f.der(&[VR_X], &[50.0]), OK);
-    assert_eq!(f.step(0.0, 1e-3), OK, "{:?}", f.errors());
+    let f = common::quarter_car::ringing_car(&api);
     assert_eq!(f.der(&[VR_X], &[1e-3]), OK);
     let before = f.serialize();
     assert_eq!(f.step(1e-3, 10.0), common::ERR);

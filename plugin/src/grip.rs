@@ -68,19 +68,51 @@ impl MagicFormula {
 
     /// The force per unit normal load at slip `x`.
     pub fn eval(&self, x: f64) -> f64 {
-        let bx = self.b * x;
-        self.d * (self.c * (bx - self.e * (bx - bx.atan())).atan()).sin()
+        self.at(x).eval()
     }
 
     /// dμ/dx at slip `x`.
     pub fn slope(&self, x: f64) -> f64 {
-        let bx = self.b * x;
-        let phi = bx - self.e * (bx - bx.atan());
-        // dφ/dx = B·(1 − E + E/(1 + (Bx)²))
-        let dphi = self.b * (1.0 - self.e + self.e / (1.0 + bx * bx));
-        self.d * (self.c * phi.atan()).cos() * self.c * dphi / (1.0 + phi * phi)
+        self.at(x).slope()
     }
 
+    /// The formula's two arctangents at slip `x`, shared by μ and dμ/dx there.
+    fn at(&self, x: f64) -> MagicPoint<'_> {
+        let bx = self.b * x;
+        let phi = bx - self.e * (bx - bx.atan());
+        MagicPoint {
+            f: self,
+            bx,
+            phi,
+            angle: self.c * phi.atan(),
+        }
+    }
+}
+
+/// [`MagicFormula`] at one slip: B·x, φ = B·x − E·(B·x − atan(B·x)) and C·atan(φ).
+struct MagicPoint<'a> {
+    f: &'a MagicFormula,
+    bx: f64,
+    phi: f64,
+    angle: f64,
+}
+
+impl MagicPoint<'_> {
+    /// μ = D·sin(C·atan(φ)).
+    fn eval(&self) -> f64 {
+        self.f.d * self.angle.sin()
+    }
+
+    /// dμ/dx = D·cos(C·atan(φ))·C·(dφ/dx)/(1 + φ²).
+    fn slope(&self) -> f64 {
+        let (f, bx, phi) = (self.f, self.bx, self.phi);
+        // dφ/dx = B·(1 − E + E/(1 + (Bx)²))
+        let dphi = f.b * (1.0 - f.e + f.e / (1.0 + bx * bx));
+        f.d * self.angle.cos() * f.c * dphi / (1.0 + phi * phi)
+    }
+}
+
+impl MagicFormula {
     /// Checks that the factors are finite, B, C and D positive.
     pub fn validate(&self, field: &'static str) -> Result<(), PluginError> {
         let ok = [self.b, self.c, self.d, self.e]
@@ -148,8 +180,12 @@ impl GripParams {
     /// The road-plane force [F_x, F_y] at slips κ and tan α under normal load `fz` ≥ 0: pure
     /// slip from the Magic Formulas, scaled into the friction ellipse (module docs).
     pub fn force(&self, kappa: f64, alpha: f64, fz: f64) -> [f64; 2] {
+        self.combine(self.longitudinal.eval(kappa), self.lateral.eval(alpha), fz)
+    }
+
+    /// [`GripParams::force`] from the pure-slip μ_x and μ_y (the friction ellipse).
+    fn combine(&self, mx: f64, my: f64, fz: f64) -> [f64; 2] {
         let fz = fz.max(0.0);
-        let (mx, my) = (self.longitudinal.eval(kappa), self.lateral.eval(alpha));
         let r = ((mx / self.longitudinal.d).powi(2) + (my / self.lateral.d).powi(2)).sqrt();
         let scale = if r > 1.0 { 1.0 / r } else { 1.0 };
         [fz * mx * scale, fz * my * scale]
@@ -198,10 +234,14 @@ impl SlipState {
         //   ω' = ω + (h/I)·(T − R·(F0 + G·(κ' − κ)))
         let a = sk / h + vx_abs;
         let fz = w.fz.max(0.0);
-        let f0 = grip.force(self.kappa, alpha, fz)[0];
+        // μ_y(α) is the same for every force of the step, μ_x(κ) and its slope share their
+        // arctangents: each evaluated once.
+        let my = grip.lateral.eval(alpha);
+        let start = grip.longitudinal.at(self.kappa);
+        let f0 = grip.combine(start.eval(), my, fz)[0];
         // The post-peak slope is negative; the implicit solve uses no less than 0 (the force is
         // then evaluated at the new slip anyway).
-        let g = (fz * grip.longitudinal.slope(self.kappa)).max(0.0);
+        let g = (fz * start.slope()).max(0.0);
         let (r, i) = (w.radius, w.inertia);
         let solve = |torque: f64| -> f64 {
             let rhs = self.omega + h / i * (torque - r * f0 + r * g * self.kappa)
@@ -214,7 +254,7 @@ impl SlipState {
         if tb > 0.0 && (self.omega == 0.0 || omega.signum() != self.omega.signum()) {
             // The brake would reverse the spin: locked if it can hold the wheel at ω' = 0.
             let kappa = kappa_of(0.0);
-            let fx = grip.force(kappa, alpha, fz)[0];
+            let fx = grip.combine(grip.longitudinal.eval(kappa), my, fz)[0];
             let needed = -i * self.omega / h - w.drive_torque + r * fx;
             omega = if needed.abs() <= tb {
                 0.0
@@ -228,6 +268,6 @@ impl SlipState {
             kappa,
             alpha,
         };
-        (state, grip.force(kappa, alpha, fz))
+        (state, grip.combine(grip.longitudinal.eval(kappa), my, fz))
     }
 }

@@ -71,23 +71,29 @@ impl M3Load {
         gravity: Vector,
         h: f64,
     ) -> Result<(Vector, Vector), PluginError> {
-        check_step(h)?;
-        if !gravity.is_finite() {
-            return Err(PluginError::InvalidParameter {
-                field: "gravity",
-                reason: format!("must be finite, got {gravity:?}"),
-            });
-        }
+        check_inputs(gravity, h)?;
+        Ok(self.checked_force(pose, pose.rotation * Vector::Y, velocity_at, gravity, h))
+    }
+
+    /// [`M3Load::force`] with `gravity` and `h` checked and the strut axis `axis` (the chassis'
+    /// up, the same for every load of a chassis) given.
+    fn checked_force(
+        &mut self,
+        pose: &Pose,
+        axis: Vector,
+        velocity_at: impl Fn(Vector) -> Vector,
+        gravity: Vector,
+        h: f64,
+    ) -> (Vector, Vector) {
         let mount = pose.transform_point(self.hard_point);
         let v = velocity_at(mount);
-        let axis = pose.rotation * Vector::Y;
         let mut w = gravity * self.m3;
         if let Some((last, last_h)) = self.last {
             let a = (v - last) / last_h;
             w -= (a - axis * a.dot(axis)) * self.m3;
         }
         self.last = Some((v, h));
-        Ok((mount, w))
+        (mount, w)
     }
 }
 
@@ -115,18 +121,14 @@ pub fn m3_loads<'a>(
     gravity: Vector,
     h: f64,
 ) -> Result<(Vector, Vector), PluginError> {
-    check_step(h)?;
-    if !gravity.is_finite() {
-        return Err(PluginError::InvalidParameter {
-            field: "gravity",
-            reason: format!("must be finite, got {gravity:?}"),
-        });
-    }
+    check_inputs(gravity, h)?;
     let pose = *chassis.position();
     let com = pose.transform_point(chassis.local_center_of_mass());
+    let axis = pose.rotation * Vector::Y;
     let (mut force, mut torque) = (Vector::ZERO, Vector::ZERO);
     for load in loads {
-        let (mount, w) = load.force(&pose, |p| chassis.velocity_at_point(p), gravity, h)?;
+        let (mount, w) =
+            load.checked_force(&pose, axis, |p| chassis.velocity_at_point(p), gravity, h);
         force += w;
         torque += (mount - com).cross(w);
     }
@@ -140,4 +142,16 @@ pub fn add_m3_loads(chassis: &mut RigidBody, force: Vector, torque: Vector) {
         chassis.add_force(force, true);
         chassis.add_torque(torque, true);
     }
+}
+
+/// Refuses a step that is not positive and finite, or a gravity that is not finite.
+fn check_inputs(gravity: Vector, h: f64) -> Result<(), PluginError> {
+    check_step(h)?;
+    if !gravity.is_finite() {
+        return Err(PluginError::InvalidParameter {
+            field: "gravity",
+            reason: format!("must be finite, got {gravity:?}"),
+        });
+    }
+    Ok(())
 }

@@ -395,7 +395,8 @@ impl Strut {
             // constant part is applied as a force and the motor (damping −θ·J_ww, target
             // velocity ṡ_p) carries only the deviation from the prediction, so that an
             // unconverged Gauss–Seidel solve errs on that deviation, not on the whole force.
-            if let Some(j) = joints.get_mut(self.joint, true) {
+            // The joint's bodies are woken by the forces applied below, not queued by it.
+            if let Some(j) = joints.get_mut(self.joint, false) {
                 j.data
                     .set_motor(JointAxis::LinX, 0.0, s_dot_p, 0.0, plan.damping)
                     .set_motor_max_force(JointAxis::LinX, Real::INFINITY);
@@ -404,7 +405,7 @@ impl Strut {
         } else if self.motor_on {
             // Off once, not every step: each `ImpulseJointSet::get_mut` makes rapier rebuild
             // part of its joint assembly.
-            if let Some(j) = joints.get_mut(self.joint, true) {
+            if let Some(j) = joints.get_mut(self.joint, false) {
                 j.data
                     .set_motor(JointAxis::LinX, 0.0, 0.0, 0.0, 0.0)
                     .set_motor_max_force(JointAxis::LinX, 0.0);

@@ -25,7 +25,6 @@
 //! step when the tyre would push at the free-flight velocity, and off (force 0: the wheel flies)
 //! when it would pull. F_o is estimated from the last step (m·Δṡ/h minus the tyre's own force).
 
-use crate::kinematics::point_state;
 use crate::linearize::implicitness;
 use crate::terrain::Terrain;
 use crate::PluginError;
@@ -243,12 +242,15 @@ impl Tyre {
         let w = bodies
             .get(self.wheel)
             .ok_or_else(|| PluginError::InvalidHandle("wheel body removed".into()))?;
-        let st = point_state(w, Vector::ZERO);
+        // The wheel centre is the body's origin: its translation (no rotation of a zero
+        // offset).
+        let position = w.translation();
+        let velocity = w.velocity_at_point(position);
         Ok((
-            (st.position - self.ground_origin).dot(self.up),
-            st.velocity.dot(self.up),
-            st.position,
-            st.velocity,
+            (position - self.ground_origin).dot(self.up),
+            velocity.dot(self.up),
+            position,
+            velocity,
         ))
     }
 
@@ -284,7 +286,10 @@ impl Tyre {
         let Ok((s, s_dot, p, v)) = measured else {
             return;
         };
-        let Some(joint) = joints.get_mut(self.joint, true) else {
+        // Without waking the joint's bodies: that queues both in a hash set every step for the
+        // pipeline to wake; the wheel is woken by the forces it gets (the strut's, this
+        // tyre's), the ground is fixed.
+        let Some(joint) = joints.get_mut(self.joint, false) else {
             return;
         };
         let mass = bodies.get(self.wheel).map_or(0.0, |b| b.mass());

@@ -873,8 +873,12 @@ impl Vehicle {
             .get_mut(self.chassis)
             .expect("the vehicle's bodies were found");
         add_m3_loads(chassis, m3_force, m3_torque);
-        let rotation = chassis.position().rotation;
         let up = self.up;
+        // Per step, not per corner: the chassis' forward axis, and the level ground's normal
+        // (up normalised) with its n·up.
+        let chassis_forward = chassis.position().rotation * Vector::X;
+        let level = up.normalize();
+        let level = (level, level.dot(up));
         let time = self.set.time();
         for c in &mut self.corners {
             let tyre = self.set.tyre(c.tyre).expect("the corner's tyre").outputs();
@@ -896,29 +900,28 @@ impl Vehicle {
                 };
                 continue;
             };
-            // Both grounds give the normal where the tyre reads the road: under the wheel's
-            // predicted end-of-step centre.
-            let wheel = bodies
-                .get(c.wheel)
-                .expect("the vehicle's bodies were found");
-            let end = wheel.translation() + wheel.linvel() * h;
-            let n = match &self.ground {
-                Ground::Colliders => c.outputs.ground.map_or(up, |g| g.normal),
-                Ground::Terrain(t) => t.normal(end, time + h).unwrap_or(up),
-            };
-            let n = if n.dot(up) >= MIN_NORMAL_UP {
-                n.normalize()
-            } else {
-                up
-            };
-            let cos = n.dot(up);
-            let fz = f_up / cos;
-            let heading = c.steer * (rotation * Vector::X);
-            let forward = (heading - n * heading.dot(n)).normalize_or_zero();
-            let lateral = n.cross(forward);
             let w = bodies
                 .get_mut(c.wheel)
                 .expect("the vehicle's bodies were found");
+            // Both grounds give the normal where the tyre reads the road: under the wheel's
+            // predicted end-of-step centre. None is level; a face steeper than MIN_NORMAL_UP
+            // counts as up itself.
+            let normal = match &self.ground {
+                Ground::Colliders => c.outputs.ground.map(|g| g.normal),
+                Ground::Terrain(t) => t.normal(w.translation() + w.linvel() * h, time + h),
+            };
+            let (n, cos) = match normal {
+                None => level,
+                Some(n) if n.dot(up) >= MIN_NORMAL_UP => {
+                    let n = n.normalize();
+                    (n, n.dot(up))
+                }
+                Some(_) => (up, up.dot(up)),
+            };
+            let fz = f_up / cos;
+            let heading = c.steer * chassis_forward;
+            let forward = (heading - n * heading.dot(n)).normalize_or_zero();
+            let lateral = n.cross(forward);
             let v = w.linvel();
             let inputs = WheelInputs {
                 v_x: v.dot(forward),

@@ -430,3 +430,48 @@ fn the_real_fmu_loads_and_frees() {
         "temporary folder not removed on drop"
     );
 }
+
+/// A named pipe as the FMU is refused without opening it (an open blocks until a writer
+/// comes: before the check moved ahead of the open, `rapier-demo --backend fmu --fmu PIPE`
+/// hung); a folder likewise. Each within 10 s, measured in milliseconds.
+#[test]
+fn a_pipe_or_a_folder_as_the_fmu_is_refused_at_once() {
+    let d = tempfile::tempdir().unwrap();
+    let pipe = d.path().join("shock.fmu");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .unwrap()
+        .success());
+    for p in [pipe, d.path().to_path_buf()] {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let q = p.clone();
+        std::thread::spawn(move || tx.send(format!("{}", refuse(&q, FmuShockOptions::default()))));
+        let e = rx
+            .recv_timeout(std::time::Duration::from_secs(10))
+            .unwrap_or_else(|_| panic!("{} blocked", p.display()));
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+}
+
+/// An FMI 3.0 FMU is refused for its version, by name (it was "missing field `@guid`": FMI
+/// 3.0 descriptions carry an `instantiationToken` instead).
+#[test]
+fn an_fmi3_description_is_refused_for_its_version() {
+    let d = tempfile::tempdir().unwrap();
+    let md = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Shock" instantiationToken="{00000000-0000-0000-0000-000000000000}">
+  <CoSimulation modelIdentifier="Shock"/>
+</fmiModelDescription>"#;
+    let a = build(
+        d.path(),
+        "fmi3.fmu",
+        &[Entry::File("modelDescription.xml", md.as_bytes())],
+    );
+    match refuse(&a, FmuShockOptions::default()) {
+        FmuError::InvalidModelDescription(m) => {
+            assert!(m.contains("fmiVersion 3.0 is not 2.0"), "{m}")
+        }
+        other => panic!("{other}"),
+    }
+}

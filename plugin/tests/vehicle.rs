@@ -3,13 +3,15 @@
 //! ramp against the equivalent function terrain, straight-line braking at μ·g, and
 //! steady-state cornering against the bicycle model's understeer relation.
 
+mod common;
+
 use std::sync::Arc;
 use suspension_rapier::rapier3d_f64::geometry::Array2;
 use suspension_rapier::rapier3d_f64::prelude::*;
 use suspension_rapier::{
     ChangingStiffnessParams, CornerBuilder, CornerHandle, FmuError, GripParams, Ground,
-    HeightField, MagicFormula, NativeShock, PluginError, ShockBackend, ShockParams, TyreParams,
-    Vehicle, GRAVITY,
+    HeightField, MagicFormula, NativeShock, PluginError, ShockBackend, ShockParams, Vehicle,
+    GRAVITY,
 };
 
 const WHEELBASE: f64 = 2.7;
@@ -167,21 +169,7 @@ fn car(spec: CarSpec, scene: impl FnOnce(&mut PhysicsWorld)) -> Car {
     let mut corners = Vec::new();
     for (x, grip) in [(a, spec.front_grip), (-a, spec.rear_grip)] {
         for z in [-t, t] {
-            let shock = NativeShock::new(
-                ShockParams {
-                    m3: spec.m3,
-                    k1: p.k1,
-                    k2: p.k2,
-                    preload: (SPRUNG / 4.0 + spec.m3) * GRAVITY,
-                },
-                p.c1,
-            )
-            .unwrap();
-            let tyre = TyreParams {
-                stiffness: p.k3,
-                damping: p.c2,
-                static_load: (SPRUNG / 4.0 + p.m2 + spec.m3) * GRAVITY,
-            };
+            let (shock, tyre) = common::table1_corner(SPRUNG, spec.m3);
             let backend: Box<dyn ShockBackend> = match spec.faults.get(corners.len()) {
                 Some(Some(faults)) => Box::new(Faulty {
                     inner: shock,

@@ -170,9 +170,15 @@ pub fn write_corner_csvs(rec: &CarRecord, dir: &Path, prefix: &str) -> Result<()
         writeln!(f, ",road,tyre_normal")?;
         let tr = rec.corner(c);
         for i in 0..tr.time.len() {
-            write!(f, "{:.6}", tr.time[i])?;
+            write!(f, "{:.9}", tr.time[i])?;
             for v in tr.outputs[i].values() {
-                write!(f, ",{v:e}")?;
+                // A quantity the car does not have (the ray-cast car's m3, wheel velocity and
+                // shock forces: NaN in memory) is an empty cell, never a non-finite number.
+                if v.is_nan() {
+                    write!(f, ",")?;
+                } else {
+                    write!(f, ",{v:e}")?;
+                }
             }
             writeln!(f, ",{:e},{:e}", tr.road[i], rec.tyre_normal[c.index()][i])?;
         }
@@ -196,7 +202,7 @@ pub fn write_quarter_csv(
     }
     writeln!(f, ",road,tyre_normal")?;
     for ((t, o), x) in tr.time.iter().zip(&tr.outputs).zip(&tr.road) {
-        write!(f, "{t:.6}")?;
+        write!(f, "{t:.9}")?;
         for v in o.values() {
             write!(f, ",{v:e}")?;
         }

@@ -64,8 +64,19 @@ impl Backend {
         Self::fmu_candidates().into_iter().find(|p| p.is_file())
     }
 
-    /// [`Self::default_fmu`], or an error that lists where it looked and how to build it.
+    /// [`Self::default_fmu`], or an error that lists where it looked and how to build it. A
+    /// `$SUSPENSION_SHOCK_FMU` that names no file is an error of its own: the user asked for
+    /// that FMU, and another one found further down the list would be used without a word.
     pub fn find_fmu() -> Result<PathBuf, DemoError> {
+        if let Some(p) = std::env::var_os("SUSPENSION_SHOCK_FMU") {
+            let p = PathBuf::from(p);
+            if !p.is_file() {
+                return Err(DemoError::Config(format!(
+                    "$SUSPENSION_SHOCK_FMU = {}: not a file",
+                    p.display()
+                )));
+            }
+        }
         Self::default_fmu().ok_or_else(|| {
             let looked: Vec<String> = Self::fmu_candidates()
                 .iter()

@@ -59,6 +59,21 @@ fn a_run_writes_csvs_metrics_plots_and_the_replay_file() {
                 "{prefix}_{corner}.csv: header + 1001 rows"
             );
             assert!(csv.starts_with("time,z,z_dot,z_ddot"));
+            // Never a non-finite number: what a car does not have is an empty cell.
+            assert!(
+                !csv.contains("NaN") && !csv.contains("inf"),
+                "{prefix}_{corner}"
+            );
+            let row: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+            assert_eq!(row.len(), 15, "{prefix}_{corner}");
+            assert_eq!(row[0], "0.001000000", "time with 9 decimals");
+            // y_dot, z1, z1_dot, damper_force, spring1_force, spring2_force.
+            let empty = [5, 6, 7, 9, 10, 11].map(|i| row[i].is_empty());
+            assert_eq!(
+                empty,
+                [prefix == "raycast"; 6],
+                "{prefix}_{corner}: {row:?}"
+            );
         }
         let svg = std::fs::read_to_string(dir.join(format!("{corner}.svg"))).unwrap();
         assert!(svg.contains("<svg") && svg.contains("sprung displacement"));
@@ -222,7 +237,7 @@ fn absurd_numbers_are_refused_before_any_work() {
         ),
         (
             &["--backend", "fmu", "--fmu", "/dev/zero"],
-            "/dev/zero: not a zip archive",
+            "/dev/zero: not a regular file",
         ),
         (
             &["--backend", "fmu", "--fmu", "/no/such.fmu"],
@@ -300,4 +315,29 @@ fn absurd_numbers_are_refused_before_any_work() {
         String::from_utf8_lossy(&out.stderr)
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A `$SUSPENSION_SHOCK_FMU` naming no file is refused, not passed over for another FMU found
+/// further down the search list (it was: exit 0 with the build tree's FMU).
+#[test]
+fn a_missing_fmu_named_by_the_environment_is_refused() {
+    let out = demo()
+        .env("SUSPENSION_SHOCK_FMU", "/nonexistent/shock.fmu")
+        .args([
+            "--scenario",
+            "step",
+            "--backend",
+            "fmu",
+            "--duration",
+            "0.1",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("$SUSPENSION_SHOCK_FMU = /nonexistent/shock.fmu: not a file")
+            && err.lines().count() == 1,
+        "{err}"
+    );
 }

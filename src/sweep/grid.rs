@@ -135,6 +135,23 @@ impl SweepGrid {
         let n = roads.saturating_mul(fixed.saturating_mul(settings).saturating_add(ctl));
         let steps = check_run(self.t_end, self.dt)?;
         check_size(n, (n as u64).saturating_mul(steps as u64))?;
+        let number = |v: &f64| crate::domain::short(*v + 0.0);
+        repeats("k2", &self.k2, number)?;
+        repeats("m3", &self.m3, number)?;
+        repeats("damper", &self.damper, |d| match d {
+            DamperSetting::Openings(n) => format!("{n} openings"),
+            DamperSetting::C1(c) => format!("c1 = {}", number(c)),
+        })?;
+        repeats("damper_scale", &self.damper_scale, number)?;
+        repeats("controller", &self.controller, |c| match c {
+            None => "none".to_string(),
+            // A law at its default tuning by its name (as `--controller` gives it).
+            Some(spec) if *spec == ControllerSpec::new(spec.law) => spec.law.name().to_string(),
+            Some(spec) => format!("{spec:?}"),
+        })?;
+        repeats("class", &self.class, |c| format!("{c:?}"))?;
+        repeats("speed", &self.speed, number)?;
+        repeats("seed", &self.seed, u64::to_string)?;
         Ok(n)
     }
 
@@ -181,4 +198,20 @@ impl SweepGrid {
         }
         Ok(out)
     }
+}
+
+/// Refuses an axis that gives a value twice: it would repeat the same runs, row for row (as
+/// `--controller skyhook,skyhook` always was; `--k2 4e4,4e4` ran every case twice). Hashed by
+/// the shown value, so a 100,000-value axis costs milliseconds.
+fn repeats<T>(name: &str, values: &[T], show: impl Fn(&T) -> String) -> Result<(), SweepError> {
+    let mut seen = std::collections::HashSet::with_capacity(values.len());
+    for v in values {
+        let shown = show(v);
+        if !seen.insert(shown.clone()) {
+            return Err(SweepError::new(format!(
+                "{name}: `{shown}` is given twice (it would repeat the same runs)"
+            )));
+        }
+    }
+    Ok(())
 }

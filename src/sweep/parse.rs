@@ -175,28 +175,22 @@ pub fn parse_classes(field: &str, text: &str) -> Result<Vec<IsoClass>, String> {
 
 /// Parses a controller axis: comma-separated `none` (c1 fixed) or law names
 /// ([`LawKind::name`]: `skyhook-on-off`, `skyhook`, `groundhook`, `hybrid`, `add`), each law at
-/// its default tuning ([`ControllerSpec::new`]). An entry given twice is refused: it would
-/// repeat the same runs, row for row.
+/// its default tuning ([`ControllerSpec::new`]). An entry given twice is refused by the grid
+/// ([`crate::sweep::SweepGrid::case_count`], the one home of every axis's repeat check).
 pub fn parse_controllers(field: &str, text: &str) -> Result<Vec<Option<ControllerSpec>>, String> {
-    let mut out: Vec<Option<ControllerSpec>> = Vec::new();
-    for item in items(field, text)? {
-        let entry = match item {
-            "none" => None,
-            name => Some(ControllerSpec::new(name.parse::<LawKind>().map_err(
-                |e| match e {
+    items(field, text)?
+        .into_iter()
+        .map(|item| match item {
+            "none" => Ok(None),
+            name => name
+                .parse::<LawKind>()
+                .map(|k| Some(ControllerSpec::new(k)))
+                .map_err(|e| match e {
                     crate::ParamError::Invalid { reason, .. } => {
                         format!("{field}: {reason} or none")
                     }
                     other => format!("{field}: {other}"),
-                },
-            )?)),
-        };
-        if out.contains(&entry) {
-            return Err(format!(
-                "{field}: `{item}` is given twice in `{text}` (it would repeat the same runs)"
-            ));
-        }
-        out.push(entry);
-    }
-    Ok(out)
+                }),
+        })
+        .collect()
 }

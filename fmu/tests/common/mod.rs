@@ -9,6 +9,7 @@ use suspension_fmu::fmi2::{Fmi2CallbackFunctions, Fmi2Status};
 
 pub mod fmi3;
 pub mod quarter_car;
+pub mod state;
 
 pub type C = *mut c_void;
 type Vr = u32;

@@ -42,6 +42,14 @@ pub fn safe_relative_path(name: &str) -> Result<PathBuf, FmuError> {
 /// Unpacks `archive` into a new temporary folder under `root` (the system's if `None`), writing
 /// at most `limit` bytes. Every entry is checked before anything of it is written.
 pub fn unpack(archive: &Path, root: Option<&Path>, limit: u64) -> Result<TempDir, FmuError> {
+    // A named pipe would block the open until a writer comes; a device never ends.
+    let meta = std::fs::metadata(archive).map_err(|e| io_err(archive, e))?;
+    if !meta.is_file() {
+        return Err(io_err(
+            archive,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"),
+        ));
+    }
     let file = File::open(archive).map_err(|e| io_err(archive, e))?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| FmuError::NotAZip(e.to_string()))?;
     if zip.len() > MAX_ENTRIES {

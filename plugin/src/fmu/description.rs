@@ -97,15 +97,22 @@ pub struct RealAttributes {
 impl ModelDescription {
     /// Parses a description.
     pub fn parse(xml: &str) -> Result<Self, FmuError> {
-        let md: Self = quick_xml::de::from_str(xml)
-            .map_err(|e| FmuError::InvalidModelDescription(e.to_string()))?;
-        if !md.fmi_version.starts_with("2.") {
+        // The version first: an FMI 3.0 description (no `guid`, an `instantiationToken`) was
+        // refused as "missing field `@guid`", which does not say what is wrong.
+        #[derive(Deserialize)]
+        struct Version {
+            #[serde(rename = "@fmiVersion")]
+            fmi_version: String,
+        }
+        let invalid = |e: quick_xml::DeError| FmuError::InvalidModelDescription(e.to_string());
+        let version: Version = quick_xml::de::from_str(xml).map_err(invalid)?;
+        if !version.fmi_version.starts_with("2.") {
             return Err(FmuError::InvalidModelDescription(format!(
-                "fmiVersion {} is not 2.0",
-                md.fmi_version
+                "fmiVersion {} is not 2.0 (this importer loads FMI 2.0 FMUs)",
+                version.fmi_version
             )));
         }
-        Ok(md)
+        quick_xml::de::from_str(xml).map_err(invalid)
     }
 
     /// The continuous states of a Model Exchange FMU: (state, its derivative) for every Real

@@ -113,3 +113,27 @@ pub fn fmu_rig_with<R: Road + 'static>(
     .unwrap();
     QuarterCarRig::new(&p, Box::new(backend), Arc::new(RoadProfile(road)), opts).unwrap()
 }
+
+/// A Table 1 corner of a car whose sprung mass is `sprung` (a quarter on each corner) with a
+/// shock of mass `m3`: the shock, its preload what it carries at rest, (m1 + m3)·g, and the
+/// vertical tyre, its static load (m1 + m2 + m3)·g.
+pub fn table1_corner(sprung: f64, m3: f64) -> (NativeShock, suspension_rapier::TyreParams) {
+    let p = ChangingStiffnessParams::default();
+    let g = suspension_rapier::GRAVITY;
+    let shock = NativeShock::new(
+        suspension_rapier::ShockParams {
+            m3,
+            k1: p.k1,
+            k2: p.k2,
+            preload: (sprung / 4.0 + m3) * g,
+        },
+        p.c1,
+    )
+    .unwrap();
+    let tyre = suspension_rapier::TyreParams {
+        stiffness: p.k3,
+        damping: p.c2,
+        static_load: (sprung / 4.0 + p.m2 + m3) * g,
+    };
+    (shock, tyre)
+}

@@ -1,0 +1,168 @@
+//! `run_batch` hands each case's samples to its observer in time order, and they are the
+//! samples `simulate` keeps, bit for bit: the lanes' samples are buffered and finished (outputs,
+//! energy, time) a few hundred at a time, and the buffer's boundaries must not show. A case that
+//! fails is observed up to the step before its error.
+
+use suspension::batch::{Sample, LANES};
+use suspension::road::{Bump, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
+use suspension::{
+    run_batch, simulate, BatchCase, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind,
+    Trajectory,
+};
+
+/// A road that is NaN after `0` s (a refused road read part-way through a run).
+struct NanAfter(f64);
+
+impl Road for NanAfter {
+    fn x(&self, t: f64) -> f64 {
+        if t > self.0 {
+            f64::NAN
+        } else {
+            0.01 * (7.0 * t).sin()
+        }
+    }
+    fn x_dot(&self, t: f64) -> f64 {
+        0.07 * (7.0 * t).cos()
+    }
+    fn describe(&self) -> String {
+        format!("NaN after {} s", self.0)
+    }
+}
+
+/// The bits of every sample of `t` as `run_batch` hands them over.
+fn samples_of(t: &Trajectory) -> Vec<Vec<u64>> {
+    (0..t.time.len())
+        .map(|i| {
+            bits(
+                t.time[i],
+                &t.outputs[i].values(),
+                t.road[i],
+                t.damper[i],
+                t.energy[i],
+            )
+        })
+        .collect()
+}
+
+fn bits(time: f64, outputs: &[f64], road: f64, damper: f64, energy: f64) -> Vec<u64> {
+    let mut v = vec![
+        time.to_bits(),
+        road.to_bits(),
+        damper.to_bits(),
+        energy.to_bits(),
+    ];
+    v.extend(outputs.iter().map(|x| x.to_bits()));
+    v
+}
+
+fn observed(
+    cases: &[BatchCase<'_, ChangingStiffnessModel>],
+    opts: &RunOptions,
+) -> (Vec<Vec<Vec<u64>>>, Vec<String>) {
+    let mut seen = vec![Vec::new(); cases.len()];
+    let results = run_batch(cases, opts, |k, s: &Sample| {
+        seen[k].push(bits(
+            s.time,
+            &s.outputs.values(),
+            s.road,
+            s.damper,
+            s.energy,
+        ))
+    });
+    (seen, results.iter().map(|r| format!("{r:?}")).collect())
+}
+
+#[test]
+fn observed_samples_are_simulates_in_time_order_across_buffer_boundaries() {
+    let times: Vec<f64> = (0..200).map(|i| i as f64 * 4.3e-3 + 2e-4).collect();
+    let values: Vec<f64> = (0..200)
+        .map(|i| 0.01 * ((i * 5 % 9) as f64 - 4.0) / 4.0)
+        .collect();
+    let roads: Vec<Box<dyn Road>> = vec![
+        Box::new(Step::default()),
+        Box::new(Step {
+            amplitude: 0.02,
+            time: 0.7003,
+        }),
+        Box::new(Sine {
+            amplitude: 0.01,
+            frequency: 3.0,
+        }),
+        Box::new(SampledRoad::new(times, values, "kinks").expect("road")),
+        Box::new(Bump::default()),
+        Box::new(IsoRoad::new(IsoClass::C, 20.0, 3).unwrap()),
+    ];
+    let model = ChangingStiffnessModel::default();
+    // LANES + 3 cases: a full chunk and a partial one.
+    let cases: Vec<_> = (0..LANES + 3)
+        .map(|i| BatchCase {
+            model: model.with_damper(330.0 + 170.0 * i as f64),
+            road: roads[i % roads.len()].as_ref(),
+        })
+        .collect();
+    // 1,501 samples: two buffers of 512 and a part one; 1/600 s: steps not a power of two.
+    for dt in [1e-3, 1.0 / 600.0] {
+        let opts = RunOptions {
+            t_end: 1.5,
+            dt,
+            solver: SolverKind::Exact,
+        };
+        let (seen, results) = observed(&cases, &opts);
+        for (k, c) in cases.iter().enumerate() {
+            let want = simulate(&c.model, c.road, &opts, DamperControl::Fixed, None).expect("run");
+            assert_eq!(results[k], "Ok(())", "case {k}");
+            assert_eq!(seen[k], samples_of(&want), "case {k}, dt {dt}: samples");
+        }
+    }
+}
+
+#[test]
+fn a_failing_case_is_observed_up_to_its_error_and_the_others_whole() {
+    let model = ChangingStiffnessModel::default();
+    let good = Sine {
+        amplitude: 0.01,
+        frequency: 2.0,
+    };
+    // NaN from the road read at t1 = 0.601 s (step 600): 601 samples, t = 0 … 0.6 s, one
+    // buffer of 512 finished before the error and the rest after it.
+    let bad = NanAfter(0.6005);
+    let cases = [
+        BatchCase {
+            model: model.with_damper(1000.0),
+            road: &good as &dyn Road,
+        },
+        BatchCase {
+            model: model.with_damper(1000.0),
+            road: &bad,
+        },
+        BatchCase {
+            model: model.with_damper(f64::NAN),
+            road: &good,
+        },
+    ];
+    let opts = RunOptions {
+        t_end: 1.0,
+        dt: 1e-3,
+        solver: SolverKind::Exact,
+    };
+    let (seen, results) = observed(&cases, &opts);
+    let whole = simulate(&cases[0].model, &good, &opts, DamperControl::Fixed, None).unwrap();
+    assert_eq!(seen[0], samples_of(&whole));
+    let err = simulate(&cases[1].model, &bad, &opts, DamperControl::Fixed, None).unwrap_err();
+    assert_eq!(results[1], format!("{:?}", Err::<(), _>(err)));
+    let upto = RunOptions { t_end: 0.6, ..opts };
+    let before = simulate(&cases[1].model, &bad, &upto, DamperControl::Fixed, None).unwrap();
+    assert_eq!(before.time.len(), 601);
+    assert_eq!(
+        seen[1],
+        samples_of(&before),
+        "the failing case's samples before its error"
+    );
+    // Refused at the start: nothing observed.
+    assert!(
+        results[2].starts_with("Err(InvalidDamper"),
+        "{}",
+        results[2]
+    );
+    assert!(seen[2].is_empty());
+}
