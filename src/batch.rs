@@ -336,6 +336,26 @@ pub struct BatchCase<'a, M> {
     pub road: &'a dyn Road,
 }
 
+/// Checks the run's settings and every case's road against its step
+/// ([`RunOptions::check_for`]) and returns the number of steps; or, when any is refused, one
+/// error per case (its own, else the first case's refusal): no case runs.
+fn check_cases<M>(
+    cases: &[BatchCase<'_, M>],
+    opts: &RunOptions,
+) -> Result<usize, Vec<SolverError>> {
+    let checks: Vec<Result<usize, SolverError>> =
+        cases.iter().map(|c| opts.check_for(c.road)).collect();
+    let first = checks.iter().find_map(|r| r.as_ref().err()).cloned();
+    match (first, cases.is_empty()) {
+        (None, false) => Ok(*checks[0].as_ref().expect("no refusal")),
+        (None, true) => opts.check().map_err(|_| Vec::new()),
+        (Some(first), _) => Err(checks
+            .into_iter()
+            .map(|r| r.err().unwrap_or_else(|| first.clone()))
+            .collect()),
+    }
+}
+
 /// Steps the lanes take together between road reads: each lane's road is read for this many
 /// steps, then the lanes step through them in one loop.
 const BLOCK: usize = 64;
@@ -420,9 +440,9 @@ pub fn simulate_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
             .map(|c| crate::simulate(&c.model, c.road, opts, crate::DamperControl::Fixed, None))
             .collect();
     }
-    let steps = match opts.check() {
+    let steps = match check_cases(cases, opts) {
         Ok(n) => n,
-        Err(e) => return cases.iter().map(|_| Err(e.clone())).collect(),
+        Err(refusals) => return refusals.into_iter().map(Err).collect(),
     };
     let samples = steps + 1;
     let mut trajs: Vec<Trajectory> = Vec::new();
@@ -479,9 +499,9 @@ pub fn run_batch<M: QuarterCarModel<N> + Clone, const N: usize>(
             })
             .collect();
     }
-    let steps = match opts.check() {
+    let steps = match check_cases(cases, opts) {
         Ok(n) => n,
-        Err(e) => return cases.iter().map(|_| Err(e.clone())).collect(),
+        Err(refusals) => return refusals.into_iter().map(Err).collect(),
     };
     let mut out = Vec::with_capacity(cases.len());
     for (c, chunk) in cases.chunks(LANES).enumerate() {

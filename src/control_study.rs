@@ -554,7 +554,7 @@ pub fn runs_csv(rows: &[RunRow]) -> String {
 }
 
 /// `aggregate.csv`: `configuration, kind, class, speed, seeds`, then `<metric>_mean` and
-/// `<metric>_std` for each of [`METRICS`].
+/// `<metric>_std` for each of [`METRICS`] (`_std` empty over a single seed).
 pub fn aggregate_csv(aggs: &[Aggregate]) -> String {
     let mut s = format!("{},seeds", KEY_COLUMNS[..4].join(","));
     for m in METRICS {
@@ -572,7 +572,11 @@ pub fn aggregate_csv(aggs: &[Aggregate]) -> String {
             a.seeds
         );
         for (m, d) in a.mean.iter().zip(&a.std) {
-            let _ = write!(s, ",{:e},{:e}", m + 0.0, d + 0.0);
+            let _ = write!(s, ",{:e},", m + 0.0);
+            // One seed has no sample spread: an empty cell, not a 0 that reads as "no scatter".
+            if a.seeds >= 2 {
+                let _ = write!(s, "{:e}", d + 0.0);
+            }
         }
         s.push('\n');
     }

@@ -294,10 +294,17 @@ pub fn cli_error_line(rendered: &str) -> String {
 /// or says in one line why not: a path that exists and is not a folder (a file, `/dev/null`) is
 /// named as such instead of as the operating system's "File exists".
 pub fn create_out_folder(out: &std::path::Path) -> Result<(), String> {
+    check_out_folder(out)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))
+}
+
+/// Checks, without creating anything, that `out` can be an output folder: it is one, or it does
+/// not exist yet. A command checks it before any work; [`create_out_folder`] checks it again.
+pub fn check_out_folder(out: &std::path::Path) -> Result<(), String> {
     if out.exists() && !out.is_dir() {
         return Err(format!("{} exists and is not a folder", out.display()));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))
+    Ok(())
 }
 
 /// Checks a run's end time and step and returns its number of steps: the step in

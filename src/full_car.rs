@@ -1222,7 +1222,8 @@ pub fn simulate_full_car(
         }
         .into());
     }
-    let steps = opts.check()?;
+    let steps = opts.check_for(roads.left)?;
+    opts.check_for(roads.right)?;
     let own = model.nominal_c1();
     let mut solver = FullCarSolver::new(model)?;
     solver.set_c1(damper.value_at(own, 0.0, &FullCarOutputs::default())?)?;

@@ -529,7 +529,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     if contact == TireContact::Bonded {
         return simulate(model, road, opts, damper, None);
     }
-    let steps = opts.check()?;
+    let steps = opts.check_for(road)?;
     damper.check()?;
     let mut st = SlackTire::new(model.clone());
     let w = st.static_load();

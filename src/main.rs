@@ -342,6 +342,7 @@ fn run_control_study(args: &ControlStudyArgs) -> Result<(), String> {
         dt: args.dt,
     };
     let params = load_params(args.params.as_deref())?;
+    out_folder(&args.out)?;
     let started = std::time::Instant::now();
     // The core names the flags by their first spelling.
     let as_typed = |e: String| {
@@ -565,6 +566,16 @@ fn parse_road(spec: &str) -> Result<Box<dyn Road>, String> {
             if b.length <= 0.0 || b.speed <= 0.0 {
                 return Err("road: bump length and speed must be positive".into());
             }
+            // Its steepest climb, π·h·v/L, is a road velocity like any other.
+            let peak_rate = std::f64::consts::PI * b.height.abs() * b.speed / b.length;
+            Quantity::Velocity
+                .check("bump peak rate", peak_rate)
+                .map_err(|e| match e {
+                    suspension::ParamError::Invalid { field, reason } => {
+                        format!("road: {field}: {reason} (π·height·speed/length)")
+                    }
+                    other => format!("road: {other}"),
+                })?;
             Box::new(b)
         }
         "iso" => {
@@ -700,6 +711,10 @@ fn run_simulate(args: &SimulateArgs) -> Result<(), String> {
     // The controller's flags, checked before the road is built (every model).
     controller(&args.control)?;
     let road = road_of("--road", &args.road)?;
+    suspension::road::check_resolved(road.as_ref(), args.dt).map_err(|e| match e {
+        suspension::ParamError::Invalid { reason, .. } => format!("--dt: {reason}"),
+        other => other.to_string(),
+    })?;
     let opts = RunOptions {
         t_end: args.t_end,
         dt: args.dt,
@@ -829,6 +844,11 @@ fn write_to(
     })
 }
 
+/// Checks the output folder of `--out` before any work, naming the flag.
+fn out_folder(out: &Path) -> Result<(), String> {
+    suspension::domain::check_out_folder(out).map_err(|e| format!("--out {e}"))
+}
+
 /// Whether the output paths `a` and `b` name one file: their folders resolved (links, `.`,
 /// `..`; both exist, `check_out` saw to it) and their names compared.
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -870,15 +890,56 @@ fn check_out(flag: &str, p: Option<&Path>) -> Result<(), String> {
 }
 
 /// Runs `write` on a new file at `p` (named by option `flag` in errors), which appears only
-/// complete: it is written beside as `.NAME.partial`, synced and renamed when done (removed on
-/// error). A path that exists and is not a regular file or a directory (a device such as
-/// `/dev/null` or `/dev/full`, a pipe) is written in place: renaming over it would replace the
-/// device with a file (as root, /dev/null itself).
+/// complete: see [`stage_file`].
 fn write_file(
     p: &Path,
     flag: &str,
     write: impl FnOnce(&mut std::fs::File) -> Result<(), String>,
 ) -> Result<(), String> {
+    stage_file(p, flag, write)?.commit()
+}
+
+/// A file written beside its destination as `.NAME.partial`, not yet in place: [`Staged::commit`]
+/// renames it there; dropped uncommitted, it is removed. Two outputs of one command (`sweep
+/// --out --parquet`) are both staged before either is committed, so a failed second write
+/// leaves neither (before, `--parquet /dev/full` failed after the CSV was in place).
+struct Staged {
+    /// The partial file, `None` once committed or when the destination was written in place.
+    partial: Option<PathBuf>,
+    target: PathBuf,
+}
+
+impl Staged {
+    /// Puts the file in place.
+    fn commit(mut self) -> Result<(), String> {
+        match self.partial.take() {
+            Some(partial) => std::fs::rename(&partial, &self.target).map_err(|e| {
+                let _ = std::fs::remove_file(&partial);
+                format!("cannot create {}: {e}", self.target.display())
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if let Some(partial) = &self.partial {
+            let _ = std::fs::remove_file(partial);
+        }
+    }
+}
+
+/// Runs `write` on a new file staged for `p` (named by option `flag` in errors): written beside
+/// as `.NAME.partial` and synced (removed on error), put in place by [`Staged::commit`]. A path
+/// that exists and is not a regular file or a directory (a device such as `/dev/null` or
+/// `/dev/full`, a pipe) is written in place: renaming over it would replace the device with a
+/// file (as root, /dev/null itself).
+fn stage_file(
+    p: &Path,
+    flag: &str,
+    write: impl FnOnce(&mut std::fs::File) -> Result<(), String>,
+) -> Result<Staged, String> {
     let cannot = |e: std::io::Error| format!("cannot create {}: {e}", p.display());
     match std::fs::metadata(p) {
         Ok(m) if m.is_dir() => return Err(format!("{flag} {} is a folder", p.display())),
@@ -887,26 +948,27 @@ fn write_file(
                 .write(true)
                 .open(p)
                 .map_err(cannot)?;
-            return write(&mut f);
+            write(&mut f)?;
+            return Ok(Staged {
+                partial: None,
+                target: p.to_path_buf(),
+            });
         }
         _ => {}
     }
     let name = p
         .file_name()
         .ok_or_else(|| format!("{flag} {} is not a file name", p.display()))?;
-    let partial = p.with_file_name(format!(".{}.partial", name.to_string_lossy()));
-    let result = std::fs::File::create(&partial)
-        .map_err(cannot)
-        .and_then(|mut f| {
-            write(&mut f)?;
-            f.sync_all()
-                .map_err(|e| format!("writing {}: {e}", p.display()))
-        })
-        .and_then(|()| std::fs::rename(&partial, p).map_err(cannot));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    result
+    let staged = Staged {
+        partial: Some(p.with_file_name(format!(".{}.partial", name.to_string_lossy()))),
+        target: p.to_path_buf(),
+    };
+    let partial = staged.partial.as_deref().expect("just set");
+    let mut f = std::fs::File::create(partial).map_err(cannot)?;
+    write(&mut f)?;
+    f.sync_all()
+        .map_err(|e| format!("writing {}: {e}", p.display()))?;
+    Ok(staged)
 }
 
 /// `simulate --model full-car`: columns `time, heave, pitch, roll` then each corner's 12
@@ -1161,12 +1223,23 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
         rayon::current_num_threads()
     );
     let rows = sweep_cases(&cases);
-    write_to(args.out.as_deref(), |w| {
-        suspension::sweep::write_csv(&cases, &rows, w)
-    })?;
+    // Both files staged before either is put in place: a failed write leaves neither.
     #[cfg(feature = "parquet")]
-    if let Some(p) = &args.parquet {
-        write_parquet(p, &cases, &rows)?;
+    let parquet = match &args.parquet {
+        Some(p) => Some(stage_parquet(p, &cases, &rows)?),
+        None => None,
+    };
+    let write_rows = |w: &mut dyn Write| suspension::sweep::write_csv(&cases, &rows, w);
+    match args.out.as_deref() {
+        Some(p) => stage_file(p, "--out", |f| {
+            write_rows(f).map_err(|e| format!("writing CSV: {e}"))
+        })?
+        .commit()?,
+        None => write_to(None, write_rows)?,
+    }
+    #[cfg(feature = "parquet")]
+    if let Some(staged) = parquet {
+        staged.commit()?;
     }
     let failed: Vec<usize> = (0..rows.len()).filter(|i| rows[*i].is_err()).collect();
     if let Some(&first) = failed.first() {
@@ -1183,14 +1256,14 @@ fn run_sweep(args: &SweepArgs) -> Result<(), String> {
 
 /// The sweep's rows as Parquet: one row group, the columns of
 /// [`suspension::sweep::SWEEP_COLUMNS`] (doubles, unsigned 64-bit integers, UTF-8 strings,
-/// booleans; every column nullable, empty CSV cells are nulls). Written beside and renamed
-/// when complete, like the CSV.
+/// booleans; every column nullable, empty CSV cells are nulls). Staged beside, like the CSV
+/// ([`stage_file`]): the caller puts it in place.
 #[cfg(feature = "parquet")]
-fn write_parquet(
+fn stage_parquet(
     path: &Path,
     cases: &[suspension::sweep::SweepCase],
     rows: &[Result<suspension::sweep::SweepRow, suspension::sweep::SweepError>],
-) -> Result<(), String> {
+) -> Result<Staged, String> {
     use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
     use parquet::file::properties::WriterProperties;
     use parquet::file::writer::SerializedFileWriter;
@@ -1217,7 +1290,7 @@ fn write_parquet(
         .map(|(i, (c, r))| row_cells(i, c, r))
         .collect();
     let err = |e: parquet::errors::ParquetError| format!("writing Parquet: {e}");
-    write_file(path, "--parquet", |f| {
+    stage_file(path, "--parquet", |f| {
         let props = Arc::new(WriterProperties::builder().build());
         let mut w = SerializedFileWriter::new(&mut *f, Arc::new(schema), props).map_err(err)?;
         let mut group = w.next_row_group().map_err(err)?;
@@ -1276,6 +1349,7 @@ fn run() -> Result<(), String> {
     }) {
         Command::Study { out, params, csv } => {
             let params = load_params(params.as_deref())?;
+            out_folder(&out)?;
             let options = StudyOptions { time_series: csv };
             let results = run_study_with(&params, &out, options, &mut |line| eprintln!("{line}"))
                 .map_err(|e| e.to_string())?;

@@ -479,7 +479,7 @@ impl NonlinearCar {
         settings: &StiffSettings,
     ) -> Result<(Trajectory, SolveStats), NonlinearError> {
         settings.validate()?;
-        let n_out = opts.check()?;
+        let n_out = opts.check_for(road)?;
         let dt = opts.dt;
         if n_out > settings.max_steps {
             return Err(NonlinearError::TooManySteps {

@@ -407,6 +407,9 @@ impl ParameterFile {
             path: "<json>".into(),
             reason,
         };
+        // JSON objects keep the last of repeated keys; a file that gives m1 twice is refused,
+        // as TOML refuses it.
+        serde_json::from_str::<NoRepeatedKeys>(text).map_err(|e| file_err(e.to_string()))?;
         let mut value: serde_json::Value =
             serde_json::from_str(text).map_err(|e| file_err(e.to_string()))?;
         let (mut damper, mut stops, mut flat_c1) = (None, None, false);
@@ -461,5 +464,58 @@ impl ParameterFile {
             },
             other => other,
         })
+    }
+}
+
+/// Any JSON value, read only to refuse an object that names one key twice (a JSON parser keeps
+/// the last silently).
+#[cfg(feature = "io")]
+struct NoRepeatedKeys;
+
+#[cfg(feature = "io")]
+impl<'de> serde::Deserialize<'de> for NoRepeatedKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(NoRepeatedKeys)
+    }
+}
+
+#[cfg(feature = "io")]
+impl<'de> serde::de::Visitor<'de> for NoRepeatedKeys {
+    type Value = NoRepeatedKeys;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_str<E>(self, _: &str) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_unit<E>(self) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self, A::Error> {
+        while seq.next_element::<NoRepeatedKeys>()?.is_some() {}
+        Ok(self)
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self, A::Error> {
+        let mut seen = std::collections::HashSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            map.next_value::<NoRepeatedKeys>()?;
+            if !seen.insert(key.clone()) {
+                return Err(serde::de::Error::custom(format!("key `{key}` given twice")));
+            }
+        }
+        Ok(self)
     }
 }

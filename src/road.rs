@@ -32,6 +32,37 @@ pub trait Road: Send + Sync {
     }
     /// A short human description, for plots and reports.
     fn describe(&self) -> String;
+    /// The shortest time over which a smooth road's shape turns (a bump's duration, a sine's
+    /// period, a chirp's at its highest frequency) \[s\]: such a road is read at the samples
+    /// only, so steps much longer than this would step over it (a bump between two samples is
+    /// no bump at all). `None` (the default) for roads the solver follows exactly between
+    /// samples (steps, CSV profiles) or that have no such scale. [`check_resolved`] checks it.
+    fn shortest_feature(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Fewest steps a run takes over a road's shortest feature ([`Road::shortest_feature`]): a sine
+/// sampled twice a period can read 0 at every sample; four samples see its swing.
+pub const MIN_STEPS_PER_FEATURE: f64 = 4.0;
+
+/// Checks before a run that steps of `dt` resolve `road`: its shortest feature spans at least
+/// [`MIN_STEPS_PER_FEATURE`] steps. A coarser run would answer for a different road (a bump
+/// that falls between samples gives z = 0), so it is refused, naming the step.
+pub fn check_resolved(road: &dyn Road, dt: f64) -> Result<(), crate::ParamError> {
+    match road.shortest_feature() {
+        Some(feature) if dt * MIN_STEPS_PER_FEATURE > feature => Err(crate::ParamError::Invalid {
+            field: "dt".into(),
+            reason: format!(
+                "step {} s is too long for the road ({}): its shortest feature lasts {} s, \
+                 and a run needs at least {MIN_STEPS_PER_FEATURE} steps over it",
+                crate::domain::short(dt),
+                road.describe(),
+                crate::domain::short(feature)
+            ),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// A step of `amplitude` at `time` (the paper's step input: 0.01 m at t = 0).
@@ -123,6 +154,9 @@ impl Road for Sine {
     fn describe(&self) -> String {
         format!("sine {} m at {} Hz", self.amplitude, self.frequency)
     }
+    fn shortest_feature(&self) -> Option<f64> {
+        Some(1.0 / self.frequency)
+    }
 }
 
 /// A linear frequency sweep x = A·sin(2π(f0·t + (f1 − f0)·t²/(2T))) over 0 ≤ t ≤ T, then flat.
@@ -178,6 +212,9 @@ impl Road for Chirp {
             self.amplitude, self.f0, self.f1, self.duration
         )
     }
+    fn shortest_feature(&self) -> Option<f64> {
+        Some(1.0 / self.f0.max(self.f1))
+    }
 }
 
 /// A cosine bump x = h·(1 − cos(2πs/L))/2 over 0 ≤ s ≤ L, met at `start` and driven over at
@@ -232,6 +269,9 @@ impl Road for Bump {
             "bump {} m high, {} m long at {} m/s",
             self.height, self.length, self.speed
         )
+    }
+    fn shortest_feature(&self) -> Option<f64> {
+        Some(self.duration())
     }
 }
 

@@ -181,6 +181,14 @@ impl RunOptions {
     pub fn check(&self) -> Result<usize, SolverError> {
         Ok(crate::domain::check_run(self.t_end, self.dt)?)
     }
+
+    /// [`Self::check`], and that the step resolves `road` ([`crate::road::check_resolved`]):
+    /// what every run over a road checks first.
+    pub fn check_for(&self, road: &dyn Road) -> Result<usize, SolverError> {
+        let steps = self.check()?;
+        crate::road::check_resolved(road, self.dt)?;
+        Ok(steps)
+    }
 }
 
 impl Default for RunOptions {
@@ -298,9 +306,15 @@ impl Trajectory {
         writeln!(w)?;
         for (k, (t, o)) in self.time.iter().zip(&self.outputs).enumerate() {
             write!(w, "{t:.9}")?;
-            // `+ 0.0` prints −0 as 0.
+            // `+ 0.0` prints −0 as 0. An output the model does not have (the passive car's
+            // z1, z1_dot, spring2_force: NaN in memory) is an empty cell: a CSV never holds
+            // a non-finite number.
             for v in o.values() {
-                write!(w, ",{:e}", v + 0.0)?;
+                if v.is_finite() {
+                    write!(w, ",{:e}", v + 0.0)?;
+                } else {
+                    write!(w, ",")?;
+                }
             }
             if damper {
                 write!(w, ",{:e}", self.damper[k] + 0.0)?;
@@ -370,7 +384,7 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
     traj: &mut Trajectory,
 ) -> Result<(), RunError> {
     let before = RunError::Before;
-    let steps = opts.check().map_err(before)?;
+    let steps = opts.check_for(road).map_err(before)?;
     let nominal = model.nominal_damper();
     damper.check().map_err(before)?;
     let mut solver = QuarterCarSolver::new(model.clone(), opts.solver).map_err(before)?;

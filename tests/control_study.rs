@@ -245,6 +245,21 @@ fn aggregates_are_mean_and_sample_spread_over_seeds() {
         (aggs[1].speed, aggs[1].seeds, aggs[1].std[0]),
         (20.0, 1, 0.0)
     );
+    // In aggregate.csv a single seed's spread is an empty cell (no sample s.d.), two seeds'
+    // the number: `wk_rms_std` is the sixth column.
+    let csv = suspension::control_study::aggregate_csv(&aggs);
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows[0][6].parse::<f64>().unwrap(), aggs[0].std[0], "{csv}");
+    assert_eq!(rows[1][6], "", "{csv}");
+    assert_eq!(rows[1][5].parse::<f64>().unwrap(), 9.0, "{csv}");
+    assert!(
+        rows[1][6..].iter().step_by(2).all(|c| c.is_empty()),
+        "{csv}"
+    );
 }
 
 /// A hand-made row of the control study (only Wk RMS and the tyre load ratio matter here).
