@@ -409,7 +409,10 @@ impl Instance {
             Logger::Fmi2(logger, env) => {
                 log_to(logger, env, &self.c_name, status, category, message)
             }
-            Logger::Fmi3(logger, env) => log3_to(logger, env, status.into(), category, message),
+            Logger::Fmi3(logger, env) => {
+                let message = crate::fmi3::fmi3_names(self.info, message);
+                log3_to(logger, env, status.into(), category, &message)
+            }
         }
     }
 

@@ -676,6 +676,14 @@ fn the_damper_table_is_two_arrays_and_wrong_n_values_change_nothing() {
     bad[1 + 3] = f64::NAN;
     assert_eq!(set(&vrs, &bad, bad.len()), ERR3);
     assert_eq!(f.serialize(), before);
+    // The refusal names the element as FMI 3.0 sees it (the velocity array's 4th, counted from
+    // 1), never the FMI 2.0 scalar `damper_velocity_4` this FMU has no variable for.
+    f.assert_error("damper_table_velocity[4]");
+    assert!(!f.logs.any("damper_velocity_"), "{:?}", f.logs.take());
+    let mut bad = vals.clone();
+    bad[1 + n + 15] = f64::INFINITY;
+    assert_eq!(set(&vrs, &bad, bad.len()), ERR3);
+    f.assert_error("damper_table_force[16]");
     f.logs.take();
     assert_eq!(set(&vrs, &vals, vals.len()), OK3, "{:?}", f.logs.take());
     assert_ne!(f.serialize(), before);

@@ -36,6 +36,7 @@
 //! step at 1/60 s); the brake is a friction torque that locks the wheel when it can hold it.
 
 use crate::PluginError;
+use suspension::domain::short;
 
 /// Pacejka's Magic Formula μ(x) = D·sin(C·atan(B·x − E·(B·x − atan(B·x)))) (no shifts).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -170,7 +171,7 @@ impl GripParams {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PluginError::InvalidParameter {
                     field,
-                    reason: format!("must be positive and finite, got {v}"),
+                    reason: format!("must be positive and finite, got {}", short(v)),
                 });
             }
         }

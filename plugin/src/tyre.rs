@@ -30,6 +30,7 @@ use crate::terrain::Terrain;
 use crate::PluginError;
 use rapier3d_f64::prelude::*;
 use std::sync::Arc;
+use suspension::domain::short;
 
 /// The least weight of the end-of-step force in the tyre. Fully explicit (θ = 0) the undamped
 /// wheel hop, coupled through the shock to the chassis and m3, gained energy slowly at 1 ms
@@ -55,7 +56,7 @@ impl TyreParams {
         if !(self.stiffness.is_finite() && self.stiffness > 0.0) {
             return Err(PluginError::InvalidParameter {
                 field: "tyre stiffness",
-                reason: format!("must be positive and finite, got {}", self.stiffness),
+                reason: format!("must be positive and finite, got {}", short(self.stiffness)),
             });
         }
         for (field, v) in [
@@ -65,7 +66,7 @@ impl TyreParams {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(PluginError::InvalidParameter {
                     field,
-                    reason: format!("must be non-negative and finite, got {v}"),
+                    reason: format!("must be non-negative and finite, got {}", short(v)),
                 });
             }
         }

@@ -61,6 +61,7 @@ use rapier3d_f64::prelude::*;
 use std::sync::Arc;
 /// The core's semi-active controllers, for [`semi_active`] and [`CornerBuilder::semi_active`].
 pub use suspension::control::{Law, SemiActive, Sensors};
+use suspension::domain::short;
 use suspension::shock::{MountMotion, ShockOutputs};
 use suspension::solver::{check_damper, check_step};
 
@@ -415,7 +416,7 @@ impl Vehicle {
             } else {
                 Err(PluginError::InvalidParameter {
                     field,
-                    reason: format!("must be positive and finite, got {v}"),
+                    reason: format!("must be positive and finite, got {}", short(v)),
                 })
             }
         };
@@ -425,7 +426,7 @@ impl Vehicle {
         if !corner.rest_length.is_finite() {
             return Err(PluginError::InvalidParameter {
                 field: "rest length",
-                reason: format!("must be finite, got {}", corner.rest_length),
+                reason: format!("must be finite, got {}", short(corner.rest_length)),
             });
         }
         if let Some(grip) = &corner.grip {
@@ -1022,7 +1023,7 @@ fn finite(field: &'static str, v: f64) -> Result<(), PluginError> {
     } else {
         Err(PluginError::InvalidParameter {
             field,
-            reason: format!("must be finite, got {v}"),
+            reason: format!("must be finite, got {}", short(v)),
         })
     }
 }

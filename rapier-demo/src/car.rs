@@ -16,7 +16,7 @@
 //! | unsprung mass per corner m2, shock mass m3 | 12 kg, 1 kg |
 //! | wheel radius (drawing and ray length) | 0.30 m |
 
-use suspension::domain::Quantity;
+use suspension::domain::{short, Quantity};
 use suspension::full_car::{FullCarCorner, FullCarParams};
 use suspension::params::GRAVITY;
 use suspension::shock::{ShockParams, Tyre};
@@ -89,13 +89,16 @@ impl CarParams {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("car parameter `{name}` must be positive, got {v}"));
+                return Err(format!(
+                    "car parameter `{name}` must be positive, got {}",
+                    short(v)
+                ));
             }
         }
         if !(self.front_fraction > 0.0 && self.front_fraction < 1.0) {
             return Err(format!(
                 "car parameter `front_fraction` must lie in (0, 1), got {}",
-                self.front_fraction
+                short(self.front_fraction)
             ));
         }
         if !self.cg_above_wheel_centre.is_finite() {
@@ -110,12 +113,18 @@ impl CarParams {
     /// index·M·(T/2)² in roll), each inside the core's inertia domain, or rapier would
     /// integrate a NaN or inf body: the refusal names the index (`pitch_index`,
     /// `roll_index`) and says why.
+    /// The pitch inertia is index·M·a·b: when it falls outside but the same index with the
+    /// centre of mass mid-wheelbase would not, the cause is `front_fraction` (a centre of mass
+    /// on an axle), named instead of the index.
     pub fn check_inertias(&self) -> Result<(), (&'static str, String)> {
         let [roll, _, pitch] = self.principal_inertia();
-        for (field, axis, i) in [
-            ("pitch_index", "pitch", pitch),
-            ("roll_index", "roll", roll),
-        ] {
+        let mid_pitch = self.pitch_index * self.sprung_mass * (0.5 * self.wheelbase).powi(2);
+        let pitch_field = if Quantity::Inertia.contains(mid_pitch) {
+            "front_fraction"
+        } else {
+            "pitch_index"
+        };
+        for (field, axis, i) in [(pitch_field, "pitch", pitch), ("roll_index", "roll", roll)] {
             Quantity::Inertia.check("", i).map_err(|e| {
                 let reason = match e {
                     ParamError::Invalid { reason, .. } => reason,
@@ -260,6 +269,17 @@ mod tests {
                 roll_index,
                 ..CarParams::decoupled()
             };
+            assert_refused(&car, field);
+        }
+        // A centre of mass on an axle (a·b ≈ 0) is the front fraction's fault, not the index's.
+        for front_fraction in [1e-300, 1.0 - 1e-16] {
+            let car = CarParams {
+                front_fraction,
+                ..CarParams::decoupled()
+            };
+            assert_refused(&car, "front_fraction");
+        }
+        fn assert_refused(car: &CarParams, field: &str) {
             let e = car.validate().unwrap_err();
             assert!(
                 e.starts_with(&format!("car parameter `{field}`: the chassis'")),

@@ -92,7 +92,7 @@ impl Experiment {
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(DemoError::Config(format!(
                 "dt must be positive, got {}",
-                self.dt
+                suspension::domain::short(self.dt)
             )));
         }
         let road = self.scenario.road()?;

@@ -184,7 +184,7 @@ impl ScenarioSpec {
         if !(self.speed.is_finite() && self.speed > 0.0) {
             return Err(DemoError::Config(format!(
                 "speed must be positive, got {}",
-                self.speed
+                suspension::domain::short(self.speed)
             )));
         }
         let v = self.speed;

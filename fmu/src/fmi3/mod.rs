@@ -192,6 +192,21 @@ pub fn arrays(info: &ModelInfo) -> &'static [ArrayGroup] {
     }
 }
 
+/// `message` with the FMI 2.0 scalar names of `info`'s array elements (`damper_force_3`) as
+/// FMI 3.0 names them (`damper_table_force[3]`, counted from 1): an FMI 3.0 user never sees
+/// the scalar names. The highest index first, so `_1` never matches inside `_16`.
+pub fn fmi3_names(info: &ModelInfo, message: &str) -> String {
+    let mut out = message.to_string();
+    for group in arrays(info) {
+        for (k, vr) in group.elements().enumerate().rev() {
+            if let Some(v) = info.variable(vr) {
+                out = out.replace(v.name, &format!("{}[{}]", group.name, k + 1));
+            }
+        }
+    }
+    out
+}
+
 /// One FMI 3.0 variable of a model: a scalar of its table, or an [`ArrayGroup`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variable3 {
