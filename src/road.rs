@@ -42,20 +42,23 @@ pub trait Road: Send + Sync {
     }
 }
 
-/// Fewest steps a run takes over a road's shortest feature ([`Road::shortest_feature`]): a sine
-/// sampled twice a period can read 0 at every sample; four samples see its swing.
-pub const MIN_STEPS_PER_FEATURE: f64 = 4.0;
+/// A run takes more than this many steps over a road's shortest feature
+/// ([`Road::shortest_feature`]): Nyquist's limit. A sine sampled twice a period or less can
+/// read 0 at every sample; a bump shorter than two steps can fall between samples. (Coarser
+/// than 4 steps a feature the samples are crude but still see it: rapier's 1/60 s over a 50 ms
+/// bump is 3.)
+pub const MIN_STEPS_PER_FEATURE: f64 = 2.0;
 
-/// Checks before a run that steps of `dt` resolve `road`: its shortest feature spans at least
+/// Checks before a run that steps of `dt` resolve `road`: its shortest feature spans more than
 /// [`MIN_STEPS_PER_FEATURE`] steps. A coarser run would answer for a different road (a bump
 /// that falls between samples gives z = 0), so it is refused, naming the step.
 pub fn check_resolved(road: &dyn Road, dt: f64) -> Result<(), crate::ParamError> {
     match road.shortest_feature() {
-        Some(feature) if dt * MIN_STEPS_PER_FEATURE > feature => Err(crate::ParamError::Invalid {
+        Some(feature) if dt * MIN_STEPS_PER_FEATURE >= feature => Err(crate::ParamError::Invalid {
             field: "dt".into(),
             reason: format!(
                 "step {} s is too long for the road ({}): its shortest feature lasts {} s, \
-                 and a run needs at least {MIN_STEPS_PER_FEATURE} steps over it",
+                 and a run needs more than {MIN_STEPS_PER_FEATURE} steps over it (Nyquist)",
                 crate::domain::short(dt),
                 road.describe(),
                 crate::domain::short(feature)

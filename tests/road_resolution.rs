@@ -90,35 +90,37 @@ fn every_run_over_a_road_checks_it() {
         .contains("shortest feature")));
 }
 
-/// The limit is four steps a feature, on each smooth road: at it a run is taken, beyond it
-/// refused; roads with no time scale of their own (steps, CSV profiles) are never refused.
+/// The limit is Nyquist's, more than two steps a feature, on each smooth road; roads with no
+/// time scale of their own (steps, CSV profiles) are never refused.
 #[test]
-fn the_limit_is_four_steps_over_the_shortest_feature() {
-    assert_eq!(MIN_STEPS_PER_FEATURE, 4.0);
+fn the_limit_is_more_than_two_steps_over_the_shortest_feature() {
+    assert_eq!(MIN_STEPS_PER_FEATURE, 2.0);
     let dt = 1e-3;
     let sine = |frequency| Sine {
         amplitude: 0.01,
         frequency,
     };
-    assert!(check_resolved(&sine(200.0), dt).is_ok()); // 5 steps a period
-    assert!(check_resolved(&sine(250.0), dt).is_ok()); // exactly 4
-    assert!(check_resolved(&sine(251.0), dt).is_err());
+    assert!(check_resolved(&sine(490.0), dt).is_ok()); // 2.04 steps a period
+    assert!(check_resolved(&sine(500.0), dt).is_err()); // exactly 2: every sample can read 0
+    assert!(check_resolved(&sine(510.0), dt).is_err());
     let chirp = |f0, f1| Chirp {
         amplitude: 0.01,
         f0,
         f1,
         duration: 1.0,
     };
-    assert!(check_resolved(&chirp(0.5, 200.0), dt).is_ok());
-    assert!(check_resolved(&chirp(300.0, 0.5), dt).is_err()); // its highest frequency first
-    assert!(check_resolved(&chirp(0.5, 300.0), dt).is_err());
+    assert!(check_resolved(&chirp(0.5, 490.0), dt).is_ok());
+    assert!(check_resolved(&chirp(510.0, 0.5), dt).is_err()); // its highest frequency first
+    assert!(check_resolved(&chirp(0.5, 510.0), dt).is_err());
     let bump = |length| Bump {
         height: 0.05,
         length,
         speed: 10.0,
         start: 0.1,
     };
-    assert!(check_resolved(&bump(0.04), dt).is_ok()); // 4 ms
-    assert!(check_resolved(&bump(0.039), dt).is_err());
+    assert!(check_resolved(&bump(0.021), dt).is_ok()); // 2.1 ms
+    assert!(check_resolved(&bump(0.019), dt).is_err());
+    // rapier's 1/60 s over the default bump (0.5 m at 10 m/s: 50 ms, 3 steps) is taken.
+    assert!(check_resolved(&Bump::default(), 1.0 / 60.0).is_ok());
     assert!(check_resolved(&suspension::road::Step::default(), 10.0).is_ok());
 }
