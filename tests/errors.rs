@@ -130,17 +130,9 @@ fn bad_road_samples_are_refused_with_the_line() {
     assert!(e.contains("no `time` column"), "{e}");
 }
 
-fn cli(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_suspension"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+#[path = "common/cli.rs"]
+mod cli_run;
+use cli_run::cli;
 
 #[test]
 fn cli_errors_are_one_clear_line_with_non_zero_exit() {

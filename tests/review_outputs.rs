@@ -2,20 +2,11 @@
 //! outputs in a CSV, an output folder that is a file, and a second output that cannot be written.
 
 use std::path::Path;
-use std::process::Command;
 use suspension::ParameterSet;
 
-fn cli(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_suspension"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+#[path = "common/cli.rs"]
+mod cli_run;
+use cli_run::cli;
 
 /// A JSON object that names a key twice is refused, at the top and nested (a JSON reader keeps
 /// the last one silently; TOML refuses it itself). The same keys once each are taken.

@@ -73,11 +73,11 @@ fn every_run_over_a_road_checks_it() {
     // A batch refuses every case when one case's road is not resolved; no case runs.
     let cases = [
         suspension::batch::BatchCase {
-            model: model.clone(),
+            model,
             road: &flat as &dyn Road,
         },
         suspension::batch::BatchCase {
-            model: model.clone(),
+            model,
             road: &bump as &dyn Road,
         },
     ];

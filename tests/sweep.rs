@@ -5,7 +5,6 @@
 //! Tolerance: none. A sweep row is the single run's figures computed by the same sequential
 //! code on one thread, so every figure must have the same bits (measured: 0 differences).
 
-use std::process::Command;
 use suspension::control::{ControllerSpec, LawKind};
 use suspension::lift_off::{simulate_with_contact, TireContact};
 use suspension::metrics::{ride_metrics, RideSummary};
@@ -552,17 +551,9 @@ fn sweep_csv(dir: &std::path::Path, args: &[&str], name: &str) -> String {
     std::fs::read_to_string(out).unwrap()
 }
 
-fn cli(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_suspension"))
-        .args(args)
-        .output()
-        .expect("run the CLI");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+#[path = "common/cli.rs"]
+mod cli_run;
+use cli_run::cli;
 
 #[test]
 fn the_command_writes_the_library_rows() {
