@@ -137,10 +137,10 @@ fn identical_diverging_lanes_leave_a_plain_block_together() {
         road: &road as &dyn Road,
     };
     let cases = [
-        case(mild.clone()),
-        case(stable.clone()),
+        case(mild),
+        case(stable),
         case(PassiveModel::default().with_damper(f64::NAN)),
-        case(mild.clone()),
+        case(mild),
         case(mild),
     ];
     let opts = RunOptions {
@@ -185,11 +185,11 @@ fn a_lane_diverging_in_the_general_step_is_refused_as_simulate_refuses_it() {
     let mild = passive_with_spring(-5e5);
     let cases = [
         BatchCase {
-            model: stable.clone(),
+            model: stable,
             road: &kinked as &dyn Road,
         },
         BatchCase {
-            model: mild.clone(),
+            model: mild,
             road: &step,
         },
         BatchCase {
@@ -197,7 +197,7 @@ fn a_lane_diverging_in_the_general_step_is_refused_as_simulate_refuses_it() {
             road: &step,
         },
         BatchCase {
-            model: mild.clone(),
+            model: mild,
             road: &sine,
         },
         BatchCase {
@@ -206,7 +206,7 @@ fn a_lane_diverging_in_the_general_step_is_refused_as_simulate_refuses_it() {
         },
     ];
     assert_eq!(check_cases(&cases, &opts), 3);
-    assert_eq!(check_cases(&[cases[1].clone(), cases[0].clone()], &opts), 1);
+    assert_eq!(check_cases(&[cases[1], cases[0]], &opts), 1);
 }
 
 /// `run_batch` hands a case's samples over a few hundred at a time (its documentation: "a few
@@ -303,11 +303,11 @@ fn oom_child() {
     let m = PassiveModel::default().with_damper(1697.0);
     let cases = [
         BatchCase {
-            model: m.clone(),
+            model: m,
             road: &road as &dyn Road,
         },
         BatchCase {
-            model: m.clone(),
+            model: m,
             road: &road,
         },
     ];
