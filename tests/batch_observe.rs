@@ -7,7 +7,6 @@ use suspension::batch::{Sample, LANES};
 use suspension::road::{Bump, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
 use suspension::{
     run_batch, simulate, BatchCase, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind,
-    Trajectory,
 };
 
 /// A road that is NaN after `0` s (a refused road read part-way through a run).
@@ -29,31 +28,9 @@ impl Road for NanAfter {
     }
 }
 
-/// The bits of every sample of `t` as `run_batch` hands them over.
-fn samples_of(t: &Trajectory) -> Vec<Vec<u64>> {
-    (0..t.time.len())
-        .map(|i| {
-            bits(
-                t.time[i],
-                &t.outputs[i].values(),
-                t.road[i],
-                t.damper[i],
-                t.energy[i],
-            )
-        })
-        .collect()
-}
-
-fn bits(time: f64, outputs: &[f64], road: f64, damper: f64, energy: f64) -> Vec<u64> {
-    let mut v = vec![
-        time.to_bits(),
-        road.to_bits(),
-        damper.to_bits(),
-        energy.to_bits(),
-    ];
-    v.extend(outputs.iter().map(|x| x.to_bits()));
-    v
-}
+#[path = "common/batch_bits.rs"]
+mod batch_bits;
+use batch_bits::{sample_bits, trajectory_bits};
 
 fn observed(
     cases: &[BatchCase<'_, ChangingStiffnessModel>],
@@ -61,7 +38,7 @@ fn observed(
 ) -> (Vec<Vec<Vec<u64>>>, Vec<String>) {
     let mut seen = vec![Vec::new(); cases.len()];
     let results = run_batch(cases, opts, |k, s: &Sample| {
-        seen[k].push(bits(
+        seen[k].push(sample_bits(
             s.time,
             &s.outputs.values(),
             s.road,
@@ -111,7 +88,11 @@ fn observed_samples_are_simulates_in_time_order_across_buffer_boundaries() {
         for (k, c) in cases.iter().enumerate() {
             let want = simulate(&c.model, c.road, &opts, DamperControl::Fixed, None).expect("run");
             assert_eq!(results[k], "Ok(())", "case {k}");
-            assert_eq!(seen[k], samples_of(&want), "case {k}, dt {dt}: samples");
+            assert_eq!(
+                seen[k],
+                trajectory_bits(&want),
+                "case {k}, dt {dt}: samples"
+            );
         }
     }
 }
@@ -147,7 +128,7 @@ fn a_failing_case_is_observed_up_to_its_error_and_the_others_whole() {
     };
     let (seen, results) = observed(&cases, &opts);
     let whole = simulate(&cases[0].model, &good, &opts, DamperControl::Fixed, None).unwrap();
-    assert_eq!(seen[0], samples_of(&whole));
+    assert_eq!(seen[0], trajectory_bits(&whole));
     let err = simulate(&cases[1].model, &bad, &opts, DamperControl::Fixed, None).unwrap_err();
     assert_eq!(results[1], format!("{:?}", Err::<(), _>(err)));
     let upto = RunOptions { t_end: 0.6, ..opts };
@@ -155,7 +136,7 @@ fn a_failing_case_is_observed_up_to_its_error_and_the_others_whole() {
     assert_eq!(before.time.len(), 601);
     assert_eq!(
         seen[1],
-        samples_of(&before),
+        trajectory_bits(&before),
         "the failing case's samples before its error"
     );
     // Refused at the start: nothing observed.

@@ -9,35 +9,12 @@ use suspension::batch::{Sample, LANES};
 use suspension::road::{Road, SampledRoad, Sine, Step};
 use suspension::{
     run_batch, simulate, simulate_batch, BatchCase, DamperControl, PassiveModel, PassiveParams,
-    QuarterCarModel, RunOptions, SolverError, SolverKind, Trajectory,
+    QuarterCarModel, RunOptions, SolverError, SolverKind,
 };
 
-/// The bits of one sample as `run_batch` hands it over: time, road, damper, energy, outputs.
-fn sample_bits(time: f64, outputs: &[f64], road: f64, damper: f64, energy: f64) -> Vec<u64> {
-    let mut v = vec![
-        time.to_bits(),
-        road.to_bits(),
-        damper.to_bits(),
-        energy.to_bits(),
-    ];
-    v.extend(outputs.iter().map(|x| x.to_bits()));
-    v
-}
-
-/// Every sample of a trajectory, as [`sample_bits`].
-fn trajectory_bits(t: &Trajectory) -> Vec<Vec<u64>> {
-    (0..t.time.len())
-        .map(|i| {
-            sample_bits(
-                t.time[i],
-                &t.outputs[i].values(),
-                t.road[i],
-                t.damper[i],
-                t.energy[i],
-            )
-        })
-        .collect()
-}
+#[path = "common/batch_bits.rs"]
+mod batch_bits;
+use batch_bits::{sample_bits, trajectory_bits};
 
 /// The passive car with suspension spring `ks` (negative: an unstable car that leaves the
 /// state bound some steps after the road moves it).

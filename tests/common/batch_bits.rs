@@ -1,0 +1,31 @@
+//! The bits of a batch's samples, for comparing `run_batch`'s observations with `simulate`'s
+//! trajectory bit for bit (`tests/batch_observe.rs`, `tests/mutants_batch.rs`): included by path.
+
+use suspension::Trajectory;
+
+/// The bits of one sample as `run_batch` hands it over: time, road, damper, energy, outputs.
+pub fn sample_bits(time: f64, outputs: &[f64], road: f64, damper: f64, energy: f64) -> Vec<u64> {
+    let mut v = vec![
+        time.to_bits(),
+        road.to_bits(),
+        damper.to_bits(),
+        energy.to_bits(),
+    ];
+    v.extend(outputs.iter().map(|x| x.to_bits()));
+    v
+}
+
+/// Every sample of a trajectory, as [`sample_bits`].
+pub fn trajectory_bits(t: &Trajectory) -> Vec<Vec<u64>> {
+    (0..t.time.len())
+        .map(|i| {
+            sample_bits(
+                t.time[i],
+                &t.outputs[i].values(),
+                t.road[i],
+                t.damper[i],
+                t.energy[i],
+            )
+        })
+        .collect()
+}
