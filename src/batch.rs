@@ -152,15 +152,43 @@ fn plain_block<const N: usize>(
     live: &[bool; LANES],
 ) -> Option<(usize, [bool; LANES])> {
     let bound = state_bound();
+    // All ones in a live lane, zero in another: a dead lane's state (whatever it holds) is
+    // tested as 0, so that one test of all lanes tells whether a live one left the domain.
+    let keep: [u64; LANES] = std::array::from_fn(|l| if live[l] { u64::MAX } else { 0 });
+    let (mut q_now, mut x_now) = (*q, *x);
+    let result = plain_block_steps(
+        k, e, &mut q_now, &mut x_now, roads, states, steps, &keep, bound,
+    );
+    (*q, *x) = (q_now, x_now);
+    result
+}
+
+/// [`plain_block`]'s steps on the state `q` and road `x` held by value (in registers, not
+/// behind the caller's references), `keep` all ones in a live lane.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn plain_block_steps<const N: usize>(
+    k: &LaneKernel<N>,
+    e: &[Lanes; N],
+    q: &mut [Lanes; N],
+    x: &mut Lanes,
+    roads: &RoadBlock,
+    states: &mut [[Lanes; N]; BLOCK],
+    steps: std::ops::Range<usize>,
+    keep: &[u64; LANES],
+    bound: f64,
+) -> Option<(usize, [bool; LANES])> {
     for s in steps {
         let x_b = &roads.x[s];
-        step_lanes(k, q, x, x_b);
+        *q = lane_step(k, q, x, x_b);
         *x = *x_b;
-        // `check_state`'s test, lane by lane (false for NaN and ±∞ too).
-        let mut ok = [true; LANES];
+        // `check_state`'s test, lane by lane (`abs() <= bound` is false for NaN and ±∞ too),
+        // as all-ones masks so that it vectorises.
+        let mut out = [0u64; LANES];
         for q_i in q.iter() {
             for l in 0..LANES {
-                ok[l] &= q_i[l].abs() <= bound;
+                let v = f64::from_bits(q_i[l].to_bits() & keep[l]);
+                out[l] |= if v.abs() <= bound { 0 } else { u64::MAX };
             }
         }
         for (st_i, (q_i, e_i)) in states[s].iter_mut().zip(q.iter().zip(e)) {
@@ -168,14 +196,8 @@ fn plain_block<const N: usize>(
                 st_i[l] = q_i[l] + e_i[l] * x[l];
             }
         }
-        let mut bad = [false; LANES];
-        let mut any_bad = false;
-        for l in 0..LANES {
-            bad[l] = live[l] & !ok[l];
-            any_bad |= bad[l];
-        }
-        if any_bad {
-            return Some((s, bad));
+        if out.iter().fold(0, |a, b| a | b) != 0 {
+            return Some((s, out.map(|o| o != 0)));
         }
     }
     None
@@ -298,26 +320,42 @@ unsafe fn step_avx2<const N: usize>(
 /// + Γ1ᵢ·(x_b − x_a).
 #[inline(always)]
 fn step_lanes<const N: usize>(k: &LaneKernel<N>, q: &mut [Lanes; N], x_a: &Lanes, x_b: &Lanes) {
+    *q = lane_step(k, q, x_a, x_b);
+}
+
+/// [`step_lanes`] by value: the next state of every lane. Indexed loops of constant length
+/// (unrolled and kept in registers; an iterator chain here compiled to a loop that stored
+/// each partial sum and copied the result with a call to `memcpy`).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn lane_step<const N: usize>(
+    k: &LaneKernel<N>,
+    q: &[Lanes; N],
+    x_a: &Lanes,
+    x_b: &Lanes,
+) -> [Lanes; N] {
     let mut dx = [0.0; LANES];
     for l in 0..LANES {
         dx[l] = x_b[l] - x_a[l];
     }
     let mut next = [[0.0; LANES]; N];
-    for (i, out) in next.iter_mut().enumerate() {
+    for i in 0..N {
+        let mut acc = [0.0; LANES];
         for l in 0..LANES {
-            out[l] = k.phi[i][0][l] * q[0][l];
+            acc[l] = k.phi[i][0][l] * q[0][l];
         }
-        for (phi_ij, q_j) in k.phi[i].iter().zip(q.iter()).skip(1) {
+        for j in 1..N {
             for l in 0..LANES {
-                out[l] += phi_ij[l] * q_j[l];
+                acc[l] += k.phi[i][j][l] * q[j][l];
             }
         }
         for l in 0..LANES {
-            out[l] += k.gamma0[i][l] * x_a[l];
-            out[l] += k.gamma1[i][l] * dx[l];
+            acc[l] += k.gamma0[i][l] * x_a[l];
+            acc[l] += k.gamma1[i][l] * dx[l];
         }
+        next[i] = acc;
     }
-    *q = next;
+    next
 }
 
 /// Writes lane `l` of `q` (q[i][lane]).
@@ -680,6 +718,18 @@ fn plain_steps_ahead<M, const N: usize>(
     }
     for (l, slot) in lanes.iter().enumerate() {
         let Some(lane) = slot else { continue };
+        // A road an earlier lane has read (a batch over one road): its values, not a new read.
+        let shared = lanes[..l].iter().position(|o| {
+            o.as_ref()
+                .is_some_and(|o| same_road(o.case.road, lane.case.road))
+        });
+        if let Some(m) = shared {
+            for s in 0..n {
+                roads.x[s][l] = roads.x[s][m];
+                roads.x_dot[s][l] = roads.x_dot[s][m];
+            }
+            continue;
+        }
         for s in 0..n {
             // Step k + s ends at t1 = (k + s + 1)·h, as `GridSteps` computes it.
             let t1 = (k_f + s as f64 + 1.0) * h;
@@ -694,6 +744,14 @@ fn plain_steps_ahead<M, const N: usize>(
         }
     }
     n
+}
+
+/// Whether `a` and `b` are one road: the same object of the same type (a zero-sized road of
+/// another type may share its address). Two vtables of one type compare unequal at worst, and
+/// then the road is read twice.
+#[allow(ambiguous_wide_pointer_comparisons)]
+fn same_road(a: &dyn Road, b: &dyn Road) -> bool {
+    std::ptr::eq(a, b)
 }
 
 /// Step `k_f` of every live lane one by one: a plain step in the kernel, anything else (a

@@ -225,27 +225,46 @@ fn plain_steps<const N: usize>(
         mut x_dot,
         mut k,
     } = *run;
-    let mut result = Ok(());
-    // Step k runs from t0 = k·h to t1 = (k + 1)·h, as `GridSteps` computes them.
-    for _ in 0..count {
-        let t1 = (k + 1.0) * h;
-        let (x_b, x_dot_b) = road.x_and_x_dot(t1);
-        if let Err(err) = check_road(x_b, x_dot_b) {
-            result = Err(err);
-            break;
+    // The road is read a block ahead (a virtual call in the step loop would spill the state
+    // around it), then the block is stepped; a refused road value ends the block before its
+    // step, which fails with that value's error.
+    const AHEAD: usize = 64;
+    let mut roads = [(0.0, 0.0); AHEAD];
+    let mut left = count;
+    // Step k runs from t0 = k·h to t1 = (k + 1)·h, as `GridSteps` computes them (k + s + 1 is
+    // an integer below 2⁵³: the same t1 as a counter stepped one at a time).
+    let result = 'run: loop {
+        if left == 0 {
+            break Ok(());
         }
-        // `ExactDiscretization::step`'s expression, written here so that it is compiled
-        // with this function's instruction set (a call keeps the caller's).
-        let q_b = d.phi * q + d.gamma0.column(0) * x + d.gamma1.column(0) * (x_b - x);
-        if !state_in_domain(&q_b) {
-            // The time `accept` reports in the one-step path: t0 + h.
-            result = Err(SolverError::NonFinite(k * h + h));
-            break;
+        let n = left.min(AHEAD);
+        let mut refused = None;
+        let mut ok = n;
+        for (s, r) in roads[..n].iter_mut().enumerate() {
+            let t1 = (k + s as f64 + 1.0) * h;
+            *r = road.x_and_x_dot(t1);
+            if let Err(err) = check_road(r.0, r.1) {
+                (ok, refused) = (s, Some(err));
+                break;
+            }
         }
-        (q, x, x_dot) = (q_b, x_b, x_dot_b);
-        k += 1.0;
-        record(&(q + e * x), x, x_dot);
-    }
+        for &(x_b, x_dot_b) in &roads[..ok] {
+            // `ExactDiscretization::step`'s expression, written here so that it is compiled
+            // with this function's instruction set (a call keeps the caller's).
+            let q_b = d.phi * q + d.gamma0.column(0) * x + d.gamma1.column(0) * (x_b - x);
+            if !state_in_domain(&q_b) {
+                // The time `accept` reports in the one-step path: t0 + h.
+                break 'run Err(SolverError::NonFinite(k * h + h));
+            }
+            (q, x, x_dot) = (q_b, x_b, x_dot_b);
+            k += 1.0;
+            record(&(q + e * x), x, x_dot);
+        }
+        if let Some(err) = refused {
+            break Err(err);
+        }
+        left -= n;
+    };
     *run = PlainRun { q, x, x_dot, k };
     result
 }

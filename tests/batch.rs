@@ -312,3 +312,136 @@ fn sweep_equals_serial_runs_on_any_thread_count() {
         }
     }
 }
+
+/// Lanes on one road object read it once per step (a batch over one road costs one road's
+/// reads), with every sample still the one-run path's, bit for bit: a shared road refused
+/// part-way ends both its lanes there, and two zero-sized roads of different types (which
+/// may share an address) are two roads.
+#[test]
+fn lanes_on_one_road_share_its_reads_and_match_simulate() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    /// A sine whose reads are counted, refused (NaN) after `nan_after` s.
+    struct Counted {
+        reads: AtomicUsize,
+        nan_after: f64,
+    }
+    impl Road for Counted {
+        fn x(&self, t: f64) -> f64 {
+            self.reads.fetch_add(1, Ordering::Relaxed);
+            if t > self.nan_after {
+                f64::NAN
+            } else {
+                0.01 * (7.0 * t).sin()
+            }
+        }
+        fn x_dot(&self, t: f64) -> f64 {
+            0.07 * (7.0 * t).cos()
+        }
+        fn describe(&self) -> String {
+            format!("counted sine, NaN after {} s", self.nan_after)
+        }
+    }
+    let counted = |nan_after: f64| Counted {
+        reads: AtomicUsize::new(0),
+        nan_after,
+    };
+    struct Up;
+    impl Road for Up {
+        fn x(&self, _: f64) -> f64 {
+            0.01
+        }
+        fn x_dot(&self, _: f64) -> f64 {
+            0.0
+        }
+        fn describe(&self) -> String {
+            "up".into()
+        }
+    }
+    struct Down;
+    impl Road for Down {
+        fn x(&self, _: f64) -> f64 {
+            -0.01
+        }
+        fn x_dot(&self, _: f64) -> f64 {
+            0.0
+        }
+        fn describe(&self) -> String {
+            "down".into()
+        }
+    }
+    let opts = RunOptions {
+        t_end: 1.0,
+        dt: 1e-3,
+        solver: SolverKind::Exact,
+    };
+    let model = ChangingStiffnessModel::default();
+    let damper = |l: usize| model.with_damper(330.0 + 230.0 * l as f64);
+    // Reads: LANES lanes on one road, against LANES roads of one lane each.
+    let shared = counted(f64::INFINITY);
+    let cases: Vec<_> = (0..LANES)
+        .map(|l| BatchCase {
+            model: damper(l),
+            road: &shared as &dyn Road,
+        })
+        .collect();
+    assert_eq!(check_against_simulate(&cases, &opts), LANES);
+    let own: Vec<_> = (0..LANES).map(|_| counted(f64::INFINITY)).collect();
+    let cases: Vec<_> = own
+        .iter()
+        .enumerate()
+        .map(|(l, r)| BatchCase {
+            model: damper(l),
+            road: r as &dyn Road,
+        })
+        .collect();
+    // Counts from the batch alone (the check also runs `simulate` on each road).
+    for r in &own {
+        r.reads.store(0, Ordering::Relaxed);
+    }
+    shared.reads.store(0, Ordering::Relaxed);
+    let shared_cases: Vec<_> = (0..LANES)
+        .map(|l| BatchCase {
+            model: damper(l),
+            road: &shared as &dyn Road,
+        })
+        .collect();
+    assert!(simulate_batch(&shared_cases, &opts)
+        .iter()
+        .all(|r| r.is_ok()));
+    assert!(simulate_batch(&cases, &opts).iter().all(|r| r.is_ok()));
+    let one = shared.reads.load(Ordering::Relaxed);
+    let apart: usize = own.iter().map(|r| r.reads.load(Ordering::Relaxed)).sum();
+    // 1,000 steps: one read of x a step in the plain blocks, a few more at the start.
+    assert!(one < 1100, "one shared road read {one} times");
+    assert!(apart >= LANES * 1000, "{apart} reads of {LANES} roads");
+    // A shared road refused part-way, beside lanes on other roads and the two ZST roads.
+    let cliff = counted(0.4321);
+    let other = Sine {
+        amplitude: 0.01,
+        frequency: 2.0,
+    };
+    let roads: [&dyn Road; LANES + 2] = [
+        &other, &cliff, &Up, &other, &Down, &cliff, &Up, &Down, &cliff, &other,
+    ];
+    let cases: Vec<_> = roads
+        .iter()
+        .enumerate()
+        .map(|(l, &road)| BatchCase {
+            model: damper(l % LANES),
+            road,
+        })
+        .collect();
+    assert_eq!(
+        check_against_simulate(&cases, &opts),
+        7,
+        "the three on the cliff refused"
+    );
+    let r = simulate_batch(&cases, &opts);
+    for l in [1, 5, 8] {
+        assert!(
+            matches!(r[l], Err(SolverError::InvalidRoad(..))),
+            "{:?}",
+            r[l]
+        );
+    }
+}

@@ -191,6 +191,47 @@ fn a_run_refused_on_its_plain_steps_fails_as_one_step_does() {
     assert!(traj.time.is_empty() && traj.outputs.is_empty() && traj.energy.is_empty());
 }
 
+/// A run reads its road some steps ahead of the state: a road refused at any step, at either
+/// side of where those reads begin and end, still fails the run with the error the
+/// step-by-step solver gives at that step.
+#[test]
+fn a_road_refused_anywhere_in_a_read_ahead_fails_at_its_own_step() {
+    let model = ChangingStiffnessModel::default();
+    let h = 1e-3;
+    let opts = RunOptions {
+        t_end: 1.5,
+        dt: h,
+        solver: SolverKind::Exact,
+    };
+    for step in [1usize, 2, 63, 64, 65, 127, 128, 129, 1023, 1024, 1025, 1100] {
+        // x is refused from step `step`'s end on (t1 = (step + 1)·h), fine up to it.
+        let cliff = Cliff((step as f64 + 0.5) * h);
+        let mut s = QuarterCarSolver::new(model, SolverKind::Exact).expect("solver");
+        s.settle_on(cliff.x_left(0.0)).expect("settle");
+        s.set_road(cliff.x(0.0), cliff.x_dot(0.0)).expect("road");
+        let want = (0..1500)
+            .find_map(|k| {
+                s.advance_grid(&cliff, k as f64 * h, (k + 1) as f64 * h, h)
+                    .err()
+            })
+            .expect("the cliff is refused");
+        let got = simulate(&model, &cliff, &opts, DamperControl::Fixed, None).expect_err("refused");
+        assert_eq!(
+            format!("{got:?}"),
+            format!("{want:?}"),
+            "refused from step {step}"
+        );
+        // Up to the step before, the run is the whole run on the road without its cliff.
+        let short = RunOptions {
+            t_end: step as f64 * h,
+            ..opts
+        };
+        let before = simulate(&model, &cliff, &short, DamperControl::Fixed, None)
+            .expect("the steps before the cliff");
+        assert_eq!(before.time.len(), step + 1, "refused from step {step}");
+    }
+}
+
 /// The discretisation cache: the last entry, then any entry, then a new one; when full, the
 /// least recently used goes (counted by how often `make` runs).
 #[test]
