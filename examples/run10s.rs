@@ -1,10 +1,11 @@
 //! Runs the 10 s, 1 kHz step run of `benches/solver.rs` (`run_10s_step/exact_1ms`) N times,
 //! for `perf stat` and `valgrind --tool=callgrind` (instructions and page faults per run).
 //! `cargo run --release --example run10s -- N [MODE]`, MODE one of: `fresh` (default) what the
-//! bench does (a new trajectory each run, then its `z` series); `into` into one reused
-//! trajectory; and the bench's `batch_8_runs_10s_1khz` cases (8 dampers, one step road), N
-//! times each: `x8_kept` (8 × `simulate`), `batch_kept` (`simulate_batch`), `x8_peak_z`
-//! (8 × `simulate`, then the peak |z| of each), `batch_peak_z` (`run_batch` to the peak |z|).
+//! bench does (a new trajectory each run, then its `z` series); `new` a new trajectory each
+//! run, one value read (no `z` copy); `into` into one reused trajectory; and the bench's
+//! `batch_8_runs_10s_1khz` cases (8 dampers, one step road), N times each: `x8_kept`
+//! (8 × `simulate`), `batch_kept` (`simulate_batch`), `x8_peak_z` (8 × `simulate`, then the
+//! peak |z| of each), `batch_peak_z` (`run_batch` to the peak |z|).
 use suspension::batch::LANES;
 use suspension::road::{Road, Step};
 use suspension::{
@@ -38,6 +39,10 @@ fn main() {
             "fresh" => {
                 let traj = simulate(&model, &road, &opts, DamperControl::Fixed, None).expect("run");
                 sum += traj.series("z")[5000];
+            }
+            "new" => {
+                let traj = simulate(&model, &road, &opts, DamperControl::Fixed, None).expect("run");
+                sum += traj.outputs[5000].z;
             }
             "into" => {
                 simulate_into(&model, &road, &opts, DamperControl::Fixed, None, &mut traj)

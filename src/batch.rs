@@ -155,52 +155,34 @@ fn plain_block<const N: usize>(
     // All ones in a live lane, zero in another: a dead lane's state (whatever it holds) is
     // tested as 0, so that one test of all lanes tells whether a live one left the domain.
     let keep: [u64; LANES] = std::array::from_fn(|l| if live[l] { u64::MAX } else { 0 });
+    // The state and road by value (in registers, not behind the caller's references).
     let (mut q_now, mut x_now) = (*q, *x);
-    let result = plain_block_steps(
-        k, e, &mut q_now, &mut x_now, roads, states, steps, &keep, bound,
-    );
-    (*q, *x) = (q_now, x_now);
-    result
-}
-
-/// [`plain_block`]'s steps on the state `q` and road `x` held by value (in registers, not
-/// behind the caller's references), `keep` all ones in a live lane.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn plain_block_steps<const N: usize>(
-    k: &LaneKernel<N>,
-    e: &[Lanes; N],
-    q: &mut [Lanes; N],
-    x: &mut Lanes,
-    roads: &RoadBlock,
-    states: &mut [[Lanes; N]; BLOCK],
-    steps: std::ops::Range<usize>,
-    keep: &[u64; LANES],
-    bound: f64,
-) -> Option<(usize, [bool; LANES])> {
+    let mut end = None;
     for s in steps {
         let x_b = &roads.x[s];
-        *q = lane_step(k, q, x, x_b);
-        *x = *x_b;
+        q_now = lane_step(k, &q_now, &x_now, x_b);
+        x_now = *x_b;
         // `check_state`'s test, lane by lane (`abs() <= bound` is false for NaN and ±∞ too),
         // as all-ones masks so that it vectorises.
         let mut out = [0u64; LANES];
-        for q_i in q.iter() {
+        for q_i in q_now.iter() {
             for l in 0..LANES {
                 let v = f64::from_bits(q_i[l].to_bits() & keep[l]);
                 out[l] |= if v.abs() <= bound { 0 } else { u64::MAX };
             }
         }
-        for (st_i, (q_i, e_i)) in states[s].iter_mut().zip(q.iter().zip(e)) {
+        for (st_i, (q_i, e_i)) in states[s].iter_mut().zip(q_now.iter().zip(e)) {
             for l in 0..LANES {
-                st_i[l] = q_i[l] + e_i[l] * x[l];
+                st_i[l] = q_i[l] + e_i[l] * x_now[l];
             }
         }
         if out.iter().fold(0, |a, b| a | b) != 0 {
-            return Some((s, out.map(|o| o != 0)));
+            end = Some((s, out.map(|o| o != 0)));
+            break;
         }
     }
-    None
+    (*q, *x) = (q_now, x_now);
+    end
 }
 
 /// Records steps `steps` of lane `l` of a block in `traj`: its outputs and energy from the

@@ -12,6 +12,10 @@ use suspension::{
     RunOptions, SolverError, SolverKind, Trajectory,
 };
 
+#[path = "common/nan_road.rs"]
+mod nan_road;
+use nan_road::NanAfter;
+
 fn roads() -> Vec<Box<dyn Road>> {
     let times: Vec<f64> = (0..300).map(|i| i as f64 * 3.7e-3 + 1.1e-4).collect();
     let values: Vec<f64> = (0..300)
@@ -320,30 +324,26 @@ fn sweep_equals_serial_runs_on_any_thread_count() {
 #[test]
 fn lanes_on_one_road_share_its_reads_and_match_simulate() {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    /// A sine whose reads are counted, refused (NaN) after `nan_after` s.
+    /// [`NanAfter`] with its reads of x counted.
     struct Counted {
         reads: AtomicUsize,
-        nan_after: f64,
+        road: NanAfter,
     }
     impl Road for Counted {
         fn x(&self, t: f64) -> f64 {
             self.reads.fetch_add(1, Ordering::Relaxed);
-            if t > self.nan_after {
-                f64::NAN
-            } else {
-                0.01 * (7.0 * t).sin()
-            }
+            self.road.x(t)
         }
         fn x_dot(&self, t: f64) -> f64 {
-            0.07 * (7.0 * t).cos()
+            self.road.x_dot(t)
         }
         fn describe(&self) -> String {
-            format!("counted sine, NaN after {} s", self.nan_after)
+            format!("counted {}", self.road.describe())
         }
     }
     let counted = |nan_after: f64| Counted {
         reads: AtomicUsize::new(0),
-        nan_after,
+        road: NanAfter(nan_after),
     };
     struct Up;
     impl Road for Up {

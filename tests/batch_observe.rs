@@ -9,24 +9,9 @@ use suspension::{
     run_batch, simulate, BatchCase, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind,
 };
 
-/// A road that is NaN after `0` s (a refused road read part-way through a run).
-struct NanAfter(f64);
-
-impl Road for NanAfter {
-    fn x(&self, t: f64) -> f64 {
-        if t > self.0 {
-            f64::NAN
-        } else {
-            0.01 * (7.0 * t).sin()
-        }
-    }
-    fn x_dot(&self, t: f64) -> f64 {
-        0.07 * (7.0 * t).cos()
-    }
-    fn describe(&self) -> String {
-        format!("NaN after {} s", self.0)
-    }
-}
+#[path = "common/nan_road.rs"]
+mod nan_road;
+use nan_road::NanAfter;
 
 #[path = "common/batch_bits.rs"]
 mod batch_bits;

@@ -7,7 +7,9 @@ use suspension::road::{
     Bump, GridStep, GridSteps, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step,
 };
 use suspension::solver::QuarterCarSolver;
-use suspension::{simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind};
+use suspension::{
+    simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverError, SolverKind,
+};
 
 const C1: f64 = 2239.2128;
 
@@ -139,6 +141,25 @@ impl Road for Cliff {
     }
 }
 
+/// The error the step-by-step solver meets on `road` within `steps` grid steps of `h` from
+/// rest (as a run starts), for comparing with a whole run's.
+fn stepwise_refusal(
+    model: &ChangingStiffnessModel,
+    road: &dyn Road,
+    h: f64,
+    steps: usize,
+) -> SolverError {
+    let mut s = QuarterCarSolver::new(*model, SolverKind::Exact).expect("solver");
+    s.settle_on(road.x_left(0.0)).expect("settle");
+    s.set_road(road.x(0.0), road.x_dot(0.0)).expect("road");
+    (0..steps)
+        .find_map(|k| {
+            s.advance_grid(road, k as f64 * h, (k + 1) as f64 * h, h)
+                .err()
+        })
+        .expect("the road is refused")
+}
+
 /// A refused step on the fast path changes nothing (a road value outside the domain at t1).
 #[test]
 fn refused_fast_step_changes_nothing() {
@@ -166,15 +187,7 @@ fn a_run_refused_on_its_plain_steps_fails_as_one_step_does() {
     let cliff = Cliff(0.7105);
     let model = ChangingStiffnessModel::default();
     let h = 1e-3;
-    let mut s = QuarterCarSolver::new(model, SolverKind::Exact).expect("solver");
-    s.settle_on(cliff.x_left(0.0)).expect("settle");
-    s.set_road(cliff.x(0.0), cliff.x_dot(0.0)).expect("road");
-    let want = (0..2000)
-        .find_map(|k| {
-            s.advance_grid(&cliff, k as f64 * h, (k + 1) as f64 * h, h)
-                .err()
-        })
-        .expect("the cliff is refused");
+    let want = stepwise_refusal(&model, &cliff, h, 2000);
     let opts = RunOptions {
         t_end: 2.0,
         dt: h,
@@ -206,15 +219,7 @@ fn a_road_refused_anywhere_in_a_read_ahead_fails_at_its_own_step() {
     for step in [1usize, 2, 63, 64, 65, 127, 128, 129, 1023, 1024, 1025, 1100] {
         // x is refused from step `step`'s end on (t1 = (step + 1)·h), fine up to it.
         let cliff = Cliff((step as f64 + 0.5) * h);
-        let mut s = QuarterCarSolver::new(model, SolverKind::Exact).expect("solver");
-        s.settle_on(cliff.x_left(0.0)).expect("settle");
-        s.set_road(cliff.x(0.0), cliff.x_dot(0.0)).expect("road");
-        let want = (0..1500)
-            .find_map(|k| {
-                s.advance_grid(&cliff, k as f64 * h, (k + 1) as f64 * h, h)
-                    .err()
-            })
-            .expect("the cliff is refused");
+        let want = stepwise_refusal(&model, &cliff, h, 1500);
         let got = simulate(&model, &cliff, &opts, DamperControl::Fixed, None).expect_err("refused");
         assert_eq!(
             format!("{got:?}"),
