@@ -103,6 +103,20 @@ fn kernel_vs_library(c: &mut Criterion) {
             q = d.step(black_box(&q), 0.0, black_box(x));
         })
     });
+    // The same kernel over a whole run's 10,000 dependent steps (road values from an array),
+    // without a per-step `black_box` of the state: the floor a 10 s, 1 kHz run is held to.
+    let road_x: Vec<f64> = (0..10_001)
+        .map(|k| if k >= 100 { 0.01 } else { 0.0 })
+        .collect();
+    group.bench_function("kernel_10k_steps", |b| {
+        b.iter(|| {
+            let mut q = nalgebra::SVector::<f64, 6>::zeros();
+            for w in black_box(&road_x).windows(2) {
+                q = d.step(&q, w[0], w[1]);
+            }
+            black_box(q)
+        })
+    });
     let mut s = QuarterCarSolver::new(model.with_damper(C1), SolverKind::Exact).unwrap();
     group.bench_function("solver_advance", |b| {
         b.iter(|| {
