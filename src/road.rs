@@ -8,6 +8,11 @@ pub use crate::grid::{GridStep, GridSteps};
 use std::f64::consts::PI;
 
 /// A road displacement x(t) \[m\] under the tyre.
+///
+/// Every method must be a pure function of its arguments: the solvers read a road when and as
+/// often as suits them (a run reads up to 64 steps ahead of its state, and past a step that
+/// then fails; lanes of a batch on one road share its reads), so a road that counts its calls
+/// or draws fresh noise at each call gives results that depend on how it was read.
 pub trait Road: Send + Sync {
     /// x(t), right-continuous at a jump.
     fn x(&self, t: f64) -> f64;

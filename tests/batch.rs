@@ -444,4 +444,37 @@ fn lanes_on_one_road_share_its_reads_and_match_simulate() {
             r[l]
         );
     }
+    // A shared road whose first lane ends part-way (its car diverges) or at the start (its
+    // damper is refused): the lanes after it on that road read it themselves.
+    let stable = PassiveModel::default();
+    let unstable = PassiveModel::new(suspension::PassiveParams {
+        ks: -5e5,
+        ..suspension::PassiveParams::default()
+    });
+    let cases: Vec<_> = [
+        (unstable, &other as &dyn Road),
+        (stable.with_damper(-1.0), &Up),
+        (stable, &other),
+        (stable.with_damper(900.0), &Up),
+        (stable.with_damper(2500.0), &other),
+    ]
+    .into_iter()
+    .map(|(model, road)| BatchCase { model, road })
+    .collect();
+    assert_eq!(
+        check_against_simulate(&cases, &opts),
+        3,
+        "one diverges, one refused"
+    );
+    let r = simulate_batch(&cases, &opts);
+    assert!(
+        matches!(r[0], Err(SolverError::NonFinite(..))),
+        "{:?}",
+        r[0]
+    );
+    assert!(
+        matches!(r[1], Err(SolverError::InvalidDamper(..))),
+        "{:?}",
+        r[1]
+    );
 }

@@ -237,6 +237,93 @@ fn a_road_refused_anywhere_in_a_read_ahead_fails_at_its_own_step() {
     }
 }
 
+/// The read-ahead's other refusals: a road velocity alone out of its domain, one refused step
+/// with good values after it, and a state that leaves its domain a step before a road value
+/// refused in the same block (the state's error comes first, as step by step). Blocks of the
+/// read-ahead start at step 1 (step 0 takes the general path), then every 64 steps up to a
+/// 1,024-step plain run's end.
+#[test]
+fn read_ahead_refusals_of_velocity_single_steps_and_state_before_road() {
+    /// A sine whose value at the end of steps `bad` (x, or ẋ when `velocity`) is refused.
+    struct Spikes {
+        bad: Vec<usize>,
+        velocity: bool,
+    }
+    impl Road for Spikes {
+        fn x(&self, t: f64) -> f64 {
+            let hit = self.bad.iter().any(|&n| t == (n as f64 + 1.0) * 1e-3);
+            if hit && !self.velocity {
+                f64::NAN
+            } else {
+                0.01 * (9.0 * t).sin()
+            }
+        }
+        fn x_dot(&self, t: f64) -> f64 {
+            let hit = self.bad.iter().any(|&n| t == (n as f64 + 1.0) * 1e-3);
+            if hit && self.velocity {
+                2e4
+            } else {
+                0.09 * (9.0 * t).cos()
+            }
+        }
+        fn describe(&self) -> String {
+            format!("spikes at {:?}", self.bad)
+        }
+    }
+    let h = 1e-3;
+    let opts = RunOptions {
+        t_end: 1.2,
+        dt: h,
+        solver: SolverKind::Exact,
+    };
+    let model = ChangingStiffnessModel::default();
+    for velocity in [false, true] {
+        for bad in [vec![64], vec![65, 66], vec![130], vec![1100]] {
+            let road = Spikes { bad, velocity };
+            let want = stepwise_refusal(&model, &road, h, 1200);
+            let got =
+                simulate(&model, &road, &opts, DamperControl::Fixed, None).expect_err("refused");
+            assert_eq!(
+                format!("{got:?}"),
+                format!("{want:?}"),
+                "{}",
+                road.describe()
+            );
+        }
+    }
+    // An unstable car (negative spring) diverges at some step n inside a block; a road refused
+    // at n + 1 or n + 2 (the same block) must not hide the state's error, one at n or before
+    // must win over it.
+    let unstable = suspension::PassiveModel::new(suspension::PassiveParams {
+        ks: -5e5,
+        ..suspension::PassiveParams::default()
+    });
+    let smooth = Spikes {
+        bad: Vec::new(),
+        velocity: false,
+    };
+    let diverged = simulate(&unstable, &smooth, &opts, DamperControl::Fixed, None)
+        .expect_err("the unstable car diverges");
+    let SolverError::NonFinite(t) = diverged else {
+        panic!("{diverged:?}")
+    };
+    let n = (t / h).round() as usize - 1;
+    assert!(n > 2 && n < 1100, "diverges at step {n}");
+    for (bad, road_first) in [(n - 1, true), (n, true), (n + 1, false), (n + 2, false)] {
+        let road = Spikes {
+            bad: vec![bad],
+            velocity: false,
+        };
+        let got =
+            simulate(&unstable, &road, &opts, DamperControl::Fixed, None).expect_err("refused");
+        assert_eq!(
+            matches!(got, SolverError::InvalidRoad(..)),
+            road_first,
+            "road refused at step {bad}, state at {n}: {got:?}"
+        );
+    }
+}
+
 /// The discretisation cache: the last entry, then any entry, then a new one; when full, the
 /// least recently used goes (counted by how often `make` runs).
 #[test]
