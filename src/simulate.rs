@@ -508,16 +508,6 @@ fn finish_samples<M: QuarterCarModel<N>, const N: usize>(
     dt: f64,
     traj: &mut Trajectory,
 ) {
-    finish_samples_loop(model, dt, traj)
-}
-
-/// [`finish_samples`]' loop.
-#[inline(always)]
-fn finish_samples_loop<M: QuarterCarModel<N>, const N: usize>(
-    model: &M,
-    dt: f64,
-    traj: &mut Trajectory,
-) {
     let Trajectory {
         time,
         outputs,

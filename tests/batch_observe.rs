@@ -3,10 +3,10 @@
 //! energy, time) a few hundred at a time, and the buffer's boundaries must not show. A case that
 //! fails is observed up to the step before its error.
 
-use suspension::batch::{Sample, LANES};
+use suspension::batch::LANES;
 use suspension::road::{Bump, IsoClass, IsoRoad, Road, SampledRoad, Sine, Step};
 use suspension::{
-    run_batch, simulate, BatchCase, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind,
+    simulate, BatchCase, ChangingStiffnessModel, DamperControl, RunOptions, SolverKind,
 };
 
 #[path = "common/nan_road.rs"]
@@ -15,22 +15,13 @@ use nan_road::NanAfter;
 
 #[path = "common/batch_bits.rs"]
 mod batch_bits;
-use batch_bits::{sample_bits, trajectory_bits};
+use batch_bits::{observed_bits, trajectory_bits};
 
 fn observed(
     cases: &[BatchCase<'_, ChangingStiffnessModel>],
     opts: &RunOptions,
 ) -> (Vec<Vec<Vec<u64>>>, Vec<String>) {
-    let mut seen = vec![Vec::new(); cases.len()];
-    let results = run_batch(cases, opts, |k, s: &Sample| {
-        seen[k].push(sample_bits(
-            s.time,
-            &s.outputs.values(),
-            s.road,
-            s.damper,
-            s.energy,
-        ))
-    });
+    let (seen, results) = observed_bits(cases, opts);
     (seen, results.iter().map(|r| format!("{r:?}")).collect())
 }
 

@@ -5,7 +5,7 @@
 //! `simulate(…, DamperControl::Fixed, None)`, which the batch promises to reproduce bit for bit,
 //! errors included; and, for the order of `run_batch`'s observations, its documentation.
 
-use suspension::batch::{Sample, LANES};
+use suspension::batch::LANES;
 use suspension::road::{Road, SampledRoad, Sine, Step};
 use suspension::{
     run_batch, simulate, simulate_batch, BatchCase, DamperControl, PassiveModel, PassiveParams,
@@ -14,7 +14,7 @@ use suspension::{
 
 #[path = "common/batch_bits.rs"]
 mod batch_bits;
-use batch_bits::{sample_bits, trajectory_bits};
+use batch_bits::{observed_bits, trajectory_bits};
 
 /// The passive car with suspension spring `ks` (negative: an unstable car that leaves the
 /// state bound some steps after the road moves it).
@@ -45,16 +45,7 @@ fn check_cases<M: QuarterCarModel<N> + Clone, const N: usize>(
     cases: &[BatchCase<'_, M>],
     opts: &RunOptions,
 ) -> usize {
-    let mut seen = vec![Vec::new(); cases.len()];
-    let observed = run_batch(cases, opts, |k, s: &Sample| {
-        seen[k].push(sample_bits(
-            s.time,
-            &s.outputs.values(),
-            s.road,
-            s.damper,
-            s.energy,
-        ))
-    });
+    let (seen, observed) = observed_bits(cases, opts);
     let stored = simulate_batch(cases, opts);
     assert_eq!(observed.len(), cases.len());
     assert_eq!(stored.len(), cases.len());

@@ -101,15 +101,18 @@ fn a_failed_second_output_leaves_neither() {
     }
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("ok.csv");
-    let (ok, _, err) = cli(&[
-        "sweep",
-        "--t-end",
-        "0.1",
-        "--out",
-        csv.to_str().unwrap(),
-        "--parquet",
-        "/dev/full",
-    ]);
+    let sweep = |parquet: &str| {
+        cli(&[
+            "sweep",
+            "--t-end",
+            "0.1",
+            "--out",
+            csv.to_str().unwrap(),
+            "--parquet",
+            parquet,
+        ])
+    };
+    let (ok, _, err) = sweep("/dev/full");
     assert!(!ok, "{err}");
     // The progress line, then one error.
     let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
@@ -119,15 +122,7 @@ fn a_failed_second_output_leaves_neither() {
     assert!(left.is_empty(), "{left:?}");
     // And both written when both can be.
     let pq = dir.path().join("ok.parquet");
-    let (ok, _, err) = cli(&[
-        "sweep",
-        "--t-end",
-        "0.1",
-        "--out",
-        csv.to_str().unwrap(),
-        "--parquet",
-        pq.to_str().unwrap(),
-    ]);
+    let (ok, _, err) = sweep(pq.to_str().unwrap());
     assert!(ok, "{err}");
     assert!(csv.is_file() && pq.is_file());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
