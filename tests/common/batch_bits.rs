@@ -30,12 +30,15 @@ pub fn trajectory_bits(t: &Trajectory) -> Vec<Vec<u64>> {
         .collect()
 }
 
-/// Runs `cases` through `run_batch`, keeping every observed sample's bits ([`sample_bits`]) per
-/// case, in the order observed; and each case's result.
+/// Every case's observed samples, as [`sample_bits`], in the order observed.
+pub type ObservedBits = Vec<Vec<Vec<u64>>>;
+
+/// Runs `cases` through `run_batch`, keeping every observed sample's bits per case; and each
+/// case's result.
 pub fn observed_bits<M: suspension::QuarterCarModel<N> + Clone, const N: usize>(
     cases: &[suspension::BatchCase<'_, M>],
     opts: &suspension::RunOptions,
-) -> (Vec<Vec<Vec<u64>>>, Vec<Result<(), suspension::SolverError>>) {
+) -> (ObservedBits, Vec<Result<(), suspension::SolverError>>) {
     let mut seen = vec![Vec::new(); cases.len()];
     let results = suspension::run_batch(cases, opts, |k, s: &suspension::batch::Sample| {
         seen[k].push(sample_bits(
