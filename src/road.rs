@@ -31,6 +31,15 @@ pub trait Road: Send + Sync {
     fn x_and_x_dot(&self, t: f64) -> (f64, f64) {
         (self.x(t), self.x_dot(t))
     }
+    /// [`Road::x_and_x_dot`] at the ends of `out.len()` grid steps of length `h` from step
+    /// `k` (a whole number): slot s holds the value at t = (k + s + 1)·h. A run reads its road
+    /// a block at a time through it, one virtual call a block instead of one a step; a road
+    /// overrides it only for speed, and must give exactly those values.
+    fn x_and_x_dot_on_grid(&self, k: f64, h: f64, out: &mut [(f64, f64)]) {
+        for (s, r) in out.iter_mut().enumerate() {
+            *r = self.x_and_x_dot((k + s as f64 + 1.0) * h);
+        }
+    }
     /// Times in the open interval (t0, t1) where x or ẋ is discontinuous.
     fn breakpoints(&self, _t0: f64, _t1: f64) -> Vec<f64> {
         Vec::new()

@@ -4,7 +4,7 @@ use crate::control::SemiActive;
 use crate::models::QuarterCarModel;
 use crate::outputs::{Outputs, OUTPUT_NAMES};
 use crate::road::{GridSteps, Road};
-use crate::solver::{QuarterCarSolver, SolverError, SolverKind};
+use crate::solver::{PlainSink, QuarterCarSolver, SolverError, SolverKind};
 use nalgebra::SVector;
 use std::io::Write;
 
@@ -435,11 +435,13 @@ fn run_into<M: QuarterCarModel<N> + Clone, const N: usize>(
             } else {
                 usize::MAX
             };
+            let mut sink = PlainSink {
+                sample: raw_sample,
+                samples: &mut traj.outputs,
+                road: &mut traj.road,
+            };
             let taken = solver
-                .advance_plain_steps(road, &mut grid_steps, opts.dt, max, |s, x, x_dot| {
-                    traj.outputs.push(raw_sample(s, x_dot));
-                    traj.road.push(x);
-                })
+                .advance_plain_steps(road, &mut grid_steps, opts.dt, max, &mut sink)
                 .map_err(during)?;
             if taken > 0 {
                 k += taken;

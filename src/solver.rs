@@ -205,19 +205,30 @@ struct PlainRun<const N: usize> {
     k: f64,
 }
 
+/// Where [`QuarterCarSolver::advance_plain_steps`] writes each step's sample: `sample` makes
+/// it from the physical state q + e·x and the road velocity, `samples` takes it and `road`
+/// the road displacement.
+pub(crate) struct PlainSink<'a, S, F> {
+    /// Makes a sample of the physical state and the road velocity.
+    pub sample: F,
+    /// The samples, one a step.
+    pub samples: &'a mut Vec<S>,
+    /// The road displacement, one a step.
+    pub road: &'a mut Vec<f64>,
+}
+
 /// `count` plain grid steps of length `h` from step `run.k` with the discretisation `d`
-/// (the one-step fast path's arithmetic in its order: the same bits), `record` called with
-/// each step's physical state q + `e`·x, road displacement and velocity. Stops at the first
-/// refused step, not taking it.
+/// (the one-step fast path's arithmetic in its order: the same bits), each step's physical
+/// state q + `e`·x and road written to `sink`. Stops at the first refused step, not taking it.
 #[inline(always)]
-fn plain_steps<const N: usize>(
+fn plain_steps<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>(
     d: &ExactDiscretization<N>,
     e: &SVector<f64, N>,
     road: &dyn Road,
     h: f64,
     count: usize,
     run: &mut PlainRun<N>,
-    record: &mut impl FnMut(&SVector<f64, N>, f64, f64),
+    sink: &mut PlainSink<S, F>,
 ) -> Result<(), SolverError> {
     let PlainRun {
         mut q,
@@ -225,40 +236,69 @@ fn plain_steps<const N: usize>(
         mut x_dot,
         mut k,
     } = *run;
-    // The road is read a block ahead (a virtual call in the step loop would spill the state
-    // around it), then the block is stepped; a refused road value ends the block before its
-    // step, which fails with that value's error.
+    // The road is read a block ahead, in one virtual call (a call in the step loop would
+    // spill the state around it), then the block is stepped; a refused road value ends the
+    // block before its step, which fails with that value's error.
     const AHEAD: usize = 64;
     let mut roads = [(0.0, 0.0); AHEAD];
     let mut left = count;
-    // Step k runs from t0 = k·h to t1 = (k + 1)·h, as `GridSteps` computes them (k + s + 1 is
-    // an integer below 2⁵³: the same t1 as a counter stepped one at a time).
+    // `ExactDiscretization::step`'s expression, written here so that it is compiled with this
+    // function's instruction set (a call keeps the caller's).
+    let step = |q: &SVector<f64, N>, x: f64, x_b: f64| {
+        d.phi * q + d.gamma0.column(0) * x + d.gamma1.column(0) * (x_b - x)
+    };
     let result = 'run: loop {
         if left == 0 {
             break Ok(());
         }
         let n = left.min(AHEAD);
-        let mut refused = None;
-        let mut ok = n;
-        for (s, r) in roads[..n].iter_mut().enumerate() {
-            let t1 = (k + s as f64 + 1.0) * h;
-            *r = road.x_and_x_dot(t1);
+        // Step k runs from t0 = k·h to t1 = (k + 1)·h, as `GridSteps` computes them.
+        road.x_and_x_dot_on_grid(k, h, &mut roads[..n]);
+        let (mut ok, mut refused) = (n, None);
+        for (s, r) in roads[..n].iter().enumerate() {
             if let Err(err) = check_road(r.0, r.1) {
                 (ok, refused) = (s, Some(err));
                 break;
             }
         }
-        for &(x_b, x_dot_b) in &roads[..ok] {
-            // `ExactDiscretization::step`'s expression, written here so that it is compiled
-            // with this function's instruction set (a call keeps the caller's).
-            let q_b = d.phi * q + d.gamma0.column(0) * x + d.gamma1.column(0) * (x_b - x);
-            if !state_in_domain(&q_b) {
-                // The time `accept` reports in the one-step path: t0 + h.
-                break 'run Err(SolverError::NonFinite(k * h + h));
+        // The block's steps write their samples straight into the spare capacity: no capacity
+        // check and no call a step, so the state stays in registers; the states' domain test
+        // is folded over the block, and a block with a refused state is stepped again below,
+        // one checked step at a time, to stop at that state's step.
+        let base = sink.samples.len();
+        sink.samples.reserve(ok);
+        let (mut q_b, mut x_a, mut all_in) = (q, x, true);
+        for (slot, &(x_b, x_dot_b)) in sink.samples.spare_capacity_mut()[..ok]
+            .iter_mut()
+            .zip(&roads[..ok])
+        {
+            q_b = step(&q_b, x_a, x_b);
+            all_in &= state_in_domain(&q_b);
+            x_a = x_b;
+            slot.write((sink.sample)(&(q_b + e * x_b), x_dot_b));
+        }
+        if all_in {
+            // SAFETY: `reserve(ok)` made room for `ok` more samples, and the loop above, which
+            // has no exit before its end, wrote each of the first `ok` spare slots.
+            unsafe { sink.samples.set_len(base + ok) };
+            sink.road.extend(roads[..ok].iter().map(|r| r.0));
+            if let Some(&(_, x_dot_b)) = roads[..ok].last() {
+                (q, x, x_dot) = (q_b, x_a, x_dot_b);
+                // k + ok is an integer below 2⁵³: the same k as ok additions of 1.
+                k += ok as f64;
             }
-            (q, x, x_dot) = (q_b, x_b, x_dot_b);
-            k += 1.0;
-            record(&(q + e * x), x, x_dot);
+        } else {
+            for &(x_b, x_dot_b) in &roads[..ok] {
+                let q_b = step(&q, x, x_b);
+                if !state_in_domain(&q_b) {
+                    // The time `accept` reports in the one-step path: t0 + h.
+                    break 'run Err(SolverError::NonFinite(k * h + h));
+                }
+                (q, x, x_dot) = (q_b, x_b, x_dot_b);
+                k += 1.0;
+                sink.samples.push((sink.sample)(&(q + e * x), x_dot));
+                sink.road.push(x);
+            }
         }
         if let Some(err) = refused {
             break Err(err);
@@ -276,16 +316,16 @@ fn plain_steps<const N: usize>(
 /// The processor must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn plain_steps_avx2<const N: usize>(
+unsafe fn plain_steps_avx2<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>(
     d: &ExactDiscretization<N>,
     e: &SVector<f64, N>,
     road: &dyn Road,
     h: f64,
     count: usize,
     run: &mut PlainRun<N>,
-    record: &mut impl FnMut(&SVector<f64, N>, f64, f64),
+    sink: &mut PlainSink<S, F>,
 ) -> Result<(), SolverError> {
-    plain_steps(d, e, road, h, count, run, record)
+    plain_steps(d, e, road, h, count, run, sink)
 }
 
 /// Largest |R(λh)| over the eigenvalues λ of `a`, with R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 the
@@ -540,13 +580,13 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// checked `h`. On error the failing step is not taken (those before it are) and the run
     /// is over (`steps` may be past that step).
     #[inline]
-    pub(crate) fn advance_plain_steps(
+    pub(crate) fn advance_plain_steps<S, F: Fn(&SVector<f64, N>, f64) -> S>(
         &mut self,
         road: &dyn Road,
         steps: &mut GridSteps,
         h: f64,
         max: usize,
-        mut record: impl FnMut(&SVector<f64, N>, f64, f64),
+        sink: &mut PlainSink<S, F>,
     ) -> Result<usize, SolverError> {
         if self.kind != SolverKind::Exact {
             return Ok(0);
@@ -566,12 +606,12 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             #[cfg(target_arch = "x86_64")]
             let result = if crate::batch::has_avx2() {
                 // SAFETY: the processor supports AVX2 (checked just above).
-                unsafe { plain_steps_avx2(&d, &e, road, h, count, &mut run, &mut record) }
+                unsafe { plain_steps_avx2(&d, &e, road, h, count, &mut run, sink) }
             } else {
-                plain_steps(&d, &e, road, h, count, &mut run, &mut record)
+                plain_steps(&d, &e, road, h, count, &mut run, sink)
             };
             #[cfg(not(target_arch = "x86_64"))]
-            let result = plain_steps(&d, &e, road, h, count, &mut run, &mut record);
+            let result = plain_steps(&d, &e, road, h, count, &mut run, sink);
             let PlainRun { q, x, x_dot, k } = run;
             taken += (k - first) as usize;
             let t = k * h;

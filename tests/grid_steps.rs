@@ -8,7 +8,8 @@ use suspension::road::{
 };
 use suspension::solver::QuarterCarSolver;
 use suspension::{
-    simulate, ChangingStiffnessModel, DamperControl, RunOptions, SolverError, SolverKind,
+    simulate, ChangingStiffnessModel, DamperControl, PassiveModel, PassiveParams,
+    QuarterCarModel, RunOptions, SolverError, SolverKind,
 };
 
 const C1: f64 = 2239.2128;
@@ -143,13 +144,13 @@ impl Road for Cliff {
 
 /// The error the step-by-step solver meets on `road` within `steps` grid steps of `h` from
 /// rest (as a run starts), for comparing with a whole run's.
-fn stepwise_refusal(
-    model: &ChangingStiffnessModel,
+fn stepwise_refusal<M: QuarterCarModel<N> + Clone, const N: usize>(
+    model: &M,
     road: &dyn Road,
     h: f64,
     steps: usize,
 ) -> SolverError {
-    let mut s = QuarterCarSolver::new(*model, SolverKind::Exact).expect("solver");
+    let mut s = QuarterCarSolver::new(model.clone(), SolverKind::Exact).expect("solver");
     s.settle_on(road.x_left(0.0)).expect("settle");
     s.set_road(road.x(0.0), road.x_dot(0.0)).expect("road");
     (0..steps)
@@ -237,6 +238,52 @@ fn a_road_refused_anywhere_in_a_read_ahead_fails_at_its_own_step() {
     }
 }
 
+/// A block of plain steps writes its samples before it tests its states: a state that leaves
+/// its domain at any step of a block (an unstable car, a negative spring) still fails the run
+/// with the error, and at the time, the step-by-step solver gives, and a run that ends the step
+/// before is whole.
+#[test]
+fn a_state_refused_anywhere_in_a_block_fails_at_its_own_step() {
+    let h = 1e-3;
+    let opts = RunOptions {
+        t_end: 1.5,
+        dt: h,
+        solver: SolverKind::Exact,
+    };
+    let road = Sine {
+        amplitude: 0.01,
+        frequency: 3.0,
+    };
+    let mut places = std::collections::BTreeSet::new();
+    for i in 0..40 {
+        // Divergence rates from ~5 to ~50 s⁻¹: the state leaves the domain at steps ~400 to
+        // ~1,500, at every place in a 64-step block.
+        let ks = -2e3 * (1.0 + i as f64 * 0.9).powi(2);
+        let unstable = PassiveModel::new(PassiveParams {
+            ks,
+            ..PassiveParams::default()
+        });
+        let got = simulate(&unstable, &road, &opts, DamperControl::Fixed, None);
+        let Err(SolverError::NonFinite(t)) = got else {
+            continue;
+        };
+        let want = stepwise_refusal(&unstable, &road, h, 1500);
+        assert_eq!(format!("{got:?}"), format!("Err({want:?})"), "ks {ks}");
+        let n = (t / h).round() as usize - 1;
+        // Step 0 takes the general path; blocks start at step 1, every 64 steps.
+        places.insert((n - 1) % 64);
+        let before = RunOptions {
+            t_end: n as f64 * h,
+            ..opts
+        };
+        let whole = simulate(&unstable, &road, &before, DamperControl::Fixed, None)
+            .expect("the steps before the refused one");
+        assert_eq!(whole.time.len(), n + 1, "ks {ks}");
+    }
+    assert!(places.len() >= 20, "refused at block places {places:?}");
+    assert!(places.iter().any(|&p| p > 0 && p < 63), "{places:?}");
+}
+
 /// The read-ahead's other refusals: a road velocity alone out of its domain, one refused step
 /// with good values after it, and a state that leaves its domain a step before a road value
 /// refused in the same block (the state's error comes first, as step by step). Blocks of the
@@ -294,9 +341,9 @@ fn read_ahead_refusals_of_velocity_single_steps_and_state_before_road() {
     // An unstable car (negative spring) diverges at some step n inside a block; a road refused
     // at n + 1 or n + 2 (the same block) must not hide the state's error, one at n or before
     // must win over it.
-    let unstable = suspension::PassiveModel::new(suspension::PassiveParams {
+    let unstable = PassiveModel::new(PassiveParams {
         ks: -5e5,
-        ..suspension::PassiveParams::default()
+        ..PassiveParams::default()
     });
     let smooth = Spikes {
         bad: Vec::new(),
