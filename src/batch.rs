@@ -13,7 +13,7 @@ use crate::discretization::ExactDiscretization;
 use crate::models::QuarterCarModel;
 use crate::outputs::Outputs;
 use crate::road::{GridSteps, Road};
-use crate::simulate::{RunOptions, Trajectory};
+use crate::simulate::{extend_times, RunOptions, Trajectory};
 use crate::solver::{
     check_road, check_state, state_bound, QuarterCarSolver, SolverError, SolverKind, SolverSnapshot,
 };
@@ -235,9 +235,36 @@ fn record_block_loop<M: QuarterCarModel<N>, const N: usize>(
     steps: std::ops::Range<usize>,
     traj: &mut Trajectory,
 ) {
-    for s in steps {
+    // Written straight into the spare capacity (no capacity check a sample), as
+    // `solver::plain_steps` writes a run's samples.
+    let n = steps.len();
+    let Trajectory {
+        outputs,
+        energy,
+        road,
+        ..
+    } = traj;
+    outputs.reserve(n);
+    energy.reserve(n);
+    road.reserve(n);
+    let (o0, e0, r0) = (outputs.len(), energy.len(), road.len());
+    let slots = outputs.spare_capacity_mut()[..n]
+        .iter_mut()
+        .zip(&mut energy.spare_capacity_mut()[..n])
+        .zip(&mut road.spare_capacity_mut()[..n]);
+    for (((o, e), r), s) in slots.zip(steps) {
         let st = SVector::<f64, N>::from_fn(|i, _| states[s][i][l]);
-        record(model, c, &st, roads.x[s][l], roads.x_dot[s][l], traj);
+        let (x, x_dot) = (roads.x[s][l], roads.x_dot[s][l]);
+        o.write(model.outputs(c, &st, x, x_dot));
+        e.write(model.energy(&st, x));
+        r.write(x);
+    }
+    // SAFETY: each vector had room for `n` more (reserved above), and the loop, with no exit
+    // before its end, wrote the first `n` spare slots of each (`steps` has `n` items).
+    unsafe {
+        outputs.set_len(o0 + n);
+        energy.set_len(e0 + n);
+        road.set_len(r0 + n);
     }
 }
 
@@ -263,11 +290,8 @@ fn record<M: QuarterCarModel<N>, const N: usize>(
 /// never accumulated time).
 fn push_times(c: f64, dt: f64, first: f64, traj: &mut Trajectory) {
     traj.damper.resize(traj.road.len(), c);
-    let mut k = first;
-    for _ in traj.time.len()..traj.road.len() {
-        traj.time.push(k * dt);
-        k += 1.0;
-    }
+    let count = traj.road.len().saturating_sub(traj.time.len());
+    extend_times(&mut traj.time, dt, first, count);
 }
 
 /// Whether the processor has AVX2 (x86-64 only; elsewhere the portable build runs).
@@ -397,9 +421,9 @@ struct Lane<'a, M, const N: usize> {
 }
 
 impl<'a, M: QuarterCarModel<N> + Clone, const N: usize> Lane<'a, M, N> {
-    /// The lane at t = 0 as [`crate::simulate()`] starts it, its first sample recorded in
-    /// `traj` as `simulate` records it ([`raw_sample`]), its discretisation and its e (the
-    /// physical state is q + e·x).
+    /// The lane at t = 0 as [`crate::simulate()`] starts it, its first sample (outputs,
+    /// energy, road) recorded in `traj`, its discretisation and its e (the physical state is
+    /// q + e·x).
     fn start(
         case: &'a BatchCase<'a, M>,
         opts: &RunOptions,
@@ -572,11 +596,13 @@ fn observe_all(k: usize, t: &Trajectory, observe: &mut impl FnMut(usize, &Sample
 struct RoadBlock {
     x: [Lanes; BLOCK],
     x_dot: [Lanes; BLOCK],
+    /// One lane's (x, ẋ) as its road gives them ([`Road::x_and_x_dot_on_grid`]).
+    read: [(f64, f64); BLOCK],
 }
 
-/// One batch of at most [`LANES`] cases, lane l's samples recorded in `trajs[l]` as
-/// [`crate::simulate()`] records them before its output pass ([`raw_sample`], road x; the
-/// damper, outputs, energy and time are left to the caller). `flush(l, trajs[l])` is called
+/// One batch of at most [`LANES`] cases, lane l's samples recorded in `trajs[l]` (outputs,
+/// energy and road, [`record_block`]; the damper and the times are left to the caller,
+/// [`push_times`]). `flush(l, trajs[l])` is called
 /// when a lane has `flush_every` samples or more, and for every lane with samples at the end.
 fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
     chunk: &[BatchCase<'_, M>],
@@ -617,6 +643,7 @@ fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
     let mut roads = Box::new(RoadBlock {
         x: [[0.0; LANES]; BLOCK],
         x_dot: [[0.0; LANES]; BLOCK],
+        read: [(0.0, 0.0); BLOCK],
     });
     let mut states = Box::new([[[0.0; LANES]; N]; BLOCK]);
     let mut k = 0;
@@ -712,10 +739,12 @@ fn plain_steps_ahead<M, const N: usize>(
             }
             continue;
         }
+        // Step k + s ends at t1 = (k + s + 1)·h, as `GridSteps` computes it; one call a block.
+        lane.case
+            .road
+            .x_and_x_dot_on_grid(k_f, h, &mut roads.read[..n]);
         for s in 0..n {
-            // Step k + s ends at t1 = (k + s + 1)·h, as `GridSteps` computes it.
-            let t1 = (k_f + s as f64 + 1.0) * h;
-            let (x, x_dot) = lane.case.road.x_and_x_dot(t1);
+            let (x, x_dot) = roads.read[s];
             if check_road(x, x_dot).is_err() {
                 // Up to the step before; that step goes by the general path (its error).
                 n = s;

@@ -531,8 +531,15 @@ fn finish_samples<M: QuarterCarModel<N>, const N: usize>(
                 model.energy(&s, x)
             }),
     );
-    let mut k = 0.0;
-    time.extend((0..samples).map(|_| {
+    extend_times(time, dt, 0.0, samples);
+}
+
+/// Appends `count` sample times to `time`: sample k at k·`dt` for k = `first`, `first` + 1, …
+/// (a whole number as a float counter, as [`GridSteps`] computes them: time is never
+/// accumulated). One `extend`: no capacity check a sample.
+pub(crate) fn extend_times(time: &mut Vec<f64>, dt: f64, first: f64, count: usize) {
+    let mut k = first;
+    time.extend((0..count).map(|_| {
         let t = k * dt;
         k += 1.0;
         t

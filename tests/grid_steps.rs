@@ -8,8 +8,8 @@ use suspension::road::{
 };
 use suspension::solver::QuarterCarSolver;
 use suspension::{
-    simulate, ChangingStiffnessModel, DamperControl, PassiveModel, PassiveParams,
-    QuarterCarModel, RunOptions, SolverError, SolverKind,
+    simulate, ChangingStiffnessModel, DamperControl, PassiveModel, PassiveParams, QuarterCarModel,
+    RunOptions, SolverError, SolverKind,
 };
 
 const C1: f64 = 2239.2128;
