@@ -87,7 +87,9 @@ impl<const N: usize, const M: usize> ExactDiscretization<N, M> {
 
 impl<const N: usize> ExactDiscretization<N, 1> {
     /// One exact step of a single-input system: the input goes linearly from `u_a` to `u_b`.
-    #[inline]
+    /// Always inlined: a run's plain-step loop compiled for AVX2 inlines it and so computes it
+    /// with AVX2 (a call would run it with the instruction set it was compiled for).
+    #[inline(always)]
     pub fn step(&self, q: &SVector<f64, N>, u_a: f64, u_b: f64) -> SVector<f64, N> {
         self.phi * q + self.gamma0.column(0) * u_a + self.gamma1.column(0) * (u_b - u_a)
     }

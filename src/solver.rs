@@ -157,16 +157,22 @@ pub fn check_grid_step(t0: f64, t1: f64, h: f64) -> Result<(), SolverError> {
 /// Checks a road value against [`Quantity::Displacement`] and [`Quantity::Velocity`].
 #[inline]
 pub fn check_road(x: f64, x_dot: f64) -> Result<(), SolverError> {
+    if road_in_domain(x, x_dot) {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidRoad(x, x_dot))
+    }
+}
+
+/// Whether a road value passes [`check_road`].
+#[inline]
+fn road_in_domain(x: f64, x_dot: f64) -> bool {
     let (x_lo, x_hi) = Quantity::Displacement.bounds();
     let (v_lo, v_hi) = Quantity::Velocity.bounds();
     // `Quantity::contains` for these two finite intervals (a comparison with NaN is false),
     // without its finiteness test and branches: every step checks its road value.
     debug_assert!(x_lo.is_finite() && x_hi.is_finite() && v_lo.is_finite() && v_hi.is_finite());
-    if (x >= x_lo) & (x <= x_hi) & (x_dot >= v_lo) & (x_dot <= v_hi) {
-        Ok(())
-    } else {
-        Err(SolverError::InvalidRoad(x, x_dot))
-    }
+    (x >= x_lo) & (x <= x_hi) & (x_dot >= v_lo) & (x_dot <= v_hi)
 }
 
 /// Checks a state reached at time `t`: finite and within 1e3 × the displacement domain (a
@@ -242,11 +248,6 @@ fn plain_steps<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>(
     const AHEAD: usize = 64;
     let mut roads = [(0.0, 0.0); AHEAD];
     let mut left = count;
-    // `ExactDiscretization::step`'s expression, written here so that it is compiled with this
-    // function's instruction set (a call keeps the caller's).
-    let step = |q: &SVector<f64, N>, x: f64, x_b: f64| {
-        d.phi * q + d.gamma0.column(0) * x + d.gamma1.column(0) * (x_b - x)
-    };
     let result = 'run: loop {
         if left == 0 {
             break Ok(());
@@ -254,42 +255,43 @@ fn plain_steps<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>(
         let n = left.min(AHEAD);
         // Step k runs from t0 = k·h to t1 = (k + 1)·h, as `GridSteps` computes them.
         road.x_and_x_dot_on_grid(k, h, &mut roads[..n]);
-        let (mut ok, mut refused) = (n, None);
-        for (s, r) in roads[..n].iter().enumerate() {
-            if let Err(err) = check_road(r.0, r.1) {
-                (ok, refused) = (s, Some(err));
-                break;
-            }
-        }
-        // The block's steps write their samples straight into the spare capacity: no capacity
-        // check and no call a step, so the state stays in registers; the states' domain test
-        // is folded over the block, and a block with a refused state is stepped again below,
-        // one checked step at a time, to stop at that state's step.
-        let base = sink.samples.len();
-        sink.samples.reserve(ok);
+        // The block's steps write their samples and road straight into the spare capacity: no
+        // capacity check and no call a step, so the state stays in registers. The road's and
+        // the states' domain tests are folded over the block; a block with a refused value is
+        // stepped again below, one checked step at a time, to stop at that value's step.
+        let (samples_before, road_before) = (sink.samples.len(), sink.road.len());
+        sink.samples.reserve(n);
+        sink.road.reserve(n);
         let (mut q_b, mut x_a, mut all_in) = (q, x, true);
-        for (slot, &(x_b, x_dot_b)) in sink.samples.spare_capacity_mut()[..ok]
+        let slots = sink.samples.spare_capacity_mut()[..n]
             .iter_mut()
-            .zip(&roads[..ok])
-        {
-            q_b = step(&q_b, x_a, x_b);
+            .zip(&mut sink.road.spare_capacity_mut()[..n]);
+        for ((sample, road_x), &(x_b, x_dot_b)) in slots.zip(&roads[..n]) {
+            all_in &= road_in_domain(x_b, x_dot_b);
+            q_b = d.step(&q_b, x_a, x_b);
             all_in &= state_in_domain(&q_b);
             x_a = x_b;
-            slot.write((sink.sample)(&(q_b + e * x_b), x_dot_b));
+            sample.write((sink.sample)(&(q_b + e * x_b), x_dot_b));
+            road_x.write(x_b);
         }
         if all_in {
-            // SAFETY: `reserve(ok)` made room for `ok` more samples, and the loop above, which
-            // has no exit before its end, wrote each of the first `ok` spare slots.
-            unsafe { sink.samples.set_len(base + ok) };
-            sink.road.extend(roads[..ok].iter().map(|r| r.0));
-            if let Some(&(_, x_dot_b)) = roads[..ok].last() {
-                (q, x, x_dot) = (q_b, x_a, x_dot_b);
-                // k + ok is an integer below 2⁵³: the same k as ok additions of 1.
-                k += ok as f64;
+            // SAFETY: `reserve(n)` made room for `n` more samples and road values, and the
+            // loop above, which has no exit before its end, wrote the first `n` spare slots of
+            // both.
+            unsafe {
+                sink.samples.set_len(samples_before + n);
+                sink.road.set_len(road_before + n);
             }
+            (q, x, x_dot) = (q_b, x_a, roads[n - 1].1);
+            // k + n is an integer below 2⁵³: the same k as n additions of 1.
+            k += n as f64;
         } else {
-            for &(x_b, x_dot_b) in &roads[..ok] {
-                let q_b = step(&q, x, x_b);
+            for &(x_b, x_dot_b) in &roads[..n] {
+                // The road first: a refused road value ends the run before its step.
+                if let Err(err) = check_road(x_b, x_dot_b) {
+                    break 'run Err(err);
+                }
+                let q_b = d.step(&q, x, x_b);
                 if !state_in_domain(&q_b) {
                     // The time `accept` reports in the one-step path: t0 + h.
                     break 'run Err(SolverError::NonFinite(k * h + h));
@@ -299,9 +301,6 @@ fn plain_steps<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>(
                 sink.samples.push((sink.sample)(&(q + e * x), x_dot));
                 sink.road.push(x);
             }
-        }
-        if let Some(err) = refused {
-            break Err(err);
         }
         left -= n;
     };
