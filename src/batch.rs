@@ -600,10 +600,10 @@ struct RoadBlock {
     read: [(f64, f64); BLOCK],
 }
 
-/// One batch of at most [`LANES`] cases, lane l's samples recorded in `trajs[l]` (outputs,
-/// energy and road, [`record_block`]; the damper and the times are left to the caller,
-/// [`push_times`]). `flush(l, trajs[l])` is called
-/// when a lane has `flush_every` samples or more, and for every lane with samples at the end.
+/// One batch of at most [`LANES`] cases, lane l's samples (outputs, energy and road:
+/// [`Lane::start`], [`record_block`] and [`general_step`]) recorded in `trajs[l]`, the damper
+/// and the times left to the caller ([`push_times`]). `flush(l, trajs[l])` is called when a
+/// lane has `flush_every` samples or more, and for every lane with samples at the end.
 fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
     chunk: &[BatchCase<'_, M>],
     opts: &RunOptions,

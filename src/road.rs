@@ -32,9 +32,12 @@ pub trait Road: Send + Sync {
         (self.x(t), self.x_dot(t))
     }
     /// [`Road::x_and_x_dot`] at the ends of `out.len()` grid steps of length `h` from step
-    /// `k` (a whole number): slot s holds the value at t = (k + s + 1)·h. A run reads its road
-    /// a block at a time through it, one virtual call a block instead of one a step; a road
-    /// overrides it only for speed, and must give exactly those values.
+    /// `k` (a whole number): slot s gets the value at t = `(k + s as f64 + 1.0) * h`, that
+    /// float expression (one rounding of a whole number times h, never k·h + (s + 1)·h). A run
+    /// reads its road a block at a time through it, one virtual call a block instead of one a
+    /// step, and may read steps it then does not take (a step refused before them). A road
+    /// overrides it only for speed: it must write every slot, with exactly those values.
+    /// Wrappers that change the time (a delay) keep this default.
     fn x_and_x_dot_on_grid(&self, k: f64, h: f64, out: &mut [(f64, f64)]) {
         for (s, r) in out.iter_mut().enumerate() {
             *r = self.x_and_x_dot((k + s as f64 + 1.0) * h);

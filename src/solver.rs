@@ -243,8 +243,9 @@ fn plain_steps<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>(
         mut k,
     } = *run;
     // The road is read a block ahead, in one virtual call (a call in the step loop would
-    // spill the state around it), then the block is stepped; a refused road value ends the
-    // block before its step, which fails with that value's error.
+    // spill the state around it), then the block is stepped whole; a refused road value or
+    // state sends the block through the one-step-at-a-time loop below, which fails at that
+    // value's step with its error.
     const AHEAD: usize = 64;
     let mut roads = [(0.0, 0.0); AHEAD];
     let mut left = count;
@@ -573,8 +574,9 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// ([`GridSteps::next_plain_run`]), at most `max` of them, with [`SolverKind::Exact`] and
     /// the damper held: the fast path of [`Self::advance_grid_step_checked`] (the same bits,
     /// the same errors at the same step), with the discretisation looked up once for a run of
-    /// steps instead of every step and the state kept in registers. `record` sees each step's
-    /// physical state ([`Self::state`]), road displacement and velocity. Returns how many
+    /// steps instead of every step and the state kept in registers. Each step's sample, made by
+    /// `sink.sample` from its physical state ([`Self::state`]) and road velocity, goes to
+    /// `sink.samples`, its road displacement to `sink.road`. Returns how many
     /// steps were taken; 0 for another stepper. `steps` must be the run's own grid over a
     /// checked `h`. On error the failing step is not taken (those before it are) and the run
     /// is over (`steps` may be past that step).

@@ -256,8 +256,8 @@ fn a_state_refused_anywhere_in_a_block_fails_at_its_own_step() {
     };
     let mut places = std::collections::BTreeSet::new();
     for i in 0..40 {
-        // Divergence rates from ~5 to ~50 s⁻¹: the state leaves the domain at steps ~400 to
-        // ~1,500, at every place in a 64-step block.
+        // Divergence rates from ~5 to ~50 s⁻¹: the state leaves the domain between steps ~80
+        // and ~1,400, at many places in a 64-step block.
         let ks = -2e3 * (1.0 + i as f64 * 0.9).powi(2);
         let unstable = PassiveModel::new(PassiveParams {
             ks,
@@ -270,8 +270,13 @@ fn a_state_refused_anywhere_in_a_block_fails_at_its_own_step() {
         let want = stepwise_refusal(&unstable, &road, h, 1500);
         assert_eq!(format!("{got:?}"), format!("Err({want:?})"), "ks {ks}");
         let n = (t / h).round() as usize - 1;
-        // Step 0 takes the general path; blocks start at step 1, every 64 steps.
-        places.insert((n - 1) % 64);
+        // Step 0 takes the general path; blocks start at step 1, every 64 steps, and again
+        // at step 1,024 (a plain run ends at `GridSteps`' 1,024-step block).
+        places.insert(if n < 1024 {
+            (n - 1) % 64
+        } else {
+            (n - 1024) % 64
+        });
         let before = RunOptions {
             t_end: n as f64 * h,
             ..opts
