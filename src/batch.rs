@@ -596,8 +596,6 @@ fn observe_all(k: usize, t: &Trajectory, observe: &mut impl FnMut(usize, &Sample
 struct RoadBlock {
     x: [Lanes; BLOCK],
     x_dot: [Lanes; BLOCK],
-    /// One lane's (x, ẋ) as its road gives them ([`Road::x_and_x_dot_on_grid`]).
-    read: [(f64, f64); BLOCK],
 }
 
 /// One batch of at most [`LANES`] cases, lane l's samples (outputs, energy and road:
@@ -643,7 +641,6 @@ fn run_chunk<M: QuarterCarModel<N> + Clone, const N: usize>(
     let mut roads = Box::new(RoadBlock {
         x: [[0.0; LANES]; BLOCK],
         x_dot: [[0.0; LANES]; BLOCK],
-        read: [(0.0, 0.0); BLOCK],
     });
     let mut states = Box::new([[[0.0; LANES]; N]; BLOCK]);
     let mut k = 0;
@@ -740,11 +737,13 @@ fn plain_steps_ahead<M, const N: usize>(
             continue;
         }
         // Step k + s ends at t1 = (k + s + 1)·h, as `GridSteps` computes it; one call a block.
-        lane.case
-            .road
-            .x_and_x_dot_on_grid(k_f, h, &mut roads.read[..n]);
+        // On the stack: a field of the boxed `RoadBlock` (9 KB instead of 8 KB) moved where
+        // glibc put the batch's small allocations and let it trim the heap after each batch,
+        // so that the next one faulted all its 11 MB of samples in again (2.4× slower).
+        let mut read = [(0.0, 0.0); BLOCK];
+        lane.case.road.x_and_x_dot_on_grid(k_f, h, &mut read[..n]);
         for s in 0..n {
-            let (x, x_dot) = roads.read[s];
+            let (x, x_dot) = read[s];
             if check_road(x, x_dot).is_err() {
                 // Up to the step before; that step goes by the general path (its error).
                 n = s;
