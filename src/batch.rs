@@ -742,8 +742,7 @@ fn plain_steps_ahead<M, const N: usize>(
         // so that the next one faulted all its 11 MB of samples in again (2.4× slower).
         let mut read = [(0.0, 0.0); BLOCK];
         lane.case.road.x_and_x_dot_on_grid(k_f, h, &mut read[..n]);
-        for s in 0..n {
-            let (x, x_dot) = read[s];
+        for (s, &(x, x_dot)) in read[..n].iter().enumerate() {
             if check_road(x, x_dot).is_err() {
                 // Up to the step before; that step goes by the general path (its error).
                 n = s;
