@@ -788,3 +788,95 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::{ChangingStiffnessModel, PassiveModel};
+    use crate::params::{ChangingStiffnessParams, PassiveParams};
+    use crate::road::Sine;
+
+    /// Runs `model` on `road` as `simulate` steps it (the general path where a step is not
+    /// plain, `advance_plain_steps` where it is) and step by step, up to the refused step, and
+    /// checks that both give the same error and the same samples, each taken step's.
+    fn same_samples_up_to_the_refusal<M: QuarterCarModel<N> + Clone, const N: usize>(
+        model: &M,
+        road: &dyn Road,
+        h: f64,
+    ) -> usize {
+        let start = || {
+            let mut s = QuarterCarSolver::new(model.clone(), SolverKind::Exact).unwrap();
+            s.settle_on(road.x_left(0.0)).unwrap();
+            s.set_road(road.x(0.0), road.x_dot(0.0)).unwrap();
+            s
+        };
+        let mut r = start();
+        let mut want = Vec::new();
+        let want_err = loop {
+            let k = want.len() as f64;
+            match r.advance_grid(road, k * h, (k + 1.0) * h, h) {
+                Ok(()) => want.push((r.state(), r.road(), r.road_velocity())),
+                Err(err) => break err,
+            }
+        };
+        let mut s = start();
+        let mut grid = GridSteps::new(road, h, want.len() + 10);
+        let (mut samples, mut road_x) = (Vec::new(), Vec::new());
+        let got_err = loop {
+            let mut sink = PlainSink {
+                sample: |q: &SVector<f64, N>, x_dot: f64| (*q, x_dot),
+                samples: &mut samples,
+                road: &mut road_x,
+            };
+            match s.advance_plain_steps(road, &mut grid, h, usize::MAX, &mut sink) {
+                Err(err) => break err,
+                Ok(taken) if taken > 0 => continue,
+                Ok(_) => {}
+            }
+            let (t0, t1, g) = grid.next().expect("refused before the grid's end");
+            if let Err(err) = s.advance_grid_step_checked(road, t0, t1, h, g) {
+                break err;
+            }
+            samples.push((s.state(), s.road_velocity()));
+            road_x.push(s.road());
+        };
+        assert_eq!(format!("{got_err:?}"), format!("{want_err:?}"));
+        assert_eq!(samples.len(), want.len());
+        for (k, (((q, x_dot), x), w)) in samples.iter().zip(&road_x).zip(&want).enumerate() {
+            assert_eq!((q, *x, *x_dot), (&w.0, w.1, w.2), "step {k}");
+        }
+        want.len()
+    }
+
+    /// A block of plain steps with a refused state is re-stepped one checked step at a time:
+    /// the sink then holds one sample a step taken (the physical state q + e·x, e ≠ 0 with
+    /// tyre damping), each the step-by-step solver's, and the error is that solver's.
+    /// (`simulate` empties a failed run's trajectory, so only this direct call sees them.)
+    #[test]
+    fn a_refused_block_keeps_the_samples_of_the_steps_it_took() {
+        let h = 1e-3;
+        let road = Sine {
+            amplitude: 0.01,
+            frequency: 3.0,
+        };
+        for k1 in [-2e4, -6e4, -2e5] {
+            let model = ChangingStiffnessModel::new(ChangingStiffnessParams {
+                k1,
+                ..ChangingStiffnessParams::default()
+            });
+            let n = same_samples_up_to_the_refusal(&model, &road, h);
+            // Refused inside a block (blocks start at step 1, every 64): the slow path took
+            // the block's steps before it.
+            assert_ne!((n - 1) % 64, 0, "k1 {k1}: refused at step {n}");
+        }
+        for ks in [-2e3, -3e4] {
+            let model = PassiveModel::new(PassiveParams {
+                ks,
+                c_tire: 50.0,
+                ..PassiveParams::default()
+            });
+            let n = same_samples_up_to_the_refusal(&model, &road, h);
+            assert_ne!((n - 1) % 64, 0, "ks {ks}: refused at step {n}");
+        }
+    }
+}
