@@ -5,12 +5,15 @@
 //! run, one value read (no `z` copy); `into` into one reused trajectory; and the bench's
 //! `batch_8_runs_10s_1khz` cases (8 dampers, one step road), N times each: `x8_kept`
 //! (8 × `simulate`), `batch_kept` (`simulate_batch`), `x8_peak_z` (8 × `simulate`, then the
-//! peak |z| of each), `batch_peak_z` (`run_batch` to the peak |z|).
+//! peak |z| of each), `batch_peak_z` (`run_batch` to the peak |z|); and the bench's
+//! `kernel_vs_library` pair per step: `advance` (10,000 `QuarterCarSolver::advance` calls of
+//! 1 ms) and `kernel` (10,000 dependent `ExactDiscretization::step`s).
 use suspension::batch::LANES;
 use suspension::road::{Road, Step};
 use suspension::{
     run_batch, simulate, simulate_batch, simulate_into, BatchCase, ChangingStiffnessModel,
-    DamperControl, RunOptions, Trajectory,
+    DamperControl, ExactDiscretization, QuarterCarModel, QuarterCarSolver, RunOptions, SolverKind,
+    Trajectory,
 };
 
 fn main() {
@@ -34,6 +37,9 @@ fn main() {
     let peak_z = |t: &Trajectory| t.outputs.iter().fold(0.0f64, |m, o| m.max(o.z.abs()));
     let mut sum = 0.0;
     let mut traj = Trajectory::default();
+    let mut solver = QuarterCarSolver::new(model.with_damper(1500.0), SolverKind::Exact).unwrap();
+    let lin = model.with_damper(1500.0).linear_model(1500.0);
+    let kernel = ExactDiscretization::<6>::new(&lin.a, &lin.shifted_input(), 1e-3).unwrap();
     for _ in 0..n {
         match mode.as_str() {
             "fresh" => {
@@ -73,6 +79,26 @@ fn main() {
                 });
                 assert!(r.iter().all(Result::is_ok));
                 sum += peak.iter().sum::<f64>();
+            }
+            "advance" => {
+                solver.reset();
+                for k in 0..10_000 {
+                    let x = if k >= 100 { 0.01 } else { 0.0 };
+                    solver
+                        .advance(std::hint::black_box(1e-3), x, 0.0)
+                        .expect("step");
+                }
+                sum += solver.road();
+            }
+            "kernel" => {
+                let mut q = nalgebra::SVector::<f64, 6>::zeros();
+                let mut x0 = 0.0;
+                for k in 0..10_000 {
+                    let x1 = if k >= 100 { 0.01 } else { 0.0 };
+                    q = kernel.step(std::hint::black_box(&q), x0, x1);
+                    x0 = x1;
+                }
+                sum += q[0];
             }
             other => panic!("unknown mode {other}"),
         }

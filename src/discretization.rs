@@ -155,21 +155,37 @@ impl<const N: usize, const M: usize, K: PartialEq + Copy> DiscretizationCache<N,
         key: K,
         make: impl FnOnce() -> Result<ExactDiscretization<N, M>, SolverError>,
     ) -> Result<&ExactDiscretization<N, M>, SolverError> {
+        // The hot path (the last entry again) inline and without a write: the entry in use
+        // keeps the stamp it got when it was taken, and is stamped again when it is left
+        // (`switch_to`), which keeps the least-recently-used order.
+        let hit = matches!(self.entries.get(self.last), Some(e) if e.0 == key);
+        if !hit {
+            self.last = self.switch_to(key, make)?;
+        }
+        Ok(&self.entries[self.last].2)
+    }
+
+    /// Leaves the entry in use (stamping its last use) for the one under `key`, found or made
+    /// by [`Self::find_or_make`], and stamps that; its index.
+    #[cold]
+    #[inline(never)]
+    fn switch_to(
+        &mut self,
+        key: K,
+        make: impl FnOnce() -> Result<ExactDiscretization<N, M>, SolverError>,
+    ) -> Result<usize, SolverError> {
         self.clock += 1;
-        // The hot path (the last entry again) inline, the rest out of line.
-        let i = match self.entries.get(self.last) {
-            Some(e) if e.0 == key => self.last,
-            _ => self.find_or_make(key, make)?,
-        };
+        if let Some(e) = self.entries.get_mut(self.last) {
+            e.1 = self.clock;
+        }
+        let i = self.find_or_make(key, make)?;
+        self.clock += 1;
         self.entries[i].1 = self.clock;
-        self.last = i;
-        Ok(&self.entries[i].2)
+        Ok(i)
     }
 
     /// The entry under `key`, made and inserted (evicting the least recently used when full)
     /// if there is none.
-    #[cold]
-    #[inline(never)]
     fn find_or_make(
         &mut self,
         key: K,

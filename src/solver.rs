@@ -130,7 +130,8 @@ pub fn check_damper(damper: f64) -> Result<(), SolverError> {
 /// than a run's smallest `dt`.)
 #[inline]
 pub fn check_step(h: f64) -> Result<(), SolverError> {
-    if h.is_finite() && h > 0.0 && h <= Quantity::Step.bounds().1 {
+    // The maximum is finite, so the two comparisons refuse NaN and ±∞ too.
+    if (h > 0.0) & (h <= Quantity::Step.bounds().1) {
         Ok(())
     } else {
         Err(SolverError::InvalidStep(h))
@@ -439,35 +440,91 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     pub fn advance(&mut self, h: f64, x_end: f64, x_dot_end: f64) -> Result<(), SolverError> {
         check_step(h)?;
         check_road(x_end, x_dot_end)?;
-        let x_start = self.x;
-        let q = match self.kind {
+        // The exact step inline (the FMU's and the plugin's step), the others out of line: their
+        // registers and stack would otherwise be saved and set up on every exact call too.
+        match self.kind {
+            SolverKind::Exact => self.take_exact_step(h, x_end)?,
             SolverKind::ExactCubic => {
-                let key = (h.to_bits(), self.damper.to_bits());
-                if !self.cubic.contains_key(&key) {
-                    let d = CubicDiscretization::new(&self.linear.a, &self.b_tilde, h)?;
-                    if self.cubic.len() >= DiscretizationCache::<N>::CAPACITY {
-                        self.cubic.clear();
-                    }
-                    self.cubic.insert(key, d);
-                }
-                self.cubic[&key].step_hermite(&self.q, (x_start, self.x_dot), (x_end, x_dot_end))
-            }
-            SolverKind::Exact => {
-                let d = self
-                    .cache
-                    .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde)?;
-                d.step(&self.q, x_start, x_end)
+                let q = self.cubic_step(h, x_end, x_dot_end)?;
+                self.accept(q, self.time + h)?;
             }
             SolverKind::Rk4 => {
-                self.check_rk4(h)?;
-                let road = |tau: f64| x_start + (x_end - x_start) * tau / h;
-                self.rk4(h, road)
+                let q = self.rk4_step(h, x_end)?;
+                self.accept(q, self.time + h)?;
             }
-        };
-        self.accept(q, self.time + h)?;
+        }
         self.x = x_end;
         self.x_dot = x_dot_end;
         Ok(())
+    }
+
+    /// Takes one exact step of `h` from the stored state with the road going from its
+    /// current displacement to `x_b` (state and time; the road is the caller's), with the
+    /// cached discretisation; nothing changed on error.
+    #[inline(always)]
+    fn take_exact_step(&mut self, h: f64, x_b: f64) -> Result<(), SolverError> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::batch::has_avx2() {
+            // SAFETY: the processor reported AVX2 (`has_avx2`), the one requirement of
+            // `take_exact_step_avx2`.
+            return unsafe { self.take_exact_step_avx2(h, x_b) };
+        }
+        self.take_exact_step_portable(h, x_b)
+    }
+
+    /// [`Self::take_exact_step`] compiled for AVX2 (the same source and bits: no FMA). Why: the
+    /// step reads the state the last call stored, and compiled for SSE2 it reads each
+    /// component with a 16-byte load at an 8-byte offset, half of which span two of the
+    /// last call's 16-byte stores; such a load cannot be forwarded from the stores and waits
+    /// for them to reach the cache, on the step's dependent chain (7 ns of a 20 ns call
+    /// here). AVX2 reads each component with one 8-byte broadcast.
+    ///
+    /// # Safety
+    /// The processor must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn take_exact_step_avx2(&mut self, h: f64, x_b: f64) -> Result<(), SolverError> {
+        self.take_exact_step_portable(h, x_b)
+    }
+
+    /// [`Self::take_exact_step`] in the instruction set its caller is compiled for.
+    #[inline(always)]
+    fn take_exact_step_portable(&mut self, h: f64, x_b: f64) -> Result<(), SolverError> {
+        let d = self
+            .cache
+            .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde)?;
+        let q = d.step(&self.q, self.x, x_b);
+        self.accept(q, self.time + h)
+    }
+
+    /// The state after [`Self::advance`]'s step with [`SolverKind::ExactCubic`] (nothing
+    /// changed).
+    #[inline(never)]
+    fn cubic_step(
+        &mut self,
+        h: f64,
+        x_end: f64,
+        x_dot_end: f64,
+    ) -> Result<SVector<f64, N>, SolverError> {
+        let key = (h.to_bits(), self.damper.to_bits());
+        if !self.cubic.contains_key(&key) {
+            let d = CubicDiscretization::new(&self.linear.a, &self.b_tilde, h)?;
+            if self.cubic.len() >= DiscretizationCache::<N>::CAPACITY {
+                self.cubic.clear();
+            }
+            self.cubic.insert(key, d);
+        }
+        let start = (self.x, self.x_dot);
+        Ok(self.cubic[&key].step_hermite(&self.q, start, (x_end, x_dot_end)))
+    }
+
+    /// The state after [`Self::advance`]'s step with [`SolverKind::Rk4`] (nothing changed).
+    #[inline(never)]
+    fn rk4_step(&mut self, h: f64, x_end: f64) -> Result<SVector<f64, N>, SolverError> {
+        self.check_rk4(h)?;
+        let x_start = self.x;
+        let road = |tau: f64| x_start + (x_end - x_start) * tau / h;
+        Ok(self.rk4(h, road))
     }
 
     /// Refuses an RK4 step at which the stepper is unstable for the current system (checked once
@@ -550,11 +607,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
             // path below computes the same bits, with one road read and no rollback copy.
             let (x_b, x_dot_b) = road.x_and_x_dot(t1);
             check_road(x_b, x_dot_b)?;
-            let d = self
-                .cache
-                .get_or_insert(h, self.damper, &self.linear.a, &self.b_tilde)?;
-            let q = d.step(&self.q, self.x, x_b);
-            self.accept(q, self.time + h)?;
+            self.take_exact_step(h, x_b)?;
             self.time = t1;
             self.x = x_b;
             self.x_dot = x_dot_b;

@@ -607,3 +607,47 @@ fn grid_cuts_merge_inputs_and_apply_the_lag() {
     assert_eq!(got[0].car, 0.000_25 + 0.4e-9);
     assert_eq!(got[0].at, [Some((0.000_25, 0.000_25)); 2]);
 }
+
+/// `advance` and `advance_grid` (compiled for AVX2 where the processor has it) take the bits of
+/// the plain kernel `ExactDiscretization::step` looped here (compiled for this test's baseline
+/// instruction set): every state of 3,000 steps over a step, a ramp and a sine, for both
+/// models, both calls.
+#[test]
+fn advance_takes_the_kernels_bits() {
+    fn check<M: QuarterCarModel<N> + Clone, const N: usize>(model: M) {
+        use suspension::ExactDiscretization;
+        let h = 1e-3;
+        let x: Vec<f64> = (0..=3000)
+            .map(|k| {
+                let t = k as f64 * h;
+                let step = if k >= 10 { 0.01 } else { 0.0 };
+                step + 0.02 * t + 0.005 * (9.0 * t).sin()
+            })
+            .collect();
+        let times: Vec<f64> = (0..=3000).map(|k| k as f64 * h).collect();
+        let road = SampledRoad::new(times, x.clone(), "test").unwrap();
+        let mut by_advance = QuarterCarSolver::new(model.clone(), SolverKind::Exact).unwrap();
+        let mut by_grid = QuarterCarSolver::new(model.clone(), SolverKind::Exact).unwrap();
+        let lin = model.linear_model(by_advance.damper());
+        let d = ExactDiscretization::<N>::new(&lin.a, &lin.shifted_input(), h).unwrap();
+        let mut q = nalgebra::SVector::<f64, N>::zeros();
+        for k in 0..3000 {
+            q = d.step(&q, x[k], x[k + 1]);
+            by_advance.advance(h, x[k + 1], 0.0).unwrap();
+            let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+            by_grid.advance_grid(&road, t0, t1, h).unwrap();
+            let want = lin.physical_state(&q, x[k + 1]);
+            for (name, got) in [("advance", by_advance.state()), ("grid", by_grid.state())] {
+                for i in 0..N {
+                    assert_eq!(
+                        got[i].to_bits(),
+                        want[i].to_bits(),
+                        "{name}, step {k}, s{i}"
+                    );
+                }
+            }
+        }
+    }
+    check(ChangingStiffnessModel::default());
+    check(PassiveModel::new(PassiveParams::default()));
+}
