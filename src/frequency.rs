@@ -43,7 +43,8 @@ impl FrequencyResponse {
 /// Outputs are linear in (s, x, ẋ), so their matrices are read off the model's own output
 /// function: the equations stay in one place.
 ///
-/// `frequency_hz` must be finite, 0 (the static gain) or positive, and at most
+/// The model is checked first ([`crate::solver::check_model`]). `frequency_hz` must be finite,
+/// 0 (the static gain) or positive, and at most
 /// [`Quantity::Frequency`]'s 10⁴ Hz (a [`ParamError`] naming `frequency` otherwise; below that
 /// quantity's 10⁻⁶ Hz too, for the static limit); a
 /// frequency where jωI − A is singular (an undamped mode exactly there) or whose state response
@@ -66,6 +67,7 @@ pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
         }
         .into());
     }
+    crate::solver::check_model(model)?;
     let damper = model.nominal_damper();
     let lin = model.linear_model(damper);
     let w = 2.0 * std::f64::consts::PI * frequency_hz;

@@ -531,6 +531,7 @@ pub fn simulate_with_contact<M: QuarterCarModel<N> + Clone, const N: usize>(
     }
     let steps = opts.check_for(road)?;
     damper.check()?;
+    crate::solver::check_model(model)?;
     let mut st = SlackTire::new(model.clone());
     let w = st.static_load();
     // Static equilibrium over x(0⁻) is every body at that height; the step at 0 then acts

@@ -17,6 +17,10 @@ use nalgebra::{SMatrix, SVector};
 pub trait QuarterCarModel<const N: usize> {
     /// Short name used in tables and file names.
     fn name(&self) -> &'static str;
+    /// Checks every parameter, the damper included, against its documented domain
+    /// ([`crate::domain::Quantity`]); the error names the first bad one. Every solver and run checks
+    /// its model with it before any work ([`crate::QuarterCarSolver::new`]).
+    fn validate(&self) -> Result<(), crate::ParamError>;
     /// Its linear dynamics for damper coefficient `damper` [N·s/m].
     fn linear_model(&self, damper: f64) -> LinearModel<N>;
     /// The outputs for physical state `s`, road displacement `x` and road velocity `x_dot`.
@@ -26,7 +30,8 @@ pub trait QuarterCarModel<const N: usize> {
     /// The damper coefficient the parameters give [N·s/m]: the one home of c1 (c4 for the
     /// passive car). A solver starts with it; only a [`crate::DamperControl`] changes it in a run.
     fn nominal_damper(&self) -> f64;
-    /// The same model with damper coefficient `damper` [N·s/m] (validate it first).
+    /// The same model with damper coefficient `damper` [N·s/m] (checked with the rest by
+    /// [`Self::validate`]).
     fn with_damper(&self, damper: f64) -> Self
     where
         Self: Sized;
@@ -80,7 +85,8 @@ pub mod cs_state {
 }
 
 impl ChangingStiffnessModel {
-    /// The model with parameters `params` (validate them first).
+    /// The model with parameters `params` (checked by [`QuarterCarModel::validate`] wherever
+    /// it is used).
     pub fn new(params: ChangingStiffnessParams) -> Self {
         Self { params }
     }
@@ -118,6 +124,10 @@ impl ChangingStiffnessModel {
 impl QuarterCarModel<6> for ChangingStiffnessModel {
     fn name(&self) -> &'static str {
         "cs"
+    }
+
+    fn validate(&self) -> Result<(), crate::ParamError> {
+        self.params.validate()
     }
 
     fn linear_model(&self, c1: f64) -> LinearModel<6> {
@@ -218,7 +228,8 @@ pub struct PassiveModel {
 }
 
 impl PassiveModel {
-    /// The model with parameters `params` (validate them first).
+    /// The model with parameters `params` (checked by [`QuarterCarModel::validate`] wherever
+    /// it is used).
     pub fn new(params: PassiveParams) -> Self {
         Self { params }
     }
@@ -261,6 +272,10 @@ impl PassiveModel {
 impl QuarterCarModel<4> for PassiveModel {
     fn name(&self) -> &'static str {
         "passive"
+    }
+
+    fn validate(&self) -> Result<(), crate::ParamError> {
+        self.params.validate()
     }
 
     fn linear_model(&self, c4: f64) -> LinearModel<4> {

@@ -20,7 +20,7 @@
 use crate::discretization::DiscretizationCache;
 use crate::domain::Quantity;
 use crate::params::ParamError;
-use crate::solver::SolverError;
+use crate::solver::{check_damper, check_road, check_state, check_step, SolverError};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -330,6 +330,13 @@ impl MountMotion {
             && self.v_wheel.is_finite()
     }
 
+    /// Checks both mounts' displacement and velocity with the quarter car's road check
+    /// ([`check_road`]: [`Quantity::Displacement`] and [`Quantity::Velocity`]), chassis first.
+    pub fn check(&self) -> Result<(), SolverError> {
+        check_road(self.x_chassis, self.v_chassis)?;
+        check_road(self.x_wheel, self.v_wheel)
+    }
+
     /// The two inputs that drive m3: chassis displacement (through k2), wheel velocity (through c1).
     fn drive(&self) -> SVector<f64, 2> {
         SVector::<f64, 2>::new(self.x_chassis, self.v_wheel)
@@ -389,9 +396,11 @@ pub struct ChangingStiffnessShock {
 }
 
 impl ChangingStiffnessShock {
-    /// A shock at its design position, at rest, with damper `c1`.
+    /// A shock at its design position, at rest, with damper `c1` ([`check_damper`]) and
+    /// parameters `params` ([`ShockParams::validate`], [`SolverError::Param`]).
     pub fn new(params: ShockParams, c1: f64) -> Result<Self, SolverError> {
-        check_c1(c1)?;
+        check_damper(c1)?;
+        params.validate()?;
         Ok(Self {
             params,
             c1,
@@ -429,16 +438,15 @@ impl ChangingStiffnessShock {
 
     /// Changes the damper coefficient from now on (semi-active control).
     pub fn set_c1(&mut self, c1: f64) -> Result<(), SolverError> {
-        check_c1(c1)?;
+        check_damper(c1)?;
         self.c1 = c1;
         Ok(())
     }
 
-    /// Sets the mount motion now (the state of m3 is continuous across a jump in it).
+    /// Sets the mount motion now (the state of m3 is continuous across a jump in it); refused
+    /// unless it passes [`MountMotion::check`].
     pub fn set_mounts(&mut self, mounts: MountMotion) -> Result<(), SolverError> {
-        if !mounts.is_finite() {
-            return Err(SolverError::InvalidRoad(mounts.x_chassis, mounts.v_wheel));
-        }
+        mounts.check()?;
         self.mounts = mounts;
         Ok(())
     }
@@ -463,19 +471,15 @@ impl ChangingStiffnessShock {
 
     /// Advances by `h` with the mount motion going linearly from the current one to `end`
     /// (exact for that motion at any step).
+    /// `h` must pass [`check_step`] and `end` [`MountMotion::check`]; a refused step, or one
+    /// whose state would leave [`check_state`]'s bound, changes nothing.
     pub fn advance(&mut self, h: f64, end: MountMotion) -> Result<(), SolverError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(SolverError::InvalidStep(h));
-        }
-        if !end.is_finite() {
-            return Err(SolverError::InvalidRoad(end.x_chassis, end.v_wheel));
-        }
+        check_step(h)?;
+        end.check()?;
         let (a, b) = self.linear_dynamics();
         let d = self.cache.get_or_insert(h, self.c1, &a, &b)?;
         let state = d.step_inputs(&self.state, &self.mounts.drive(), &end.drive());
-        if !state.iter().all(|v| v.is_finite()) {
-            return Err(SolverError::NonFinite(self.time + h));
-        }
+        check_state(&state, self.time + h)?;
         self.state = state;
         self.mounts = end;
         self.time += h;
@@ -516,7 +520,7 @@ impl ChangingStiffnessShock {
 
     /// Resumes from a snapshot.
     pub fn restore(&mut self, snap: &ShockSnapshot) -> Result<(), SolverError> {
-        check_c1(snap.c1)?;
+        check_damper(snap.c1)?;
         if !(snap.mounts.is_finite() && snap.state.iter().all(|v| v.is_finite())) {
             return Err(SolverError::InvalidRoad(snap.state[0], snap.state[1]));
         }
@@ -546,12 +550,4 @@ pub fn stored_energy(p: &ShockParams, mounts: &MountMotion, z1: f64, z1_dot: f64
     forms.links[SPRING1].spring_energy(&local)
         + forms.links[SPRING2].spring_energy(&local)
         + 0.5 * p.m3 * (z1_dot * z1_dot)
-}
-
-fn check_c1(c1: f64) -> Result<(), SolverError> {
-    if c1.is_finite() && c1 >= 0.0 {
-        Ok(())
-    } else {
-        Err(SolverError::InvalidDamper(c1))
-    }
 }

@@ -125,6 +125,13 @@ pub fn check_damper(damper: f64) -> Result<(), SolverError> {
     }
 }
 
+/// Checks a model before any work: its damper ([`check_damper`], [`SolverError::InvalidDamper`]),
+/// then every other parameter ([`QuarterCarModel::validate`], [`SolverError::Param`]).
+pub fn check_model<M: QuarterCarModel<N>, const N: usize>(model: &M) -> Result<(), SolverError> {
+    check_damper(model.nominal_damper())?;
+    Ok(model.validate()?)
+}
+
 /// Checks a step the solver is asked to take: positive, finite and at most
 /// [`Quantity::Step`]'s maximum. (Pieces of a step split at a road breakpoint may be shorter
 /// than a run's smallest `dt`.)
@@ -347,10 +354,10 @@ pub fn rk4_spectral_radius<const N: usize>(a: &SMatrix<f64, N, N>, h: f64) -> f6
 impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// The model at rest in static equilibrium over a flat road, at time 0, with the model's
     /// own damper ([`QuarterCarModel::nominal_damper`]: c1's one home; [`Self::set_damper`]
-    /// changes it later).
+    /// changes it later). The model is checked first ([`check_model`]).
     pub fn new(model: M, kind: SolverKind) -> Result<Self, SolverError> {
+        check_model(&model)?;
         let damper = model.nominal_damper();
-        check_damper(damper)?;
         let linear = model.linear_model(damper);
         Ok(Self {
             b_tilde: linear.shifted_input(),
@@ -846,8 +853,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
 mod tests {
     use super::*;
     use crate::models::{ChangingStiffnessModel, PassiveModel};
-    use crate::params::{ChangingStiffnessParams, PassiveParams};
-    use crate::road::Sine;
+    use crate::params::PassiveParams;
 
     /// Runs `model` on `road` as `simulate` steps it (the general path where a step is not
     /// plain, `advance_plain_steps` where it is) and step by step, up to the refused step, and
@@ -901,35 +907,54 @@ mod tests {
         want.len()
     }
 
-    /// A block of plain steps with a refused state is re-stepped one checked step at a time:
+    /// A sine of 1 cm at 3 Hz that leaves the displacement domain (2·10⁴ m) from `bad_from` on.
+    struct SineThenOut {
+        bad_from: f64,
+    }
+
+    impl Road for SineThenOut {
+        fn x(&self, t: f64) -> f64 {
+            if t >= self.bad_from {
+                2e4
+            } else {
+                0.01 * (6.0 * std::f64::consts::PI * t).sin()
+            }
+        }
+        fn x_dot(&self, t: f64) -> f64 {
+            if t >= self.bad_from {
+                0.0
+            } else {
+                0.06 * std::f64::consts::PI * (6.0 * std::f64::consts::PI * t).cos()
+            }
+        }
+        fn describe(&self) -> String {
+            format!("sine, out of the domain from {} s", self.bad_from)
+        }
+    }
+
+    /// A block of plain steps with a refused value is re-stepped one checked step at a time:
     /// the sink then holds one sample a step taken (the physical state q + e·x, e ≠ 0 with
     /// tyre damping), each the step-by-step solver's, and the error is that solver's.
     /// (`simulate` empties a failed run's trajectory, so only this direct call sees them.)
+    /// The refused value is the road's: a car in its domain is stable and its state cannot
+    /// leave the bound (the state's refusal is tested with unstable cars in
+    /// `tests/grid_steps.rs`).
     #[test]
     fn a_refused_block_keeps_the_samples_of_the_steps_it_took() {
         let h = 1e-3;
-        let road = Sine {
-            amplitude: 0.01,
-            frequency: 3.0,
-        };
-        for k1 in [-2e4, -6e4, -2e5] {
-            let model = ChangingStiffnessModel::new(ChangingStiffnessParams {
-                k1,
-                ..ChangingStiffnessParams::default()
-            });
-            let n = same_samples_up_to_the_refusal(&model, &road, h);
-            // Refused inside a block (blocks start at step 1, every 64): the slow path took
-            // the block's steps before it.
-            assert_ne!((n - 1) % 64, 0, "k1 {k1}: refused at step {n}");
-        }
-        for ks in [-2e3, -3e4] {
-            let model = PassiveModel::new(PassiveParams {
-                ks,
-                c_tire: 50.0,
-                ..PassiveParams::default()
-            });
-            let n = same_samples_up_to_the_refusal(&model, &road, h);
-            assert_ne!((n - 1) % 64, 0, "ks {ks}: refused at step {n}");
+        let passive = PassiveModel::new(PassiveParams {
+            c_tire: 50.0,
+            ..PassiveParams::default()
+        });
+        for bad_from in [0.1005, 0.2304, 1.0375] {
+            let road = SineThenOut { bad_from };
+            // Refused inside a block (blocks start at step 1, every 64, and again at step
+            // 1,024): the slow path took the block's steps before it.
+            let inside = |n: usize| (if n < 1024 { n - 1 } else { n - 1024 }) % 64 != 0;
+            let n = same_samples_up_to_the_refusal(&ChangingStiffnessModel::default(), &road, h);
+            assert!(inside(n), "cs: refused at step {n}");
+            let n = same_samples_up_to_the_refusal(&passive, &road, h);
+            assert!(inside(n), "passive: refused at step {n}");
         }
     }
 }

@@ -15,6 +15,9 @@ use suspension::{
 #[path = "common/nan_road.rs"]
 mod nan_road;
 use nan_road::NanAfter;
+#[path = "common/unchecked.rs"]
+mod unchecked;
+use unchecked::Unchecked;
 
 fn roads() -> Vec<Box<dyn Road>> {
     let times: Vec<f64> = (0..300).map(|i| i as f64 * 3.7e-3 + 1.1e-4).collect();
@@ -202,8 +205,9 @@ fn batch_errors_are_per_case_and_match_simulate() {
         "{:?}",
         r[2].as_ref().err()
     );
+    // k2 = 1e100 is outside its domain: refused before any work, as by `simulate`.
     assert!(
-        matches!(r[3], Err(SolverError::TooStiff { .. })),
+        matches!(r[3], Err(SolverError::Param(..))),
         "{:?}",
         r[3].as_ref().err()
     );
@@ -446,11 +450,11 @@ fn lanes_on_one_road_share_its_reads_and_match_simulate() {
     }
     // A shared road whose first lane ends part-way (its car diverges) or at the start (its
     // damper is refused): the lanes after it on that road read it themselves.
-    let stable = PassiveModel::default();
-    let unstable = PassiveModel::new(suspension::PassiveParams {
+    let stable = Unchecked(PassiveModel::default());
+    let unstable = Unchecked(PassiveModel::new(suspension::PassiveParams {
         ks: -5e5,
         ..suspension::PassiveParams::default()
-    });
+    }));
     let cases: Vec<_> = [
         (unstable, &other as &dyn Road),
         (stable.with_damper(-1.0), &Up),

@@ -14,6 +14,10 @@ use suspension::{
 
 const C1: f64 = 2239.2128;
 
+#[path = "common/unchecked.rs"]
+mod unchecked;
+use unchecked::Unchecked;
+
 /// Roads whose breakpoints fall on grid nodes, a few ulps off them, and strictly inside steps.
 fn roads() -> Vec<Box<dyn Road>> {
     // Kinks at 1 ms (on the 1 ms grid, written with other rounding: 0.1 * 3 ≠ 0.3), plus kinks
@@ -259,10 +263,10 @@ fn a_state_refused_anywhere_in_a_block_fails_at_its_own_step() {
         // Divergence rates from ~5 to ~50 s⁻¹: the state leaves the domain between steps ~80
         // and ~1,400, at many places in a 64-step block.
         let ks = -2e3 * (1.0 + i as f64 * 0.9).powi(2);
-        let unstable = PassiveModel::new(PassiveParams {
+        let unstable = Unchecked(PassiveModel::new(PassiveParams {
             ks,
             ..PassiveParams::default()
-        });
+        }));
         let got = simulate(&unstable, &road, &opts, DamperControl::Fixed, None);
         let Err(SolverError::NonFinite(t)) = got else {
             continue;
@@ -346,10 +350,10 @@ fn read_ahead_refusals_of_velocity_single_steps_and_state_before_road() {
     // An unstable car (negative spring) diverges at some step n inside a block; a road refused
     // at n + 1 or n + 2 (the same block) must not hide the state's error, one at n or before
     // must win over it.
-    let unstable = PassiveModel::new(PassiveParams {
+    let unstable = Unchecked(PassiveModel::new(PassiveParams {
         ks: -5e5,
         ..PassiveParams::default()
-    });
+    }));
     let smooth = Spikes {
         bad: Vec::new(),
         velocity: false,

@@ -1189,32 +1189,46 @@ fn shock_element_refuses_bad_values_and_changes_nothing() {
         before,
         "a refused call changed the element"
     );
-    // Finite mounts whose step would overflow m3's state: refused, reported at the step's end.
-    let mut huge = ChangingStiffnessShock::new(SHOCK, 800.0).unwrap();
-    let m = MountMotion {
-        x_chassis: 1e308,
-        v_chassis: 1e308,
-        x_wheel: -1e308,
-        v_wheel: -1e308,
-    };
-    huge.set_mounts(m).unwrap();
-    huge.advance(0.5, m).unwrap();
-    let kept = huge.snapshot();
-    let end = MountMotion {
-        x_chassis: -1e308,
-        v_chassis: -1e308,
-        x_wheel: 1e308,
-        v_wheel: 1e308,
-    };
+    // Finite values outside their domains (the quarter car's: |x| ≤ 1e4 m, |v| ≤ 1e4 m/s,
+    // 0 < h ≤ 10 s, 0 ≤ c1 ≤ 1e6 N·s/m): refused the same way, nothing changed.
+    for i in 0..4 {
+        for bad in [1e308, -1e308, 1.0001e4, -1.0001e4] {
+            assert!(
+                matches!(
+                    shock.set_mounts(spoilt(i, bad)),
+                    Err(SolverError::InvalidRoad(..))
+                ),
+                "mount {i} = {bad}"
+            );
+            assert!(
+                shock.advance(1e-3, spoilt(i, bad)).is_err(),
+                "end {i} = {bad}"
+            );
+        }
+    }
+    for h in [10.001, 1e300] {
+        assert_eq!(shock.advance(h, good), Err(SolverError::InvalidStep(h)));
+    }
+    for c1 in [1.0001e6, 1e80] {
+        assert_eq!(shock.set_c1(c1), Err(SolverError::InvalidDamper(c1)));
+        assert!(ChangingStiffnessShock::new(SHOCK, c1).is_err());
+    }
     assert_eq!(
-        huge.advance(0.1, end),
-        Err(SolverError::NonFinite(0.5 + 0.1))
+        shock.snapshot(),
+        before,
+        "a refused call changed the element"
     );
-    assert_eq!(
-        huge.snapshot(),
-        kept,
-        "an overflowing step changed the element"
-    );
+    // The edges of the domains are accepted.
+    let edge = MountMotion {
+        x_chassis: 1e4,
+        v_chassis: -1e4,
+        x_wheel: -1e4,
+        v_wheel: 1e4,
+    };
+    let mut at_edge = ChangingStiffnessShock::new(SHOCK, 1e6).unwrap();
+    at_edge.set_mounts(edge).unwrap();
+    at_edge.advance(10.0, edge).unwrap();
+    assert!(at_edge.state().iter().all(|v| v.is_finite()));
     // Parameters.
     assert!(SHOCK.validate().is_ok());
     assert!(ShockParams::default().validate().is_ok());
@@ -1241,6 +1255,13 @@ fn shock_element_refuses_bad_values_and_changes_nothing() {
         },
     ] {
         assert!(bad.validate().is_err(), "{bad:?} must be refused");
+        assert!(
+            matches!(
+                ChangingStiffnessShock::new(bad, 800.0),
+                Err(SolverError::Param(..))
+            ),
+            "the element refuses {bad:?}"
+        );
     }
 }
 

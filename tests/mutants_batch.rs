@@ -16,14 +16,18 @@ use suspension::{
 mod batch_bits;
 use batch_bits::{observed_bits, trajectory_bits};
 
+#[path = "common/unchecked.rs"]
+mod unchecked;
+use unchecked::Unchecked;
+
 /// The passive car with suspension spring `ks` (negative: an unstable car that leaves the
 /// state bound some steps after the road moves it).
-fn passive_with_spring(ks: f64) -> PassiveModel {
+fn passive_with_spring(ks: f64) -> Unchecked<PassiveModel> {
     let m = PassiveModel::new(PassiveParams {
         ks,
         ..PassiveParams::default()
     });
-    m.with_damper(1697.0)
+    Unchecked(m.with_damper(1697.0))
 }
 
 /// A road with a node (a kink) inside every step of `h` up to `steps` steps: at
@@ -100,14 +104,14 @@ fn identical_diverging_lanes_leave_a_plain_block_together() {
     };
     let stable = passive_with_spring(PassiveParams::default().ks);
     let mild = passive_with_spring(-5e5);
-    let case = |m: PassiveModel| BatchCase {
+    let case = |m: Unchecked<PassiveModel>| BatchCase {
         model: m,
         road: &road as &dyn Road,
     };
     let cases = [
         case(mild),
         case(stable),
-        case(PassiveModel::default().with_damper(f64::NAN)),
+        case(Unchecked(PassiveModel::default().with_damper(f64::NAN))),
         case(mild),
         case(mild),
     ];

@@ -7,6 +7,9 @@ use suspension::batch::LaneKernel;
 use suspension::discretization::CubicDiscretization;
 use suspension::domain::MAX_EXPONENT_NORM;
 use suspension::{DiscretizationCache, ExactDiscretization, SolverError};
+#[path = "common/unchecked.rs"]
+mod unchecked;
+use unchecked::Unchecked;
 
 fn close(got: f64, want: f64, tol: f64, what: &str) {
     let err = (got - want).abs() / want.abs().max(1e-300);
@@ -649,7 +652,7 @@ fn batch_refuses_a_diverging_case_at_the_step_simulate_does() {
             ..suspension::PassiveParams::default()
         });
         cases.push(BatchCase {
-            model: m.with_damper(1697.0),
+            model: Unchecked(m.with_damper(1697.0)),
             road: &road as &dyn Road,
         });
     }
