@@ -19,16 +19,25 @@ pub struct FrequencyResponse {
 
 impl FrequencyResponse {
     /// |H| of output `name`.
+    ///
+    /// # Panics
+    /// If `name` is not one of [`crate::OUTPUT_NAMES`] (a fixed list, like an index out of range).
     pub fn magnitude(&self, name: &str) -> f64 {
         self.gain(name).norm()
     }
 
     /// Phase of output `name` relative to the road \[rad\].
+    ///
+    /// # Panics
+    /// If `name` is not one of [`crate::OUTPUT_NAMES`] (a fixed list, like an index out of range).
     pub fn phase(&self, name: &str) -> f64 {
         self.gain(name).arg()
     }
 
     /// H of output `name`.
+    ///
+    /// # Panics
+    /// If `name` is not one of [`crate::OUTPUT_NAMES`] (a fixed list, like an index out of range).
     pub fn gain(&self, name: &str) -> Complex<f64> {
         let i = OUTPUT_NAMES
             .iter()
@@ -105,9 +114,19 @@ pub fn frequency_response<M: QuarterCarModel<N>, const N: usize>(
     })
 }
 
-/// Eigenvalues of the model's A matrix with its own damper [rad/s].
-pub fn eigenvalues<M: QuarterCarModel<N>, const N: usize>(model: &M) -> Vec<Complex<f64>> {
+/// Eigenvalues of the model's A matrix with its own damper [rad/s]. The model is checked
+/// first ([`crate::solver::check_model`]); an iteration that does not converge (never seen
+/// in the domain) is a [`ParamError`] naming `model`, never a hang.
+pub fn eigenvalues<M: QuarterCarModel<N>, const N: usize>(
+    model: &M,
+) -> Result<Vec<Complex<f64>>, SolverError> {
+    crate::solver::check_model(model)?;
     let lin = model.linear_model(model.nominal_damper());
-    let a = DMatrix::<f64>::from_fn(N, N, |i, j| lin.a[(i, j)]);
-    a.complex_eigenvalues().iter().copied().collect()
+    crate::state_space::eigenvalues_of(&lin.a).ok_or_else(|| {
+        ParamError::Invalid {
+            field: "model".into(),
+            reason: "its eigenvalues did not converge".into(),
+        }
+        .into()
+    })
 }

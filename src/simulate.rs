@@ -255,6 +255,9 @@ impl Trajectory {
     }
 
     /// The time series of output `name` (see [`OUTPUT_NAMES`]).
+    ///
+    /// # Panics
+    /// If `name` is not one of [`OUTPUT_NAMES`] (a fixed list, like an index out of range).
     pub fn series(&self, name: &str) -> Vec<f64> {
         let i = OUTPUT_NAMES
             .iter()

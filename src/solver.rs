@@ -337,10 +337,13 @@ unsafe fn plain_steps_avx2<S, F: Fn(&SVector<f64, N>, f64) -> S, const N: usize>
 }
 
 /// Largest |R(λh)| over the eigenvalues λ of `a`, with R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 the
-/// amplification of classic RK4: above 1 the explicit stepper diverges.
+/// amplification of classic RK4: above 1 the explicit stepper diverges. NaN where the
+/// eigenvalues cannot be computed ([`crate::state_space::eigenvalues_of`]).
 pub fn rk4_spectral_radius<const N: usize>(a: &SMatrix<f64, N, N>, h: f64) -> f64 {
-    let dm = nalgebra::DMatrix::from_fn(N, N, |i, j| a[(i, j)]);
-    dm.complex_eigenvalues()
+    let Some(eigenvalues) = crate::state_space::eigenvalues_of(a) else {
+        return f64::NAN;
+    };
+    eigenvalues
         .iter()
         .map(|l| {
             let z = *l * h;

@@ -6,7 +6,23 @@
 //! q̇ = A·q + (A·e + b)·x has no ẋ term. A jump in x then changes s = q + e·x instantly (the
 //! exact impulse response) while q stays continuous.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Complex, DMatrix, SMatrix, SVector};
+
+/// Most iterations the eigenvalue (Schur) iteration of [`eigenvalues_of`] may take: a 6 × 6
+/// or 14 × 14 system converges in a few dozen; nalgebra's unbounded iteration never returns on
+/// some inputs (a NaN entry, measured: it spins forever).
+pub const MAX_EIGENVALUE_ITERATIONS: usize = 10_000;
+
+/// The eigenvalues of `a`; `None` if an entry is not finite or the iteration does not converge
+/// within [`MAX_EIGENVALUE_ITERATIONS`] (never a hang).
+pub fn eigenvalues_of<const N: usize>(a: &SMatrix<f64, N, N>) -> Option<Vec<Complex<f64>>> {
+    if !a.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let dm = DMatrix::from_fn(N, N, |i, j| a[(i, j)]);
+    let schur = nalgebra::linalg::Schur::try_new(dm, f64::EPSILON, MAX_EIGENVALUE_ITERATIONS)?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
+}
 
 /// ṡ = A·s + b·x + e·ẋ: the linear dynamics of a model with one road input.
 #[derive(Debug, Clone, Copy, PartialEq)]

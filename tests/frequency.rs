@@ -118,7 +118,7 @@ fn passive_body_mode_is_gillespies_ride_frequency() {
     // (Gillespie); the unsprung mass shifts it by a fraction of a percent.
     let mut p = PassiveModel::default();
     p.params.c4 = 0.0;
-    let eig = eigenvalues(&p.with_damper(0.0));
+    let eig = eigenvalues(&p.with_damper(0.0)).expect("eigenvalues");
     let body = eig
         .iter()
         .map(|l| l.im.abs() / (2.0 * PI))
@@ -225,4 +225,58 @@ fn absurd_frequencies_are_refused() {
     // The static gain of z to the road is 1 (the car follows a constant road height).
     let z0 = frequency_response(&model, 0.0).unwrap().magnitude("z");
     assert!((z0 - 1.0).abs() < 1e-12, "{z0}");
+}
+
+/// The eigenvalues own their input domain: a model with a NaN, infinite or out-of-range
+/// parameter is refused at once (nalgebra's unbounded iteration spins forever on a NaN
+/// entry, measured), a matrix it cannot take gives no eigenvalues and RK4's radius NaN, and
+/// the domain's corners (masses 1e-3 kg, rates 1e8 N/m, damping 0 and 1e6 N·s/m) converge.
+#[test]
+fn eigenvalues_refuse_bad_models_and_never_hang() {
+    use suspension::solver::rk4_spectral_radius;
+    use suspension::state_space::eigenvalues_of;
+    use suspension::{ChangingStiffnessParams, SolverError};
+    let base = ChangingStiffnessParams::default();
+    for bad in [
+        ChangingStiffnessParams {
+            m2: f64::NAN,
+            ..base
+        },
+        ChangingStiffnessParams { k2: 1e300, ..base },
+        ChangingStiffnessParams {
+            m1: f64::INFINITY,
+            ..base
+        },
+        ChangingStiffnessParams { k1: -1.0, ..base },
+    ] {
+        let r = eigenvalues(&ChangingStiffnessModel::new(bad));
+        assert!(matches!(r, Err(SolverError::Param(_))), "{bad:?}: {r:?}");
+    }
+    let mut nan = nalgebra::SMatrix::<f64, 6, 6>::identity();
+    nan[(2, 3)] = f64::NAN;
+    assert!(eigenvalues_of(&nan).is_none());
+    assert!(rk4_spectral_radius(&nan, 1e-3).is_nan());
+    for (m, k, c) in [
+        (1e-3, 1e8, 0.0),
+        (1e-3, 1e8, 1e6),
+        (1e5, 0.0, 1e6),
+        (1e-3, 1.0, 0.0),
+    ] {
+        let p = ChangingStiffnessParams {
+            m1: m,
+            m2: m,
+            m3: m,
+            k1: k,
+            k2: k,
+            k3: k,
+            c1: c,
+            c2: c,
+        };
+        let ev = eigenvalues(&ChangingStiffnessModel::new(p)).expect("a model in the domain");
+        assert_eq!(ev.len(), 6);
+        assert!(
+            ev.iter().all(|l| l.re.is_finite() && l.im.is_finite()),
+            "{p:?}"
+        );
+    }
 }

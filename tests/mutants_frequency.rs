@@ -111,7 +111,7 @@ fn an_unknown_output_is_refused() {
 #[test]
 fn eigenvalues_are_the_roots_of_the_characteristic_determinant() {
     let model = ChangingStiffnessModel::default();
-    let ev = eigenvalues(&model.with_damper(DAMPER));
+    let ev = eigenvalues(&model.with_damper(DAMPER)).expect("eigenvalues");
     assert_eq!(ev.len(), 6);
     // Their sum is the trace of A: −c1/m3 − (c1 + c2)/m2 (the velocity terms on the diagonal).
     let sum: C = ev.iter().sum();
@@ -137,7 +137,7 @@ fn eigenvalues_are_the_roots_of_the_characteristic_determinant() {
         assert!(l.re < 0.0, "stable: {l}");
     }
     // Other damper, other roots.
-    let other = eigenvalues(&model.with_damper(2.0 * DAMPER));
+    let other = eigenvalues(&model.with_damper(2.0 * DAMPER)).expect("eigenvalues");
     let sum2: C = other.iter().sum();
     assert!((sum2.re - (-2.0 * DAMPER / M3 - (2.0 * DAMPER + C2) / M2)).abs() < 1e-6);
 }
