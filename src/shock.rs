@@ -521,7 +521,8 @@ impl ChangingStiffnessShock {
     /// Resumes from a snapshot.
     pub fn restore(&mut self, snap: &ShockSnapshot) -> Result<(), SolverError> {
         check_damper(snap.c1)?;
-        if !(snap.mounts.is_finite() && snap.state.iter().all(|v| v.is_finite())) {
+        let state_finite = snap.time.is_finite() && snap.state.iter().all(|v| v.is_finite());
+        if !(snap.mounts.is_finite() && state_finite) {
             return Err(SolverError::InvalidRoad(snap.state[0], snap.state[1]));
         }
         self.state = snap.state;

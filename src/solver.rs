@@ -808,7 +808,9 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     /// Resumes from a snapshot taken from a solver of the same model.
     pub fn restore(&mut self, snap: &SolverSnapshot<N>) -> Result<(), SolverError> {
         check_damper(snap.damper)?;
-        if !(snap.time.is_finite() && snap.x.is_finite() && snap.q.iter().all(|v| v.is_finite())) {
+        // Finite, not the run domains: a Model Exchange importer may have set any finite state.
+        let road_finite = snap.x.is_finite() && snap.x_dot.is_finite();
+        if !(snap.time.is_finite() && road_finite && snap.q.iter().all(|v| v.is_finite())) {
             return Err(SolverError::InvalidRoad(snap.x, snap.x_dot));
         }
         if snap.damper.to_bits() != self.damper.to_bits() {

@@ -1171,6 +1171,9 @@ fn shock_element_refuses_bad_values_and_changes_nothing() {
             let mut snap = before;
             snap.state[i % 2] = bad;
             assert!(shock.restore(&snap).is_err(), "snapshot state = {bad}");
+            let mut snap = before;
+            snap.time = bad;
+            assert!(shock.restore(&snap).is_err(), "snapshot time = {bad}");
             assert_eq!(shock.snapshot(), before);
         }
     }

@@ -86,6 +86,13 @@ fn restore_resumes_bit_for_bit_and_refuses_bad_snapshots() {
             },
         ),
         (
+            "road velocity NaN",
+            SolverSnapshot {
+                x_dot: f64::NAN,
+                ..snap
+            },
+        ),
+        (
             "damper NaN",
             SolverSnapshot {
                 damper: f64::NAN,
