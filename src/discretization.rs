@@ -156,8 +156,8 @@ impl<const N: usize, const M: usize, K: PartialEq + Copy> DiscretizationCache<N,
         make: impl FnOnce() -> Result<ExactDiscretization<N, M>, SolverError>,
     ) -> Result<&ExactDiscretization<N, M>, SolverError> {
         // The hot path (the last entry again) inline and without a write: the entry in use
-        // keeps the stamp it got when it was taken, and is stamped again when it is left
-        // (`switch_to`), which keeps the least-recently-used order.
+        // keeps the stamp it got when it was taken (`switch_to`); nothing else is used until
+        // it is left, so the stamps still order the entries by their last use.
         let hit = matches!(self.entries.get(self.last), Some(e) if e.0 == key);
         if !hit {
             self.last = self.switch_to(key, make)?;
@@ -165,8 +165,8 @@ impl<const N: usize, const M: usize, K: PartialEq + Copy> DiscretizationCache<N,
         Ok(&self.entries[self.last].2)
     }
 
-    /// Leaves the entry in use (stamping its last use) for the one under `key`, found or made
-    /// by [`Self::find_or_make`], and stamps that; its index.
+    /// Takes the entry under `key`, found or made by [`Self::find_or_make`], in place of the
+    /// one in use, and stamps it with the next clock value; its index.
     #[cold]
     #[inline(never)]
     fn switch_to(
@@ -174,10 +174,6 @@ impl<const N: usize, const M: usize, K: PartialEq + Copy> DiscretizationCache<N,
         key: K,
         make: impl FnOnce() -> Result<ExactDiscretization<N, M>, SolverError>,
     ) -> Result<usize, SolverError> {
-        self.clock += 1;
-        if let Some(e) = self.entries.get_mut(self.last) {
-            e.1 = self.clock;
-        }
         let i = self.find_or_make(key, make)?;
         self.clock += 1;
         self.entries[i].1 = self.clock;
