@@ -450,7 +450,7 @@ impl<M: QuarterCarModel<N>, const N: usize> QuarterCarSolver<M, N> {
     pub fn advance(&mut self, h: f64, x_end: f64, x_dot_end: f64) -> Result<(), SolverError> {
         check_step(h)?;
         check_road(x_end, x_dot_end)?;
-        // The exact step inline (the FMU's and the plugin's step), the others out of line: their
+        // The exact step inline (the quarter-car FMUs' step), the others out of line: their
         // registers and stack would otherwise be saved and set up on every exact call too.
         match self.kind {
             SolverKind::Exact => self.take_exact_step(h, x_end)?,
