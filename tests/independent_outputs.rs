@@ -1221,6 +1221,35 @@ fn shock_element_refuses_bad_values_and_changes_nothing() {
         before,
         "a refused call changed the element"
     );
+    // In the domain, m3's state can still run away: with k2 = 0 nothing holds z1, and a
+    // wheel mount reported at 1e4 m/s drags it along at that speed through c1 (z1 → 1e7 m,
+    // the state bound, after ~1,000 s). Refused at the step's end time, nothing changed.
+    let mut free = ChangingStiffnessShock::new(ShockParams { k2: 0.0, ..SHOCK }, 1e3).unwrap();
+    let dragging = MountMotion {
+        x_chassis: 0.0,
+        v_chassis: 0.0,
+        x_wheel: 0.0,
+        v_wheel: 1e4,
+    };
+    free.set_mounts(dragging).unwrap();
+    let (kept, err) = loop {
+        let kept = free.snapshot();
+        if let Err(e) = free.advance(10.0, dragging) {
+            break (kept, e);
+        }
+        assert!(
+            free.time() < 2e3,
+            "z1 = {} never left the bound",
+            free.state()[0]
+        );
+    };
+    assert_eq!(err, SolverError::NonFinite(kept.time + 10.0));
+    assert!(kept.time > 900.0, "left the bound at {} s", kept.time);
+    assert_eq!(
+        free.snapshot(),
+        kept,
+        "the refused step changed the element"
+    );
     // The edges of the domains are accepted.
     let edge = MountMotion {
         x_chassis: 1e4,
